@@ -134,6 +134,8 @@ Request to_request(const httplib::Request& in) {
   r.path = in.path;
   for (const auto& [k, v] : in.params) r.query.emplace(k, v);
   r.authorization = in.get_header_value("Authorization");
+  r.content_type = in.get_header_value("Content-Type");
+  r.client = in.remote_addr;
   r.body = in.body;
   return r;
 }

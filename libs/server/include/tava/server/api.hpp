@@ -18,6 +18,8 @@ struct Request {
   std::string path;    // without the query string
   std::map<std::string, std::string> query;
   std::string authorization;  // the Authorization header, as sent
+  std::string content_type;   // the Content-Type header, as sent
+  std::string client;         // the client's address (IP, as text): per-client limits, recorded addresses
   std::string body;
 };
 
