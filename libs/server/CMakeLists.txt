@@ -1,8 +1,9 @@
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+find_package(Boost 1.74 REQUIRED)  # Beast + Asio (header-only): the server's transport
 
-# transport (http_server.cpp, the only file that includes httplib) → api → service.
+# transport (http_server.cpp, the only file that includes Beast/Asio) → api → service.
 add_library(tava_server
   src/service.cpp
   src/api.cpp
@@ -11,10 +12,12 @@ add_library(tava_server
 add_library(tava::server ALIAS tava_server)
 target_include_directories(tava_server PUBLIC include)
 target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store Threads::Threads
-                                  PRIVATE tava::warnings PkgConfig::HTTPLIB)
+                                  PRIVATE tava::warnings Boost::headers)
+# One Asio implementation for the library (no deprecated interfaces).
+target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 
 # The load generator of `tava loadtest` (and of the reliability tests): simulated participants (libs/sim)
-# through the real HTTP API. http_client.cpp is its transport (the other file that includes httplib); the
+# through the real HTTP API. http_client.cpp is its transport (cpp-httplib's client, the only file that includes it); the
 # read-only database check opens the SQLite file directly.
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 add_library(tava_loadtest

@@ -453,7 +453,7 @@ TEST_P(ServerApi, ServesThePagesAndNothingOutsideTheWebFolder) {
   EXPECT_NE(s.get("/s/test-study?PROLIFIC_PID=x").text.find("participant"), std::string::npos);
   EXPECT_EQ(s.get("/s/other-study").status, 404);
   EXPECT_NE(s.get("/admin").text.find("admin"), std::string::npos);
-  EXPECT_EQ(s.get("/static/app.js").text, "console.log('hi');");
+  EXPECT_EQ(s.get("/static/participant/app.js").text, "console.log('hi');");
   EXPECT_EQ(s.get("/static/../secret.txt").status, 404);
   EXPECT_EQ(s.get("/static/%2e%2e/secret.txt").status, 404);
   EXPECT_EQ(s.get("/static/participant/../../secret.txt").status, 404);

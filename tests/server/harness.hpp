@@ -41,7 +41,7 @@ struct TempDir {
     fs::create_directories(path / "web" / "admin");
     std::ofstream(path / "web" / "participant" / "index.html") << "<!doctype html><title>participant</title>";
     std::ofstream(path / "web" / "admin" / "index.html") << "<!doctype html><title>admin</title>";
-    std::ofstream(path / "web" / "app.js") << "console.log('hi');";
+    std::ofstream(path / "web" / "participant" / "app.js") << "console.log('hi');";
     std::ofstream(path / "secret.txt") << "TOP-SECRET outside the web root";
     database = std::make_unique<tava::test::TestDatabase>(backend, path);
   }

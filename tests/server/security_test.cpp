@@ -276,7 +276,7 @@ TEST(Security, StaticFilesCannotEscapeTheWebRoot) {
   fs::create_directory_symlink(dir.path / "outside", dir.path / "web" / "linkdir");
   Server s(dir);
   const int port = s.http->port();
-  ASSERT_EQ(raw_status(raw_get(port, "/static/app.js")), 200);
+  ASSERT_EQ(raw_status(raw_get(port, "/static/participant/app.js")), 200);
   const std::vector<std::string> attacks{
       "/static/../secret.txt",
       "/static/%2e%2e/secret.txt",
@@ -298,7 +298,7 @@ TEST(Security, StaticFilesCannotEscapeTheWebRoot) {
       "/static/" + dir.path.string() + "/secret.txt",
       "/static/link.txt",
       "/static/linkdir/other.txt",
-      "/static/app.js%00/../../secret.txt",
+      "/static/participant/app.js%00/../../secret.txt",
       "/static/%c0%ae%c0%ae/secret.txt",
       "/static/%u002e%u002e/secret.txt",
       "/s/..%2f..%2fsecret.txt",
@@ -416,7 +416,7 @@ TEST(Security, SecurityHeadersOnEveryKindOfResponse) {
   const std::vector<Case> cases{
       {"participant page", "GET /s/test-study HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"admin page", "GET /admin HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
-      {"static file", "GET /static/app.js HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
+      {"static file", "GET /static/participant/app.js HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"missing file", "GET /static/nope.js HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"no route", "GET /nothing/here HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"api state", "GET /api/state HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer " + token + "\r\nConnection: close\r\n\r\n", true},

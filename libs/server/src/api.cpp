@@ -13,17 +13,9 @@ namespace {
 // A JSON object body whose keys are read one by one; finish() rejects keys that were not read.
 class Body {
  public:
+  // The body's bytes must have passed check_body_bytes (handle() does it before any route runs).
   explicit Body(const std::string& text, std::string where = "body") : where_(std::move(where)) {
-    if (text.empty()) {
-      doc_ = Json::object();
-      return;
-    }
-    try {
-      doc_ = Json::parse(text);
-    } catch (const Json::exception& e) {  // parse errors, and numbers out of double's range (1e400)
-      throw InvalidInput("body: not valid JSON (" + std::string(e.what()) + ")");
-    }
-    if (!doc_.is_object()) throw InvalidInput("body: must be a JSON object, got " + std::string(doc_.type_name()));
+    doc_ = parse_strict_body(text, -1);
   }
   Body(Json doc, std::string where) : doc_(std::move(doc)), where_(std::move(where)) {}
 
@@ -51,7 +43,7 @@ class Body {
   bool boolean(const std::string& key, std::optional<bool> fallback = std::nullopt) {
     const Json* v = get(key, !fallback.has_value());
     if (v == nullptr) return *fallback;
-    if (!v->is_boolean()) throw InvalidInput(name(key) + ": " + v->dump() + " is not true or false");
+    if (!v->is_boolean()) throw InvalidInput(name(key) + ": " + brief(*v) + " is not true or false");
     return v->get<bool>();
   }
   std::string string(const std::string& key, std::size_t max_length, bool required = true) {
@@ -66,29 +58,29 @@ class Body {
   }
   void finish() const {
     for (const auto& [key, value] : doc_.items()) {
-      if (!seen_.count(key)) throw InvalidInput(name(key) + ": unknown key");
+      if (!seen_.count(key)) throw InvalidInput(brief(name(key)) + ": unknown key");
     }
   }
   [[nodiscard]] const Json& doc() const { return doc_; }
   [[nodiscard]] std::string name(const std::string& key) const { return where_ == "body" ? key : where_ + "." + key; }
 
   static double check_number(const std::string& what, const Json& v, double lo, double hi) {
-    if (!v.is_number()) throw InvalidInput(what + ": " + v.dump() + " is not a number");
+    if (!v.is_number()) throw InvalidInput(what + ": " + brief(v) + " is not a number");
     const double x = v.get<double>();
     require_in_range(what, x, lo, hi);
     return x;
   }
   static int check_integer(const std::string& what, const Json& v, long lo, long hi) {
     const bool integral = v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
-    if (!integral) throw InvalidInput(what + ": " + v.dump() + " is not an integer");
+    if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
     const double x = v.get<double>();
     if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-      throw InvalidInput(what + ": " + v.dump() + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
     }
     return static_cast<int>(x);
   }
   static std::string check_string(const std::string& what, const Json& v, std::size_t max_length) {
-    if (!v.is_string()) throw InvalidInput(what + ": " + v.dump() + " is not a string");
+    if (!v.is_string()) throw InvalidInput(what + ": " + brief(v) + " is not a string");
     const auto s = v.get<std::string>();
     if (s.empty() || s.size() > max_length) {
       throw InvalidInput(what + ": must have 1 to " + std::to_string(max_length) + " characters");
@@ -105,11 +97,15 @@ class Body {
   std::set<std::string> seen_;
 };
 
+// A number in a path: decimal digits without a leading zero ("01", "+1", " 1" are not numbers here).
 int path_integer(const std::string& what, const std::string& text, long lo, long hi) {
   long v = 0;
+  const bool canonical = !text.empty() && text.size() <= 9 && text.find_first_not_of("0123456789") == std::string::npos &&
+                         (text.size() == 1 || text[0] != '0');
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  if (ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    throw InvalidInput(what + ": '" + text + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  if (!canonical || ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
+    throw InvalidInput(what + ": '" + brief(text) + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                       "] (decimal digits, no leading zero)");
   }
   return static_cast<int>(v);
 }
@@ -136,8 +132,44 @@ Response json_response(const Json& doc, int status = 200) {
   return r;
 }
 
+// Messages name values briefly (brief()); the cap here holds for any message, whatever it quotes.
+constexpr std::size_t kMaxMessageBytes = 400;
+
 Response error(int status, const std::string& code, const std::string& message) {
-  return json_response({{"error", message}, {"code", code}}, status);
+  return json_response({{"error", message.size() > kMaxMessageBytes ? message.substr(0, kMaxMessageBytes) + "…" : message},
+                        {"code", code}},
+                       status);
+}
+
+bool is_json_media_type(const std::string& content_type) {
+  std::string type = content_type.substr(0, content_type.find(';'));
+  while (!type.empty() && (type.back() == ' ' || type.back() == '\t')) type.pop_back();
+  for (auto& c : type) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return type == "application/json";
+}
+
+// Nesting depth and stray bytes, on the raw text, before the parser (which recurses when it builds and prints
+// values) sees it.
+void check_body_bytes(const std::string& text, int max_depth) {
+  int depth = 0;
+  bool in_string = false, escaped = false;
+  for (const char ch : text) {
+    if (ch == '\0') throw InvalidInput("body: contains a NUL byte");
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (ch == '\\') escaped = true;
+      else if (ch == '"') in_string = false;
+      continue;
+    }
+    if (ch == '"') in_string = true;
+    else if (ch == '[' || ch == '{') {
+      if (++depth > max_depth) {
+        throw InvalidInput("body: JSON nested deeper than " + std::to_string(max_depth) + " levels");
+      }
+    } else if (ch == ']' || ch == '}') {
+      --depth;
+    }
+  }
 }
 
 struct Route {
@@ -177,6 +209,55 @@ std::string bearer_token(const Request& request, bool query_allowed) {
   return "";
 }
 
+std::string brief(const std::string& text, std::size_t max) {
+  std::string out;
+  for (const unsigned char c : text) {
+    if (out.size() >= max) return out + "…";
+    if (c < 0x20 || c == 0x7f || c >= 0x80) {
+      static const char* hex = "0123456789abcdef";
+      out += "\\x";
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out;
+}
+
+std::string brief(const Json& value, std::size_t max) {
+  if (value.is_array()) return "a list of " + std::to_string(value.size());
+  if (value.is_object()) return "an object of " + std::to_string(value.size()) + " keys";
+  std::string text = value.dump(-1, ' ', true, Json::error_handler_t::replace);
+  if (text.size() > max) text = text.substr(0, max) + "…";
+  return text;
+}
+
+Json parse_strict_body(const std::string& text, int max_depth) {
+  if (max_depth >= 0) check_body_bytes(text, max_depth);
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return Json::object();
+  // Keys seen per open object, to refuse a key given twice (a parser would keep one of them silently).
+  std::vector<std::set<std::string>> keys;
+  std::string duplicate;
+  const Json::parser_callback_t strict = [&](int, Json::parse_event_t event, Json& parsed) {
+    if (event == Json::parse_event_t::object_start) keys.emplace_back();
+    else if (event == Json::parse_event_t::object_end) keys.pop_back();
+    else if (event == Json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second) {
+      if (duplicate.empty()) duplicate = parsed.get<std::string>();
+    }
+    return true;
+  };
+  Json doc;
+  try {
+    doc = Json::parse(text, strict);
+  } catch (const Json::exception& e) {  // parse errors, trailing bytes, numbers out of double's range (1e400)
+    throw InvalidInput("body: not valid JSON (" + brief(std::string(e.what()), 200) + ")");
+  }
+  if (!duplicate.empty()) throw InvalidInput("body: the key '" + brief(duplicate) + "' is given twice");
+  if (!doc.is_object()) throw InvalidInput("body: must be a JSON object, got " + std::string(doc.type_name()));
+  return doc;
+}
+
 Response Api::error_response(std::exception_ptr e) {
   try {
     std::rethrow_exception(e);
@@ -210,10 +291,12 @@ Response Api::status_response(int status) {
     case 400: return error(400, "invalid_input", "the request is not valid HTTP");
     case 404: return error(404, "not_found", "no such page");
     case 405: return error(405, "method_not_allowed", "method not allowed");
+    case 408: return error(408, "timeout", "the request did not arrive in time; the connection is closed");
+    case 415: return error(415, "unsupported_media_type", "a request body must be JSON (Content-Type: application/json)");
     case 413: return error(413, "too_large", "the request body is larger than the server accepts");
     case 414: return error(414, "too_large", "the request line is longer than the server accepts");
     case 431: return error(431, "too_large", "the request headers are larger than the server accepts");
-    case 503: return error(503, "store_unavailable", "the server cannot take requests now");
+    case 503: return error(503, "busy", "the server has too many open connections (from your address, or in all); try again shortly");
     default: return error(status, status >= 500 ? "internal" : "invalid_input", "HTTP " + std::to_string(status));
   }
 }
@@ -231,7 +314,7 @@ Response Api::handle(const Request& r) const {
   Service& s = service_;
   const int missions = 1000, sites = 10000;  // the service checks against the study; these bound the parse
   const auto participant = [&] { return bearer_token(r, false); };
-  const auto admin = [&] { return bearer_token(r, true); };
+  const auto admin = [&] { return bearer_token(r, r.method == "GET"); };  // ?token= only for GETs (links, streams)
   const std::vector<Route> table{
       {"GET", "/api/health", [&](const Request&, const auto&) {
          return json_response({{"ok", true}, {"study", s.study_id()}});
@@ -276,7 +359,7 @@ Response Api::handle(const Request& r) const {
          const Json& c = b.raw("comprehension", true);
          if (!c.is_object()) throw InvalidInput("comprehension: must be an object {question id: chosen option}");
          std::map<std::string, std::string> answers;
-         for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + id, v, 1000);
+         for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + brief(id), v, 1000);
          b.finish();
          return json_response(s.instructions(participant(), answers));
        }},
@@ -316,7 +399,7 @@ Response Api::handle(const Request& r) const {
          const auto list = [&](const std::string& key, std::size_t n) -> const Json& {
            const Json& v = b.raw(key, true);
            if (!v.is_array() || v.size() != n) {
-             throw InvalidInput(key + ": must be a list of " + std::to_string(n) + " numbers, got " + v.dump());
+             throw InvalidInput(key + ": must be a list of " + std::to_string(n) + " numbers, got " + brief(v));
            }
            return v;
          };
@@ -410,6 +493,10 @@ Response Api::handle(const Request& r) const {
        }},
   };
   try {
+    if (!r.body.empty() && !is_json_media_type(r.content_type)) {
+      return error(415, "unsupported_media_type", "Content-Type: '" + brief(r.content_type) + "' is not application/json");
+    }
+    check_body_bytes(r.body, limits_.max_json_depth);
     const auto path = segments(r.path);
     std::vector<std::string> params;
     bool path_known = false;
@@ -418,8 +505,8 @@ Response Api::handle(const Request& r) const {
       path_known = true;
       if (route.method == r.method) return route.call(r, params);
     }
-    if (path_known) return error(405, "method_not_allowed", r.method + " " + r.path + ": method not allowed");
-    return error(404, "not_found", r.path + ": no such endpoint (see docs/api.md)");
+    if (path_known) return error(405, "method_not_allowed", r.method + " " + brief(r.path, 200) + ": method not allowed");
+    return error(404, "not_found", brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
   } catch (...) {
     return error_response(std::current_exception());
   }

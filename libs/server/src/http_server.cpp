@@ -1,113 +1,64 @@
-// The only file of libs/server that includes the HTTP library.
+// The only file of libs/server that includes the HTTP server library (Boost.Beast on Boost.Asio).
+//
+// A connection is a chain of asynchronous operations on its own strand: wait for a request's first byte
+// (idle_timeout), read its header (header limit) and body (body limit) under one deadline (request_timeout),
+// hand the request to a service thread, write the response (write_timeout), and start over while the client
+// keeps the connection alive. No operation blocks an event-loop thread, so a connection that sends slowly or
+// not at all holds a socket and a few hundred bytes, never a thread.
 #include "tava/server/http_server.hpp"
 
-#include <httplib.h>
-#include <sys/socket.h>
+#include <sys/resource.h>
 
 #include <atomic>
-#include <condition_variable>
-#include <deque>
+#include <boost/asio.hpp>
+#include <boost/beast/core.hpp>
+#include <boost/beast/http.hpp>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <mutex>
+#include <set>
 #include <sstream>
 #include <thread>
+#include <unordered_map>
 
 #include "tava/server/api.hpp"
 
 namespace tava::server {
 
 namespace fs = std::filesystem;
+namespace asio = boost::asio;
+namespace beast = boost::beast;
+namespace http = beast::http;
+using tcp = asio::ip::tcp;
 
 namespace {
 
 std::string content_type(const fs::path& path) {
   static const std::map<std::string, std::string> types{
-      {".html", "text/html; charset=utf-8"}, {".htm", "text/html; charset=utf-8"},
-      {".js", "text/javascript; charset=utf-8"}, {".mjs", "text/javascript; charset=utf-8"},
-      {".css", "text/css; charset=utf-8"}, {".json", "application/json"}, {".map", "application/json"},
-      {".svg", "image/svg+xml"}, {".png", "image/png"}, {".jpg", "image/jpeg"}, {".jpeg", "image/jpeg"},
-      {".gif", "image/gif"}, {".ico", "image/x-icon"}, {".woff", "font/woff"}, {".woff2", "font/woff2"},
-      {".ttf", "font/ttf"}, {".txt", "text/plain; charset=utf-8"}, {".wasm", "application/wasm"},
-      {".mp3", "audio/mpeg"}, {".wav", "audio/wav"}, {".webp", "image/webp"}};
+      {".html", "text/html; charset=utf-8"}, {".js", "text/javascript; charset=utf-8"},
+      {".css", "text/css; charset=utf-8"},   {".json", "application/json"},
+      {".svg", "image/svg+xml"},             {".png", "image/png"},
+      {".jpg", "image/jpeg"},                {".gif", "image/gif"},
+      {".ico", "image/x-icon"},              {".woff", "font/woff"},
+      {".woff2", "font/woff2"},              {".ttf", "font/ttf"},
+      {".mp3", "audio/mpeg"},                {".wav", "audio/wav"},
+      {".webp", "image/webp"}};
   const auto it = types.find(path.extension().string());
-  return it == types.end() ? "application/octet-stream" : it->second;
+  return it == types.end() ? "" : it->second;
 }
 
-// Worker threads for the connections: `min` at start, one more whenever a connection arrives while every
-// thread is busy (each open keep-alive connection, and each event stream, holds a thread for its lifetime),
-// up to `max`; started threads stay until shutdown. So a burst of participants never queues behind idle
-// keep-alive connections, as it would in a fixed pool.
-class ElasticPool final : public httplib::TaskQueue {
- public:
-  ElasticPool(std::size_t min, std::size_t max) : min_(min), max_(std::max(min, max)) {
-    std::lock_guard lock(mutex_);
-    for (std::size_t i = 0; i < min_; ++i) start_locked();
-  }
-  ~ElasticPool() override { shutdown(); }
-  ElasticPool(const ElasticPool&) = delete;
-  ElasticPool& operator=(const ElasticPool&) = delete;
+// The folders of the web root that the pages load files from (/static/<folder>/…); nothing else is served
+// (not the README, not the build tools).
+const std::set<std::string>& page_folders() {
+  static const std::set<std::string> folders{"participant", "admin", "common", "vendor"};
+  return folders;
+}
 
-  void enqueue(std::function<void()> fn) override {
-    {
-      std::lock_guard lock(mutex_);
-      if (stopping_) return;
-      jobs_.push_back(std::move(fn));
-      if (idle_ < jobs_.size() && threads_ < max_) start_locked();
-    }
-    cv_.notify_one();
-  }
-
-  void shutdown() override {
-    {
-      std::lock_guard lock(mutex_);
-      if (stopping_ && workers_.empty()) return;
-      stopping_ = true;
-    }
-    cv_.notify_all();
-    std::vector<std::thread> workers;
-    {
-      std::lock_guard lock(mutex_);
-      workers.swap(workers_);
-    }
-    for (auto& t : workers) {
-      if (t.joinable()) t.join();
-    }
-  }
-
- private:
-  void start_locked() {
-    ++threads_;
-    workers_.emplace_back([this] { work(); });
-  }
-  void work() {
-    std::unique_lock lock(mutex_);
-    for (;;) {
-      ++idle_;
-      cv_.wait(lock, [&] { return stopping_ || !jobs_.empty(); });
-      --idle_;
-      if (jobs_.empty()) break;  // stopping, and nothing left to do
-      auto job = std::move(jobs_.front());
-      jobs_.pop_front();
-      lock.unlock();
-      job();
-      lock.lock();
-    }
-  }
-
-  std::size_t min_, max_;
-  std::mutex mutex_;
-  std::condition_variable cv_;
-  std::deque<std::function<void()>> jobs_;
-  std::vector<std::thread> workers_;
-  std::size_t threads_ = 0, idle_ = 0;
-  bool stopping_ = false;
-};
-
-// Headers on every response (security.md of the issue: CSP with frame-ancestors, nosniff, no referrer so the
-// admin link's ?token= never leaves in a Referer header, no framing).
-const httplib::Headers& security_headers() {
-  static const httplib::Headers headers{
+// Headers on every response (CSP with frame-ancestors, nosniff, no referrer so the admin link's ?token= never
+// leaves in a Referer header, no framing).
+const std::vector<std::pair<std::string, std::string>>& security_headers() {
+  static const std::vector<std::pair<std::string, std::string>> headers{
       {"Content-Security-Policy",
        "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
        "connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
@@ -122,198 +73,555 @@ const httplib::Headers& security_headers() {
   return headers;
 }
 
-void send(httplib::Response& out, const Response& r) {
-  out.status = r.status;
-  for (const auto& [k, v] : r.headers) out.set_header(k, v);
-  out.set_content(r.body, r.content_type);
+int hex_value(char c) {
+  if (c >= '0' && c <= '9') return c - '0';
+  if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+  if (c >= 'A' && c <= 'F') return c - 'A' + 10;
+  return -1;
 }
 
-Request to_request(const httplib::Request& in) {
-  Request r;
-  r.method = in.method;
-  r.path = in.path;
-  for (const auto& [k, v] : in.params) r.query.emplace(k, v);
-  r.authorization = in.get_header_value("Authorization");
-  r.content_type = in.get_header_value("Content-Type");
-  r.client = in.remote_addr;
-  r.body = in.body;
+// Percent-decoding of a path or query component (`plus_is_space` for queries). Bad escapes stay as they are.
+std::string url_decode(std::string_view in, bool plus_is_space) {
+  std::string out;
+  out.reserve(in.size());
+  for (std::size_t i = 0; i < in.size(); ++i) {
+    if (in[i] == '%' && i + 2 < in.size() && hex_value(in[i + 1]) >= 0 && hex_value(in[i + 2]) >= 0) {
+      out += static_cast<char>(hex_value(in[i + 1]) * 16 + hex_value(in[i + 2]));
+      i += 2;
+    } else if (plus_is_space && in[i] == '+') {
+      out += ' ';
+    } else {
+      out += in[i];
+    }
+  }
+  return out;
+}
+
+Response text_response(int status, const std::string& text) {
+  Response r;
+  r.status = status;
+  r.content_type = "text/plain; charset=utf-8";
+  r.body = text + "\n";
   return r;
 }
 
-void not_found_page(httplib::Response& out, const std::string& what) {
-  out.status = 404;
-  out.set_content(what + "\n", "text/plain; charset=utf-8");
+// A response written in one piece by a refused connection (before any parsing): the JSON error of `status`.
+std::string canned(int status) {
+  const Response r = Api::status_response(status);
+  std::string out = "HTTP/1.1 " + std::to_string(status) + (status == 503 ? " Service Unavailable" : " Error") +
+                    "\r\nContent-Type: application/json\r\nContent-Length: " + std::to_string(r.body.size()) +
+                    "\r\nConnection: close\r\nRetry-After: 5\r\nCache-Control: no-store\r\n";
+  for (const auto& [k, v] : security_headers()) out += k + ": " + v + "\r\n";
+  return out + "\r\n" + r.body;
+}
+
+// Open connections in all and per client address.
+class ConnectionLimits {
+ public:
+  ConnectionLimits(std::size_t total, std::size_t per_client) : max_total_(total), max_per_client_(per_client) {}
+  bool acquire(const std::string& client) {
+    std::lock_guard lock(mutex_);
+    if (total_ >= max_total_) return false;
+    auto& n = per_client_[client];
+    if (n >= max_per_client_) {
+      if (n == 0) per_client_.erase(client);
+      return false;
+    }
+    ++n;
+    ++total_;
+    return true;
+  }
+  void release(const std::string& client) {
+    std::lock_guard lock(mutex_);
+    --total_;
+    if (--per_client_[client] == 0) per_client_.erase(client);
+  }
+  std::size_t total() const {
+    std::lock_guard lock(mutex_);
+    return total_;
+  }
+
+ private:
+  std::size_t max_total_, max_per_client_;
+  mutable std::mutex mutex_;
+  std::size_t total_ = 0;
+  std::unordered_map<std::string, std::size_t> per_client_;
+};
+
+// The number of file descriptors this process may open, raised to the hard limit once.
+std::size_t descriptor_limit() {
+  rlimit limit{};
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return 1024;
+  if (limit.rlim_cur < limit.rlim_max) {
+    limit.rlim_cur = limit.rlim_max;
+    setrlimit(RLIMIT_NOFILE, &limit);
+    getrlimit(RLIMIT_NOFILE, &limit);
+  }
+  return limit.rlim_cur == RLIM_INFINITY ? std::size_t{1} << 20 : static_cast<std::size_t>(limit.rlim_cur);
 }
 
 }  // namespace
 
 struct HttpServer::Impl {
-  Impl(Service& s, HttpOptions o) : service(s), api(s), options(std::move(o)) {}
+  Impl(Service& s, HttpOptions o)
+      : service(s),
+        options(std::move(o)),
+        api(s, ApiLimits{options.max_json_depth}),
+        // Keep 64 descriptors for the database, the web files and the listening socket.
+        limits(std::min(options.max_connections, descriptor_limit() > 128 ? descriptor_limit() - 64 : 64),
+               options.max_connections_per_client),
+        ioc(io_thread_count()),
+        acceptor(ioc),
+        workers(static_cast<std::size_t>(std::max(1, options.threads))) {
+    std::error_code ec;
+    root = fs::weakly_canonical(fs::absolute(options.web_root), ec);
+  }
+
+  int io_thread_count() const {
+    if (options.io_threads > 0) return options.io_threads;
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+  }
 
   Service& service;
-  Api api;
   HttpOptions options;
-  httplib::Server server;
-  std::thread thread;
-  std::atomic<bool> stopped{false}, listening{false}, returned{false};
-
-  void listen() {
-    listening = true;
-    if (!stopped) server.listen_after_bind();
-    returned = true;
-  }
-  int port = -1;
-  socket_t listen_socket = -1;
+  Api api;
+  ConnectionLimits limits;
+  std::atomic<std::size_t> event_streams{0};
+  asio::io_context ioc;
+  tcp::acceptor acceptor;
+  asio::thread_pool workers;
   fs::path root;
+  int port = -1;
+  std::atomic<bool> stopped{false};
+  std::mutex run_mutex;
+  std::thread thread;
 
-  // A file under the web root; nothing outside it (after resolving "..", symlinks).
-  void serve_file(const std::string& relative, httplib::Response& out) const {
-    std::error_code ec;
-    if (relative.find('\0') != std::string::npos) return not_found_page(out, "not found");
-    const fs::path full = fs::weakly_canonical(root / fs::path(relative).relative_path(), ec);
-    const std::string prefix = root.string() + "/";
-    if (ec || full.string().rfind(prefix, 0) != 0 || !fs::is_regular_file(full, ec)) {
-      return not_found_page(out, "not found: " + relative);
+  void accept();
+
+  // A file under the web root, in one of the page folders; nothing outside them (after resolving "..",
+  // symlinks).
+  Response file(const std::string& relative) const {
+    const auto missing = [&] { return text_response(404, "not found: " + brief(relative, 200)); };
+    if (relative.find('\0') != std::string::npos || relative.find('\\') != std::string::npos) return missing();
+    const fs::path rel = fs::path(relative).lexically_normal();
+    if (rel.is_absolute() || rel.empty() || !page_folders().count(rel.begin()->string())) return missing();
+    for (const auto& part : rel) {
+      if (part.string().empty() || part.string()[0] == '.') return missing();
     }
+    std::error_code ec;
+    const fs::path full = fs::weakly_canonical(root / rel, ec);
+    const std::string prefix = root.string() + "/";
+    const std::string type = content_type(full);
+    if (ec || type.empty() || full.string().rfind(prefix, 0) != 0 || !fs::is_regular_file(full, ec)) return missing();
     std::ifstream in(full, std::ios::binary);
     std::stringstream text;
     text << in.rdbuf();
-    out.set_header("Cache-Control", "no-cache");
-    out.set_content(text.str(), content_type(full));
+    Response r;
+    r.content_type = type;
+    r.body = text.str();
+    r.headers["Cache-Control"] = "no-cache";
+    return r;
   }
 
-  void setup() {
-    std::error_code ec;
-    root = fs::weakly_canonical(fs::absolute(options.web_root), ec);
-    const auto threads = static_cast<std::size_t>(std::max(4, options.threads));
-    const auto max_threads = static_cast<std::size_t>(std::max(options.threads, options.max_threads));
-    server.new_task_queue = [threads, max_threads] { return new ElasticPool(threads, max_threads); };
-    server.set_payload_max_length(options.max_body_bytes);  // larger bodies: 413, never read into memory
-    server.set_keep_alive_timeout(5);
-    server.set_keep_alive_max_count(100000);
-    server.set_tcp_nodelay(true);
-    server.set_default_headers(security_headers());
-    // httplib listens with a backlog of 5: a burst of participants connecting at once overflows it (dropped
-    // handshakes, resent after a second). The listening socket is caught here and given a real backlog.
-    server.set_socket_options([this](socket_t sock) {
-      httplib::default_socket_options(sock);
-      listen_socket = sock;
-    });
-    // Responses the transport makes itself (413 body too large, 400 malformed request, 404 outside every
-    // route): the api layer's JSON error for the status.
-    server.set_error_handler(httplib::Server::HandlerWithResponse(
-        [](const httplib::Request&, httplib::Response& out) {
-          if (!out.body.empty()) return httplib::Server::HandlerResponse::Unhandled;
-          send(out, Api::status_response(out.status));
-          return httplib::Server::HandlerResponse::Handled;
-        }));
-
-    // Admin events (server-sent events): "event: participant" with a JSON line per change.
-    server.Get("/api/admin/events", [this](const httplib::Request& in, httplib::Response& out) {
-      const Request request = to_request(in);
-      if (auto denied = api.authorize_admin(request)) return send(out, *denied);
-      auto cursor = std::make_shared<std::uint64_t>(service.events().head());
-      const std::string last = in.get_header_value("Last-Event-ID");
-      if (!last.empty()) {
-        try {
-          *cursor = std::min<std::uint64_t>(std::stoull(last), *cursor);
-        } catch (const std::exception&) {
-        }
+  // Everything but the event stream; runs on a service thread.
+  Response respond(const Request& r) const {
+    if (r.path.rfind("/api/", 0) == 0) return api.handle(r);
+    if (r.method != "GET" && r.method != "HEAD") return Api::status_response(405);
+    if (r.path == "/") {
+      Response out;
+      out.status = 302;
+      out.content_type = "text/plain; charset=utf-8";
+      out.headers["Location"] = "/s/" + service.study_id();
+      return out;
+    }
+    if (r.path.rfind("/s/", 0) == 0) {
+      std::string study = r.path.substr(3);
+      if (!study.empty() && study.back() == '/') study.pop_back();
+      if (study.empty() || study.find('/') != std::string::npos) return text_response(404, "not found");
+      if (study != service.study_id()) {
+        return text_response(404, "no study '" + brief(study, 100) + "' here (this server runs '" + service.study_id() + "')");
       }
-      out.set_header("Cache-Control", "no-store");
-      out.set_header("X-Accel-Buffering", "no");
-      auto greeted = std::make_shared<bool>(false);
-      out.set_chunked_content_provider("text/event-stream", [this, cursor, greeted](std::size_t, httplib::DataSink& sink) {
-        if (!*greeted) {
-          *greeted = true;
-          const std::string hello = "retry: 3000\n: connected to " + service.study_id() + "\n\n";
-          return sink.write(hello.data(), hello.size());
-        }
-        const auto events = service.events().wait(*cursor, std::chrono::seconds(15));
-        if (!events) {  // shutting down
-          sink.done();
-          return true;
-        }
-        std::string text = events->empty() ? ": keep-alive\n\n" : "";
-        for (const auto& e : *events) text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
-        if (!sink.is_writable()) return false;
-        return sink.write(text.data(), text.size());
-      });
-    });
-
-    const auto api_handler = [this](const httplib::Request& in, httplib::Response& out) {
-      send(out, api.handle(to_request(in)));
-    };
-    server.Get(R"(/api/.*)", api_handler);
-    server.Post(R"(/api/.*)", api_handler);
-    server.Put(R"(/api/.*)", api_handler);
-    server.Delete(R"(/api/.*)", api_handler);
-    server.Patch(R"(/api/.*)", api_handler);
-
-    server.Get("/", [this](const httplib::Request&, httplib::Response& out) {
-      out.set_redirect("/s/" + service.study_id());
-    });
-    server.Get(R"(/s/([^/]+)/?)", [this](const httplib::Request& in, httplib::Response& out) {
-      if (in.matches[1] != service.study_id()) {
-        return not_found_page(out, "no study '" + std::string(in.matches[1]) + "' here (this server runs '" + service.study_id() + "')");
-      }
-      serve_file("participant/index.html", out);
-    });
-    server.Get(R"(/admin/?)", [this](const httplib::Request&, httplib::Response& out) { serve_file("admin/index.html", out); });
-    server.Get(R"(/static/(.+))", [this](const httplib::Request& in, httplib::Response& out) {
-      serve_file(in.matches[1].str(), out);
-    });
-    server.set_exception_handler([](const httplib::Request&, httplib::Response& out, std::exception_ptr e) {
-      send(out, Api::error_response(e));
-    });
+      return file("participant/index.html");
+    }
+    if (r.path == "/admin" || r.path == "/admin/") return file("admin/index.html");
+    if (r.path.rfind("/static/", 0) == 0) return file(r.path.substr(8));
+    return Api::status_response(404);
   }
 };
 
-HttpServer::HttpServer(Service& service, HttpOptions options) : impl_(std::make_unique<Impl>(service, std::move(options))) {
-  impl_->setup();
+namespace {
+
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  Connection(HttpServer::Impl& server, tcp::socket socket, std::string client)
+      : server_(server), stream_(std::move(socket)), client_(std::move(client)) {}
+  ~Connection() {
+    if (subscription_ != 0) server_.service.events().unsubscribe(subscription_);
+    if (streaming_) --server_.event_streams;
+    server_.limits.release(client_);
+  }
+  Connection(const Connection&) = delete;
+  Connection& operator=(const Connection&) = delete;
+
+  void start() {
+    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
+  }
+
+ private:
+  using Parser = http::request_parser<http::string_body>;
+  const HttpOptions& options() const { return server_.options; }
+
+  // Keep-alive: wait (idle_timeout) for the next request's first byte, unless it is already buffered.
+  void wait_for_request() {
+    if (buffer_.size() > 0) return read_header();
+    stream_.expires_after(options().idle_timeout);
+    stream_.async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      if (ec) return self->close();  // idle too long, or the client went away
+      self->buffer_.commit(n);
+      self->read_header();
+    });
+  }
+
+  // From the first byte on, the whole request must arrive within request_timeout.
+  void read_header() {
+    stream_.expires_after(options().request_timeout);
+    parser_.emplace();
+    parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(options().max_header_bytes, UINT32_MAX)));
+    parser_->body_limit(options().max_body_bytes);
+    http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      self->on_header(ec);
+    });
+  }
+
+  void on_header(beast::error_code ec) {
+    if (ec) return refuse_read_error(ec);
+    const auto& req = parser_->get();
+    // Framing (RFC 9112 §6): one Content-Length of decimal digits, or chunked alone; anything else is 400.
+    const auto lengths = req.count(http::field::content_length);
+    if (lengths > 1) return refuse(400);
+    if (lengths == 1) {
+      const auto v = req[http::field::content_length];
+      if (v.empty() || v.find_first_not_of("0123456789") != beast::string_view::npos) return refuse(400);
+    }
+    if (req.count(http::field::transfer_encoding) > 0) {
+      if (req.count(http::field::transfer_encoding) > 1 || !beast::iequals(req[http::field::transfer_encoding], "chunked")) {
+        return refuse(400);
+      }
+    }
+    if (req.version() != 11 && req.version() != 10) return refuse(400);
+    if (const auto length = parser_->content_length(); length && *length > options().max_body_bytes) return refuse(413);
+    if (parser_->is_done()) return on_request();
+    if (beast::iequals(req[http::field::expect], "100-continue")) {
+      auto reply = std::make_shared<std::string>("HTTP/1.1 100 Continue\r\n\r\n");
+      asio::async_write(stream_, asio::buffer(*reply), [self = shared_from_this(), reply](beast::error_code e, std::size_t) {
+        if (e) return self->close();
+        self->read_body();
+      });
+      return;
+    }
+    read_body();
+  }
+
+  void read_body() {
+    http::async_read(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
+      if (ec) return self->refuse_read_error(ec);
+      self->on_request();
+    });
+  }
+
+  void refuse_read_error(beast::error_code ec) {
+    if (ec == http::error::end_of_stream || ec == asio::error::eof || ec == asio::error::connection_reset ||
+        ec == asio::error::operation_aborted) {
+      return close();
+    }
+    if (ec == beast::error::timeout) return refuse(408);
+    if (ec == http::error::header_limit) return refuse(431);
+    if (ec == http::error::body_limit) return refuse(413);
+    return refuse(400);
+  }
+
+  void on_request() {
+    stream_.expires_never();
+    auto& in = parser_->get();
+    auto request = std::make_shared<Request>();
+    request->method = std::string(in.method_string());
+    const std::string target(in.target());
+    const auto q = target.find('?');
+    request->path = url_decode(std::string_view(target).substr(0, q), false);
+    if (q != std::string::npos) {
+      std::string_view query = std::string_view(target).substr(q + 1);
+      while (!query.empty()) {
+        const auto amp = query.find('&');
+        const std::string_view pair = query.substr(0, amp);
+        const auto eq = pair.find('=');
+        if (!pair.empty()) {
+          request->query.emplace(url_decode(pair.substr(0, eq), true),
+                                 eq == std::string_view::npos ? "" : url_decode(pair.substr(eq + 1), true));
+        }
+        if (amp == std::string_view::npos) break;
+        query.remove_prefix(amp + 1);
+      }
+    }
+    request->authorization = std::string(in[http::field::authorization]);
+    request->content_type = std::string(in[http::field::content_type]);
+    request->client = client_;
+    request->body = std::move(in.body());
+    keep_alive_ = in.keep_alive();
+    head_ = in.method() == http::verb::head;
+    if (request->method == "GET" && request->path == "/api/admin/events") {
+      return start_event_stream(*request, std::string(in["Last-Event-ID"]));
+    }
+
+    // The call runs on a service thread; its response is written back on this connection's strand.
+    asio::post(server_.workers, [self = shared_from_this(), request] {
+      Response response = self->server_.respond(*request);
+      asio::post(self->stream_.get_executor(), [self, response = std::move(response)]() mutable {
+        self->write(std::move(response), self->keep_alive_);
+      });
+    });
+  }
+
+  static void add_headers(http::response<http::string_body>& res, const Response& r) {
+    for (const auto& [k, v] : security_headers()) res.set(k, v);
+    for (const auto& [k, v] : r.headers) res.set(k, v);
+  }
+
+  void write(Response r, bool keep_alive) {
+    auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), 11);
+    add_headers(*res, r);
+    res->set(http::field::content_type, r.content_type);
+    res->keep_alive(keep_alive);
+    res->body() = std::move(r.body);
+    res->prepare_payload();
+    if (head_) res->body().clear();  // the headers of the GET, without its body
+    stream_.expires_after(options().write_timeout);
+    http::async_write(stream_, *res, [self = shared_from_this(), res, keep_alive](beast::error_code ec, std::size_t) {
+      if (ec) return self->close();
+      if (!keep_alive) return self->finish();
+      self->wait_for_request();
+    });
+  }
+
+  // A request the transport refuses itself (limits, framing, timeouts): its JSON error, then the connection
+  // is closed (what else the client sent is not read as a request).
+  void refuse(int status) {
+    head_ = false;
+    write(Api::status_response(status), false);
+  }
+
+  // Half-close, then read and drop what the client still sends for a moment, so that it reads the response
+  // before the socket is closed (closing with unread bytes would reset the connection and lose it).
+  void finish() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
+    stream_.expires_after(std::chrono::seconds(1));
+    drain();
+  }
+  void drain() {
+    stream_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+      self->drained_ += n;
+      if (ec || self->drained_ > (std::size_t{64} << 20)) return self->close();
+      self->drain();
+    });
+  }
+
+  void close() {
+    beast::error_code ignored;
+    stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
+    stream_.socket().close(ignored);
+  }
+
+  // ---- the admin event stream (server-sent events, chunked) ----
+
+  // `last_event_id`: the EventSource's reconnection header; the stream resumes after that event.
+  void start_event_stream(const Request& request, const std::string& last_event_id) {
+    if (auto denied = server_.api.authorize_admin(request)) return write(std::move(*denied), false);
+    if (server_.event_streams.fetch_add(1) >= options().max_event_streams) {
+      --server_.event_streams;
+      return write(Api::status_response(503), false);
+    }
+    streaming_ = true;
+    cursor_ = server_.service.events().head();
+    if (!last_event_id.empty() && last_event_id.size() <= 19 &&
+        last_event_id.find_first_not_of("0123456789") == std::string::npos) {
+      cursor_ = std::min<std::uint64_t>(std::stoull(last_event_id), cursor_);
+    }
+    std::string head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
+                       "X-Accel-Buffering: no\r\nTransfer-Encoding: chunked\r\n";
+    for (const auto& [k, v] : security_headers()) head += k + ": " + v + "\r\n";
+    head += "\r\n";
+    pending_ = head + chunk("retry: 3000\n: connected to " + server_.service.study_id() + "\n\n");
+    std::weak_ptr<Connection> weak = shared_from_this();
+    subscription_ = server_.service.events().subscribe([weak] {
+      if (auto self = weak.lock()) {
+        asio::post(self->stream_.get_executor(), [self] { self->pump(false); });
+      }
+    });
+    keep_alive_timer_.emplace(stream_.get_executor());
+    tick();
+    flush();
+  }
+
+  static std::string chunk(const std::string& data) {
+    std::ostringstream out;
+    out << std::hex << data.size() << "\r\n" << data << "\r\n";
+    return out.str();
+  }
+
+  void tick() {
+    keep_alive_timer_->expires_after(std::chrono::seconds(15));
+    keep_alive_timer_->async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec || self->ended_) return;
+      self->pump(true);
+      self->tick();
+    });
+  }
+
+  void pump(bool keep_alive_comment) {
+    if (ended_) return;
+    const auto events = server_.service.events().take(cursor_);
+    if (!events) {  // shutting down: end the stream
+      ended_ = true;
+      pending_ += "0\r\n\r\n";
+    } else {
+      std::string text;
+      for (const auto& e : *events) text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
+      if (text.empty() && keep_alive_comment) text = ": keep-alive\n\n";
+      if (!text.empty()) pending_ += chunk(text);
+    }
+    flush();
+  }
+
+  void flush() {
+    if (writing_ || pending_.empty()) return;
+    writing_ = true;
+    auto data = std::make_shared<std::string>(std::move(pending_));
+    pending_.clear();
+    stream_.expires_after(options().write_timeout);
+    asio::async_write(stream_, asio::buffer(*data), [self = shared_from_this(), data](beast::error_code ec, std::size_t) {
+      self->writing_ = false;
+      if (ec) {
+        self->ended_ = true;
+        if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
+        return self->close();
+      }
+      if (self->ended_ && self->pending_.empty()) {
+        if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
+        return self->finish();
+      }
+      self->flush();
+    });
+  }
+
+  HttpServer::Impl& server_;
+  beast::tcp_stream stream_;
+  std::string client_;
+  beast::flat_buffer buffer_;
+  std::optional<Parser> parser_;
+  bool keep_alive_ = false, head_ = false;
+  std::array<char, 8192> scratch_{};
+  std::size_t drained_ = 0;
+  // event stream
+  bool streaming_ = false, writing_ = false, ended_ = false;
+  std::uint64_t cursor_ = 0, subscription_ = 0;
+  std::string pending_;
+  std::optional<asio::steady_timer> keep_alive_timer_;
+};
+
+}  // namespace
+
+void HttpServer::Impl::accept() {
+  acceptor.async_accept(asio::make_strand(ioc), [this](beast::error_code ec, tcp::socket socket) {
+    if (ec) {
+      if (ec == asio::error::operation_aborted || stopped) return;
+      // EMFILE and the like: try again shortly rather than spin.
+      auto timer = std::make_shared<asio::steady_timer>(ioc, std::chrono::milliseconds(50));
+      timer->async_wait([this, timer](beast::error_code) { if (!stopped) accept(); });
+      return;
+    }
+    beast::error_code e;
+    const auto remote = socket.remote_endpoint(e);
+    const std::string client = e ? std::string("?") : remote.address().to_string();
+    if (limits.acquire(client)) {
+      socket.set_option(tcp::no_delay(true), e);
+      std::make_shared<Connection>(*this, std::move(socket), client)->start();
+    } else {
+      // Refused at once, never queued: one write that does not wait, then closed.
+      static const std::string busy = canned(503);
+      socket.non_blocking(true, e);
+      socket.write_some(asio::buffer(busy), e);
+      socket.shutdown(tcp::socket::shutdown_both, e);
+      socket.close(e);
+    }
+    accept();
+  });
 }
+
+HttpServer::HttpServer(Service& service, HttpOptions options) : impl_(std::make_unique<Impl>(service, std::move(options))) {}
 
 HttpServer::~HttpServer() {
   stop();
   if (impl_->thread.joinable()) impl_->thread.join();
+  impl_->workers.join();
 }
 
 int HttpServer::bind() {
   if (impl_->port >= 0) return impl_->port;
   const auto& o = impl_->options;
-  if (o.port == 0) {
-    impl_->port = impl_->server.bind_to_any_port(o.host);
-  } else if (impl_->server.bind_to_port(o.host, o.port)) {
-    impl_->port = o.port;
+  const auto fail = [&](const std::string& why) {
+    return Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) + " (" + why + ")", 74);
+  };
+  beast::error_code ec;
+  const auto address = asio::ip::make_address(o.host, ec);
+  if (ec) throw fail("not an IP address of this machine");
+  const tcp::endpoint endpoint(address, static_cast<unsigned short>(o.port));
+  auto& a = impl_->acceptor;
+  a.open(endpoint.protocol(), ec);
+  if (!ec) a.set_option(asio::socket_base::reuse_address(true), ec);
+  if (!ec) a.bind(endpoint, ec);
+  if (!ec) a.listen(4096, ec);
+  if (ec) {
+    a.close(ec);
+    throw fail("in use, or not an address of this machine");
   }
-  if (impl_->port > 0 && impl_->listen_socket >= 0) ::listen(impl_->listen_socket, 4096);
-  if (impl_->port <= 0) {
-    impl_->port = -1;
-    throw Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) + " (in use, or not an address of this machine)", 74);
-  }
+  impl_->port = a.local_endpoint().port();
   return impl_->port;
 }
 
 void HttpServer::run() {
   bind();
-  impl_->listen();
+  const int extra = impl_->io_thread_count() - 1;
+  {
+    std::lock_guard lock(impl_->run_mutex);
+    if (impl_->stopped) return;
+    impl_->accept();
+  }
+  std::vector<std::thread> loops;
+  for (int i = 0; i < extra; ++i) loops.emplace_back([this] { impl_->ioc.run(); });
+  impl_->ioc.run();
+  for (auto& t : loops) t.join();
 }
 
 void HttpServer::start() {
-  bind();  // listening from here on: connections wait in the backlog until the accept loop runs
-  impl_->thread = std::thread([this] { impl_->listen(); });
+  bind();  // listening from here on: connections wait in the backlog until the event loop runs
+  impl_->thread = std::thread([this] { run(); });
 }
 
 void HttpServer::stop() {
+  std::lock_guard lock(impl_->run_mutex);
   if (impl_->stopped.exchange(true)) return;
   impl_->service.events().close();
-  // httplib's stop() does nothing before its accept loop runs: wait for it (or for listen() to give up).
-  if (impl_->listening) {
-    while (!impl_->server.is_running() && !impl_->returned) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  }
-  impl_->server.stop();
+  asio::post(impl_->ioc, [this] {
+    beast::error_code ec;
+    impl_->acceptor.close(ec);
+  });
+  // The event streams end with their last chunk; everything else is dropped when the loops stop.
+  auto timer = std::make_shared<asio::steady_timer>(impl_->ioc, std::chrono::milliseconds(50));
+  timer->async_wait([this, timer](beast::error_code) { impl_->ioc.stop(); });
 }
 
 int HttpServer::port() const { return impl_->port; }
+
+std::size_t HttpServer::connections() const { return impl_->limits.total(); }
 
 }  // namespace tava::server

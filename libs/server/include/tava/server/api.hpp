@@ -30,9 +30,13 @@ struct Response {
   std::map<std::string, std::string> headers;
 };
 
+struct ApiLimits {
+  int max_json_depth = 32;  // nesting of arrays and objects in a body (400 beyond, checked before parsing)
+};
+
 class Api {
  public:
-  explicit Api(Service& service) : service_(service) {}
+  explicit Api(Service& service, ApiLimits limits = {}) : service_(service), limits_(limits) {}
   // Any /api/... request (except the event stream). Never throws.
   [[nodiscard]] Response handle(const Request& request) const;
   // The event stream's authorization: an error response, or none when the admin token is right.
@@ -40,12 +44,23 @@ class Api {
   // The error of the current exception as a response (the one place errors map to HTTP status).
   [[nodiscard]] static Response error_response(std::exception_ptr error);
   // The error response for a status the transport decided on its own (413 body too large, 400 malformed
-  // request line or headers, 404 no route, 431, …), in the same JSON form.
+  // request line or headers, 404 no route, 408, 431, …), in the same JSON form.
   [[nodiscard]] static Response status_response(int status);
 
  private:
   Service& service_;
+  ApiLimits limits_;
 };
+
+// A request body as a JSON object, strictly: at most `max_depth` levels of nesting (checked on the bytes,
+// before any parsing), no duplicate keys, nothing after the value (not even a NUL). Throws InvalidInput.
+// An empty body is the empty object.
+Json parse_strict_body(const std::string& text, int max_depth);
+
+// A value for an error message: at most `max` bytes of its JSON text, or of the text with bytes outside
+// printable ASCII as \xNN (a longer one ends in "…"), so a message never echoes an unbounded value.
+std::string brief(const Json& value, std::size_t max = 40);
+std::string brief(const std::string& text, std::size_t max = 40);
 
 // The token of "Authorization: Bearer <token>", or of ?token= when `query_allowed` (admin GETs: EventSource and
 // download links cannot set headers). Empty when there is none.

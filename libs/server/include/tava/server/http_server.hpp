@@ -1,9 +1,15 @@
-// The transport: an HTTP server (cpp-httplib, included only by http_server.cpp) that hands /api/ requests to
-// the api layer, streams the admin events (server-sent events), and serves the static testbed from a web
-// folder: /s/<study> → participant/index.html, /admin → admin/index.html, /static/<path> → <path> (never
-// outside the web folder).
+// The transport: an event-driven HTTP/1.1 server (Boost.Beast on Asio, included only by http_server.cpp) that
+// hands /api/ requests to the api layer, streams the admin events (server-sent events), and serves the static
+// testbed from a web folder: /s/<study> → participant/index.html, /admin → admin/index.html,
+// /static/<folder>/<file> → the page files (participant/, admin/, common/, vendor/ only; never outside).
+//
+// Connections are read and written by a few event-loop threads that never block; an idle or slow connection
+// holds no thread and costs no CPU. The API calls (which may wait for the database) run on a separate pool of
+// service threads. Every limit below is enforced on the bytes as they arrive, whatever the framing, and the
+// transport's refusals get the api layer's JSON error body (Api::status_response).
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <memory>
 #include <string>
@@ -16,9 +22,18 @@ struct HttpOptions {
   std::string host = "127.0.0.1";
   int port = 8080;          // 0: any free port (see HttpServer::port())
   std::string web_root = "web";
-  int threads = 32;         // worker threads kept; each open connection (and event stream) holds one
-  int max_threads = 2048;   // more are started while all are busy, up to this many (idle ones end)
-  std::size_t max_body_bytes = 1u << 20;  // larger request bodies are refused with 413 before being read
+  int threads = 32;         // service threads: the API calls run here (a call may wait for the disk)
+  int io_threads = 0;       // event-loop threads (0: one per core, at most 4)
+
+  std::size_t max_connections = 10000;           // open connections in all (also capped by the fd limit)
+  std::size_t max_connections_per_client = 256;  // open connections from one client address
+  std::size_t max_header_bytes = 16 * 1024;      // request line + headers: 431 beyond
+  std::size_t max_body_bytes = 1u << 20;         // body, whatever the framing: 413 beyond
+  int max_json_depth = 32;                       // nesting of a JSON body: 400 beyond (checked before parsing)
+  std::chrono::milliseconds request_timeout{10'000};  // first byte to last byte of a request: 408 and closed
+  std::chrono::milliseconds idle_timeout{30'000};     // a keep-alive connection with no request is closed
+  std::chrono::milliseconds write_timeout{30'000};    // a client that does not take a response is closed
+  std::size_t max_event_streams = 32;                 // admin event streams open at once: 503 beyond
 };
 
 class HttpServer {
@@ -37,9 +52,12 @@ class HttpServer {
   // Thread-safe and idempotent: ends the event streams, stops accepting, lets run() return.
   void stop();
   [[nodiscard]] int port() const;
+  // Connections open now (for tests and the admin page).
+  [[nodiscard]] std::size_t connections() const;
+
+  struct Impl;  // http_server.cpp only
 
  private:
-  struct Impl;
   std::unique_ptr<Impl> impl_;
 };
 

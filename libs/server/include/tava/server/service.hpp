@@ -10,7 +10,6 @@
 #pragma once
 
 #include <chrono>
-#include <condition_variable>
 #include <cstdint>
 #include <deque>
 #include <functional>
@@ -55,7 +54,8 @@ class ServiceError : public Error {
   Problem problem_;
 };
 
-// Server-sent events for the admin dashboard: a bounded log of events with sequence numbers.
+// Server-sent events for the admin dashboard: a bounded log of events with sequence numbers. Readers never
+// block: they subscribe a callback that is called after every publish (and at close), then take() what is new.
 class EventHub {
  public:
   struct Event {
@@ -63,17 +63,22 @@ class EventHub {
     std::string name, data;  // data: one line of JSON
   };
   void publish(const std::string& name, const std::string& data);
-  // Events after `cursor` (advanced); waits up to `timeout` when there are none. Empty optional once closed.
-  std::optional<std::vector<Event>> wait(std::uint64_t& cursor, std::chrono::milliseconds timeout);
+  // Events after `cursor` (advanced to the newest); empty optional once closed.
+  std::optional<std::vector<Event>> take(std::uint64_t& cursor);
   [[nodiscard]] std::uint64_t head();
-  void close();  // wakes every waiter (shutdown)
+  // `notify` is called, without the hub's lock, after each publish and at close, until unsubscribe(id).
+  std::uint64_t subscribe(std::function<void()> notify);
+  void unsubscribe(std::uint64_t id);
+  void close();  // notifies every subscriber; take() is empty from then on (shutdown)
 
  private:
+  void notify_all();
   std::mutex mutex_;
-  std::condition_variable cv_;
   std::deque<Event> events_;
   std::uint64_t next_ = 1;
   bool closed_ = false;
+  std::uint64_t next_subscriber_ = 1;
+  std::map<std::uint64_t, std::shared_ptr<std::function<void()>>> subscribers_;
 };
 
 // ---- decoded inputs -------------------------------------------------------------------------------------
