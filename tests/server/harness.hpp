@@ -78,7 +78,9 @@ struct Server {
   std::unique_ptr<tava::server::HttpClient> client;
   std::string last_report_header;  // the header of missions.csv the last report was given
 
-  explicit Server(const TempDir& dir, const tava::study::Study& study = short_study()) {
+  // `transport`: the HTTP limits (its host, port and web root are the test's).
+  explicit Server(const TempDir& dir, const tava::study::Study& study = short_study(),
+                  tava::server::HttpOptions transport = {.threads = 8}) {
     store = tava::store::open_store(dir.db());
     tava::server::ServiceOptions options;
     options.admin_token = kAdmin;
@@ -89,7 +91,10 @@ struct Server {
              " files</html>";
     };
     service = std::make_unique<tava::server::Service>(study, *store, options);
-    http = std::make_unique<tava::server::HttpServer>(*service, tava::server::HttpOptions{"127.0.0.1", 0, dir.web(), 8});
+    transport.host = "127.0.0.1";
+    transport.port = 0;
+    transport.web_root = dir.web();
+    http = std::make_unique<tava::server::HttpServer>(*service, transport);
     http->start();
     client = std::make_unique<tava::server::HttpClient>(url(), 60.0);
   }

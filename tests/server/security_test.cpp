@@ -230,12 +230,11 @@ TEST(Security, OversizedAndMalformedRequestsAreRefused) {
   EXPECT_EQ(header_of(r1, "Cache-Control"), "no-store");
   // A Content-Length far beyond the limit with no body at all: refused at once, nothing read.
   EXPECT_EQ(raw_status(raw_http(port, head + "Content-Length: 99999999999\r\n\r\n")), 413);
-  // Chunked: the body grows past the limit (refused: 413 or 400, never read whole).
+  // Chunked: the body grows past the limit (refused with 413 as soon as it does, never read whole).
   std::string chunked = head + "Transfer-Encoding: chunked\r\n\r\n";
   for (int i = 0; i < 18; ++i) chunked += "10000\r\n" + std::string(0x10000, ' ') + "\r\n";
   chunked += "0\r\n\r\n";
-  const int refused = raw_status(raw_http(port, chunked));
-  EXPECT_TRUE(refused == 413 || refused == 400) << refused;
+  EXPECT_EQ(raw_status(raw_http(port, chunked)), 413);
   // A valid body just under the limit but padded with spaces is fine JSON: accepted.
   const std::string padded = "{\"accept\": true" + std::string((1u << 20) - 100, ' ') + "}";
   EXPECT_EQ(raw_status(raw_http(port, head + "Content-Length: " + std::to_string(padded.size()) + "\r\n\r\n" + padded)), 200);
@@ -272,8 +271,8 @@ TEST(Security, StaticFilesCannotEscapeTheWebRoot) {
   TempDir dir;
   fs::create_directories(dir.path / "outside");
   std::ofstream(dir.path / "outside" / "other.txt") << "TOP-SECRET too";
-  fs::create_symlink(dir.path / "secret.txt", dir.path / "web" / "link.txt");
-  fs::create_directory_symlink(dir.path / "outside", dir.path / "web" / "linkdir");
+  fs::create_symlink(dir.path / "secret.txt", dir.path / "web" / "participant" / "link.txt");
+  fs::create_directory_symlink(dir.path / "outside", dir.path / "web" / "participant" / "linkdir");
   Server s(dir);
   const int port = s.http->port();
   ASSERT_EQ(raw_status(raw_get(port, "/static/participant/app.js")), 200);
@@ -296,8 +295,8 @@ TEST(Security, StaticFilesCannotEscapeTheWebRoot) {
       "/static/%2fetc%2fpasswd",
       "/static/%2F..%2F..%2Fsecret.txt",
       "/static/" + dir.path.string() + "/secret.txt",
-      "/static/link.txt",
-      "/static/linkdir/other.txt",
+      "/static/participant/link.txt",
+      "/static/participant/linkdir/other.txt",
       "/static/participant/app.js%00/../../secret.txt",
       "/static/%c0%ae%c0%ae/secret.txt",
       "/static/%u002e%u002e/secret.txt",

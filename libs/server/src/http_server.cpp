@@ -254,7 +254,7 @@ namespace {
 class Connection : public std::enable_shared_from_this<Connection> {
  public:
   Connection(HttpServer::Impl& server, tcp::socket socket, std::string client)
-      : server_(server), stream_(std::move(socket)), client_(std::move(client)) {}
+      : server_(server), stream_(std::move(socket)), deadline_(stream_.get_executor()), client_(std::move(client)) {}
   ~Connection() {
     if (subscription_ != 0) server_.service.events().unsubscribe(subscription_);
     if (streaming_) --server_.event_streams;
@@ -282,12 +282,23 @@ class Connection : public std::enable_shared_from_this<Connection> {
     });
   }
 
-  // From the first byte on, the whole request must arrive within request_timeout.
+  // From the first byte on, the whole request must arrive within request_timeout. The deadline has its own
+  // timer (the stream's own timeout would close the socket, and the client would not learn why): when it
+  // fires, the pending read is cancelled and the client is answered 408.
   void read_header() {
-    stream_.expires_after(options().request_timeout);
+    stream_.expires_never();
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(options().max_header_bytes, UINT32_MAX)));
     parser_->body_limit(options().max_body_bytes);
+    reading_ = true;
+    timed_out_ = false;
+    deadline_.expires_after(options().request_timeout);
+    deadline_.async_wait([self = shared_from_this()](beast::error_code ec) {
+      if (ec || !self->reading_) return;
+      self->timed_out_ = true;
+      beast::error_code ignored;
+      self->stream_.socket().cancel(ignored);
+    });
     http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
       self->on_header(ec);
     });
@@ -330,18 +341,25 @@ class Connection : public std::enable_shared_from_this<Connection> {
   }
 
   void refuse_read_error(beast::error_code ec) {
+    end_reading();
+    if (timed_out_) return refuse(408);
     if (ec == http::error::end_of_stream || ec == asio::error::eof || ec == asio::error::connection_reset ||
         ec == asio::error::operation_aborted) {
       return close();
     }
-    if (ec == beast::error::timeout) return refuse(408);
     if (ec == http::error::header_limit) return refuse(431);
     if (ec == http::error::body_limit) return refuse(413);
     return refuse(400);
   }
 
+  void end_reading() {
+    reading_ = false;
+    deadline_.cancel();
+  }
+
   void on_request() {
-    stream_.expires_never();
+    end_reading();
+    if (timed_out_) return refuse(408);
     auto& in = parser_->get();
     auto request = std::make_shared<Request>();
     request->method = std::string(in.method_string());
@@ -405,12 +423,13 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // A request the transport refuses itself (limits, framing, timeouts): its JSON error, then the connection
   // is closed (what else the client sent is not read as a request).
   void refuse(int status) {
+    end_reading();
     head_ = false;
     write(Api::status_response(status), false);
   }
 
-  // Half-close, then read and drop what the client still sends for a moment, so that it reads the response
-  // before the socket is closed (closing with unread bytes would reset the connection and lose it).
+  // Half-close, then read and drop what the client still sends for a moment (at most 1 s and 256 KiB), so
+  // that it reads the response before the socket is closed (closing with unread bytes resets the connection).
   void finish() {
     beast::error_code ignored;
     stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
@@ -420,7 +439,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   void drain() {
     stream_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
       self->drained_ += n;
-      if (ec || self->drained_ > (std::size_t{64} << 20)) return self->close();
+      if (ec || self->drained_ > (std::size_t{256} << 10)) return self->close();
       self->drain();
     });
   }
@@ -515,6 +534,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   HttpServer::Impl& server_;
   beast::tcp_stream stream_;
+  asio::steady_timer deadline_;  // of the request being read
+  bool reading_ = false, timed_out_ = false;
   std::string client_;
   beast::flat_buffer buffer_;
   std::optional<Parser> parser_;
