@@ -49,6 +49,54 @@ std::string report_html(const std::string& data_dir) {
   return html.str();
 }
 
+// The transport's limits (HttpOptions), each an option with the safe default of http_server.hpp.
+struct TransportOptions {
+  server::HttpOptions d;  // the defaults
+  std::string threads = std::to_string(d.threads), max_connections = std::to_string(d.max_connections),
+              per_client = std::to_string(d.max_connections_per_client), header = std::to_string(d.max_header_bytes),
+              body = std::to_string(d.max_body_bytes), depth = std::to_string(d.max_json_depth),
+              request = seconds(d.request_timeout), idle = seconds(d.idle_timeout), write = seconds(d.write_timeout);
+
+  static std::string seconds(std::chrono::milliseconds ms) {
+    std::ostringstream out;
+    out << static_cast<double>(ms.count()) / 1000.0;
+    return out.str();
+  }
+  static std::chrono::milliseconds parse_seconds(const std::string& option, const std::string& text) {
+    return std::chrono::milliseconds(static_cast<long>(parse_number(option, text, 0.1, 3600.0) * 1000.0 + 0.5));
+  }
+
+  void add_to(CLI::App* cmd) {
+    const auto group = "Limits (each request and connection; docs/api.md)";
+    cmd->add_option("--threads", threads, "service threads: API calls at once (each may wait for the disk)")->capture_default_str()->group(group);
+    cmd->add_option("--max-connections", max_connections, "open connections in all; more are refused at once with 503")->capture_default_str()->group(group);
+    cmd->add_option("--max-connections-per-client", per_client, "open connections from one client address; more are refused at once with 503")->capture_default_str()->group(group);
+    cmd->add_option("--max-header-bytes", header, "request line + headers; larger: 431")->capture_default_str()->group(group);
+    cmd->add_option("--max-body-bytes", body, "request body, chunked or not; larger: 413")->capture_default_str()->group(group);
+    cmd->add_option("--max-json-depth", depth, "nesting of arrays/objects in a JSON body; deeper: 400")->capture_default_str()->group(group);
+    cmd->add_option("--request-timeout", request, "seconds from a request's first byte to its last; slower: 408, closed")->capture_default_str()->group(group);
+    cmd->add_option("--idle-timeout", idle, "seconds a keep-alive connection may wait for its next request")->capture_default_str()->group(group);
+    cmd->add_option("--write-timeout", write, "seconds a client has to take a response")->capture_default_str()->group(group);
+  }
+
+  server::HttpOptions parse(const std::string& host, int port, const std::string& web) const {
+    server::HttpOptions o;
+    o.host = host;
+    o.port = port;
+    o.web_root = web;
+    o.threads = static_cast<int>(parse_integer("--threads", threads, 1, 1024));
+    o.max_connections = static_cast<std::size_t>(parse_integer("--max-connections", max_connections, 1, 1'000'000));
+    o.max_connections_per_client = static_cast<std::size_t>(parse_integer("--max-connections-per-client", per_client, 1, 1'000'000));
+    o.max_header_bytes = static_cast<std::size_t>(parse_integer("--max-header-bytes", header, 1024, 1 << 20));
+    o.max_body_bytes = static_cast<std::size_t>(parse_integer("--max-body-bytes", body, 1024, 1L << 30));
+    o.max_json_depth = static_cast<int>(parse_integer("--max-json-depth", depth, 2, 1000));
+    o.request_timeout = parse_seconds("--request-timeout", request);
+    o.idle_timeout = parse_seconds("--idle-timeout", idle);
+    o.write_timeout = parse_seconds("--write-timeout", write);
+    return o;
+  }
+};
+
 }  // namespace
 
 void add_serve_command(CLI::App& app) {
@@ -63,9 +111,12 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--port", opt->port, "TCP port (0: any free port)")->capture_default_str();
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token, "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
-  cmd->callback([opt] {
+  auto transport = std::make_shared<TransportOptions>();
+  transport->add_to(cmd);
+  cmd->callback([opt, transport] {
     const study::Study st = study::load_study(opt->study);
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
+    const server::HttpOptions http_options = transport->parse(opt->host, port, opt->web);
     std::string admin = opt->admin_token;
     if (admin.empty()) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
@@ -87,7 +138,7 @@ void add_serve_command(CLI::App& app) {
     options.admin_token = admin;
     options.report = report_html;
     server::Service service(st, *store, std::move(options));
-    server::HttpServer http(service, {opt->host, port, opt->web, 32});
+    server::HttpServer http(service, http_options);
 
     // SIGINT/SIGTERM are taken by one thread that stops the server; every other thread blocks them.
     sigset_t signals;
@@ -116,6 +167,11 @@ void add_serve_command(CLI::App& app) {
               << "  pilot run:      " << base << "/s/" << st.name << "?pilot=1\n"
               << "admin link:       " << base << "/admin?token=" << service.admin_token() << "\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md)\n"
+              << "limits:           " << http_options.max_connections << " connections ("
+              << http_options.max_connections_per_client << " per client address), headers "
+              << http_options.max_header_bytes << " B, bodies " << http_options.max_body_bytes << " B, JSON depth "
+              << http_options.max_json_depth << ", a request within " << TransportOptions::seconds(http_options.request_timeout)
+              << " s (see --help)\n"
               << "Ctrl-C stops the server; every answer is already on disk.\n"
               << std::flush;
     http.run();
