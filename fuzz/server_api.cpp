@@ -4,7 +4,7 @@
 // response body is JSON (or a CSV/HTML download with status 200) and its status is one the API documents.
 //
 // An input is a sequence of requests separated by a line "---". A request is "METHOD /path?k=v&k2=v2", then
-// optional header lines "Authorization: ..." and then, after an empty line, the body. "$ADMIN" is replaced by the
+// optional header lines "Authorization: ..." / "Content-Type: ..." (default application/json) and then, after an empty line, the body. "$ADMIN" is replaced by the
 // admin token, "$TOKEN" / "$ID" by the last "token" / "id", "participant" or "agent_id" of a JSON response, so that the seeds
 // (corpus/server_api/) walk a participant through the study and an agent through the agent API.
 #include <cstddef>
@@ -63,7 +63,9 @@ tava::server::Request decode(std::string text, const std::string& token, const s
     line_end = next;
     if (line.empty()) break;
     if (line.rfind("Authorization: ", 0) == 0) r.authorization = line.substr(15);
+    if (line.rfind("Content-Type: ", 0) == 0) r.content_type = line.substr(14);
   }
+  if (r.content_type.empty()) r.content_type = "application/json";  // unless a seed says otherwise
   if (line_end != std::string::npos) r.body = text.substr(line_end + 1);
   return r;
 }
@@ -95,7 +97,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   tava::server::Service service(study, *store, options);
   const tava::server::Api api(service);
 
-  static const std::set<int> documented{200, 201, 400, 401, 403, 404, 405, 409, 422, 500, 503};
+  static const std::set<int> documented{200, 201, 400, 401, 403, 404, 405, 409, 415, 422, 500, 503};
   const std::string input(reinterpret_cast<const char*>(data), size);
   std::string token, id;
   std::size_t start = 0;

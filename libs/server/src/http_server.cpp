@@ -412,7 +412,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
     res->body() = std::move(r.body);
     res->prepare_payload();
     if (head_) res->body().clear();  // the headers of the GET, without its body
-    stream_.expires_after(options().write_timeout);
+    // A large download (a CSV export) may take longer: 1 ms more per 64 bytes (the client takes ≥ 64 KB/s).
+    stream_.expires_after(options().write_timeout + std::chrono::milliseconds(res->body().size() / 64));
     http::async_write(stream_, *res, [self = shared_from_this(), res, keep_alive](beast::error_code ec, std::size_t) {
       if (ec) return self->close();
       if (!keep_alive) return self->finish();
