@@ -5,12 +5,13 @@ set -euo pipefail
 packages=(
   g++ cmake ninja-build make pkg-config
   libgtest-dev libgmock-dev libbenchmark-dev
-  libboost-dev          # Boost.Math: digamma, trigamma, lgamma (header-only)
+  libboost-dev          # Boost.Math (digamma, trigamma, lgamma), Boost.Beast/Asio (the server's transport); header-only
   libnlopt-cxx-dev      # bounded optimizer for the trust-parameter fit
   nlohmann-json3-dev    # JSON output and prior files
   libcli11-dev          # command-line parsing
   libtomlplusplus-dev   # study files
-  libcpp-httplib-dev    # experiment server (tava serve): HTTP, server-sent events
+  libcpp-httplib-dev    # the load tester's HTTP client (tava loadtest)
+  libssl-dev openssl    # tava serve over HTTPS (Boost.Asio SSL over OpenSSL); the tests make their certificates
   libsqlite3-dev        # experiment server: the embedded database (WAL)
   libpqxx-dev           # experiment server: the PostgreSQL store (several tava serve on one database)
   postgresql            # PostgreSQL 15 server: .ci/run starts one for the PostgreSQL store and server tests

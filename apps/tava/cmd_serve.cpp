@@ -56,6 +56,8 @@ struct TransportOptions {
               per_client = std::to_string(d.max_connections_per_client), header = std::to_string(d.max_header_bytes),
               body = std::to_string(d.max_body_bytes), depth = std::to_string(d.max_json_depth),
               request = seconds(d.request_timeout), idle = seconds(d.idle_timeout), write = seconds(d.write_timeout);
+  std::string tls_cert, tls_key, access_log, public_url;
+  std::vector<std::string> trusted_proxies;
 
   static std::string seconds(std::chrono::milliseconds ms) {
     std::ostringstream out;
@@ -67,6 +69,15 @@ struct TransportOptions {
   }
 
   void add_to(CLI::App* cmd) {
+    const auto online = "Online (HTTPS, reverse proxy; docs/deploy.md)";
+    cmd->add_option("--tls-cert", tls_cert, "HTTPS: the certificate chain (PEM file); with --tls-key")->group(online);
+    cmd->add_option("--tls-key", tls_key, "HTTPS: the certificate's private key (PEM file)")->group(online);
+    cmd->add_option("--trusted-proxy", trusted_proxies,
+                    "ADDR[,ADDR]: reverse proxies whose Forwarded / X-Forwarded-For names the client (ignored from anyone else)")
+        ->delimiter(',')
+        ->group(online);
+    cmd->add_option("--public-url", public_url, "the address participants use (e.g. https://study.example.org): the printed links")->group(online);
+    cmd->add_option("--access-log", access_log, "a file: one JSON line per request (client address, method, path without query, status, ms)")->group(online);
     const auto group = "Limits (each request and connection; docs/api.md)";
     cmd->add_option("--threads", threads, "service threads: API calls at once (each may wait for the disk)")->capture_default_str()->group(group);
     cmd->add_option("--max-connections", max_connections, "open connections in all; more are refused at once with 503")->capture_default_str()->group(group);
@@ -93,7 +104,25 @@ struct TransportOptions {
     o.request_timeout = parse_seconds("--request-timeout", request);
     o.idle_timeout = parse_seconds("--idle-timeout", idle);
     o.write_timeout = parse_seconds("--write-timeout", write);
+    o.tls_cert = tls_cert;
+    o.tls_key = tls_key;
+    o.trusted_proxies = trusted_proxies;
+    o.access_log = access_log;
     return o;
+  }
+
+  // The base of the printed links: --public-url, else the address listened on.
+  std::string base_url(const std::string& host, int port) const {
+    if (!public_url.empty()) {
+      std::string u = public_url;
+      while (!u.empty() && u.back() == '/') u.pop_back();
+      if (u.rfind("http://", 0) != 0 && u.rfind("https://", 0) != 0) {
+        throw InvalidInput("--public-url: '" + public_url + "' must start with https:// or http://");
+      }
+      return u;
+    }
+    const std::string shown = host == "0.0.0.0" ? std::string("127.0.0.1") : host == "::" ? std::string("[::1]") : host;
+    return std::string(tls_cert.empty() ? "http://" : "https://") + shown + ":" + std::to_string(port);
   }
 };
 
@@ -114,9 +143,17 @@ void add_serve_command(CLI::App& app) {
   auto transport = std::make_shared<TransportOptions>();
   transport->add_to(cmd);
   cmd->callback([opt, transport] {
+    // SIGINT/SIGTERM are taken by one thread that stops the server; every other thread (the store's, the
+    // server's, started below) inherits this mask and blocks them.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGINT);
+    sigaddset(&signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     const study::Study st = study::load_study(opt->study);
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
     const server::HttpOptions http_options = transport->parse(opt->host, port, opt->web);
+    (void)transport->base_url(opt->host, port);  // --public-url checked before anything starts
     std::string admin = opt->admin_token;
     if (admin.empty()) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
@@ -140,12 +177,6 @@ void add_serve_command(CLI::App& app) {
     server::Service service(st, *store, std::move(options));
     server::HttpServer http(service, http_options);
 
-    // SIGINT/SIGTERM are taken by one thread that stops the server; every other thread blocks them.
-    sigset_t signals;
-    sigemptyset(&signals);
-    sigaddset(&signals, SIGINT);
-    sigaddset(&signals, SIGTERM);
-    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
     const int bound = http.bind();
     std::thread waiter([&] {
       int sig = 0;
@@ -154,7 +185,7 @@ void add_serve_command(CLI::App& app) {
       http.stop();
     });
 
-    const std::string base = "http://" + (opt->host == "0.0.0.0" ? std::string("127.0.0.1") : opt->host) + ":" + std::to_string(bound);
+    const std::string base = transport->base_url(opt->host, bound);
     if (!fs::exists(fs::path(opt->web) / "participant" / "index.html")) {
       std::cout << "note: " << (fs::path(opt->web) / "participant" / "index.html").string()
                 << " not found: the pages will answer 404 (the API works); run from the repository root or pass --web\n";

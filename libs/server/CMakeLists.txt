@@ -2,6 +2,7 @@ find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)  # Beast + Asio (header-only): the server's transport
+find_package(OpenSSL REQUIRED)     # its TLS (tava serve --tls-cert/--tls-key)
 
 # transport (http_server.cpp, the only file that includes Beast/Asio) → api → service.
 add_library(tava_server
@@ -12,7 +13,7 @@ add_library(tava_server
 add_library(tava::server ALIAS tava_server)
 target_include_directories(tava_server PUBLIC include)
 target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store Threads::Threads
-                                  PRIVATE tava::warnings Boost::headers)
+                                  PRIVATE tava::warnings Boost::headers OpenSSL::SSL OpenSSL::Crypto)
 # One Asio implementation for the library (no deprecated interfaces).
 target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 

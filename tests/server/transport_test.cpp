@@ -5,7 +5,10 @@
 #include <poll.h>
 #include <sys/resource.h>
 
+#include <httplib.h>
+
 #include <chrono>
+#include <cstdlib>
 #include <thread>
 
 #include "harness.hpp"
@@ -482,4 +485,100 @@ TEST(Transport, EventStreamDeliversAtOnceAndEndsAtShutdown) {
   EXPECT_NE(stream.received().find("\"id\":\"p00001\""), std::string::npos);
   s.reset();  // shutdown: the stream is ended, not left hanging
   EXPECT_TRUE(stream.read_for(std::chrono::milliseconds(3000)));
+}
+
+namespace {
+
+std::vector<Json> log_lines(const fs::path& file) {
+  std::vector<Json> out;
+  std::ifstream in(file);
+  for (std::string line; std::getline(in, line);) out.push_back(Json::parse(line));
+  return out;
+}
+
+// A self-signed certificate for 127.0.0.1 and its key (and a second key that is not its), made with openssl.
+struct Certificate {
+  fs::path cert, key, other_key;
+  explicit Certificate(const fs::path& dir) : cert(dir / "cert.pem"), key(dir / "key.pem"), other_key(dir / "other.pem") {
+    const std::string make = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+                             "-addext subjectAltName=IP:127.0.0.1 -keyout " + key.string() + " -out " + cert.string() +
+                             " >/dev/null 2>&1 && openssl genrsa -out " + other_key.string() + " 2048 >/dev/null 2>&1";
+    EXPECT_EQ(std::system(make.c_str()), 0) << make;
+  }
+};
+
+}  // namespace
+
+// HTTPS in tava serve itself: the API over TLS with HSTS, plain HTTP refused on that port, and a clear error for
+// a key that is not the certificate's, a missing file or a half configuration.
+TEST(Transport, ServesHttpsWithHstsAndRefusesABadKey) {
+  TempDir dir;
+  const Certificate c(dir.path);
+  Server s(dir, short_study(), {.threads = 8, .tls_cert = c.cert.string(), .tls_key = c.key.string()});
+  httplib::SSLClient https("127.0.0.1", s.http->port());
+  https.set_ca_cert_path(c.cert.string());
+  https.enable_server_certificate_verification(true);
+  const auto health = https.Get("/api/health");
+  ASSERT_TRUE(health) << httplib::to_string(health.error());
+  EXPECT_EQ(health->status, 200);
+  EXPECT_EQ(health->get_header_value("Strict-Transport-Security"), "max-age=31536000");
+  const auto enrolled = https.Post("/api/studies/test-study/enroll", "{}", "application/json");
+  ASSERT_TRUE(enrolled);
+  EXPECT_EQ(enrolled->status, 200) << enrolled->body;
+  Raw plain(s.http->port());  // a plain HTTP request on the TLS port gets no HTTP answer
+  plain.send("GET /api/health HTTP/1.1\r\nHost: x\r\n\r\n");
+  EXPECT_EQ(raw_status(plain.response(std::chrono::milliseconds(2000))), 0);
+
+  auto store = tava::store::open_store(TempDir().db());
+  tava::server::Service service(short_study(), *store, {.admin_token = kAdmin});
+  const auto construct = [&](const std::string& cert, const std::string& key) -> std::string {
+    try {
+      tava::server::HttpServer bad(service, {.port = 0, .tls_cert = cert, .tls_key = key});
+    } catch (const tava::InvalidInput& e) {
+      return e.what();
+    }
+    return "";
+  };
+  EXPECT_NE(construct(c.cert.string(), c.other_key.string()).find("is not the key of the certificate"), std::string::npos);
+  EXPECT_NE(construct(c.cert.string(), (dir.path / "missing.pem").string()).find("--tls-key: cannot read"), std::string::npos);
+  EXPECT_NE(construct(c.key.string(), c.key.string()).find("--tls-cert: "), std::string::npos);
+  EXPECT_NE(construct(c.cert.string(), "").find("give both"), std::string::npos);
+}
+
+// Behind a reverse proxy: Forwarded / X-Forwarded-For name the client only when the peer is a trusted proxy;
+// the recorded address (access log) is then the forwarded one, else the peer's; spoofed hops before the
+// nearest untrusted one are ignored; a trusted proxy's connections are not held to the per-client cap.
+TEST(Transport, ForwardedClientAddressesAreBelievedOnlyFromTrustedProxies) {
+  TempDir dir;
+  const fs::path log = dir.path / "access.log";
+  {
+    Server s(dir, short_study(),
+             {.threads = 8, .max_connections_per_client = 2, .trusted_proxies = {"127.0.0.1"}, .access_log = log.string()});
+    const auto get = [&](const std::string& source, const std::string& headers) {
+      Raw c(s.http->port(), source);
+      c.send("GET /api/health?token=secret HTTP/1.1\r\nHost: x\r\n" + headers + "\r\n");
+      return raw_status(c.response());
+    };
+    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 203.0.113.7\r\n"), 200);
+    EXPECT_EQ(get("127.0.0.2", "X-Forwarded-For: 203.0.113.7\r\n"), 200);  // not a trusted proxy
+    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 6.6.6.6, 198.51.100.2\r\n"), 200);  // the client forged the first
+    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 198.51.100.3, 127.0.0.1\r\n"), 200);  // two trusted hops
+    EXPECT_EQ(get("127.0.0.1", "Forwarded: for=\"[2001:db8::1]:4711\";proto=https\r\n"), 200);
+    EXPECT_EQ(get("127.0.0.1", "Forwarded: for=192.0.2.60:443, for=192.0.2.61\r\n"), 200);
+    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: not-an-address\r\n"), 200);
+    EXPECT_EQ(get("127.0.0.1", ""), 200);
+    // Three connections at once from the proxy (cap 2 per client): all served.
+    std::vector<Raw> held;
+    for (int i = 0; i < 3; ++i) held.emplace_back(s.http->port(), "127.0.0.1");
+    for (auto& h : held) h.send("GET /api/health HTTP/1.1\r\nHost: x\r\nX-Forwarded-For: 192.0.2.9\r\n\r\n");
+    for (auto& h : held) EXPECT_EQ(raw_status(h.response()), 200);
+  }
+  const auto lines = log_lines(log);
+  ASSERT_EQ(lines.size(), 11u);
+  const std::vector<std::string> expected{"203.0.113.7", "127.0.0.2", "198.51.100.2", "198.51.100.3", "2001:db8::1",
+                                          "192.0.2.61",  "127.0.0.1", "127.0.0.1"};
+  for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(lines[i]["client"], expected[i]) << i;
+  EXPECT_EQ(lines[0]["path"], "/api/health") << "the query (it may hold the admin token) is never logged";
+  EXPECT_EQ(lines[0]["status"], 200);
+  EXPECT_EQ(lines[0]["method"], "GET");
 }

@@ -13,6 +13,9 @@
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
 #include <boost/beast/http.hpp>
+#include <boost/beast/ssl.hpp>
+#include <cmath>
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -31,6 +34,7 @@ namespace asio = boost::asio;
 namespace beast = boost::beast;
 namespace http = beast::http;
 using tcp = asio::ip::tcp;
+using Clock = std::chrono::steady_clock;
 
 namespace {
 
@@ -115,26 +119,26 @@ std::string canned(int status) {
   return out + "\r\n" + r.body;
 }
 
-// Open connections in all and per client address.
+// Open connections in all and per client address (a trusted proxy's connections count in all only: they
+// carry many clients).
 class ConnectionLimits {
  public:
   ConnectionLimits(std::size_t total, std::size_t per_client) : max_total_(total), max_per_client_(per_client) {}
-  bool acquire(const std::string& client) {
+  bool acquire(const std::string& client, bool proxy) {
     std::lock_guard lock(mutex_);
     if (total_ >= max_total_) return false;
-    auto& n = per_client_[client];
-    if (n >= max_per_client_) {
-      if (n == 0) per_client_.erase(client);
-      return false;
+    if (!proxy) {
+      auto& n = per_client_[client];
+      if (n >= max_per_client_) return false;
+      ++n;
     }
-    ++n;
     ++total_;
     return true;
   }
-  void release(const std::string& client) {
+  void release(const std::string& client, bool proxy) {
     std::lock_guard lock(mutex_);
     --total_;
-    if (--per_client_[client] == 0) per_client_.erase(client);
+    if (!proxy && --per_client_[client] == 0) per_client_.erase(client);
   }
   std::size_t total() const {
     std::lock_guard lock(mutex_);
@@ -146,6 +150,117 @@ class ConnectionLimits {
   mutable std::mutex mutex_;
   std::size_t total_ = 0;
   std::unordered_map<std::string, std::size_t> per_client_;
+};
+
+// An IP address in its canonical text form ("::ffff:1.2.3.4" as "1.2.3.4"), or empty when `text` is none.
+std::string canonical_address(std::string_view text) {
+  beast::error_code ec;
+  auto a = asio::ip::make_address(std::string(text), ec);
+  if (ec) return "";
+  if (a.is_v6() && a.to_v6().is_v4_mapped()) a = asio::ip::make_address_v4(asio::ip::v4_mapped, a.to_v6());
+  return a.to_string();
+}
+
+std::string_view trim(std::string_view v) {
+  while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
+  while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
+  return v;
+}
+
+// The addresses a proxy chain says a request came through, nearest last: `Forwarded: for=…` (RFC 7239; quoted,
+// [IPv6]:port and v4:port forms) if present, else `X-Forwarded-For`. Entries that are no address ("unknown",
+// obfuscated ids) are kept as empty strings so that they stop the walk in forwarded_client().
+std::vector<std::string> forwarded_chain(std::string_view forwarded, std::string_view x_forwarded_for) {
+  std::vector<std::string> chain;
+  const auto each = [](std::string_view list, char sep, const auto& f) {
+    while (!list.empty()) {
+      const auto at = list.find(sep);
+      f(trim(list.substr(0, at)));
+      if (at == std::string_view::npos) break;
+      list.remove_prefix(at + 1);
+    }
+  };
+  if (!forwarded.empty()) {
+    each(forwarded, ',', [&](std::string_view element) {
+      std::string value;
+      bool found = false;
+      each(element, ';', [&](std::string_view pair) {
+        const auto eq = pair.find('=');
+        if (eq == std::string_view::npos || !beast::iequals(trim(pair.substr(0, eq)), "for")) return;
+        std::string_view v = trim(pair.substr(eq + 1));
+        if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+        if (!v.empty() && v.front() == '[') {
+          const auto close = v.find(']');
+          v = close == std::string_view::npos ? std::string_view() : v.substr(1, close - 1);
+        } else if (std::count(v.begin(), v.end(), ':') == 1) {
+          v = v.substr(0, v.find(':'));  // v4:port
+        }
+        value = canonical_address(v);
+        found = true;
+      });
+      if (found) chain.push_back(value);
+    });
+    return chain;
+  }
+  each(x_forwarded_for, ',', [&](std::string_view v) { chain.push_back(canonical_address(v)); });
+  return chain;
+}
+
+// The client of a request that a trusted proxy forwarded: walking the chain from the nearest hop, the first
+// address that is not itself a trusted proxy (a client cannot forge the hops the trusted proxies appended).
+// The proxy's own address when the chain says nothing usable.
+std::string forwarded_client(const std::string& peer, const std::vector<std::string>& chain,
+                             const std::set<std::string>& trusted) {
+  std::string client = peer;
+  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
+    if (it->empty()) break;
+    client = *it;
+    if (!trusted.count(*it)) break;
+  }
+  return client;
+}
+
+// One JSON line per request (`--access-log`): when, who (the client address after --trusted-proxy), what
+// (the path without its query: admin links carry the token there), the status and the time taken. Written
+// through a buffer, flushed with the first line a second after the last flush, and at shutdown.
+class AccessLog {
+ public:
+  explicit AccessLog(const std::string& path) {
+    if (path.empty()) return;
+    out_.open(path, std::ios::app | std::ios::binary);
+    if (!out_) throw Error("--access-log: cannot open " + path + " for appending", 74);
+  }
+  ~AccessLog() {
+    std::lock_guard lock(mutex_);
+    if (out_.is_open()) out_.flush();
+  }
+  AccessLog(const AccessLog&) = delete;
+  AccessLog& operator=(const AccessLog&) = delete;
+  [[nodiscard]] bool enabled() const { return out_.is_open(); }
+  void write(const std::string& client, const std::string& method, const std::string& path, int status, double ms) {
+    if (!out_.is_open()) return;
+    const auto now = std::chrono::system_clock::now();
+    const std::time_t t = std::chrono::system_clock::to_time_t(now);
+    const auto millis = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char stamp[32];
+    std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
+                  tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(millis));
+    const Json line = {{"at", stamp},  {"client", client}, {"method", brief(method, 16)},
+                       {"path", brief(path, 200)}, {"status", status}, {"ms", std::round(ms * 100) / 100}};
+    std::lock_guard lock(mutex_);
+    out_ << line.dump() << '\n';
+    if (now - flushed_ > std::chrono::seconds(1)) {
+      out_.flush();
+      flushed_ = now;
+    }
+  }
+
+ private:
+  std::mutex mutex_;
+  std::ofstream out_;
+  std::chrono::system_clock::time_point flushed_{};
 };
 
 // The number of file descriptors this process may open, raised to the hard limit once.
@@ -170,11 +285,42 @@ struct HttpServer::Impl {
         // Keep 64 descriptors for the database, the web files and the listening socket.
         limits(std::min(options.max_connections, descriptor_limit() > 128 ? descriptor_limit() - 64 : 64),
                options.max_connections_per_client),
+        access_log(options.access_log),
         ioc(io_thread_count()),
         acceptor(ioc),
         workers(static_cast<std::size_t>(std::max(1, options.threads))) {
     std::error_code ec;
     root = fs::weakly_canonical(fs::absolute(options.web_root), ec);
+    for (const auto& a : options.trusted_proxies) {
+      const std::string c = canonical_address(a);
+      if (c.empty()) throw InvalidInput("--trusted-proxy: '" + brief(a) + "' is not an IP address");
+      trusted.insert(c);
+    }
+    if (!options.tls_cert.empty() || !options.tls_key.empty()) setup_tls();
+  }
+
+  // The certificate chain and key (PEM files); a clear error when one cannot be read or they do not match.
+  void setup_tls() {
+    const auto& o = options;
+    if (o.tls_cert.empty() || o.tls_key.empty()) throw InvalidInput("--tls-cert and --tls-key: give both, or neither");
+    for (const auto& [option, file] : {std::pair{"--tls-cert", o.tls_cert}, std::pair{"--tls-key", o.tls_key}}) {
+      std::ifstream probe(file);
+      if (!probe) throw InvalidInput(std::string(option) + ": cannot read '" + file + "'");
+    }
+    tls.emplace(asio::ssl::context::tls_server);
+    tls->set_options(asio::ssl::context::default_workarounds | asio::ssl::context::no_sslv2 |
+                     asio::ssl::context::no_sslv3 | asio::ssl::context::no_tlsv1 | asio::ssl::context::no_tlsv1_1 |
+                     asio::ssl::context::single_dh_use);
+    beast::error_code ec;
+    tls->use_certificate_chain_file(o.tls_cert, ec);
+    if (ec) throw InvalidInput("--tls-cert: '" + o.tls_cert + "' is not a PEM certificate (" + ec.message() + ")");
+    tls->use_private_key_file(o.tls_key, asio::ssl::context::pem, ec);
+    if (ec && ec.message().find("mismatch") == std::string::npos) {
+      throw InvalidInput("--tls-key: '" + o.tls_key + "' is not a PEM private key (" + ec.message() + ")");
+    }
+    if (ec || SSL_CTX_check_private_key(tls->native_handle()) != 1) {
+      throw InvalidInput("--tls-key: '" + o.tls_key + "' is not the key of the certificate '" + o.tls_cert + "'");
+    }
   }
 
   int io_thread_count() const {
@@ -186,6 +332,9 @@ struct HttpServer::Impl {
   HttpOptions options;
   Api api;
   ConnectionLimits limits;
+  std::set<std::string> trusted;  // proxies whose Forwarded / X-Forwarded-For is believed
+  std::optional<asio::ssl::context> tls;
+  AccessLog access_log;
   std::atomic<std::size_t> event_streams{0};
   asio::io_context ioc;
   tcp::acceptor acceptor;
@@ -251,30 +400,51 @@ struct HttpServer::Impl {
 
 namespace {
 
-class Connection : public std::enable_shared_from_this<Connection> {
+// `Stream`: beast::tcp_stream (plain HTTP) or beast::ssl_stream<beast::tcp_stream> (TLS).
+template <class Stream>
+class Connection : public std::enable_shared_from_this<Connection<Stream>> {
+  static constexpr bool tls = !std::is_same_v<Stream, beast::tcp_stream>;
+
  public:
-  Connection(HttpServer::Impl& server, tcp::socket socket, std::string client)
-      : server_(server), stream_(std::move(socket)), deadline_(stream_.get_executor()), client_(std::move(client)) {}
+  Connection(HttpServer::Impl& server, Stream stream, std::string peer, bool proxy)
+      : server_(server),
+        stream_(std::move(stream)),
+        deadline_(stream_.get_executor()),
+        peer_(std::move(peer)),
+        proxy_(proxy) {}
   ~Connection() {
     if (subscription_ != 0) server_.service.events().unsubscribe(subscription_);
     if (streaming_) --server_.event_streams;
-    server_.limits.release(client_);
+    server_.limits.release(peer_, proxy_);
   }
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
 
   void start() {
-    asio::dispatch(stream_.get_executor(), [self = shared_from_this()] { self->wait_for_request(); });
+    asio::dispatch(stream_.get_executor(), [self = this->shared_from_this()] {
+      if constexpr (tls) {
+        // The handshake is part of the first request: it has the request deadline.
+        self->socket_layer().expires_after(self->options().request_timeout);
+        self->stream_.async_handshake(asio::ssl::stream_base::server, [self](beast::error_code ec) {
+          if (ec) return self->close();
+          self->wait_for_request();
+        });
+      } else {
+        self->wait_for_request();
+      }
+    });
   }
 
  private:
+  using std::enable_shared_from_this<Connection<Stream>>::shared_from_this;
+  beast::tcp_stream& socket_layer() { return beast::get_lowest_layer(stream_); }
   using Parser = http::request_parser<http::string_body>;
   const HttpOptions& options() const { return server_.options; }
 
   // Keep-alive: wait (idle_timeout) for the next request's first byte, unless it is already buffered.
   void wait_for_request() {
     if (buffer_.size() > 0) return read_header();
-    stream_.expires_after(options().idle_timeout);
+    socket_layer().expires_after(options().idle_timeout);
     stream_.async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
       if (ec) return self->close();  // idle too long, or the client went away
       self->buffer_.commit(n);
@@ -286,7 +456,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // timer (the stream's own timeout would close the socket, and the client would not learn why): when it
   // fires, the pending read is cancelled and the client is answered 408.
   void read_header() {
-    stream_.expires_never();
+    socket_layer().expires_never();
     parser_.emplace();
     parser_->header_limit(static_cast<std::uint32_t>(std::min<std::size_t>(options().max_header_bytes, UINT32_MAX)));
     parser_->body_limit(options().max_body_bytes);
@@ -297,7 +467,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       if (ec || !self->reading_) return;
       self->timed_out_ = true;
       beast::error_code ignored;
-      self->stream_.socket().cancel(ignored);
+      self->socket_layer().socket().cancel(ignored);
     });
     http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
       self->on_header(ec);
@@ -382,7 +552,13 @@ class Connection : public std::enable_shared_from_this<Connection> {
     }
     request->authorization = std::string(in[http::field::authorization]);
     request->content_type = std::string(in[http::field::content_type]);
-    request->client = client_;
+    request->client = proxy_ ? forwarded_client(peer_, forwarded_chain(in[http::field::forwarded], in["X-Forwarded-For"]),
+                                                 server_.trusted)
+                             : peer_;
+    client_ = request->client;
+    method_ = request->method;
+    path_ = request->path;
+    started_ = Clock::now();
     request->body = std::move(in.body());
     keep_alive_ = in.keep_alive();
     head_ = in.method() == http::verb::head;
@@ -401,10 +577,15 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   static void add_headers(http::response<http::string_body>& res, const Response& r) {
     for (const auto& [k, v] : security_headers()) res.set(k, v);
+    if constexpr (tls) res.set("Strict-Transport-Security", "max-age=31536000");
     for (const auto& [k, v] : r.headers) res.set(k, v);
   }
 
   void write(Response r, bool keep_alive) {
+    if (server_.access_log.enabled()) {
+      server_.access_log.write(client_.empty() ? peer_ : client_, method_.empty() ? "-" : method_, path_, r.status,
+                               std::chrono::duration<double, std::milli>(Clock::now() - started_).count());
+    }
     auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), 11);
     add_headers(*res, r);
     res->set(http::field::content_type, r.content_type);
@@ -413,7 +594,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     res->prepare_payload();
     if (head_) res->body().clear();  // the headers of the GET, without its body
     // A large download (a CSV export) may take longer: 1 ms more per 64 bytes (the client takes ≥ 64 KB/s).
-    stream_.expires_after(options().write_timeout + std::chrono::milliseconds(res->body().size() / 64));
+    socket_layer().expires_after(options().write_timeout + std::chrono::milliseconds(res->body().size() / 64));
     http::async_write(stream_, *res, [self = shared_from_this(), res, keep_alive](beast::error_code ec, std::size_t) {
       if (ec) return self->close();
       if (!keep_alive) return self->finish();
@@ -432,10 +613,14 @@ class Connection : public std::enable_shared_from_this<Connection> {
   // Half-close, then read and drop what the client still sends for a moment (at most 1 s and 256 KiB), so
   // that it reads the response before the socket is closed (closing with unread bytes resets the connection).
   void finish() {
-    beast::error_code ignored;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ignored);
-    stream_.expires_after(std::chrono::seconds(1));
-    drain();
+    socket_layer().expires_after(std::chrono::seconds(1));
+    if constexpr (tls) {  // close_notify, then the socket
+      stream_.async_shutdown([self = shared_from_this()](beast::error_code) { self->close(); });
+    } else {
+      beast::error_code ignored;
+      socket_layer().socket().shutdown(tcp::socket::shutdown_send, ignored);
+      drain();
+    }
   }
   void drain() {
     stream_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
@@ -447,8 +632,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   void close() {
     beast::error_code ignored;
-    stream_.socket().shutdown(tcp::socket::shutdown_both, ignored);
-    stream_.socket().close(ignored);
+    socket_layer().socket().shutdown(tcp::socket::shutdown_both, ignored);
+    socket_layer().socket().close(ignored);
   }
 
   // ---- the admin event stream (server-sent events, chunked) ----
@@ -469,9 +654,10 @@ class Connection : public std::enable_shared_from_this<Connection> {
     std::string head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
                        "X-Accel-Buffering: no\r\nTransfer-Encoding: chunked\r\n";
     for (const auto& [k, v] : security_headers()) head += k + ": " + v + "\r\n";
+    if constexpr (tls) head += "Strict-Transport-Security: max-age=31536000\r\n";
     head += "\r\n";
     pending_ = head + chunk("retry: 3000\n: connected to " + server_.service.study_id() + "\n\n");
-    std::weak_ptr<Connection> weak = shared_from_this();
+    std::weak_ptr<Connection> weak = this->shared_from_this();
     subscription_ = server_.service.events().subscribe([weak] {
       if (auto self = weak.lock()) {
         asio::post(self->stream_.get_executor(), [self] { self->pump(false); });
@@ -517,7 +703,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     writing_ = true;
     auto data = std::make_shared<std::string>(std::move(pending_));
     pending_.clear();
-    stream_.expires_after(options().write_timeout);
+    socket_layer().expires_after(options().write_timeout);
     asio::async_write(stream_, asio::buffer(*data), [self = shared_from_this(), data](beast::error_code ec, std::size_t) {
       self->writing_ = false;
       if (ec) {
@@ -534,10 +720,13 @@ class Connection : public std::enable_shared_from_this<Connection> {
   }
 
   HttpServer::Impl& server_;
-  beast::tcp_stream stream_;
+  Stream stream_;
   asio::steady_timer deadline_;  // of the request being read
   bool reading_ = false, timed_out_ = false;
-  std::string client_;
+  std::string peer_;  // the TCP peer's address
+  bool proxy_;        // the peer is a trusted proxy: the client is the one it forwards for
+  std::string client_, method_, path_;  // of the request being answered (the access log)
+  Clock::time_point started_;
   beast::flat_buffer buffer_;
   std::optional<Parser> parser_;
   bool keep_alive_ = false, head_ = false;
@@ -563,15 +752,21 @@ void HttpServer::Impl::accept() {
     }
     beast::error_code e;
     const auto remote = socket.remote_endpoint(e);
-    const std::string client = e ? std::string("?") : remote.address().to_string();
-    if (limits.acquire(client)) {
+    const std::string peer = e ? std::string("?") : canonical_address(remote.address().to_string());
+    const bool proxy = trusted.count(peer) > 0;
+    if (limits.acquire(peer, proxy)) {
       socket.set_option(tcp::no_delay(true), e);
-      std::make_shared<Connection>(*this, std::move(socket), client)->start();
+      if (tls) {
+        using Tls = beast::ssl_stream<beast::tcp_stream>;
+        std::make_shared<Connection<Tls>>(*this, Tls(beast::tcp_stream(std::move(socket)), *tls), peer, proxy)->start();
+      } else {
+        std::make_shared<Connection<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)), peer, proxy)->start();
+      }
     } else {
-      // Refused at once, never queued: one write that does not wait, then closed.
+      // Refused at once, never queued: one write that does not wait (plain HTTP only), then closed.
       static const std::string busy = canned(503);
       socket.non_blocking(true, e);
-      socket.write_some(asio::buffer(busy), e);
+      if (!tls) socket.write_some(asio::buffer(busy), e);
       socket.shutdown(tcp::socket::shutdown_both, e);
       socket.close(e);
     }

@@ -13,6 +13,7 @@
 #include <cstddef>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tava/server/service.hpp"
 
@@ -34,6 +35,15 @@ struct HttpOptions {
   std::chrono::milliseconds idle_timeout{30'000};     // a keep-alive connection with no request is closed
   std::chrono::milliseconds write_timeout{30'000};    // a client that does not take a response is closed
   std::size_t max_event_streams = 32;                 // admin event streams open at once: 503 beyond
+
+  // HTTPS: a PEM certificate chain and its private key (both, or neither: plain HTTP). With TLS every response
+  // carries Strict-Transport-Security.
+  std::string tls_cert, tls_key;
+  // Reverse proxies (IP addresses) whose Forwarded / X-Forwarded-For header names the client; from any other
+  // peer those headers are ignored. The client address is what the per-client limits and the access log use; a
+  // trusted proxy's connections count towards max_connections only.
+  std::vector<std::string> trusted_proxies;
+  std::string access_log;  // a file: one JSON line per request (empty: none)
 };
 
 class HttpServer {
