@@ -12,6 +12,7 @@ add_executable(tava
   cmd_simulate.cpp
   cmd_serve.cpp
   cmd_migrate.cpp
+  cmd_backup.cpp
   cmd_loadtest.cpp
   progress.cpp
 )

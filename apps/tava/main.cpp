@@ -21,6 +21,7 @@ int main(int argc, char** argv) {
   tava::cli::add_serve_command(app);
   tava::cli::add_migrate_command(app);
   tava::cli::add_loadtest_command(app);
+  tava::cli::add_backup_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -28,6 +28,7 @@ add_library(tava_store
   src/sqlite_store.cpp
   src/postgres_store.cpp
   src/open_store.cpp
+  src/backup.cpp
   ${tava_store_embedded}
   ${tava_store_postgres_embedded}
 )
