@@ -1,6 +1,8 @@
 // `tava loadtest`: N concurrent simulated participants against a running `tava serve` (libs/server/loadtest),
 // then the check that the database holds exactly the acknowledged rows.
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <iostream>
 
 #include "cli.hpp"
@@ -44,7 +46,9 @@ void add_loadtest_command(CLI::App& app) {
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("loadtest", "N concurrent simulated participants against a running tava serve; latencies; then checks the stored rows");
-  cmd->add_option("--url", opt->url, "the server, http://HOST:PORT")->required();
+  cmd->add_option("--url", opt->url, "the server, http://HOST:PORT or https://HOST:PORT")->required();
+  auto ca = std::make_shared<std::string>();
+  cmd->add_option("--ca-cert", *ca, "https: the CA certificate (PEM) to check the server's against (a self-signed one); default: the system's CAs");
   cmd->add_option("--participants", opt->participants, "concurrent participants (one connection each)")->capture_default_str();
   cmd->add_option("--duration", opt->duration, "seconds; 0: every participant plays the whole study once, else new participants until then")->capture_default_str();
   cmd->add_option("--study", opt->study, "the study the server runs (exp1, exp2 or its .toml file)")->capture_default_str();
@@ -54,7 +58,11 @@ void add_loadtest_command(CLI::App& app) {
   cmd->add_option("--admin-token", opt->admin_token, "check the stored rows through the admin CSV exports");
   cmd->add_option("--db", opt->db, "check the stored rows in this SQLite file (opened read-only)");
   cmd->add_flag("--json", opt->json, "print one JSON object");
-  cmd->callback([opt] {
+  cmd->callback([opt, ca] {
+    if (!ca->empty()) {
+      if (!std::ifstream(*ca)) throw InvalidInput("--ca-cert: cannot read '" + *ca + "'");
+      ::setenv("SSL_CERT_FILE", ca->c_str(), 1);  // read by every HttpClient of the run
+    }
     server::load::Options o;
     o.url = opt->url;
     o.participants = static_cast<int>(parse_integer("--participants", opt->participants, 1, 5000));

@@ -7,13 +7,14 @@
 
 namespace tava::server {
 
-void parse_http_url(const std::string& url, std::string& host, int& port) {
-  const std::string scheme = "http://";
+void parse_http_url(const std::string& url, std::string& host, int& port, bool* tls) {
   const auto bad = [&] {
-    return InvalidInput("--url: '" + url + "' is not of the form http://HOST:PORT (e.g. http://127.0.0.1:8080)");
+    return InvalidInput("--url: '" + url + "' is not of the form http://HOST:PORT or https://HOST:PORT (e.g. http://127.0.0.1:8080)");
   };
-  if (url.rfind(scheme, 0) != 0) throw bad();
-  std::string rest = url.substr(scheme.size());
+  const bool https = url.rfind("https://", 0) == 0;
+  if (!https && url.rfind("http://", 0) != 0) throw bad();
+  if (tls) *tls = https;
+  std::string rest = url.substr(https ? 8 : 7);
   if (!rest.empty() && rest.back() == '/') rest.pop_back();
   const auto colon = rest.rfind(':');
   if (colon == std::string::npos || colon == 0 || rest.find('/') != std::string::npos) throw bad();
@@ -25,14 +26,24 @@ void parse_http_url(const std::string& url, std::string& host, int& port) {
 }
 
 struct HttpClient::Impl {
-  std::unique_ptr<httplib::Client> client;
+  std::unique_ptr<httplib::ClientImpl> client;  // plain or TLS
 };
 
 HttpClient::HttpClient(const std::string& url, double read_timeout_s) : impl_(std::make_unique<Impl>()) {
   std::string host;
   int port = 0;
-  parse_http_url(url, host, port);
-  impl_->client = std::make_unique<httplib::Client>(host, port);
+  bool tls = false;
+  parse_http_url(url, host, port, &tls);
+  if (tls) {
+    // The server's certificate is verified: against $SSL_CERT_FILE when set (a test's or a lab's own CA; tava
+    // loadtest --ca-cert sets it), else the system's CAs.
+    auto https = std::make_unique<httplib::SSLClient>(host, port);
+    https->enable_server_certificate_verification(true);
+    if (const char* ca = std::getenv("SSL_CERT_FILE"); ca != nullptr && *ca != '\0') https->set_ca_cert_path(ca);
+    impl_->client = std::move(https);
+  } else {
+    impl_->client = std::make_unique<httplib::ClientImpl>(host, port);
+  }
   impl_->client->set_keep_alive(true);
   impl_->client->set_tcp_nodelay(true);
   impl_->client->set_connection_timeout(2, 0);
@@ -47,7 +58,9 @@ namespace {
 HttpReply reply_of(const httplib::Result& r) {
   HttpReply out;
   if (!r) {
-    out.error = httplib::to_string(r.error());
+    out.error = r.error() == httplib::Error::SSLServerVerification
+                    ? "the server's TLS certificate is not trusted (a self-signed one: pass --ca-cert FILE)"
+                    : httplib::to_string(r.error());
     return out;
   }
   out.status = r->status;

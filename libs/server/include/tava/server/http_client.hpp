@@ -16,7 +16,8 @@ struct HttpReply {
 
 class HttpClient {
  public:
-  // `url`: http://host:port (no path). Throws InvalidInput for anything else.
+  // `url`: http://host:port or https://host:port (no path; the certificate is checked against $SSL_CERT_FILE
+  // when set, else the system's CAs). Throws InvalidInput for anything else.
   explicit HttpClient(const std::string& url, double read_timeout_s = 30.0);
   ~HttpClient();
   HttpClient(const HttpClient&) = delete;
@@ -31,7 +32,7 @@ class HttpClient {
   std::unique_ptr<Impl> impl_;
 };
 
-// "http://host:port" → host and port; InvalidInput otherwise.
-void parse_http_url(const std::string& url, std::string& host, int& port);
+// "http[s]://host:port" → host and port (and whether it is https); InvalidInput otherwise.
+void parse_http_url(const std::string& url, std::string& host, int& port, bool* tls = nullptr);
 
 }  // namespace tava::server
