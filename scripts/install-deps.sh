@@ -17,6 +17,7 @@ packages=(
   postgresql            # PostgreSQL 15 server: .ci/run starts one for the PostgreSQL store and server tests
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh, ctest fuzz.smoke): clang 14 with libFuzzer, ASan, UBSan
   chromium              # headless browser of the e2e tests of web/ (driven by playwright-core; never its own download)
+  nginx curl            # deploy.nginx: the reverse proxy of docs/deploy/nginx.conf in front of tava serve, on loopback
 )
 
 missing=()

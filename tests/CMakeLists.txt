@@ -9,4 +9,5 @@ add_subdirectory(stats)
 add_subdirectory(store)
 add_subdirectory(server)
 add_subdirectory(e2e)
+add_subdirectory(deploy)  # deploy.nginx: tests/deploy/nginx_test.sh
 add_subdirectory(fuzz)  # fuzz.smoke: scripts/fuzz.sh 10 (needs clang; skipped without it)
