@@ -325,7 +325,9 @@ struct HttpServer::Impl {
 
   int io_thread_count() const {
     if (options.io_threads > 0) return options.io_threads;
-    return static_cast<int>(std::clamp(std::thread::hardware_concurrency(), 1u, 4u));
+    // One loop per four cores: a loop only parses and writes (on 2 cores, a second loop cost 25 % more CPU per
+    // request in a closed-loop tava loadtest, for the same throughput).
+    return static_cast<int>(std::clamp(std::thread::hardware_concurrency() / 4, 1u, 4u));
   }
 
   Service& service;

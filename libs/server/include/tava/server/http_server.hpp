@@ -24,7 +24,7 @@ struct HttpOptions {
   int port = 8080;          // 0: any free port (see HttpServer::port())
   std::string web_root = "web";
   int threads = 32;         // service threads: the API calls run here (a call may wait for the disk)
-  int io_threads = 0;       // event-loop threads (0: one per core, at most 4)
+  int io_threads = 0;       // event-loop threads (0: one per 4 cores, 1 to 4)
 
   std::size_t max_connections = 10000;           // open connections in all (also capped by the fd limit)
   std::size_t max_connections_per_client = 256;  // open connections from one client address
