@@ -5,7 +5,8 @@
 //
 // An input is a sequence of requests separated by a line "---". A request is "METHOD /path?k=v&k2=v2", then
 // optional header lines "Authorization: ..." and then, after an empty line, the body. "$ADMIN" is replaced by the
-// admin token, "$TOKEN" / "$ID" by the last "token" / "id", "participant" or "agent_id" of a JSON response, so that the seeds
+// admin token, "$AGENT_KEY" by the agent key, "$CODE" by the last pilot link's code, "$TOKEN" / "$ID" by the last
+// "token" / "id", "participant" or "agent_id" of a JSON response, so that the seeds
 // (corpus/server_api/) walk a participant through the study and an agent through the agent API.
 #include <cstddef>
 #include <cstdint>
@@ -33,10 +34,12 @@ void replace_all(std::string& s, std::string_view from, const std::string& to) {
   }
 }
 
-tava::server::Request decode(std::string text, const std::string& token, const std::string& id) {
+tava::server::Request decode(std::string text, const std::string& token, const std::string& id, const std::string& code) {
   replace_all(text, "$ADMIN", "fuzz-admin-token");
+  replace_all(text, "$AGENT_KEY", "fuzz-agent-key-0123456789");
   replace_all(text, "$TOKEN", token);
   replace_all(text, "$ID", id);
+  replace_all(text, "$CODE", code);
   tava::server::Request r;
   std::size_t line_end = text.find('\n');
   const std::string first = text.substr(0, line_end);
@@ -92,18 +95,19 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   auto store = tava::store::open_sqlite_store(path);
   tava::server::ServiceOptions options;
   options.admin_token = "fuzz-admin-token";
+  options.agent_keys = {"fuzz-agent-key-0123456789"};
   tava::server::Service service(study, *store, options);
   const tava::server::Api api(service);
 
-  static const std::set<int> documented{200, 201, 400, 401, 403, 404, 405, 409, 422, 500, 503};
+  static const std::set<int> documented{200, 201, 400, 401, 403, 404, 405, 409, 422, 429, 500, 503};
   const std::string input(reinterpret_cast<const char*>(data), size);
-  std::string token, id;
+  std::string token, id, code;
   std::size_t start = 0;
   for (int n = 0; n < 64 && start <= input.size(); ++n) {
     std::size_t sep = input.find("\n---\n", start);
     const std::string text = input.substr(start, sep == std::string::npos ? std::string::npos : sep - start);
     start = sep == std::string::npos ? input.size() + 1 : sep + 5;
-    const tava::server::Request q = decode(text, token, id);
+    const tava::server::Request q = decode(text, token, id, code);
     const tava::server::Response r = api.handle(q);
     if (!documented.count(r.status)) fail("undocumented status " + std::to_string(r.status), q, r);
     if (r.status == 500) fail("internal error (a bug, by api.hpp's contract)", q, r);
@@ -112,6 +116,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (doc.is_discarded()) fail("response body is not JSON", q, r);
     if (doc.is_object()) {
       if (doc.contains("token") && doc["token"].is_string()) token = doc["token"];
+      if (doc.contains("code") && doc["code"].is_string() && doc.contains("link")) code = doc["code"];  // a pilot link
       for (const char* key : {"id", "participant", "agent_id"}) {
         if (doc.contains(key) && doc[key].is_string()) id = doc[key];
       }

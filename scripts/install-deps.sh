@@ -13,6 +13,7 @@ packages=(
   libcpp-httplib-dev    # experiment server (tava serve): HTTP, server-sent events
   libsqlite3-dev        # experiment server: the embedded database (WAL)
   libpqxx-dev           # experiment server: the PostgreSQL store (several tava serve on one database)
+  libssl-dev            # experiment server: SHA-256 of agent keys and pilot links (OpenSSL libcrypto)
   postgresql            # PostgreSQL 15 server: .ci/run starts one for the PostgreSQL store and server tests
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh, ctest fuzz.smoke): clang 14 with libFuzzer, ASan, UBSan
   chromium              # headless browser of the e2e tests of web/ (driven by playwright-core; never its own download)

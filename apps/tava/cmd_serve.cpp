@@ -54,6 +54,8 @@ std::string report_html(const std::string& data_dir) {
 void add_serve_command(CLI::App& app) {
   struct Options {
     std::string study, db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token;
+    std::vector<std::string> agent_keys;
+    std::string agent_max_agents = "1000", agent_max_sites, enroll_rate = "30", enroll_burst = "30";
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("serve", "run the experiment server: the browser testbed, the admin dashboard and the agent API (docs/api.md)");
@@ -63,6 +65,11 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--port", opt->port, "TCP port (0: any free port)")->capture_default_str();
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token, "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
+  cmd->add_option("--agent-key", opt->agent_keys, "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
+  cmd->add_option("--agent-max-agents", opt->agent_max_agents, "agents each --agent-key key may create")->capture_default_str();
+  cmd->add_option("--agent-max-sites", opt->agent_max_sites, "sites per agent of an --agent-key key (default: the study's sites per mission)");
+  cmd->add_option("--enroll-rate", opt->enroll_rate, "enrolments per minute per client address (IPv6: per /64); 0: no limit (load tests)")->capture_default_str();
+  cmd->add_option("--enroll-burst", opt->enroll_burst, "enrolments a client address may make at once before --enroll-rate applies")->capture_default_str();
   cmd->callback([opt] {
     const study::Study st = study::load_study(opt->study);
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
@@ -86,6 +93,29 @@ void add_serve_command(CLI::App& app) {
     server::ServiceOptions options;
     options.admin_token = admin;
     options.report = report_html;
+    options.agent_keys = opt->agent_keys;
+    if (const char* env = std::getenv("TAVA_AGENT_KEYS")) {
+      std::stringstream list(env);
+      for (std::string key; std::getline(list, key, ',');) {
+        if (!key.empty()) options.agent_keys.push_back(key);
+      }
+    }
+    for (std::size_t i = 0; i < options.agent_keys.size(); ++i) {
+      if (options.agent_keys[i].size() < 16) {
+        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " has " + std::to_string(options.agent_keys[i].size()) +
+                           " characters, needs at least 16 (e.g. openssl rand -hex 16)");
+      }
+    }
+    options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
+    if (!opt->agent_max_sites.empty()) {
+      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, 10000));
+    }
+    options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
+    options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));
+    const std::size_t agent_keys = options.agent_keys.size();
+    const std::string enroll_note = options.enroll_per_minute > 0
+                                        ? opt->enroll_rate + " per minute per address, bursts of " + opt->enroll_burst
+                                        : std::string("no limit (--enroll-rate 0)");
     server::Service service(st, *store, std::move(options));
     server::HttpServer http(service, {opt->host, port, opt->web, 32});
 
@@ -113,9 +143,14 @@ void add_serve_command(CLI::App& app) {
               << "participant link: " << base << "/s/" << st.name << "\n"
               << "  with Prolific:  " << base << "/s/" << st.name
               << "?PROLIFIC_PID={{%PROLIFIC_PID%}}&STUDY_ID={{%STUDY_ID%}}&SESSION_ID={{%SESSION_ID%}}\n"
-              << "  pilot run:      " << base << "/s/" << st.name << "?pilot=1\n"
+              << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
+              << "?pilot=<code>\n"
               << "admin link:       " << base << "/admin?token=" << service.admin_token() << "\n"
-              << "agent API:        " << base << "/api/agent/sessions (docs/api.md)\n"
+              << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
+              << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more" : std::string("none given,"))
+              << " on the admin page (Agent keys)\n"
+              << "enrolment:        " << enroll_note << "; at most " << st.testbed.max_participants
+              << " participants (max_participants)\n"
               << "Ctrl-C stops the server; every answer is already on disk.\n"
               << std::flush;
     http.run();

@@ -13,6 +13,12 @@ target_include_directories(tava_server PUBLIC include)
 target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store Threads::Threads
                                   PRIVATE tava::warnings PkgConfig::HTTPLIB)
 
+# What keeps strangers from abusing a study (protect.cpp): agent keys and pilot links are stored as SHA-256
+# (OpenSSL libcrypto, Debian libssl-dev), the enrolment rate limit, recruitment ids, the fast-answer flag.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_sources(tava_server PRIVATE src/protect.cpp)
+target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
+
 # The load generator of `tava loadtest` (and of the reliability tests): simulated participants (libs/sim)
 # through the real HTTP API. http_client.cpp is its transport (the other file that includes httplib); the
 # read-only database check opens the SQLite file directly.

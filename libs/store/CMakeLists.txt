@@ -5,9 +5,11 @@ pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)  # Debian libpqxx-dev (
 # The numbered migrations, applied in order at open (add new files at the end of these lists). Every number has
 # one file per dialect: sql/NNN_*.sql (SQLite) and sql/postgres/NNN_*.sql (PostgreSQL).
 set(tava_store_migrations ${CMAKE_CURRENT_SOURCE_DIR}/sql/001_initial.sql
-                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/002_cluster_by_participant.sql)
+                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/002_cluster_by_participant.sql
+                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/003_credentials.sql)
 set(tava_store_postgres_migrations ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/001_initial.sql
-                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/002_cluster_by_participant.sql)
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/002_cluster_by_participant.sql
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/003_credentials.sql)
 
 # tava_store_embed(<out.cpp> <function> <files>...): the migrations compiled into the binary.
 function(tava_store_embed out func)

@@ -1,11 +1,12 @@
 # API tests of libs/server: the real server on loopback (port 0) with a temporary database, real HTTP through
 # httplib's client; every API test on SQLite, and on PostgreSQL when TAVA_TEST_POSTGRES_URL is set; security and
-# reliability tests (SQLite). One GoogleTest executable; its main() is also the server child of the crash test.
+# reliability tests (SQLite); abuse tests (agent keys, enrolment limits, pilot links, the fast flag) on both.
+# One GoogleTest executable; its main() is also the server child of the crash test.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
-add_executable(tava_server_tests main.cpp api_test.cpp security_test.cpp reliability_test.cpp)
+add_executable(tava_server_tests main.cpp api_test.cpp security_test.cpp reliability_test.cpp abuse_test.cpp)
 target_link_libraries(tava_server_tests PRIVATE tava::server tava::loadtest tava::store tava::study GTest::gtest
                                                 PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings)
 target_include_directories(tava_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/store)  # test_database.hpp

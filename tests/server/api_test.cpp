@@ -17,8 +17,11 @@ namespace {
 
 std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
 
+// A pilot participant enrols through a pilot link of the admin page (a new one each time here).
 Json enroll(const Server& s, const Json& recruitment = Json::object(), bool pilot = false) {
-  const Reply r = s.post("/api/studies/test-study/enroll", "", {{"recruitment", recruitment}, {"pilot", pilot}});
+  Json body = {{"recruitment", recruitment}};
+  if (pilot) body["pilot"] = pilot_code(s);
+  const Reply r = s.post("/api/studies/test-study/enroll", "", body);
   EXPECT_EQ(r.status, 200) << r.text;
   return r.json;
 }
@@ -142,7 +145,7 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_EQ(list.json["participants"][0]["step"], "done");
   EXPECT_EQ(list.json["participants"][0]["condition_order"],
             Json::array({"non-learner", "non-adaptive-learner", "adaptive-learner"}));
-  EXPECT_EQ(list.json["participants"][0]["recruitment"]["PROLIFIC_PID"], "PID-1");
+  EXPECT_EQ(list.json["participants"][0]["recruitment"]["PROLIFIC_PID"], "pid-1") << "Prolific ids are kept lower case";
   const Reply curves = s.get("/api/admin/participants/p00001/trust", kAdmin);
   ASSERT_EQ(curves.status, 200);
   EXPECT_EQ(curves.json["missions"][2]["sites"][1]["trust_report"], report_at(3, 2));
@@ -361,14 +364,14 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
   Json first, second_control;
   {
     Server s(dir);
-    const Reply created = s.post("/api/agent/sessions", "",
+    const Reply created = s.post("/api/agent/sessions", kAgentKey,
                                  {{"study", "test-study"}, {"strategy", "adaptive-learner"}, {"initial_trust", 0.7},
                                   {"participant", "unity-42"}});
     ASSERT_EQ(created.status, 201) << created.text;
     id = created.json["agent_id"];
     token = created.json["token"];
     EXPECT_EQ(created.json["sites"], 3);
-    other_token = s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "non-learner"},
+    other_token = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"},
                                                       {"initial_trust", 0.5}, {"participant", "unity-43"}})
                       .json["token"];
     const std::string base = "/api/agent/sessions/" + id;
@@ -388,7 +391,7 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
     const Reply again = s.post(base + "/outcome", token, {{"site", 1}, {"action", 0}, {"threat", 1}, {"trust_report", 0.1}});
     EXPECT_EQ(again.json["trust_report"], 0.8);
     EXPECT_EQ(again.json["trust_estimate"], out.json["trust_estimate"]);
-    EXPECT_EQ(s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "psychic"}, {"initial_trust", 0.5},
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "psychic"}, {"initial_trust", 0.5},
                                                  {"participant", "x"}}).status, 400);
   }
   {
@@ -400,7 +403,7 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
     EXPECT_EQ(state.json["records"].size(), 1u);
     const Json second = s.post(base + "/recommend", token, {{"site", 2}, {"after_scan", 0.6}}).json;
     Server c(control_dir);
-    const Json created = c.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "adaptive-learner"},
+    const Json created = c.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "adaptive-learner"},
                                                             {"initial_trust", 0.7}, {"participant", "control"}}).json;
     const std::string cbase = "/api/agent/sessions/" + created["agent_id"].get<std::string>();
     const std::string ctoken = created["token"];

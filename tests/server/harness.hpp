@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <filesystem>
+#include <functional>
 #include <fstream>
 #include <memory>
 #include <random>
@@ -30,6 +31,8 @@ using tava::server::Json;
 using tava::test::Backend;
 
 inline const std::string kAdmin = "admin-token-for-the-tests-0123456789";
+// The agent key of the test servers (as `tava serve --agent-key`): agent creation needs one.
+inline const std::string kAgentKey = "agent-key-for-the-tests-0123456789";
 
 struct TempDir {
   fs::path path;
@@ -78,16 +81,22 @@ struct Server {
   std::unique_ptr<tava::server::HttpClient> client;
   std::string last_report_header;  // the header of missions.csv the last report was given
 
-  explicit Server(const TempDir& dir, const tava::study::Study& study = short_study()) {
+  // `configure` may change the service's options; by default the enrolment rate limit is off (the tests enrol
+  // many participants from 127.0.0.1) and kAgentKey is the one agent key.
+  explicit Server(const TempDir& dir, const tava::study::Study& study = short_study(),
+                  const std::function<void(tava::server::ServiceOptions&)>& configure = {}) {
     store = tava::store::open_store(dir.db());
     tava::server::ServiceOptions options;
     options.admin_token = kAdmin;
+    options.enroll_per_minute = 0;
+    options.agent_keys = {kAgentKey};
     options.report = [this](const std::string& data) {
       std::ifstream in(fs::path(data) / "missions.csv");
       std::getline(in, last_report_header);
       return "<html>report over " + std::to_string(std::distance(fs::directory_iterator(data), fs::directory_iterator())) +
              " files</html>";
     };
+    if (configure) configure(options);
     service = std::make_unique<tava::server::Service>(study, *store, options);
     http = std::make_unique<tava::server::HttpServer>(*service, tava::server::HttpOptions{"127.0.0.1", 0, dir.web(), 8});
     http->start();
@@ -116,9 +125,26 @@ struct Server {
   }
 };
 
-// Sends `request` as is over a new connection to 127.0.0.1:port and returns everything the server sent back.
-inline std::string raw_http(int port, const std::string& request) {
+// The code of a new pilot link of the admin page.
+inline std::string pilot_code(const Server& s, const std::string& label = "tests") {
+  const Reply r = s.post("/api/admin/pilot-links", kAdmin, {{"label", label}});
+  EXPECT_EQ(r.status, 201) << r.text;
+  return r.json.value("code", "");
+}
+
+// Sends `request` as is over a new connection to 127.0.0.1:port and returns everything the server sent back;
+// from the source address `from` (any of 127.0.0.0/8: another client to the server) when given.
+inline std::string raw_http(int port, const std::string& request, const std::string& from = "") {
   const int fd = ::socket(AF_INET, SOCK_STREAM, 0);
+  if (!from.empty()) {
+    sockaddr_in source{};
+    source.sin_family = AF_INET;
+    ::inet_pton(AF_INET, from.c_str(), &source.sin_addr);
+    if (::bind(fd, reinterpret_cast<sockaddr*>(&source), sizeof source) != 0) {
+      ::close(fd);
+      return "";
+    }
+  }
   sockaddr_in addr{};
   addr.sin_family = AF_INET;
   addr.sin_port = htons(static_cast<std::uint16_t>(port));

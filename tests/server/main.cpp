@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     auto store = tava::store::open_sqlite_store(argv[2]);
     tava::server::ServiceOptions options;
     options.admin_token = harness::kAdmin;
+    options.enroll_per_minute = 0;  // the load re-enrols from 127.0.0.1 after every kill
     tava::server::Service service(harness::short_study(std::atoi(argv[5])), *store, options);
     tava::server::HttpServer http(service, {"127.0.0.1", std::atoi(argv[3]), argv[4], 8});
     const int port = http.bind();

@@ -177,8 +177,8 @@ TEST(Security, AParticipantsTokenReachesOnlyThatParticipant) {
   EXPECT_EQ(again.json.value("participant", ""), "p00003");
 
   // Agents: another agent's token and a participant's token are refused.
-  const Json a1 = s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u1"}}).json;
-  const Json a2 = s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u2"}}).json;
+  const Json a1 = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u1"}}).json;
+  const Json a2 = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u2"}}).json;
   const std::string base = "/api/agent/sessions/" + a1["agent_id"].get<std::string>();
   EXPECT_EQ(s.get(base, a2["token"]).status, 403);
   EXPECT_EQ(s.get(base, alice).status, 403);
@@ -329,6 +329,16 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
   ASSERT_EQ(s.post("/api/missions/1/sites/1/trust", honest, {{"trust_report", 0.42}}).status, 200);
   const std::string trials_before = s.get("/api/admin/export/trials.csv", kAdmin).text;
 
+  // Recruitment ids are printable ASCII (docs/api.md): a payload with other characters is refused there (400)
+  // (and its ASCII part is sent instead, without the spaces around it, which are trimmed).
+  const auto ascii = [](const std::string& x) {
+    std::string out;
+    for (unsigned char c : x) {
+      if (c >= 0x20 && c < 0x7f) out += static_cast<char>(c);
+    }
+    while (!out.empty() && out.front() == ' ') out.erase(out.begin());
+    return out;
+  };
   int k = 0;
   for (const auto& x : payloads) {
     ++k;
@@ -336,6 +346,10 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     Json rec = Json::object();
     for (const char* key : {"PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId"}) {
       rec[key] = x + std::to_string(k);
+    }
+    if (ascii(x) != x) {
+      EXPECT_EQ(s.post("/api/studies/test-study/enroll", "", {{"recruitment", rec}}).status, 400) << x;
+      for (auto it = rec.begin(); it != rec.end(); ++it) *it = ascii(x) + std::to_string(k);
     }
     const Reply e = s.post("/api/studies/test-study/enroll", "", {{"recruitment", rec}});
     ASSERT_EQ(e.status, 200) << x;
@@ -357,10 +371,10 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     EXPECT_EQ(s.get("/api/admin/export/trials.csv?pilot=" + x, kAdmin).status, 400);
     EXPECT_EQ(s.get("/api/state", x).status, 401);
     EXPECT_EQ(s.get("/api/agent/sessions/" + x, x).status, 404);
-    const Reply agent = s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", x}});
+    const Reply agent = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", x}});
     EXPECT_EQ(agent.status, 201) << agent.text;
-    EXPECT_EQ(s.post("/api/agent/sessions", "", {{"study", x}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 404);
-    EXPECT_EQ(s.post("/api/agent/sessions", "", {{"study", "test-study"}, {"strategy", x}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 400);
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", x}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 404);
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", x}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 400);
   }
 
   // The database is intact: integrity, every table, the honest participant's rows, and the payloads stored
@@ -393,7 +407,7 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
   for (std::size_t i = 0; i < payloads.size(); ++i) {
     const auto p = s.store->participant("p" + std::string(5 - std::to_string(i + 2).size(), '0') + std::to_string(i + 2));
     ASSERT_TRUE(p);
-    EXPECT_EQ(Json::parse(p->recruitment)["hitId"], payloads[i] + std::to_string(i + 1));
+    EXPECT_EQ(Json::parse(p->recruitment)["hitId"], ascii(payloads[i]) + std::to_string(i + 1));
     for (const auto& q : s.store->questionnaire_items(p->id)) verbatim += q.item == "department" && q.response == payloads[i];
   }
   EXPECT_EQ(verbatim, payloads.size());

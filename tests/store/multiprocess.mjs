@@ -2,7 +2,8 @@
 //   1. One participant's whole run with every call sent to the next of 4 servers (a load balancer without
 //      sticky sessions): it completes, and its missions.csv / trials.csv rows are identical to the same answers
 //      given to one server on a SQLite file.
-//   2. 4 servers × 30 enrolments fired at the same moment, plus one Prolific id sent to all 4 at once: every
+//   2. 4 servers × 30 enrolments fired at the same moment, plus one Prolific id (the same submission: the same
+//      SESSION_ID, which is what lets an enrolled id resume) sent to all 4 at once: every
 //      participant number is given once, the Prolific id makes one participant, and the Latin-square rows in
 //      enrolment order cycle 0, 1, 2, 0, … exactly (each enrolment saw every earlier one, whichever server).
 // Needs TAVA_TEST_POSTGRES_URL (.ci/run sets it) and psql; exits 77 (skipped) without the URL.
@@ -47,7 +48,7 @@ const children = [];
 function serve(db) {
   return new Promise((ok, fail) => {
     const p = spawn(TAVA, ["serve", "--study", study, "--db", db, "--port", "0", "--web", join(dir, "web"),
-                           "--admin-token", ADMIN], { stdio: ["ignore", "pipe", "pipe"] });
+                           "--admin-token", ADMIN, "--enroll-rate", "0"], { stdio: ["ignore", "pipe", "pipe"] });  // 124 enrolments from 127.0.0.1
     children.push(p);
     let out = "", err = "";
     p.stdout.on("data", (d) => {
@@ -121,7 +122,7 @@ try {
   const jobs = [];
   for (let s = 0; s < SERVERS; ++s) {
     for (let k = 0; k < EACH; ++k) jobs.push(call(servers[s], "POST", "/api/studies/mp/enroll", "", { recruitment: {} }));
-    jobs.push(call(servers[s], "POST", "/api/studies/mp/enroll", "", { recruitment: { PROLIFIC_PID: "SAME-PERSON" } }));
+    jobs.push(call(servers[s], "POST", "/api/studies/mp/enroll", "", { recruitment: { PROLIFIC_PID: "SAME-PERSON", SESSION_ID: "one-submission" } }));
   }
   const replies = await Promise.all(jobs);
   console.log(`${jobs.length} enrolments on ${SERVERS} servers at once: ${Date.now() - t0} ms`);

@@ -113,7 +113,7 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 2);
+  EXPECT_EQ(schema_version(), 3);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -180,6 +180,47 @@ TEST(SqliteStore, MigratesADatabaseOfSchema1KeepingEveryRow) {
   sqlite3_close(raw);
 }
 
+// 003 rewrites the recruitment keys of schema 2 ("prolific:<id>", "mturk:<id>") to the case-folded id; where
+// two fold to the same id the first enrolled one gets it and the later ones keep their old key.
+TEST(SqliteStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
+  TempDb db;
+  {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
+    std::string sql =
+        "CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at TEXT NOT NULL);";
+    for (int i = 0; i < 2; ++i) {
+      sql += detail::migrations()[static_cast<std::size_t>(i)].sql;
+      sql += "INSERT INTO schema_migrations VALUES (" + std::to_string(i + 1) + ", 'm', 'then');";
+    }
+    sql += "INSERT INTO studies VALUES ('s', 'definition', 'then');";
+    int seq = 0;
+    for (const char* key : {"'prolific:5F1E'", "'mturk:5f1e'", "'prolific: x '", "NULL", "'prolific:5f1e '", "'mturk:W9'"}) {
+      ++seq;
+      sql += "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
+             "created_at, updated_at) VALUES (" + std::to_string(seq) + ", 'p0000" + std::to_string(seq) +
+             "', 's', 't" + std::to_string(seq) + "', " + key + ", '{}', 0, 0, 'consent', 'then', 'then');";
+    }
+    sql += "INSERT INTO agents VALUES ('a1', 'atok', 's', 'x', 'non-learner', 0.5, '{}', 'then');";
+    ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
+    sqlite3_close(raw);
+  }
+  auto store = open_sqlite_store(db.path());
+  const auto key = [&](const char* id) { return store->participant(id)->recruitment_key; };
+  EXPECT_EQ(key("p00001"), "5f1e");
+  EXPECT_EQ(key("p00002"), "mturk:5f1e");
+  EXPECT_EQ(key("p00003"), "x");
+  EXPECT_EQ(key("p00004"), std::nullopt);
+  EXPECT_EQ(key("p00005"), "prolific:5f1e ");
+  EXPECT_EQ(key("p00006"), "w9");
+  EXPECT_FALSE(store->agent("a1")->credential.has_value());
+  // The folded key is what the service looks up now: the first participant is found again.
+  NewParticipant back = person("new", std::string("5f1e"));
+  const auto found = store->enroll(back, 3, least);
+  EXPECT_FALSE(found.created);
+  EXPECT_EQ(found.participant.id, "p00001");
+}
+
 TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
   TempDb db;
   {
@@ -203,10 +244,10 @@ TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
     rows.push_back(store->enroll(person(token), 3, least).participant.latin_row);
   }
   EXPECT_EQ(rows, (std::vector<int>{0, 1, 2, 0, 1, 2}));
-  const auto first = store->enroll(person("k1", "prolific:A"), 3, least);
+  const auto first = store->enroll(person("k1", "a"), 3, least);
   EXPECT_TRUE(first.created);
   EXPECT_EQ(first.participant.id, "p00007");
-  const auto again = store->enroll(person("k2", "prolific:A"), 3, least);
+  const auto again = store->enroll(person("k2", "a"), 3, least);
   EXPECT_FALSE(again.created);
   EXPECT_EQ(again.participant.token, "k1");
   // Excluded and declined participants free their rows; pilots are balanced on their own.
@@ -293,7 +334,7 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
 TEST_P(Store, AgentSitesAreWrittenOnce) {
   auto store = open();
   store->register_study("s", "d");
-  store->create_agent({"a1", "secret", "s", "unity-7", "adaptive-learner", 0.7, "{}"});
+  EXPECT_EQ(store->create_agent({"a1", "secret", "s", "unity-7", "adaptive-learner", 0.7, "{}", std::nullopt}, 0), AgentCreation::created);
   EXPECT_TRUE(store->put_agent_scan("a1", 1, 0.25));
   EXPECT_FALSE(store->put_agent_scan("a1", 1, 0.9));
   EXPECT_TRUE(store->put_agent_outcome("a1", 1, 1, 0, 0.8, "{}"));
@@ -306,10 +347,108 @@ TEST_P(Store, AgentSitesAreWrittenOnce) {
   EXPECT_FALSE(store->agent("a2").has_value());
 }
 
+TEST_P(Store, CredentialsAreStoredOnceAndCapTheAgentsTheyMake) {
+  auto store = open();
+  store->register_study("s", "d");
+  CredentialRecord key;
+  key.id = "k-1", key.kind = "agent_key", key.study = "s", key.hash = std::string(64, 'a'), key.origin = "command_line";
+  key.label = "first", key.max_agents = 2;
+  const auto stored = store->put_credential(key);
+  EXPECT_EQ(stored.id, "k-1");
+  EXPECT_FALSE(stored.created_at.empty());
+  // The same hash again (the next start of a server): label and caps updated, id and revocation kept.
+  CredentialRecord again = key;
+  again.id = "k-other", again.label = "renamed", again.max_agents = 3, again.max_sites = 7;
+  EXPECT_EQ(store->put_credential(again).id, "k-1");
+  CredentialRecord link;
+  link.id = "l-1", link.kind = "pilot_link", link.study = "s", link.hash = std::string(64, 'b'), link.origin = "admin";
+  link.label = "lab";
+  store->put_credential(link);
+  auto keys = store->credentials("s", "agent_key");
+  ASSERT_EQ(keys.size(), 1u);
+  EXPECT_EQ(keys[0].label, "renamed");
+  EXPECT_EQ(keys[0].max_agents, 3);
+  EXPECT_EQ(keys[0].max_sites, 7);
+  EXPECT_EQ(keys[0].uses, 0);
+  EXPECT_FALSE(keys[0].revoked_at.has_value());
+
+  const auto agent = [](const std::string& id) {
+    return AgentRecord{id, "tok-" + id, "s", "x", "non-learner", 0.5, "{}", std::string("k-1")};
+  };
+  EXPECT_EQ(store->create_agent(agent("a1"), 2), AgentCreation::created);
+  EXPECT_EQ(store->create_agent(agent("a2"), 2), AgentCreation::created);
+  EXPECT_EQ(store->create_agent(agent("a3"), 2), AgentCreation::at_cap);
+  EXPECT_FALSE(store->agent("a3").has_value());
+  EXPECT_EQ(store->agent("a1")->credential, "k-1");
+  EXPECT_EQ(store->credentials("s", "agent_key")[0].uses, 2);
+  EXPECT_TRUE(store->revoke_credential("s", "k-1"));
+  EXPECT_EQ(store->create_agent(agent("a4"), 10), AgentCreation::revoked);
+  EXPECT_EQ(store->put_credential(again).revoked_at.has_value(), true) << "a restart does not un-revoke";
+  EXPECT_FALSE(store->revoke_credential("other-study", "k-1"));
+  EXPECT_FALSE(store->revoke_credential("s", "k-none"));
+  AgentRecord unknown = agent("a5");
+  unknown.credential = "k-none";
+  EXPECT_EQ(store->create_agent(unknown, 10), AgentCreation::revoked);
+
+  // A pilot participant records its link.
+  NewParticipant pilot = person("pt", std::nullopt, true);
+  pilot.credential = "l-1";
+  store->enroll(pilot, 3, least);
+  EXPECT_EQ(store->credentials("s", "pilot_link")[0].uses, 1);
+}
+
+TEST_P(Store, ReadsTheTimesOfAnswersAndCompletions) {
+  auto store = open();
+  store->register_study("s", "d");
+  const auto p = store->enroll(person("tok"), 3, least).participant;
+  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 7, 0.5, 0.5, ""}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.2, 0, 0, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 1}));
+  ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, 0.5, "{}", std::nullopt, {"site", 1, 2}));
+  ASSERT_TRUE(store->put_choice({p.id, 1, 2, 0.2, 0, 0, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 2}));
+  const auto times = store->trial_times("s");
+  ASSERT_EQ(times.size(), 2u);
+  EXPECT_EQ(times[0].site, 1);
+  EXPECT_EQ(times[0].chosen_at.size(), 24u) << times[0].chosen_at;  // 2026-12-13T07:40:12.345Z
+  EXPECT_EQ(times[0].chosen_at.back(), 'Z');
+  ASSERT_TRUE(times[0].reported_at.has_value());
+  EXPECT_GE(*times[0].reported_at, times[0].chosen_at);
+  EXPECT_FALSE(times[1].reported_at.has_value());
+  EXPECT_TRUE(store->completion_times("s").empty());
+  ASSERT_TRUE(store->put_answer(p.id, "complete", "{}", {}, {"done", 0, 0}));
+  EXPECT_EQ(store->completion_times("s").count(p.id), 1u);
+  EXPECT_TRUE(store->trial_times("other").empty());
+}
+
 // ---- PostgreSQL only: migrations, and several connections (as several `tava serve` processes) at once ----
 
 class PostgresStore : public Store {};
 INSTANTIATE_TEST_SUITE_P(Backends, PostgresStore, ::testing::Values(Backend::postgres), backend_param_name);
+
+TEST_P(PostgresStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
+  db_->sql([](pqxx::work& tx) {  // a database at schema 2, as the earlier releases left it
+    tx.exec("CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at TEXT NOT NULL)");
+    for (int i = 0; i < 2; ++i) {
+      tx.exec(detail::postgres_migrations()[static_cast<std::size_t>(i)].sql);
+      tx.exec("INSERT INTO schema_migrations VALUES (" + std::to_string(i + 1) + ", 'm', 'then')");
+    }
+    tx.exec("INSERT INTO studies VALUES ('s', 'definition', 'then')");
+    int seq = 0;
+    for (const char* key : {"'prolific:5F1E'", "'mturk:5f1e'", "'prolific: x '", "NULL", "'mturk:W9'"}) {
+      ++seq;
+      tx.exec("INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
+              "created_at, updated_at) VALUES (" + std::to_string(seq) + ", 'p0000" + std::to_string(seq) + "', 's', 't" +
+              std::to_string(seq) + "', " + key + ", '{}', 0, 0, 'consent', 'then', 'then')");
+    }
+  });
+  auto store = open();
+  const auto key = [&](const char* id) { return store->participant(id)->recruitment_key; };
+  EXPECT_EQ(key("p00001"), "5f1e");
+  EXPECT_EQ(key("p00002"), "mturk:5f1e");
+  EXPECT_EQ(key("p00003"), "x");
+  EXPECT_EQ(key("p00004"), std::nullopt);
+  EXPECT_EQ(key("p00005"), "w9");
+  EXPECT_EQ(store->enroll(person("new", std::string("5f1e")), 3, least).participant.id, "p00001");
+}
 
 TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
   {

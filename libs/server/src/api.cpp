@@ -1,5 +1,6 @@
 #include "tava/server/api.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -187,6 +188,14 @@ Response Api::error_response(std::exception_ptr e) {
       case Problem::not_found: return error(404, "not_found", x.what());
       case Problem::out_of_order: return error(409, "out_of_order", x.what());
       case Problem::already_completed: return error(409, "already_completed", x.what());
+      case Problem::already_enrolled: return error(409, "already_enrolled", x.what());
+      case Problem::limit_reached: return error(403, "limit_reached", x.what());
+      case Problem::too_many: {
+        Response r = error(429, "rate_limited", x.what());
+        r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
+        return r;
+      }
+      case Problem::full: return error(503, "study_full", x.what());
       case Problem::unavailable: return error(422, "unavailable", x.what());
     }
     return error(500, "internal", x.what());
@@ -248,8 +257,17 @@ Response Api::handle(const Request& r) const {
            }
            ids.finish();
          }
-         in.pilot = b.boolean("pilot", false);
+         // "pilot": the code of a pilot link (…?pilot=<code>, made on the admin page); false is no pilot.
+         const Json& pilot = b.raw("pilot", false);
+         if (pilot.is_boolean() && pilot.get<bool>()) {
+           throw InvalidInput("pilot: true is not accepted; pilot participants enrol through a pilot link of the admin "
+                              "page (/s/<study>?pilot=<code>), whose code goes here");
+         }
+         if (pilot.is_string()) in.pilot_code = Body::check_string("pilot", pilot, 128);
+         else if (!pilot.is_null() && !pilot.is_boolean()) throw InvalidInput("pilot: must be the code of a pilot link (a string)");
          b.finish();
+         in.token = participant();  // the browser's stored token, if any: resumes its participant
+         in.client = q.client;
          return json_response(s.enroll(p[0], in));
        }},
       {"GET", "/api/state", [&](const Request&, const auto&) { return json_response(s.state(participant())); }},
@@ -366,7 +384,44 @@ Response Api::handle(const Request& r) const {
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
+      {"GET", "/api/admin/agent-keys", [&](const Request&, const auto&) {
+         return json_response(s.admin_agent_keys(admin()));
+       }},
+      {"POST", "/api/admin/agent-keys", [&](const Request& q, const auto&) {
+         s.require_admin(admin());
+         Body b(q.body);
+         CredentialInput in;
+         in.label = b.string("label", 100);
+         in.max_agents = b.optional_integer("max_agents", 1, 1000000);
+         in.max_sites = b.optional_integer("max_sites", 1, sites);
+         b.finish();
+         return json_response(s.admin_create_agent_key(admin(), in), 201);
+       }},
+      {"POST", "/api/admin/agent-keys/:id/revoke", [&](const Request& q, const auto& p) {
+         s.require_admin(admin());
+         Body b(q.body);
+         b.finish();
+         return json_response(s.admin_revoke_agent_key(admin(), p[0]));
+       }},
+      {"GET", "/api/admin/pilot-links", [&](const Request&, const auto&) {
+         return json_response(s.admin_pilot_links(admin()));
+       }},
+      {"POST", "/api/admin/pilot-links", [&](const Request& q, const auto&) {
+         s.require_admin(admin());
+         Body b(q.body);
+         CredentialInput in;
+         in.label = b.string("label", 100);
+         b.finish();
+         return json_response(s.admin_create_pilot_link(admin(), in), 201);
+       }},
+      {"POST", "/api/admin/pilot-links/:id/revoke", [&](const Request& q, const auto& p) {
+         s.require_admin(admin());
+         Body b(q.body);
+         b.finish();
+         return json_response(s.admin_revoke_pilot_link(admin(), p[0]));
+       }},
       {"POST", "/api/agent/sessions", [&](const Request& q, const auto&) {
+         const AgentKey key = s.authorize_agent_key(participant());  // 401 before anything else is looked at
          Body b(q.body);
          AgentCreateInput in;
          in.study = b.string("study", 200);
@@ -385,7 +440,7 @@ Response Api::handle(const Request& r) const {
          }
          in.robot_health_weight = b.optional_number("robot_health_weight", 0.0, 1.0);
          b.finish();
-         return json_response(s.create_agent(in), 201);
+         return json_response(s.create_agent(key, in), 201);
        }},
       {"POST", "/api/agent/sessions/:id/recommend", [&](const Request& q, const auto& p) {
          Body b(q.body);

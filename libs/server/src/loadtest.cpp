@@ -118,7 +118,13 @@ class Worker {
         throw Failure(kind + " " + path + ": no answer from the server (" + r.error + ")");
       }
       out_.latency[kind].push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
-      if (r.status != 200) throw Failure(kind + " " + path + ": HTTP " + std::to_string(r.status) + " " + r.body.substr(0, 300));
+      if (r.status != 200) {
+        const std::string hint = r.status == 429 ? " (the server's enrolment rate limit: start it with --enroll-rate 0 for a load test)"
+                                 : r.status == 503 && r.body.find("study_full") != std::string::npos
+                                     ? " (raise [testbed] max_participants, or use a fresh --db, for a load test)"
+                                     : "";
+        throw Failure(kind + " " + path + ": HTTP " + std::to_string(r.status) + " " + r.body.substr(0, 300) + hint);
+      }
       Json doc;
       try {
         doc = Json::parse(r.body);
@@ -247,6 +253,11 @@ LatencyStats stats_of(const std::string& kind, std::vector<float> v) {
   double sum = 0;
   for (float x : v) sum += x;
   s.mean_ms = sum / static_cast<double>(v.size());
+  return s;
+}
+
+std::string lower(std::string s) {
+  for (auto& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return s;
 }
 
@@ -421,7 +432,7 @@ Check check_database(const std::string& path, const study::Study& study, const s
     std::string step;
     int mission = -1, site = -1;
     db.query("SELECT id, step, mission, site FROM participants WHERE study = ? AND recruitment_key = ?",
-             {study.name, "prolific:" + l.pid}, [&](sqlite3_stmt* s) {
+             {study.name, lower(l.pid)}, [&](sqlite3_stmt* s) {  // the recruitment key: the case-folded id
                ids.push_back(text(s, 0)), step = text(s, 1);
                mission = sqlite3_column_int(s, 2), site = sqlite3_column_int(s, 3);
              });
@@ -508,7 +519,7 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   const Json list = Json::parse(fetch("/api/admin/participants"));
   std::map<std::string, int> per_pid;
   for (const auto& p : list.at("participants")) {
-    const std::string pid = p.at("recruitment").value("PROLIFIC_PID", "");
+    const std::string pid = lower(p.at("recruitment").value("PROLIFIC_PID", ""));  // stored lower case
     per_pid[pid]++;
     const auto it = by_id.find(p.at("id").get<std::string>());
     if (it == by_id.end()) continue;
@@ -519,8 +530,9 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
     }
   }
   for (const auto& l : ledgers) {
-    if (per_pid[l.pid] > 1) check.problems.push_back(l.pid + ": enrolled " + std::to_string(per_pid[l.pid]) + " times");
-    if (l.enrolled && per_pid[l.pid] == 0) check.problems.push_back(l.pid + " (" + l.id + "): participant LOST");
+    const int n = per_pid[lower(l.pid)];
+    if (n > 1) check.problems.push_back(l.pid + ": enrolled " + std::to_string(n) + " times");
+    if (l.enrolled && n == 0) check.problems.push_back(l.pid + " (" + l.id + "): participant LOST");
   }
   const auto column = [](const std::vector<std::string>& header, const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);

@@ -152,7 +152,9 @@ Service::Service(study::Study study, store::TrialStore& store, ServiceOptions op
     : study_(std::move(study)), store_(store), options_(std::move(options)) {
   study_.layout.sites = study_.sites;
   study_.validate();
-  definition_ = study::to_toml(study_);
+  // The stored definition leaves out the operational keys (max_participants, fast_answer_ms): they change no
+  // participant's agent, so a running study may change them, and databases made before they existed match.
+  definition_ = study::to_toml(study_, false);
   admin_token_ = options_.admin_token.empty() ? random_token() : options_.admin_token;
   scenario_ = std::make_shared<const Scenario>(study_.scenario());
   model_ = study_.model;
@@ -166,6 +168,38 @@ Service::Service(study::Study study, store::TrialStore& store, ServiceOptions op
                                                                         : fs::path(study_.prior).stem().string();
   for (std::uint64_t seed : study_.layout_seeds) layouts_.push_back(generate_layout(seed, study_.layout));
   store_.register_study(study_.name, definition_);
+  if (options_.enroll_per_minute < 0 || options_.enroll_per_minute > 1e6) {
+    throw InvalidInput("enrolment rate: " + format_value(options_.enroll_per_minute) + " per minute is outside [0, 1000000] (0: no limit)");
+  }
+  if (options_.enroll_burst < 1 || options_.enroll_burst > 1000000) {
+    throw InvalidInput("enrolment burst: " + std::to_string(options_.enroll_burst) + " is outside [1, 1000000]");
+  }
+  if (options_.enroll_per_minute > 0) {
+    enroll_limiter_ = std::make_unique<RateLimiter>(options_.enroll_per_minute, options_.enroll_burst);
+  }
+  if (options_.agent_max_agents < 1 || options_.agent_max_agents > 1000000) {
+    throw InvalidInput("agent key cap: " + std::to_string(options_.agent_max_agents) + " agents is outside [1, 1000000]");
+  }
+  if (options_.agent_max_sites && (*options_.agent_max_sites < 1 || *options_.agent_max_sites > 10000)) {
+    throw InvalidInput("agent key cap: " + std::to_string(*options_.agent_max_sites) + " sites per agent is outside [1, 10000]");
+  }
+  for (std::size_t i = 0; i < options_.agent_keys.size(); ++i) {
+    const std::string& key = options_.agent_keys[i];
+    if (key.size() < 16 || key.size() > 200) {
+      throw InvalidInput("agent key " + std::to_string(i + 1) + ": has " + std::to_string(key.size()) +
+                         " characters, needs 16 to 200 (e.g. 32 random hex digits: openssl rand -hex 16)");
+    }
+    for (unsigned char c : key) {
+      if (c <= 0x20 || c >= 0x7f) throw InvalidInput("agent key " + std::to_string(i + 1) + ": must be printable ASCII without spaces");
+    }
+    store::CredentialRecord c;
+    c.id = "k-" + random_token().substr(0, 12);
+    c.kind = "agent_key", c.study = study_.name, c.hash = sha256_hex(key), c.origin = "command_line";
+    c.label = "tava serve --agent-key #" + std::to_string(i + 1);
+    c.max_agents = options_.agent_max_agents, c.max_sites = options_.agent_max_sites;
+    store_.put_credential(c);
+    command_line_key_hashes_.push_back(c.hash);
+  }
   {
     std::random_device device;
     for (auto& k : token_key_) k = (static_cast<std::uint64_t>(device()) << 32) | device();
@@ -377,20 +411,64 @@ store::ParticipantRecord Service::as_stored(const store::ParticipantRecord& p, c
 
 Json Service::enroll(const std::string& study, const EnrollInput& input) {
   if (study != study_.name) throw ServiceError(Problem::not_found, "study '" + study + "': not served here (this server runs '" + study_.name + "')");
+  if (enroll_limiter_) {
+    if (const int wait = enroll_limiter_->take(input.client); wait > 0) {
+      throw ServiceError(Problem::too_many,
+                         "enrolment: more than " + format_value(options_.enroll_per_minute) +
+                             " enrolments per minute from your address (bursts of " + std::to_string(options_.enroll_burst) +
+                             "); try again in " + std::to_string(wait) + " s",
+                         wait);
+    }
+  }
+  const auto recruitment = canonical_recruitment(input.recruitment);
   store::NewParticipant np;
   np.study = study_.name;
   np.token = random_token();
-  np.pilot = input.pilot || study_.testbed.pilot;
+  if (input.pilot_code) np.credential = pilot_link_of(*input.pilot_code);
+  np.pilot = np.credential.has_value() || study_.testbed.pilot;
   np.progress = {"consent", 0, 0};
-  Json recruitment = Json::object();
-  for (const auto& [k, v] : input.recruitment) recruitment[k] = v;
-  np.recruitment = recruitment.dump();
-  if (auto it = input.recruitment.find("PROLIFIC_PID"); it != input.recruitment.end()) np.recruitment_key = "prolific:" + it->second;
-  else if (auto w = input.recruitment.find("workerId"); w != input.recruitment.end()) np.recruitment_key = "mturk:" + w->second;
-  const auto result = store_.enroll(np, static_cast<int>(study_.latin_square.size()), least_filled_row);
+  Json stored = Json::object();
+  for (const auto& [k, v] : recruitment) stored[k] = v;
+  np.recruitment = stored.dump();
+  np.recruitment_key = recruitment_key(recruitment);
+  const int cap = study_.testbed.max_participants;
+  const auto choose = [&](const std::vector<int>& counts) {
+    // The cap counts what the Latin square counts: participants of the main data that neither declined nor
+    // were excluded (excluding a fake participant frees its place).
+    if (!np.pilot) {
+      long taken = 0;
+      for (int c : counts) taken += c;
+      if (taken >= cap) {
+        throw ServiceError(Problem::full, "study '" + study_.name + "': is full (" + std::to_string(cap) +
+                                              " participants, its max_participants); no new participants are taken");
+      }
+    }
+    return least_filled_row(counts);
+  };
+  const auto result = store_.enroll(np, static_cast<int>(study_.latin_square.size()), choose);
   const auto& p = result.participant;
-  if (!result.created && p.progress.step == "done") {
-    throw ServiceError(Problem::already_completed, "recruitment id " + *np.recruitment_key + ": has already completed this study");
+  if (!result.created) {
+    if (p.progress.step == "done") {
+      throw ServiceError(Problem::already_completed, "recruitment id " + *np.recruitment_key + ": has already completed this study");
+    }
+    // Resumed only by the browser that holds the participant's token, or with the platform session id of the
+    // first enrolment (the same submission reopened); never by the recruitment id alone.
+    const bool by_token = !input.token.empty() && tokens_equal(input.token, p.token);
+    std::map<std::string, std::string> first;
+    const Json stored_ids = parse_or_empty(p.recruitment);
+    for (const auto& [k, v] : stored_ids.items()) {
+      if (v.is_string()) first[k] = v.get<std::string>();
+    }
+    const std::string session = platform_session(recruitment), first_session = platform_session(first);
+    const bool by_session = !session.empty() && !first_session.empty() &&
+                            recruitment_platform(recruitment) == recruitment_platform(first) &&
+                            tokens_equal(session, first_session);
+    if (!by_token && !by_session) {
+      throw ServiceError(Problem::already_enrolled,
+                         "recruitment id " + *np.recruitment_key +
+                             ": is already taking part in this study; please continue in the browser where you "
+                             "started (the same study link of the recruitment platform resumes it there)");
+    }
   }
   index_token(p.token, p.id);
   if (result.created) publish(p);
@@ -730,11 +808,32 @@ void Service::require_admin(const std::string& token) const {
   if (!tokens_equal(token, admin_token_)) throw ServiceError(Problem::unauthorized, "Authorization: not the admin token");
 }
 
+std::map<std::string, double> Service::answer_gaps() {
+  std::map<std::string, double> out;
+  const auto times = store_.trial_times(study_.name);
+  for (std::size_t i = 0; i < times.size();) {
+    std::size_t j = i;
+    while (j < times.size() && times[j].participant == times[i].participant) ++j;
+    const std::vector<store::TrialTimes> one(times.begin() + static_cast<std::ptrdiff_t>(i), times.begin() + static_cast<std::ptrdiff_t>(j));
+    if (const auto gap = median_answer_gap_ms(one)) out[times[i].participant] = *gap;
+    i = j;
+  }
+  return out;
+}
+
 Json Service::admin_participants(const std::string& token) {
   require_admin(token);
+  const auto gaps = answer_gaps();
+  const int threshold = study_.testbed.fast_answer_ms;
   Json list = Json::array();
-  for (const auto& p : store_.participants(study_.name)) list.push_back(participant_summary(p));
-  return {{"study", study_.name}, {"participants", list}};
+  for (const auto& p : store_.participants(study_.name)) {
+    Json j = participant_summary(p);
+    const auto gap = gaps.find(p.id);
+    j["median_answer_gap_ms"] = gap == gaps.end() ? Json(nullptr) : Json(gap->second);
+    j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
+    list.push_back(std::move(j));
+  }
+  return {{"study", study_.name}, {"fast_answer_ms", threshold}, {"participants", list}};
 }
 
 Json Service::admin_trust(const std::string& token, const std::string& participant) {
@@ -766,12 +865,41 @@ Json Service::admin_exclude(const std::string& token, const std::string& partici
   return participant_summary(*now);
 }
 
+// participants.csv of data.md ("files added by the study instrument"), with the columns the server measures
+// so far; every participant of the group, excluded ones too (excluded = 1).
+std::string Service::participants_csv(bool pilot) {
+  std::string out = "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n";
+  const auto gaps = answer_gaps();
+  const auto completed = store_.completion_times(study_.name);
+  for (const auto& p : store_.participants(study_.name)) {
+    if (p.pilot != pilot) continue;
+    std::map<std::string, std::string> recruitment;
+    const Json ids = parse_or_empty(p.recruitment);
+    for (const auto& [k, v] : ids.items()) {
+      if (v.is_string()) recruitment[k] = v.get<std::string>();
+    }
+    const auto gap = gaps.find(p.id);
+    const auto done = completed.find(p.id);
+    const bool fast = gap != gaps.end() && gap->second < study_.testbed.fast_answer_ms;
+    study::append_field(out, study_.name), out += ',';
+    study::append_field(out, p.id), out += ",human,";
+    study::append_field(out, recruitment_platform(recruitment)), out += ',';
+    out += p.pilot ? "1," : "0,";
+    out += p.excluded ? "1," : "0,";
+    study::append_field(out, p.created_at), out += ',';
+    if (done != completed.end()) study::append_field(out, done->second);
+    out += fast ? ",1\n" : ",0\n";
+  }
+  return out;
+}
+
 std::string Service::export_locked(const std::string& file, bool pilot) {
+  if (file == "participants.csv") return participants_csv(pilot);
   std::string out;
   if (file == "missions.csv") out = study::missions_header();
   else if (file == "trials.csv") out = study::trials_header();
   else if (file == "questionnaires.csv") out = "study,participant,mission,strategy,instrument,item,response\n";
-  else throw ServiceError(Problem::not_found, "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv");
+  else throw ServiceError(Problem::not_found, "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv");
   for (const auto& p : store_.participants(study_.name)) {
     if (p.excluded || p.pilot != pilot) continue;
     const auto missions = store_.missions(p.id);
@@ -866,13 +994,150 @@ std::string Service::admin_report(const std::string& token, bool pilot) {
 
 // ---- agent API --------------------------------------------------------------------------------------------
 
-Json Service::create_agent(const AgentCreateInput& in) {
+// ---- agent keys and pilot links ---------------------------------------------------------------------------
+
+Json Service::credential_json(const store::CredentialRecord& c) const {
+  Json j = {{"id", c.id}, {"label", c.label}, {"origin", c.origin}, {"created", c.created_at},
+            {"revoked", c.revoked_at ? Json(*c.revoked_at) : Json(nullptr)}};
+  if (c.kind == "agent_key") {
+    j["agents"] = c.uses;
+    j["max_agents"] = c.max_agents.value_or(options_.agent_max_agents);
+    j["max_sites"] = c.max_sites.value_or(study_.sites);
+  } else {
+    j["participants"] = c.uses;
+  }
+  return j;
+}
+
+// The stored credential of a secret: every credential of the kind is compared (constant time, on the SHA-256),
+// so no database query takes the secret or its hash.
+std::optional<store::CredentialRecord> Service::find_credential(const std::string& kind, const std::string& secret) {
+  const std::string hash = sha256_hex(secret);
+  std::optional<store::CredentialRecord> found;
+  for (auto& c : store_.credentials(study_.name, kind)) {
+    if (tokens_equal(c.hash, hash)) found = std::move(c);
+  }
+  return found;
+}
+
+Json Service::create_credential(const std::string& kind, const CredentialInput& in, std::string& secret) {
+  store::CredentialRecord c;
+  const bool agent = kind == "agent_key";
+  secret = agent ? "ak_" + random_token() : random_token();
+  c.id = (agent ? "k-" : "l-") + random_token().substr(0, 12);
+  c.kind = kind, c.study = study_.name, c.hash = sha256_hex(secret), c.origin = "admin", c.label = in.label;
+  if (agent) {
+    c.max_agents = in.max_agents.value_or(options_.agent_max_agents);
+    c.max_sites = in.max_sites;
+  }
+  return credential_json(store_.put_credential(c));
+}
+
+Json Service::admin_agent_keys(const std::string& token) {
+  require_admin(token);
+  Json keys = Json::array();
+  for (const auto& c : store_.credentials(study_.name, "agent_key")) {
+    Json j = credential_json(c);
+    if (c.origin == "command_line" &&
+        std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(), c.hash) == command_line_key_hashes_.end()) {
+      j["active"] = false;  // given to another start of tava serve, not to this one
+    } else {
+      j["active"] = !c.revoked_at;
+    }
+    keys.push_back(std::move(j));
+  }
+  return {{"study", study_.name}, {"keys", keys}};
+}
+
+Json Service::admin_create_agent_key(const std::string& token, const CredentialInput& in) {
+  require_admin(token);
+  std::string key;
+  Json j = create_credential("agent_key", in, key);
+  j["key"] = key;
+  j["active"] = true;
+  return j;
+}
+
+Json Service::admin_revoke_agent_key(const std::string& token, const std::string& id) {
+  require_admin(token);
+  const auto find = [&]() -> std::optional<store::CredentialRecord> {
+    for (auto& c : store_.credentials(study_.name, "agent_key")) {
+      if (c.id == id) return std::move(c);
+    }
+    return std::nullopt;
+  };
+  if (!find() || !store_.revoke_credential(study_.name, id)) throw ServiceError(Problem::not_found, "agent key '" + id + "': unknown");
+  Json j = credential_json(*find());
+  j["active"] = false;
+  return j;
+}
+
+Json Service::admin_pilot_links(const std::string& token) {
+  require_admin(token);
+  Json links = Json::array();
+  for (const auto& c : store_.credentials(study_.name, "pilot_link")) links.push_back(credential_json(c));
+  return {{"study", study_.name}, {"links", links}};
+}
+
+Json Service::admin_create_pilot_link(const std::string& token, const CredentialInput& in) {
+  require_admin(token);
+  std::string code;
+  Json j = create_credential("pilot_link", in, code);
+  j["code"] = code;
+  j["link"] = "/s/" + study_.name + "?pilot=" + code;
+  return j;
+}
+
+Json Service::admin_revoke_pilot_link(const std::string& token, const std::string& id) {
+  require_admin(token);
+  const auto find = [&]() -> std::optional<store::CredentialRecord> {
+    for (auto& c : store_.credentials(study_.name, "pilot_link")) {
+      if (c.id == id) return std::move(c);
+    }
+    return std::nullopt;
+  };
+  if (!find() || !store_.revoke_credential(study_.name, id)) throw ServiceError(Problem::not_found, "pilot link '" + id + "': unknown");
+  return credential_json(*find());
+}
+
+std::string Service::pilot_link_of(const std::string& code) {
+  const auto c = find_credential("pilot_link", code);
+  if (!c) {
+    throw ServiceError(Problem::forbidden, "pilot: not a pilot link of this study; ask the researcher for the link the admin page made");
+  }
+  if (c->revoked_at) throw ServiceError(Problem::forbidden, "pilot: this pilot link was revoked; ask the researcher for a new one");
+  return c->id;
+}
+
+// ---- agent API --------------------------------------------------------------------------------------------
+
+AgentKey Service::authorize_agent_key(const std::string& key) {
+  if (key.empty()) {
+    throw ServiceError(Problem::unauthorized,
+                       "Authorization: an agent key (Bearer) is required to create agents; the researcher makes one "
+                       "on the admin page or with tava serve --agent-key");
+  }
+  const auto c = find_credential("agent_key", key);
+  const bool configured =
+      c && (c->origin != "command_line" ||
+            std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(), c->hash) != command_line_key_hashes_.end());
+  if (!configured) throw ServiceError(Problem::unauthorized, "Authorization: not an agent key of this study");
+  if (c->revoked_at) throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked (" + *c->revoked_at + ")");
+  return {c->id, c->label, c->max_agents.value_or(options_.agent_max_agents), c->max_sites.value_or(study_.sites)};
+}
+
+Json Service::create_agent(const AgentKey& key, const AgentCreateInput& in) {
   if (in.study != study_.name) throw ServiceError(Problem::not_found, "study '" + in.study + "': not served here (this server runs '" + study_.name + "')");
   const auto strategy = strategy_from_string(in.strategy);
   if (!strategy) throw InvalidInput("strategy: '" + in.strategy + "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
   const int sites = in.prior_threats ? static_cast<int>(in.prior_threats->size()) : in.sites.value_or(study_.sites);
   if (in.sites && in.prior_threats && *in.sites != sites) {
     throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) + " prior_threats");
+  }
+  if (sites > key.max_sites) {
+    throw InvalidInput(std::string(in.prior_threats ? "prior_threats" : "sites") + ": " + std::to_string(sites) +
+                       " sites is above the cap of agent key '" + key.label + "' (" + key.id + "): 1 to " +
+                       std::to_string(key.max_sites) + " sites per agent");
   }
   Json config = {{"sites", sites},
                  {"prior_threats", in.prior_threats.value_or(std::vector<double>(static_cast<std::size_t>(sites), study_.layout.prior_threat))}};
@@ -881,7 +1146,7 @@ Json Service::create_agent(const AgentCreateInput& in) {
     throw InvalidInput("robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
   }
   store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(), study_.name, in.participant,
-                            std::string(to_string(*strategy)), in.initial_trust, config.dump()};
+                            std::string(to_string(*strategy)), in.initial_trust, config.dump(), key.id};
   auto live = std::make_unique<LiveAgent>();
   {
     // Validates everything (and fits θ) before anything is stored.
@@ -890,7 +1155,15 @@ Json Service::create_agent(const AgentCreateInput& in) {
     sc.prior_threats = config["prior_threats"].get<std::vector<double>>();
     live->session = std::make_unique<Session>(std::move(sc), in.initial_trust);
   }
-  store_.create_agent(record);
+  switch (store_.create_agent(record, key.max_agents)) {
+    case store::AgentCreation::created: break;
+    case store::AgentCreation::revoked:
+      throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked");
+    case store::AgentCreation::at_cap:
+      throw ServiceError(Problem::limit_reached, "agent key '" + key.label + "' (" + key.id + "): has made its " +
+                                                     std::to_string(key.max_agents) +
+                                                     " agents (its max_agents); ask the researcher for another key");
+  }
   {
     const auto held = slot("agent:" + record.id);
     std::lock_guard lock(held->mutex);

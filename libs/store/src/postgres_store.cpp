@@ -156,11 +156,11 @@ class PostgresStore final : public TrialStore {
       std::snprintf(id, sizeof id, "p%05lld", seq);
       const auto r = exec(tx,
                           std::string("INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, "
-                                      "pilot, latin_row, step, mission, site, created_at, updated_at) VALUES ($1, $2, "
-                                      "$3, $4, $5, $6, $7, $8, $9, $10, $11, ") +
+                                      "pilot, latin_row, step, mission, site, credential, created_at, updated_at) "
+                                      "VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11, $12, ") +
                               kNow + ", " + kNow + ") RETURNING " + participant_columns(),
                           Params()(seq)(std::string(id))(p.study)(p.token)(p.recruitment_key)(p.recruitment)(p.pilot)(
-                              row)(p.progress.step)(p.progress.mission)(p.progress.site));
+                              row)(p.progress.step)(p.progress.mission)(p.progress.site)(p.credential));
       return {read_participant(r[0]), true};
     });
   }
@@ -339,25 +339,36 @@ class PostgresStore final : public TrialStore {
     });
   }
 
-  void create_agent(const AgentRecord& a) override {
-    write([&](pqxx::transaction_base& tx) {
+  AgentCreation create_agent(const AgentRecord& a, int max_agents) override {
+    return write([&](pqxx::transaction_base& tx) {
+      if (a.credential) {
+        // FOR UPDATE: creations with one credential run one after another, in every server process; under
+        // READ COMMITTED the count below then sees every agent committed before the lock was granted.
+        const auto c = exec(tx, "SELECT revoked_at IS NOT NULL FROM credentials WHERE id = $1 FOR UPDATE",
+                            Params()(*a.credential));
+        if (c.empty() || text(c[0][0]) != "f") return AgentCreation::revoked;
+        const auto n = int64(exec(tx, "SELECT COUNT(*) FROM agents WHERE credential = $1", Params()(*a.credential))[0][0]);
+        if (n >= max_agents) return AgentCreation::at_cap;
+      }
       exec(tx,
            std::string("INSERT INTO agents (id, token, study, participant, strategy, initial_trust, config, "
-                       "created_at) VALUES ($1, $2, $3, $4, $5, $6, $7, ") +
+                       "credential, created_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, ") +
                kNow + ")",
-           Params()(a.id)(a.token)(a.study)(a.participant)(a.strategy)(a.initial_trust)(a.config));
-      return true;
+           Params()(a.id)(a.token)(a.study)(a.participant)(a.strategy)(a.initial_trust)(a.config)(a.credential));
+      return AgentCreation::created;
     });
   }
   std::optional<AgentRecord> agent(const std::string& id) override {
     return read([&](pqxx::transaction_base& tx) -> std::optional<AgentRecord> {
       const auto r = exec(tx,
-                          "SELECT id, token, study, participant, strategy, initial_trust, config FROM agents WHERE "
-                          "id = $1",
+                          "SELECT id, token, study, participant, strategy, initial_trust, config, credential FROM "
+                          "agents WHERE id = $1",
                           Params()(id));
       if (r.empty()) return std::nullopt;
       const auto q = r[0];
-      return AgentRecord{text(q[0]), text(q[1]), text(q[2]), text(q[3]), text(q[4]), real(q[5]), text(q[6])};
+      AgentRecord a{text(q[0]), text(q[1]), text(q[2]), text(q[3]), text(q[4]), real(q[5]), text(q[6]), std::nullopt};
+      if (!q[7].is_null()) a.credential = text(q[7]);
+      return a;
     });
   }
   bool put_agent_scan(const std::string& agent, int site, double after_scan) override {
@@ -389,6 +400,66 @@ class PostgresStore final : public TrialStore {
                        optional_real(q[5]), text(q[6])});
       }
       return out;
+    });
+  }
+
+  std::vector<TrialTimes> trial_times(const std::string& study) override {
+    return read([&](pqxx::transaction_base& tx) {
+      std::vector<TrialTimes> out;
+      for (const auto& q : exec(tx,
+                                "SELECT t.participant, t.mission, t.site, t.chosen_at, t.reported_at FROM participants p "
+                                "JOIN trials t ON t.participant = p.id WHERE p.study = $1 ORDER BY t.participant, "
+                                "t.mission, t.site",
+                                Params()(study))) {
+        TrialTimes t{text(q[0]), integer(q[1]), integer(q[2]), text(q[3]), std::nullopt};
+        if (!q[4].is_null()) t.reported_at = text(q[4]);
+        out.push_back(std::move(t));
+      }
+      return out;
+    });
+  }
+  std::map<std::string, std::string> completion_times(const std::string& study) override {
+    return read([&](pqxx::transaction_base& tx) {
+      std::map<std::string, std::string> out;
+      for (const auto& q : exec(tx,
+                                "SELECT a.participant, a.created_at FROM participants p JOIN answers a ON "
+                                "a.participant = p.id WHERE p.study = $1 AND a.kind = 'complete'",
+                                Params()(study))) {
+        out[text(q[0])] = text(q[1]);
+      }
+      return out;
+    });
+  }
+
+  CredentialRecord put_credential(const CredentialRecord& c) override {
+    return write([&](pqxx::transaction_base& tx) {
+      exec(tx,
+           std::string("INSERT INTO credentials (id, kind, study, hash, origin, label, max_agents, max_sites, "
+                       "created_at) VALUES ($1, $2, $3, $4, $5, $6, $7, $8, ") +
+               kNow + ") ON CONFLICT (study, hash) DO UPDATE SET label = EXCLUDED.label, max_agents = "
+                      "EXCLUDED.max_agents, max_sites = EXCLUDED.max_sites",
+           Params()(c.id)(c.kind)(c.study)(c.hash)(c.origin)(c.label)(c.max_agents)(c.max_sites));
+      const auto r = exec(tx, credential_select() + " WHERE c.study = $1 AND c.hash = $2", Params()(c.study)(c.hash));
+      return read_credential(r[0]);
+    });
+  }
+  std::vector<CredentialRecord> credentials(const std::string& study, const std::string& kind) override {
+    return read([&](pqxx::transaction_base& tx) {
+      std::vector<CredentialRecord> out;
+      for (const auto& q : exec(tx, credential_select() + " WHERE c.study = $1 AND c.kind = $2 ORDER BY c.created_at, c.id",
+                                Params()(study)(kind))) {
+        out.push_back(read_credential(q));
+      }
+      return out;
+    });
+  }
+  bool revoke_credential(const std::string& study, const std::string& id) override {
+    return write([&](pqxx::transaction_base& tx) {
+      return exec(tx,
+                  std::string("UPDATE credentials SET revoked_at = COALESCE(revoked_at, ") + kNow +
+                      ") WHERE study = $1 AND id = $2",
+                  Params()(study)(id))
+                 .affected_rows() > 0;
     });
   }
 
@@ -541,6 +612,21 @@ class PostgresStore final : public TrialStore {
     }
   }
 
+  static std::string credential_select() {
+    return "SELECT c.id, c.kind, c.study, c.hash, c.origin, c.label, c.max_agents, c.max_sites, c.created_at, "
+           "c.revoked_at, (SELECT COUNT(*) FROM agents a WHERE a.credential = c.id) + (SELECT COUNT(*) FROM "
+           "participants p WHERE p.credential = c.id) FROM credentials c";
+  }
+  static CredentialRecord read_credential(const pqxx::row& q) {
+    CredentialRecord c;
+    c.id = text(q[0]), c.kind = text(q[1]), c.study = text(q[2]), c.hash = text(q[3]), c.origin = text(q[4]);
+    c.label = text(q[5]);
+    c.max_agents = optional_integer(q[6]), c.max_sites = optional_integer(q[7]);
+    c.created_at = text(q[8]);
+    if (!q[9].is_null()) c.revoked_at = text(q[9]);
+    c.uses = int64(q[10]);
+    return c;
+  }
   static std::string participant_columns() {
     return "id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
            "created_at, updated_at, seq";

@@ -183,8 +183,8 @@ class SqliteStore final : public TrialStore {
     char id[32];
     std::snprintf(id, sizeof id, "p%05lld", static_cast<long long>(seq));
     prepare(std::string("INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
-                        "latin_row, step, mission, site, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, "
-                        "?, ?, ") +
+                        "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, "
+                        "?, ?, ?, ?, ?, ?, ?, ") +
             kNow + ", " + kNow + ")")
         .bind(1, seq)
         .bind(2, std::string(id))
@@ -197,6 +197,7 @@ class SqliteStore final : public TrialStore {
         .bind(9, p.progress.step)
         .bind(10, p.progress.mission)
         .bind(11, p.progress.site)
+        .bind(12, p.credential)
         .run();
     EnrollResult result;
     {
@@ -396,11 +397,18 @@ class SqliteStore final : public TrialStore {
     return out;
   }
 
-  void create_agent(const AgentRecord& a) override {
+  AgentCreation create_agent(const AgentRecord& a, int max_agents) override {
     Call call(*this);
-    Tx tx(*this);
+    Tx tx(*this);  // BEGIN IMMEDIATE: the check and the insert are one step for every connection
+    if (a.credential) {
+      auto c = prepare("SELECT revoked_at IS NOT NULL, (SELECT COUNT(*) FROM agents WHERE credential = ?1) FROM "
+                       "credentials WHERE id = ?1");
+      c.bind(1, *a.credential);
+      if (!c.step() || c.integer(0) != 0) return AgentCreation::revoked;
+      if (c.int64(1) >= max_agents) return AgentCreation::at_cap;
+    }
     prepare(std::string("INSERT INTO agents (id, token, study, participant, strategy, initial_trust, config, "
-                        "created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ") +
+                        "credential, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ") +
             kNow + ")")
         .bind(1, a.id)
         .bind(2, a.token)
@@ -409,15 +417,20 @@ class SqliteStore final : public TrialStore {
         .bind(5, a.strategy)
         .bind(6, a.initial_trust)
         .bind(7, a.config)
+        .bind(8, a.credential)
         .run();
     tx.commit();
+    return AgentCreation::created;
   }
   std::optional<AgentRecord> agent(const std::string& id) override {
     Call call(*this);
-    auto q = prepare("SELECT id, token, study, participant, strategy, initial_trust, config FROM agents WHERE id = ?");
+    auto q = prepare(
+        "SELECT id, token, study, participant, strategy, initial_trust, config, credential FROM agents WHERE id = ?");
     q.bind(1, id);
     if (!q.step()) return std::nullopt;
-    return AgentRecord{q.text(0), q.text(1), q.text(2), q.text(3), q.text(4), q.real(5), q.text(6)};
+    AgentRecord a{q.text(0), q.text(1), q.text(2), q.text(3), q.text(4), q.real(5), q.text(6), std::nullopt};
+    if (!q.null(7)) a.credential = q.text(7);
+    return a;
   }
   bool put_agent_scan(const std::string& agent, int site, double after_scan) override {
     Call call(*this);
@@ -459,6 +472,75 @@ class SqliteStore final : public TrialStore {
                      q.optional_real(5), q.text(6)});
     }
     return out;
+  }
+
+  std::vector<TrialTimes> trial_times(const std::string& study) override {
+    Call call(*this);
+    auto q = prepare(
+        "SELECT t.participant, t.mission, t.site, t.chosen_at, t.reported_at FROM participants p JOIN trials t ON "
+        "t.participant = p.id WHERE p.study = ? ORDER BY t.participant, t.mission, t.site");
+    q.bind(1, study);
+    std::vector<TrialTimes> out;
+    while (q.step()) {
+      TrialTimes t{q.text(0), q.integer(1), q.integer(2), q.text(3), std::nullopt};
+      if (!q.null(4)) t.reported_at = q.text(4);
+      out.push_back(std::move(t));
+    }
+    return out;
+  }
+  std::map<std::string, std::string> completion_times(const std::string& study) override {
+    Call call(*this);
+    auto q = prepare(
+        "SELECT a.participant, a.created_at FROM participants p JOIN answers a ON a.participant = p.id WHERE "
+        "p.study = ? AND a.kind = 'complete'");
+    q.bind(1, study);
+    std::map<std::string, std::string> out;
+    while (q.step()) out[q.text(0)] = q.text(1);
+    return out;
+  }
+
+  CredentialRecord put_credential(const CredentialRecord& c) override {
+    Call call(*this);
+    Tx tx(*this);
+    prepare(std::string("INSERT INTO credentials (id, kind, study, hash, origin, label, max_agents, max_sites, "
+                        "created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ") +
+            kNow + ") ON CONFLICT (study, hash) DO UPDATE SET label = excluded.label, max_agents = "
+                   "excluded.max_agents, max_sites = excluded.max_sites")
+        .bind(1, c.id)
+        .bind(2, c.kind)
+        .bind(3, c.study)
+        .bind(4, c.hash)
+        .bind(5, c.origin)
+        .bind(6, c.label)
+        .bind(7, c.max_agents)
+        .bind(8, c.max_sites)
+        .run();
+    auto q = prepare(credential_select() + " WHERE c.study = ? AND c.hash = ?");
+    q.bind(1, c.study).bind(2, c.hash);
+    if (!q.step()) throw StoreError("database: the credential just stored cannot be read back");
+    CredentialRecord out = read_credential(q);
+    q.run();
+    tx.commit();
+    return out;
+  }
+  std::vector<CredentialRecord> credentials(const std::string& study, const std::string& kind) override {
+    Call call(*this);
+    auto q = prepare(credential_select() + " WHERE c.study = ? AND c.kind = ? ORDER BY c.created_at, c.id");
+    q.bind(1, study).bind(2, kind);
+    std::vector<CredentialRecord> out;
+    while (q.step()) out.push_back(read_credential(q));
+    return out;
+  }
+  bool revoke_credential(const std::string& study, const std::string& id) override {
+    Call call(*this);
+    Tx tx(*this);
+    const int known = prepare(std::string("UPDATE credentials SET revoked_at = COALESCE(revoked_at, ") + kNow +
+                              ") WHERE study = ? AND id = ?")
+                          .bind(1, study)
+                          .bind(2, id)
+                          .run();
+    tx.commit();
+    return known > 0;
   }
 
  private:
@@ -565,6 +647,21 @@ class SqliteStore final : public TrialStore {
     }
   }
 
+  static std::string credential_select() {
+    return "SELECT c.id, c.kind, c.study, c.hash, c.origin, c.label, c.max_agents, c.max_sites, c.created_at, "
+           "c.revoked_at, (SELECT COUNT(*) FROM agents a WHERE a.credential = c.id) + (SELECT COUNT(*) FROM "
+           "participants p WHERE p.credential = c.id) FROM credentials c";
+  }
+  static CredentialRecord read_credential(const Statement& q) {
+    CredentialRecord c;
+    c.id = q.text(0), c.kind = q.text(1), c.study = q.text(2), c.hash = q.text(3), c.origin = q.text(4);
+    c.label = q.text(5);
+    c.max_agents = q.optional_integer(6), c.max_sites = q.optional_integer(7);
+    c.created_at = q.text(8);
+    if (!q.null(9)) c.revoked_at = q.text(9);
+    c.uses = q.int64(10);
+    return c;
+  }
   static std::string participant_select() {
     return "SELECT id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
            "created_at, updated_at, seq FROM participants";

@@ -141,6 +141,12 @@ void Testbed::validate() const {
   if (!completion_url.empty() && completion_url.rfind("https://", 0) != 0 && completion_url.rfind("http://", 0) != 0) {
     throw InvalidInput("testbed.completion_url: '" + completion_url + "' must start with https:// or http:// (or be empty)");
   }
+  if (max_participants < 1 || max_participants > 1000000) {
+    throw InvalidInput("testbed.max_participants: " + std::to_string(max_participants) + " is outside [1, 1000000]");
+  }
+  if (fast_answer_ms < 0 || fast_answer_ms > 600000) {
+    throw InvalidInput("testbed.fast_answer_ms: " + std::to_string(fast_answer_ms) + " is outside [0, 600000]");
+  }
   if (muir_items.size() != 9) {
     throw InvalidInput("testbed.muir_items: has " + std::to_string(muir_items.size()) + " items, needs exactly 9");
   }
@@ -421,6 +427,8 @@ Study parse_study(const std::string& toml_text, const std::string& source) {
   tb.muir_items = testbed.strings("muir_items", tb.muir_items);
   tb.reliance_items = testbed.strings("reliance_items", tb.reliance_items);
   tb.pilot = testbed.boolean("pilot", tb.pilot);
+  tb.max_participants = static_cast<int>(testbed.integer("max_participants", tb.max_participants, 1, 1000000));
+  tb.fast_answer_ms = static_cast<int>(testbed.integer("fast_answer_ms", tb.fast_answer_ms, 0, 600000));
   if (const toml::array* questions = testbed.array("comprehension")) {
     tb.comprehension.clear();
     for (std::size_t i = 0; i < questions->size(); ++i) {
@@ -495,7 +503,7 @@ std::string distribution_toml(const Distribution& d) {
 
 }  // namespace
 
-std::string to_toml(const Study& s) {
+std::string to_toml(const Study& s, bool operational) {
   std::ostringstream o;
   const auto& t = s.model.trust;
   o << "# tava study file. Every key is optional: a missing key keeps the value of `base`.\n"
@@ -564,7 +572,14 @@ std::string to_toml(const Study& s) {
   };
   o << "\n[testbed]                   # the browser testbed and the experiment server (tava serve)\n"
     << "completion_url = " << quoted(tb.completion_url) << "   # recruitment redirect after the last save; empty: none\n"
-    << "pilot = " << (tb.pilot ? "true" : "false") << "               # every participant is a pilot (kept apart)\n"
+    << "pilot = " << (tb.pilot ? "true" : "false") << "               # every participant is a pilot (kept apart)\n";
+  if (operational) {
+    o << "max_participants = " << tb.max_participants
+      << "     # enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)\n"
+      << "fast_answer_ms = " << tb.fast_answer_ms
+      << "        # flag_fast: median gap between stored answers below it (ms; 0: off)\n";
+  }
+  o
     << "consent_text = " << quoted(tb.consent_text) << "\n"
     << "instructions_text = " << quoted(tb.instructions_text) << "\n"
     << "debrief_text = " << quoted(tb.debrief_text) << "\n"

@@ -1,8 +1,9 @@
 // The api layer: HTTP-shaped values in and out, no HTTP library. Decodes a request (path parameters, JSON
 // body: types, ranges, unknown keys), calls the service, encodes the answer. Every error becomes a response
-// here, in one place (`error_response`): 400 invalid_input, 401 unauthorized, 403 forbidden, 404 not_found,
-// 405 method_not_allowed, 409 out_of_order / already_completed, 422 unavailable, 503 store_unavailable,
-// 500 internal; the body is {"error": "<what was wrong>", "code": "<id>"}.
+// here, in one place (`error_response`): 400 invalid_input, 401 unauthorized, 403 forbidden / limit_reached,
+// 404 not_found, 405 method_not_allowed, 409 out_of_order / already_completed / already_enrolled,
+// 422 unavailable, 429 rate_limited (with Retry-After), 503 store_unavailable / study_full, 500 internal; the
+// body is {"error": "<what was wrong>", "code": "<id>"}.
 #pragma once
 
 #include <exception>

@@ -29,6 +29,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
 #include "tava/core/session.hpp"
+#include "tava/server/protect.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/study.hpp"
 
@@ -38,21 +39,28 @@ using Json = nlohmann::json;
 
 // What went wrong, independent of HTTP (api.cpp maps each to a status code).
 enum class Problem {
-  unauthorized,       // no or unknown token
-  forbidden,          // a valid token of someone else
+  unauthorized,       // no or unknown token (or agent key, or a revoked one)
+  forbidden,          // a valid token of someone else; an unknown or revoked pilot link
   not_found,          // unknown study, participant, agent, mission or site
   out_of_order,       // an answer for another step / site than the current one
   already_completed,  // a recruitment id that finished the study
+  already_enrolled,   // a recruitment id taking part, sent without its platform session id or token
+  limit_reached,      // an agent key that has made all the agents it may
+  too_many,           // the client's enrolment rate limit (retry after retry_after_s)
+  full,               // the study has its max_participants
   unavailable,        // e.g. the report cannot be computed from the data so far
 };
 
 class ServiceError : public Error {
  public:
-  ServiceError(Problem problem, const std::string& message) : Error(message, 2), problem_(problem) {}
+  ServiceError(Problem problem, const std::string& message, int retry_after_s = 0)
+      : Error(message, 2), problem_(problem), retry_after_s_(retry_after_s) {}
   [[nodiscard]] Problem problem() const { return problem_; }
+  [[nodiscard]] int retry_after_s() const { return retry_after_s_; }  // 0: none
 
  private:
   Problem problem_;
+  int retry_after_s_;
 };
 
 // Server-sent events for the admin dashboard: a bounded log of events with sequence numbers.
@@ -80,7 +88,9 @@ class EventHub {
 
 struct EnrollInput {
   std::map<std::string, std::string> recruitment;  // PROLIFIC_PID, STUDY_ID, SESSION_ID, workerId, assignmentId, hitId
-  bool pilot = false;
+  std::optional<std::string> pilot_code;  // the code of a pilot link (…?pilot=<code>)
+  std::string token;   // the Bearer token sent with the enrolment (the browser's stored one), may be empty
+  std::string client;  // the client's address (the rate limit)
 };
 struct DemographicsInput {
   int age = 0;
@@ -105,6 +115,15 @@ struct AgentCreateInput {
   std::optional<std::vector<double>> prior_threats; // default: the study's prior threat at every site
   std::optional<double> robot_health_weight;        // w^r health; required for "aligned"
 };
+// An agent key, checked: its credential and caps.
+struct AgentKey {
+  std::string id, label;
+  int max_agents = 0, max_sites = 0;
+};
+struct CredentialInput {  // a new agent key or pilot link of the admin page
+  std::string label;
+  std::optional<int> max_agents, max_sites;  // agent keys only
+};
 struct RecommendInput {
   int site = 0;  // 1-based
   double after_scan = 0.0;
@@ -119,6 +138,14 @@ const std::vector<std::string>& tlx_dimensions();
 
 struct ServiceOptions {
   std::string admin_token;  // empty: a random one
+  // Enrolments per client address: `enroll_burst` at once, refilled at `enroll_per_minute` (0: no limit).
+  double enroll_per_minute = 30.0;
+  int enroll_burst = 30;
+  // Agent keys given to `tava serve --agent-key` (besides those of the admin page), with their caps: agents
+  // per key, sites per agent (none: the study's N).
+  std::vector<std::string> agent_keys;
+  int agent_max_agents = 1000;
+  std::optional<int> agent_max_sites;
   // Writes the report of a data folder (missions.csv, trials.csv, questionnaires.csv) and returns its HTML;
   // empty: the report is unavailable. Throws InvalidInput when the data do not allow a report.
   std::function<std::string(const std::string& data_dir)> report;
@@ -158,8 +185,18 @@ class Service {
   std::string admin_export(const std::string& token, const std::string& file, bool pilot);
   std::string admin_report(const std::string& token, bool pilot);
 
+  // Agent keys and pilot links (admin). The secret is in the reply of the create call only.
+  Json admin_agent_keys(const std::string& token);
+  Json admin_create_agent_key(const std::string& token, const CredentialInput& input);
+  Json admin_revoke_agent_key(const std::string& token, const std::string& id);
+  Json admin_pilot_links(const std::string& token);
+  Json admin_create_pilot_link(const std::string& token, const CredentialInput& input);
+  Json admin_revoke_pilot_link(const std::string& token, const std::string& id);
+
   // ---- agent API ----
-  Json create_agent(const AgentCreateInput& input);
+  // The agent key of "Authorization: Bearer <key>": 401 when missing, unknown or revoked.
+  AgentKey authorize_agent_key(const std::string& key);
+  Json create_agent(const AgentKey& key, const AgentCreateInput& input);
   Json recommend(const std::string& agent, const std::string& token, const RecommendInput& input);
   Json outcome(const std::string& agent, const std::string& token, const OutcomeInput& input);
   Json agent_state(const std::string& agent, const std::string& token);
@@ -208,6 +245,13 @@ class Service {
   store::ParticipantRecord as_stored(const store::ParticipantRecord& p, const store::Progress& next, bool written);
   [[noreturn]] void out_of_order(const store::ParticipantRecord& p, const std::string& wanted) const;
   std::string export_locked(const std::string& file, bool pilot);
+  std::string participants_csv(bool pilot);
+  // participant id → the median gap between their stored answers (only those with enough answers)
+  std::map<std::string, double> answer_gaps();
+  Json credential_json(const store::CredentialRecord& c) const;
+  Json create_credential(const std::string& kind, const CredentialInput& input, std::string& secret);
+  std::optional<store::CredentialRecord> find_credential(const std::string& kind, const std::string& secret);
+  std::string pilot_link_of(const std::string& code);
 
   study::Study study_;
   std::string definition_;
@@ -227,6 +271,8 @@ class Service {
   std::unordered_map<std::uint64_t, std::vector<std::pair<std::string, std::string>>> tokens_;  // siphash → (token, id)
   std::mutex reindex_mutex_;
   std::int64_t indexed_seq_ = 0;  // every participant up to this enrolment number is in tokens_
+  std::unique_ptr<RateLimiter> enroll_limiter_;
+  std::vector<std::string> command_line_key_hashes_;
 };
 
 // The Latin-square row for the next participant: the least-filled row, the lowest index among ties.

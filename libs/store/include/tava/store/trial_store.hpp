@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -38,7 +39,7 @@ struct Progress {
 struct ParticipantRecord {
   std::int64_t seq = 0;  // enrolment order in the database (1, 2, …; the number in the id)
   std::string id, study, token;
-  std::optional<std::string> recruitment_key;
+  std::optional<std::string> recruitment_key;  // the case-folded recruitment id (PROLIFIC_PID or workerId)
   std::string recruitment;  // JSON object
   bool pilot = false, excluded = false;
   int latin_row = 0;
@@ -52,6 +53,7 @@ struct NewParticipant {
   std::string recruitment = "{}";  // JSON object
   bool pilot = false;
   Progress progress;
+  std::optional<std::string> credential;  // the pilot link (credential id) it came through
 };
 
 struct EnrollResult {
@@ -78,6 +80,14 @@ struct TrialRecord {
   std::string record;                  // JSON, empty until the trust report
 };
 
+// When a site's answers were stored (server clock, the stores' UTC text with milliseconds).
+struct TrialTimes {
+  std::string participant;
+  int mission = 0, site = 0;
+  std::string chosen_at;                 // the choice
+  std::optional<std::string> reported_at;  // the trust report (empty until then)
+};
+
 // A participant with their missions and trials, read together (what one request of theirs needs).
 struct ParticipantSnapshot {
   ParticipantRecord participant;
@@ -95,7 +105,21 @@ struct AgentRecord {
   std::string id, token, study, participant, strategy;
   double initial_trust = 0.0;
   std::string config;  // JSON
+  std::optional<std::string> credential;  // the agent key (credential id) that made it
 };
+
+// A secret the researcher hands out, stored as its SHA-256 only: an agent key (the agent API) or a pilot link
+// (enrolment as a pilot participant). Made on the admin page (origin "admin") or given to `tava serve`
+// (origin "command_line", agent keys only; the row is refreshed at every start).
+struct CredentialRecord {
+  std::string id, kind, study, hash, origin, label;  // kind: "agent_key" | "pilot_link"; hash: hex
+  std::optional<int> max_agents, max_sites;           // agent keys: agents it may make; sites per agent (none: N)
+  std::string created_at;                             // as stored (set by the store)
+  std::optional<std::string> revoked_at;
+  std::int64_t uses = 0;  // read only: agents made with it (agent keys), participants enrolled (pilot links)
+};
+
+enum class AgentCreation { created, revoked, at_cap };
 
 struct AgentSiteRecord {
   std::string agent;
@@ -155,8 +179,22 @@ class TrialStore {
                                  const Progress& next) = 0;
   virtual std::vector<QuestionnaireItem> questionnaire_items(const std::string& participant) = 0;
 
-  // Agents of the agent API.
-  virtual void create_agent(const AgentRecord& agent) = 0;
+  // When each site's answers of the study's participants were stored, by participant, mission, site.
+  virtual std::vector<TrialTimes> trial_times(const std::string& study) = 0;
+  // participant id → when their completion was stored (participants who completed only).
+  virtual std::map<std::string, std::string> completion_times(const std::string& study) = 0;
+
+  // Credentials (agent keys, pilot links). put_credential inserts one; for a (study, hash) already stored it
+  // updates label and caps instead (a command-line key at every start) and keeps id and revoked_at. Returns
+  // the stored row. credentials() lists a study's credentials of one kind with their uses, oldest first.
+  virtual CredentialRecord put_credential(const CredentialRecord& credential) = 0;
+  virtual std::vector<CredentialRecord> credentials(const std::string& study, const std::string& kind) = 0;
+  // Sets revoked_at (once; false for an unknown id of the study).
+  virtual bool revoke_credential(const std::string& study, const std::string& id) = 0;
+
+  // Agents of the agent API. With a credential: one transaction that checks it is not revoked and has made
+  // fewer than `max_agents` agents (serialised per credential, so the cap is exact across server processes).
+  virtual AgentCreation create_agent(const AgentRecord& agent, int max_agents) = 0;
   virtual std::optional<AgentRecord> agent(const std::string& id) = 0;
   virtual bool put_agent_scan(const std::string& agent, int site, double after_scan) = 0;
   virtual bool put_agent_outcome(const std::string& agent, int site, int action, int threat, double trust_report,

@@ -55,6 +55,12 @@ struct Testbed {
   std::vector<std::string> reliance_items;  // exactly 6 (7-point Likert, 1..7)
   std::vector<ComprehensionQuestion> comprehension;  // all must be answered correctly to continue
   bool pilot = false;  // every participant of this study is a pilot (data kept apart from real data)
+  // Operational limits of the experiment server (not part of the stored study definition: changing them
+  // changes no participant's agent, so a running study may change them without a new name):
+  int max_participants = 1000;  // enrolments beyond it are refused (503 study_full); non-pilot participants
+                                // that neither declined nor were excluded count (the Latin-square slots)
+  int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
+                                // mission is below this many ms (a scripted run); 0: never flagged
   Testbed();           // the default texts and items
   void validate() const;  // throws InvalidInput naming the key
 };
@@ -86,7 +92,11 @@ Study preset(const std::string& name);
 // A preset name, or the path of a TOML study file (keys as printed by to_toml; unknown keys are errors).
 Study load_study(const std::string& spec);
 Study parse_study(const std::string& toml_text, const std::string& source);
-std::string to_toml(const Study& study);
+// The study as a study file (every key). `operational = false` leaves out the keys that do not change a
+// participant's agent ([testbed] max_participants, fast_answer_ms): the definition the server stores and
+// compares at start (so a running study may raise its cap; the text of databases made before those keys
+// existed stays the same).
+std::string to_toml(const Study& study, bool operational = true);
 
 // The population's trust parameters, after the out-of-bounds rule; `clamped`/`rejected` count members.
 struct TrustPopulation {
