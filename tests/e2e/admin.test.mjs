@@ -1,5 +1,6 @@
 // (3) The admin dashboard lists the participant (progress, condition order, trust curves), excludes and
-// includes, separates pilot from real participants, and its downloads hold the expected rows.
+// includes, separates pilot from real participants (who come through a pilot link it made), its downloads hold
+// the expected rows, and its agent keys create agents until revoked.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
@@ -56,10 +57,17 @@ test("the admin page lists the participant and its downloads hold the expected r
   await admin.waitForFunction(() => document.querySelectorAll("#trust-charts .repdot").length === 9, null, { timeout: 30000 });
   assert.equal(await admin.locator("#trust-charts figure").count(), 3);
 
-  // a pilot participant appears only under the pilot filter
+  // a pilot participant comes through a pilot link made on the admin page, and appears only under the pilot filter
+  await admin.fill("#pilot-label", "e2e pilot round");
+  await admin.click('#pilot-form button[type="submit"]');
+  await admin.locator("#pilot-new .the-secret").waitFor();
+  const pilotLink = await admin.locator("#pilot-new .the-secret").innerText();
+  assert.match(pilotLink, new RegExp(`^${env.server.base}/s/${env.server.study}\\?pilot=[0-9a-f]{32}$`));
+  await admin.waitForFunction(() => /e2e pilot round/.test(document.querySelector("#pilot-links")?.innerText || ""), null, { timeout: 30000 });
+  assert.ok(!(await admin.locator("#pilot-links").innerText()).includes(pilotLink.split("=")[1]), "the list never shows the code");
   const pilotCtx = await env.browser.newContext();
   const pilot = await pilotCtx.newPage();
-  await pilot.goto(`${env.server.base}/s/${env.server.study}?pilot=1`);
+  await pilot.goto(pilotLink);
   await pilot.getByRole("button", { name: "I agree to take part" }).click();
   await pilot.waitForSelector("#age");
   const pilotId = (await participantState(pilot)).participant;
@@ -94,6 +102,40 @@ test("the admin page lists the participant and its downloads hold the expected r
   assert.ok(count("demographics") >= 6);
   assert.ok(q.filter((r) => r.instrument === "reliance").every((r) => +r.response >= 1 && +r.response <= 7));
   assert.equal(csvRows(await download(admin, "trials")).filter((r) => r.participant === pilotId).length, 0);
+  const people = csvRows(await download(admin, "participants"));
+  assert.deepEqual(people.map((r) => r.participant), [id], "participants.csv: the real participant only");
+  assert.equal(people[0].recruitment_platform, "prolific");
+  assert.ok(people[0].completed_at.endsWith("Z"), "completed_at");
+  assert.ok(["0", "1"].includes(people[0].flag_fast));
+  // the pilot link's participant is counted on the admin page
+  await admin.reload();
+  await admin.waitForFunction(() => /e2e pilot round\s+\S.*\s+1\s+valid/.test(document.querySelector("#pilot-links")?.innerText || ""), null, { timeout: 30000 });
+
+  // agent keys: made on the admin page (shown once), they create agents until revoked
+  await admin.fill("#key-label", "e2e unity");
+  await admin.fill("#key-agents", "5");
+  await admin.click('#key-form button[type="submit"]');
+  await admin.locator("#key-new .the-secret").waitFor();
+  const agentKey = await admin.locator("#key-new .the-secret").innerText();
+  const agentBody = JSON.stringify({ study: env.server.study, strategy: "non-learner", initial_trust: 0.5, participant: "e2e-agent" });
+  const createAgent = (key) =>
+    fetch(`${env.server.base}/api/agent/sessions`, {
+      method: "POST",
+      headers: { "Content-Type": "application/json", ...(key ? { Authorization: `Bearer ${key}` } : {}) },
+      body: agentBody,
+    });
+  assert.equal((await createAgent("")).status, 401, "no key: 401");
+  assert.equal((await createAgent(agentKey)).status, 201, "the new key creates an agent");
+  await admin.reload();
+  const keyRow = admin.locator("#agent-keys tr", { hasText: "e2e unity" });
+  await keyRow.waitFor();
+  assert.match(await keyRow.innerText(), /1 of 5/);
+  assert.ok(!(await admin.locator("#agent-keys").innerText()).includes(agentKey), "the list never shows a key");
+  admin.once("dialog", (d) => d.accept());
+  await keyRow.locator(".revoke-key").click();
+  await admin.waitForFunction(() => /revoked/.test([...document.querySelectorAll("#agent-keys tr")].find((r) => /e2e unity/.test(r.innerText))?.innerText || ""), null, { timeout: 30000 });
+  assert.equal((await createAgent(agentKey)).status, 401, "a revoked key: 401");
+  await shot(admin, "admin-access");
 
   // exclude, then include again
   admin.once("dialog", (d) => d.accept());

@@ -1,5 +1,5 @@
 /* tava — admin dashboard: participants, progress, condition order, live trust curves, exclude/include, the
- * pilot/real filter, CSV downloads and the report. The admin token comes once as ?token=… and is kept in
+ * pilot/real filter, CSV downloads and the report, the fast-answer flag, pilot links and agent keys. The admin token comes once as ?token=… and is kept in
  * sessionStorage; every call sends it as a Bearer header (downloads, the report and the event stream too,
  * through fetch), so it never stays in the address bar. */
 (function () {
@@ -70,10 +70,18 @@
     return today ? hms : `${d.toLocaleDateString([], { month: "short", day: "numeric" })} ${hms}`;
   };
 
+  // data quality: answers faster than the study's fast_answer_ms (a scripted run?)
+  let fastMs = null;
+  const fastTag = (p) =>
+    p.flag_fast
+      ? `<span class="tag fast" title="median ${Math.round(p.median_answer_gap_ms)} ms between stored answers${fastMs != null ? ` (below the study's fast_answer_ms of ${fastMs} ms)` : ""}: a scripted run?">fast answers</span>`
+      : "";
+
   // ---------- participants table ----------
   async function loadParticipants() {
     const r = await api("GET", "/api/admin/participants");
     participants = Array.isArray(r) ? r : r.participants || [];
+    if (r && r.fast_answer_ms != null) fastMs = r.fast_answer_ms;
     if (r && r.study) $("#study-name").textContent = typeof r.study === "string" ? r.study : r.study.name || "";
     renderTable();
   }
@@ -89,7 +97,7 @@
         const ex = isExcluded(p);
         return `<tr data-id="${esc(id)}" class="${ex ? "excluded" : ""} ${selected === id ? "selected" : ""}">
           <td><button class="linkish show-trust" data-id="${esc(id)}" aria-label="Show the trust curves of ${esc(id)}">${esc(id)}</button>
-            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}</td>
+            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${fastTag(p)}</td>
           <td class="mono">${esc(recruitId(p))}</td>
           <td><div class="prog" role="progressbar" aria-valuemin="0" aria-valuemax="100" aria-valuenow="${Math.round(pr.frac * 100)}"
               aria-label="progress"><div style="width:${(pr.frac * 100).toFixed(1)}%"></div></div>
@@ -194,6 +202,84 @@
     const p = participants.find((x) => pid(x) === id) || {};
     $("#trust-charts").innerHTML = ms.length ? ms.map((m) => chart(m, sitesOf(p))).join("") : '<p class="muted">No trust reports yet.</p>';
   }
+
+  // ---------- access: pilot links and agent keys (each secret shown once, when it is made) ----------
+  const statusOf = (c) => (c.revoked ? `revoked ${fmtTime(c.revoked)}` : c.active === false ? "not given to this server" : "valid");
+  function showSecret(box, html, secret) {
+    box.innerHTML = `${html}<br><code class="the-secret">${esc(secret)}</code><button type="button" class="btn small copy">Copy</button>
+      <span class="muted small">Copy it now: it is not shown again (only its hash is stored).</span>`;
+    box.hidden = false;
+    box.querySelector(".copy").addEventListener("click", async (e) => {
+      try {
+        await navigator.clipboard.writeText(secret);
+        e.target.textContent = "Copied";
+      } catch (err) {
+        const range = document.createRange(); // no clipboard access: select it for Ctrl-C
+        range.selectNodeContents(box.querySelector(".the-secret"));
+        const sel = window.getSelection();
+        sel.removeAllRanges();
+        sel.addRange(range);
+        e.target.textContent = "Selected: press Ctrl-C";
+      }
+    });
+  }
+  async function loadAccess() {
+    const [links, keys] = await Promise.all([api("GET", "/api/admin/pilot-links"), api("GET", "/api/admin/agent-keys")]);
+    $("#pilot-links tbody").innerHTML = (links.links || [])
+      .map(
+        (l) => `<tr class="${l.revoked ? "revoked" : ""}" data-id="${esc(l.id)}"><td>${esc(l.label)}</td><td>${fmtTime(l.created)}</td>
+          <td>${esc(l.participants)}</td><td>${esc(statusOf(l))}</td>
+          <td>${l.revoked ? "" : `<button class="btn small revoke-link" data-id="${esc(l.id)}">Revoke</button>`}</td></tr>`
+      )
+      .join("") || '<tr><td colspan="5" class="muted">No pilot links yet.</td></tr>';
+    $("#agent-keys tbody").innerHTML = (keys.keys || [])
+      .map(
+        (k) => `<tr class="${k.revoked ? "revoked" : ""}" data-id="${esc(k.id)}"><td>${esc(k.label)}</td>
+          <td>${k.origin === "command_line" ? "tava serve --agent-key" : fmtTime(k.created)}</td>
+          <td>${esc(k.agents)} of ${esc(k.max_agents)}</td><td>${esc(k.max_sites)}</td><td>${esc(statusOf(k))}</td>
+          <td>${k.revoked ? "" : `<button class="btn small revoke-key" data-id="${esc(k.id)}">Revoke</button>`}</td></tr>`
+      )
+      .join("") || '<tr><td colspan="6" class="muted">No agent keys yet: the agent API refuses every new agent.</td></tr>';
+  }
+  $("#pilot-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    try {
+      const r = await api("POST", "/api/admin/pilot-links", { label: $("#pilot-label").value.trim() });
+      showSecret($("#pilot-new"), `Pilot link <b>${esc(r.label)}</b>:`, location.origin + r.link);
+      $("#pilot-label").value = "";
+      await loadAccess();
+    } catch (err) {
+      alert(`Could not create the pilot link: ${err.message}`);
+    }
+  });
+  $("#key-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    const body = { label: $("#key-label").value.trim() };
+    if ($("#key-agents").value) body.max_agents = +$("#key-agents").value;
+    if ($("#key-sites").value) body.max_sites = +$("#key-sites").value;
+    try {
+      const r = await api("POST", "/api/admin/agent-keys", body);
+      showSecret($("#key-new"), `Agent key <b>${esc(r.label)}</b> (up to ${esc(r.max_agents)} agents of up to ${esc(r.max_sites)} sites):`, r.key);
+      $("#key-label").value = $("#key-agents").value = $("#key-sites").value = "";
+      await loadAccess();
+    } catch (err) {
+      alert(`Could not create the agent key: ${err.message}`);
+    }
+  });
+  $("#access").addEventListener("click", async (e) => {
+    const b = e.target.closest("button.revoke-link, button.revoke-key");
+    if (!b) return;
+    const link = b.classList.contains("revoke-link");
+    const label = b.closest("tr").querySelector("td").textContent;
+    if (!confirm(`Revoke the ${link ? "pilot link" : "agent key"} "${label}"? ${link ? "Nobody can enrol with it any more (its participants keep their data)." : "It makes no new agents (its agents keep working)."} This cannot be undone.`)) return;
+    b.disabled = true;
+    try {
+      await api("POST", `/api/admin/${link ? "pilot-links" : "agent-keys"}/${encodeURIComponent(b.dataset.id)}/revoke`, {});
+    } catch (err) {
+      alert(`Could not revoke it: ${err.message}`);
+    }
+    await loadAccess();
+  });
 
   // ---------- downloads and report (fetched with the token, handed over as a blob) ----------
   async function fetchBlob(path) {
@@ -332,6 +418,9 @@
     }
     $("#login").hidden = true;
     $("#dash").hidden = false;
+    loadAccess().catch(() => {
+      /* shown empty; the next action reloads it */
+    });
     if (!selected && participants.length) {
       selected = pid(participants[participants.length - 1]);
       renderTable();

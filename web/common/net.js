@@ -1,7 +1,8 @@
 /* tava — network layer shared by the participant testbed and the admin dashboard.
  * Classic script (no modules) so any static server works; exposes window.TavaNet.
  * A request that fails on the network or with a 5xx/429 is retried with backoff (0.5 s doubling up to 8 s,
- * forever) while a calm "reconnecting…" banner is shown; 4xx answers are returned to the caller. */
+ * forever; at least the server's Retry-After) while a calm "reconnecting…" banner is shown; 4xx answers and a
+ * full study (503 study_full) are returned to the caller. */
 (function () {
   "use strict";
 
@@ -68,7 +69,20 @@
           if (!res.ok) throw new HttpError(res.status, data);
           return data;
         }
-        if (!retry) throw new HttpError(res ? res.status : 0, null);
+        if (res) {
+          // A full study is final: no retry. A rate limit says when to come back (Retry-After, seconds).
+          let data = null;
+          try {
+            data = await res.json();
+          } catch (e) {
+            /* not JSON */
+          }
+          if (data && data.code === "study_full") throw new HttpError(res.status, data);
+          const after = Number(res.headers.get("Retry-After"));
+          if (after > 0) delay = Math.max(delay, Math.min(after * 1000, 60000));
+          if (!retry) throw new HttpError(res.status, data);
+        }
+        if (!retry) throw new HttpError(0, null);
         if (!counted) {
           pending++;
           counted = true;

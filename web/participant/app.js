@@ -14,7 +14,8 @@
   const RECRUIT_KEYS = ["PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId"];
   const recruitment = {};
   for (const k of RECRUIT_KEYS) if (query.get(k)) recruitment[k] = query.get(k);
-  const pilot = query.get("pilot") === "1";
+  // A pilot link of the admin page (/s/<study>?pilot=<code>): the code makes this a pilot participant.
+  const pilotCode = query.get("pilot");
 
   let token = null;
   try {
@@ -53,10 +54,13 @@
 
   const api = (method, path, body) => request(method, path, { body, token });
 
+  // The token this browser stored (if any) goes along: it is what resumes this browser's participant when the
+  // recruitment id is already enrolled (the server resumes by recruitment id only with it, or with the same
+  // platform session id).
   async function enroll() {
-    const r = await request("POST", `/api/studies/${encodeURIComponent(study)}/enroll`, {
-      body: { recruitment, pilot },
-    });
+    const body = { recruitment };
+    if (pilotCode) body.pilot = pilotCode;
+    const r = await request("POST", `/api/studies/${encodeURIComponent(study)}/enroll`, { body, token });
     token = r.token;
     try {
       localStorage.setItem(TOKEN_KEY, token);
@@ -599,6 +603,8 @@
       }
     } catch (e) {
       if (e instanceof HttpError && e.code === "already_completed") return fatal(texts.already_completed, "already_completed");
+      if (e instanceof HttpError && e.code === "already_enrolled") return fatal(texts.already_enrolled, "already_enrolled");
+      if (e instanceof HttpError && e.code === "study_full") return fatal(texts.study_full, "study_full");
       if (e instanceof HttpError && e.status === 404)
         return fatal("<h1>Study not found</h1><p>Please check the link you were given.</p>");
       return fatal(`<h1>This study is not available right now</h1><p>${esc(e.message)}</p><p>Please try again later.</p>`);

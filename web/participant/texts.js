@@ -28,6 +28,13 @@
     already_completed:
       "<h1>Thank you</h1><p>Our records show that you have already completed this study. " +
       "Each person can take part only once.</p><p>You can close this page now.</p>",
+    already_enrolled:
+      "<h1>You have already started this study</h1><p>Please continue in the browser (and on the device) where " +
+      "you started it, or open the study again from the recruitment platform's page of your submission.</p>" +
+      "<p>Each person can take part only once.</p>",
+    study_full:
+      "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
+      "and takes no new ones.</p><p>You can close this page now.</p>",
     demographics: {
       heading: "About you",
       intro: "A few questions about you. They help us describe the group of people who took part.",

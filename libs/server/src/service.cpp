@@ -1135,8 +1135,9 @@ Json Service::create_agent(const AgentKey& key, const AgentCreateInput& in) {
     throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) + " prior_threats");
   }
   if (sites > key.max_sites) {
-    throw InvalidInput(std::string(in.prior_threats ? "prior_threats" : "sites") + ": " + std::to_string(sites) +
-                       " sites is above the cap of agent key '" + key.label + "' (" + key.id + "): 1 to " +
+    throw InvalidInput((in.prior_threats ? "prior_threats: " + std::to_string(sites) + " sites are"
+                                         : "sites: " + std::to_string(sites) + " is") +
+                       " above the cap of agent key '" + key.label + "' (" + key.id + "): 1 to " +
                        std::to_string(key.max_sites) + " sites per agent");
   }
   Json config = {{"sites", sites},
