@@ -78,6 +78,32 @@ void add_serve_command(CLI::App& app) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
     }
     if (!admin.empty() && admin.size() < 16) throw InvalidInput("--admin-token: needs at least 16 characters");
+    server::ServiceOptions options;
+    options.admin_token = admin;
+    options.report = report_html;
+    options.agent_keys = opt->agent_keys;
+    if (const char* env = std::getenv("TAVA_AGENT_KEYS")) {
+      std::stringstream list(env);
+      for (std::string key; std::getline(list, key, ',');) {
+        if (!key.empty()) options.agent_keys.push_back(key);
+      }
+    }
+    for (std::size_t i = 0; i < options.agent_keys.size(); ++i) {
+      const std::string& key = options.agent_keys[i];
+      if (key.size() < 16 || key.size() > 200) {
+        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " has " + std::to_string(key.size()) +
+                           " characters, needs 16 to 200 (e.g. openssl rand -hex 16)");
+      }
+      if (std::any_of(key.begin(), key.end(), [](unsigned char c) { return c <= 0x20 || c >= 0x7f; })) {
+        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " must be printable ASCII without spaces");
+      }
+    }
+    options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
+    if (!opt->agent_max_sites.empty()) {
+      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, 10000));
+    }
+    options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
+    options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));
     const bool postgres = store::is_postgres_url(opt->db);
     const fs::path db(opt->db);
     if (!postgres && db.has_parent_path()) {
@@ -90,28 +116,6 @@ void add_serve_command(CLI::App& app) {
                                                std::to_string(store::schema_version()) + ")"
                                          : db.string() + " (schema " + std::to_string(store::schema_version()) +
                                                ", WAL, synchronous=FULL)";
-    server::ServiceOptions options;
-    options.admin_token = admin;
-    options.report = report_html;
-    options.agent_keys = opt->agent_keys;
-    if (const char* env = std::getenv("TAVA_AGENT_KEYS")) {
-      std::stringstream list(env);
-      for (std::string key; std::getline(list, key, ',');) {
-        if (!key.empty()) options.agent_keys.push_back(key);
-      }
-    }
-    for (std::size_t i = 0; i < options.agent_keys.size(); ++i) {
-      if (options.agent_keys[i].size() < 16) {
-        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " has " + std::to_string(options.agent_keys[i].size()) +
-                           " characters, needs at least 16 (e.g. openssl rand -hex 16)");
-      }
-    }
-    options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
-    if (!opt->agent_max_sites.empty()) {
-      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, 10000));
-    }
-    options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
-    options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));
     const std::size_t agent_keys = options.agent_keys.size();
     const std::string enroll_note = options.enroll_per_minute > 0
                                         ? opt->enroll_rate + " per minute per address, bursts of " + opt->enroll_burst

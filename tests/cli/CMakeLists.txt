@@ -83,6 +83,14 @@ tava_cli_check(NAME bad.theta-range RC 2 ARGS solve --after-scan 0.3 --theta 60,
 tava_cli_check(NAME bad.gamma RC 2 ARGS solve --after-scan 0.3 ${THETA} --gamma 2 MATCH "--gamma" "2" "\\[0, 1\\]")
 tava_cli_check(NAME bad.sites-left RC 2 ARGS solve --after-scan 0.3 ${THETA} --sites-left 0
                MATCH "--sites-left" "0" "\\[1, [0-9]+\\]")
+# tava serve refuses bad limits before it opens the database (the folder below does not exist)
+tava_cli_check(NAME bad.serve-agent-key RC 2 ARGS serve --study exp2 --db /nonexistent-tava-dir/t.db --agent-key short
+               MATCH "--agent-key" "5 characters" "16 to 200")
+tava_cli_check(NAME bad.serve-enroll-rate RC 2 ARGS serve --study exp2 --db /nonexistent-tava-dir/t.db --enroll-rate -1
+               MATCH "--enroll-rate" "-1" "\\[0, ")
+tava_cli_check(NAME bad.serve-agent-max-agents RC 2 ARGS serve --study exp2 --db /nonexistent-tava-dir/t.db --agent-max-agents 0
+               MATCH "--agent-max-agents" "\\[1, 1000000\\]")
+tava_cli_check(NAME print-study.testbed-limits ARGS simulate --print-study exp2 MATCH "max_participants = 1000" "fast_answer_ms = 500")
 tava_cli_check(NAME bad.observe-trust RC 2 ARGS irl --observe 0,1,1.5,0.5 MATCH "--observe" "TRUST" "1\\.5" "\\[0, 1\\]")
 tava_cli_check(NAME bad.observe-list RC 2 ARGS irl --observe 0,1,0.5 MATCH "--observe" "0,1,0\\.5" "expected 4")
 tava_cli_check(NAME bad.observe-action RC 2 ARGS irl --observe 0,2,0.5,0.5 MATCH "--observe" "ACT" "2" "0 or 1")

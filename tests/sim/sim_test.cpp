@@ -278,6 +278,26 @@ TEST(StudyFile, RoundTripsThroughToml) {
   EXPECT_EQ(study::to_toml(back), study::to_toml(s));
 }
 
+// The operational keys of [testbed] (the server's cap and the fast-answer threshold) round-trip, are range
+// checked, and are left out of the definition the server stores (so a running study may change them).
+TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) {
+  study::Study s = study::preset("exp2");
+  EXPECT_EQ(s.testbed.max_participants, 1000);
+  EXPECT_EQ(s.testbed.fast_answer_ms, 500);
+  const study::Study back = study::parse_study("base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\n", "ops.toml");
+  EXPECT_EQ(back.testbed.max_participants, 40);
+  EXPECT_EQ(back.testbed.fast_answer_ms, 0);
+  EXPECT_EQ(study::parse_study(study::to_toml(back), "again.toml").testbed.max_participants, 40);
+  EXPECT_NE(study::to_toml(back).find("max_participants = 40"), std::string::npos);
+  const std::string definition = study::to_toml(back, false);
+  EXPECT_EQ(definition.find("max_participants"), std::string::npos);
+  EXPECT_EQ(definition.find("fast_answer_ms"), std::string::npos);
+  EXPECT_EQ(definition, study::to_toml(s, false)) << "the cap and the threshold do not change the definition";
+  for (const char* bad : {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\""}) {
+    EXPECT_THROW(study::parse_study(std::string("[testbed]\n") + bad + "\n", "bad.toml"), InvalidInput) << bad;
+  }
+}
+
 TEST(StudyFile, ErrorsNameTheKey) {
   const auto message = [](const std::string& text) {
     try {
