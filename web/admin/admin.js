@@ -235,7 +235,7 @@
     $("#agent-keys tbody").innerHTML = (keys.keys || [])
       .map(
         (k) => `<tr class="${k.revoked ? "revoked" : ""}" data-id="${esc(k.id)}"><td>${esc(k.label)}</td>
-          <td>${k.origin === "command_line" ? "tava serve --agent-key" : fmtTime(k.created)}</td>
+          <td>${fmtTime(k.created)}${k.origin === "command_line" ? ' <span class="muted small">(command line)</span>' : ""}</td>
           <td>${esc(k.agents)} of ${esc(k.max_agents)}</td><td>${esc(k.max_sites)}</td><td>${esc(statusOf(k))}</td>
           <td>${k.revoked ? "" : `<button class="btn small revoke-key" data-id="${esc(k.id)}">Revoke</button>`}</td></tr>`
       )
