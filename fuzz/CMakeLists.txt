@@ -107,7 +107,9 @@ if(TAVA_FUZZ_SERVER)
   pkg_check_modules(TAVA_FUZZ_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
   # The SQLite store only (the harness opens it with open_sqlite_store), with its migrations embedded by
   # libs/store's script (the list of libs/store/CMakeLists.txt).
-  set(tava_fuzz_migrations ${PROJECT_SOURCE_DIR}/libs/store/sql/001_initial.sql)
+  set(tava_fuzz_migrations ${PROJECT_SOURCE_DIR}/libs/store/sql/001_initial.sql
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/002_cluster_by_participant.sql
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/003_credentials.sql)
   set(tava_fuzz_migrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
   list(JOIN tava_fuzz_migrations "\;" tava_fuzz_migration_list)
   add_custom_command(
@@ -120,12 +122,14 @@ if(TAVA_FUZZ_SERVER)
   target_include_directories(tava_fuzz_store PUBLIC ${PROJECT_SOURCE_DIR}/libs/store/include
                                              PRIVATE ${PROJECT_SOURCE_DIR}/libs/store/src)
   target_link_libraries(tava_fuzz_store PUBLIC tava_fuzz_core PRIVATE PkgConfig::TAVA_FUZZ_SQLITE3)
-  # service.cpp and api.cpp only: http_server.cpp (cpp-httplib transport) and any client/tooling sources are
-  # not part of request decoding.
+  # service.cpp, api.cpp and protect.cpp only: http_server.cpp (cpp-httplib transport) and any client/tooling
+  # sources are not part of request decoding.
+  find_package(OpenSSL REQUIRED COMPONENTS Crypto)
   add_library(tava_fuzz_server STATIC ${PROJECT_SOURCE_DIR}/libs/server/src/service.cpp
-                                      ${PROJECT_SOURCE_DIR}/libs/server/src/api.cpp)
+                                      ${PROJECT_SOURCE_DIR}/libs/server/src/api.cpp
+                                      ${PROJECT_SOURCE_DIR}/libs/server/src/protect.cpp)
   target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include)
-  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store Threads::Threads)
+  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store Threads::Threads OpenSSL::Crypto)
   tava_fuzz_target(server_api tava_fuzz_server)
   add_dependencies(fuzz_all fuzz_server_api)
 endif()

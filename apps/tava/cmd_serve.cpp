@@ -66,7 +66,7 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token, "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
   cmd->add_option("--agent-key", opt->agent_keys, "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
-  cmd->add_option("--agent-max-agents", opt->agent_max_agents, "agents each --agent-key key may create")->capture_default_str();
+  cmd->add_option("--agent-max-agents", opt->agent_max_agents, "agents each --agent-key key may create (also the default of keys made on the admin page)")->capture_default_str();
   cmd->add_option("--agent-max-sites", opt->agent_max_sites, "sites per agent of an --agent-key key (default: the study's sites per mission)");
   cmd->add_option("--enroll-rate", opt->enroll_rate, "enrolments per minute per client address (IPv6: per /64); 0: no limit (load tests)")->capture_default_str();
   cmd->add_option("--enroll-burst", opt->enroll_burst, "enrolments a client address may make at once before --enroll-rate applies")->capture_default_str();
