@@ -131,6 +131,8 @@ struct TransportOptions {
 void add_serve_command(CLI::App& app) {
   struct Options {
     std::string study, db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token;
+    std::vector<std::string> agent_keys;
+    std::string agent_max_agents = "1000", agent_max_sites, enroll_rate = "30", enroll_burst = "30";
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("serve", "run the experiment server: the browser testbed, the admin dashboard and the agent API (docs/api.md)");
@@ -140,6 +142,11 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--port", opt->port, "TCP port (0: any free port)")->capture_default_str();
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token, "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
+  cmd->add_option("--agent-key", opt->agent_keys, "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
+  cmd->add_option("--agent-max-agents", opt->agent_max_agents, "agents each --agent-key key may create (also the default of keys made on the admin page)")->capture_default_str();
+  cmd->add_option("--agent-max-sites", opt->agent_max_sites, "sites per agent of an --agent-key key (default: the study's sites per mission)");
+  cmd->add_option("--enroll-rate", opt->enroll_rate, "enrolments per minute per client address (IPv6: per /64); 0: no limit (load tests)")->capture_default_str();
+  cmd->add_option("--enroll-burst", opt->enroll_burst, "enrolments a client address may make at once before --enroll-rate applies")->capture_default_str();
   auto transport = std::make_shared<TransportOptions>();
   transport->add_to(cmd);
   cmd->callback([opt, transport] {
@@ -159,6 +166,32 @@ void add_serve_command(CLI::App& app) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
     }
     if (!admin.empty() && admin.size() < 16) throw InvalidInput("--admin-token: needs at least 16 characters");
+    server::ServiceOptions options;
+    options.admin_token = admin;
+    options.report = report_html;
+    options.agent_keys = opt->agent_keys;
+    if (const char* env = std::getenv("TAVA_AGENT_KEYS")) {
+      std::stringstream list(env);
+      for (std::string key; std::getline(list, key, ',');) {
+        if (!key.empty()) options.agent_keys.push_back(key);
+      }
+    }
+    for (std::size_t i = 0; i < options.agent_keys.size(); ++i) {
+      const std::string& key = options.agent_keys[i];
+      if (key.size() < 16 || key.size() > 200) {
+        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " has " + std::to_string(key.size()) +
+                           " characters, needs 16 to 200 (e.g. openssl rand -hex 16)");
+      }
+      if (std::any_of(key.begin(), key.end(), [](unsigned char c) { return c <= 0x20 || c >= 0x7f; })) {
+        throw InvalidInput("--agent-key: key " + std::to_string(i + 1) + " must be printable ASCII without spaces");
+      }
+    }
+    options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
+    if (!opt->agent_max_sites.empty()) {
+      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, 10000));
+    }
+    options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
+    options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));
     const bool postgres = store::is_postgres_url(opt->db);
     const fs::path db(opt->db);
     if (!postgres && db.has_parent_path()) {
@@ -171,9 +204,10 @@ void add_serve_command(CLI::App& app) {
                                                std::to_string(store::schema_version()) + ")"
                                          : db.string() + " (schema " + std::to_string(store::schema_version()) +
                                                ", WAL, synchronous=FULL)";
-    server::ServiceOptions options;
-    options.admin_token = admin;
-    options.report = report_html;
+    const std::size_t agent_keys = options.agent_keys.size();
+    const std::string enroll_note = options.enroll_per_minute > 0
+                                        ? opt->enroll_rate + " per minute per address, bursts of " + opt->enroll_burst
+                                        : std::string("no limit (--enroll-rate 0)");
     server::Service service(st, *store, std::move(options));
     server::HttpServer http(service, http_options);
 
@@ -195,9 +229,14 @@ void add_serve_command(CLI::App& app) {
               << "participant link: " << base << "/s/" << st.name << "\n"
               << "  with Prolific:  " << base << "/s/" << st.name
               << "?PROLIFIC_PID={{%PROLIFIC_PID%}}&STUDY_ID={{%STUDY_ID%}}&SESSION_ID={{%SESSION_ID%}}\n"
-              << "  pilot run:      " << base << "/s/" << st.name << "?pilot=1\n"
+              << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
+              << "?pilot=<code>\n"
               << "admin link:       " << base << "/admin?token=" << service.admin_token() << "\n"
-              << "agent API:        " << base << "/api/agent/sessions (docs/api.md)\n"
+              << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
+              << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more" : std::string("none given,"))
+              << " on the admin page (Agent keys)\n"
+              << "enrolment:        " << enroll_note << "; at most " << st.testbed.max_participants
+              << " participants (max_participants)\n"
               << "limits:           " << http_options.max_connections << " connections ("
               << http_options.max_connections_per_client << " per client address), headers "
               << http_options.max_header_bytes << " B, bodies " << http_options.max_body_bytes << " B, JSON depth "

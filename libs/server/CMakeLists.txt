@@ -17,6 +17,12 @@ target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store Thre
 # One Asio implementation for the library (no deprecated interfaces).
 target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
 
+# What keeps strangers from abusing a study (protect.cpp): agent keys and pilot links are stored as SHA-256
+# (OpenSSL libcrypto, Debian libssl-dev), the enrolment rate limit, recruitment ids, the fast-answer flag.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+target_sources(tava_server PRIVATE src/protect.cpp)
+target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
+
 # The load generator of `tava loadtest` (and of the reliability tests): simulated participants (libs/sim)
 # through the real HTTP API. http_client.cpp is its transport (cpp-httplib's client, the only file that includes it); the
 # read-only database check opens the SQLite file directly.
