@@ -82,7 +82,7 @@ void add_loadtest_command(CLI::App& app) {
       if (checks.empty()) std::printf("(no check of the stored rows: pass --db PATH or --admin-token T)\n");
     }
     std::fflush(stdout);
-    if (!ok) throw Error("loadtest: " + std::to_string(report.errors) + " errors" + (checks.empty() ? "" : " or a failed check"), 1);
+    if (!ok) throw Error("loadtest: " + std::to_string(report.errors) + " errors" + (checks.empty() ? "" : " or a failed check"), ExitCode::failure);
   });
 }
 

@@ -3,11 +3,12 @@
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
+#include "tava/core/version.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"tava: trust-aware recommendation with personalized value alignment (Bhat et al., HRI 2024)"};
   app.require_subcommand(1);
-  app.set_version_flag("--version", "tava 0.1.0");
+  app.set_version_flag("--version", std::string(tava::kToolName));
   tava::cli::add_demo_command(app);
   tava::cli::add_solve_command(app);
   tava::cli::add_irl_command(app);
@@ -31,13 +32,13 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "tava: " << e.what() << "\nRun 'tava --help' or 'tava COMMAND --help' for usage.\n";
-    return 2;
+    return static_cast<int>(tava::ExitCode::bad_input);
   } catch (const tava::Error& e) {
     std::cerr << "tava: " << e.what() << '\n';
     return e.exit_code();
   } catch (const std::exception& e) {
     std::cerr << "tava: internal error: " << e.what() << '\n';
-    return 70;
+    return static_cast<int>(tava::ExitCode::software);
   }
-  return 0;
+  return static_cast<int>(tava::ExitCode::ok);
 }

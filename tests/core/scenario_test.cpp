@@ -160,5 +160,15 @@ TEST(Error, FormatAndRange) {
   EXPECT_EQ(StateError("x").exit_code(), 3);
 }
 
+TEST(Error, ExitCodesAreTheDocumentedNumbers) {
+  EXPECT_EQ(InvalidInput("x").exit_code(), 2);
+  EXPECT_EQ(StateError("x").exit_code(), 3);
+  EXPECT_EQ(IoError("x").exit_code(), 74);
+  EXPECT_EQ(Error("x", ExitCode::failure).exit_code(), 1);
+  EXPECT_EQ(Error("x", ExitCode::software).exit_code(), 70);
+  EXPECT_EQ(static_cast<int>(ExitCode::ok), 0);
+  EXPECT_EQ(Error("x", 74).exit_code(), static_cast<int>(ExitCode::io)) << "the literal form stays the same";
+}
+
 }  // namespace
 }  // namespace tava
