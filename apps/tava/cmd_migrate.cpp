@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "tava/core/error.hpp"
 #include "tava/store/open_store.hpp"
+#include "tava/study/files.hpp"
 
 namespace tava::cli {
 
@@ -25,9 +26,7 @@ void add_migrate_command(CLI::App& app) {
     if (!postgres) {
       const std::filesystem::path db(opt->db);
       if (db.has_parent_path()) {
-        std::error_code ec;
-        std::filesystem::create_directories(db.parent_path(), ec);
-        if (ec) throw Error(db.parent_path().string() + ": cannot create the folder (" + ec.message() + ")", 74);
+        study::create_folder(db.parent_path());
       }
     }
     store::open_store(opt->db);  // opening applies what is missing

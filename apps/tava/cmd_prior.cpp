@@ -1,12 +1,12 @@
 // `tava prior learn` and `tava prior show`: informed priors over the human's weights.
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <map>
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
 #include "tava/stats/csv.hpp"
+#include "tava/study/files.hpp"
 #include "tava/study/prior_file.hpp"
 #include "tava/study/prior_learning.hpp"
 #include "tava/study/study.hpp"
@@ -34,9 +34,7 @@ void write_prior(const std::string& path, const nlohmann::json& doc) {
     std::cout << doc.dump(2) << '\n';
     return;
   }
-  std::ofstream out(path, std::ios::binary);
-  out << doc.dump(2) << '\n';
-  if (!out) throw Error(path + ": cannot be written", 74);
+  study::write_file_atomic(path, doc.dump(2) + "\n");
 }
 
 }  // namespace

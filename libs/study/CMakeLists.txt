@@ -15,6 +15,8 @@ add_custom_command(
 
 add_library(tava_study
   src/dataset.cpp
+  src/files.cpp
+  src/measures.cpp
   src/prior_file.cpp
   src/prior_learning.cpp
   src/study.cpp

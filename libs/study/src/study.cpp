@@ -9,6 +9,7 @@
 
 #include "embedded_data.hpp"
 #include "tava/core/error.hpp"
+#include "tava/study/measures.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace tava::study {
@@ -141,12 +142,13 @@ void Testbed::validate() const {
   if (!completion_url.empty() && completion_url.rfind("https://", 0) != 0 && completion_url.rfind("http://", 0) != 0) {
     throw InvalidInput("testbed.completion_url: '" + completion_url + "' must start with https:// or http:// (or be empty)");
   }
-  if (muir_items.size() != 9) {
-    throw InvalidInput("testbed.muir_items: has " + std::to_string(muir_items.size()) + " items, needs exactly 9");
+  if (muir_items.size() != kMuirItems) {
+    throw InvalidInput("testbed.muir_items: has " + std::to_string(muir_items.size()) + " items, needs exactly " +
+                       std::to_string(kMuirItems));
   }
-  if (reliance_items.size() != 6) {
+  if (reliance_items.size() != kRelianceItems) {
     throw InvalidInput("testbed.reliance_items: has " + std::to_string(reliance_items.size()) +
-                       " items, needs exactly 6");
+                       " items, needs exactly " + std::to_string(kRelianceItems));
   }
   std::set<std::string> ids;
   for (const auto& q : comprehension) {
@@ -568,8 +570,8 @@ std::string to_toml(const Study& s) {
     << "consent_text = " << quoted(tb.consent_text) << "\n"
     << "instructions_text = " << quoted(tb.instructions_text) << "\n"
     << "debrief_text = " << quoted(tb.debrief_text) << "\n"
-    << "muir_items = " << list(tb.muir_items) << "   # exactly 9, sliders 0..100\n"
-    << "reliance_items = " << list(tb.reliance_items) << "   # exactly 6, Likert 1..7\n";
+    << "muir_items = " << list(tb.muir_items) << "   # exactly " << kMuirItems << ", sliders 0..100\n"
+    << "reliance_items = " << list(tb.reliance_items) << "   # exactly " << kRelianceItems << ", Likert 1..7\n";
   if (tb.comprehension.empty()) o << "comprehension = []\n";
   for (const auto& q : tb.comprehension) {
     o << "\n[[testbed.comprehension]]   # answered correctly before the first mission\n"

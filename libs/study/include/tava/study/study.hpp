@@ -51,8 +51,8 @@ struct ComprehensionQuestion {
 struct Testbed {
   std::string completion_url;  // recruitment platform redirect after the last save; "" = none (http[s]://…)
   std::string consent_text, instructions_text, debrief_text;
-  std::vector<std::string> muir_items;      // exactly 9 (data.md: muir_trust is their mean, 0..100)
-  std::vector<std::string> reliance_items;  // exactly 6 (7-point Likert, 1..7)
+  std::vector<std::string> muir_items;      // exactly kMuirItems (measures.hpp; muir_trust is their mean, 0..100)
+  std::vector<std::string> reliance_items;  // exactly kRelianceItems (measures.hpp; 7-point Likert, 1..7)
   std::vector<ComprehensionQuestion> comprehension;  // all must be answered correctly to continue
   bool pilot = false;  // every participant of this study is a pilot (data kept apart from real data)
   Testbed();           // the default texts and items
