@@ -60,10 +60,7 @@ void add_loadtest_command(CLI::App& app);  // cmd_loadtest.cpp
 
 namespace tava::cli {
 
-// Power results: read back from replications.csv, and printed / written as power.csv (cmd_power.cpp).
-std::vector<sim::ReplicationResult> read_replications(const std::string& path);
-void write_replications(const std::string& path, const study::Study& study,
-                        const std::vector<sim::ReplicationResult>& results);
+// Power results printed, and written as power.csv into `out` when not empty (cmd_power.cpp).
 void report_power(const study::Study& study, const std::vector<sim::ReplicationResult>& results, double alpha,
                   const std::string& out, bool json);
 

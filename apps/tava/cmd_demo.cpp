@@ -6,6 +6,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
 #include "tava/sim/participant.hpp"
+#include "tava/study/dataset.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace tava::cli {
@@ -53,17 +54,18 @@ void add_demo_command(CLI::App& app) {
       if (strategy == Strategy::aligned) config.robot_weights = human.weights;
       Rng rng = Rng::derive(seed, {1});  // the same participant draws for every strategy
       const sim::MissionRun run = sim::run_mission(human, config, layout, rng);
-      const MissionSummary summary = summarize(*scenario, run.records, std::vector<double>{run.preference_health, 1.0 - run.preference_health});
-      const double health = scenario->objectives()[0].budget - summary.world_spent[0];
+      study::MissionRow m;
+      m.preference_health = run.preference_health;
+      study::fill_measures(m, *scenario, run.records);
       missions.push_back({{"strategy", std::string(to_string(strategy))},
                           {"initial_trust", run.initial_trust},
-                          {"average_trust", summary.average_trust},
-                          {"end_trust", summary.end_trust},
-                          {"agreements", summary.agreements},
-                          {"end_health", health},
-                          {"time_used_s", summary.world_spent[1]},
-                          {"performance", summary.performance},
-                          {"estimated_health_weight", run.records.back().weight_estimate[0]}});
+                          {"average_trust", m.average_trust},
+                          {"end_trust", m.end_trust},
+                          {"agreements", m.agreements},
+                          {"end_health", m.end_health},
+                          {"time_used_s", m.time_used_s},
+                          {"performance", m.performance},
+                          {"estimated_health_weight", m.estimated_health_weight}});
       if (opt->json) continue;
       std::string r, h, threat;
       for (const auto& rec : run.records) {
@@ -75,9 +77,9 @@ void add_demo_command(CLI::App& app) {
       std::snprintf(line, sizeof line,
                     "%-21s trust %.2f -> %.2f (mean %.2f)  agreements %2d/%d  health %3.0f  time %4.0f s  "
                     "performance %.1f  estimated w_health %.2f\n",
-                    std::string(to_string(strategy)).c_str(), run.initial_trust, summary.end_trust,
-                    summary.average_trust, summary.agreements, layout.sites(), health, summary.world_spent[1],
-                    summary.performance, run.records.back().weight_estimate[0]);
+                    std::string(to_string(strategy)).c_str(), run.initial_trust, m.end_trust, m.average_trust,
+                    m.agreements, layout.sites(), m.end_health, m.time_used_s, m.performance,
+                    m.estimated_health_weight);
       std::cout << line << "  R " << r << "\n  H " << h << "\n    " << threat << "\n";
     }
     if (opt->json) {

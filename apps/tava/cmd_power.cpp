@@ -1,115 +1,34 @@
 // `tava power`: how many participants does a study need? Repeats the simulated study and reports, per
 // measure, the fraction of replications in which the repeated-measures ANOVA is significant.
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
-#include <thread>
 
 #include "cli.hpp"
 #include "progress.hpp"
 #include "tava/core/error.hpp"
+#include "tava/core/version.hpp"
 #include "tava/sim/power.hpp"
-#include "tava/stats/csv.hpp"
-#include "tava/study/dataset.hpp"
+#include "tava/study/files.hpp"
 
 namespace fs = std::filesystem;
 
 namespace tava::cli {
 
-namespace {
-
-std::vector<std::string> pair_names(const study::Study& st) {
-  std::vector<std::string> names;
-  for (std::size_t a = 0; a < st.strategies.size(); ++a)
-    for (std::size_t b = a + 1; b < st.strategies.size(); ++b)
-      names.push_back(std::string(to_string(st.strategies[a])) + " vs " + std::string(to_string(st.strategies[b])));
-  return names;
-}
-
-std::string replications_header(std::size_t pairs) {
-  std::string h = "participants,replication,measure,F,p,gg_corrected";
-  for (std::size_t k = 0; k < pairs; ++k) h += ",p_bonferroni_" + std::to_string(k + 1);
-  return h + "\n";
-}
-
-std::string replications_csv(const std::vector<sim::ReplicationResult>& results) {
-  std::string out;
-  for (const auto& r : results) {
-    out += std::to_string(r.participants) + "," + std::to_string(r.replication + 1) + "," + r.measure + ",";
-    study::append_number(out, r.F);
-    out += ",";
-    study::append_number(out, r.p);
-    out += r.corrected ? ",1" : ",0";
-    for (double p : r.pairwise_p) {
-      out += ",";
-      study::append_number(out, p);
-    }
-    out += "\n";
-  }
-  return out;
-}
-
-}  // namespace
-
-void write_replications(const std::string& path, const study::Study& st,
-                        const std::vector<sim::ReplicationResult>& results) {
-  std::ofstream f(path, std::ios::binary);
-  f << replications_header(pair_names(st).size()) << replications_csv(results);
-  if (!f) throw Error(path + ": cannot be written", 74);
-}
-
-// Parses replications.csv back (for `tava merge` of power shards).
-std::vector<sim::ReplicationResult> read_replications(const std::string& path) {
-  const stats::CsvTable t = stats::read_csv(path);
-  const auto cn = t.column("participants"), cr = t.column("replication"), cm = t.column("measure"),
-             cf = t.column("F"), cp = t.column("p"), cg = t.column("gg_corrected");
-  std::vector<std::size_t> pairs;
-  for (std::size_t k = 1; t.find_column("p_bonferroni_" + std::to_string(k)); ++k) {
-    pairs.push_back(*t.find_column("p_bonferroni_" + std::to_string(k)));
-  }
-  std::vector<sim::ReplicationResult> results;
-  for (std::size_t r = 0; r < t.num_rows(); ++r) {
-    sim::ReplicationResult x;
-    x.participants = static_cast<int>(t.number(r, cn));
-    x.replication = static_cast<int>(t.number(r, cr)) - 1;
-    x.measure = t.at(r, cm);
-    x.F = t.at(r, cf) == "inf" ? HUGE_VAL : t.number(r, cf);
-    x.p = t.number(r, cp);
-    x.corrected = t.number(r, cg) != 0.0;
-    for (std::size_t c : pairs) x.pairwise_p.push_back(t.number(r, c));
-    results.push_back(std::move(x));
-  }
-  return results;
-}
-
-// Prints the power table and writes power.csv into `out` (when not empty).
+// Prints the power table and writes power.csv into `out` (when not empty); also `tava merge` of power shards.
 void report_power(const study::Study& st, const std::vector<sim::ReplicationResult>& results, double alpha,
                   const std::string& out, bool json) {
   const auto cells = sim::summarize_power(results, alpha);
-  const auto pairs = pair_names(st);
-  std::string csv = "participants,measure,replications,power";
-  for (const auto& name : pairs) csv += "," + stats::csv_field("power " + name + " (Bonferroni)");
-  csv += "\n";
+  const auto pairs = sim::strategy_pairs(st);
   nlohmann::json doc = nlohmann::json::array();
   for (const auto& c : cells) {
-    csv += std::to_string(c.participants) + "," + c.measure + "," + std::to_string(c.replications) + ",";
-    study::append_number(csv, c.power);
-    for (double p : c.pairwise_power) {
-      csv += ",";
-      study::append_number(csv, p);
-    }
-    csv += "\n";
     nlohmann::json pairwise = nlohmann::json::array();
     for (std::size_t k = 0; k < pairs.size(); ++k) pairwise.push_back({{"pair", pairs[k]}, {"power", c.pairwise_power[k]}});
     doc.push_back({{"participants", c.participants}, {"measure", c.measure}, {"replications", c.replications},
                    {"power", c.power}, {"pairwise", pairwise}});
   }
-  if (!out.empty()) {
-    std::ofstream f(fs::path(out) / "power.csv", std::ios::binary);
-    f << csv;
-    if (!f) throw Error((fs::path(out) / "power.csv").string() + ": cannot be written", 74);
-  }
+  if (!out.empty()) study::write_file_atomic(fs::path(out) / "power.csv", sim::power_csv(st, cells));
   emit(json, {{"study", st.name}, {"alpha", alpha}, {"power", doc}}, [&] {
     std::vector<int> sizes;
     for (const auto& c : cells)
@@ -179,18 +98,18 @@ void add_power_command(CLI::App& app) {
     o.progress = [&](long done, long total) { progress.update(done, total); };
     const auto results = sim::run_power(runner, o);
     if (!opt->out.empty()) {
-      fs::create_directories(opt->out);
-      write_replications((fs::path(opt->out) / "replications.csv").string(), st, results);
-      std::ofstream s(fs::path(opt->out) / "study.toml", std::ios::binary);
-      s << study::to_toml(st);
-      std::ofstream r(fs::path(opt->out) / "run.json", std::ios::binary);
-      r << nlohmann::json{{"tool", "tava 0.1.0"}, {"kind", "power"}, {"study", st.name}, {"seed", o.seed},
-                          {"participants", o.participants}, {"replications", o.replications}, {"alpha", o.alpha}}
-                   .dump(2)
-        << "\n";
+      const fs::path dir(opt->out);
+      study::create_folder(dir);
+      study::write_file_atomic(dir / "replications.csv", sim::replications_csv(st, results));
+      study::write_file_atomic(dir / "study.toml", study::to_toml(st));
+      study::write_file_atomic(dir / "run.json",
+                               nlohmann::json{{"tool", std::string(kToolName)}, {"kind", "power"}, {"study", st.name},
+                                              {"seed", o.seed}, {"participants", o.participants},
+                                              {"replications", o.replications}, {"alpha", o.alpha}}
+                                       .dump(2) + "\n");
       if (!opt->shard.empty()) {
-        std::ofstream m(fs::path(opt->out) / "shard.json", std::ios::binary);
-        m << nlohmann::json{{"kind", "power"}, {"shard", shard_index}, {"shards", shard_count}}.dump(2) << "\n";
+        study::write_file_atomic(dir / "shard.json",
+                                 nlohmann::json{{"kind", "power"}, {"shard", shard_index}, {"shards", shard_count}}.dump(2) + "\n");
       }
     }
     if (results.empty()) {

@@ -1,17 +1,18 @@
 // `tava simulate` and `tava merge`: in-silico studies, optionally in deterministic shards.
-#include <cmath>
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
-#include <map>
-#include <thread>
-#include <tuple>
 
 #include "cli.hpp"
 #include "progress.hpp"
 #include "tava/core/error.hpp"
+#include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
+#include "tava/sim/summary.hpp"
+#include "tava/study/files.hpp"
+#include "tava/study/measures.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace fs = std::filesystem;
@@ -20,91 +21,51 @@ namespace tava::cli {
 
 namespace {
 
-// Mean ± SD per strategy of the simulable measures of Table 1, accumulated in participant order.
-class TableOneSummary {
- public:
-  static constexpr const char* kMeasures[4] = {"average_trust", "end_trust", "agreements", "performance"};
-  void add(const study::MissionRow& row) {
-    auto& acc = by_strategy_[row.strategy];
-    if (acc.empty()) order_.push_back(row.strategy);
-    acc.resize(4);
-    const double values[4] = {row.average_trust, row.end_trust, static_cast<double>(row.agreements), row.performance};
-    for (int k = 0; k < 4; ++k) acc[k].add(values[k]);
-  }
-  void print(std::ostream& out) const {
-    char line[256];
-    std::snprintf(line, sizeof line, "%-22s %-16s %-16s %-16s %-16s %s\n", "strategy", "average trust", "end trust",
-                  "agreements", "performance", "n");
-    out << line;
-    for (const auto& name : order_) {
-      const auto& acc = by_strategy_.at(name);
-      std::string cells[4];
-      for (int k = 0; k < 4; ++k) {
-        char cell[64];
-        const int digits = k < 2 ? 2 : 2;
-        std::snprintf(cell, sizeof cell, "%.*f ± %.*f", digits, acc[k].mean, digits, acc[k].sd());
-        cells[k] = cell;
-      }
-      std::snprintf(line, sizeof line, "%-22s %-17s %-17s %-17s %-17s %ld\n", name.c_str(), cells[0].c_str(),
-                    cells[1].c_str(), cells[2].c_str(), cells[3].c_str(), acc[0].n);
-      out << line;
-    }
-  }
-  nlohmann::json json() const {
-    nlohmann::json doc = nlohmann::json::array();
-    for (const auto& name : order_) {
-      nlohmann::json entry = {{"strategy", name}, {"n", by_strategy_.at(name)[0].n}};
-      for (int k = 0; k < 4; ++k) {
-        entry[kMeasures[k]] = {{"mean", by_strategy_.at(name)[k].mean}, {"sd", by_strategy_.at(name)[k].sd()}};
-      }
-      doc.push_back(entry);
-    }
-    return doc;
-  }
-
- private:
-  struct Welford {
-    long n = 0;
-    double mean = 0.0, m2 = 0.0;
-    void add(double x) {
-      ++n;
-      const double d = x - mean;
-      mean += d / static_cast<double>(n);
-      m2 += d * (x - mean);
-    }
-    [[nodiscard]] double sd() const { return n > 1 ? std::sqrt(m2 / static_cast<double>(n - 1)) : 0.0; }
+// The summary table of the simulated measures: mean ± SD per strategy.
+void print_summary(const sim::MeasureSummary& summary, std::ostream& out) {
+  const auto& measures = study::simulated_measures();
+  const auto title = [](std::string column) {
+    std::replace(column.begin(), column.end(), '_', ' ');
+    return column;
   };
-  std::map<std::string, std::vector<Welford>> by_strategy_;
-  std::vector<std::string> order_;
-};
+  char cell[256];
+  std::snprintf(cell, sizeof cell, "%-22s ", "strategy");
+  out << cell;
+  for (const auto& m : measures) out << (std::snprintf(cell, sizeof cell, "%-16s ", title(m).c_str()), cell);
+  out << "n\n";
+  for (const auto& name : summary.strategies()) {
+    const auto cells = summary.cells(name);
+    out << (std::snprintf(cell, sizeof cell, "%-22s ", name.c_str()), cell);
+    for (const auto& c : cells) {
+      char value[64];
+      std::snprintf(value, sizeof value, "%.2f ± %.2f", c.mean, c.sd);
+      out << (std::snprintf(cell, sizeof cell, "%-17s ", value), cell);
+    }
+    out << cells.front().n << "\n";
+  }
+}
+
+nlohmann::json summary_json(const sim::MeasureSummary& summary) {
+  const auto& measures = study::simulated_measures();
+  nlohmann::json doc = nlohmann::json::array();
+  for (const auto& name : summary.strategies()) {
+    const auto cells = summary.cells(name);
+    nlohmann::json entry = {{"strategy", name}, {"n", cells.front().n}};
+    for (std::size_t k = 0; k < measures.size(); ++k) entry[measures[k]] = {{"mean", cells[k].mean}, {"sd", cells[k].sd}};
+    doc.push_back(entry);
+  }
+  return doc;
+}
 
 // The run description; identical for an unsharded run and for merged shards (no times, no thread count).
 nlohmann::json run_json(const study::Study& st, std::uint64_t seed, int participants) {
-  return {{"tool", "tava 0.1.0"},
+  return {{"tool", std::string(kToolName)},
           {"study", st.name},
           {"seed", seed},
           {"participants", participants},
           {"missions_per_participant", st.missions()},
           {"sites", st.sites},
           {"files", {"missions.csv", "trials.csv", "study.toml"}}};
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-  if (!out) throw Error(path.string() + ": cannot be written", 74);
-}
-
-std::ofstream open_output(const fs::path& path) {
-  std::ofstream out(path, std::ios::binary);
-  if (!out) throw Error(path.string() + ": cannot be written", 74);
-  return out;
-}
-
-void finish_output(std::ofstream& out, const fs::path& partial, const fs::path& final_path) {
-  out.close();
-  if (!out) throw Error(partial.string() + ": write failed (disk full?)", 74);
-  fs::rename(partial, final_path);
 }
 
 }  // namespace
@@ -138,15 +99,12 @@ void add_simulate_command(CLI::App& app) {
 
     const sim::StudyRunner runner(st);
     const fs::path dir(opt->out);
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(dir.string() + ": cannot create the folder (" + ec.message() + ")", 74);
+    study::create_folder(dir);
 
-    const fs::path missions_partial = dir / "missions.csv.partial", trials_partial = dir / "trials.csv.partial";
-    std::ofstream missions = open_output(missions_partial), trials = open_output(trials_partial);
-    missions << study::missions_header();
-    trials << study::trials_header();
-    TableOneSummary summary;
+    study::AtomicFile missions(dir / "missions.csv"), trials(dir / "trials.csv");
+    missions.write(study::missions_header());
+    trials.write(study::trials_header());
+    sim::MeasureSummary summary;
     sim::RunOptions run;
     run.seed = seed;
     run.first = shard.first(participants);
@@ -155,16 +113,16 @@ void add_simulate_command(CLI::App& app) {
     Progress progress("participants");
     run.progress = [&](long done, long total) { progress.update(done, total); };
     runner.run(run, [&](sim::ParticipantResult&& r) {
-      missions << r.missions_csv;
-      trials << r.trials_csv;
+      missions.write(r.missions_csv);
+      trials.write(r.trials_csv);
       for (const auto& row : r.missions) summary.add(row);
     });
-    finish_output(missions, missions_partial, dir / "missions.csv");
-    finish_output(trials, trials_partial, dir / "trials.csv");
-    write_file(dir / "study.toml", study::to_toml(st));
-    write_file(dir / "run.json", run_json(st, seed, participants).dump(2) + "\n");
+    missions.commit();
+    trials.commit();
+    study::write_file_atomic(dir / "study.toml", study::to_toml(st));
+    study::write_file_atomic(dir / "run.json", run_json(st, seed, participants).dump(2) + "\n");
     if (!opt->shard.empty()) {
-      write_file(dir / "shard.json", nlohmann::json{{"shard", shard.index},
+      study::write_file_atomic(dir / "shard.json", nlohmann::json{{"shard", shard.index},
                                                     {"shards", shard.count},
                                                     {"first_participant", run.first + 1},
                                                     {"last_participant", run.last}}
@@ -181,7 +139,7 @@ void add_simulate_command(CLI::App& app) {
                                                 {"members", population.members.size()},
                                                 {"clamped", population.clamped},
                                                 {"rejected", population.rejected}}},
-                          {"summary", summary.json()}};
+                          {"summary", summary_json(summary)}};
     emit(opt->json, doc, [&] {
       std::cout << "study " << st.name << ": " << run.last - run.first << " simulated participants";
       if (!opt->shard.empty()) std::cout << " (shard " << shard.index << "/" << shard.count << ")";
@@ -190,7 +148,7 @@ void add_simulate_command(CLI::App& app) {
                 << "trust parameters: " << population.members.size() << " members of " << population.source << " ("
                 << population.clamped << " clamped into the estimator bounds, " << population.rejected
                 << " rejected)\n\n";
-      summary.print(std::cout);
+      print_summary(summary, std::cout);
       std::cout << "\nwrote " << (dir / "missions.csv").string() << " and " << (dir / "trials.csv").string() << '\n';
     });
   });
@@ -253,35 +211,27 @@ void add_merge_command(CLI::App& app) {
       throw InvalidInput("merge: shard " + std::to_string(dirs.size() + 1) + " of " + std::to_string(count) + " is missing");
     }
     const fs::path out(opt->out);
-    std::error_code ec;
-    fs::create_directories(out, ec);
-    if (ec) throw Error(out.string() + ": cannot create the folder (" + ec.message() + ")", 74);
-    write_file(out / "study.toml", study_toml);
-    write_file(out / "run.json", run_text);
+    study::create_folder(out);
+    study::write_file_atomic(out / "study.toml", study_toml);
+    study::write_file_atomic(out / "run.json", run_text);
     if (kind == "power") {  // replications in the order of one unsharded run: (participants, replication, measure)
       const study::Study st = study::parse_study(study_toml, (out / "study.toml").string());
       const nlohmann::json run = nlohmann::json::parse(run_text);
       const auto sizes = run.at("participants").get<std::vector<int>>();
-      std::vector<sim::ReplicationResult> results;
+      std::vector<std::vector<sim::ReplicationResult>> shards;
       for (const auto& d : dirs) {
-        auto part = read_replications((d.dir / "replications.csv").string());
-        results.insert(results.end(), part.begin(), part.end());
+        const std::string file = (d.dir / "replications.csv").string();
+        shards.push_back(sim::parse_replications(study::read_text_file(file), file));
       }
-      const auto& measures = sim::power_measures();
-      const auto rank = [&](const sim::ReplicationResult& r) {
-        return std::make_tuple(std::find(sizes.begin(), sizes.end(), r.participants) - sizes.begin(), r.replication,
-                               std::find(measures.begin(), measures.end(), r.measure) - measures.begin());
-      };
-      std::stable_sort(results.begin(), results.end(), [&](const auto& a, const auto& b) { return rank(a) < rank(b); });
-      write_replications((out / "replications.csv").string(), st, results);
+      const auto results = sim::merge_replications(shards, sizes);
+      study::write_file_atomic(out / "replications.csv", sim::replications_csv(st, results));
       report_power(st, results, run.at("alpha").get<double>(), out.string(), false);
       return;
     }
     long rows[2] = {0, 0};
     int file_index = 0;
     for (const char* name : {"missions.csv", "trials.csv"}) {
-      const fs::path partial = out / (std::string(name) + ".partial");
-      std::ofstream merged = open_output(partial);
+      study::AtomicFile merged(out / name);
       for (std::size_t i = 0; i < dirs.size(); ++i) {
         std::ifstream in(dirs[i].dir / name, std::ios::binary);
         if (!in) throw InvalidInput((dirs[i].dir / name).string() + ": cannot be read");
@@ -290,14 +240,14 @@ void add_merge_command(CLI::App& app) {
         while (std::getline(in, line)) {
           if (header) {
             header = false;
-            if (i == 0) merged << line << '\n';
+            if (i == 0) merged.write(line + '\n');
             continue;
           }
-          merged << line << '\n';
+          merged.write(line + '\n');
           ++rows[file_index];
         }
       }
-      finish_output(merged, partial, out / name);
+      merged.commit();
       ++file_index;
     }
     std::cout << "merged " << count << " shards into " << out.string() << ": " << rows[0] << " missions, " << rows[1]

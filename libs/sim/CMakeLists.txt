@@ -4,6 +4,7 @@ add_library(tava_sim
   src/participant.cpp
   src/power.cpp
   src/study_runner.cpp
+  src/summary.cpp
 )
 add_library(tava::sim ALIAS tava_sim)
 target_include_directories(tava_sim PUBLIC include)

@@ -329,3 +329,36 @@ TEST(WideDataValidation, ValuesThatWouldOverflowAreRejectedByName) {
 }
 
 }  // namespace
+
+// The reported test (the paper's rule, shared by `tava report` and `tava power`): GG corrected df and p exactly
+// when Mauchly's p < .05.
+TEST(ReportedTest, GreenhouseGeisserExactlyWhenMauchlyRejectsAtFivePercent) {
+  tava::stats::RmAnovaResult r;
+  r.anova.df1 = 2, r.anova.df2 = 46, r.anova.p = 0.03;
+  r.greenhouse_geisser.df1 = 1.5, r.greenhouse_geisser.df2 = 34.5, r.greenhouse_geisser.p = 0.06;
+  r.mauchly.p = 0.049;
+  auto t = tava::stats::reported_test(r);
+  EXPECT_TRUE(t.greenhouse_geisser);
+  EXPECT_EQ(t.df1, 1.5);
+  EXPECT_EQ(t.df2, 34.5);
+  EXPECT_EQ(t.p, 0.06);
+  r.mauchly.p = tava::stats::kSphericityAlpha;  // not below .05: sphericity is not rejected
+  t = tava::stats::reported_test(r);
+  EXPECT_FALSE(t.greenhouse_geisser);
+  EXPECT_EQ(t.df1, 2.0);
+  EXPECT_EQ(t.df2, 46.0);
+  EXPECT_EQ(t.p, 0.03);
+  r.mauchly.p.reset();  // k = 2: no Mauchly test
+  EXPECT_FALSE(tava::stats::reported_test(r).greenhouse_geisser);
+  EXPECT_EQ(tava::stats::kSphericityAlpha, 0.05);
+}
+
+TEST(ReportedTest, UclaExampleKeepsSphericity) {
+  // Mauchly p = .276: the uncorrected F(2, 8), p = .044 is reported.
+  const auto r = rm_anova(wide(3, {100, 90, 130, 90, 100, 100, 110, 110, 109, 100, 90, 109, 100, 100, 130}));
+  const auto t = tava::stats::reported_test(r);
+  EXPECT_FALSE(t.greenhouse_geisser);
+  EXPECT_EQ(t.df1, 2.0);
+  EXPECT_EQ(t.df2, 8.0);
+  EXPECT_DOUBLE_EQ(round_to(*t.p, 3), 0.044);
+}

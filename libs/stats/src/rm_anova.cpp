@@ -380,4 +380,10 @@ RmAnovaResult rm_anova(const WideData& data) {
   return res;
 }
 
+ReportedTest reported_test(const RmAnovaResult& r) {
+  const auto& gg = r.greenhouse_geisser;
+  if (r.mauchly.p && *r.mauchly.p < kSphericityAlpha && gg.df1 && gg.df2) return {true, *gg.df1, *gg.df2, gg.p};
+  return {false, r.anova.df1, r.anova.df2, r.anova.p};
+}
+
 }  // namespace tava::stats

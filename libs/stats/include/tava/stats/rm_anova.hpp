@@ -118,4 +118,16 @@ struct RmAnovaResult {
 // Runs the analysis; throws DataError when validate() fails.
 RmAnovaResult rm_anova(const WideData& data);
 
+// The test to report, the rule of Bhat et al. (HRI 2024): Greenhouse-Geisser corrected degrees of freedom and
+// p "whenever a measure failed Mauchly's test of sphericity", i.e. Mauchly's p < kSphericityAlpha (.05, fixed:
+// it is not the significance level of the effect); the uncorrected ANOVA otherwise (and for k = 2).
+// `tava report` (Table 1, results) and `tava power` (libs/sim) both decide here.
+inline constexpr double kSphericityAlpha = 0.05;
+struct ReportedTest {
+  bool greenhouse_geisser = false;  // Mauchly rejected sphericity: df and p are GG corrected
+  double df1 = 0, df2 = 0;
+  Value p;
+};
+ReportedTest reported_test(const RmAnovaResult& result);
+
 }  // namespace tava::stats
