@@ -122,10 +122,15 @@ if(TAVA_FUZZ_SERVER)
   target_link_libraries(tava_fuzz_store PUBLIC tava_fuzz_core PRIVATE PkgConfig::TAVA_FUZZ_SQLITE3)
   # service.cpp and api.cpp only: http_server.cpp (cpp-httplib transport) and any client/tooling sources are
   # not part of request decoding.
+  # libs/report: the service's /api/admin/report.
+  tava_fuzz_sources(report_sources tava_report)
+  add_library(tava_fuzz_report STATIC ${report_sources})
+  target_include_directories(tava_fuzz_report PUBLIC ${PROJECT_SOURCE_DIR}/libs/report/include)
+  target_link_libraries(tava_fuzz_report PUBLIC tava_fuzz_stats tava_fuzz_study nlohmann_json::nlohmann_json)
   add_library(tava_fuzz_server STATIC ${PROJECT_SOURCE_DIR}/libs/server/src/service.cpp
                                       ${PROJECT_SOURCE_DIR}/libs/server/src/api.cpp)
   target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include)
-  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store Threads::Threads)
+  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store tava_fuzz_report Threads::Threads)
   tava_fuzz_target(server_api tava_fuzz_server)
   add_dependencies(fuzz_all fuzz_server_api)
 endif()

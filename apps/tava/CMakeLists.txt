@@ -15,4 +15,4 @@ add_executable(tava
   cmd_loadtest.cpp
   progress.cpp
 )
-target_link_libraries(tava PRIVATE tava::core tava::sim tava::study tava::stats tava::store tava::server tava::loadtest CLI11::CLI11 tava::warnings)
+target_link_libraries(tava PRIVATE tava::core tava::sim tava::study tava::stats tava::report tava::store tava::server tava::loadtest CLI11::CLI11 tava::warnings)

@@ -25,30 +25,6 @@ namespace tava::cli {
 
 namespace {
 
-// The report of `tava report` over a data folder, run in-process through its command; returns report.html.
-std::string report_html(const std::string& data_dir) {
-  static std::mutex mutex;  // std::cout is redirected while the command runs
-  std::lock_guard lock(mutex);
-  CLI::App app;
-  add_report_command(app);
-  const std::string out = (fs::path(data_dir) / "report").string();
-  std::vector<std::string> args{"report", "--data", data_dir, "--out", out, "--json"};
-  std::reverse(args.begin(), args.end());  // CLI11 takes the vector form in reverse order
-  std::ostringstream discard;
-  std::streambuf* saved = std::cout.rdbuf(discard.rdbuf());
-  try {
-    app.parse(args);
-  } catch (const std::exception& e) {
-    std::cout.rdbuf(saved);
-    throw InvalidInput(e.what());
-  }
-  std::cout.rdbuf(saved);
-  std::ifstream in(fs::path(out) / "report.html", std::ios::binary);
-  std::stringstream html;
-  html << in.rdbuf();
-  return html.str();
-}
-
 // The transport's limits (HttpOptions), each an option with the safe default of http_server.hpp.
 struct TransportOptions {
   server::HttpOptions d;  // the defaults
@@ -136,7 +112,6 @@ void add_serve_command(CLI::App& app) {
                                                ", WAL, synchronous=FULL)";
     server::ServiceOptions options;
     options.admin_token = admin;
-    options.report = report_html;
     server::Service service(st, *store, std::move(options));
     server::HttpServer http(service, http_options);
 

@@ -1,77 +1,16 @@
 // `tava stats anova`: one-way repeated-measures ANOVA of a long-format CSV (libs/stats).
-#include <cmath>
 #include <cstdio>
 #include <iostream>
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
+#include "tava/report/report.hpp"
 #include "tava/stats/csv.hpp"
 #include "tava/stats/error.hpp"
 #include "tava/stats/format.hpp"
 #include "tava/stats/rm_anova.hpp"
 
 namespace tava::cli {
-
-// JSON of a possibly undefined or infinite value: null when undefined, the strings "inf" / "-inf" for
-// infinities (JSON has no infinity), a number otherwise. Also used by `tava report` (cmd_report.cpp).
-nlohmann::json value_json(const stats::Value& v) {
-  if (!v) return nullptr;
-  if (std::isinf(*v)) return *v > 0 ? "inf" : "-inf";
-  return *v;
-}
-
-// The layout of `tava stats anova --json` (also used in `tava report`'s results.json).
-nlohmann::json anova_json(const stats::RmAnovaResult& r) {
-  const auto& a = r.anova;
-  nlohmann::json doc = {
-      {"n_participants", r.n_participants},
-      {"k_levels", r.k_levels},
-      {"anova",
-       {{"F", value_json(a.F)},
-        {"df1", a.df1},
-        {"df2", a.df2},
-        {"p", value_json(a.p)},
-        {"ss_effect", a.ss_effect},
-        {"ss_error", a.ss_error},
-        {"ss_subjects", a.ss_subjects},
-        {"ms_effect", a.ms_effect},
-        {"ms_error", a.ms_error},
-        {"partial_eta_squared", value_json(a.partial_eta_squared)},
-        {"generalized_eta_squared", value_json(a.generalized_eta_squared)}}},
-      {"mauchly",
-       {{"w", value_json(r.mauchly.w)},
-        {"chi_square", value_json(r.mauchly.chi_square)},
-        {"df", value_json(r.mauchly.df)},
-        {"p", value_json(r.mauchly.p)}}},
-      {"greenhouse_geisser",
-       {{"epsilon", value_json(r.greenhouse_geisser.epsilon)},
-        {"df1", value_json(r.greenhouse_geisser.df1)},
-        {"df2", value_json(r.greenhouse_geisser.df2)},
-        {"p", value_json(r.greenhouse_geisser.p)}}},
-      {"huynh_feldt",
-       {{"epsilon", value_json(r.huynh_feldt.epsilon)},
-        {"epsilon_raw", value_json(r.huynh_feldt.epsilon_raw)},
-        {"df1", value_json(r.huynh_feldt.df1)},
-        {"df2", value_json(r.huynh_feldt.df2)},
-        {"p", value_json(r.huynh_feldt.p)}}}};
-  auto& conditions = doc["conditions"] = nlohmann::json::array();
-  for (const auto& c : r.conditions) {
-    conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", c.sd}, {"se", c.se}});
-  }
-  auto& pairwise = doc["pairwise"] = nlohmann::json::array();
-  for (const auto& c : r.pairwise) {
-    pairwise.push_back({{"a", c.a},
-                        {"b", c.b},
-                        {"mean_difference", c.mean_difference},
-                        {"sd_difference", c.sd_difference},
-                        {"t", value_json(c.t)},
-                        {"df", c.df},
-                        {"p", value_json(c.p)},
-                        {"p_bonferroni", value_json(c.p_bonferroni)},
-                        {"cohens_dz", value_json(c.cohens_dz)}});
-  }
-  return doc;
-}
 
 namespace {
 
@@ -169,7 +108,7 @@ void add_stats_command(CLI::App& app) {
     } catch (const stats::DataError& e) {
       throw InvalidInput(e.what());
     }
-    nlohmann::json doc = anova_json(result);
+    nlohmann::json doc = report::anova_json(result);
     doc["parameters"] = {{"file", opt->file}, {"subject", opt->subject}, {"within", opt->within}, {"dv", opt->dv}};
     emit(opt->json, doc, [&] { print_human(result, opt->file, opt->within, opt->dv); });
   });

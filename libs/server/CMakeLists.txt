@@ -11,7 +11,7 @@ add_library(tava_server
 )
 add_library(tava::server ALIAS tava_server)
 target_include_directories(tava_server PUBLIC include)
-target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store Threads::Threads
+target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store tava::report Threads::Threads
                                   PRIVATE tava::warnings Boost::headers)
 # One Asio implementation for the library (no deprecated interfaces).
 target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)

@@ -147,7 +147,7 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   ASSERT_EQ(curves.status, 200);
   EXPECT_EQ(curves.json["missions"][2]["sites"][1]["trust_report"], report_at(3, 2));
 
-  // The report gets the three CSVs in a folder.
+  // The report gets the three exported tables, in memory.
   const Reply report = s.get("/api/admin/report?token=" + kAdmin);
   EXPECT_EQ(report.status, 200);
   EXPECT_EQ(report.text, "<html>report over 3 files</html>");
@@ -458,4 +458,36 @@ TEST_P(ServerApi, ServesThePagesAndNothingOutsideTheWebFolder) {
   EXPECT_EQ(s.get("/static/%2e%2e/secret.txt").status, 404);
   EXPECT_EQ(s.get("/static/participant/../../secret.txt").status, 404);
   EXPECT_EQ(s.get("/static/missing.js").status, 404);
+}
+
+// /api/admin/report is libs/report's page over the exports, built in memory (no temporary files, no CLI): the
+// same bytes as build_report on the downloaded CSVs; unavailable (422) while the data do not allow an ANOVA.
+TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
+  TempDir dir(GetParam());
+  Server s(dir, short_study(), {.threads = 8}, /*stub_report=*/false);
+  const auto participate = [&] {
+    const std::string token = enroll(s)["token"];
+    pass_intro(s, token);
+    for (int m = 1; m <= 3; ++m) {
+      play_mission(s, token, m);
+      ASSERT_EQ(s.post("/api/missions/" + std::to_string(m) + "/questionnaire", token, questionnaire()).status, 200);
+    }
+  };
+  participate();
+  const Reply one = s.get("/api/admin/report?token=" + kAdmin);
+  EXPECT_EQ(one.status, 422) << one.text;
+  EXPECT_EQ(one.json.value("code", ""), "unavailable");
+  EXPECT_NE(one.json.value("error", "").find("do not allow it"), std::string::npos) << one.text;
+  EXPECT_NE(one.json.value("error", "").find("needs at least 2"), std::string::npos) << one.text;
+
+  participate();
+  const Reply report = s.get("/api/admin/report?token=" + kAdmin);
+  ASSERT_EQ(report.status, 200) << report.text;
+  EXPECT_EQ(report.content_type.rfind("text/html", 0), 0u) << report.content_type;
+  auto tables = tava::report::tables_from_csv(s.csv("missions.csv"), s.csv("trials.csv"), s.csv("questionnaires.csv"));
+  tables.source = "study test-study, exported by tava serve";
+  EXPECT_EQ(report.text, tava::report::report_html(tables));
+  EXPECT_NE(report.text.find("Table 1. test-study: mean ± SD per measure and strategy (n = 2)"), std::string::npos);
+  EXPECT_NE(report.text.find("<b>Muir trust (0–100)</b>"), std::string::npos) << "the questionnaire measures are analysed";
+  EXPECT_NE(report.text.find("Trust over sites — test-study"), std::string::npos) << "the chart of trials.csv";
 }

@@ -76,19 +76,20 @@ struct Server {
   std::unique_ptr<tava::server::Service> service;
   std::unique_ptr<tava::server::HttpServer> http;
   std::unique_ptr<tava::server::HttpClient> client;
-  std::string last_report_header;  // the header of missions.csv the last report was given
+  std::string last_report_header;  // the header of the missions table the last report was given
 
-  // `transport`: the HTTP limits (its host, port and web root are the test's).
+  // `transport`: the HTTP limits (its host, port and web root are the test's). `stub_report`: the report is a
+  // stand-in that records what it was given; false: libs/report's, as `tava serve` has it.
   explicit Server(const TempDir& dir, const tava::study::Study& study = short_study(),
-                  tava::server::HttpOptions transport = {.threads = 8}) {
+                  tava::server::HttpOptions transport = {.threads = 8}, bool stub_report = true) {
     store = tava::store::open_store(dir.db());
     tava::server::ServiceOptions options;
     options.admin_token = kAdmin;
-    options.report = [this](const std::string& data) {
-      std::ifstream in(fs::path(data) / "missions.csv");
-      std::getline(in, last_report_header);
-      return "<html>report over " + std::to_string(std::distance(fs::directory_iterator(data), fs::directory_iterator())) +
-             " files</html>";
+    if (stub_report) options.report = [this](const tava::report::Tables& tables) {
+      last_report_header.clear();
+      for (const auto& column : tables.missions.header()) last_report_header += (last_report_header.empty() ? "" : ",") + column;
+      const int files = 1 + tables.trials.has_value() + tables.questionnaires.has_value();
+      return "<html>report over " + std::to_string(files) + " files</html>";
     };
     service = std::make_unique<tava::server::Service>(study, *store, options);
     transport.host = "127.0.0.1";

@@ -861,24 +861,12 @@ std::string Service::admin_export(const std::string& token, const std::string& f
 std::string Service::admin_report(const std::string& token, bool pilot) {
   require_admin(token);
   if (!options_.report) throw ServiceError(Problem::unavailable, "report: not available in this server");
-  std::map<std::string, std::string> files;
-  {
-    for (const char* f : {"missions.csv", "trials.csv", "questionnaires.csv"}) files[f] = export_locked(f, pilot);
-  }
-  const fs::path dir = fs::temp_directory_path() / ("tava-report-" + random_token());
-  fs::create_directories(dir);
-  struct Cleanup {
-    fs::path dir;
-    ~Cleanup() {
-      std::error_code ec;
-      fs::remove_all(dir, ec);
-    }
-  } cleanup{dir};
-  for (const auto& [name, text] : files) {
-    std::ofstream(dir / name, std::ios::binary) << text;
-  }
+  const std::string missions = export_locked("missions.csv", pilot), trials = export_locked("trials.csv", pilot),
+                    questionnaires = export_locked("questionnaires.csv", pilot);
   try {
-    return options_.report(dir.string());
+    report::Tables tables = report::tables_from_csv(missions, trials, questionnaires);
+    tables.source = "study " + study_.name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
+    return options_.report(tables);
   } catch (const InvalidInput& e) {
     throw ServiceError(Problem::unavailable, std::string("report: the data collected so far do not allow it (") + e.what() + ")");
   }

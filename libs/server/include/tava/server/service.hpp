@@ -28,6 +28,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
 #include "tava/core/session.hpp"
+#include "tava/report/report.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/study.hpp"
 
@@ -124,9 +125,10 @@ const std::vector<std::string>& tlx_dimensions();
 
 struct ServiceOptions {
   std::string admin_token;  // empty: a random one
-  // Writes the report of a data folder (missions.csv, trials.csv, questionnaires.csv) and returns its HTML;
-  // empty: the report is unavailable. Throws InvalidInput when the data do not allow a report.
-  std::function<std::string(const std::string& data_dir)> report;
+  // The page of /api/admin/report from the exported tables (missions.csv, trials.csv, questionnaires.csv, in
+  // memory): libs/report's by default; empty: the report is unavailable. Throws InvalidInput when the data do
+  // not allow a report.
+  std::function<std::string(const report::Tables& tables)> report = tava::report::report_html;
 };
 
 class Service {

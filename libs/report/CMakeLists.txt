@@ -1,0 +1,11 @@
+# The study report (Table 1, results text, charts, the offline HTML page), in memory: libs/stats does the
+# statistics, libs/study names the measures; `tava report` writes the files, the server serves the page.
+find_package(nlohmann_json 3.11 REQUIRED)
+
+add_library(tava_report
+  src/report.cpp
+)
+add_library(tava::report ALIAS tava_report)
+target_include_directories(tava_report PUBLIC include)
+target_link_libraries(tava_report PUBLIC tava::stats tava::core nlohmann_json::nlohmann_json
+                                  PRIVATE tava::study tava::warnings)

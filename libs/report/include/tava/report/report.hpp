@@ -1,0 +1,70 @@
+// The paper's analysis of study data (data.md), in memory: Table 1 (mean ± SD per measure × strategy with
+// significance marks) in Markdown, LaTeX and CSV, the results as the paper writes them, SVG charts (a bar chart
+// per measure, trust over sites) and one offline HTML page embedding everything. No files, no std::cout: the
+// caller reads the tables and writes the files (`tava report`) or serves the page (`/api/admin/report`).
+// The statistics are libs/stats'; the measures are study::table1_measures().
+#pragma once
+
+#include <cstddef>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tava/stats/csv.hpp"
+#include "tava/stats/rm_anova.hpp"
+
+namespace tava::report {
+
+// The study data: missions.csv (required; a `study` column splits it into one section per study), trials.csv
+// (trust over sites) and questionnaires.csv (summarised only), each absent when std::nullopt.
+struct Tables {
+  std::string source;  // where the data came from, shown in report.html (`tava report`: the --data folder)
+  stats::CsvTable missions;
+  std::optional<stats::CsvTable> trials, questionnaires;
+};
+
+// Parses the three CSV texts (named missions.csv, trials.csv, questionnaires.csv in messages); an absent
+// file is std::nullopt. Throws InvalidInput when a text is not CSV.
+Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
+                       std::optional<std::string_view> questionnaires_csv);
+
+// One output file: its path relative to the report folder ("table1.csv", "figures/exp2_agreements.svg").
+struct File {
+  std::string path, content;
+};
+
+struct MeasureLine {
+  std::string label, text;  // "Average trust", "F(2, 46) = 14.16, p < .001, ηp² = .38"
+};
+struct StudySummary {
+  std::string name;
+  std::size_t participants = 0;
+  std::vector<MeasureLine> measures;
+  std::vector<std::string> notes;  // measures skipped, participants excluded, charts missing
+};
+
+struct Report {
+  // table1.md, table1.tex, table1.csv, report.md, results.json, report.html, then figures/*.svg.
+  std::vector<File> files;
+  nlohmann::json results;          // the array of results.json: one `stats anova --json` object per study × measure
+  std::vector<std::string> notes;  // about the data as a whole
+  std::vector<StudySummary> studies;
+
+  [[nodiscard]] const std::string& file(std::string_view path) const;  // std::out_of_range when absent
+  [[nodiscard]] const std::string& html() const { return file("report.html"); }
+};
+
+// The report of `tables`. Throws InvalidInput when the data do not allow it (a missing column, a malformed
+// value, too few participants for an ANOVA, …), the message naming file, row and column.
+Report build_report(const Tables& tables);
+// build_report(tables).html(): the page the server's /api/admin/report returns.
+std::string report_html(const Tables& tables);
+
+// The JSON of a possibly undefined or infinite value: null when undefined, "inf" / "-inf" for infinities.
+nlohmann::json value_json(const stats::Value& v);
+// One ANOVA as JSON: the layout of `tava stats anova --json` and of results.json.
+nlohmann::json anova_json(const stats::RmAnovaResult& r);
+
+}  // namespace tava::report

@@ -1,0 +1,492 @@
+#include "tava/report/report.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <set>
+#include <stdexcept>
+
+#include "tava/core/error.hpp"
+#include "tava/core/strategy.hpp"
+#include "tava/stats/descriptives.hpp"
+#include "tava/stats/error.hpp"
+#include "tava/stats/format.hpp"
+#include "tava/stats/svg.hpp"
+#include "tava/stats/table.hpp"
+#include "tava/study/measures.hpp"
+
+namespace tava::report {
+
+namespace {
+
+// Table 1's columns: the paper's strategies first, in its order; others (e.g. aligned) after them.
+const std::vector<std::string>& strategy_order() {
+  static const std::vector<std::string> order = {std::string(to_string(Strategy::non_learner)),
+                                                 std::string(to_string(Strategy::non_adaptive_learner)),
+                                                 std::string(to_string(Strategy::adaptive_learner))};
+  return order;
+}
+
+struct MeasureResult {
+  const study::Measure* measure;
+  stats::RmAnovaResult result;
+  std::vector<std::string> dropped;
+  stats::ReportedTest test;  // GG corrected when Mauchly's test rejected sphericity
+  [[nodiscard]] std::string label() const { return std::string(measure->label); }
+  [[nodiscard]] std::string column() const { return std::string(measure->column); }
+};
+
+struct TrustCurve {
+  std::string strategy;
+  std::vector<double> site, mean, se;
+  std::size_t participants = 0;
+};
+
+struct StudyReport {
+  std::string name, slug;
+  std::size_t participants = 0;
+  std::vector<std::string> sources;
+  std::vector<MeasureResult> measures;
+  std::vector<std::string> notes;
+  std::vector<TrustCurve> trust;
+  std::vector<File> figures;  // paths relative to figures/
+};
+
+std::string slug(const std::string& s) {
+  std::string out;
+  for (char c : s) out += (std::isalnum(static_cast<unsigned char>(c)) || c == '-' || c == '_') ? c : '_';
+  return out.empty() ? "study" : out;
+}
+
+std::string mean_sd(const stats::ConditionSummary& c) { return stats::fixed(c.mean, 2) + " ± " + stats::fixed(c.sd, 2); }
+
+// "F(2, 46) = 14.16, p < .001, ηp² = .38" (with the GG note when sphericity was rejected).
+std::string results_sentence(const MeasureResult& m) {
+  const auto& r = m.result;
+  std::string s = stats::format_f_test(m.test.df1, m.test.df2, r.anova.F, m.test.p) + ", ηp² = " +
+                  stats::no_leading_zero(r.anova.partial_eta_squared, 2);
+  if (m.test.greenhouse_geisser) {
+    s += " (Greenhouse-Geisser corrected, ε = " + stats::no_leading_zero(r.greenhouse_geisser.epsilon, 2) +
+         "; Mauchly's W = " + stats::no_leading_zero(r.mauchly.w, 2) + ", " + stats::format_p(r.mauchly.p) + ")";
+  }
+  return s;
+}
+
+std::string pairwise_sentence(const stats::PairwiseComparison& c) {
+  return c.a + " vs " + c.b + ": M_diff = " + stats::fixed(c.mean_difference, 2) + ", t(" + stats::format_df(c.df) +
+         ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) + ", dz = " +
+         stats::fixed(c.cohens_dz, 2);
+}
+
+std::vector<std::string> strategies_of(const StudyReport& s) {
+  for (const auto& m : s.measures) {
+    std::vector<std::string> names;
+    for (const auto& c : m.result.conditions) names.push_back(c.name);
+    return names;
+  }
+  return {};
+}
+
+stats::TextTable table1(const StudyReport& s) {
+  stats::TextTable t;
+  t.caption = "Table 1. " + s.name + ": mean ± SD per measure and strategy (n = " + std::to_string(s.participants) + ")";
+  t.header = {"Measure"};
+  for (const auto& name : strategies_of(s)) t.header.push_back(name);
+  for (const char* h : {"F", "p", "ηp²"}) t.header.push_back(h);
+  for (const auto& m : s.measures) {
+    std::vector<std::string> row = {m.label() + stats::significance_mark(m.test.p)};
+    for (const auto& c : m.result.conditions) row.push_back(mean_sd(c));
+    row.push_back("F(" + stats::format_df(m.test.df1) + ", " + stats::format_df(m.test.df2) + ") = " +
+                  stats::fixed(m.result.anova.F, 2) + (m.test.greenhouse_geisser ? " †" : ""));
+    const std::string p = stats::format_p(m.test.p);
+    row.push_back(p.rfind("p = ", 0) == 0 ? p.substr(4) : p.substr(2));  // "< .001", ".023"
+    row.push_back(stats::no_leading_zero(m.result.anova.partial_eta_squared, 2));
+    while (row.size() < t.header.size()) row.emplace_back("");
+    t.rows.push_back(row);
+  }
+  t.notes = {"* p < .05, ** p < .01, *** p < .001 (one-way repeated-measures ANOVA over strategies)."};
+  if (std::any_of(s.measures.begin(), s.measures.end(), [](const auto& m) { return m.test.greenhouse_geisser; })) {
+    t.notes.emplace_back("† Greenhouse-Geisser corrected degrees of freedom and p: Mauchly's test rejected sphericity (p < .05).");
+  }
+  for (const auto& n : s.notes) t.notes.push_back(n);
+  return t;
+}
+
+std::string figure_bar(const MeasureResult& m) {
+  stats::BarChart c;
+  c.title = m.label();
+  c.y_label = m.label();
+  c.note = "mean ± 1 SE, n = " + std::to_string(m.result.n_participants) + "; " +
+           stats::format_f_test(m.test.df1, m.test.df2, m.result.anova.F, m.test.p);
+  for (const auto& cond : m.result.conditions) {
+    c.categories.push_back(cond.name);
+    c.values.push_back(cond.mean);
+    c.errors.push_back(cond.se);
+  }
+  const auto index = [&](const std::string& name) {
+    for (std::size_t i = 0; i < c.categories.size(); ++i) {
+      if (c.categories[i] == name) return i;
+    }
+    return std::size_t{0};
+  };
+  for (const auto& pw : m.result.pairwise) {
+    const std::string mark = stats::significance_mark(pw.p_bonferroni);
+    if (!mark.empty()) c.brackets.push_back({index(pw.a), index(pw.b), mark});
+  }
+  return stats::render_svg(c);
+}
+
+std::string figure_trust(const StudyReport& s) {
+  stats::LineChart c;
+  c.title = "Trust over sites — " + s.name;
+  c.x_label = "site";
+  c.y_label = "trust report (0–1)";
+  c.note = "mean over participants ± 1 SE (shaded)";
+  c.width = 1000;
+  c.height = 430;
+  for (const auto& curve : s.trust) c.series.push_back({curve.strategy + " (n = " + std::to_string(curve.participants) + ")", curve.site, curve.mean, curve.se});
+  return stats::render_svg(c);
+}
+
+// Per study: trust_report by strategy × site (mean and SE over rows, one row per participant).
+void add_trust_curves(const stats::CsvTable& trials, const std::string& study, bool has_study, StudyReport& report) {
+  const auto cs = trials.find_column("study");
+  const std::size_t strategy = trials.column("strategy"), site = trials.column("site"), trust = trials.column("trust_report");
+  const std::size_t participant = trials.column("participant");
+  std::map<std::string, std::map<double, std::vector<double>>> values;
+  std::map<std::string, std::set<std::string>> people;
+  std::vector<std::string> order;
+  for (std::size_t r = 0; r < trials.num_rows(); ++r) {
+    if (has_study && cs && trials.at(r, *cs) != study) continue;
+    if (trials.is_missing(r, trust)) continue;
+    const auto& name = trials.at(r, strategy);
+    if (!values.count(name)) order.push_back(name);
+    values[name][trials.number(r, site)].push_back(trials.number(r, trust));
+    people[name].insert(trials.at(r, participant));
+  }
+  std::vector<std::string> sorted;
+  for (const auto& s : strategy_order()) {
+    if (values.count(s)) sorted.push_back(s);
+  }
+  for (const auto& s : order) {
+    if (std::find(sorted.begin(), sorted.end(), s) == sorted.end()) sorted.push_back(s);
+  }
+  for (const auto& name : sorted) {
+    TrustCurve curve;
+    curve.strategy = name;
+    curve.participants = people[name].size();
+    for (const auto& [x, ys] : values[name]) {
+      const auto sum = stats::summarize(ys);
+      curve.site.push_back(x);
+      curve.mean.push_back(sum.mean);
+      curve.se.push_back(sum.se);
+    }
+    report.trust.push_back(curve);
+  }
+}
+
+std::string html_page(const std::vector<StudyReport>& studies, const std::string& source,
+                      const std::vector<std::string>& global_notes) {
+  std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tava report</title>\n<style>\n"
+                  "body{font-family:Helvetica,Arial,'DejaVu Sans',sans-serif;margin:24px auto;max-width:1100px;color:#222;line-height:1.45}\n"
+                  "h1{font-size:26px;margin-bottom:4px}h2{font-size:21px;border-bottom:2px solid #0072B2;padding-bottom:4px;margin-top:36px}\n"
+                  "h3{font-size:16px;margin-top:24px}\n"
+                  "table{border-collapse:collapse;margin:8px 0;font-size:14px}caption{text-align:left;font-weight:bold;padding:4px 0}\n"
+                  "th,td{padding:5px 10px;border-bottom:1px solid #ddd}thead th{border-bottom:2px solid #444;background:#f5f7fa}\n"
+                  "td.r,th.r{text-align:right}td.c,th.c{text-align:center}tbody tr:nth-child(even){background:#fafafa}\n"
+                  ".note{font-size:12.5px;color:#555;margin:2px 0}.meta{color:#555;font-size:14px}\n"
+                  ".figs{display:flex;flex-wrap:wrap;gap:12px}.figs svg{border:1px solid #e5e5e5;border-radius:4px}\n"
+                  "ul.results li{margin:4px 0}code{background:#f2f2f2;padding:1px 4px;border-radius:3px}\n"
+                  "</style>\n</head>\n<body>\n";
+  h += "<h1>Study report</h1>\n<p class=\"meta\">Data: <code>" + stats::html_escape(source) +
+       "</code> · written by <code>tava report</code> · one-way repeated-measures ANOVAs over strategies, "
+       "Mauchly's test (χ² approximation), Greenhouse-Geisser correction where sphericity is rejected (p &lt; .05), "
+       "Bonferroni-adjusted paired t-tests.</p>\n";
+  for (const auto& n : global_notes) h += "<p class=\"note\">" + stats::html_escape(n) + "</p>\n";
+  for (const auto& s : studies) {
+    h += "<h2>" + stats::html_escape(s.name) + "</h2>\n<p class=\"meta\">" + std::to_string(s.participants) +
+         " participants";
+    if (!s.sources.empty()) {
+      std::string src;
+      for (const auto& x : s.sources) src += (src.empty() ? "" : ", ") + x;
+      h += " · source: " + stats::html_escape(src);
+    }
+    h += "</p>\n" + stats::to_html(table1(s));
+    h += "<h3>Results</h3>\n<ul class=\"results\">\n";
+    for (const auto& m : s.measures) {
+      h += "<li><b>" + stats::html_escape(m.label()) + "</b>: " + stats::html_escape(results_sentence(m)) + "<br>";
+      std::string pw;
+      for (const auto& c : m.result.pairwise) pw += (pw.empty() ? "" : "; ") + pairwise_sentence(c);
+      h += "<span class=\"note\">" + stats::html_escape(pw) + "</span></li>\n";
+    }
+    h += "</ul>\n<h3>Figures</h3>\n<div class=\"figs\">\n";
+    for (const auto& f : s.figures) h += f.content;
+    h += "</div>\n";
+  }
+  return h + "</body>\n</html>\n";
+}
+
+std::string markdown_report(const std::vector<StudyReport>& studies, const std::vector<std::string>& global_notes) {
+  std::string md = "# Study report\n\n";
+  for (const auto& n : global_notes) md += "- " + n + "\n";
+  for (const auto& s : studies) {
+    md += "\n## " + s.name + "\n\n" + stats::to_markdown(table1(s)) + "\n### Results\n\n";
+    for (const auto& m : s.measures) {
+      md += "- **" + m.label() + "**: " + results_sentence(m) + "\n";
+      for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
+    }
+    md += "\n### Figures\n\n";
+    for (const auto& f : s.figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
+  }
+  return md;
+}
+
+// Machine-readable: 10 significant digits; "inf"/"-inf"; empty when undefined.
+std::string plain(const stats::Value& v) {
+  if (!v) return "";
+  if (std::isinf(*v)) return *v > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", *v);
+  return buf;
+}
+
+// Table 1 as CSV: one file for every study (a study column), means and SDs per strategy, the reported test.
+std::string table1_csv(const std::vector<StudyReport>& studies) {
+  stats::TextTable csv;
+  for (const auto& s : studies) {
+    if (csv.header.empty()) {
+      csv.header = {"study", "measure"};
+      for (const auto& name : strategies_of(s)) {
+        csv.header.push_back(name + " mean");
+        csv.header.push_back(name + " sd");
+      }
+      for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared", "mark"}) csv.header.push_back(h);
+    }
+    for (const auto& m : s.measures) {
+      std::vector<std::string> row = {s.name, m.column()};
+      for (const auto& c : m.result.conditions) {
+        row.push_back(plain(c.mean));
+        row.push_back(plain(c.sd));
+      }
+      row.insert(row.end(), {std::to_string(m.result.n_participants), m.test.greenhouse_geisser ? "greenhouse-geisser" : "none",
+                             plain(m.test.df1), plain(m.test.df2), plain(m.result.anova.F), plain(m.test.p),
+                             plain(m.result.anova.partial_eta_squared), stats::significance_mark(m.test.p)});
+      row.resize(csv.header.size());
+      csv.rows.push_back(row);
+    }
+  }
+  return stats::to_csv(csv);
+}
+
+// The studies of missions.csv in order of first appearance (one unnamed "study" without a study column).
+std::vector<std::string> study_names(const stats::CsvTable& missions) {
+  std::vector<std::string> names;
+  if (const auto col = missions.find_column("study")) {
+    for (std::size_t r = 0; r < missions.num_rows(); ++r) {
+      if (std::find(names.begin(), names.end(), missions.at(r, *col)) == names.end()) names.push_back(missions.at(r, *col));
+    }
+  }
+  if (names.empty()) names.push_back("study");
+  return names;
+}
+
+std::string questionnaire_note(const stats::CsvTable& q) {
+  const std::size_t inst = q.column("instrument");
+  std::map<std::string, std::size_t> counts;
+  for (std::size_t r = 0; r < q.num_rows(); ++r) ++counts[q.at(r, inst)];
+  std::string s = "questionnaires.csv: ";
+  bool first = true;
+  for (const auto& [name, count] : counts) {
+    s += (first ? "" : ", ") + name + " " + std::to_string(count) + " responses";
+    first = false;
+  }
+  return s + " (the per-mission scores used are missions.csv's muir_trust, reliance_intentions and workload columns).";
+}
+
+// One study's section: an ANOVA per measure with data, its bar chart, the trust curves.
+StudyReport study_report(const Tables& tables, const std::string& name, nlohmann::json& results) {
+  const auto& missions = tables.missions;
+  const auto study_col = missions.find_column("study");
+  StudyReport report;
+  report.name = name;
+  report.slug = slug(name);
+  const auto sub = study_col ? missions.filter([&](std::size_t r) { return missions.at(r, *study_col) == name; }) : missions;
+  std::set<std::string> people;
+  for (std::size_t r = 0; r < sub.num_rows(); ++r) people.insert(sub.at(r, sub.column("participant")));
+  report.participants = people.size();
+  if (auto src = sub.find_column("source")) {
+    std::set<std::string> sources;
+    for (std::size_t r = 0; r < sub.num_rows(); ++r) sources.insert(sub.at(r, *src));
+    report.sources.assign(sources.begin(), sources.end());
+  }
+  for (const auto& measure : study::table1_measures()) {
+    const std::string column(measure.column), label(measure.label);
+    const auto col = sub.find_column(column);
+    if (!col) {
+      report.notes.push_back(label + ": skipped, no column '" + column + "'.");
+      continue;
+    }
+    bool any = false;
+    for (std::size_t r = 0; r < sub.num_rows() && !any; ++r) any = !sub.is_missing(r, *col);
+    if (!any) {
+      report.notes.push_back(label + ": skipped, column '" + column +
+                             "' is empty for every participant (e.g. simulated data).");
+      continue;
+    }
+    auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
+    MeasureResult m{&measure, stats::rm_anova(data.data), data.dropped, {}};
+    m.test = stats::reported_test(m.result);
+    if (!m.dropped.empty()) {
+      report.notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
+                             " participant(s) without a value for every strategy excluded (listwise).");
+    }
+    auto j = anova_json(m.result);
+    j["study"] = name;
+    j["measure"] = column;
+    j["reported"] = {{"correction", m.test.greenhouse_geisser ? "greenhouse-geisser" : "none"},
+                     {"df1", m.test.df1},
+                     {"df2", m.test.df2},
+                     {"text", results_sentence(m)}};
+    j["dropped_participants"] = m.dropped;
+    results.push_back(j);
+    report.measures.push_back(std::move(m));
+  }
+  for (const auto& m : report.measures) report.figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
+  if (tables.trials) {
+    if (!tables.trials->find_column("trust_report")) {
+      report.notes.push_back("trials.csv has no trust_report column: no trust-over-sites chart.");
+    } else {
+      add_trust_curves(*tables.trials, name, study_col.has_value(), report);
+      if (!report.trust.empty()) {
+        report.figures.push_back({report.slug + "_trust_over_sites.svg", figure_trust(report)});
+      } else {
+        report.notes.push_back("trials.csv has no trust reports for this study: no trust-over-sites chart.");
+      }
+    }
+  }
+  return report;
+}
+
+}  // namespace
+
+Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
+                       std::optional<std::string_view> questionnaires_csv) {
+  try {
+    Tables t;
+    t.missions = stats::parse_csv(missions_csv, "missions.csv");
+    if (trials_csv) t.trials = stats::parse_csv(*trials_csv, "trials.csv");
+    if (questionnaires_csv) t.questionnaires = stats::parse_csv(*questionnaires_csv, "questionnaires.csv");
+    return t;
+  } catch (const stats::DataError& e) {
+    throw InvalidInput(e.what());
+  }
+}
+
+const std::string& Report::file(std::string_view path) const {
+  for (const auto& f : files) {
+    if (f.path == path) return f.content;
+  }
+  throw std::out_of_range("report: no file '" + std::string(path) + "'");
+}
+
+Report build_report(const Tables& tables) {
+  Report out;
+  out.results = nlohmann::json::array();
+  std::vector<StudyReport> studies;
+  try {
+    (void)tables.missions.column("participant");
+    (void)tables.missions.column("strategy");
+    const auto names = study_names(tables.missions);
+    if (names.size() > 1) out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
+    if (!tables.trials) out.notes.push_back("No trials.csv: no trust-over-sites chart.");
+    if (tables.questionnaires) out.notes.push_back(questionnaire_note(*tables.questionnaires));
+    for (const auto& name : names) studies.push_back(study_report(tables, name, out.results));
+  } catch (const stats::DataError& e) {
+    throw InvalidInput(e.what());
+  }
+
+  // Table 1 in three formats; several studies: one table each (CSV: one file with a study column).
+  std::string md, tex;
+  for (const auto& s : studies) {
+    const auto t = table1(s);
+    md += stats::to_markdown(t) + "\n";
+    tex += stats::to_latex(t) + "\n";
+  }
+  out.files = {{"table1.md", md},
+               {"table1.tex", tex},
+               {"table1.csv", table1_csv(studies)},
+               {"report.md", markdown_report(studies, out.notes)},
+               {"results.json", out.results.dump(2) + "\n"},
+               {"report.html", html_page(studies, tables.source, out.notes)}};
+  for (const auto& s : studies) {
+    for (const auto& f : s.figures) out.files.push_back({"figures/" + f.path, f.content});
+    StudySummary summary{s.name, s.participants, {}, s.notes};
+    for (const auto& m : s.measures) summary.measures.push_back({m.label(), results_sentence(m)});
+    out.studies.push_back(std::move(summary));
+  }
+  return out;
+}
+
+std::string report_html(const Tables& tables) { return build_report(tables).html(); }
+
+nlohmann::json value_json(const stats::Value& v) {
+  if (!v) return nullptr;
+  if (std::isinf(*v)) return *v > 0 ? "inf" : "-inf";
+  return *v;
+}
+
+nlohmann::json anova_json(const stats::RmAnovaResult& r) {
+  const auto& a = r.anova;
+  nlohmann::json doc = {
+      {"n_participants", r.n_participants},
+      {"k_levels", r.k_levels},
+      {"anova",
+       {{"F", value_json(a.F)},
+        {"df1", a.df1},
+        {"df2", a.df2},
+        {"p", value_json(a.p)},
+        {"ss_effect", a.ss_effect},
+        {"ss_error", a.ss_error},
+        {"ss_subjects", a.ss_subjects},
+        {"ms_effect", a.ms_effect},
+        {"ms_error", a.ms_error},
+        {"partial_eta_squared", value_json(a.partial_eta_squared)},
+        {"generalized_eta_squared", value_json(a.generalized_eta_squared)}}},
+      {"mauchly",
+       {{"w", value_json(r.mauchly.w)},
+        {"chi_square", value_json(r.mauchly.chi_square)},
+        {"df", value_json(r.mauchly.df)},
+        {"p", value_json(r.mauchly.p)}}},
+      {"greenhouse_geisser",
+       {{"epsilon", value_json(r.greenhouse_geisser.epsilon)},
+        {"df1", value_json(r.greenhouse_geisser.df1)},
+        {"df2", value_json(r.greenhouse_geisser.df2)},
+        {"p", value_json(r.greenhouse_geisser.p)}}},
+      {"huynh_feldt",
+       {{"epsilon", value_json(r.huynh_feldt.epsilon)},
+        {"epsilon_raw", value_json(r.huynh_feldt.epsilon_raw)},
+        {"df1", value_json(r.huynh_feldt.df1)},
+        {"df2", value_json(r.huynh_feldt.df2)},
+        {"p", value_json(r.huynh_feldt.p)}}}};
+  auto& conditions = doc["conditions"] = nlohmann::json::array();
+  for (const auto& c : r.conditions) {
+    conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", c.sd}, {"se", c.se}});
+  }
+  auto& pairwise = doc["pairwise"] = nlohmann::json::array();
+  for (const auto& c : r.pairwise) {
+    pairwise.push_back({{"a", c.a},
+                        {"b", c.b},
+                        {"mean_difference", c.mean_difference},
+                        {"sd_difference", c.sd_difference},
+                        {"t", value_json(c.t)},
+                        {"df", c.df},
+                        {"p", value_json(c.p)},
+                        {"p_bonferroni", value_json(c.p_bonferroni)},
+                        {"cohens_dz", value_json(c.cohens_dz)}});
+  }
+  return doc;
+}
+
+}  // namespace tava::report
