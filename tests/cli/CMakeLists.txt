@@ -98,6 +98,17 @@ tava_cli_check(NAME bad.step-names-option RC 2 ARGS irl --step 0.3 MATCH "--step
 tava_cli_check(NAME bad.theta-nan-range RC 2 ARGS solve --after-scan 0.3 --theta 60,nan,15,35
                MATCH "--theta" "nan" "beta0")
 
+# ---- a file or folder that cannot be written: exit code 74 (I/O), never 2, and the message names the path ------
+# (a regular file used as the output folder's parent cannot be a folder, whoever runs the tests)
+set(NOT_A_FOLDER ${CMAKE_CURRENT_SOURCE_DIR}/CMakeLists.txt)
+tava_cli_check(NAME io.report-out RC 74 ARGS report --data ${PROJECT_SOURCE_DIR}/tests/stats/data/report
+                                             --out ${NOT_A_FOLDER}/report
+               MATCH "CMakeLists\.txt/report/figures: cannot create the folder")
+tava_cli_check(NAME io.power-out RC 74 ARGS power --participants 3 --replications 1 --out ${NOT_A_FOLDER}/power
+               MATCH "CMakeLists\.txt/power: cannot create the folder")
+tava_cli_check(NAME io.prior-out RC 74 ARGS prior show --out ${NOT_A_FOLDER}/prior.json
+               MATCH "CMakeLists\.txt/prior\.json: cannot be written")
+
 # ---- no command ever prints NaN, even at the edges of the accepted ranges -------------------------------
 tava_cli_check(NAME edge.solve-extremes
                ARGS solve --after-scan 1 --prior-threat 1 --theta 1e9,1e-9,0,0 --kappa 1e6 --health-cost 1e6
