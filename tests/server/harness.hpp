@@ -79,26 +79,27 @@ struct Server {
   std::unique_ptr<tava::server::Service> service;
   std::unique_ptr<tava::server::HttpServer> http;
   std::unique_ptr<tava::server::HttpClient> client;
-  std::string last_report_header;  // the header of missions.csv the last report was given
+  std::string last_report_header;  // the header of the missions table the last report was given
 
 // `transport`: the HTTP limits (its host, port and web root are the test's).
-  Server(const TempDir& dir, const tava::study::Study& study, tava::server::HttpOptions transport)
-      : Server(dir, study, {}, std::move(transport)) {}
+  Server(const TempDir& dir, const tava::study::Study& study, tava::server::HttpOptions transport, bool stub_report = true)
+      : Server(dir, study, {}, std::move(transport), stub_report) {}
   // `configure` may change the service's options; by default the enrolment rate limit is off (the tests enrol
-  // many participants from 127.0.0.1) and kAgentKey is the one agent key.
+  // many participants from 127.0.0.1) and kAgentKey is the one agent key. `stub_report`: the report is a
+  // stand-in that records what it was given; false: libs/report's, as `tava serve` has it.
   explicit Server(const TempDir& dir, const tava::study::Study& study = short_study(),
                   const std::function<void(tava::server::ServiceOptions&)>& configure = {},
-                  tava::server::HttpOptions transport = {.threads = 8}) {
+                  tava::server::HttpOptions transport = {.threads = 8}, bool stub_report = true) {
     store = tava::store::open_store(dir.db());
     tava::server::ServiceOptions options;
     options.admin_token = kAdmin;
     options.enroll_per_minute = 0;
     options.agent_keys = {kAgentKey};
-    options.report = [this](const std::string& data) {
-      std::ifstream in(fs::path(data) / "missions.csv");
-      std::getline(in, last_report_header);
-      return "<html>report over " + std::to_string(std::distance(fs::directory_iterator(data), fs::directory_iterator())) +
-             " files</html>";
+    if (stub_report) options.report = [this](const tava::report::Tables& tables) {
+      last_report_header.clear();
+      for (const auto& column : tables.missions.header()) last_report_header += (last_report_header.empty() ? "" : ",") + column;
+      const int files = 1 + tables.trials.has_value() + tables.questionnaires.has_value();
+      return "<html>report over " + std::to_string(files) + " files</html>";
     };
     if (configure) configure(options);
     service = std::make_unique<tava::server::Service>(study, *store, options);

@@ -29,6 +29,7 @@
 #include "tava/core/layout.hpp"
 #include "tava/core/session.hpp"
 #include "tava/server/protect.hpp"
+#include "tava/report/report.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/study.hpp"
 
@@ -151,9 +152,10 @@ struct ServiceOptions {
   std::vector<std::string> agent_keys;
   int agent_max_agents = 1000;
   std::optional<int> agent_max_sites;
-  // Writes the report of a data folder (missions.csv, trials.csv, questionnaires.csv) and returns its HTML;
-  // empty: the report is unavailable. Throws InvalidInput when the data do not allow a report.
-  std::function<std::string(const std::string& data_dir)> report;
+  // The page of /api/admin/report from the exported tables (missions.csv, trials.csv, questionnaires.csv, in
+  // memory): libs/report's by default; empty: the report is unavailable. Throws InvalidInput when the data do
+  // not allow a report.
+  std::function<std::string(const report::Tables& tables)> report = tava::report::report_html;
 };
 
 class Service {
