@@ -113,6 +113,17 @@ std::string enroll(const Server& s) {
 
 bool alive(const Server& s) { return s.get("/api/health").status == 200; }
 
+// True as soon as `condition` holds, false if it still does not after 3 s.
+template <class F>
+bool eventually(const F& condition) {
+  const auto until = Clock::now() + std::chrono::seconds(3);
+  while (!condition()) {
+    if (Clock::now() > until) return false;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return true;
+}
+
 // Raises this process's open-file limit to its hard limit; returns the limit now in force.
 std::size_t raise_fd_limit() {
   rlimit l{};
@@ -336,7 +347,7 @@ TEST(Transport, ThousandIdleConnectionsCostUnderFivePercentOfACore) {
   std::this_thread::sleep_for(std::chrono::seconds(3));
   const double share = (cpu_seconds() - cpu0) / std::chrono::duration<double>(Clock::now() - t0).count();
   EXPECT_LT(share, 0.05) << "1,000 idle connections cost " << 100 * share << " % of a core";
-  EXPECT_EQ(s.http->connections(), 1000u);
+  EXPECT_TRUE(eventually([&] { return s.http->connections() == 1000; })) << s.http->connections();
 }
 
 // Idle connections are closed after the keep-alive timeout.
@@ -348,7 +359,8 @@ TEST(Transport, IdleConnectionsAreClosedAfterTheIdleTimeout) {
   ASSERT_EQ(raw_status(used.response()), 200);
   EXPECT_TRUE(fresh.read_for(std::chrono::milliseconds(3000)));
   EXPECT_TRUE(used.read_for(std::chrono::milliseconds(3000)));
-  EXPECT_EQ(s.http->connections(), 0u);
+  // The server's side of a closed connection is released once its last handler has returned.
+  EXPECT_TRUE(eventually([&] { return s.http->connections() == 0; })) << s.http->connections();
 }
 
 // Connections in all and per client address: the ones beyond are refused at once (503), never queued; other
