@@ -173,13 +173,17 @@ void check_body_bytes(const std::string& text, int max_depth) {
   }
 }
 
+using Params = std::vector<std::string>;
+
 struct Route {
-  std::string method, pattern;
-  std::function<Response(const Request&, const std::vector<std::string>& params)> call;
+  Route(std::string m, const std::string& pattern, std::function<Response(Service&, const Request&, const Params&)> f)
+      : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {}
+  std::string method;
+  std::vector<std::string> parts;  // of the pattern; ":name" segments are parameters
+  std::function<Response(Service&, const Request&, const Params& params)> call;
 };
 
-bool match(const std::string& pattern, const std::vector<std::string>& path, std::vector<std::string>& params) {
-  const auto parts = segments(pattern);
+bool match(const std::vector<std::string>& parts, const std::vector<std::string>& path, std::vector<std::string>& params) {
   if (parts.size() != path.size()) return false;
   params.clear();
   for (std::size_t i = 0; i < parts.size(); ++i) {
@@ -319,16 +323,22 @@ std::optional<Response> Api::authorize_admin(const Request& request) const {
   }
 }
 
-Response Api::handle(const Request& r) const {
-  Service& s = service_;
-  const int missions = 1000, sites = 10000;  // the service checks against the study; these bound the parse
-  const auto participant = [&] { return bearer_token(r, false); };
-  const auto admin = [&] { return bearer_token(r, r.method == "GET"); };  // ?token= only for GETs (links, streams)
-  const std::vector<Route> table{
-      {"GET", "/api/health", [&](const Request&, const auto&) {
+namespace {
+
+// The service checks numbers against the study; these bound the parse.
+constexpr int missions = 1000, sites = 10000;
+
+std::string participant_token(const Request& q) { return bearer_token(q, false); }
+// ?token= only for GETs (links and event streams cannot set headers); admin writes need the header.
+std::string admin_token(const Request& q) { return bearer_token(q, q.method == "GET"); }
+
+// The routes: built once; a call gets the service, the request and the path's parameters.
+const std::vector<Route>& routes() {
+  static const std::vector<Route> table{
+      {"GET", "/api/health", [](Service& s, const Request&, const Params&) {
          return json_response({{"ok", true}, {"study", s.study_id()}});
        }},
-      {"POST", "/api/studies/:study/enroll", [&](const Request& q, const auto& p) {
+      {"POST", "/api/studies/:study/enroll", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          EnrollInput in;
          const Json& rec = b.raw("recruitment", false);
@@ -349,18 +359,18 @@ Response Api::handle(const Request& r) const {
          if (pilot.is_string()) in.pilot_code = Body::check_string("pilot", pilot, 128);
          else if (!pilot.is_null() && !pilot.is_boolean()) throw InvalidInput("pilot: must be the code of a pilot link (a string)");
          b.finish();
-         in.token = participant();  // the browser's stored token, if any: resumes its participant
+         in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
          in.client = q.client;
          return json_response(s.enroll(p[0], in));
        }},
-      {"GET", "/api/state", [&](const Request&, const auto&) { return json_response(s.state(participant())); }},
-      {"POST", "/api/consent", [&](const Request& q, const auto&) {
+      {"GET", "/api/state", [](Service& s, const Request& q, const Params&) { return json_response(s.state(participant_token(q))); }},
+      {"POST", "/api/consent", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          const bool accept = b.boolean("accept");
          b.finish();
-         return json_response(s.consent(participant(), accept));
+         return json_response(s.consent(participant_token(q), accept));
        }},
-      {"POST", "/api/demographics", [&](const Request& q, const auto&) {
+      {"POST", "/api/demographics", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          DemographicsInput in;
          in.age = b.integer("age", 16, 120);
@@ -370,47 +380,47 @@ Response Api::handle(const Request& r) const {
          in.video_game_skill = b.string("video_game_skill", 100);
          in.ai_familiarity = b.string("ai_familiarity", 100);
          b.finish();
-         return json_response(s.demographics(participant(), in));
+         return json_response(s.demographics(participant_token(q), in));
        }},
-      {"POST", "/api/instructions", [&](const Request& q, const auto&) {
+      {"POST", "/api/instructions", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          const Json& c = b.raw("comprehension", true);
          if (!c.is_object()) throw InvalidInput("comprehension: must be an object {question id: chosen option}");
          std::map<std::string, std::string> answers;
          for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + brief(id), v, 1000);
          b.finish();
-         return json_response(s.instructions(participant(), answers));
+         return json_response(s.instructions(participant_token(q), answers));
        }},
-      {"POST", "/api/missions/:m/start", [&](const Request& q, const auto& p) {
+      {"POST", "/api/missions/:m/start", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
          Body b(q.body);
          MissionStartInput in;
          in.preference_health = b.number("preference_health", 0.0, 1.0);
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
          b.finish();
-         return json_response(s.start_mission(participant(), m, in));
+         return json_response(s.start_mission(participant_token(q), m, in));
        }},
-      {"GET", "/api/missions/:m/sites/:i", [&](const Request&, const auto& p) {
-         return json_response(s.site(participant(), path_integer("mission", p[0], 1, missions),
+      {"GET", "/api/missions/:m/sites/:i", [](Service& s, const Request& q, const Params& p) {
+         return json_response(s.site(participant_token(q), path_integer("mission", p[0], 1, missions),
                                      path_integer("site", p[1], 1, sites)));
        }},
-      {"POST", "/api/missions/:m/sites/:i/choice", [&](const Request& q, const auto& p) {
+      {"POST", "/api/missions/:m/sites/:i/choice", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          ChoiceInput in;
          in.action = b.integer("action", 0, 1);
          in.decision_ms = b.optional_number("decision_ms", 0.0, 1e9);
          b.finish();
-         return json_response(s.choice(participant(), m, i, in));
+         return json_response(s.choice(participant_token(q), m, i, in));
        }},
-      {"POST", "/api/missions/:m/sites/:i/trust", [&](const Request& q, const auto& p) {
+      {"POST", "/api/missions/:m/sites/:i/trust", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          const double report = b.number("trust_report", 0.0, 1.0);
          b.finish();
-         return json_response(s.trust(participant(), m, i, report));
+         return json_response(s.trust(participant_token(q), m, i, report));
        }},
-      {"POST", "/api/missions/:m/questionnaire", [&](const Request& q, const auto& p) {
+      {"POST", "/api/missions/:m/questionnaire", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
          Body b(q.body);
          QuestionnaireInput in;
@@ -431,80 +441,80 @@ Response Api::handle(const Request& r) const {
          for (const auto& d : tlx_dimensions()) in.tlx[d] = t.number(d, 0.0, 100.0);
          t.finish();
          b.finish();
-         return json_response(s.questionnaire(participant(), m, in));
+         return json_response(s.questionnaire(participant_token(q), m, in));
        }},
-      {"POST", "/api/complete", [&](const Request& q, const auto&) {
+      {"POST", "/api/complete", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          b.finish();
-         return json_response(s.complete(participant()));
+         return json_response(s.complete(participant_token(q)));
        }},
-      {"GET", "/api/admin/participants", [&](const Request&, const auto&) {
-         return json_response(s.admin_participants(admin()));
+      {"GET", "/api/admin/participants", [](Service& s, const Request& q, const Params&) {
+         return json_response(s.admin_participants(admin_token(q)));
        }},
-      {"GET", "/api/admin/participants/:id/trust", [&](const Request&, const auto& p) {
-         return json_response(s.admin_trust(admin(), p[0]));
+      {"GET", "/api/admin/participants/:id/trust", [](Service& s, const Request& q, const Params& p) {
+         return json_response(s.admin_trust(admin_token(q), p[0]));
        }},
-      {"POST", "/api/admin/participants/:id/exclude", [&](const Request& q, const auto& p) {
-         s.require_admin(admin());
+      {"POST", "/api/admin/participants/:id/exclude", [](Service& s, const Request& q, const Params& p) {
+         s.require_admin(admin_token(q));
          Body b(q.body);
          const bool excluded = b.boolean("excluded");
          b.finish();
-         return json_response(s.admin_exclude(admin(), p[0], excluded));
+         return json_response(s.admin_exclude(admin_token(q), p[0], excluded));
        }},
-      {"GET", "/api/admin/export/:file", [&](const Request& q, const auto& p) {
+      {"GET", "/api/admin/export/:file", [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.body = s.admin_export(admin(), p[0], pilot);
+         out.body = s.admin_export(admin_token(q), p[0], pilot);
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] = "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
-      {"GET", "/api/admin/report", [&](const Request& q, const auto&) {
+      {"GET", "/api/admin/report", [](Service& s, const Request& q, const Params&) {
          Response out;
-         out.body = s.admin_report(admin(), pilot_query(q));
+         out.body = s.admin_report(admin_token(q), pilot_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
-      {"GET", "/api/admin/agent-keys", [&](const Request&, const auto&) {
-         return json_response(s.admin_agent_keys(admin()));
+      {"GET", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
+         return json_response(s.admin_agent_keys(admin_token(q)));
        }},
-      {"POST", "/api/admin/agent-keys", [&](const Request& q, const auto&) {
-         s.require_admin(admin());
+      {"POST", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
+         s.require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
          in.label = b.string("label", 100);
          in.max_agents = b.optional_integer("max_agents", 1, 1000000);
          in.max_sites = b.optional_integer("max_sites", 1, sites);
          b.finish();
-         return json_response(s.admin_create_agent_key(admin(), in), 201);
+         return json_response(s.admin_create_agent_key(admin_token(q), in), 201);
        }},
-      {"POST", "/api/admin/agent-keys/:id/revoke", [&](const Request& q, const auto& p) {
-         s.require_admin(admin());
+      {"POST", "/api/admin/agent-keys/:id/revoke", [](Service& s, const Request& q, const Params& p) {
+         s.require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
-         return json_response(s.admin_revoke_agent_key(admin(), p[0]));
+         return json_response(s.admin_revoke_agent_key(admin_token(q), p[0]));
        }},
-      {"GET", "/api/admin/pilot-links", [&](const Request&, const auto&) {
-         return json_response(s.admin_pilot_links(admin()));
+      {"GET", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
+         return json_response(s.admin_pilot_links(admin_token(q)));
        }},
-      {"POST", "/api/admin/pilot-links", [&](const Request& q, const auto&) {
-         s.require_admin(admin());
+      {"POST", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
+         s.require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
          in.label = b.string("label", 100);
          b.finish();
-         return json_response(s.admin_create_pilot_link(admin(), in), 201);
+         return json_response(s.admin_create_pilot_link(admin_token(q), in), 201);
        }},
-      {"POST", "/api/admin/pilot-links/:id/revoke", [&](const Request& q, const auto& p) {
-         s.require_admin(admin());
+      {"POST", "/api/admin/pilot-links/:id/revoke", [](Service& s, const Request& q, const Params& p) {
+         s.require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
-         return json_response(s.admin_revoke_pilot_link(admin(), p[0]));
+         return json_response(s.admin_revoke_pilot_link(admin_token(q), p[0]));
        }},
-      {"POST", "/api/agent/sessions", [&](const Request& q, const auto&) {
-         const AgentKey key = s.authorize_agent_key(participant());  // 401 before anything else is looked at
+      {"POST", "/api/agent/sessions", [](Service& s, const Request& q, const Params&) {
+         const AgentKey key = s.authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
          Body b(q.body);
          AgentCreateInput in;
          in.study = b.string("study", 200);
@@ -525,15 +535,15 @@ Response Api::handle(const Request& r) const {
          b.finish();
          return json_response(s.create_agent(key, in), 201);
        }},
-      {"POST", "/api/agent/sessions/:id/recommend", [&](const Request& q, const auto& p) {
+      {"POST", "/api/agent/sessions/:id/recommend", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          RecommendInput in;
          in.site = b.integer("site", 1, sites);
          in.after_scan = b.number("after_scan", 0.0, 1.0);
          b.finish();
-         return json_response(s.recommend(p[0], participant(), in));
+         return json_response(s.recommend(p[0], participant_token(q), in));
        }},
-      {"POST", "/api/agent/sessions/:id/outcome", [&](const Request& q, const auto& p) {
+      {"POST", "/api/agent/sessions/:id/outcome", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          OutcomeInput in;
          in.site = b.integer("site", 1, sites);
@@ -541,12 +551,18 @@ Response Api::handle(const Request& r) const {
          in.threat = b.integer("threat", 0, 1);
          in.trust_report = b.number("trust_report", 0.0, 1.0);
          b.finish();
-         return json_response(s.outcome(p[0], participant(), in));
+         return json_response(s.outcome(p[0], participant_token(q), in));
        }},
-      {"GET", "/api/agent/sessions/:id", [&](const Request&, const auto& p) {
-         return json_response(s.agent_state(p[0], participant()));
+      {"GET", "/api/agent/sessions/:id", [](Service& s, const Request& q, const Params& p) {
+         return json_response(s.agent_state(p[0], participant_token(q)));
        }},
   };
+  return table;
+}
+
+}  // namespace
+
+Response Api::handle(const Request& r) const {
   try {
     if (!r.body.empty() && !is_json_media_type(r.content_type)) {
       return error(415, "unsupported_media_type", "Content-Type: '" + brief(r.content_type) + "' is not application/json");
@@ -555,10 +571,10 @@ Response Api::handle(const Request& r) const {
     const auto path = segments(r.path);
     std::vector<std::string> params;
     bool path_known = false;
-    for (const auto& route : table) {
-      if (!match(route.pattern, path, params)) continue;
+    for (const auto& route : routes()) {
+      if (!match(route.parts, path, params)) continue;
       path_known = true;
-      if (route.method == r.method) return route.call(r, params);
+      if (route.method == r.method) return route.call(service_, r, params);
     }
     if (path_known) return error(405, "method_not_allowed", r.method + " " + brief(r.path, 200) + ": method not allowed");
     return error(404, "not_found", brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
