@@ -1,6 +1,6 @@
 // The experiment server's persistence: participants, their answers, missions, trials and questionnaires, and
 // the agents of the agent API. `TrialStore` is the interface the service writes through (virtual: the backend
-// is chosen at run time, SQLite now, PostgreSQL later); `open_sqlite_store` is the default implementation.
+// is chosen at run time: SQLite or PostgreSQL, open_store.hpp); `open_sqlite_store` is the default implementation.
 //
 // Contract of every write: it is one transaction, committed durably before the call returns (the server
 // acknowledges an answer only after the call returned), and it never overwrites a stored answer: a repeated
