@@ -12,7 +12,7 @@ if(TAVA_CLANGXX AND EXISTS "${tava_clang_rt_dir}/libclang_rt.fuzzer-x86_64.a"
   add_test(NAME fuzz.smoke COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 10)
   set_tests_properties(fuzz.smoke PROPERTIES
     ENVIRONMENT "TAVA_FUZZ_BUILD=${CMAKE_BINARY_DIR}/fuzz-build"
-    SKIP_RETURN_CODE 77 TIMEOUT 600 LABELS fuzz)
+    SKIP_RETURN_CODE 77 TIMEOUT 1500 LABELS fuzz)  # the clang + ASan build of every target is most of it
 else()
   message(STATUS "fuzz.smoke not registered: clang++ with libclang-rt (libFuzzer, ASan) not found")
 endif()

@@ -38,12 +38,12 @@ struct HttpOptions {
 
   // HTTPS: a PEM certificate chain and its private key (both, or neither: plain HTTP). With TLS every response
   // carries Strict-Transport-Security.
-  std::string tls_cert, tls_key;
+  std::string tls_cert{}, tls_key{};
   // Reverse proxies (IP addresses) whose Forwarded / X-Forwarded-For header names the client; from any other
   // peer those headers are ignored. The client address is what the per-client limits and the access log use; a
   // trusted proxy's connections count towards max_connections only.
-  std::vector<std::string> trusted_proxies;
-  std::string access_log;  // a file: one JSON line per request (empty: none)
+  std::vector<std::string> trusted_proxies{};
+  std::string access_log{};  // a file: one JSON line per request (empty: none)
 };
 
 class HttpServer {
