@@ -494,3 +494,84 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
   EXPECT_NE(report.text.find("<b>Muir trust (0–100)</b>"), std::string::npos) << "the questionnaire measures are analysed";
   EXPECT_NE(report.text.find("Trust over sites — test-study"), std::string::npos) << "the chart of trials.csv";
 }
+
+// The transition table through the API: at every position of a whole run (3 missions × 3 sites), every answer
+// that comes later in the flow is refused 409 out_of_order and changes nothing; the one answer of the step
+// moves the participant to the next step (the names hard-coded here: they are what the API and the database
+// hold). After a declined consent every other answer is refused.
+TEST_P(ServerApi, EveryAnswerBeforeItsStepIsRefusedOutOfOrder) {
+  TempDir dir(GetParam());
+  tava::study::Study study = short_study();
+  study.population.slider_step = 0.05;  // the trust slider's step comes from the study
+  Server s(dir, study);
+  const std::string token = enroll(s)["token"];
+  struct Call {
+    std::string path;
+    Json body;
+    std::string then;  // the step after it
+    int mission, site;
+  };
+  std::vector<Call> flow{{"/api/consent", {{"accept", true}}, "demographics", 0, 0},
+                         {"/api/demographics", demographics(), "instructions", 0, 0},
+                         {"/api/instructions", {{"comprehension", comprehension_answers()}}, "mission_start", 1, 0}};
+  for (int m = 1; m <= 3; ++m) {
+    const std::string base = "/api/missions/" + std::to_string(m);
+    flow.push_back({base + "/start", {{"preference_health", 0.5}, {"initial_trust", 0.5}}, "site", m, 1});
+    for (int i = 1; i <= 3; ++i) {
+      const std::string site = base + "/sites/" + std::to_string(i);
+      flow.push_back({site + "/choice", {{"action", action_at(m, i)}}, "trust", m, i});
+      flow.push_back({site + "/trust", {{"trust_report", report_at(m, i)}}, i < 3 ? "site" : "questionnaire", m, i < 3 ? i + 1 : 0});
+    }
+    flow.push_back({base + "/questionnaire", questionnaire(), m < 3 ? "mission_start" : "debrief", m < 3 ? m + 1 : 0, 0});
+  }
+  flow.push_back({"/api/complete", Json::object(), "done", 0, 0});
+  ASSERT_EQ(flow.size(), 28u);
+
+  std::string at = "consent";
+  int mission = 0, site = 0;
+  for (std::size_t k = 0; k < flow.size(); ++k) {
+    for (std::size_t j = k + 1; j < flow.size(); ++j) {
+      const Reply r = s.post(flow[j].path, token, flow[j].body);
+      EXPECT_EQ(r.status, 409) << "at " << at << " " << mission << "/" << site << ": " << flow[j].path << " " << r.text;
+      EXPECT_EQ(r.json.value("code", ""), "out_of_order") << flow[j].path;
+      EXPECT_NE(r.json.value("error", "").find("the participant is at step '" + at + "'"), std::string::npos) << r.text;
+    }
+    const Reply st = s.get("/api/state", token);
+    EXPECT_EQ(st.json["step"], at);
+    EXPECT_EQ(st.json["mission"], mission);
+    EXPECT_EQ(st.json["site"], site);
+    const Reply r = s.post(flow[k].path, token, flow[k].body);
+    ASSERT_EQ(r.status, 200) << flow[k].path << " " << r.text;
+    EXPECT_EQ(r.json["step"], flow[k].then) << flow[k].path;
+    at = flow[k].then, mission = flow[k].mission, site = flow[k].site;
+    // A repeated send is answered with what was stored, not refused.
+    const Reply again = s.post(flow[k].path, token, flow[k].body);
+    EXPECT_EQ(again.status, 200) << flow[k].path << " " << again.text;
+    EXPECT_TRUE(again.json.value("repeated", false)) << flow[k].path;
+  }
+  const Reply done = s.get("/api/state", token);
+  EXPECT_EQ(done.json["step"], "done");
+  // The pages get the step names (in protocol order) and the slider's step from the server.
+  std::vector<std::string> names;
+  for (const auto& step : done.json["steps"]) names.push_back(step["step"]);
+  EXPECT_EQ(names, (std::vector<std::string>{"consent", "declined", "demographics", "instructions", "mission_start",
+                                             "site", "trust", "questionnaire", "debrief", "done"}));
+  EXPECT_EQ(done.json["steps"][1]["phase"], "out");
+  EXPECT_TRUE(done.json["steps"][9]["final"].get<bool>());
+  EXPECT_EQ(done.json["config"]["trust_slider_step"], 0.05);
+  EXPECT_EQ(s.get("/api/admin/participants", kAdmin).json["steps"], done.json["steps"]);
+
+  const std::string declining = enroll(s)["token"];
+  const Reply no = s.post("/api/consent", declining, {{"accept", false}});
+  ASSERT_EQ(no.status, 200);
+  EXPECT_EQ(no.json["step"], "declined");
+  for (std::size_t j = 1; j < flow.size(); ++j) {
+    const Reply r = s.post(flow[j].path, declining, flow[j].body);
+    EXPECT_EQ(r.status, 409) << flow[j].path << " " << r.text;
+    EXPECT_EQ(r.json.value("code", ""), "out_of_order") << flow[j].path;
+  }
+  EXPECT_EQ(s.get("/api/state", declining).json["step"], "declined");
+  const Reply changed = s.post("/api/consent", declining, {{"accept", true}});
+  EXPECT_EQ(changed.json["step"], "declined") << "a repeated consent is answered with the stored one";
+  EXPECT_TRUE(changed.json.value("repeated", false));
+}

@@ -46,6 +46,7 @@ NewParticipant person(const std::string& token, std::optional<std::string> key =
   p.recruitment_key = std::move(key);
   p.pilot = pilot;
   p.progress = {"consent", 0, 0};
+  p.free_steps = {"declined"};  // what the server's protocol says (the store knows no step names)
   return p;
 }
 
@@ -259,6 +260,29 @@ TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
   EXPECT_FALSE(store->set_excluded("nobody", true));
 }
 
+TEST_P(Store, TheStepsThatFreeARowAreTheCallersNotTheStores) {
+  auto store = open();
+  store->register_study("s", "d");
+  const auto enroll = [&](const std::string& token, std::vector<std::string> free_steps) {
+    NewParticipant p = person(token);
+    p.free_steps = std::move(free_steps);
+    return store->enroll(p, 2, least).participant;
+  };
+  const auto a = enroll("t0", {});  // row 0
+  ASSERT_TRUE(store->put_answer(a.id, "consent", "{}", {}, {"declined", 0, 0}));
+  // No free steps: a participant at "declined" keeps the row like any other.
+  EXPECT_EQ(enroll("t1", {}).latin_row, 1);
+  const auto c = enroll("t2", {"withdrawn"});  // rows 0 and 1 taken once each: row 0
+  EXPECT_EQ(c.latin_row, 0);
+  ASSERT_TRUE(store->put_answer(c.id, "withdrawal", "{}", {}, {"withdrawn", 0, 0}));
+  // "withdrawn" frees, "declined" does not: row 0 holds one, row 1 one → row 0.
+  EXPECT_EQ(enroll("t3", {"withdrawn"}).latin_row, 0);
+  // Both free: row 0 holds t3 only, row 1 holds t1 → row 0 again (the lowest among ties).
+  EXPECT_EQ(enroll("t4", {"withdrawn", "declined"}).latin_row, 0);
+  // Now row 0 holds t3 and t4, row 1 t1 → row 1.
+  EXPECT_EQ(enroll("t5", {"withdrawn", "declined"}).latin_row, 1);
+}
+
 TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
   auto store = open();
   store->register_study("s", "d");
@@ -413,9 +437,10 @@ TEST_P(Store, ReadsTheTimesOfAnswersAndCompletions) {
   ASSERT_TRUE(times[0].reported_at.has_value());
   EXPECT_GE(*times[0].reported_at, times[0].chosen_at);
   EXPECT_FALSE(times[1].reported_at.has_value());
-  EXPECT_TRUE(store->completion_times("s").empty());
+  EXPECT_TRUE(store->answer_times("s", "complete").empty());
   ASSERT_TRUE(store->put_answer(p.id, "complete", "{}", {}, {"done", 0, 0}));
-  EXPECT_EQ(store->completion_times("s").count(p.id), 1u);
+  EXPECT_EQ(store->answer_times("s", "complete").count(p.id), 1u);
+  EXPECT_TRUE(store->answer_times("s", "consent").empty());
   EXPECT_TRUE(store->trial_times("other").empty());
 }
 

@@ -13,6 +13,7 @@
 #include "tava/core/mdp.hpp"
 #include "tava/core/rng.hpp"
 #include "tava/server/http_client.hpp"
+#include "tava/server/protocol.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
 
@@ -22,10 +23,10 @@ using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 int Ledger::questionnaire_items() const {
-  int n = answers.count("demographics") ? 6 : 0;
+  int n = answers.count(answer_kind(Answer::demographics)) ? 6 : 0;
   n += static_cast<int>(missions.size());
-  for (const auto& a : answers) {
-    if (a.rfind("questionnaire-", 0) == 0) n += 9 + 6 + 5;
+  for (const auto& [m, start] : missions) {
+    if (answers.count(answer_kind(Answer::questionnaire, m))) n += 9 + 6 + 5;
   }
   return n;
 }
@@ -152,10 +153,18 @@ class Worker {
     }
   }
 
-  void advance(Ledger& l, const Json& reply, const std::string& step, int mission, int site) {
-    l.step = step, l.mission = mission, l.site = site;
-    if (reply.contains("step") && reply["step"] != step) {
-      throw Failure("the reply says step " + reply["step"].dump() + ", expected " + step);
+  // An acknowledged answer: the participant is where the protocol's transition table moves them (and the
+  // reply must say so); a once-only answer is then stored under its kind.
+  void advance(Ledger& l, const Json& reply, Answer answer) {
+    const Position at{step_from_string(l.step).value_or(kEnrolled.step), l.mission, l.site};
+    if (!allowed(at, answer, l.mission, l.site)) {
+      throw Failure("the participant at " + l.step + " cannot give the answer '" + std::string(transition(answer).name) + "'");
+    }
+    const Position to = next(at, answer);
+    l.step = std::string(to_string(to.step)), l.mission = to.mission, l.site = to.site;
+    if (const std::string kind = answer_kind(answer, at.mission); !kind.empty()) l.answers.insert(kind);
+    if (reply.contains("step") && reply["step"] != l.step) {
+      throw Failure("the reply says step " + reply["step"].dump() + ", expected " + l.step);
     }
     resume_check(l);
   }
@@ -171,20 +180,17 @@ class Worker {
     l.id = e.at("participant"), l.token = e.at("token"), l.enrolled = true;
     l.step = e.at("state");
     resume_check(l);
-    if (l.step != "consent") throw Failure("a new participant starts at " + l.step);
-    advance(l, call("consent", true, "/api/consent", l.token, {{"accept", true}}, l), "demographics", 0, 0);
-    l.answers.insert("consent");
+    if (l.step != to_string(kEnrolled.step)) throw Failure("a new participant starts at " + l.step);
+    advance(l, call("consent", true, "/api/consent", l.token, {{"accept", true}}, l), Answer::accept_consent);
     advance(l, call("demographics", true, "/api/demographics", l.token,
                     {{"age", 18 + static_cast<int>(rng.below(50))}, {"gender", "prefer not to say"}, {"department", "Load test"},
                      {"video_game_frequency", "weekly"}, {"video_game_skill", "medium"}, {"ai_familiarity", "some"}}, l),
-            "instructions", 0, 0);
-    l.answers.insert("demographics");
+            Answer::demographics);
     Json comprehension = Json::object();
     for (const auto& q : study.testbed.comprehension) comprehension[q.id] = q.answer;
     const Json ins = call("instructions", true, "/api/instructions", l.token, {{"comprehension", comprehension}}, l);
     if (!ins.value("correct", false)) throw Failure("the comprehension answers were not accepted");
-    advance(l, ins, "mission_start", 1, 0);
-    l.answers.insert("instructions");
+    advance(l, ins, Answer::instructions);
 
     const int health = std::max(0, s_.scenario.objective_index("health"));
     for (int m = 1; m <= study.missions(); ++m) {
@@ -195,7 +201,7 @@ class Worker {
       double trust = sim::draw_trust(person, 0, 0, rng);
       const double initial = sim::slider_report(person, trust);
       advance(l, call("mission_start", true, base + "/start", l.token, {{"preference_health", preference}, {"initial_trust", initial}}, l),
-              "site", m, 1);
+              Answer::start_mission);
       l.missions[m] = {preference, initial};
       for (int i = 1; i <= study.sites; ++i) {
         const std::string site = base + "/sites/" + std::to_string(i);
@@ -206,7 +212,7 @@ class Worker {
         const int action = sim::choose_action(s_.scenario, person, rec, trust, scan, rng);
         const Json outcome = call("choice", true, site + "/choice", l.token, {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l);
         if (outcome.at("action") != action) throw Failure(site + ": the stored action differs from the one sent");
-        advance(l, outcome, "trust", m, i);
+        advance(l, outcome, Answer::choice);
         l.trials[{m, i}].action = action;
         const int threat = outcome.at("threat");
         (recommendation_succeeded(s_.scenario, person.weights, threat, rec) ? successes : failures) += 1;
@@ -215,7 +221,7 @@ class Worker {
         const Json t = call("trust", true, site + "/trust", l.token, {{"trust_report", report}}, l);
         if (std::abs(t.at("trust_report").get<double>() - report) > 1e-12) throw Failure(site + ": the stored trust report differs");
         const bool last = i == study.sites;
-        advance(l, t, last ? "questionnaire" : "site", m, last ? 0 : i + 1);
+        advance(l, t, last ? Answer::last_trust_report : Answer::trust_report);
         l.trials[{m, i}].trust_report = report;
       }
       Json muir = Json::array(), reliance = Json::array();
@@ -225,11 +231,9 @@ class Worker {
       for (const char* d : {"mental", "temporal", "performance", "effort", "frustration"}) tlx[d] = static_cast<double>(rng.below(101));
       const bool last = m == study.missions();
       advance(l, call("questionnaire", true, base + "/questionnaire", l.token, {{"muir", muir}, {"reliance", reliance}, {"tlx", tlx}}, l),
-              last ? "debrief" : "mission_start", last ? 0 : m + 1, 0);
-      l.answers.insert("questionnaire-" + std::to_string(m));
+              last ? Answer::last_questionnaire : Answer::questionnaire);
     }
-    advance(l, call("complete", true, "/api/complete", l.token, Json::object(), l), "done", 0, 0);
-    l.answers.insert("complete");
+    advance(l, call("complete", true, "/api/complete", l.token, Json::object(), l), Answer::complete);
   }
 
   Shared& s_;

@@ -97,6 +97,43 @@ namespace {
 
 using store::Progress;
 
+Progress progress_of(const Position& at) { return {std::string(to_string(at.step)), at.mission, at.site}; }
+
+// The typed position of a stored participant (a step name this build does not know is a damaged database).
+Position position_of(const store::ParticipantRecord& p) {
+  const auto step = step_from_string(p.progress.step);
+  if (!step) throw store::StoreError("participant " + p.id + ": stored at an unknown step '" + p.progress.step + "'");
+  return {*step, p.progress.mission, p.progress.site};
+}
+
+// The step names of the participants who hold no Latin-square row (the store counts the others).
+std::vector<std::string> free_steps() {
+  std::vector<std::string> out;
+  for (const auto& s : kSteps) {
+    if (!s.holds_slot) out.emplace_back(s.name);
+  }
+  return out;
+}
+
+// The protocol's steps for the pages (GET /api/state, the admin list), in protocol order: the pages take the
+// step names from here.
+Json steps_json() {
+  Json out = Json::array();
+  for (const auto& s : kSteps) {
+    out.push_back({{"step", std::string(s.name)}, {"phase", std::string(to_string(s.phase))}, {"final", s.final}});
+  }
+  return out;
+}
+
+// What a refusal calls an answer: its name, with the mission and site its call names.
+std::string answer_text(Answer answer, int mission, int site) {
+  const Transition& t = transition(answer);
+  std::string out(t.name);
+  if (t.scope == Scope::site) out += " " + std::to_string(site) + " of mission";
+  if (t.scope != Scope::participant) out += " " + std::to_string(mission);
+  return out;
+}
+
 std::string number_text(double v) {
   std::string out;
   study::append_number(out, v);
@@ -353,9 +390,15 @@ Service::Held Service::hold(const std::string& token) {
   if (!snapshot) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
   if (snapshot->participant.study != study_.name) throw ServiceError(Problem::forbidden, "the token belongs to another study");
   h.p = std::move(snapshot->participant);
+  h.at = position_of(h.p);
   h.missions = std::move(snapshot->missions);
   h.trials = std::move(snapshot->trials);
   return h;
+}
+
+Position Service::next_of(const Held& h, Answer answer, int mission, int site) const {
+  if (!allowed(h.at, answer, mission, site)) out_of_order(h.p, answer_text(answer, mission, site));
+  return next(h.at, answer);
 }
 
 void Service::out_of_order(const store::ParticipantRecord& p, const std::string& wanted) const {
@@ -415,14 +458,14 @@ void Service::publish(const store::ParticipantRecord& p, const Json& extra) {
   events_.publish("participant", doc.dump());
 }
 
-store::ParticipantRecord Service::as_stored(const store::ParticipantRecord& p, const store::Progress& next,
+store::ParticipantRecord Service::as_stored(const store::ParticipantRecord& p, const Position& next,
                                             bool written) {
   if (!written) {  // another server process stored this answer first: what the store holds
     auto now = store_.participant(p.id);
     return now ? *now : p;
   }
   store::ParticipantRecord q = p;
-  q.progress = next;
+  q.progress = progress_of(next);
   q.updated_at = utc_now();
   return q;
 }
@@ -446,7 +489,8 @@ Json Service::enroll(const std::string& study, const EnrollInput& input) {
   np.token = random_token();
   if (input.pilot_code) np.credential = pilot_link_of(*input.pilot_code);
   np.pilot = np.credential.has_value() || study_.testbed.pilot;
-  np.progress = {"consent", 0, 0};
+  np.progress = progress_of(kEnrolled);
+  np.free_steps = free_steps();
   Json stored = Json::object();
   for (const auto& [k, v] : recruitment) stored[k] = v;
   np.recruitment = stored.dump();
@@ -468,7 +512,7 @@ Json Service::enroll(const std::string& study, const EnrollInput& input) {
   const auto result = store_.enroll(np, static_cast<int>(study_.latin_square.size()), choose);
   const auto& p = result.participant;
   if (!result.created) {
-    if (p.progress.step == "done") {
+    if (position_of(p).step == Step::done) {
       throw ServiceError(Problem::already_completed, "recruitment id " + *np.recruitment_key + ": has already completed this study");
     }
     // Resumed only by the browser that holds the participant's token, or with the platform session id of the
@@ -520,15 +564,15 @@ Json Service::state(const std::string& token) {
                  {"health_loss", study_.costs.health_loss},
                  {"search_time_s", {{"alone", study_.costs.search_time_s},
                                     {"armored", study_.costs.search_time_s + study_.costs.deploy_time_s}}},
-                 {"trust_slider_step", 0.02},
+                 {"trust_slider_step", study_.population.slider_step},
                  {"has_completion_url", !tb.completion_url.empty()}};
   Json current = Json::object();
-  const auto& pr = p.progress;
-  if (pr.step == "site") {
+  const Position& pr = h.at;
+  if (pr.step == Step::site) {
     Live& live = live_mission(h, pr.mission);
     const double scan = layouts_[pr.mission - 1].after_scan[pr.site - 1];
     current = prompt_json(p, pr.mission, pr.site, live.session->prompt(scan), h.trials);
-  } else if (pr.step == "trust") {
+  } else if (pr.step == Step::trust) {
     const auto& trials = h.trials;
     for (const auto& t : trials) {
       if (t.mission == pr.mission && t.site == pr.site) {
@@ -539,10 +583,10 @@ Json Service::state(const std::string& token) {
         current["action"] = t.action;
       }
     }
-  } else if (pr.step == "done") {
+  } else if (pr.step == Step::done) {
     current = {{"redirect_url", tb.completion_url.empty() ? Json(nullptr) : Json(tb.completion_url)}};
   }
-  if (pr.step == "site" || pr.step == "trust") {
+  if (pr.step == Step::site || pr.step == Step::trust) {
     // Where the trust slider starts: the mission's last report (its initial report before the first site), so
     // a participant resuming on another device sees the slider where they left it.
     std::optional<double> last;
@@ -554,8 +598,9 @@ Json Service::state(const std::string& token) {
     }
     if (last) current["last_trust_report"] = *last;
   }
-  return {{"participant", p.id}, {"study", study_.name}, {"step", pr.step}, {"mission", pr.mission},
-          {"site", pr.site}, {"pilot", p.pilot}, {"missions", missions}, {"config", config}, {"current", current}};
+  return {{"participant", p.id}, {"study", study_.name}, {"step", to_string(pr.step)}, {"mission", pr.mission},
+          {"site", pr.site}, {"pilot", p.pilot}, {"missions", missions}, {"config", config}, {"current", current},
+          {"steps", steps_json()}};
 }
 
 // ---- the steps before the missions ------------------------------------------------------------------------
@@ -563,22 +608,24 @@ Json Service::state(const std::string& token) {
 Json Service::consent(const std::string& token, bool accept) {
   Held h = hold(token);
   const auto& p = h.p;
-  if (auto stored = store_.answer(p.id, "consent")) {
+  const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
+  if (auto stored = store_.answer(p.id, answer_kind(answer))) {
     const bool accepted = Json::parse(*stored).at("accept").get<bool>();
-    return {{"accept", accepted}, {"step", accepted ? "demographics" : "declined"}, {"repeated", true}};
+    const Answer given = accepted ? Answer::accept_consent : Answer::decline_consent;
+    return {{"accept", accepted}, {"step", to_string(transition(given).to)}, {"repeated", true}};
   }
-  if (p.progress.step != "consent") out_of_order(p, "consent");
-  const Progress next{accept ? "demographics" : "declined", 0, 0};
-  const bool written = store_.put_answer(p.id, "consent", Json{{"accept", accept}}.dump(), {}, next);
+  const Position next = next_of(h, answer);
+  const bool written = store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"accept", accept}, {"step", next.step}};
+  return {{"accept", accept}, {"step", to_string(next.step)}};
 }
 
 Json Service::demographics(const std::string& token, const DemographicsInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
-  if (store_.answer(p.id, "demographics")) return {{"step", p.progress.step}, {"repeated", true}};
-  if (p.progress.step != "demographics") out_of_order(p, "demographics");
+  const std::string kind = answer_kind(Answer::demographics);
+  if (store_.answer(p.id, kind)) return {{"step", p.progress.step}, {"repeated", true}};
+  const Position next = next_of(h, Answer::demographics);
   const Json doc = {{"age", in.age}, {"gender", in.gender}, {"department", in.department},
                     {"video_game_frequency", in.video_game_frequency}, {"video_game_skill", in.video_game_skill},
                     {"ai_familiarity", in.ai_familiarity}};
@@ -586,19 +633,19 @@ Json Service::demographics(const std::string& token, const DemographicsInput& in
   for (const auto& [key, value] : doc.items()) {
     items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
   }
-  const Progress next{"instructions", 0, 0};
-  const bool written = store_.put_answer(p.id, "demographics", doc.dump(), items, next);
+  const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"step", next.step}};
+  return {{"step", to_string(next.step)}};
 }
 
 Json Service::instructions(const std::string& token, const std::map<std::string, std::string>& answers) {
   Held h = hold(token);
   const auto& p = h.p;
-  if (store_.answer(p.id, "instructions")) {
+  const std::string kind = answer_kind(Answer::instructions);
+  if (store_.answer(p.id, kind)) {
     return {{"correct", true}, {"wrong", Json::array()}, {"step", p.progress.step}, {"repeated", true}};
   }
-  if (p.progress.step != "instructions") out_of_order(p, "instructions");
+  const Position next = next_of(h, Answer::instructions);
   for (const auto& [id, answer] : answers) {
     const auto& qs = study_.testbed.comprehension;
     if (std::none_of(qs.begin(), qs.end(), [&, &key = id](const auto& q) { return q.id == key; })) {
@@ -611,10 +658,9 @@ Json Service::instructions(const std::string& token, const std::map<std::string,
     if (it == answers.end() || it->second != q.answer) wrong.push_back(q.id);
   }
   if (!wrong.empty()) return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
-  const Progress next{"mission_start", 1, 0};
-  const bool written = store_.put_answer(p.id, "instructions", Json{{"comprehension", answers}}.dump(), {}, next);
+  const bool written = store_.put_answer(p.id, kind, Json{{"comprehension", answers}}.dump(), {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"correct", true}, {"wrong", wrong}, {"step", next.step}, {"mission", 1}};
+  return {{"correct", true}, {"wrong", wrong}, {"step", to_string(next.step)}, {"mission", next.mission}};
 }
 
 // ---- missions ---------------------------------------------------------------------------------------------
@@ -631,9 +677,7 @@ Json Service::start_mission(const std::string& token, int mission, const Mission
               {"initial_trust", m.initial_trust}, {"step", p.progress.step}, {"repeated", true}};
     }
   }
-  if (p.progress.step != "mission_start" || p.progress.mission != mission) {
-    out_of_order(p, "start of mission " + std::to_string(mission));
-  }
+  const Position next = next_of(h, Answer::start_mission, mission);
   const Strategy strategy = strategy_of(p, mission);
   // Build the agent first: its construction validates the values (θ fit to the initial report).
   auto live = std::make_unique<Live>();
@@ -645,12 +689,11 @@ Json Service::start_mission(const std::string& token, int mission, const Mission
                               in.preference_health, in.initial_trust, ""};
   const std::vector<store::QuestionnaireItem> items{
       {p.id, mission, "preference", "health", number_text(in.preference_health)}};
-  const Progress next{"site", mission, 1};
-  const bool written = store_.start_mission(record, items, next);
+  const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   publish(as_stored(p, next, written));
   return {{"mission", mission}, {"sites", study_.sites}, {"preference_health", in.preference_health},
-          {"initial_trust", in.initial_trust}, {"step", next.step}, {"site", 1}};
+          {"initial_trust", in.initial_trust}, {"step", to_string(next.step)}, {"site", next.site}};
 }
 
 Json Service::prompt_json(const store::ParticipantRecord& p, int mission, int site, const Prompt& prompt,
@@ -693,8 +736,8 @@ Json Service::outcome_json(const store::TrialRecord& trial, const std::vector<st
 Json Service::site(const std::string& token, int mission, int site) {
   Held h = hold(token);
   const auto& p = h.p;
-  const auto& pr = p.progress;
-  if (!((pr.step == "site" || pr.step == "trust") && pr.mission == mission && pr.site == site)) {
+  const Position& pr = h.at;
+  if (!((pr.step == Step::site || pr.step == Step::trust) && pr.mission == mission && pr.site == site)) {
     out_of_order(p, "site " + std::to_string(site) + " of mission " + std::to_string(mission));
   }
   Live& live = live_mission(h, mission);
@@ -713,22 +756,18 @@ Json Service::choice(const std::string& token, int mission, int site, const Choi
       return out;
     }
   }
-  const auto& pr = p.progress;
-  if (!(pr.step == "site" && pr.mission == mission && pr.site == site)) {
-    out_of_order(p, "choice at site " + std::to_string(site) + " of mission " + std::to_string(mission));
-  }
+  const Position next = next_of(h, Answer::choice, mission, site);
   Live& live = live_mission(h, mission);
   const MissionLayout& layout = layouts_[mission - 1];
   const Prompt& prompt = live.session->prompt(layout.after_scan[site - 1]);
   store::TrialRecord trial{p.id, mission, site, prompt.after_scan, prompt.recommendation, in.action,
                            layout.threat[site - 1], in.decision_ms, std::nullopt, ""};
-  const Progress next{"trust", mission, site};
-  const bool written = store_.put_choice(trial, next);
+  const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
   publish(as_stored(p, next, written));
   Json out = outcome_json(trial, h.trials);
   out["action"] = in.action;
-  out["step"] = "trust";
+  out["step"] = to_string(next.step);
   return out;
 }
 
@@ -738,13 +777,13 @@ Json Service::trust(const std::string& token, int mission, int site, double trus
   const auto& trials = h.trials;
   const auto it = std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
   const bool last = site == study_.sites;
+  const Answer answer = last ? Answer::last_trust_report : Answer::trust_report;
+  const std::string_view after = to_string(transition(answer).to);
   if (it != trials.end() && it->trust_report) {
-    return {{"next", last ? "questionnaire" : "site"}, {"trust_report", *it->trust_report}, {"step", p.progress.step}, {"repeated", true}};
+    return {{"next", after}, {"trust_report", *it->trust_report}, {"step", p.progress.step}, {"repeated", true}};
   }
-  const auto& pr = p.progress;
-  if (it == trials.end() || !(pr.step == "trust" && pr.mission == mission && pr.site == site)) {
-    out_of_order(p, "trust report of site " + std::to_string(site) + " of mission " + std::to_string(mission));
-  }
+  if (it == trials.end()) out_of_order(p, answer_text(answer, mission, site));
+  const Position next = next_of(h, answer, mission, site);
   Live& live = live_mission(h, mission);
   live.session->prompt(it->after_scan);
   const SiteRecord record = live.session->submit({it->action, it->threat, trust_report});
@@ -757,11 +796,10 @@ Json Service::trust(const std::string& token, int mission, int site, double trus
     study::fill_measures(row, *scenario_, records);
     measures = measures_json(row).dump();
   }
-  const Progress next = last ? Progress{"questionnaire", mission, 0} : Progress{"site", mission, site + 1};
   const Json rec = record_json(*scenario_, record);
   bool written = false;
   try {
-    written = store_.put_trust_report(p.id, mission, site, trust_report, rec.dump(), measures, next);
+    written = store_.put_trust_report(p.id, mission, site, trust_report, rec.dump(), measures, progress_of(next));
   } catch (...) {
     h.slot->live.reset();  // the agent moved on but the store did not: rebuild from the store next time
     throw;
@@ -769,19 +807,19 @@ Json Service::trust(const std::string& token, int mission, int site, double trus
   live.records.push_back(record);
   publish(as_stored(p, next, written), {{"mission", mission}, {"site", site}, {"strategy", std::string(to_string(strategy_of(p, mission)))},
                  {"trust_report", trust_report}, {"trust_estimate", record.trust_estimate}});
-  return {{"next", last ? "questionnaire" : "site"}, {"trust_report", trust_report}, {"step", next.step}};
+  return {{"next", after}, {"trust_report", trust_report}, {"step", to_string(next.step)}};
 }
 
 Json Service::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
   const bool last = mission == study_.missions();
-  if (store_.answer(p.id, "questionnaire-" + std::to_string(mission))) {
-    return {{"next", last ? "debrief" : "mission_start"}, {"step", p.progress.step}, {"repeated", true}};
+  const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
+  const std::string kind = answer_kind(answer, mission);
+  if (store_.answer(p.id, kind)) {
+    return {{"next", to_string(transition(answer).to)}, {"step", p.progress.step}, {"repeated", true}};
   }
-  if (!(p.progress.step == "questionnaire" && p.progress.mission == mission)) {
-    out_of_order(p, "questionnaire of mission " + std::to_string(mission));
-  }
+  const Position next = next_of(h, answer, mission);
   std::vector<store::QuestionnaireItem> items;
   std::vector<double> muir, reliance, tlx;
   for (std::size_t i = 0; i < in.muir.size(); ++i) {
@@ -801,11 +839,10 @@ Json Service::questionnaire(const std::string& token, int mission, const Questio
   measures["muir_trust"] = mean(muir);
   measures["reliance_intentions"] = mean(reliance);
   measures["workload"] = mean(tlx);
-  const Progress next = last ? Progress{"debrief", 0, 0} : Progress{"mission_start", mission + 1, 0};
-  const bool written = store_.put_questionnaire(p.id, mission, items, measures.dump(), next);
+  const bool written = store_.put_questionnaire(p.id, kind, mission, items, measures.dump(), progress_of(next));
   h.slot->live.reset();
   publish(as_stored(p, next, written));
-  return {{"next", next.step}, {"step", next.step}};
+  return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};
 }
 
 Json Service::complete(const std::string& token) {
@@ -813,12 +850,13 @@ Json Service::complete(const std::string& token) {
   const auto& p = h.p;
   const auto& url = study_.testbed.completion_url;
   const Json redirect = url.empty() ? Json(nullptr) : Json(url);
-  if (store_.answer(p.id, "complete")) return {{"redirect_url", redirect}, {"step", "done"}, {"repeated", true}};
-  if (p.progress.step != "debrief") out_of_order(p, "completion");
-  const Progress next{"done", 0, 0};
-  const bool written = store_.put_answer(p.id, "complete", "{}", {}, next);
+  const std::string kind = answer_kind(Answer::complete);
+  const std::string_view after = to_string(transition(Answer::complete).to);
+  if (store_.answer(p.id, kind)) return {{"redirect_url", redirect}, {"step", after}, {"repeated", true}};
+  const Position next = next_of(h, Answer::complete);
+  const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"redirect_url", redirect}, {"step", "done"}};
+  return {{"redirect_url", redirect}, {"step", to_string(next.step)}};
 }
 
 // ---- admin ------------------------------------------------------------------------------------------------
@@ -853,7 +891,7 @@ Json Service::admin_participants(const std::string& token) {
     j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
     list.push_back(std::move(j));
   }
-  return {{"study", study_.name}, {"fast_answer_ms", threshold}, {"participants", list}};
+  return {{"study", study_.name}, {"fast_answer_ms", threshold}, {"participants", list}, {"steps", steps_json()}};
 }
 
 Json Service::admin_trust(const std::string& token, const std::string& participant) {
@@ -890,7 +928,7 @@ Json Service::admin_exclude(const std::string& token, const std::string& partici
 std::string Service::participants_csv(bool pilot) {
   std::string out = "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n";
   const auto gaps = answer_gaps();
-  const auto completed = store_.completion_times(study_.name);
+  const auto completed = store_.answer_times(study_.name, answer_kind(Answer::complete));
   for (const auto& p : store_.participants(study_.name)) {
     if (p.pilot != pilot) continue;
     std::map<std::string, std::string> recruitment;

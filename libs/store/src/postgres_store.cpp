@@ -144,11 +144,11 @@ class PostgresStore final : public TrialStore {
       }
       std::vector<int> counts(static_cast<std::size_t>(rows), 0);
       for (const auto& row : exec(tx,
-                                  "SELECT latin_row, COUNT(*) FROM participants WHERE study = $1 AND pilot = $2 "
-                                  "AND excluded = 0 AND step <> 'declined' GROUP BY latin_row",
+                                  "SELECT latin_row, step, COUNT(*) FROM participants WHERE study = $1 AND pilot = $2 "
+                                  "AND excluded = 0 GROUP BY latin_row, step",
                                   Params()(p.study)(p.pilot))) {
         const int r = integer(row[0]);
-        if (r >= 0 && r < rows) counts[static_cast<std::size_t>(r)] = integer(row[1]);
+        if (r >= 0 && r < rows && !is_free_step(p, text(row[1]))) counts[static_cast<std::size_t>(r)] += integer(row[2]);
       }
       const int row = choose_row(counts);
       const long long seq = int64(exec(tx, "SELECT COALESCE(MAX(seq), 0) + 1 FROM participants", Params())[0][0]);
@@ -308,10 +308,10 @@ class PostgresStore final : public TrialStore {
   }
 
 
-  bool put_questionnaire(const std::string& participant, int mission, const std::vector<QuestionnaireItem>& items,
-                         const std::string& mission_measures, const Progress& next) override {
+  bool put_questionnaire(const std::string& participant, const std::string& kind, int mission,
+                         const std::vector<QuestionnaireItem>& items, const std::string& mission_measures,
+                         const Progress& next) override {
     return write([&](pqxx::transaction_base& tx) {
-      const std::string kind = "questionnaire-" + std::to_string(mission);
       const auto n = exec(tx,
                           std::string("INSERT INTO answers (participant, kind, payload, created_at) VALUES ($1, $2, "
                                       "'{}', ") +
@@ -418,13 +418,13 @@ class PostgresStore final : public TrialStore {
       return out;
     });
   }
-  std::map<std::string, std::string> completion_times(const std::string& study) override {
+  std::map<std::string, std::string> answer_times(const std::string& study, const std::string& kind) override {
     return read([&](pqxx::transaction_base& tx) {
       std::map<std::string, std::string> out;
       for (const auto& q : exec(tx,
                                 "SELECT a.participant, a.created_at FROM participants p JOIN answers a ON "
-                                "a.participant = p.id WHERE p.study = $1 AND a.kind = 'complete'",
-                                Params()(study))) {
+                                "a.participant = p.id WHERE p.study = $1 AND a.kind = $2",
+                                Params()(study)(kind))) {
         out[text(q[0])] = text(q[1]);
       }
       return out;

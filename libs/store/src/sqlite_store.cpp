@@ -166,12 +166,12 @@ class SqliteStore final : public TrialStore {
     std::vector<int> counts(static_cast<std::size_t>(rows), 0);
     {
       auto q = prepare(
-          "SELECT latin_row, COUNT(*) FROM participants WHERE study = ? AND pilot = ? AND excluded = 0 "
-          "AND step <> 'declined' GROUP BY latin_row");
+          "SELECT latin_row, step, COUNT(*) FROM participants WHERE study = ? AND pilot = ? AND excluded = 0 "
+          "GROUP BY latin_row, step");
       q.bind(1, p.study).bind(2, p.pilot);
       while (q.step()) {
         const int row = q.integer(0);
-        if (row >= 0 && row < rows) counts[static_cast<std::size_t>(row)] = q.integer(1);
+        if (row >= 0 && row < rows && !is_free_step(p, q.text(1))) counts[static_cast<std::size_t>(row)] += q.integer(2);
       }
     }
     const int row = choose_row(counts);
@@ -368,11 +368,11 @@ class SqliteStore final : public TrialStore {
     return out;
   }
 
-  bool put_questionnaire(const std::string& participant, int mission, const std::vector<QuestionnaireItem>& items,
-                         const std::string& mission_measures, const Progress& next) override {
+  bool put_questionnaire(const std::string& participant, const std::string& kind, int mission,
+                         const std::vector<QuestionnaireItem>& items, const std::string& mission_measures,
+                         const Progress& next) override {
     Call call(*this);
     Tx tx(*this);
-    const std::string kind = "questionnaire-" + std::to_string(mission);
     const int n = prepare(std::string("INSERT OR IGNORE INTO answers (participant, kind, payload, created_at) "
                                       "VALUES (?, ?, '{}', ") +
                           kNow + ")")
@@ -488,12 +488,12 @@ class SqliteStore final : public TrialStore {
     }
     return out;
   }
-  std::map<std::string, std::string> completion_times(const std::string& study) override {
+  std::map<std::string, std::string> answer_times(const std::string& study, const std::string& kind) override {
     Call call(*this);
     auto q = prepare(
         "SELECT a.participant, a.created_at FROM participants p JOIN answers a ON a.participant = p.id WHERE "
-        "p.study = ? AND a.kind = 'complete'");
-    q.bind(1, study);
+        "p.study = ? AND a.kind = ?");
+    q.bind(1, study).bind(2, kind);
     std::map<std::string, std::string> out;
     while (q.step()) out[q.text(0)] = q.text(1);
     return out;

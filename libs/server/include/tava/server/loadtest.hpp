@@ -15,6 +15,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tava/server/protocol.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::server::load {
@@ -35,14 +36,14 @@ struct Options {
 struct Ledger {
   std::string pid, id, token;
   bool enrolled = false;
-  std::set<std::string> answers;                         // consent, demographics, instructions, questionnaire-m, complete
+  std::set<std::string> answers;                         // the kinds of the once-only answers (protocol.hpp answer_kind)
   std::map<int, std::pair<double, double>> missions;     // position → (preference_health, initial_trust)
   struct Site {
     int action = 0;
     std::optional<double> trust_report;
   };
   std::map<std::pair<int, int>, Site> trials;            // (mission, site) → the answers
-  std::string step = "consent";
+  std::string step{to_string(kEnrolled.step)};
   int mission = 0, site = 0;
   [[nodiscard]] int questionnaire_items() const;         // demographics 6, 1 per mission start, 20 per questionnaire
 };

@@ -29,6 +29,7 @@
 #include "tava/core/layout.hpp"
 #include "tava/core/session.hpp"
 #include "tava/server/protect.hpp"
+#include "tava/server/protocol.hpp"
 #include "tava/report/report.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/study.hpp"
@@ -221,6 +222,7 @@ class Service {
     std::shared_ptr<Slot> slot;
     std::unique_lock<std::mutex> lock;
     store::ParticipantRecord p;
+    Position at;  // p.progress, typed
     std::vector<store::MissionRecord> missions;
     std::vector<store::TrialRecord> trials;
   };
@@ -249,7 +251,10 @@ class Service {
   void publish(const store::ParticipantRecord& p, const Json& extra = {});
   // `p` as the store holds them after a write that moves them to `next`: built here (updated now) when the
   // write was applied, read from the store when it was not.
-  store::ParticipantRecord as_stored(const store::ParticipantRecord& p, const store::Progress& next, bool written);
+  store::ParticipantRecord as_stored(const store::ParticipantRecord& p, const Position& next, bool written);
+  // Where `answer` (for the mission and site its call names) moves the held participant, from the transition
+  // table; out_of_order when it is not the answer of their current step, mission and site.
+  Position next_of(const Held& h, Answer answer, int mission = 0, int site = 0) const;
   [[noreturn]] void out_of_order(const store::ParticipantRecord& p, const std::string& wanted) const;
   std::string export_locked(const std::string& file, bool pilot);
   std::string participants_csv(bool pilot);

@@ -1,6 +1,6 @@
 // The experiment server's persistence: participants, their answers, missions, trials and questionnaires, and
 // the agents of the agent API. `TrialStore` is the interface the service writes through (virtual: the backend
-// is chosen at run time, SQLite now, PostgreSQL later); `open_sqlite_store` is the default implementation.
+// is chosen at run time: SQLite, or PostgreSQL through open_store); `open_sqlite_store` is the default one.
 //
 // Contract of every write: it is one transaction, committed durably before the call returns (the server
 // acknowledges an answer only after the call returned), and it never overwrites a stored answer: a repeated
@@ -9,6 +9,7 @@
 // Payloads marked JSON are opaque text to the store.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <functional>
 #include <map>
@@ -28,7 +29,8 @@ class StoreError : public Error {
   explicit StoreError(const std::string& message) : Error(message, 74) {}
 };
 
-// Where a participant is: step name (docs/api-contract.md), mission position and site, 1-based (0 = none).
+// Where a participant is: the step's name (opaque to the store: the protocol of libs/server/protocol.hpp gives
+// it its meaning), mission position and site, 1-based (0 = none).
 struct Progress {
   std::string step;
   int mission = 0;
@@ -54,7 +56,13 @@ struct NewParticipant {
   bool pilot = false;
   Progress progress;
   std::optional<std::string> credential;  // the pilot link (credential id) it came through
+  // Participants at these steps hold no Latin-square row (enroll's counts leave them out), e.g. declined ones.
+  std::vector<std::string> free_steps;
 };
+// Whether participants at `step` hold no Latin-square row for the enrolment of `p` (one of its free_steps).
+inline bool is_free_step(const NewParticipant& p, const std::string& step) {
+  return std::find(p.free_steps.begin(), p.free_steps.end(), step) != p.free_steps.end();
+}
 
 struct EnrollResult {
   ParticipantRecord participant;
@@ -141,7 +149,7 @@ class TrialStore {
   // One transaction: if the recruitment key is already enrolled in the study, that participant
   // (created = false). Otherwise a new participant whose Latin-square row is choose_row(counts), where
   // counts[r] (r < rows) is the number of participants of the same pilot group holding row r that are neither
-  // excluded nor declined (so an excluded participant's slot is given to the next one).
+  // excluded nor at one of `participant.free_steps` (so an excluded participant's slot is given to the next one).
   virtual EnrollResult enroll(const NewParticipant& participant, int rows,
                               const std::function<int(const std::vector<int>&)>& choose_row) = 0;
   virtual std::optional<ParticipantRecord> participant_by_token(const std::string& token) = 0;
@@ -151,8 +159,9 @@ class TrialStore {
   // Returns false for an unknown id.
   virtual bool set_excluded(const std::string& id, bool excluded) = 0;
 
-  // Once-only answers (consent, demographics, instructions, complete), with their questionnaire items.
-  // Returns true when inserted (and progress set to `next`); false when `kind` was already stored.
+  // Once-only answers, each under its `kind` (the service names them: consent, demographics, …), with their
+  // questionnaire items. Returns true when inserted (and progress set to `next`); false when `kind` was already
+  // stored.
   virtual bool put_answer(const std::string& participant, const std::string& kind, const std::string& payload,
                           const std::vector<QuestionnaireItem>& items, const Progress& next) = 0;
   virtual std::optional<std::string> answer(const std::string& participant, const std::string& kind) = 0;
@@ -173,16 +182,18 @@ class TrialStore {
   // JSON (the server's per-request read; the exports use trials()); empty for an unknown id.
   virtual std::optional<ParticipantSnapshot> snapshot(const std::string& id) = 0;
 
-  // The post-mission questionnaire: its items and the mission's updated measures (JSON), once.
-  virtual bool put_questionnaire(const std::string& participant, int mission,
+  // The post-mission questionnaire: a once-only answer of `kind` (empty payload), its items and the mission's
+  // updated measures (JSON), once.
+  virtual bool put_questionnaire(const std::string& participant, const std::string& kind, int mission,
                                  const std::vector<QuestionnaireItem>& items, const std::string& mission_measures,
                                  const Progress& next) = 0;
   virtual std::vector<QuestionnaireItem> questionnaire_items(const std::string& participant) = 0;
 
   // When each site's answers of the study's participants were stored, by participant, mission, site.
   virtual std::vector<TrialTimes> trial_times(const std::string& study) = 0;
-  // participant id → when their completion was stored (participants who completed only).
-  virtual std::map<std::string, std::string> completion_times(const std::string& study) = 0;
+  // participant id → when their once-only answer of `kind` was stored (participants who gave it only), e.g.
+  // the completion.
+  virtual std::map<std::string, std::string> answer_times(const std::string& study, const std::string& kind) = 0;
 
   // Credentials (agent keys, pilot links). put_credential inserts one; for a (study, hash) already stored it
   // updates label and caps instead (a command-line key at every start) and keeps id and revoked_at. Returns
