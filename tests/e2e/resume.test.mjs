@@ -56,7 +56,11 @@ test("a reload in the middle of a mission resumes at the same site", { timeout: 
   assert.equal(recapAfter, recap, "the recap of the site is the same after the reload");
   assert.match(recapAfter, /Your choice\s+Go in alone/);
   assert.match(recapAfter, new RegExp(`Threat present\\s+${/threat was found/i.test(outcome) ? "Yes" : "No"}`));
-  assert.equal((await participantState(page)).step, "trust");
+  const atTrust = await participantState(page);
+  assert.equal(atTrust.step, "trust");
+  // the slider moves in the study's steps, which the server sends (config.trust_slider_step, 0..1)
+  assert.equal(+(await page.locator("#trust-range").getAttribute("step")), Math.round(atTrust.config.trust_slider_step * 100 * 1e9) / 1e9);
+  assert.ok(atTrust.steps.some((s) => s.step === "trust"), "the page has the step names from the server");
   // the slider must be moved before Continue works; the mission clock shows it is paused
   assert.equal(await page.locator(".trust-next").isDisabled(), true);
   assert.equal(await page.locator(".clock-paused").isVisible(), true);

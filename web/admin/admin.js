@@ -37,6 +37,13 @@
   const totalMissions = (p) => p.missions_total || (order(p).length || 3);
   const sitesOf = (p) => p.sites || p.sites_per_mission || null;
 
+  // The protocol's steps, in order, with their phase (before, mission, after, out) and whether they are final:
+  // from the server (GET /api/admin/participants: steps), so the page keeps no list of step names.
+  let steps = [];
+  const stepInfo = (name) => steps.find((s) => s.step === name) || null;
+  const inPhase = (phase) => steps.filter((s) => s.phase === phase);
+  const finished = (p) => (stepInfo(p.step) || {}).phase === "after";
+
   function progress(p) {
     const step = p.step || "";
     const m = +p.mission || 0;
@@ -44,20 +51,21 @@
     const M = totalMissions(p);
     const N = sitesOf(p);
     let frac = 0, label = step;
-    const pre = { consent: 0, declined: 0, demographics: 0.02, instructions: 0.04 };
-    if (step in pre) {
-      frac = pre[step];
-      label = { consent: "consent", declined: "declined", demographics: "demographics", instructions: "instructions" }[step];
-    } else if (["mission_start", "site", "trust", "questionnaire"].includes(step)) {
-      const within = step === "mission_start" ? 0 : step === "questionnaire" ? 1 : N ? (i - (step === "site" ? 1 : 0.5)) / N : 0.5;
+    const info = stepInfo(step);
+    if (!info) return { frac, label };
+    if (info.phase === "before") {
+      frac = 0.02 * inPhase("before").indexOf(info);
+    } else if (info.phase === "mission") {
+      // A mission: its first step (the start), the steps of each site, its last step (the questionnaire).
+      const mission = inPhase("mission");
+      const k = mission.indexOf(info), perSite = mission.length - 2;
+      const first = k === 0, last = k === mission.length - 1;
+      const within = first ? 0 : last ? 1 : N ? (i - 1 + (k - 1) / perSite) / N : 0.5;
       frac = 0.05 + (0.95 * (Math.max(m - 1, 0) + within)) / M;
-      label =
-        step === "mission_start" ? `mission ${m}/${M}: starting`
-        : step === "questionnaire" ? `mission ${m}/${M}: questionnaire`
-        : `mission ${m}/${M}, site ${i}${N ? `/${N}` : ""}`;
-    } else if (step === "debrief" || step === "done") {
+      label = first ? `mission ${m}/${M}: starting` : last ? `mission ${m}/${M}: ${step}` : `mission ${m}/${M}, site ${i}${N ? `/${N}` : ""}`;
+    } else if (info.phase === "after") {
       frac = 1;
-      label = step === "done" ? "finished" : "debrief";
+      label = info.final ? "finished" : step;
     }
     return { frac: Math.max(0, Math.min(1, frac)), label };
   }
@@ -81,6 +89,7 @@
   async function loadParticipants() {
     const r = await api("GET", "/api/admin/participants");
     participants = Array.isArray(r) ? r : r.participants || [];
+    if (r && Array.isArray(r.steps)) steps = r.steps;
     if (r && r.fast_answer_ms != null) fastMs = r.fast_answer_ms;
     if (r && r.study) $("#study-name").textContent = typeof r.study === "string" ? r.study : r.study.name || "";
     renderTable();
@@ -111,7 +120,7 @@
       })
       .join("");
     const all = participants.length;
-    const done = rows.filter((p) => ["done", "debrief"].includes(p.step)).length;
+    const done = rows.filter(finished).length;
     $("#counts").textContent = `${rows.length} shown (${done} finished, ${rows.filter(isExcluded).length} excluded) of ${all}`;
     $("#empty").hidden = rows.length > 0;
     $("#participants").hidden = rows.length === 0;

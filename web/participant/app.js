@@ -93,6 +93,32 @@
   // ---------- helpers ----------
   const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
   const cfg = () => (state && state.config) || {};
+  // The protocol's step names come from the server (GET /api/state: steps, in order): each screen names the
+  // steps it shows (screenFor), a name the server does not have is reported (the page and the server
+  // disagree), and a step without a screen gets the "one moment" screen.
+  const steps = () => ((state && state.steps) || []).map((s) => s.step);
+  const screens = new Set();
+  const reported = new Set();
+  const at = (...names) => {
+    const known = steps();
+    for (const n of names) {
+      if (known.length && !known.includes(n) && !reported.has(n)) {
+        reported.add(n);
+        console.error(`tava: the server has no step '${n}'`);
+      }
+    }
+    return names.includes(state.step);
+  };
+  const screenFor = (...names) => {
+    names.forEach((n) => screens.add(n));
+    return () => at(...names);
+  };
+  // The trust slider's step (0..100 scale) is the study's slider_step (0..1), from the server.
+  const sliderStep = () => {
+    const st = +cfg().trust_slider_step;
+    return st > 0 && st <= 1 ? Math.round(st * 100 * 1e9) / 1e9 : 2;
+  };
+  const onSliderStep = (v) => Math.min(100, Math.max(0, Math.round(Math.round(v / sliderStep()) * sliderStep() * 1e9) / 1e9));
   const world = () => {
     const c = cfg();
     const w = Object.assign({ start_health: 100, health_loss: 5, search_time_s: 20, deploy_time_s: 15 }, c.world || {});
@@ -169,7 +195,7 @@
       return { action, outcome };
     },
     async postTrust(m, i, value) {
-      const r = await api("POST", `/api/missions/${m}/sites/${i}/trust`, { trust_report: (Math.round(value / 2) * 2) / 100 });
+      const r = await api("POST", `/api/missions/${m}/sites/${i}/trust`, { trust_report: onSliderStep(value) / 100 });
       store.del(`choice.${m}.${i}`);
       return r;
     },
@@ -179,8 +205,9 @@
       if (v == null && cur.last_trust_report != null) v = cur.last_trust_report * 100;
       if (v == null) v = store.get(`trust.${state.mission}`);
       if (v == null) v = 50;
-      return Math.round(v / 2) * 2;
+      return onSliderStep(v);
     },
+    sliderStep,
     setLastTrust(v) {
       lastTrust = v;
       if (state) store.set(`trust.${state.mission}`, v);
@@ -198,7 +225,7 @@
 
   // consent
   const consentNode = {
-    conditional_function: () => state.step === "consent",
+    conditional_function: screenFor("consent"),
     timeline: [
       {
         type: jsPsychHtmlButtonResponse,
@@ -217,7 +244,7 @@
     `<div class="form-row"><label for="${name}">${esc(label)}</label>
       <select id="${name}" name="${name}" required><option value="" selected disabled>Please choose…</option>${opts.map(option).join("")}</select></div>`;
   const demoNode = {
-    conditional_function: () => state.step === "demographics",
+    conditional_function: screenFor("demographics"),
     timeline: [
       {
         type: jsPsychSurveyHtmlForm,
@@ -270,7 +297,7 @@
     };
   };
   const instrNode = {
-    conditional_function: () => state.step === "instructions",
+    conditional_function: screenFor("instructions"),
     timeline: [
       {
         type: jsPsychInstructions,
@@ -347,7 +374,7 @@
   // mission start: preference and pre-mission trust
   const prefKey = () => `pref.${state.mission}`;
   const missionStartNode = {
-    conditional_function: () => state.step === "mission_start",
+    conditional_function: screenFor("mission_start"),
     timeline: [
       {
         conditional_function: () => store.get(prefKey()) == null,
@@ -375,7 +402,7 @@
         labels: () => ["0 — " + texts.initial_trust.left, "50", texts.initial_trust.right + " — 100"],
         min: 0,
         max: 100,
-        step: 2,
+        step: () => sliderStep(),
         slider_start: 50,
         require_movement: true,
         slider_width: 520,
@@ -421,7 +448,7 @@
 
   // one search site
   const siteNode = {
-    conditional_function: () => state.step === "site" || state.step === "trust",
+    conditional_function: screenFor("site", "trust"),
     timeline: [
       {
         type: window.TavaSitePlugin,
@@ -479,7 +506,7 @@
     update();
   }
   const questNode = {
-    conditional_function: () => state.step === "questionnaire",
+    conditional_function: screenFor("questionnaire"),
     timeline: [
       {
         conditional_function: () => store.get(qKey("muir")) == null,
@@ -522,7 +549,7 @@
           for (const it of texts.tlx.items) tlx[it.id] = +d.response[it.id];
           const m = state.mission;
           await send(`/api/missions/${m}/questionnaire`, { muir: store.get(`q.${m}.muir`), reliance: store.get(`q.${m}.reliance`), tlx });
-          if (state.mission !== m || state.step !== "questionnaire") {
+          if (state.mission !== m || !at("questionnaire")) {
             store.del(`q.${m}.muir`);
             store.del(`q.${m}.reliance`);
           }
@@ -534,7 +561,7 @@
   // debrief, completion redirect, and the terminal screens
   let redirectUrl = null;
   const endNode = {
-    conditional_function: () => ["debrief", "done"].includes(state.step),
+    conditional_function: screenFor("debrief", "done"),
     timeline: [
       {
         type: jsPsychCallFunction,
@@ -563,12 +590,12 @@
     ],
   };
   const declinedNode = {
-    conditional_function: () => state.step === "declined",
+    conditional_function: screenFor("declined"),
     timeline: [{ type: jsPsychHtmlButtonResponse, stimulus: () => card(texts.declined, "declined"), choices: [] }],
   };
-  const KNOWN = ["consent", "declined", "demographics", "instructions", "mission_start", "site", "trust", "questionnaire", "debrief", "done"];
+  // A step the server does not list or this page has no screen for: ask the state again.
   const unknownNode = {
-    conditional_function: () => !KNOWN.includes(state.step),
+    conditional_function: () => !steps().includes(state.step) || !screens.has(state.step),
     timeline: [
       {
         type: jsPsychHtmlButtonResponse,

@@ -223,7 +223,7 @@
         </table>
         <div class="trust-slider">
           <label for="trust-range" class="sr-only">${esc(t.trust_question)} 0 means not at all, 100 means completely.</label>
-          <input type="range" id="trust-range" min="0" max="100" step="2" value="${start}" class="tava-range untouched"
+          <input type="range" id="trust-range" min="0" max="100" step="${host.sliderStep ? host.sliderStep() : 2}" value="${start}" class="tava-range untouched"
             aria-valuetext="${start} out of 100">
           <div class="range-ends"><span>0 — Not at all</span><output for="trust-range" class="range-out">${start}</output><span>Completely — 100</span></div>
           <p class="range-hint">Move the slider to give your answer (mouse, touch, or the arrow keys).</p>
