@@ -70,8 +70,8 @@ void ModelOptions::add_to(CLI::App& app, bool with_gamma) {
 
 ModelConfig ModelOptions::config() const {
   ModelConfig c;
-  c.kappa = parse_number("--kappa", kappa, 0.0, 1e6);
-  c.gamma = parse_number("--gamma", gamma, 0.0, 1.0);
+  c.kappa = parse_number("--kappa", kappa, model_range::kappa.lo, model_range::kappa.hi);
+  c.gamma = parse_number("--gamma", gamma, model_range::gamma.lo, model_range::gamma.hi);
   const auto model = behaviour_model_from_string(behaviour);
   if (!model) {
     throw InvalidInput("--behaviour: '" + behaviour + "' is not one of brd, reverse-psychology, disuse");

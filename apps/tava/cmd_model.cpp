@@ -123,7 +123,7 @@ void add_irl_command(CLI::App& app) {
   opt->model.add_to(*cmd, false);
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
-    const double step = parse_number("--step", opt->step, 1e-4, 1.0);
+    const double step = parse_number("--step", opt->step, model_range::grid_step.lo, model_range::grid_step.hi);
     const ModelConfig config = opt->model.config();
     const Scenario scenario = opt->model.scenario();
     std::shared_ptr<const WeightGrid> grid;

@@ -12,10 +12,10 @@ void LayoutOptions::validate() const {
   if (sites < 1 || sites > 100000) {
     throw InvalidInput("sites: " + std::to_string(sites) + " is outside [1, 100000]");
   }
-  require_in_range("threat fraction", threat_fraction, 0.0, 1.0);
-  require_in_range("prior threat", prior_threat, 0.0, 1.0);
-  require_in_range("scan Beta a", scan_a, 1e-3, 1e6);
-  require_in_range("scan Beta b", scan_b, 1e-3, 1e6);
+  require_in_range("threat fraction", threat_fraction, layout_range::threat_fraction);
+  require_in_range("prior threat", prior_threat, layout_range::prior_threat);
+  require_in_range("scan Beta a", scan_a, layout_range::scan);
+  require_in_range("scan Beta b", scan_b, layout_range::scan);
 }
 
 MissionLayout generate_layout(std::uint64_t seed, const LayoutOptions& options) {

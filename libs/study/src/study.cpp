@@ -10,6 +10,7 @@
 #include "embedded_data.hpp"
 #include "tava/core/error.hpp"
 #include "tava/study/measures.hpp"
+#include "tava/study/params.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace tava::study {
@@ -51,11 +52,10 @@ void Distribution::validate(const std::string& what) const {
 
 // ---- validation ---------------------------------------------------------------------------------------
 
+// The scalar keys (ranges, names, texts) are checked by their descriptors (params.hpp); what follows are
+// the rules about lists and about several keys together.
 void Study::validate() const {
-  if (name.empty()) throw InvalidInput("study: name must not be empty");
-  if (sites < 1 || sites > 10000) throw InvalidInput("sites: " + std::to_string(sites) + " is outside [1, 10000]");
-  model.validate();
-  layout.validate();
+  for (const Param& param : study_params()) validate_param(param, *this);
   if (strategies.empty()) throw InvalidInput("strategies: needs at least one strategy");
   if (layout_seeds.size() != strategies.size()) {
     throw InvalidInput("layout.seeds: has " + std::to_string(layout_seeds.size()) + " seeds, needs one per mission (" +
@@ -73,16 +73,9 @@ void Study::validate() const {
                          " must be an order of the strategy indices 0.." + std::to_string(k - 1));
     }
   }
-  if (prior.empty()) throw InvalidInput("robot.prior: must be uniform, informed or a prior file");
-  if (trust_prior != "population") throw InvalidInput("model.trust_prior: '" + trust_prior + "' is not 'population'");
   testbed.validate();
   population.health_weight.validate("population.health_weight");
   population.kappa.validate("population.kappa");
-  require_in_range("population.preference_noise_sd", population.preference_noise_sd, 0.0, 1.0);
-  require_in_range("population.slider_step", population.slider_step, 1e-6, 1.0);
-  if (population.out_of_bounds != "clamp" && population.out_of_bounds != "reject") {
-    throw InvalidInput("population.out_of_bounds: '" + population.out_of_bounds + "' is not 'clamp' or 'reject'");
-  }
   const auto& hw = population.health_weight;
   if (hw.kind == Distribution::Kind::constant) require_in_range("population.health_weight.value", hw.a, 0.0, 1.0);
   if (hw.kind == Distribution::Kind::uniform) {
@@ -139,15 +132,6 @@ Testbed::Testbed()
                      "After every site"}} {}
 
 void Testbed::validate() const {
-  if (!completion_url.empty() && completion_url.rfind("https://", 0) != 0 && completion_url.rfind("http://", 0) != 0) {
-    throw InvalidInput("testbed.completion_url: '" + completion_url + "' must start with https:// or http:// (or be empty)");
-  }
-  if (max_participants < 1 || max_participants > 1000000) {
-    throw InvalidInput("testbed.max_participants: " + std::to_string(max_participants) + " is outside [1, 1000000]");
-  }
-  if (fast_answer_ms < 0 || fast_answer_ms > 600000) {
-    throw InvalidInput("testbed.fast_answer_ms: " + std::to_string(fast_answer_ms) + " is outside [0, 600000]");
-  }
   if (muir_items.size() != kMuirItems) {
     throw InvalidInput("testbed.muir_items: has " + std::to_string(muir_items.size()) + " items, needs exactly " +
                        std::to_string(kMuirItems));
@@ -185,6 +169,281 @@ Study preset(const std::string& name) {
   return s;
 }
 
+// ---- the parameters -----------------------------------------------------------------------------------
+
+namespace {
+
+template <auto... Path>
+constexpr NumberParam num(Range range) {
+  return {&Member<Path...>::get, &Member<Path...>::get, range};
+}
+template <auto... Path>
+constexpr IntegerParam integer(long lo, long hi) {
+  return {&Member<Path...>::get, &Member<Path...>::get, lo, hi};
+}
+template <auto... Path>
+constexpr TextParam text(std::string (*problem)(const std::string&) = nullptr) {
+  return {&Member<Path...>::get, &Member<Path...>::get, problem};
+}
+template <auto... Path>
+constexpr FlagParam flag() {
+  return {&Member<Path...>::get, &Member<Path...>::get};
+}
+
+constexpr std::string_view kBehaviours[] = {"brd", "reverse-psychology", "disuse"};
+constexpr std::string_view kIrlTrusts[] = {"last-report", "estimate"};
+constexpr std::string_view kEstimations[] = {"mle", "map"};
+
+template <auto... Path>
+constexpr ChoiceParam behaviour() {
+  return {[](const Study& s) { return std::string(to_string(Member<Path...>::get(s))); },
+          [](Study& s, const std::string& name) {
+            const auto b = behaviour_model_from_string(name);
+            if (b) Member<Path...>::get(s) = *b;
+            return b.has_value();
+          },
+          kBehaviours};
+}
+
+std::string not_empty(const std::string& v) { return v.empty() ? "must not be empty" : ""; }
+std::string prior_problem(const std::string& v) { return v.empty() ? "must be uniform, informed or a prior file" : ""; }
+std::string trust_prior_problem(const std::string& v) {
+  return v == "population" ? "" : "'" + v + "' is not 'population'";
+}
+std::string out_of_bounds_problem(const std::string& v) {
+  return v == "clamp" || v == "reject" ? "" : "'" + v + "' is not 'clamp' or 'reject'";
+}
+std::string url_problem(const std::string& v) {
+  return v.empty() || v.rfind("https://", 0) == 0 || v.rfind("http://", 0) == 0
+             ? ""
+             : "'" + v + "' must start with https:// or http:// (or be empty)";
+}
+
+using S = Study;
+using M = ModelConfig;
+using T = TrustFitOptions;
+using B = TrustBounds;
+using C = SearchThreatCosts;
+using L = LayoutOptions;
+using P = Population;
+using TB = Testbed;
+
+const std::vector<Param>& param_table() {
+  static const std::string muir_comment = "exactly " + std::to_string(kMuirItems) + ", sliders 0..100";
+  static const std::string reliance_comment = "exactly " + std::to_string(kRelianceItems) + ", Likert 1..7";
+  static const std::vector<Param> table = {
+      {"", "name", text<&S::name>(not_empty)},
+      {"", "description", text<&S::description>()},
+      {"", "sites", integer<&S::sites>(1, 10000), 18, "N, sites per mission"},
+
+      {"model", "kappa", num<&S::model, &M::kappa>(model_range::kappa), 17, "rationality in the robot's behaviour model"},
+      {"model", "gamma", num<&S::model, &M::gamma>(model_range::gamma), 17, "MDP discount"},
+      {"model", "grid_step", num<&S::model, &M::grid_step>(model_range::grid_step), 12, "IRL grid over the health weight"},
+      {"model", "health_cost", num<&S::costs, &C::health_cost>({0.0, 1e6}), 9, "H, model units"},
+      {"model", "time_cost", num<&S::costs, &C::time_cost>({0.0, 1e6}), 11, "C, model units"},
+      {"model", "behaviour", behaviour<&S::model, &M::behaviour>(), 11, "brd | reverse-psychology | disuse"},
+      {"model", "irl_trust",
+       ChoiceParam{[](const Study& s) { return std::string(to_string(s.model.irl_trust)); },
+                   [](Study& s, const std::string& name) {
+                     if (name != kIrlTrusts[0] && name != kIrlTrusts[1]) return false;
+                     s.model.irl_trust = name == kIrlTrusts[0] ? IrlTrust::last_report : IrlTrust::estimate;
+                     return true;
+                   },
+                   kIrlTrusts},
+       3, "last-report | estimate"},
+      {"model", "trust_estimation",
+       ChoiceParam{[](const Study& s) { return std::string(to_string(s.model.trust.estimation)); },
+                   [](Study& s, const std::string& name) {
+                     if (name != kEstimations[0] && name != kEstimations[1]) return false;
+                     s.model.trust.estimation = name == kEstimations[0] ? TrustEstimation::maximum_likelihood
+                                                                        : TrustEstimation::maximum_a_posteriori;
+                     return true;
+                   },
+                   kEstimations},
+       4, "mle | map"},
+      {"model", "trust_prior", text<&S::trust_prior>(trust_prior_problem), 1,
+       "prior over theta for map: fitted to the population"},
+      {"model", "shape_lower", num<&S::model, &M::trust, &T::bounds, &B::shape_lo>(model_range::bound), 10,
+       "bounds of alpha0, beta0"},
+      {"model", "shape_upper", num<&S::model, &M::trust, &T::bounds, &B::shape_hi>(model_range::bound)},
+      {"model", "rate_lower", num<&S::model, &M::trust, &T::bounds, &B::rate_lo>(model_range::bound), 11,
+       "bounds of v_s, v_f"},
+      {"model", "rate_upper", num<&S::model, &M::trust, &T::bounds, &B::rate_hi>(model_range::bound)},
+      {"model", "report_floor", num<&S::model, &M::trust, &T::report_floor>(model_range::report_floor), 8,
+       "reports are clipped to [floor, ceiling]"},
+      {"model", "report_ceiling", num<&S::model, &M::trust, &T::report_ceiling>(model_range::report_ceiling)},
+      {"model", "initial_v_s", num<&S::model, &M::trust, &T::initial_v_s>(model_range::initial_rate)},
+      {"model", "initial_v_f", num<&S::model, &M::trust, &T::initial_v_f>(model_range::initial_rate)},
+      {"model", "gradient_tolerance", num<&S::model, &M::trust, &T::gradient_tolerance>(model_range::gradient_tolerance)},
+      {"model", "max_evaluations",
+       integer<&S::model, &M::trust, &T::max_evaluations>(static_cast<long>(model_range::max_evaluations.lo),
+                                                          static_cast<long>(model_range::max_evaluations.hi)),
+       3, "cap on objective evaluations per trust fit", Stored::unless_default},
+
+      {"world", "health_loss", num<&S::costs, &C::health_loss>({0.0, 1e6}), 10, "points lost to an unprotected threat"},
+      {"world", "start_health", num<&S::costs, &C::start_health>({1e-9, 1e9})},
+      {"world", "search_time_s", num<&S::costs, &C::search_time_s>({0.0, 1e6})},
+      {"world", "deploy_time_s", num<&S::costs, &C::deploy_time_s>({0.0, 1e6}), 8, "extra time of the armored robot"},
+      {"world", "time_budget_s", num<&S::costs, &C::time_budget_s>({1e-9, 1e9}), 6, "for the performance score"},
+
+      {"layout", "threat_fraction", num<&S::layout, &L::threat_fraction>(layout_range::threat_fraction), 4,
+       "exactly round(fraction * N) threats"},
+      {"layout", "prior_threat", num<&S::layout, &L::prior_threat>(layout_range::prior_threat), 7,
+       "the robot's prior threat level at every site"},
+      {"layout", "scan_a", num<&S::layout, &L::scan_a>(layout_range::scan), 16, "after-scan ~ Beta(a, b), mirrored at threats"},
+      {"layout", "scan_b", num<&S::layout, &L::scan_b>(layout_range::scan)},
+      {"layout", "seeds", Structured::layout_seeds, 7, "one layout per mission position, the same for every participant"},
+
+      {"robot", "prior", text<&S::prior>(prior_problem), 10, "uniform | informed | a prior file (JSON)"},
+      {"robot", "strategies", Structured::strategies},
+
+      {"design", "latin_square", Structured::latin_square, 3, "rows: strategy orders; participant i gets row i mod rows"},
+
+      {"population", "trust_params", text<&S::population, &P::trust_params>(not_empty), 3,
+       "bhat2022 (45 fitted participants) or a JSON file"},
+      {"population", "out_of_bounds", text<&S::population, &P::out_of_bounds>(out_of_bounds_problem), 5,
+       "clamp | reject members outside the bounds"},
+      {"population", "health_weight", Structured::health_weight},
+      {"population", "kappa", Structured::population_kappa},
+      {"population", "behaviour", behaviour<&S::population, &P::behaviour>()},
+      {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0})},
+      {"population", "slider_step", num<&S::population, &P::slider_step>({1e-6, 1.0})},
+
+      {"testbed", "completion_url", text<&S::testbed, &TB::completion_url>(url_problem), 3,
+       "recruitment redirect after the last save; empty: none"},
+      {"testbed", "pilot", flag<&S::testbed, &TB::pilot>(), 15, "every participant is a pilot (kept apart)"},
+      {"testbed", "max_participants", integer<&S::testbed, &TB::max_participants>(1, 1000000), 5,
+       "enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)", Stored::never},
+      {"testbed", "fast_answer_ms", integer<&S::testbed, &TB::fast_answer_ms>(0, 600000), 8,
+       "flag_fast: median gap between stored answers below it (ms; 0: off)", Stored::never},
+      {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
+      {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
+      {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},
+      {"testbed", "muir_items", Structured::muir_items, 3, muir_comment},
+      {"testbed", "reliance_items", Structured::reliance_items, 3, reliance_comment},
+      {"testbed", "comprehension", Structured::comprehension},
+  };
+  return table;
+}
+
+constexpr Section kSections[] = {{"", ""},
+                                 {"model", "the robot's model (docs: model.md)"},
+                                 {"world", "what the participant experiences"},
+                                 {"layout", ""},
+                                 {"robot", ""},
+                                 {"design", ""},
+                                 {"population", "simulated participants only"},
+                                 {"testbed", "the browser testbed and the experiment server (tava serve)"}};
+
+std::string quoted(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '\n') out += "\\n";
+    else if (c == '\t') out += "\\t";
+    else if (c == '\r') out += "\\r";
+    else {
+      if (c == '"' || c == '\\') out += '\\';
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+// A float as TOML writes it: shortest round-trip form, with ".0" when it would read as an integer.
+std::string number(double v) {
+  const std::string text = format_value(v);
+  return text.find_first_of(".e") == std::string::npos && std::isfinite(v) ? text + ".0" : text;
+}
+
+std::string distribution_toml(const Distribution& d) {
+  switch (d.kind) {
+    case Distribution::Kind::constant: return "{ distribution = \"constant\", value = " + number(d.a) + " }";
+    case Distribution::Kind::uniform:
+      return "{ distribution = \"uniform\", low = " + number(d.a) + ", high = " + number(d.b) + " }";
+    case Distribution::Kind::beta:
+      return "{ distribution = \"beta\", mean = " + number(d.a) + ", concentration = " + number(d.b) + " }";
+    case Distribution::Kind::gamma:
+      return "{ distribution = \"gamma\", mean = " + number(d.a) + ", sd = " + number(d.b) + " }";
+  }
+  return "";
+}
+
+std::string item_list(const std::vector<std::string>& items) {
+  std::string text = "[\n";
+  for (const auto& item : items) text += "  " + quoted(item) + ",\n";
+  return text + "]";
+}
+
+std::string structured_text(Structured which, const Study& s) {
+  std::string o;
+  switch (which) {
+    case Structured::layout_seeds:
+      o = "[";
+      for (std::size_t i = 0; i < s.layout_seeds.size(); ++i) o += (i ? ", " : "") + std::to_string(s.layout_seeds[i]);
+      return o + "]";
+    case Structured::strategies:
+      o = "[";
+      for (std::size_t i = 0; i < s.strategies.size(); ++i) o += (i ? ", " : "") + quoted(std::string(to_string(s.strategies[i])));
+      return o + "]";
+    case Structured::latin_square:
+      o = "[";
+      for (std::size_t r = 0; r < s.latin_square.size(); ++r) {
+        o += (r ? ", " : "") + std::string("[");
+        for (std::size_t c = 0; c < s.latin_square[r].size(); ++c) o += (c ? ", " : "") + std::to_string(s.latin_square[r][c]);
+        o += "]";
+      }
+      return o + "]";
+    case Structured::health_weight: return distribution_toml(s.population.health_weight);
+    case Structured::population_kappa: return distribution_toml(s.population.kappa);
+    case Structured::muir_items: return item_list(s.testbed.muir_items);
+    case Structured::reliance_items: return item_list(s.testbed.reliance_items);
+    case Structured::comprehension: {
+      if (s.testbed.comprehension.empty()) return "[]";
+      for (const auto& q : s.testbed.comprehension) {
+        o += "\n[[testbed.comprehension]]   # answered correctly before the first mission\nid = " + quoted(q.id) +
+             "\nquestion = " + quoted(q.question) + "\noptions = [";
+        for (std::size_t i = 0; i < q.options.size(); ++i) o += (i ? ", " : "") + quoted(q.options[i]);
+        o += "]\nanswer = " + quoted(q.answer) + "\n";
+      }
+      return o;
+    }
+  }
+  return o;
+}
+
+struct TextOf {
+  const Study& s;
+  std::string operator()(const NumberParam& p) const { return number(p.cref(s)); }
+  std::string operator()(const IntegerParam& p) const { return std::to_string(p.cref(s)); }
+  std::string operator()(const TextParam& p) const { return quoted(p.cref(s)); }
+  std::string operator()(const FlagParam& p) const { return p.cref(s) ? "true" : "false"; }
+  std::string operator()(const ChoiceParam& p) const { return quoted(p.get(s)); }
+  std::string operator()(Structured which) const { return structured_text(which, s); }
+};
+
+}  // namespace
+
+std::span<const Section> study_sections() { return kSections; }
+std::span<const Param> study_params() { return param_table(); }
+
+std::string param_text(const Param& param, const Study& study) { return std::visit(TextOf{study}, param.value); }
+
+void validate_param(const Param& param, const Study& s) {
+  const std::string path = param.path();
+  if (const auto* p = std::get_if<NumberParam>(&param.value)) require_in_range(path, p->cref(s), p->range);
+  if (const auto* p = std::get_if<IntegerParam>(&param.value)) {
+    const long v = p->cref(s);
+    if (v < p->lo || v > p->hi) {
+      throw InvalidInput(path + ": " + std::to_string(v) + " is outside [" + std::to_string(p->lo) + ", " +
+                         std::to_string(p->hi) + "]");
+    }
+  }
+  if (const auto* p = std::get_if<TextParam>(&param.value); p != nullptr && p->problem != nullptr) {
+    const std::string problem = p->problem(p->cref(s));
+    if (!problem.empty()) throw InvalidInput(path + ": " + problem);
+  }
+}
+
 // ---- TOML reading -------------------------------------------------------------------------------------
 
 namespace {
@@ -202,7 +461,9 @@ class TableReader {
     if (node == nullptr) return fallback;
     std::optional<double> v = node->value<double>();
     if (!node->is_number() || !v) fail(key, "must be a number");
-    require_in_range(where(key), *v, lo, hi);
+    if (!(*v >= lo && *v <= hi)) {
+      fail(key, format_value(*v) + " is outside [" + format_value(lo) + ", " + format_value(hi) + "]");
+    }
     return *v;
   }
   long integer(const std::string& key, long fallback, long lo, long hi) {
@@ -263,6 +524,7 @@ class TableReader {
     throw InvalidInput(source_ + ": " + where(key) + ": " + what);
   }
   [[nodiscard]] std::string where(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+  [[nodiscard]] const std::string& source() const { return source_; }
 
  private:
   const toml::node* get(const std::string& key) {
@@ -294,6 +556,111 @@ Distribution read_distribution(TableReader& parent, const std::string& key, cons
   return d;
 }
 
+std::string names_text(std::span<const std::string_view> names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) text += (i ? ", " : "") + std::string(names[i]);
+  return text;
+}
+
+struct ReadState {
+  bool seeds_given = false;
+};
+
+void read_structured(TableReader& t, Structured which, const std::string& key, Study& s, ReadState& state) {
+  switch (which) {
+    case Structured::layout_seeds:
+      if (const toml::array* seeds = t.array(key)) {
+        state.seeds_given = true;
+        s.layout_seeds.clear();
+        for (const auto& v : *seeds) {
+          if (!v.is_integer() || v.value<long>().value() < 0) t.fail(key, "must be a list of non-negative integers");
+          s.layout_seeds.push_back(static_cast<std::uint64_t>(v.value<long>().value()));
+        }
+      }
+      return;
+    case Structured::strategies:
+      if (const toml::array* names = t.array(key)) {
+        s.strategies.clear();
+        for (const auto& v : *names) {
+          const auto name = v.value<std::string>();
+          const auto strategy = name ? strategy_from_string(*name) : std::nullopt;
+          if (!strategy) {
+            t.fail(key, "'" + name.value_or("?") +
+                            "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
+          }
+          s.strategies.push_back(*strategy);
+        }
+      }
+      return;
+    case Structured::latin_square:
+      if (const toml::array* rows = t.array(key)) {
+        s.latin_square.clear();
+        for (const auto& row : *rows) {
+          if (!row.is_array()) t.fail(key, "must be a list of lists of strategy indices");
+          std::vector<int> order;
+          for (const auto& v : *row.as_array()) {
+            if (!v.is_integer()) t.fail(key, "must be a list of lists of strategy indices");
+            order.push_back(static_cast<int>(v.value<long>().value()));
+          }
+          s.latin_square.push_back(order);
+        }
+      } else if (s.strategies.size() != 3) {  // default: the cyclic Latin square of the strategies
+        s.latin_square.clear();
+        const auto k = static_cast<int>(s.strategies.size());
+        for (int r = 0; r < k; ++r) {
+          std::vector<int> order;
+          for (int c = 0; c < k; ++c) order.push_back((r + c) % k);
+          s.latin_square.push_back(order);
+        }
+      }
+      return;
+    case Structured::health_weight:
+      s.population.health_weight = read_distribution(t, key, s.population.health_weight);
+      return;
+    case Structured::population_kappa: s.population.kappa = read_distribution(t, key, s.population.kappa); return;
+    case Structured::muir_items: s.testbed.muir_items = t.strings(key, s.testbed.muir_items); return;
+    case Structured::reliance_items: s.testbed.reliance_items = t.strings(key, s.testbed.reliance_items); return;
+    case Structured::comprehension:
+      if (const toml::array* questions = t.array(key)) {
+        s.testbed.comprehension.clear();
+        for (std::size_t i = 0; i < questions->size(); ++i) {
+          const toml::node& node = *questions->get(i);
+          if (!node.is_table()) t.fail(key, "must be a list of tables ([[testbed.comprehension]])");
+          TableReader q(node.as_table(), t.where(key) + "[" + std::to_string(i + 1) + "]", t.source());
+          ComprehensionQuestion question;
+          question.id = q.string("id", "");
+          question.question = q.string("question", "");
+          question.options = q.strings("options", {});
+          question.answer = q.string("answer", "");
+          q.finish();
+          s.testbed.comprehension.push_back(std::move(question));
+        }
+      }
+      return;
+  }
+}
+
+struct ReadOne {
+  TableReader& t;
+  const std::string& key;
+  Study& s;
+  ReadState& state;
+  void operator()(const NumberParam& p) const { p.ref(s) = t.number(key, p.cref(s), p.range.lo, p.range.hi); }
+  void operator()(const IntegerParam& p) const { p.ref(s) = static_cast<int>(t.integer(key, p.cref(s), p.lo, p.hi)); }
+  void operator()(const TextParam& p) const { p.ref(s) = t.string(key, p.cref(s)); }
+  void operator()(const FlagParam& p) const { p.ref(s) = t.boolean(key, p.cref(s)); }
+  void operator()(const ChoiceParam& p) const {
+    const std::string name = t.string(key, p.get(s));
+    if (!p.set(s, name)) t.fail(key, "'" + name + "' is not one of " + names_text(p.names));
+  }
+  void operator()(Structured which) const { read_structured(t, which, key, s, state); }
+};
+
+void read_param(TableReader& reader, const Param& param, Study& study, ReadState& read_state) {
+  const std::string key(param.key);
+  std::visit(ReadOne{reader, key, study, read_state}, param.value);
+}
+
 }  // namespace
 
 Study parse_study(const std::string& toml_text, const std::string& source) {
@@ -308,145 +675,19 @@ Study parse_study(const std::string& toml_text, const std::string& source) {
   // A study file starts from a preset (`base = "exp1"` or "exp2", default exp2) and overrides keys.
   TableReader top(&root, "", source);
   Study s = preset(top.string("base", "exp2"));
-  s.name = top.string("name", s.name);
-  s.description = top.string("description", s.description);
-  s.sites = static_cast<int>(top.integer("sites", s.sites, 1, 10000));
-
-  TableReader model = top.table("model");
-  s.model.kappa = model.number("kappa", s.model.kappa, 0.0, 1e6);
-  s.model.gamma = model.number("gamma", s.model.gamma, 0.0, 1.0);
-  s.model.grid_step = model.number("grid_step", s.model.grid_step, 1e-4, 1.0);
-  s.costs.health_cost = model.number("health_cost", s.costs.health_cost, 0.0, 1e6);
-  s.costs.time_cost = model.number("time_cost", s.costs.time_cost, 0.0, 1e6);
-  const std::string behaviour = model.string("behaviour", std::string(to_string(s.model.behaviour)));
-  if (auto b = behaviour_model_from_string(behaviour)) s.model.behaviour = *b;
-  else model.fail("behaviour", "'" + behaviour + "' is not one of brd, reverse-psychology, disuse");
-  const std::string irl = model.string("irl_trust", std::string(to_string(s.model.irl_trust)));
-  if (irl == "last-report") s.model.irl_trust = IrlTrust::last_report;
-  else if (irl == "estimate") s.model.irl_trust = IrlTrust::estimate;
-  else model.fail("irl_trust", "'" + irl + "' is not 'last-report' or 'estimate'");
-  const std::string estimation = model.string("trust_estimation", "mle");
-  if (estimation == "mle") s.model.trust.estimation = TrustEstimation::maximum_likelihood;
-  else if (estimation == "map") s.model.trust.estimation = TrustEstimation::maximum_a_posteriori;
-  else model.fail("trust_estimation", "'" + estimation + "' is not 'mle' or 'map'");
-  s.trust_prior = model.string("trust_prior", s.trust_prior);
-  auto& tf = s.model.trust;
-  tf.bounds.shape_lo = model.number("shape_lower", tf.bounds.shape_lo, 1e-6, 1e6);
-  tf.bounds.shape_hi = model.number("shape_upper", tf.bounds.shape_hi, 1e-6, 1e6);
-  tf.bounds.rate_lo = model.number("rate_lower", tf.bounds.rate_lo, 1e-6, 1e6);
-  tf.bounds.rate_hi = model.number("rate_upper", tf.bounds.rate_hi, 1e-6, 1e6);
-  tf.report_floor = model.number("report_floor", tf.report_floor, 1e-9, 0.5);
-  tf.report_ceiling = model.number("report_ceiling", tf.report_ceiling, 0.5, 1.0 - 1e-9);
-  tf.initial_v_s = model.number("initial_v_s", tf.initial_v_s, 1e-6, 1e6);
-  tf.initial_v_f = model.number("initial_v_f", tf.initial_v_f, 1e-6, 1e6);
-  tf.gradient_tolerance = model.number("gradient_tolerance", tf.gradient_tolerance, 1e-14, 1.0);
-  model.finish();
-
-  TableReader world = top.table("world");
-  s.costs.health_loss = world.number("health_loss", s.costs.health_loss, 0.0, 1e6);
-  s.costs.start_health = world.number("start_health", s.costs.start_health, 1e-9, 1e9);
-  s.costs.search_time_s = world.number("search_time_s", s.costs.search_time_s, 0.0, 1e6);
-  s.costs.deploy_time_s = world.number("deploy_time_s", s.costs.deploy_time_s, 0.0, 1e6);
-  s.costs.time_budget_s = world.number("time_budget_s", s.costs.time_budget_s, 1e-9, 1e9);
-  world.finish();
-
-  TableReader layout = top.table("layout");
-  s.layout.threat_fraction = layout.number("threat_fraction", s.layout.threat_fraction, 0.0, 1.0);
-  s.layout.prior_threat = layout.number("prior_threat", s.layout.prior_threat, 0.0, 1.0);
-  s.layout.scan_a = layout.number("scan_a", s.layout.scan_a, 1e-3, 1e6);
-  s.layout.scan_b = layout.number("scan_b", s.layout.scan_b, 1e-3, 1e6);
-  const toml::array* seeds = layout.array("seeds");
-  if (seeds != nullptr) {
-    s.layout_seeds.clear();
-    for (const auto& v : *seeds) {
-      if (!v.is_integer() || v.value<long>().value() < 0) layout.fail("seeds", "must be a list of non-negative integers");
-      s.layout_seeds.push_back(static_cast<std::uint64_t>(v.value<long>().value()));
+  ReadState state;
+  for (const Section& section : study_sections()) {
+    TableReader table = section.name.empty() ? TableReader(nullptr, "", source) : top.table(std::string(section.name));
+    TableReader& reader = section.name.empty() ? top : table;
+    for (const Param& param : study_params()) {
+      if (param.section == section.name) read_param(reader, param, s, state);
     }
+    if (!section.name.empty()) table.finish();
   }
-  layout.finish();
-
-  TableReader robot = top.table("robot");
-  s.prior = robot.string("prior", s.prior);
-  if (const toml::array* names = robot.array("strategies")) {
-    s.strategies.clear();
-    for (const auto& v : *names) {
-      const auto name = v.value<std::string>();
-      const auto strategy = name ? strategy_from_string(*name) : std::nullopt;
-      if (!strategy) {
-        robot.fail("strategies", "'" + name.value_or("?") +
-                                     "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
-      }
-      s.strategies.push_back(*strategy);
-    }
-  }
-  robot.finish();
-
-  TableReader design = top.table("design");
-  if (const toml::array* rows = design.array("latin_square")) {
-    s.latin_square.clear();
-    for (const auto& row : *rows) {
-      if (!row.is_array()) design.fail("latin_square", "must be a list of lists of strategy indices");
-      std::vector<int> order;
-      for (const auto& v : *row.as_array()) {
-        if (!v.is_integer()) design.fail("latin_square", "must be a list of lists of strategy indices");
-        order.push_back(static_cast<int>(v.value<long>().value()));
-      }
-      s.latin_square.push_back(order);
-    }
-  } else if (s.strategies.size() != 3) {  // default: the cyclic Latin square of the strategies
-    s.latin_square.clear();
-    const auto k = static_cast<int>(s.strategies.size());
-    for (int r = 0; r < k; ++r) {
-      std::vector<int> order;
-      for (int c = 0; c < k; ++c) order.push_back((r + c) % k);
-      s.latin_square.push_back(order);
-    }
-  }
-  design.finish();
-  if (seeds == nullptr) {  // default: layout seeds 101, 102, … one per mission position
+  if (!state.seeds_given) {  // default: layout seeds 101, 102, … one per mission position
     s.layout_seeds.clear();
     for (std::size_t i = 0; i < s.strategies.size(); ++i) s.layout_seeds.push_back(101 + i);
   }
-
-  TableReader pop = top.table("population");
-  s.population.trust_params = pop.string("trust_params", s.population.trust_params);
-  s.population.out_of_bounds = pop.string("out_of_bounds", s.population.out_of_bounds);
-  s.population.health_weight = read_distribution(pop, "health_weight", s.population.health_weight);
-  s.population.kappa = read_distribution(pop, "kappa", s.population.kappa);
-  const std::string pb = pop.string("behaviour", std::string(to_string(s.population.behaviour)));
-  if (auto b = behaviour_model_from_string(pb)) s.population.behaviour = *b;
-  else pop.fail("behaviour", "'" + pb + "' is not one of brd, reverse-psychology, disuse");
-  s.population.preference_noise_sd = pop.number("preference_noise_sd", s.population.preference_noise_sd, 0.0, 1.0);
-  s.population.slider_step = pop.number("slider_step", s.population.slider_step, 1e-6, 1.0);
-  pop.finish();
-
-  TableReader testbed = top.table("testbed");
-  Testbed& tb = s.testbed;
-  tb.completion_url = testbed.string("completion_url", tb.completion_url);
-  tb.consent_text = testbed.string("consent_text", tb.consent_text);
-  tb.instructions_text = testbed.string("instructions_text", tb.instructions_text);
-  tb.debrief_text = testbed.string("debrief_text", tb.debrief_text);
-  tb.muir_items = testbed.strings("muir_items", tb.muir_items);
-  tb.reliance_items = testbed.strings("reliance_items", tb.reliance_items);
-  tb.pilot = testbed.boolean("pilot", tb.pilot);
-  tb.max_participants = static_cast<int>(testbed.integer("max_participants", tb.max_participants, 1, 1000000));
-  tb.fast_answer_ms = static_cast<int>(testbed.integer("fast_answer_ms", tb.fast_answer_ms, 0, 600000));
-  if (const toml::array* questions = testbed.array("comprehension")) {
-    tb.comprehension.clear();
-    for (std::size_t i = 0; i < questions->size(); ++i) {
-      const toml::node& node = *questions->get(i);
-      if (!node.is_table()) testbed.fail("comprehension", "must be a list of tables ([[testbed.comprehension]])");
-      TableReader q(node.as_table(), testbed.where("comprehension") + "[" + std::to_string(i + 1) + "]", source);
-      ComprehensionQuestion question;
-      question.id = q.string("id", "");
-      question.question = q.string("question", "");
-      question.options = q.strings("options", {});
-      question.answer = q.string("answer", "");
-      q.finish();
-      tb.comprehension.push_back(std::move(question));
-    }
-  }
-  testbed.finish();
   top.finish();
 
   s.layout.sites = s.sites;
@@ -472,129 +713,34 @@ Study load_study(const std::string& spec) {
 
 // ---- TOML writing -------------------------------------------------------------------------------------
 
-namespace {
-
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c == '\r') out += "\\r";
-    else {
-      if (c == '"' || c == '\\') out += '\\';
-      out += c;
+std::string to_toml(const Study& s, bool operational) {
+  static const Study defaults;
+  std::string o = "# tava study file. Every key is optional: a missing key keeps the value of `base`.\n";
+  o += "base = " + quoted(s.prior == "informed" ? "exp1" : "exp2") + "\n";
+  for (const Section& section : study_sections()) {
+    if (!section.name.empty()) {
+      o += "\n[" + std::string(section.name) + "]";
+      if (!section.comment.empty()) {
+        o += std::string(26 - section.name.size(), ' ') + "# " + std::string(section.comment);
+      }
+      o += "\n";
+    }
+    for (const Param& param : study_params()) {
+      if (param.section != section.name) continue;
+      if (!operational && param.stored == Stored::never) continue;
+      const std::string value = param_text(param, s);
+      if (!operational && param.stored == Stored::unless_default && value == param_text(param, defaults)) continue;
+      const auto* structured = std::get_if<Structured>(&param.value);
+      if (structured != nullptr && *structured == Structured::comprehension && !s.testbed.comprehension.empty()) {
+        o += value;  // [[testbed.comprehension]] tables, after every other key of [testbed]
+        continue;
+      }
+      o += std::string(param.key) + " = " + value;
+      if (!param.comment.empty()) o += std::string(param.pad, ' ') + "# " + std::string(param.comment);
+      o += "\n";
     }
   }
-  return out + "\"";
-}
-
-std::string number(double v) { return format_value(v).find_first_of(".e") == std::string::npos && std::isfinite(v) ? format_value(v) + ".0" : format_value(v); }
-
-std::string distribution_toml(const Distribution& d) {
-  switch (d.kind) {
-    case Distribution::Kind::constant: return "{ distribution = \"constant\", value = " + number(d.a) + " }";
-    case Distribution::Kind::uniform:
-      return "{ distribution = \"uniform\", low = " + number(d.a) + ", high = " + number(d.b) + " }";
-    case Distribution::Kind::beta:
-      return "{ distribution = \"beta\", mean = " + number(d.a) + ", concentration = " + number(d.b) + " }";
-    case Distribution::Kind::gamma:
-      return "{ distribution = \"gamma\", mean = " + number(d.a) + ", sd = " + number(d.b) + " }";
-  }
-  return "";
-}
-
-}  // namespace
-
-std::string to_toml(const Study& s, bool operational) {
-  std::ostringstream o;
-  const auto& t = s.model.trust;
-  o << "# tava study file. Every key is optional: a missing key keeps the value of `base`.\n"
-    << "base = " << quoted(s.prior == "informed" ? "exp1" : "exp2") << "\n"
-    << "name = " << quoted(s.name) << "\n"
-    << "description = " << quoted(s.description) << "\n"
-    << "sites = " << s.sites << "                  # N, sites per mission\n\n"
-    << "[model]                     # the robot's model (docs: model.md)\n"
-    << "kappa = " << number(s.model.kappa) << "                 # rationality in the robot's behaviour model\n"
-    << "gamma = " << number(s.model.gamma) << "                 # MDP discount\n"
-    << "grid_step = " << number(s.model.grid_step) << "            # IRL grid over the health weight\n"
-    << "health_cost = " << number(s.costs.health_cost) << "         # H, model units\n"
-    << "time_cost = " << number(s.costs.time_cost) << "           # C, model units\n"
-    << "behaviour = " << quoted(std::string(to_string(s.model.behaviour)))
-    << "           # brd | reverse-psychology | disuse\n"
-    << "irl_trust = " << quoted(std::string(to_string(s.model.irl_trust))) << "   # last-report | estimate\n"
-    << "trust_estimation = " << quoted(std::string(to_string(t.estimation))) << "    # mle | map\n"
-    << "trust_prior = " << quoted(s.trust_prior) << " # prior over theta for map: fitted to the population\n"
-    << "shape_lower = " << number(t.bounds.shape_lo) << "          # bounds of alpha0, beta0\n"
-    << "shape_upper = " << number(t.bounds.shape_hi) << "\n"
-    << "rate_lower = " << number(t.bounds.rate_lo) << "           # bounds of v_s, v_f\n"
-    << "rate_upper = " << number(t.bounds.rate_hi) << "\n"
-    << "report_floor = " << number(t.report_floor) << "        # reports are clipped to [floor, ceiling]\n"
-    << "report_ceiling = " << number(t.report_ceiling) << "\n"
-    << "initial_v_s = " << number(t.initial_v_s) << "\n"
-    << "initial_v_f = " << number(t.initial_v_f) << "\n"
-    << "gradient_tolerance = " << number(t.gradient_tolerance) << "\n\n"
-    << "[world]                     # what the participant experiences\n"
-    << "health_loss = " << number(s.costs.health_loss) << "          # points lost to an unprotected threat\n"
-    << "start_health = " << number(s.costs.start_health) << "\n"
-    << "search_time_s = " << number(s.costs.search_time_s) << "\n"
-    << "deploy_time_s = " << number(s.costs.deploy_time_s) << "        # extra time of the armored robot\n"
-    << "time_budget_s = " << number(s.costs.time_budget_s) << "      # for the performance score\n\n"
-    << "[layout]\n"
-    << "threat_fraction = " << number(s.layout.threat_fraction) << "    # exactly round(fraction * N) threats\n"
-    << "prior_threat = " << number(s.layout.prior_threat) << "       # the robot's prior threat level at every site\n"
-    << "scan_a = " << number(s.layout.scan_a) << "                # after-scan ~ Beta(a, b), mirrored at threats\n"
-    << "scan_b = " << number(s.layout.scan_b) << "\n"
-    << "seeds = [";
-  for (std::size_t i = 0; i < s.layout_seeds.size(); ++i) o << (i ? ", " : "") << s.layout_seeds[i];
-  o << "]       # one layout per mission position, the same for every participant\n\n"
-    << "[robot]\n"
-    << "prior = " << quoted(s.prior) << "          # uniform | informed | a prior file (JSON)\n"
-    << "strategies = [";
-  for (std::size_t i = 0; i < s.strategies.size(); ++i) o << (i ? ", " : "") << quoted(std::string(to_string(s.strategies[i])));
-  o << "]\n\n[design]\nlatin_square = [";
-  for (std::size_t r = 0; r < s.latin_square.size(); ++r) {
-    o << (r ? ", " : "") << "[";
-    for (std::size_t c = 0; c < s.latin_square[r].size(); ++c) o << (c ? ", " : "") << s.latin_square[r][c];
-    o << "]";
-  }
-  o << "]   # rows: strategy orders; participant i gets row i mod rows\n\n"
-    << "[population]                # simulated participants only\n"
-    << "trust_params = " << quoted(s.population.trust_params) << "   # bhat2022 (45 fitted participants) or a JSON file\n"
-    << "out_of_bounds = " << quoted(s.population.out_of_bounds) << "     # clamp | reject members outside the bounds\n"
-    << "health_weight = " << distribution_toml(s.population.health_weight) << "\n"
-    << "kappa = " << distribution_toml(s.population.kappa) << "\n"
-    << "behaviour = " << quoted(std::string(to_string(s.population.behaviour))) << "\n"
-    << "preference_noise_sd = " << number(s.population.preference_noise_sd) << "\n"
-    << "slider_step = " << number(s.population.slider_step) << "\n";
-  const Testbed& tb = s.testbed;
-  const auto list = [&](const std::vector<std::string>& items) {
-    std::string text = "[\n";
-    for (const auto& item : items) text += "  " + quoted(item) + ",\n";
-    return text + "]";
-  };
-  o << "\n[testbed]                   # the browser testbed and the experiment server (tava serve)\n"
-    << "completion_url = " << quoted(tb.completion_url) << "   # recruitment redirect after the last save; empty: none\n"
-    << "pilot = " << (tb.pilot ? "true" : "false") << "               # every participant is a pilot (kept apart)\n";
-  if (operational) {
-    o << "max_participants = " << tb.max_participants
-      << "     # enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)\n"
-      << "fast_answer_ms = " << tb.fast_answer_ms
-      << "        # flag_fast: median gap between stored answers below it (ms; 0: off)\n";
-  }
-  o
-    << "consent_text = " << quoted(tb.consent_text) << "\n"
-    << "instructions_text = " << quoted(tb.instructions_text) << "\n"
-    << "debrief_text = " << quoted(tb.debrief_text) << "\n"
-    << "muir_items = " << list(tb.muir_items) << "   # exactly " << kMuirItems << ", sliders 0..100\n"
-    << "reliance_items = " << list(tb.reliance_items) << "   # exactly " << kRelianceItems << ", Likert 1..7\n";
-  if (tb.comprehension.empty()) o << "comprehension = []\n";
-  for (const auto& q : tb.comprehension) {
-    o << "\n[[testbed.comprehension]]   # answered correctly before the first mission\n"
-      << "id = " << quoted(q.id) << "\nquestion = " << quoted(q.question) << "\noptions = [";
-    for (std::size_t i = 0; i < q.options.size(); ++i) o << (i ? ", " : "") << quoted(q.options[i]);
-    o << "]\nanswer = " << quoted(q.answer) << "\n";
-  }
-  return o.str();
+  return o;
 }
 
 // ---- trust population ---------------------------------------------------------------------------------

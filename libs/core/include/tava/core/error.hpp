@@ -49,10 +49,18 @@ class IoError : public Error {
   explicit IoError(const std::string& message) : Error(message, ExitCode::io) {}
 };
 
+// An accepted closed range [lo, hi] of a parameter.
+struct Range {
+  double lo, hi;
+};
+
 // Formats a number for error messages: shortest round-trip form, "nan"/"inf" spelled out.
 std::string format_value(double value);
 
 // Throws InvalidInput "<what>: <value> is outside [lo, hi]" unless lo <= value <= hi (NaN fails).
 void require_in_range(const std::string& what, double value, double lo, double hi);
+inline void require_in_range(const std::string& what, double value, Range range) {
+  require_in_range(what, value, range.lo, range.hi);
+}
 
 }  // namespace tava

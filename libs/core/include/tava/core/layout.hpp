@@ -4,7 +4,16 @@
 #include <cstdint>
 #include <vector>
 
+#include "tava/core/error.hpp"
+
 namespace tava {
+
+// The accepted ranges of LayoutOptions (the one source for validate() and the study file's [layout] keys).
+namespace layout_range {
+inline constexpr Range threat_fraction{0.0, 1.0};
+inline constexpr Range prior_threat{0.0, 1.0};
+inline constexpr Range scan{1e-3, 1e6};  // the after-scan Beta's a and b
+}  // namespace layout_range
 
 struct LayoutOptions {
   int sites = 40;                  // N ≥ 1

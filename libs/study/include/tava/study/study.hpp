@@ -62,7 +62,7 @@ struct Testbed {
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
   Testbed();           // the default texts and items
-  void validate() const;  // throws InvalidInput naming the key
+  void validate() const;  // the item lists and questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
 
 struct Study {
