@@ -408,7 +408,7 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
     const std::string cbase = "/api/agent/sessions/" + created["agent_id"].get<std::string>();
     const std::string ctoken = created["token"];
     EXPECT_EQ(c.post(cbase + "/recommend", ctoken, {{"site", 1}, {"after_scan", 0.3}}).json, first);
-    c.post(cbase + "/outcome", ctoken, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}});
+    EXPECT_EQ(c.post(cbase + "/outcome", ctoken, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}}).status, 200);
     EXPECT_EQ(c.post(cbase + "/recommend", ctoken, {{"site", 2}, {"after_scan", 0.6}}).json, second);
   }
 }

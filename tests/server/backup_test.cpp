@@ -56,7 +56,9 @@ TEST(Backup, TakenDuringALoadHoldsEveryAnswerStoredBeforeItStarted) {
       const auto it = rows.find({std::get<1>(key), std::get<2>(key)});
       ASSERT_NE(it, rows.end()) << p.id << " mission " << std::get<1>(key) << " site " << std::get<2>(key);
       EXPECT_EQ(it->second.action, value.first);
-      if (value.second) EXPECT_EQ(it->second.trust_report, value.second);
+      if (value.second) {
+        EXPECT_EQ(it->second.trust_report, value.second);
+      }
       ++found;
     }
   }

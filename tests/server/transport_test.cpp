@@ -542,7 +542,9 @@ TEST(Transport, ServesHttpsWithHstsAndRefusesABadKey) {
   EXPECT_EQ(raw_status(plain.response(std::chrono::milliseconds(2000))), 0);
 
   auto store = tava::store::open_store(TempDir().db());
-  tava::server::Service service(short_study(), *store, {.admin_token = kAdmin});
+  tava::server::ServiceOptions options;
+  options.admin_token = kAdmin;
+  tava::server::Service service(short_study(), *store, options);
   const auto construct = [&](const std::string& cert, const std::string& key) -> std::string {
     try {
       tava::server::HttpServer bad(service, {.port = 0, .tls_cert = cert, .tls_key = key});
