@@ -80,7 +80,9 @@ TEST(Security, TokensAre128RandomBitsAndDistinct) {
   EXPECT_GE(tava::server::random_token().size(), 32u);
 }
 
-TEST(Security, TokenComparisonIsTimingSafeAndExact) {
+// What tokens_equal decides (its constant time is by construction: every byte of the longer string is read;
+// timing is not measured here, it would be flaky on a shared machine).
+TEST(Security, TokenComparisonIsExactForPrefixesExtensionsCaseAndNulBytes) {
   using tava::server::tokens_equal;
   const std::string t = "4d3dd50236723186a6cfce09175c7ef3";
   EXPECT_TRUE(tokens_equal(t, t));
