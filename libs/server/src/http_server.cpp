@@ -263,16 +263,18 @@ class AccessLog {
   std::chrono::system_clock::time_point flushed_{};
 };
 
-// The number of file descriptors this process may open, raised to the hard limit once.
-std::size_t descriptor_limit() {
+// The connections the open-file limit allows (raised to its hard limit), keeping 64 descriptors for the
+// database, the web files and the listening socket.
+std::size_t connection_limit() {
   rlimit limit{};
-  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return 1024;
+  if (getrlimit(RLIMIT_NOFILE, &limit) != 0) return 1024 - 64;
   if (limit.rlim_cur < limit.rlim_max) {
     limit.rlim_cur = limit.rlim_max;
     setrlimit(RLIMIT_NOFILE, &limit);
     getrlimit(RLIMIT_NOFILE, &limit);
   }
-  return limit.rlim_cur == RLIM_INFINITY ? std::size_t{1} << 20 : static_cast<std::size_t>(limit.rlim_cur);
+  const std::size_t fds = limit.rlim_cur == RLIM_INFINITY ? std::size_t{1} << 20 : static_cast<std::size_t>(limit.rlim_cur);
+  return fds > 128 ? fds - 64 : 64;
 }
 
 }  // namespace
@@ -282,9 +284,7 @@ struct HttpServer::Impl {
       : service(s),
         options(std::move(o)),
         api(s, ApiLimits{options.max_json_depth}),
-        // Keep 64 descriptors for the database, the web files and the listening socket.
-        limits(std::min(options.max_connections, descriptor_limit() > 128 ? descriptor_limit() - 64 : 64),
-               options.max_connections_per_client),
+        limits(std::min(options.max_connections, connection_limit()), options.max_connections_per_client),
         access_log(options.access_log),
         ioc(io_thread_count()),
         acceptor(ioc),

@@ -1106,16 +1106,21 @@ Json Service::admin_create_agent_key(const std::string& token, const CredentialI
 
 Json Service::admin_revoke_agent_key(const std::string& token, const std::string& id) {
   require_admin(token);
+  Json j = revoke_credential("agent_key", id, "agent key");
+  j["active"] = false;
+  return j;
+}
+
+// Revokes the study's credential `id` of `kind`; the credential as stored afterwards. 404 when there is none.
+Json Service::revoke_credential(const std::string& kind, const std::string& id, const std::string& what) {
   const auto find = [&]() -> std::optional<store::CredentialRecord> {
-    for (auto& c : store_.credentials(study_.name, "agent_key")) {
+    for (auto& c : store_.credentials(study_.name, kind)) {
       if (c.id == id) return std::move(c);
     }
     return std::nullopt;
   };
-  if (!find() || !store_.revoke_credential(study_.name, id)) throw ServiceError(Problem::not_found, "agent key '" + id + "': unknown");
-  Json j = credential_json(*find());
-  j["active"] = false;
-  return j;
+  if (!find() || !store_.revoke_credential(study_.name, id)) throw ServiceError(Problem::not_found, what + " '" + id + "': unknown");
+  return credential_json(*find());
 }
 
 Json Service::admin_pilot_links(const std::string& token) {
@@ -1136,14 +1141,7 @@ Json Service::admin_create_pilot_link(const std::string& token, const Credential
 
 Json Service::admin_revoke_pilot_link(const std::string& token, const std::string& id) {
   require_admin(token);
-  const auto find = [&]() -> std::optional<store::CredentialRecord> {
-    for (auto& c : store_.credentials(study_.name, "pilot_link")) {
-      if (c.id == id) return std::move(c);
-    }
-    return std::nullopt;
-  };
-  if (!find() || !store_.revoke_credential(study_.name, id)) throw ServiceError(Problem::not_found, "pilot link '" + id + "': unknown");
-  return credential_json(*find());
+  return revoke_credential("pilot_link", id, "pilot link");
 }
 
 std::string Service::pilot_link_of(const std::string& code) {

@@ -260,6 +260,7 @@ class Service {
   std::string participants_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)
   std::map<std::string, double> answer_gaps();
+  Json revoke_credential(const std::string& kind, const std::string& id, const std::string& what);
   Json credential_json(const store::CredentialRecord& c) const;
   Json create_credential(const std::string& kind, const CredentialInput& input, std::string& secret);
   std::optional<store::CredentialRecord> find_credential(const std::string& kind, const std::string& secret);
