@@ -82,8 +82,8 @@ ModelConfig ModelOptions::config() const {
 
 Scenario ModelOptions::scenario() const {
   SearchThreatCosts costs;
-  costs.health_cost = parse_number("--health-cost", health_cost, 0.0, 1e6);
-  costs.time_cost = parse_number("--time-cost", time_cost, 0.0, 1e6);
+  costs.health_cost = parse_number("--health-cost", health_cost, cost_range::model_cost.lo, cost_range::model_cost.hi);
+  costs.time_cost = parse_number("--time-cost", time_cost, cost_range::model_cost.lo, cost_range::model_cost.hi);
   return search_and_threat(costs);
 }
 

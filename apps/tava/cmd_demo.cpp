@@ -28,7 +28,7 @@ void add_demo_command(CLI::App& app) {
     const auto seed = static_cast<std::uint64_t>(parse_integer("--seed", opt->seed, 0, 9007199254740991L));
     const double w = parse_number("--health-weight", opt->weight, 0.0, 1.0);
     LayoutOptions layout_options;
-    layout_options.sites = static_cast<int>(parse_integer("--sites", opt->sites, 1, 1000));
+    layout_options.sites = static_cast<int>(parse_integer("--sites", opt->sites, 1, layout_range::kMaxSites));
     auto scenario = std::make_shared<const Scenario>(search_and_threat());
     auto grid = std::make_shared<const WeightGrid>(2, ModelConfig{}.grid_step);
     auto prior = std::make_shared<const WeightBelief>(study::make_prior(opt->prior, *scenario, grid));

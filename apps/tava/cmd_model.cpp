@@ -6,6 +6,7 @@
 #include "cli.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/irl.hpp"
+#include "tava/core/layout.hpp"
 #include "tava/core/mdp.hpp"
 #include "tava/core/trust.hpp"
 #include "tava/study/prior_file.hpp"
@@ -61,7 +62,7 @@ void add_solve_command(CLI::App& app) {
   opt->model.add_to(*cmd, true);
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
-    const auto k = parse_integer("--sites-left", opt->sites_left, 1, 10000);
+    const auto k = parse_integer("--sites-left", opt->sites_left, 1, layout_range::kMaxSites);
     const double s = parse_number("--after-scan", opt->after_scan, 0.0, 1.0);
     const double d = parse_number("--prior-threat", opt->prior_threat, 0.0, 1.0);
     const double wr = parse_number("--robot-health-weight", opt->robot_weight, 0.0, 1.0);

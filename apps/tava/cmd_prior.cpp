@@ -4,6 +4,7 @@
 #include <map>
 
 #include "cli.hpp"
+#include "tava/core/config.hpp"
 #include "tava/core/error.hpp"
 #include "tava/stats/csv.hpp"
 #include "tava/study/files.hpp"
@@ -123,7 +124,7 @@ void add_prior_command(CLI::App& app) {
   show_cmd->add_option("--out", show->out, "file to write (- for standard output)")->capture_default_str();
   show_cmd->callback([show] {
     const Scenario scenario = search_and_threat();
-    auto grid = std::make_shared<const WeightGrid>(2, parse_number("--step", show->step, 1e-4, 1.0));
+    auto grid = std::make_shared<const WeightGrid>(2, parse_number("--step", show->step, model_range::grid_step.lo, model_range::grid_step.hi));
     const WeightBelief belief = study::make_prior(show->name, scenario, grid);
     const std::string description =
         show->name == "informed"

@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
+#include "tava/core/layout.hpp"
 #include "tava/server/http_server.hpp"
 #include "tava/server/service.hpp"
 #include "tava/store/open_store.hpp"
@@ -163,7 +164,7 @@ void add_serve_command(CLI::App& app) {
     }
     options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
     if (!opt->agent_max_sites.empty()) {
-      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, 10000));
+      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, layout_range::kMaxSites));
     }
     options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
     options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));

@@ -439,6 +439,43 @@ TEST(Summary, OfASimulatedMission) {
   EXPECT_NEAR(run.preference_health, 0.8, 1e-12);  // no slider noise by default
 }
 
+TEST(Summary, HealthIsFlooredAtZeroTimeIsNot) {
+  // model.md §7: 23 threats met alone at 5 points each would be −15 of 100; health stops at 0, the time
+  // used is not capped, and the model's own costs are untouched (the records' Q-values are the same).
+  SearchThreatCosts costs;
+  costs.time_budget_s = 600;  // 40 sites alone take 800 s: over the budget
+  auto floored = std::make_shared<const Scenario>(search_and_threat(costs));
+  EXPECT_TRUE(floored->objectives()[0].floored);
+  EXPECT_FALSE(floored->objectives()[1].floored);
+  auto config = make_config(Strategy::non_learner, 40, floored);
+  Session s(config, 0.5);
+  std::vector<SiteRecord> records;
+  for (int i = 0; i < 40; ++i) {
+    s.prompt(0.9);
+    records.push_back(s.submit({0, i < 23 ? 1 : 0, 0.5}));
+    const double expected_lost = std::min(5.0 * std::min(i + 1, 23), 100.0);
+    ASSERT_EQ(records.back().world_spent[0], expected_lost) << "site " << i + 1;
+    ASSERT_EQ(records.back().world_spent[1], 20.0 * (i + 1)) << "site " << i + 1;
+  }
+  EXPECT_EQ(records[19].world_spent[0], 100.0);  // the 20th threat takes the last 5 points
+  const MissionSummary m = summarize(*floored, records, Weights{0.5, 0.5});
+  EXPECT_EQ(m.world_spent, (std::vector<double>{100.0, 800.0}));
+  // 0.5·0 (health, not −15) + 0.5·(100 − 100·800/600)
+  EXPECT_NEAR(m.performance, 0.5 * 0.0 + 0.5 * (100.0 - 100.0 * 800.0 / 600.0), 1e-12);
+  // An objective that is not floored is summed as it is.
+  Scenario plain = search_and_threat(costs);
+  std::vector<Objective> objectives = plain.objectives();
+  objectives[0].floored = false;
+  auto unfloored = std::make_shared<const Scenario>(Scenario("s", plain.actions(), objectives));
+  Session u(make_config(Strategy::non_learner, 40, unfloored), 0.5);
+  SiteRecord last;
+  for (int i = 0; i < 40; ++i) {
+    u.prompt(0.9);
+    last = u.submit({0, i < 23 ? 1 : 0, 0.5});
+  }
+  EXPECT_EQ(last.world_spent[0], 115.0);
+}
+
 TEST(SessionThreeByThree, EndToEnd) {
   auto scenario = std::make_shared<const Scenario>(test::three_by_three());
   for (Strategy s : {Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner}) {

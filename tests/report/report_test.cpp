@@ -4,6 +4,8 @@
 // --seed 1`), in memory; errors are bad input naming the file; the server's CSV texts give the same report.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -126,15 +128,61 @@ TEST(BuildReport, ErrorsAreBadInputNamingTheFile) {
     (void)report::build_report(report::tables_from_csv("participant,average_trust\np1,0.5\n", std::nullopt, std::nullopt));
   });
   EXPECT_NE(no_strategy.find("missions.csv: no column 'strategy'"), std::string::npos) << no_strategy;
-  const std::string one = message([] {
-    (void)report::build_report(report::tables_from_csv(
-        "participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n", std::nullopt, std::nullopt));
+  const std::string empty = message([] {
+    (void)report::build_report(report::tables_from_csv("participant,strategy,average_trust\n", std::nullopt, std::nullopt));
   });
-  EXPECT_NE(one.find("needs at least 2"), std::string::npos) << one;
+  EXPECT_NE(empty.find("missions.csv: no finished missions yet"), std::string::npos) << empty;
   const std::string questionnaire = message([] {
     (void)report::build_report(report::tables_from_csv("participant,strategy\n", std::nullopt, "item,response\n"));
   });
   EXPECT_NE(questionnaire.find("questionnaires.csv: no column 'instrument'"), std::string::npos) << questionnaire;
+}
+
+// A pilot of one participant (or data of one strategy): descriptives per strategy, no ANOVA, and a note of
+// what the tests need; a second complete participant brings the ANOVA.
+TEST(Report, OneParticipantGivesDescriptivesAndSaysWhatTheTestsNeed) {
+  const std::string one_csv =
+      "participant,strategy,average_trust,agreements\n"
+      "p1,adaptive-learner,0.6,30\np1,non-learner,0.5,20\np1,non-adaptive-learner,0.25,\n";
+  const report::Report r = report::build_report(report::tables_from_csv(one_csv, std::nullopt, std::nullopt));
+  ASSERT_EQ(r.results.size(), 2u);
+  const auto& trust = r.results[0];
+  EXPECT_EQ(trust["measure"], "average_trust");
+  EXPECT_TRUE(trust["reported"].is_null());
+  ASSERT_EQ(trust["conditions"].size(), 3u);
+  EXPECT_EQ(trust["conditions"][0]["name"], "non-learner");  // Table 1's order, not the file's
+  EXPECT_EQ(trust["conditions"][0]["mean"], 0.5);
+  EXPECT_EQ(trust["conditions"][0]["n"], 1);
+  EXPECT_TRUE(trust["conditions"][0]["sd"].is_null());
+  EXPECT_EQ(trust["conditions"][2]["name"], "adaptive-learner");
+  EXPECT_EQ(trust["conditions"][2]["mean"], 0.6);
+  EXPECT_NE(trust["note"].get<std::string>().find("needs at least 2 participants with a value for every strategy; the data have 1"),
+            std::string::npos) << trust.dump();
+  // agreements has no value for one strategy: two strategies' descriptives
+  EXPECT_EQ(r.results[1]["conditions"].size(), 2u);
+  const std::string& table = r.file("table1.md");
+  EXPECT_NE(table.find("0.50 (n = 1)"), std::string::npos) << table;
+  EXPECT_NE(table.find("0.25 (n = 1)"), std::string::npos) << table;
+  EXPECT_EQ(table.find("F("), std::string::npos) << table;
+  EXPECT_NE(r.file("report.md").find("descriptives only: a repeated-measures ANOVA needs at least 2"), std::string::npos);
+  EXPECT_EQ(r.file("table1.csv").find("nan"), std::string::npos) << r.file("table1.csv");
+  EXPECT_NE(r.html().find("descriptives only"), std::string::npos);
+
+  // One strategy only: the reason is the number of strategies.
+  const report::Report single = report::build_report(report::tables_from_csv(
+      "participant,strategy,average_trust\np1,non-learner,0.5\np2,non-learner,0.7\n", std::nullopt, std::nullopt));
+  EXPECT_NEAR(single.results[0]["conditions"][0]["mean"].get<double>(), 0.6, 1e-15);
+  EXPECT_NEAR(single.results[0]["conditions"][0]["sd"].get<double>(), std::sqrt(0.02), 1e-15);
+  EXPECT_NE(single.results[0]["note"].get<std::string>().find("needs at least 2 strategies; the data have 1"),
+            std::string::npos);
+
+  // Two complete participants: the ANOVA (F is defined), no note.
+  const report::Report two = report::build_report(report::tables_from_csv(
+      "participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
+      "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
+      std::nullopt, std::nullopt));
+  EXPECT_FALSE(two.results[0]["reported"].is_null());
+  EXPECT_FALSE(two.results[0].contains("note"));
 }
 
 TEST(AnovaJson, UndefinedIsNullInfinityAString) {

@@ -464,7 +464,7 @@ TEST_P(ServerApi, ServesThePagesAndNothingOutsideTheWebFolder) {
 }
 
 // /api/admin/report is libs/report's page over the exports, built in memory (no temporary files, no CLI): the
-// same bytes as build_report on the downloaded CSVs; unavailable (422) while the data do not allow an ANOVA.
+// same bytes as build_report on the downloaded CSVs; descriptives only while the data do not allow an ANOVA.
 TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
   TempDir dir(GetParam());
   Server s(dir, short_study(), {.threads = 8}, /*stub_report=*/false);
@@ -477,11 +477,10 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
     }
   };
   participate();
-  const Reply one = s.get("/api/admin/report?token=" + kAdmin);
-  EXPECT_EQ(one.status, 422) << one.text;
-  EXPECT_EQ(one.json.value("code", ""), "unavailable");
-  EXPECT_NE(one.json.value("error", "").find("do not allow it"), std::string::npos) << one.text;
-  EXPECT_NE(one.json.value("error", "").find("needs at least 2"), std::string::npos) << one.text;
+  const Reply one = s.get("/api/admin/report?token=" + kAdmin);  // a pilot of one: descriptives, no ANOVA yet
+  EXPECT_EQ(one.status, 200) << one.text;
+  EXPECT_NE(one.text.find("descriptives only: a repeated-measures ANOVA needs at least 2 participants"),
+            std::string::npos) << one.text;
 
   participate();
   const Reply report = s.get("/api/admin/report?token=" + kAdmin);

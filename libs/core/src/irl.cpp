@@ -2,13 +2,14 @@
 
 #include <cmath>
 
+#include "tava/core/config.hpp"
 #include "tava/core/error.hpp"
 
 namespace tava {
 
 WeightGrid::WeightGrid(int num_objectives, double step) : m_(num_objectives), step_(step) {
   if (num_objectives < 1) throw InvalidInput("weight grid: needs at least 1 objective");
-  require_in_range("weight grid step", step, 1e-6, 1.0);
+  require_in_range("weight grid step", step, model_range::grid_step);
   const double divisions = 1.0 / step;
   const long k = std::lround(divisions);
   if (std::abs(divisions - static_cast<double>(k)) > 1e-9 * divisions) {

@@ -90,7 +90,7 @@ void Scenario::validate_action(const std::string& what, int action) const {
 Scenario search_and_threat(const SearchThreatCosts& c) {
   Objective health{"health", "points", c.start_health,
                    /*model*/ {{0.0, 0.0}, {c.health_cost, 0.0}},
-                   /*world*/ {{0.0, 0.0}, {c.health_loss, 0.0}}};
+                   /*world*/ {{0.0, 0.0}, {c.health_loss, 0.0}}, /*floored*/ true};
   const double alone = c.search_time_s, armored = c.search_time_s + c.deploy_time_s;
   Objective time{"time", "s", c.time_budget_s,
                  /*model*/ {{0.0, c.time_cost}, {0.0, c.time_cost}},

@@ -1,5 +1,6 @@
 #include "tava/core/session.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "tava/core/error.hpp"
@@ -122,7 +123,9 @@ SiteRecord Session::submit(const Response& response) {
   record.trust_estimate = current_trust_estimate();
 
   for (int k = 0; k < scenario_.num_objectives(); ++k) {
-    world_spent_[k] += scenario_.objectives()[k].world_cost[response.threat][response.action];
+    const Objective& o = scenario_.objectives()[k];
+    world_spent_[k] += o.world_cost[response.threat][response.action];
+    if (o.floored) world_spent_[k] = std::min(world_spent_[k], o.budget);
   }
   record.world_spent = world_spent_;
 

@@ -4,7 +4,9 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <stdexcept>
 
@@ -29,11 +31,26 @@ const std::vector<std::string>& strategy_order() {
   return order;
 }
 
+// `seen` in Table 1's order: the paper's strategies first, others as they appear.
+std::vector<std::string> ordered_strategies(const std::vector<std::string>& seen) {
+  std::vector<std::string> sorted;
+  for (const auto& s : strategy_order()) {
+    if (std::find(seen.begin(), seen.end(), s) != seen.end()) sorted.push_back(s);
+  }
+  for (const auto& s : seen) {
+    if (std::find(sorted.begin(), sorted.end(), s) == sorted.end()) sorted.push_back(s);
+  }
+  return sorted;
+}
+
+stats::Value finite_or_null(double v) { return std::isfinite(v) ? stats::Value(v) : std::nullopt; }
+
 struct MeasureResult {
   const study::Measure* measure;
-  stats::RmAnovaResult result;
+  stats::RmAnovaResult result;  // untested: only n_participants, k_levels and the conditions' descriptives
   std::vector<std::string> dropped;
   stats::ReportedTest test;  // GG corrected when Mauchly's test rejected sphericity
+  std::string untested;      // why there is no ANOVA (fewer than 2 participants or strategies); empty: tested
   [[nodiscard]] std::string label() const { return std::string(measure->label); }
   [[nodiscard]] std::string column() const { return std::string(measure->column); }
 };
@@ -60,10 +77,15 @@ std::string slug(const std::string& s) {
   return out.empty() ? "study" : out;
 }
 
-std::string mean_sd(const stats::ConditionSummary& c) { return stats::fixed(c.mean, 2) + " ± " + stats::fixed(c.sd, 2); }
+// "0.72 ± 0.14"; one value (SD undefined): "0.72 (n = 1)".
+std::string mean_sd(const stats::ConditionSummary& c) {
+  if (!std::isfinite(c.sd)) return stats::fixed(c.mean, 2) + " (n = " + std::to_string(c.n) + ")";
+  return stats::fixed(c.mean, 2) + " ± " + stats::fixed(c.sd, 2);
+}
 
 // "F(2, 46) = 14.16, p < .001, ηp² = .38" (with the GG note when sphericity was rejected).
 std::string results_sentence(const MeasureResult& m) {
+  if (!m.untested.empty()) return "descriptives only: " + m.untested;
   const auto& r = m.result;
   std::string s = stats::format_f_test(m.test.df1, m.test.df2, r.anova.F, m.test.p) + ", ηp² = " +
                   stats::no_leading_zero(r.anova.partial_eta_squared, 2);
@@ -98,6 +120,11 @@ stats::TextTable table1(const StudyReport& s) {
   for (const auto& m : s.measures) {
     std::vector<std::string> row = {m.label() + stats::significance_mark(m.test.p)};
     for (const auto& c : m.result.conditions) row.push_back(mean_sd(c));
+    if (!m.untested.empty()) {
+      row.resize(t.header.size(), "");
+      t.rows.push_back(row);
+      continue;
+    }
     row.push_back("F(" + stats::format_df(m.test.df1) + ", " + stats::format_df(m.test.df2) + ") = " +
                   stats::fixed(m.result.anova.F, 2) + (m.test.greenhouse_geisser ? " †" : ""));
     const std::string p = stats::format_p(m.test.p);
@@ -119,11 +146,12 @@ std::string figure_bar(const MeasureResult& m) {
   c.title = m.label();
   c.y_label = m.label();
   c.note = "mean ± 1 SE, n = " + std::to_string(m.result.n_participants) + "; " +
-           stats::format_f_test(m.test.df1, m.test.df2, m.result.anova.F, m.test.p);
+           (m.untested.empty() ? stats::format_f_test(m.test.df1, m.test.df2, m.result.anova.F, m.test.p)
+                               : std::string("no ANOVA yet"));
   for (const auto& cond : m.result.conditions) {
     c.categories.push_back(cond.name);
     c.values.push_back(cond.mean);
-    c.errors.push_back(cond.se);
+    c.errors.push_back(std::isfinite(cond.se) ? cond.se : 0.0);
   }
   const auto index = [&](const std::string& name) {
     for (std::size_t i = 0; i < c.categories.size(); ++i) {
@@ -166,14 +194,7 @@ void add_trust_curves(const stats::CsvTable& trials, const std::string& study, b
     values[name][trials.number(r, site)].push_back(trials.number(r, trust));
     people[name].insert(trials.at(r, participant));
   }
-  std::vector<std::string> sorted;
-  for (const auto& s : strategy_order()) {
-    if (values.count(s)) sorted.push_back(s);
-  }
-  for (const auto& s : order) {
-    if (std::find(sorted.begin(), sorted.end(), s) == sorted.end()) sorted.push_back(s);
-  }
-  for (const auto& name : sorted) {
+  for (const auto& name : ordered_strategies(order)) {
     TrustCurve curve;
     curve.strategy = name;
     curve.participants = people[name].size();
@@ -268,7 +289,14 @@ std::string table1_csv(const std::vector<StudyReport>& studies) {
       std::vector<std::string> row = {s.name, m.column()};
       for (const auto& c : m.result.conditions) {
         row.push_back(plain(c.mean));
-        row.push_back(plain(c.sd));
+        row.push_back(plain(finite_or_null(c.sd)));
+      }
+      if (!m.untested.empty()) {
+        row.resize(csv.header.size() - 8);
+        row.push_back(std::to_string(m.result.n_participants));
+        row.resize(csv.header.size());
+        csv.rows.push_back(row);
+        continue;
       }
       row.insert(row.end(), {std::to_string(m.result.n_participants), m.test.greenhouse_geisser ? "greenhouse-geisser" : "none",
                              plain(m.test.df1), plain(m.test.df2), plain(m.result.anova.F), plain(m.test.p),
@@ -305,6 +333,50 @@ std::string questionnaire_note(const stats::CsvTable& q) {
   return s + " (the per-mission scores used are missions.csv's muir_trust, reliance_intentions and workload columns).";
 }
 
+// A measure of data that do not allow a repeated-measures ANOVA yet — fewer than 2 participants with a value
+// for every strategy, or fewer than 2 strategies (e.g. a pilot of one): per-strategy descriptives over the
+// values there are (SD undefined for one value) and the reason. std::nullopt when the ANOVA can run.
+std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const study::Measure& measure,
+                                               std::size_t col) {
+  const std::size_t cp = sub.column("participant"), cs = sub.column("strategy");
+  std::map<std::string, std::vector<double>> values;
+  std::map<std::string, std::set<std::string>> strategies_of_participant;
+  std::vector<std::string> seen;
+  for (std::size_t r = 0; r < sub.num_rows(); ++r) {
+    if (sub.is_missing(r, col)) continue;
+    const std::string& strategy = sub.at(r, cs);
+    if (!values.count(strategy)) seen.push_back(strategy);
+    values[strategy].push_back(sub.number(r, col));
+    strategies_of_participant[sub.at(r, cp)].insert(strategy);
+  }
+  std::size_t complete = 0;
+  for (const auto& [participant, strategies] : strategies_of_participant) complete += strategies.size() == values.size();
+  if (complete >= 2 && values.size() >= 2) return std::nullopt;
+  MeasureResult m{&measure, {}, {}, {}, {}};
+  m.result.n_participants = strategies_of_participant.size();
+  m.result.k_levels = values.size();
+  for (const auto& name : ordered_strategies(seen)) {
+    const stats::Summary d = stats::summarize(values[name]);
+    const double undefined = std::numeric_limits<double>::quiet_NaN();
+    m.result.conditions.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
+  }
+  m.untested = values.size() < 2
+                   ? "a repeated-measures ANOVA needs at least 2 strategies; the data have " + std::to_string(values.size())
+                   : "a repeated-measures ANOVA needs at least 2 participants with a value for every strategy; the data "
+                     "have " + std::to_string(complete);
+  return m;
+}
+
+nlohmann::json descriptives_json(const stats::RmAnovaResult& r) {
+  nlohmann::json doc = {{"n_participants", r.n_participants}, {"k_levels", r.k_levels}};
+  auto& conditions = doc["conditions"] = nlohmann::json::array();
+  for (const auto& c : r.conditions) {
+    conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", value_json(finite_or_null(c.sd))},
+                          {"se", value_json(finite_or_null(c.se))}});
+  }
+  return doc;
+}
+
 // One study's section: an ANOVA per measure with data, its bar chart, the trust curves.
 StudyReport study_report(const Tables& tables, const std::string& name, nlohmann::json& results) {
   const auto& missions = tables.missions;
@@ -335,8 +407,20 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
                              "' is empty for every participant (e.g. simulated data).");
       continue;
     }
+    std::optional<MeasureResult> descriptive = descriptives_only(sub, measure, *col);
+    if (descriptive) {
+      report.notes.push_back(label + ": " + descriptive->untested + ".");
+      auto j = descriptives_json(descriptive->result);
+      j["study"] = name;
+      j["measure"] = column;
+      j["reported"] = nullptr;
+      j["note"] = descriptive->untested;
+      results.push_back(j);
+      report.measures.push_back(std::move(*descriptive));
+      continue;
+    }
     auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
-    MeasureResult m{&measure, stats::rm_anova(data.data), data.dropped, {}};
+    MeasureResult m{&measure, stats::rm_anova(data.data), data.dropped, {}, {}};
     m.test = stats::reported_test(m.result);
     if (!m.dropped.empty()) {
       report.notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
@@ -398,6 +482,7 @@ Report build_report(const Tables& tables) {
   try {
     (void)tables.missions.column("participant");
     (void)tables.missions.column("strategy");
+    if (tables.missions.num_rows() == 0) throw InvalidInput("missions.csv: no finished missions yet");
     const auto names = study_names(tables.missions);
     if (names.size() > 1) out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
     if (!tables.trials) out.notes.push_back("No trials.csv: no trust-over-sites chart.");

@@ -1,10 +1,12 @@
 #include "tava/study/study.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
+#include <stdexcept>
 #include <toml++/toml.h>
 
 #include "embedded_data.hpp"
@@ -32,22 +34,38 @@ double Distribution::sample(Rng& rng) const {
 
 double Distribution::mean() const { return kind == Kind::uniform ? 0.5 * (a + b) : a; }
 
+// Each kind's name and its two parameters (a, b): TOML sub-key, accepted range, default. The one source for
+// reading, writing (to_toml) and validate(); constant has one parameter.
+namespace {
+struct DistributionParam {
+  const char* key;
+  Range range;
+  double fallback;
+};
+struct DistributionKind {
+  Distribution::Kind kind;
+  const char* name;
+  DistributionParam a, b;
+};
+constexpr std::array<DistributionKind, 4> kDistributionKinds{{
+    {Distribution::Kind::constant, "constant", {"value", {-1e9, 1e9}, 0.0}, {nullptr, {0.0, 0.0}, 0.0}},
+    {Distribution::Kind::uniform, "uniform", {"low", {-1e9, 1e9}, 0.0}, {"high", {-1e9, 1e9}, 1.0}},
+    {Distribution::Kind::beta, "beta", {"mean", {1e-6, 1.0 - 1e-6}, 0.5}, {"concentration", {1e-3, 1e6}, 2.0}},
+    {Distribution::Kind::gamma, "gamma", {"mean", {1e-9, 1e9}, 1.0}, {"sd", {1e-9, 1e9}, 1.0}},
+}};
+
+const DistributionKind& distribution_kind(Distribution::Kind kind) {
+  for (const auto& k : kDistributionKinds)
+    if (k.kind == kind) return k;
+  throw std::logic_error("distribution kind without a descriptor");
+}
+}  // namespace
+
 void Distribution::validate(const std::string& what) const {
-  switch (kind) {
-    case Kind::constant: require_in_range(what + ".value", a, -1e9, 1e9); return;
-    case Kind::uniform:
-      require_in_range(what + ".low", a, -1e9, 1e9);
-      require_in_range(what + ".high", b, a, 1e9);
-      return;
-    case Kind::beta:
-      require_in_range(what + ".mean", a, 1e-6, 1.0 - 1e-6);
-      require_in_range(what + ".concentration", b, 1e-3, 1e6);
-      return;
-    case Kind::gamma:
-      require_in_range(what + ".mean", a, 1e-9, 1e9);
-      require_in_range(what + ".sd", b, 1e-9, 1e9);
-      return;
-  }
+  const DistributionKind& k = distribution_kind(kind);
+  require_in_range(what + "." + k.a.key, a, k.a.range);
+  if (k.b.key != nullptr) require_in_range(what + "." + k.b.key, b, k.b.range);
+  if (kind == Kind::uniform) require_in_range(what + ".high", b, a, k.b.range.hi);
 }
 
 // ---- validation ---------------------------------------------------------------------------------------
@@ -234,13 +252,13 @@ const std::vector<Param>& param_table() {
   static const std::vector<Param> table = {
       {"", "name", text<&S::name>(not_empty)},
       {"", "description", text<&S::description>()},
-      {"", "sites", integer<&S::sites>(1, 10000), 18, "N, sites per mission"},
+      {"", "sites", integer<&S::sites>(1, layout_range::kMaxSites), 18, "N, sites per mission"},
 
       {"model", "kappa", num<&S::model, &M::kappa>(model_range::kappa), 17, "rationality in the robot's behaviour model"},
       {"model", "gamma", num<&S::model, &M::gamma>(model_range::gamma), 17, "MDP discount"},
       {"model", "grid_step", num<&S::model, &M::grid_step>(model_range::grid_step), 12, "IRL grid over the health weight"},
-      {"model", "health_cost", num<&S::costs, &C::health_cost>({0.0, 1e6}), 9, "H, model units"},
-      {"model", "time_cost", num<&S::costs, &C::time_cost>({0.0, 1e6}), 11, "C, model units"},
+      {"model", "health_cost", num<&S::costs, &C::health_cost>(cost_range::model_cost), 9, "H, model units"},
+      {"model", "time_cost", num<&S::costs, &C::time_cost>(cost_range::model_cost), 11, "C, model units"},
       {"model", "behaviour", behaviour<&S::model, &M::behaviour>(), 11, "brd | reverse-psychology | disuse"},
       {"model", "irl_trust",
        ChoiceParam{[](const Study& s) { return std::string(to_string(s.model.irl_trust)); },
@@ -356,16 +374,10 @@ std::string number(double v) {
 }
 
 std::string distribution_toml(const Distribution& d) {
-  switch (d.kind) {
-    case Distribution::Kind::constant: return "{ distribution = \"constant\", value = " + number(d.a) + " }";
-    case Distribution::Kind::uniform:
-      return "{ distribution = \"uniform\", low = " + number(d.a) + ", high = " + number(d.b) + " }";
-    case Distribution::Kind::beta:
-      return "{ distribution = \"beta\", mean = " + number(d.a) + ", concentration = " + number(d.b) + " }";
-    case Distribution::Kind::gamma:
-      return "{ distribution = \"gamma\", mean = " + number(d.a) + ", sd = " + number(d.b) + " }";
-  }
-  return "";
+  const DistributionKind& k = distribution_kind(d.kind);
+  std::string text = std::string("{ distribution = \"") + k.name + "\", " + k.a.key + " = " + number(d.a);
+  if (k.b.key != nullptr) text += std::string(", ") + k.b.key + " = " + number(d.b);
+  return text + " }";
 }
 
 std::string item_list(const std::vector<std::string>& items) {
@@ -540,18 +552,15 @@ Distribution read_distribution(TableReader& parent, const std::string& key, cons
   TableReader t = parent.table(key);
   if (!t.present()) return fallback;
   const std::string kind = t.string("distribution", "");
-  Distribution d;
-  if (kind == "constant") {
-    d = Distribution::constant(t.number("value", 0.0, -1e9, 1e9));
-  } else if (kind == "uniform") {
-    d = {Distribution::Kind::uniform, t.number("low", 0.0, -1e9, 1e9), t.number("high", 1.0, -1e9, 1e9)};
-  } else if (kind == "beta") {
-    d = Distribution::beta(t.number("mean", 0.5, 0.0, 1.0), t.number("concentration", 2.0, 0.0, 1e6));
-  } else if (kind == "gamma") {
-    d = {Distribution::Kind::gamma, t.number("mean", 1.0, 0.0, 1e9), t.number("sd", 1.0, 0.0, 1e9)};
-  } else {
-    t.fail("distribution", "'" + kind + "' is not one of constant, uniform, beta, gamma");
+  const DistributionKind* k = nullptr;
+  std::string names;
+  for (const auto& candidate : kDistributionKinds) {
+    if (kind == candidate.name) k = &candidate;
+    names += (names.empty() ? "" : ", ") + std::string(candidate.name);
   }
+  if (k == nullptr) t.fail("distribution", "'" + kind + "' is not one of " + names);
+  Distribution d{k->kind, t.number(k->a.key, k->a.fallback, k->a.range.lo, k->a.range.hi), 0.0};
+  if (k->b.key != nullptr) d.b = t.number(k->b.key, k->b.fallback, k->b.range.lo, k->b.range.hi);
   t.finish();
   return d;
 }

@@ -20,7 +20,7 @@ namespace model_range {
 inline constexpr Range kappa{0.0, 1e6};
 inline constexpr Range gamma{0.0, 1.0};
 // 1e-4 keeps a two-objective grid at 10001 points (the belief every session holds and updates per site);
-// the CLI's `tava irl --step` accepts the same.
+// WeightGrid itself, the study file and the CLI's `--step` accept the same.
 inline constexpr Range grid_step{1e-4, 1.0};
 inline constexpr Range bound{1e-6, 1e6};          // the estimator's bounds of α0, β0 and of v_s, v_f
 inline constexpr Range report_floor{1e-9, 0.5};

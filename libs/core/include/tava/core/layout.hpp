@@ -13,6 +13,8 @@ namespace layout_range {
 inline constexpr Range threat_fraction{0.0, 1.0};
 inline constexpr Range prior_threat{0.0, 1.0};
 inline constexpr Range scan{1e-3, 1e6};  // the after-scan Beta's a and b
+// N, sites per mission: 1 … kMaxSites everywhere (layouts, study files, agents, the CLI).
+inline constexpr int kMaxSites = 10000;
 }  // namespace layout_range
 
 struct LayoutOptions {

@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "tava/core/error.hpp"
+
 namespace tava {
 
 // Weights over the objectives: non-negative, summing to 1 (a point of the m-simplex).
@@ -19,6 +21,9 @@ struct Objective {
   // indexed [outcome D][action a], outcome 0 = no threat, 1 = threat.
   std::vector<std::vector<double>> model_cost;
   std::vector<std::vector<double>> world_cost;
+  // A resource that runs out (health): what is spent never exceeds the budget, so the remainder
+  // budget − spent is floored at 0 (model.md §7). Otherwise (time) the spent amount is not capped.
+  bool floored = false;
 };
 
 class Scenario {
@@ -58,6 +63,11 @@ class Scenario {
   std::vector<double> cost_;  // flattened model_cost, [(objective·2 + outcome)·n + action]
   double tolerance_ = 0.0;    // 1e-12 · Σ_k max |cost_k|
 };
+
+// The accepted ranges of SearchThreatCosts' model costs (the study file's [model] and the CLI's options).
+namespace cost_range {
+inline constexpr Range model_cost{0.0, 1e6};  // H and C
+}  // namespace cost_range
 
 struct SearchThreatCosts {
   double health_cost = 10.0;         // H, model units
