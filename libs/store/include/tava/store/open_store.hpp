@@ -19,9 +19,11 @@ bool is_postgres_url(const std::string& db);
 // processes see each other's Latin-square rows and never share a participant number.
 // Throws StoreError when the server cannot be reached or the schema is newer than this build knows.
 std::unique_ptr<TrialStore> open_postgres_store(const std::string& url);
+std::unique_ptr<TrialStore> open_postgres_store(const std::string& url, Access access);
 
 // open_postgres_store for a PostgreSQL URL, else open_sqlite_store.
 std::unique_ptr<TrialStore> open_store(const std::string& db);
+std::unique_ptr<TrialStore> open_store(const std::string& db, Access access);
 
 // The URL or path with any password replaced by "***" (for messages and logs).
 std::string redacted(const std::string& db);

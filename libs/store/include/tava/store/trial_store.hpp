@@ -26,7 +26,7 @@ namespace tava::store {
 // Exit code 74 (EX_IOERR). A stored study whose definition differs is InvalidInput instead.
 class StoreError : public Error {
  public:
-  explicit StoreError(const std::string& message) : Error(message, 74) {}
+  explicit StoreError(const std::string& message) : Error(message, ExitCode::io) {}
 };
 
 // Where a participant is: the step's name (opaque to the store: the protocol of libs/server/protocol.hpp gives
@@ -217,6 +217,12 @@ class TrialStore {
 // disk before the call returns), and applies the numbered migrations of libs/store/sql/ it has not seen.
 // Throws StoreError for a file that cannot be opened or has a newer schema than this build knows.
 std::unique_ptr<TrialStore> open_sqlite_store(const std::string& path);
+
+// How a store is opened. read_only (a checker such as `tava loadtest --db`, beside a running server): nothing is
+// created or migrated, the database must exist at this build's schema version (StoreError otherwise), and
+// every write throws StoreError.
+enum class Access { read_write, read_only };
+std::unique_ptr<TrialStore> open_sqlite_store(const std::string& path, Access access);
 
 // The schema version of this build (the number of the last migration).
 int schema_version();
