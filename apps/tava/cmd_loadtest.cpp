@@ -1,4 +1,4 @@
-// `tava loadtest`: N concurrent simulated participants against a running `tava serve` (libs/server/loadtest),
+// `tava loadtest`: N concurrent simulated participants against a running `tava serve` (libs/loadtest),
 // then the check that the database holds exactly the acknowledged rows.
 #include <cstdio>
 #include <cstdlib>
@@ -7,7 +7,7 @@
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
-#include "tava/server/loadtest.hpp"
+#include "tava/loadtest/loadtest.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::cli {
@@ -56,7 +56,7 @@ void add_loadtest_command(CLI::App& app) {
   cmd->add_option("--retry", opt->retry, "seconds a request is re-sent while the server does not answer (0: an error)")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the simulated participants")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token, "check the stored rows through the admin CSV exports");
-  cmd->add_option("--db", opt->db, "check the stored rows in this SQLite file (opened read-only)");
+  cmd->add_option("--db", opt->db, "check the stored rows in this database, the --db of tava serve: a SQLite file or a PostgreSQL URL (opened read-only)");
   cmd->add_flag("--json", opt->json, "print one JSON object");
   cmd->callback([opt, ca] {
     if (!ca->empty()) {

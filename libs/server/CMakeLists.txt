@@ -1,6 +1,5 @@
 find_package(PkgConfig REQUIRED)
 find_package(Threads REQUIRED)
-pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)  # Beast + Asio (header-only): the server's transport
 find_package(OpenSSL REQUIRED)     # its TLS (tava serve --tls-cert/--tls-key)
 
@@ -23,15 +22,7 @@ find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_sources(tava_server PRIVATE src/protect.cpp)
 target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
 
-# The load generator of `tava loadtest` (and of the reliability tests): simulated participants (libs/sim)
-# through the real HTTP API. http_client.cpp is its transport (cpp-httplib's client, the only file that includes it); the
-# read-only database check opens the SQLite file directly.
-pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-add_library(tava_loadtest
-  src/http_client.cpp
-  src/loadtest.cpp
-)
-add_library(tava::loadtest ALIAS tava_loadtest)
-target_include_directories(tava_loadtest PUBLIC include)
-target_link_libraries(tava_loadtest PUBLIC tava::core tava::study tava::sim Threads::Threads
-                                    PRIVATE tava::warnings PkgConfig::HTTPLIB PkgConfig::SQLITE3)
+# The experiment's protocol (protocol.hpp, header only) for its clients: the load tester (libs/loadtest).
+add_library(tava_protocol INTERFACE)
+add_library(tava::protocol ALIAS tava_protocol)
+target_include_directories(tava_protocol INTERFACE include)

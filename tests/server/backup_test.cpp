@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "harness.hpp"
-#include "tava/server/loadtest.hpp"
+#include "tava/loadtest/loadtest.hpp"
 #include "tava/store/backup.hpp"
 
 using namespace harness;

@@ -16,7 +16,7 @@
 #include <random>
 #include <string>
 
-#include "tava/server/http_client.hpp"
+#include "tava/loadtest/http_client.hpp"
 #include "tava/server/http_server.hpp"
 #include "tava/server/service.hpp"
 #include "tava/store/open_store.hpp"

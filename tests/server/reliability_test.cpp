@@ -11,7 +11,7 @@
 #include <thread>
 
 #include "harness.hpp"
-#include "tava/server/loadtest.hpp"
+#include "tava/loadtest/loadtest.hpp"
 
 using namespace harness;
 

@@ -306,6 +306,19 @@ std::unique_ptr<TrialStore> open_sqlite_store(const std::string& path, Access ac
   return std::make_unique<SqliteStore>(detail::migrations(), path, access);
 }
 
+std::vector<std::string> integrity_problems(const std::string& db) {
+  if (is_postgres_url(db)) return {};
+  SqliteConnection conn;
+  conn.open(db, SQLITE_OPEN_READONLY);
+  sqlite3_busy_timeout(conn.handle(), 2000);
+  std::vector<std::string> problems;
+  auto q = conn.prepare("PRAGMA quick_check");
+  while (q.step()) {
+    if (q.text(0) != "ok") problems.push_back(q.text(0));
+  }
+  return problems;
+}
+
 int schema_version() { return detail::last_version(detail::migrations()); }
 
 }  // namespace tava::store

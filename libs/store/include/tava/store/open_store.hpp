@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "tava/store/trial_store.hpp"
 
@@ -24,6 +25,10 @@ std::unique_ptr<TrialStore> open_postgres_store(const std::string& url, Access a
 // open_postgres_store for a PostgreSQL URL, else open_sqlite_store.
 std::unique_ptr<TrialStore> open_store(const std::string& db);
 std::unique_ptr<TrialStore> open_store(const std::string& db, Access access);
+
+// What SQLite's PRAGMA quick_check finds wrong in the file `db`, opened read-only (empty: nothing); a PostgreSQL
+// URL: empty (PostgreSQL checks its own pages). StoreError when the file cannot be opened.
+std::vector<std::string> integrity_problems(const std::string& db);
 
 // The URL or path with any password replaced by "***" (for messages and logs).
 std::string redacted(const std::string& db);

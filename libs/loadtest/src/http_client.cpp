@@ -1,5 +1,5 @@
 // Transport: the client side (cpp-httplib). With http_server.cpp the only files of libs/server that include it.
-#include "tava/server/http_client.hpp"
+#include "tava/loadtest/http_client.hpp"
 
 #include <httplib.h>
 

@@ -1,6 +1,4 @@
-#include "tava/server/loadtest.hpp"
-
-#include <sqlite3.h>
+#include "tava/loadtest/loadtest.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -12,7 +10,8 @@
 #include "tava/core/error.hpp"
 #include "tava/core/mdp.hpp"
 #include "tava/core/rng.hpp"
-#include "tava/server/http_client.hpp"
+#include "tava/store/open_store.hpp"
+#include "tava/loadtest/http_client.hpp"
 #include "tava/server/protocol.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
@@ -353,45 +352,6 @@ Json Check::to_json() const {
 
 namespace {
 
-class ReadOnlyDb {
- public:
-  explicit ReadOnlyDb(const std::string& path) {
-    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READONLY, nullptr) != SQLITE_OK) {
-      const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
-      sqlite3_close(db_);
-      throw Error("--db " + path + ": cannot open read-only (" + why + ")", 74);
-    }
-    sqlite3_busy_timeout(db_, 5000);
-  }
-  ~ReadOnlyDb() { sqlite3_close(db_); }
-  ReadOnlyDb(const ReadOnlyDb&) = delete;
-  ReadOnlyDb& operator=(const ReadOnlyDb&) = delete;
-
-  // Runs a prepared statement with text parameters; calls `row` for every result row.
-  void query(const char* sql, const std::vector<std::string>& params, const std::function<void(sqlite3_stmt*)>& row) {
-    sqlite3_stmt* stmt = nullptr;
-    if (sqlite3_prepare_v2(db_, sql, -1, &stmt, nullptr) != SQLITE_OK) throw Error(std::string("--db: ") + sqlite3_errmsg(db_), 74);
-    for (std::size_t i = 0; i < params.size(); ++i) {
-      sqlite3_bind_text(stmt, static_cast<int>(i + 1), params[i].c_str(), -1, SQLITE_TRANSIENT);
-    }
-    int rc = 0;
-    while ((rc = sqlite3_step(stmt)) == SQLITE_ROW) row(stmt);
-    const std::string why = sqlite3_errmsg(db_);
-    sqlite3_finalize(stmt);
-    if (rc != SQLITE_DONE) throw Error("--db: " + why, 74);
-  }
-  void begin() { query("BEGIN", {}, [](sqlite3_stmt*) {}); }  // one snapshot for the whole check
-  void end() { query("COMMIT", {}, [](sqlite3_stmt*) {}); }
-
- private:
-  sqlite3* db_ = nullptr;
-};
-
-std::string text(sqlite3_stmt* s, int c) {
-  const auto* p = reinterpret_cast<const char*>(sqlite3_column_text(s, c));
-  return p == nullptr ? "" : p;
-}
-
 bool same(double a, double b) { return std::abs(a - b) <= 1e-9; }
 
 // Minimal RFC 4180 reader: rows of fields.
@@ -421,58 +381,68 @@ std::vector<std::vector<std::string>> read_csv(const std::string& text) {
   return rows;
 }
 
+// The kinds of once-only answers the protocol stores for a study of `missions` missions.
+std::set<std::string> answer_kinds(int missions) {
+  std::set<std::string> kinds;
+  for (const auto& t : kTransitions) {
+    if (t.kind.empty()) continue;
+    if (!t.per_mission) kinds.insert(answer_kind(t.answer));
+    for (int m = 1; t.per_mission && m <= missions; ++m) kinds.insert(answer_kind(t.answer, m));
+  }
+  return kinds;
+}
+
 }  // namespace
 
-Check check_database(const std::string& path, const study::Study& study, const std::vector<Ledger>& ledgers) {
+Check check_database(const std::string& db, const study::Study& study, const std::vector<Ledger>& ledgers) {
   Check check;
-  check.source = "database " + path + " (read-only)";
-  ReadOnlyDb db(path);
-  db.begin();
-  db.query("PRAGMA quick_check", {}, [&](sqlite3_stmt* s) {
-    if (text(s, 0) != "ok") check.problems.push_back("PRAGMA quick_check: " + text(s, 0));
-  });
+  check.source = "database " + store::redacted(db) + " (read-only)";
+  const auto st = store::open_store(db, store::Access::read_only);
+  for (const auto& problem : store::integrity_problems(db)) check.problems.push_back("PRAGMA quick_check: " + problem);
+  std::map<std::string, std::vector<store::ParticipantRecord>> by_key;  // the recruitment key: the case-folded id
+  for (auto& p : st->participants(study.name)) {
+    if (p.recruitment_key) by_key[*p.recruitment_key].push_back(std::move(p));
+  }
+  std::map<std::string, std::set<std::string>> answers;  // participant → the kinds of their stored answers
+  for (const auto& kind : answer_kinds(study.missions())) {
+    for (const auto& [participant, at] : st->answer_times(study.name, kind)) answers[participant].insert(kind);
+  }
   for (const auto& l : ledgers) {
-    std::vector<std::string> ids;
-    std::string step;
-    int mission = -1, site = -1;
-    db.query("SELECT id, step, mission, site FROM participants WHERE study = ? AND recruitment_key = ?",
-             {study.name, lower(l.pid)}, [&](sqlite3_stmt* s) {  // the recruitment key: the case-folded id
-               ids.push_back(text(s, 0)), step = text(s, 1);
-               mission = sqlite3_column_int(s, 2), site = sqlite3_column_int(s, 3);
-             });
+    const auto& rows = by_key[lower(l.pid)];
     if (!l.enrolled) {
-      if (ids.size() > 1) check.problems.push_back(l.pid + ": enrolled " + std::to_string(ids.size()) + " times");
+      if (rows.size() > 1) check.problems.push_back(l.pid + ": enrolled " + std::to_string(rows.size()) + " times");
       continue;  // the enrolment was not acknowledged: stored or not
     }
     const std::string who = l.pid + " (" + l.id + ")";
-    if (ids.size() != 1 || ids[0] != l.id) {
-      check.problems.push_back(who + ": " + std::to_string(ids.size()) + " participant rows for its recruitment id");
+    if (rows.size() != 1 || rows[0].id != l.id) {
+      check.problems.push_back(who + ": " + std::to_string(rows.size()) + " participant rows for its recruitment id");
+      continue;
+    }
+    const auto snapshot = st->snapshot(l.id);
+    if (!snapshot) {
+      check.problems.push_back(who + ": participant LOST");
       continue;
     }
     check.participants++;
-    if (step != l.step || mission != l.mission || site != l.site) {
-      check.problems.push_back(who + ": stored at " + step + " " + std::to_string(mission) + "/" + std::to_string(site) +
+    const store::Progress& at = snapshot->participant.progress;
+    if (at.step != l.step || at.mission != l.mission || at.site != l.site) {
+      check.problems.push_back(who + ": stored at " + at.step + " " + std::to_string(at.mission) + "/" + std::to_string(at.site) +
                                ", acknowledged " + l.step + " " + std::to_string(l.mission) + "/" + std::to_string(l.site));
     }
     std::map<std::pair<int, int>, Ledger::Site> trials;
-    db.query("SELECT mission, site, action, trust_report FROM trials WHERE participant = ?", {l.id}, [&](sqlite3_stmt* s) {
-      Ledger::Site t;
-      t.action = sqlite3_column_int(s, 2);
-      if (sqlite3_column_type(s, 3) != SQLITE_NULL) t.trust_report = sqlite3_column_double(s, 3);
-      trials[{sqlite3_column_int(s, 0), sqlite3_column_int(s, 1)}] = t;
-    });
+    for (const auto& t : snapshot->trials) trials[{t.mission, t.site}] = {t.action, t.trust_report};
     check.trials += static_cast<long>(trials.size());
     for (const auto& [key, t] : trials) {
-      const std::string at = who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second);
+      const std::string where = who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second);
       const auto it = l.trials.find(key);
       if (it == l.trials.end()) {
-        check.problems.push_back(at + ": stored but never acknowledged");
+        check.problems.push_back(where + ": stored but never acknowledged");
         continue;
       }
-      if (t.action != it->second.action) check.problems.push_back(at + ": stored action differs");
+      if (t.action != it->second.action) check.problems.push_back(where + ": stored action differs");
       if (t.trust_report.has_value() != it->second.trust_report.has_value() ||
           (t.trust_report && !same(*t.trust_report, *it->second.trust_report))) {
-        check.problems.push_back(at + ": stored trust report differs from the acknowledged one");
+        check.problems.push_back(where + ": stored trust report differs from the acknowledged one");
       }
       if (t.trust_report) check.reports++;
     }
@@ -480,9 +450,7 @@ Check check_database(const std::string& path, const study::Study& study, const s
       if (!trials.count(key)) check.problems.push_back(who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second) + ": acknowledged but LOST");
     }
     std::map<int, std::pair<double, double>> missions;
-    db.query("SELECT position, preference_health, initial_trust FROM missions WHERE participant = ?", {l.id}, [&](sqlite3_stmt* s) {
-      missions[sqlite3_column_int(s, 0)] = {sqlite3_column_double(s, 1), sqlite3_column_double(s, 2)};
-    });
+    for (const auto& m : snapshot->missions) missions[m.position] = {m.preference_health, m.initial_trust};
     check.missions += static_cast<long>(missions.size());
     if (missions.size() != l.missions.size()) check.problems.push_back(who + ": " + std::to_string(missions.size()) + " missions stored, " + std::to_string(l.missions.size()) + " acknowledged");
     for (const auto& [m, v] : l.missions) {
@@ -491,17 +459,13 @@ Check check_database(const std::string& path, const study::Study& study, const s
         check.problems.push_back(who + ": mission " + std::to_string(m) + " start differs or is lost");
       }
     }
-    std::set<std::string> answers;
-    db.query("SELECT kind FROM answers WHERE participant = ?", {l.id}, [&](sqlite3_stmt* s) { answers.insert(text(s, 0)); });
-    if (answers != l.answers) check.problems.push_back(who + ": stored answers differ from the acknowledged ones");
-    long items = 0;
-    db.query("SELECT COUNT(*) FROM questionnaire_items WHERE participant = ?", {l.id}, [&](sqlite3_stmt* s) { items = sqlite3_column_int64(s, 0); });
+    if (answers[l.id] != l.answers) check.problems.push_back(who + ": stored answers differ from the acknowledged ones");
+    const auto items = static_cast<long>(st->questionnaire_items(l.id).size());
     check.items += items;
     if (items != l.questionnaire_items()) {
       check.problems.push_back(who + ": " + std::to_string(items) + " questionnaire items stored, " + std::to_string(l.questionnaire_items()) + " acknowledged");
     }
   }
-  db.end();
   return check;
 }
 
@@ -540,7 +504,7 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   }
   const auto column = [](const std::vector<std::string>& header, const std::string& name) {
     const auto it = std::find(header.begin(), header.end(), name);
-    if (it == header.end()) throw Error("loadtest: export without a '" + name + "' column", 70);
+    if (it == header.end()) throw Error("loadtest: export without a '" + name + "' column", ExitCode::software);
     return static_cast<std::size_t>(it - header.begin());
   };
   // trials.csv: one row per reported site.

@@ -2,7 +2,8 @@
 // draws and choices) playing whole studies through the real HTTP API (HttpClient, keep-alive, one thread and
 // one connection per participant), with per-request-type latencies; then a check that the database holds
 // exactly the rows the participants were acknowledged for (no row lost, none stored twice, everyone at the
-// step of their last acknowledged answer), read from the SQLite file (read-only) or from the admin CSV exports.
+// step of their last acknowledged answer), read through a TrialStore opened read-only (SQLite file or PostgreSQL
+// URL) or from the admin CSV exports.
 #pragma once
 
 #include <atomic>
@@ -75,8 +76,9 @@ struct Check {
   [[nodiscard]] nlohmann::json to_json() const;
 };
 
-// Opens the SQLite file read-only and compares every participant's rows with its ledger.
-Check check_database(const std::string& path, const study::Study& study, const std::vector<Ledger>& ledgers);
+// Opens the store of `db` (a SQLite file or a PostgreSQL URL, as `tava serve --db`) read-only and compares
+// every participant's rows with its ledger (the once-only answers: the kinds protocol.hpp knows).
+Check check_database(const std::string& db, const study::Study& study, const std::vector<Ledger>& ledgers);
 // The same through GET /api/admin/export/{trials,missions,questionnaires}.csv and /api/admin/participants.
 Check check_exports(const std::string& url, const std::string& admin_token, const study::Study& study,
                     const std::vector<Ledger>& ledgers);
