@@ -1,4 +1,4 @@
-// Transport: the client side (cpp-httplib). With http_server.cpp the only files of libs/server that include it.
+// The load tester's transport: the client side (cpp-httplib), the only file that includes it.
 #include "tava/loadtest/http_client.hpp"
 
 #include <httplib.h>
