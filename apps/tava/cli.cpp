@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "tava/core/error.hpp"
+#include "tava/core/queries.hpp"
 
 namespace tava::cli {
 
@@ -81,10 +82,9 @@ ModelConfig ModelOptions::config() const {
 }
 
 Scenario ModelOptions::scenario() const {
-  SearchThreatCosts costs;
-  costs.health_cost = parse_number("--health-cost", health_cost, 0.0, 1e6);
-  costs.time_cost = parse_number("--time-cost", time_cost, 0.0, 1e6);
-  return search_and_threat(costs);
+  const Range cost = query_range::cost;
+  return search_and_threat_with_costs(parse_number("--health-cost", health_cost, cost.lo, cost.hi),
+                                      parse_number("--time-cost", time_cost, cost.lo, cost.hi));
 }
 
 nlohmann::json ModelOptions::echo() const {

@@ -7,6 +7,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/irl.hpp"
 #include "tava/core/mdp.hpp"
+#include "tava/core/queries.hpp"
 #include "tava/core/trust.hpp"
 #include "tava/study/prior_file.hpp"
 #include "tava/study/study.hpp"
@@ -27,8 +28,10 @@ TrustParams parse_theta(const std::string& text) {
     throw InvalidInput("--theta: '" + text + "' has " + std::to_string(parts.size()) +
                        " values, expected 4: alpha0,beta0,v_s,v_f");
   }
-  return {parse_number("--theta alpha0", parts[0], 1e-9, 1e9), parse_number("--theta beta0", parts[1], 1e-9, 1e9),
-          parse_number("--theta v_s", parts[2], 0.0, 1e9), parse_number("--theta v_f", parts[3], 0.0, 1e9)};
+  const auto shape = query_range::theta_shape, rate = query_range::theta_rate;
+  return {parse_number("--theta alpha0", parts[0], shape.lo, shape.hi),
+          parse_number("--theta beta0", parts[1], shape.lo, shape.hi),
+          parse_number("--theta v_s", parts[2], rate.lo, rate.hi), parse_number("--theta v_f", parts[3], rate.lo, rate.hi)};
 }
 
 nlohmann::json theta_json(const TrustParams& t) {
@@ -61,24 +64,26 @@ void add_solve_command(CLI::App& app) {
   opt->model.add_to(*cmd, true);
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
-    const auto k = parse_integer("--sites-left", opt->sites_left, 1, 10000);
-    const double s = parse_number("--after-scan", opt->after_scan, 0.0, 1.0);
-    const double d = parse_number("--prior-threat", opt->prior_threat, 0.0, 1.0);
-    const double wr = parse_number("--robot-health-weight", opt->robot_weight, 0.0, 1.0);
-    const double wm =
-        opt->model_weight.empty() ? wr : parse_number("--model-health-weight", opt->model_weight, 0.0, 1.0);
-    const TrustParams theta = parse_theta(opt->theta);
-    const auto successes = parse_integer("--successes", opt->successes, 0, 1000000);
-    const auto failures = parse_integer("--failures", opt->failures, 0, 1000000);
+    namespace r = query_range;
+    SiteQuery q;
+    q.sites_left = static_cast<int>(parse_integer("--sites-left", opt->sites_left, r::sites_left_lo, r::sites_left_hi));
+    q.after_scan = parse_number("--after-scan", opt->after_scan, r::unit.lo, r::unit.hi);
+    q.prior_threat = parse_number("--prior-threat", opt->prior_threat, r::unit.lo, r::unit.hi);
+    q.robot_health_weight = parse_number("--robot-health-weight", opt->robot_weight, r::unit.lo, r::unit.hi);
+    if (!opt->model_weight.empty()) {
+      q.model_health_weight = parse_number("--model-health-weight", opt->model_weight, r::unit.lo, r::unit.hi);
+    }
+    q.theta = parse_theta(opt->theta);
+    q.successes = static_cast<int>(parse_integer("--successes", opt->successes, r::count_lo, r::count_hi));
+    q.failures = static_cast<int>(parse_integer("--failures", opt->failures, r::count_lo, r::count_hi));
     const ModelConfig config = opt->model.config();
     const Scenario scenario = opt->model.scenario();
-
-    std::vector<double> threats(k, d);
-    threats[0] = s;
-    const Weights robot{wr, 1.0 - wr}, model{wm, 1.0 - wm};
-    MdpSolver solver(scenario);
-    const MdpSolution sol = solver.solve({threats, theta, static_cast<int>(successes), static_cast<int>(failures),
-                                          robot, model, config.behaviour, config.kappa, config.gamma});
+    const MdpSolution sol = solve_site(scenario, config, q);
+    const auto k = q.sites_left;
+    const double s = q.after_scan, d = q.prior_threat, wr = q.robot_health_weight;
+    const double wm = q.model_health_weight.value_or(wr);
+    const TrustParams& theta = q.theta;
+    const auto successes = q.successes, failures = q.failures;
     nlohmann::json doc = {{"recommendation", sol.recommendation},
                           {"action", scenario.actions()[sol.recommendation]},
                           {"q", sol.q},
@@ -147,17 +152,14 @@ void add_irl_command(CLI::App& app) {
         if (x != 0 && x != 1) throw InvalidInput(name + " " + what + ": " + value + " must be 0 or 1");
         return static_cast<double>(x);
       };
-      const double v[4] = {binary("REC", parts[0]), binary("ACT", parts[1]),
-                           parse_number(name + " TRUST", parts[2], 0.0, 1.0),
-                           parse_number(name + " AFTER_SCAN", parts[3], 0.0, 1.0)};
-      // As in a Session: the trust is clipped like a trust report for the fit (model.md §3).
-      const double trust = std::clamp(v[2], config.trust.report_floor, config.trust.report_ceiling);
-      const bool updated = belief.update(scenario, config.behaviour, config.kappa, static_cast<int>(v[0]),
-                                         static_cast<int>(v[1]), trust, v[3]);
-      observed.push_back({{"recommendation", static_cast<int>(v[0])},
-                          {"action", static_cast<int>(v[1])},
-                          {"trust", v[2]},
-                          {"after_scan", v[3]},
+      const ChoiceObservation o{static_cast<int>(binary("REC", parts[0])), static_cast<int>(binary("ACT", parts[1])),
+                                parse_number(name + " TRUST", parts[2], 0.0, 1.0),
+                                parse_number(name + " AFTER_SCAN", parts[3], 0.0, 1.0)};
+      const bool updated = observe_choice(belief, scenario, config, o, name);
+      observed.push_back({{"recommendation", o.recommendation},
+                          {"action", o.action},
+                          {"trust", o.trust},
+                          {"after_scan", o.after_scan},
                           {"updated", updated}});
     }
     std::vector<double> health;
@@ -211,24 +213,22 @@ void add_fit_trust_command(CLI::App& app) {
     } else if (opt->estimation != "mle") {
       throw InvalidInput("--estimation: '" + opt->estimation + "' is not 'mle' or 'map'");
     }
-    TrustEstimator estimator(fit_options);
-    estimator.add_report(0, 0, t0);
-    int successes = 0, failures = 0, site = 0;
+    std::vector<TrustReport> reports;
     if (!opt->reports.empty()) {
       for (const auto& item : split(opt->reports, ',')) {
-        ++site;
         const auto parts = split(item, ':');
-        const std::string name = "--reports site " + std::to_string(site);
+        const std::string name = "--reports site " + std::to_string(reports.size() + 1);
         if (parts.size() != 2) throw InvalidInput(name + ": '" + item + "' is not of the form P:T (e.g. 1:0.72)");
         const auto p = parse_integer(name + " performance", parts[0], 0, 1);
         const double t = parse_number(name + " trust", parts[1], 0.0, 1.0);
-        (p ? successes : failures) += 1;
-        estimator.add_report(successes, failures, t);
+        reports.push_back({static_cast<int>(p), t});
       }
     }
-    const TrustParams start = estimator.initial_guess(t0);
-    const TrustFit fit = estimator.fit(start);
-    const auto& o = estimator.options();
+    const TrustReportsFit result = fit_trust_reports(fit_options, t0, reports);
+    const TrustFit& fit = result.fit;
+    const TrustParams& start = result.start;
+    const int successes = result.successes, failures = result.failures, site = static_cast<int>(reports.size());
+    const TrustFitOptions& o = fit_options;
     nlohmann::json doc = {{"alpha0", fit.theta.alpha0},
                           {"beta0", fit.theta.beta0},
                           {"v_s", fit.theta.v_s},

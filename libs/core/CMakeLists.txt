@@ -9,6 +9,7 @@ add_library(tava_core
   src/irl.cpp
   src/layout.cpp
   src/mdp.cpp
+  src/queries.cpp
   src/rng.cpp
   src/scenario.cpp
   src/session.cpp
