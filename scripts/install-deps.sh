@@ -19,6 +19,9 @@ packages=(
   clang libclang-rt-14-dev  # fuzz/ (scripts/fuzz.sh, ctest fuzz.smoke): clang 14 with libFuzzer, ASan, UBSan
   chromium              # headless browser of the e2e tests of web/ (driven by playwright-core; never its own download)
   nginx curl            # deploy.nginx: the reverse proxy of docs/deploy/nginx.conf in front of tava serve, on loopback
+  # ---- the Python module `tava` (python/, docs/python.md) ----
+  pybind11-dev python3-dev python3-numpy  # build: the pybind11 extension; numpy for its tables
+  python3-pytest python3-pandas python3-matplotlib  # tests (python.pytest) and examples; pandas, matplotlib optional at run time
 )
 
 missing=()

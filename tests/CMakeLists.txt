@@ -5,6 +5,7 @@ include(GoogleTest)
 add_subdirectory(core)
 add_subdirectory(sim)
 add_subdirectory(cli)
+add_subdirectory(python)  # python.pytest: the Python module
 add_subdirectory(stats)
 add_subdirectory(report)
 add_subdirectory(store)

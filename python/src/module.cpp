@@ -1,0 +1,485 @@
+// _tava: the C++ core as a Python module (pybind11), wrapped by the package python/tava (docs/python.md).
+// Bindings only: every computation and every range is the libraries'; InvalidInput becomes ValueError.
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <memory>
+#include <optional>
+#include <string>
+#include <thread>
+#include <variant>
+#include <vector>
+
+#include "tava/core/error.hpp"
+#include "tava/core/queries.hpp"
+#include "tava/core/session.hpp"
+#include "tava/core/version.hpp"
+#include "tava/sim/study_runner.hpp"
+#include "tava/study/dataset.hpp"
+#include "tava/study/prior_file.hpp"
+#include "tava/study/study.hpp"
+
+namespace py = pybind11;
+using namespace tava;
+
+namespace {
+
+// ---- names of enumerations ---------------------------------------------------------------------------------
+
+BehaviourModel behaviour_named(const std::string& name) {
+  const auto model = behaviour_model_from_string(name);
+  if (!model) throw InvalidInput("behaviour: '" + name + "' is not one of brd, reverse-psychology, disuse");
+  return *model;
+}
+
+Strategy strategy_named(const std::string& name) {
+  const auto s = strategy_from_string(name);
+  if (!s) {
+    throw InvalidInput("strategy: '" + name +
+                       "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
+  }
+  return *s;
+}
+
+ModelConfig model_config(double kappa, double gamma, const std::string& behaviour) {
+  ModelConfig c;
+  c.kappa = kappa;
+  c.gamma = gamma;
+  c.behaviour = behaviour_named(behaviour);
+  c.validate();
+  return c;
+}
+
+const char* phase_name(Session::Phase phase) {
+  switch (phase) {
+    case Session::Phase::awaiting_prompt: return "awaiting_prompt";
+    case Session::Phase::awaiting_response: return "awaiting_response";
+    case Session::Phase::finished: return "finished";
+  }
+  return "";
+}
+
+// ---- records as dicts ----------------------------------------------------------------------------------------
+
+py::dict to_dict(const TrustParams& t) {
+  py::dict d;
+  d["alpha0"] = t.alpha0, d["beta0"] = t.beta0, d["v_s"] = t.v_s, d["v_f"] = t.v_f;
+  return d;
+}
+
+py::dict to_dict(const TrustFit& f) {
+  py::dict d;
+  d["theta"] = to_dict(f.theta);
+  d["log_likelihood"] = f.log_likelihood, d["log_posterior"] = f.log_posterior;
+  d["projected_gradient_norm"] = f.projected_gradient_norm, d["iterations"] = f.iterations;
+  d["converged"] = f.converged;
+  return d;
+}
+
+py::dict to_dict(const Prompt& p) {
+  py::dict d;
+  d["site"] = p.site, d["after_scan"] = p.after_scan, d["recommendation"] = p.recommendation;
+  d["q"] = p.q, d["trust_estimate"] = p.trust_estimate, d["optimized_weights"] = p.optimized_weights;
+  return d;
+}
+
+py::dict to_dict(const SiteRecord& r) {
+  py::dict d;
+  d["site"] = r.site, d["prior_threat"] = r.prior_threat, d["after_scan"] = r.after_scan;
+  d["threat"] = r.threat, d["recommendation"] = r.recommendation, d["action"] = r.action;
+  d["agreed"] = r.agreed, d["success"] = r.success, d["trust_report"] = r.trust_report;
+  d["trust_estimate"] = r.trust_estimate, d["weight_estimate"] = r.weight_estimate;
+  d["belief_updated"] = r.belief_updated, d["fit"] = to_dict(r.fit), d["world_spent"] = r.world_spent;
+  return d;
+}
+
+// The answer of solve(): the MDP's solution and the name of the recommended action.
+struct Solution {
+  int recommendation = 0;
+  std::string action;
+  std::vector<double> q;
+  double trust = 0.0;
+};
+
+py::dict to_dict(const Solution& s) {
+  py::dict d;
+  d["recommendation"] = s.recommendation, d["action"] = s.action, d["q"] = s.q, d["trust"] = s.trust;
+  return d;
+}
+
+// ---- the robot's belief over the human's weights, with the model it updates with -----------------------------
+
+struct Belief {
+  std::shared_ptr<const Scenario> scenario;
+  ModelConfig model;
+  std::string prior;
+  WeightBelief belief;
+};
+
+Belief make_belief(const std::string& prior, double step, double kappa, const std::string& behaviour,
+                   double health_cost, double time_cost) {
+  auto scenario = std::make_shared<const Scenario>(search_and_threat_with_costs(health_cost, time_cost));
+  ModelConfig model = model_config(kappa, ModelConfig{}.gamma, behaviour);
+  require_in_range("step", step, model_range::grid_step);
+  std::shared_ptr<const WeightGrid> grid;
+  try {
+    grid = std::make_shared<const WeightGrid>(scenario->num_objectives(), step);
+  } catch (const InvalidInput& e) {
+    throw InvalidInput("step: " + std::string(e.what()));
+  }
+  model.grid_step = step;
+  WeightBelief b = study::make_prior(prior, *scenario, grid);
+  return {scenario, model, prior, std::move(b)};
+}
+
+std::vector<double> health_grid(const WeightBelief& b) {
+  std::vector<double> out;
+  for (std::size_t i = 0; i < b.grid().size(); ++i) out.push_back(b.grid().point(i)[0]);
+  return out;
+}
+
+// ---- a study's agent: what a Session of a study needs (as the simulator and the server build it) -------------
+
+struct Agent {
+  study::Study study;
+  std::shared_ptr<const Scenario> scenario;
+  ModelConfig model;
+  std::shared_ptr<const WeightBelief> prior;
+};
+
+study::Study study_of(const std::variant<std::string, study::Study>& spec) {
+  if (const auto* name = std::get_if<std::string>(&spec)) return study::load_study(*name);
+  return std::get<study::Study>(spec);
+}
+
+Agent make_agent(study::Study st) {
+  st.layout.sites = st.sites;
+  st.validate();
+  Agent a;
+  a.scenario = std::make_shared<const Scenario>(st.scenario());
+  a.model = st.model;
+  if (a.model.trust.estimation == TrustEstimation::maximum_a_posteriori) {
+    const auto population = study::load_trust_population(st.population, a.model.trust.bounds);
+    a.model.trust.prior = fit_population_prior(population.members, a.model.trust.bounds);
+  }
+  auto grid = std::make_shared<const WeightGrid>(a.scenario->num_objectives(), a.model.grid_step);
+  a.prior = std::make_shared<const WeightBelief>(study::make_prior(st.prior, *a.scenario, grid));
+  a.study = std::move(st);
+  return a;
+}
+
+// A Session with its study and the records it produced.
+struct PySession {
+  Agent agent;
+  std::unique_ptr<Session> session;
+  std::vector<SiteRecord> records;
+};
+
+std::unique_ptr<PySession> make_session(const std::variant<std::string, study::Study>& spec,
+                                        const std::string& strategy_name, double initial_trust,
+                                        std::optional<int> mission, std::optional<int> sites,
+                                        std::optional<std::vector<double>> prior_threats,
+                                        std::optional<double> robot_health_weight) {
+  auto s = std::make_unique<PySession>();
+  s->agent = make_agent(study_of(spec));
+  const study::Study& st = s->agent.study;
+  const Strategy strategy = strategy_named(strategy_name);
+  SessionConfig config;
+  config.scenario = s->agent.scenario;
+  config.model = s->agent.model;
+  config.strategy = strategy;
+  config.prior = s->agent.prior;
+  if (robot_health_weight) {
+    require_in_range("robot_health_weight", *robot_health_weight, query_range::unit);
+    config.robot_weights = Weights{*robot_health_weight, 1.0 - *robot_health_weight};
+  } else if (strategy == Strategy::aligned) {
+    throw InvalidInput("robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
+  }
+  const int given = (mission ? 1 : 0) + (sites ? 1 : 0) + (prior_threats ? 1 : 0);
+  if (given > 1) throw InvalidInput("mission, sites, prior_threats: give at most one of them");
+  if (mission) {
+    if (*mission < 1 || *mission > static_cast<int>(st.layout_seeds.size())) {
+      throw InvalidInput("mission: " + std::to_string(*mission) + " is outside [1, " +
+                         std::to_string(st.layout_seeds.size()) + "] (the study's mission positions)");
+    }
+    config.prior_threats = generate_layout(st.layout_seeds[static_cast<std::size_t>(*mission - 1)], st.layout).prior_threat;
+  } else if (prior_threats) {
+    config.prior_threats = *prior_threats;
+  } else {
+    const int n = sites.value_or(st.sites);
+    if (n < 1 || n > 100000) throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, 100000]");
+    config.prior_threats.assign(static_cast<std::size_t>(n), st.layout.prior_threat);
+  }
+  s->session = std::make_unique<Session>(std::move(config), initial_trust);
+  return s;
+}
+
+// ---- simulate: StudyRunner with the GIL released; Ctrl-C is seen between blocks of participants -----------
+
+struct Interrupted {};
+
+py::tuple simulate_csv(const std::variant<std::string, study::Study>& spec, long participants, long long seed,
+                       std::optional<int> threads) {
+  if (participants < 1 || participants > 100000000) {
+    throw InvalidInput("participants: " + std::to_string(participants) + " is outside [1, 100000000]");
+  }
+  if (seed < 0 || seed > 9007199254740991LL) {
+    throw InvalidInput("seed: " + std::to_string(seed) + " is outside [0, 9007199254740991]");
+  }
+  const int t = threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  if (t < 1 || t > 256) throw InvalidInput("threads: " + std::to_string(t) + " is outside [1, 256]");
+  study::Study st = study_of(spec);
+  std::string missions = study::missions_header(), trials = study::trials_header(), toml;
+  {
+    py::gil_scoped_release release;
+    const sim::StudyRunner runner(st);
+    sim::RunOptions run;
+    run.seed = static_cast<std::uint64_t>(seed);
+    run.first = 0;
+    run.last = static_cast<int>(participants);
+    run.threads = t;
+    run.progress = [](long, long) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) throw Interrupted{};
+    };
+    try {
+      runner.run(run, [&](sim::ParticipantResult&& r) {
+        missions += r.missions_csv;
+        trials += r.trials_csv;
+      });
+    } catch (const Interrupted&) {
+      py::gil_scoped_acquire acquire;
+      throw py::error_already_set();
+    }
+    toml = study::to_toml(runner.study());
+  }
+  return py::make_tuple(missions, trials, toml);
+}
+
+}  // namespace
+
+PYBIND11_MODULE(_tava, m) {
+  m.doc() = "tava's C++ core (trust-aware value alignment); use the package `tava`, which wraps this module";
+  m.attr("__version__") = std::string(kVersion);
+
+  static py::exception<Error> error(m, "Error", PyExc_RuntimeError);
+  static py::exception<StateError> state_error(m, "StateError", error.ptr());
+  py::register_exception_translator([](std::exception_ptr p) {
+    try {
+      if (p) std::rethrow_exception(p);
+    } catch (const InvalidInput& e) {
+      PyErr_SetString(PyExc_ValueError, e.what());
+    } catch (const StateError& e) {
+      state_error(e.what());
+    } catch (const IoError& e) {
+      PyErr_SetString(PyExc_OSError, e.what());
+    } catch (const Error& e) {
+      error(e.what());
+    }
+  });
+
+  // ---- records ----
+  py::class_<TrustParams>(m, "TrustParams", "θ = (α0, β0, v_s, v_f) of the Beta trust dynamics (model.md §3)")
+      .def(py::init([](double a, double b, double vs, double vf) { return TrustParams{a, b, vs, vf}; }),
+           py::arg("alpha0") = 1.0, py::arg("beta0") = 1.0, py::arg("v_s") = 20.0, py::arg("v_f") = 30.0)
+      .def_readonly("alpha0", &TrustParams::alpha0)
+      .def_readonly("beta0", &TrustParams::beta0)
+      .def_readonly("v_s", &TrustParams::v_s)
+      .def_readonly("v_f", &TrustParams::v_f)
+      .def("to_dict", [](const TrustParams& t) { return to_dict(t); })
+      .def("__repr__", [](const TrustParams& t) {
+        return "TrustParams(alpha0=" + format_value(t.alpha0) + ", beta0=" + format_value(t.beta0) +
+               ", v_s=" + format_value(t.v_s) + ", v_f=" + format_value(t.v_f) + ")";
+      });
+
+  py::class_<TrustFit>(m, "TrustFit", "θ fitted to trust reports, with the fit's diagnostics")
+      .def_readonly("theta", &TrustFit::theta)
+      .def_readonly("log_likelihood", &TrustFit::log_likelihood)
+      .def_readonly("log_posterior", &TrustFit::log_posterior)
+      .def_readonly("projected_gradient_norm", &TrustFit::projected_gradient_norm)
+      .def_readonly("iterations", &TrustFit::iterations)
+      .def_readonly("converged", &TrustFit::converged)
+      .def("to_dict", [](const TrustFit& f) { return to_dict(f); })
+      .def("__repr__", [](const TrustFit& f) { return "TrustFit(" + py::repr(to_dict(f)).cast<std::string>() + ")"; });
+
+  py::class_<Prompt>(m, "Prompt", "the recommendation for the current site")
+      .def_readonly("site", &Prompt::site)
+      .def_readonly("after_scan", &Prompt::after_scan)
+      .def_readonly("recommendation", &Prompt::recommendation)
+      .def_readonly("q", &Prompt::q)
+      .def_readonly("trust_estimate", &Prompt::trust_estimate)
+      .def_readonly("optimized_weights", &Prompt::optimized_weights)
+      .def("to_dict", [](const Prompt& p) { return to_dict(p); })
+      .def("__repr__", [](const Prompt& p) { return "Prompt(" + py::repr(to_dict(p)).cast<std::string>() + ")"; });
+
+  py::class_<SiteRecord>(m, "SiteRecord", "what happened at one site (0-based site), after the robot's updates")
+      .def_readonly("site", &SiteRecord::site)
+      .def_readonly("prior_threat", &SiteRecord::prior_threat)
+      .def_readonly("after_scan", &SiteRecord::after_scan)
+      .def_readonly("threat", &SiteRecord::threat)
+      .def_readonly("recommendation", &SiteRecord::recommendation)
+      .def_readonly("action", &SiteRecord::action)
+      .def_readonly("agreed", &SiteRecord::agreed)
+      .def_readonly("success", &SiteRecord::success)
+      .def_readonly("trust_report", &SiteRecord::trust_report)
+      .def_readonly("trust_estimate", &SiteRecord::trust_estimate)
+      .def_readonly("weight_estimate", &SiteRecord::weight_estimate)
+      .def_readonly("belief_updated", &SiteRecord::belief_updated)
+      .def_readonly("fit", &SiteRecord::fit)
+      .def_readonly("world_spent", &SiteRecord::world_spent)
+      .def("to_dict", [](const SiteRecord& r) { return to_dict(r); })
+      .def("__repr__", [](const SiteRecord& r) { return "SiteRecord(" + py::repr(to_dict(r)).cast<std::string>() + ")"; });
+
+  py::class_<Solution>(m, "Solution", "the trust-aware MDP's recommendation for one site")
+      .def_readonly("recommendation", &Solution::recommendation)
+      .def_readonly("action", &Solution::action)
+      .def_readonly("q", &Solution::q)
+      .def_readonly("trust", &Solution::trust)
+      .def("to_dict", [](const Solution& s) { return to_dict(s); })
+      .def("__repr__", [](const Solution& s) { return "Solution(" + py::repr(to_dict(s)).cast<std::string>() + ")"; });
+
+  // ---- scenario and study ----
+  py::class_<Scenario, std::shared_ptr<Scenario>>(m, "Scenario", "objectives × actions with their cost tables")
+      .def(py::init([](double h, double c) { return std::make_shared<Scenario>(search_and_threat_with_costs(h, c)); }),
+           py::arg("health_cost") = 10.0, py::arg("time_cost") = 10.0,
+           "the paper's search-and-threat scenario with model costs H and C")
+      .def_static("from_study", [](const std::variant<std::string, study::Study>& spec) {
+        return std::make_shared<Scenario>(study_of(spec).scenario());
+      }, py::arg("study"), "the scenario of a preset (exp1, exp2), a study file or a Study")
+      .def_property_readonly("name", &Scenario::name)
+      .def_property_readonly("actions", &Scenario::actions)
+      .def_property_readonly("objectives", [](const Scenario& s) {
+        std::vector<std::string> names;
+        for (const auto& o : s.objectives()) names.push_back(o.name);
+        return names;
+      })
+      .def_property_readonly("num_objectives", &Scenario::num_objectives)
+      .def_property_readonly("num_actions", &Scenario::num_actions)
+      .def("model_cost", [](const Scenario& s, int objective, int outcome, int action) {
+        if (objective < 0 || objective >= s.num_objectives()) {
+          throw InvalidInput("objective: " + std::to_string(objective) + " is outside [0, " + std::to_string(s.num_objectives() - 1) + "]");
+        }
+        if (outcome != 0 && outcome != 1) throw InvalidInput("outcome: " + std::to_string(outcome) + " must be 0 or 1");
+        s.validate_action("action", action);
+        return s.model_cost(objective, outcome, action);
+      }, py::arg("objective"), py::arg("outcome"), py::arg("action"))
+      .def("expected_rewards", [](const Scenario& s, const std::vector<double>& weights, double threat_level) {
+        s.validate_weights("weights", weights);
+        require_in_range("threat_level", threat_level, query_range::unit);
+        std::vector<double> out(static_cast<std::size_t>(s.num_actions()));
+        s.expected_rewards(weights, threat_level, out);
+        return out;
+      }, py::arg("weights"), py::arg("threat_level"), "E R(a) per action at threat level d (model.md §2)");
+
+  py::class_<study::Study>(m, "Study", "a study: a preset (exp1, exp2) or a TOML study file")
+      .def(py::init([](const std::string& spec) { return study::load_study(spec); }), py::arg("spec") = "exp2")
+      .def_readonly("name", &study::Study::name)
+      .def_readonly("description", &study::Study::description)
+      .def_readonly("sites", &study::Study::sites)
+      .def_readonly("prior", &study::Study::prior)
+      .def_readonly("layout_seeds", &study::Study::layout_seeds)
+      .def_property_readonly("strategies", [](const study::Study& s) {
+        std::vector<std::string> names;
+        for (Strategy x : s.strategies) names.emplace_back(to_string(x));
+        return names;
+      })
+      .def_property_readonly("missions", &study::Study::missions)
+      .def("scenario", [](const study::Study& s) { return std::make_shared<Scenario>(s.scenario()); })
+      .def("to_toml", [](const study::Study& s) { return study::to_toml(s); })
+      .def("__repr__", [](const study::Study& s) { return "Study('" + s.name + "')"; });
+
+  // ---- the agent ----
+  py::class_<PySession>(m, "Session", "the robot's per-site state machine for one mission (model.md §6)")
+      .def(py::init(&make_session), py::arg("study") = "exp2", py::arg("strategy") = "adaptive-learner",
+           py::kw_only(), py::arg("initial_trust"), py::arg("mission") = py::none(), py::arg("sites") = py::none(),
+           py::arg("prior_threats") = py::none(), py::arg("robot_health_weight") = py::none())
+      .def("prompt", [](PySession& s, double after_scan) { return s.session->prompt(after_scan); },
+           py::arg("after_scan"), "the recommendation for the current site, given the drone's after-scan threat level")
+      .def("submit", [](PySession& s, int action, int threat, double trust_report) {
+        SiteRecord r = s.session->submit({action, threat, trust_report});
+        s.records.push_back(r);
+        return r;
+      }, py::arg("action"), py::arg("threat"), py::arg("trust_report"),
+         "completes the site: the human's action, the revealed threat (0/1), the trust report in [0, 1]")
+      .def_property_readonly("phase", [](const PySession& s) { return phase_name(s.session->phase()); })
+      .def_property_readonly("finished", [](const PySession& s) { return s.session->finished(); })
+      .def_property_readonly("site", [](const PySession& s) { return s.session->site(); })
+      .def_property_readonly("sites", [](const PySession& s) { return s.session->sites(); })
+      .def_property_readonly("prior_threats", [](const PySession& s) { return s.session->config().prior_threats; })
+      .def_property_readonly("strategy", [](const PySession& s) { return std::string(to_string(s.session->config().strategy)); })
+      .def_property_readonly("study", [](const PySession& s) { return s.agent.study; })
+      .def_property_readonly("successes", [](const PySession& s) { return s.session->successes(); })
+      .def_property_readonly("failures", [](const PySession& s) { return s.session->failures(); })
+      .def_property_readonly("trust_fit", [](const PySession& s) { return s.session->trust_fit(); })
+      .def_property_readonly("trust_estimate", [](const PySession& s) { return s.session->current_trust_estimate(); })
+      .def_property_readonly("robot_weights", [](const PySession& s) { return s.session->robot_weights(); })
+      .def_property_readonly("weight_estimate", [](const PySession& s) { return s.session->belief().mean(); })
+      .def_property_readonly("records", [](const PySession& s) { return s.records; })
+      .def("summary", [](const PySession& s, double preference_health) {
+        require_in_range("preference_health", preference_health, query_range::unit);
+        const MissionSummary sum = summarize(*s.agent.scenario, s.records, std::vector<double>{preference_health, 1.0 - preference_health});
+        py::dict d;
+        d["average_trust"] = sum.average_trust, d["end_trust"] = sum.end_trust, d["agreements"] = sum.agreements;
+        d["world_spent"] = sum.world_spent, d["performance"] = sum.performance;
+        return d;
+      }, py::arg("preference_health"), "the mission's measures (model.md §7) of the sites submitted so far");
+
+  m.def("solve", [](double after_scan, const TrustParams& theta, int sites_left, double prior_threat,
+                    double robot_health_weight, std::optional<double> model_health_weight, int successes, int failures,
+                    double kappa, double gamma, double health_cost, double time_cost, const std::string& behaviour) {
+    const Scenario scenario = search_and_threat_with_costs(health_cost, time_cost);
+    SiteQuery q;
+    q.sites_left = sites_left, q.after_scan = after_scan, q.prior_threat = prior_threat;
+    q.robot_health_weight = robot_health_weight, q.model_health_weight = model_health_weight;
+    q.theta = theta, q.successes = successes, q.failures = failures;
+    const MdpSolution sol = solve_site(scenario, model_config(kappa, gamma, behaviour), q);
+    return Solution{sol.recommendation, scenario.actions()[static_cast<std::size_t>(sol.recommendation)], sol.q, sol.trust};
+  }, py::arg("after_scan"), py::arg("theta"), py::arg("sites_left") = 40, py::arg("prior_threat") = 0.575,
+     py::arg("robot_health_weight") = 0.5, py::arg("model_health_weight") = py::none(), py::arg("successes") = 0,
+     py::arg("failures") = 0, py::arg("kappa") = 0.2, py::arg("gamma") = 0.9, py::arg("health_cost") = 10.0,
+     py::arg("time_cost") = 10.0, py::arg("behaviour") = "brd",
+     "the recommendation for one site: the trust-aware MDP over the K remaining sites (`tava solve`)");
+
+  py::class_<Belief>(m, "WeightBelief", "the IRL posterior over the human's health weight on a grid (model.md §6)")
+      .def(py::init(&make_belief), py::arg("prior") = "uniform", py::arg("step") = 0.05, py::arg("kappa") = 0.2,
+           py::arg("behaviour") = "brd", py::arg("health_cost") = 10.0, py::arg("time_cost") = 10.0)
+      .def("update", [](Belief& b, int recommendation, int action, double trust, double after_scan) {
+        return observe_choice(b.belief, *b.scenario, b.model, {recommendation, action, trust, after_scan}, "observation");
+      }, py::arg("recommendation"), py::arg("action"), py::arg("trust"), py::arg("after_scan"),
+         "paper eq. 7; the trust is clipped like a trust report. False: impossible under every weight (unchanged)")
+      .def_property_readonly("grid", [](const Belief& b) { return health_grid(b.belief); })
+      .def_property_readonly("probabilities", [](const Belief& b) {
+        return std::vector<double>(b.belief.probabilities().begin(), b.belief.probabilities().end());
+      })
+      .def_property_readonly("mean", [](const Belief& b) { return b.belief.mean(); })
+      .def_property_readonly("posterior_mean", [](const Belief& b) { return b.belief.mean()[0]; })
+      .def_property_readonly("prior", [](const Belief& b) { return b.prior; })
+      .def_property_readonly("step", [](const Belief& b) { return b.belief.grid().step(); })
+      .def("to_dict", [](const Belief& b) {
+        py::dict d;
+        d["posterior_mean"] = b.belief.mean()[0], d["posterior_mean_weights"] = b.belief.mean();
+        d["grid"] = health_grid(b.belief);
+        d["posterior"] = std::vector<double>(b.belief.probabilities().begin(), b.belief.probabilities().end());
+        return d;
+      });
+
+  m.def("fit_trust", [](double initial, const std::vector<std::pair<int, double>>& reports, const std::string& estimation) {
+    TrustFitOptions options;
+    if (estimation == "map") {
+      options.estimation = TrustEstimation::maximum_a_posteriori;
+      options.prior = fit_population_prior(study::load_trust_population(study::Population{}, options.bounds).members,
+                                           options.bounds);
+    } else if (estimation != "mle") {
+      throw InvalidInput("estimation: '" + estimation + "' is not 'mle' or 'map'");
+    }
+    std::vector<TrustReport> rs;
+    for (const auto& [p, t] : reports) rs.push_back({p, t});
+    return fit_trust_reports(options, initial, rs).fit;
+  }, py::arg("initial"), py::arg("reports") = std::vector<std::pair<int, double>>{}, py::arg("estimation") = "mle",
+     "θ fitted to the pre-mission report and (performance, trust) per site (`tava fit-trust`)");
+
+  m.def("_simulate_csv", &simulate_csv, py::arg("study"), py::arg("participants"), py::arg("seed"),
+        py::arg("threads") = py::none(),
+        "(missions.csv, trials.csv, study.toml) as `tava simulate` writes them; the GIL is released while it runs");
+  m.def("_headers", [] { return py::make_tuple(study::missions_header(), study::trials_header()); });
+}

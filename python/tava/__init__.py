@@ -1,0 +1,105 @@
+"""tava: trust-aware value alignment (Bhat et al., HRI 2024) — the agent, the simulator and the data.
+
+The C++ core through pybind11 (the extension ``tava._tava``); see docs/python.md.
+
+    import tava
+    s = tava.Session("exp2", "adaptive-learner", initial_trust=0.7, mission=1)
+    p = s.prompt(0.8)                      # recommendation, q, trust_estimate
+    r = s.submit(p.recommendation, 1, 0.74)
+    runs = tava.simulate("exp2", participants=24, seed=1)   # runs.missions, runs.trials
+"""
+
+import os
+
+from . import _tables, _tava
+from ._tava import (
+    Error,
+    Prompt,
+    Scenario,
+    Session,
+    SiteRecord,
+    Solution,
+    StateError,
+    Study,
+    TrustFit,
+    TrustParams,
+    WeightBelief,
+    __version__,
+    fit_trust,
+    solve,
+)
+
+__all__ = [
+    "Error", "Prompt", "Scenario", "Session", "SiteRecord", "Solution", "StateError", "Study", "StudyData",
+    "TrustFit", "TrustParams", "WeightBelief", "__version__", "fit_trust", "irl", "read_study", "simulate",
+    "solve",
+]
+
+
+class StudyData:
+    """The tables of a study (data.md): ``missions``, ``trials`` and ``questionnaires`` (None when the folder
+    has none), each a pandas DataFrame when pandas is installed, else a NumPy structured array; ``study_toml``
+    is the study as run (None when absent)."""
+
+    def __init__(self, missions, trials, questionnaires=None, study_toml=None):
+        self.missions = missions
+        self.trials = trials
+        self.questionnaires = questionnaires
+        self.study_toml = study_toml
+
+    def to_dict(self):
+        return {"missions": self.missions, "trials": self.trials, "questionnaires": self.questionnaires,
+                "study_toml": self.study_toml}
+
+    def __repr__(self):
+        q = "none" if self.questionnaires is None else len(self.questionnaires)
+        return f"StudyData(missions={len(self.missions)} rows, trials={len(self.trials)} rows, questionnaires={q})"
+
+
+def simulate(study="exp2", participants=24, seed=1, threads=None, as_frame=None):
+    """`tava simulate`: the study (a preset name, a study file or a Study) with simulated participants.
+
+    Returns StudyData whose tables hold exactly the values of the CSVs `tava simulate --seed SEED` writes
+    (whatever `threads`). as_frame: None = DataFrames when pandas is installed, True/False to force. The GIL is
+    released while the participants run; Ctrl-C stops the run between blocks of participants."""
+    missions, trials, toml = _tava._simulate_csv(study, participants, seed, threads)
+    return StudyData(_tables.parse_table(missions, "missions", "simulate missions", as_frame),
+                     _tables.parse_table(trials, "trials", "simulate trials", as_frame), None, toml)
+
+
+def read_study(folder, as_frame=None):
+    """missions.csv, trials.csv and (if present) questionnaires.csv of a study folder (`tava simulate --out`,
+    or the server's exports), with data.md's column types."""
+    folder = os.fspath(folder)
+    for name in ("missions.csv", "trials.csv"):
+        if not os.path.isfile(os.path.join(folder, name)):
+            raise ValueError(f"folder: {folder} has no {name} (a folder of `tava simulate --out` or the exports)")
+
+    def table(name):
+        path = os.path.join(folder, name + ".csv")
+        return _tables.read_table(path, name, as_frame) if os.path.isfile(path) else None
+
+    toml_path = os.path.join(folder, "study.toml")
+    toml = None
+    if os.path.isfile(toml_path):
+        with open(toml_path, encoding="utf-8") as f:
+            toml = f.read()
+    return StudyData(table("missions"), table("trials"), table("questionnaires"), toml)
+
+
+def irl(observations, step=0.05, prior="uniform", kappa=0.2, health_cost=10.0, time_cost=10.0, behaviour="brd"):
+    """`tava irl`: the posterior over the health weight after (recommendation, action, trust, after_scan)
+    observations, in order. Returns the WeightBelief; its ``updated`` lists per observation whether it changed
+    the belief."""
+    belief = WeightBelief(prior=prior, step=step, kappa=kappa, behaviour=behaviour, health_cost=health_cost,
+                          time_cost=time_cost)
+    updated = []
+    for index, observation in enumerate(observations, start=1):
+        try:
+            rec, act, trust, after_scan = observation
+        except (TypeError, ValueError):
+            raise ValueError(f"observations #{index}: {observation!r} is not 4 values: "
+                             "recommendation, action, trust, after_scan") from None
+        updated.append(belief.update(rec, act, trust, after_scan))
+    return belief, updated
+
