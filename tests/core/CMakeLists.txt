@@ -8,6 +8,7 @@ add_executable(tava_core_tests
   irl_test.cpp
   rng_layout_test.cpp
   session_test.cpp
+  queries_test.cpp
 )
 target_link_libraries(tava_core_tests PRIVATE tava::core tava::sim GTest::gtest_main tava::warnings)
 gtest_discover_tests(tava_core_tests DISCOVERY_TIMEOUT 30)
