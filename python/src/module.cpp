@@ -282,6 +282,13 @@ PYBIND11_MODULE(_tava, m) {
   py::class_<TrustParams>(m, "TrustParams", "θ = (α0, β0, v_s, v_f) of the Beta trust dynamics (model.md §3)")
       .def(py::init([](double a, double b, double vs, double vf) { return TrustParams{a, b, vs, vf}; }),
            py::arg("alpha0") = 1.0, py::arg("beta0") = 1.0, py::arg("v_s") = 20.0, py::arg("v_f") = 30.0)
+      .def(py::init([](const std::vector<double>& v) {
+             if (v.size() != 4) {
+               throw InvalidInput("theta: " + std::to_string(v.size()) + " values, expected 4: alpha0, beta0, v_s, v_f");
+             }
+             return TrustParams{v[0], v[1], v[2], v[3]};
+           }),
+           py::arg("values"), "from (alpha0, beta0, v_s, v_f)")
       .def_readonly("alpha0", &TrustParams::alpha0)
       .def_readonly("beta0", &TrustParams::beta0)
       .def_readonly("v_s", &TrustParams::v_s)
@@ -291,6 +298,9 @@ PYBIND11_MODULE(_tava, m) {
         return "TrustParams(alpha0=" + format_value(t.alpha0) + ", beta0=" + format_value(t.beta0) +
                ", v_s=" + format_value(t.v_s) + ", v_f=" + format_value(t.v_f) + ")";
       });
+
+  py::implicitly_convertible<py::tuple, TrustParams>();
+  py::implicitly_convertible<py::list, TrustParams>();
 
   py::class_<TrustFit>(m, "TrustFit", "θ fitted to trust reports, with the fit's diagnostics")
       .def_readonly("theta", &TrustFit::theta)

@@ -81,6 +81,12 @@ def test_k40_threshold_is_the_clis(cli):
         assert ours.q == doc["q"] and ours.trust == doc["trust"] and ours.recommendation == expected
 
 
+def test_theta_as_four_numbers():
+    assert tava.solve(0.3, (3, 2, 1, 3), sites_left=1, kappa=0).to_dict() == \
+        tava.solve(0.3, THETA, sites_left=1, kappa=0).to_dict()
+    assert tava.TrustParams([60, 30, 15, 35]).to_dict() == {"alpha0": 60, "beta0": 30, "v_s": 15, "v_f": 35}
+
+
 def test_solve_defaults_are_the_clis(cli):
     doc = cli("solve", "--after-scan", "0.7", "--theta", "60,30,15,35", "--robot-health-weight", "0.8", "--json",
               json_output=True)

@@ -22,6 +22,7 @@ def test_solve():
     raises(lambda: tava.solve(0.3, THETA, robot_health_weight=1.2), "robot_health_weight", "1.2")
     raises(lambda: tava.solve(0.3, THETA, model_health_weight=-0.5), "model_health_weight", "-0.5")
     raises(lambda: tava.solve(0.3, tava.TrustParams(60, -5, 15, 35)), "theta.beta0", "-5")
+    raises(lambda: tava.TrustParams([1, 2, 3]), "theta", "3 values", "expected 4")
     raises(lambda: tava.solve(0.3, THETA, gamma=2), "gamma", "2", r"\[0, 1\]")
     raises(lambda: tava.solve(0.3, THETA, kappa=float("inf")), "kappa", "inf")
     raises(lambda: tava.solve(0.3, THETA, behaviour="x"), "behaviour", "'x'", "brd")
