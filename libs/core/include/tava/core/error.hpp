@@ -13,6 +13,7 @@ enum class ExitCode : int {
   failure = 1,     // the command ran but its check failed (e.g. `tava loadtest` saw errors)
   bad_input = 2,   // InvalidInput: a value out of range, a malformed file, an inconsistent configuration
   state = 3,       // StateError: a call in the wrong state
+  unavailable = 69,  // EX_UNAVAILABLE: a service needed is not there (e.g. `tava loadtest`: no server answers)
   software = 70,   // EX_SOFTWARE: an internal error (a bug)
   io = 74,         // EX_IOERR: a file, folder, socket or database could not be read or written
 };
@@ -21,7 +22,7 @@ class Error : public std::runtime_error {
  public:
   Error(const std::string& message, ExitCode exit_code)
       : std::runtime_error(message), exit_code_(static_cast<int>(exit_code)) {}
-  // The literal form, for the callers not yet moved to ExitCode (libs/server, libs/store).
+  // The literal form, for the callers not yet moved to ExitCode (libs/server).
   Error(const std::string& message, int exit_code) : std::runtime_error(message), exit_code_(exit_code) {}
   [[nodiscard]] int exit_code() const noexcept { return exit_code_; }
 
