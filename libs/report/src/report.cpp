@@ -482,11 +482,11 @@ Report build_report(const Tables& tables) {
   try {
     (void)tables.missions.column("participant");
     (void)tables.missions.column("strategy");
-    if (tables.missions.num_rows() == 0) throw InvalidInput("missions.csv: no finished missions yet");
     const auto names = study_names(tables.missions);
     if (names.size() > 1) out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
     if (!tables.trials) out.notes.push_back("No trials.csv: no trust-over-sites chart.");
     if (tables.questionnaires) out.notes.push_back(questionnaire_note(*tables.questionnaires));
+    if (tables.missions.num_rows() == 0) throw InvalidInput("missions.csv: no finished missions yet");
     for (const auto& name : names) studies.push_back(study_report(tables, name, out.results));
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
