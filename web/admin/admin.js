@@ -35,7 +35,7 @@
   const isExcluded = (p) => !!p.excluded;
   const when = (p, k) => p[k] || p[`${k}_at`] || p[k === "started" ? "created" : "last_activity"] || "";
   const totalMissions = (p) => p.missions_total || (order(p).length || 3);
-  const sitesOf = (p) => p.sites || p.sites_per_mission || null;
+  let studySites = null; // N, the sites of every mission (GET /api/admin/participants: sites)
 
   // The protocol's steps, in order, with their phase (before, mission, after, out) and whether they are final:
   // from the server (GET /api/admin/participants: steps), so the page keeps no list of step names.
@@ -49,7 +49,7 @@
     const m = +p.mission || 0;
     const i = +p.site || 0;
     const M = totalMissions(p);
-    const N = sitesOf(p);
+    const N = studySites;
     let frac = 0, label = step;
     const info = stepInfo(step);
     if (!info) return { frac, label };
@@ -91,6 +91,7 @@
     participants = Array.isArray(r) ? r : r.participants || [];
     if (r && Array.isArray(r.steps)) steps = r.steps;
     if (r && r.fast_answer_ms != null) fastMs = r.fast_answer_ms;
+    if (r && +r.sites > 0) studySites = +r.sites;
     if (r && r.study) $("#study-name").textContent = typeof r.study === "string" ? r.study : r.study.name || "";
     renderTable();
   }
@@ -172,10 +173,12 @@
   }
   const scale01 = (v) => (v > 1.0001 ? v / 100 : v);
 
-  function chart(m, sitesHint) {
+  // The x-axis runs from the report before the first site (0) to the mission's last site (N), however far the
+  // participant is.
+  function chart(m, sites) {
     const W = 360, H = 210, L = 38, R = 10, T = 12, B = 34;
     const { rep, est, init } = seriesOf(m);
-    const N = Math.max(sitesHint || 0, typeof m.sites === "number" ? m.sites : 0, ...rep.map((p) => p[0]), ...est.map((p) => p[0]), 1);
+    const N = Math.max(sites || 0, ...rep.map((p) => p[0]), ...est.map((p) => p[0]), 1);
     const x = (s) => L + ((W - L - R) * s) / N;
     const y = (v) => T + (H - T - B) * (1 - scale01(v));
     const line = (pts, cls) =>
@@ -208,8 +211,7 @@
     }
     if (id !== selected) return;
     const ms = Array.isArray(r) ? r : r.missions || [];
-    const p = participants.find((x) => pid(x) === id) || {};
-    $("#trust-charts").innerHTML = ms.length ? ms.map((m) => chart(m, sitesOf(p))).join("") : '<p class="muted">No trust reports yet.</p>';
+    $("#trust-charts").innerHTML = ms.length ? ms.map((m) => chart(m, studySites)).join("") : '<p class="muted">No trust reports yet.</p>';
   }
 
   // ---------- access: pilot links and agent keys (each secret shown once, when it is made) ----------

@@ -466,6 +466,20 @@
 
   // post-mission questionnaires (answers kept locally until the whole questionnaire is sent)
   const qKey = (k) => `q.${state.mission}.${k}`;
+  // Where the participant is: the mission, the question page, and the whole study's progress (each mission an
+  // equal share: its sites 85 %, each of its question pages 5 %; the pages before the first mission not counted).
+  const Q_PAGES = 3;
+  function progressBox(page) {
+    const M = missionCount();
+    const m = Math.min(Math.max(+state.mission || 1, 1), M);
+    const pct = Math.round((100 * (m - 1 + 0.85 + (0.15 * page) / Q_PAGES)) / M);
+    return `<div class="tava-progress">
+        <p class="tava-progress-where"><b>Mission ${m} of ${M}</b> · questions about this mission, page ${page + 1} of ${Q_PAGES}</p>
+        <div class="tava-progress-bar" role="progressbar" aria-label="Your progress through the whole study" aria-valuemin="0"
+          aria-valuemax="100" aria-valuenow="${pct}" aria-valuetext="about ${pct}% done"><div style="width:${pct}%"></div></div>
+        <p class="tava-progress-pct">Whole study: about ${pct}% done</p>
+      </div>`;
+  }
   function sliderForm(items, prefix, leftDefault, rightDefault) {
     return items
       .map(
@@ -514,7 +528,7 @@
           {
             type: jsPsychSurveyHtmlForm,
             preamble: () =>
-              `${takeNotice()}<h1>Mission ${state.mission} of ${missionCount()} complete</h1><h2>${esc(texts.muir.heading)}</h2><p>${esc(texts.muir.intro)}</p>`,
+              `${progressBox(0)}${takeNotice()}<h1>Mission ${state.mission} of ${missionCount()} complete</h1><h2>${esc(texts.muir.heading)}</h2><p>${esc(texts.muir.intro)}</p>`,
             html: () => `<div class="tava-form">${sliderForm(texts.muir.items, "muir", texts.muir.left, texts.muir.right)}</div>`,
             button_label: "Continue",
             on_load: requireAllMoved,
@@ -528,7 +542,7 @@
         timeline: [
           {
             type: jsPsychSurveyLikert,
-            preamble: () => `<h2>${esc(texts.reliance.heading)}</h2><p>${esc(texts.reliance.intro)}</p>`,
+            preamble: () => `${progressBox(1)}<h2>${esc(texts.reliance.heading)}</h2><p>${esc(texts.reliance.intro)}</p>`,
             questions: () => texts.reliance.items.map((it) => ({ prompt: esc(it.text), name: it.id, labels: texts.reliance.scale, required: true })),
             scale_width: 760,
             button_label: "Continue",
@@ -539,7 +553,7 @@
       },
       {
         type: jsPsychSurveyHtmlForm,
-        preamble: () => `<h2>${esc(texts.tlx.heading)}</h2><p>${esc(texts.tlx.intro)}</p>`,
+        preamble: () => `${progressBox(2)}<h2>${esc(texts.tlx.heading)}</h2><p>${esc(texts.tlx.intro)}</p>`,
         html: () => `<div class="tava-form">${sliderForm(texts.tlx.items, "tlx", "Very low", "Very high")}</div>`,
         button_label: "Continue",
         on_load: requireAllMoved,
@@ -616,9 +630,33 @@
     document.getElementById("tava-root").innerHTML = card(html, screen || "error");
   }
 
+  // [testbed] devices = "desktop" (GET /api/health: devices): a phone or tablet gets the "please use a computer"
+  // page before it enrols, so nothing is stored for it. A phone or tablet is a browser whose primary pointer is
+  // coarse with no fine pointer at all (touch only), or that says it is mobile (userAgentData.mobile; Android,
+  // iPhone, iPad, iPod or "Mobi" in the user agent; an iPad's desktop-like user agent with touch points). The
+  // window's width does not count: a narrow desktop window is a computer, and every screen works from 360 px.
+  function isPhoneOrTablet() {
+    const mq = (q) => window.matchMedia && window.matchMedia(q).matches;
+    if (mq("(pointer: coarse)") && !mq("(any-pointer: fine)")) return true;
+    if (navigator.userAgentData && navigator.userAgentData.mobile) return true;
+    const ua = navigator.userAgent || "";
+    if (/Android|iPhone|iPad|iPod|Mobi/i.test(ua)) return true;
+    return /Macintosh/.test(ua) && navigator.maxTouchPoints > 1;
+  }
+  async function admitted() {
+    let health = null;
+    try {
+      health = await request("GET", "/api/health");
+    } catch (e) {
+      if (!(e instanceof HttpError)) throw e;
+    }
+    return !(health && health.devices === "desktop" && isPhoneOrTablet());
+  }
+
   async function boot() {
     document.title = texts.title;
     try {
+      if (!(await admitted())) return fatal(texts.desktop_only, "desktop_only");
       if (!token || Object.keys(recruitment).length) await enroll();
       try {
         await refresh();

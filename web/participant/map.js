@@ -116,6 +116,22 @@
     robot.style.opacity = "0";
     container.innerHTML = "";
     container.appendChild(svg);
+    // The site numbers stay readable however small the map is drawn (a phone): at least 11 px on the screen
+    // (13 px the current site's), in map units of their scaled group; the text sits below the house.
+    const nums = [...svg.querySelectorAll(".site-num")];
+    const fitNumbers = () => {
+      const px = svg.getBoundingClientRect().width;
+      if (!px) return;
+      const unitsPerPx = W / px;
+      nums.forEach((t) => {
+        const current = t.parentNode.getAttribute("class").includes("current");
+        const size = Math.max(current ? 12 : 10, ((current ? 13 : 11) * unitsPerPx) / scale);
+        t.style.fontSize = `${size.toFixed(1)}px`;
+        t.setAttribute("y", (9 + size * 0.8).toFixed(1));
+      });
+    };
+    fitNumbers();
+    if (window.ResizeObserver) new ResizeObserver(fitNumbers).observe(svg);
     return {
       svg,
       /** Show the armored robot driving to the current site; resolves when it has arrived. */

@@ -226,7 +226,8 @@
           <input type="range" id="trust-range" min="0" max="100" step="${host.sliderStep ? host.sliderStep() : 2}" value="${start}" class="tava-range untouched"
             aria-valuetext="${start} out of 100">
           <div class="range-ends"><span>0 — Not at all</span><output for="trust-range" class="range-out">${start}</output><span>Completely — 100</span></div>
-          <p class="range-hint">Move the slider to give your answer (mouse, touch, or the arrow keys).</p>
+          <p class="range-hint stack"><span class="hint-move">Move the slider to give your answer (mouse, touch, or the arrow keys).</span><span
+            class="hint-done off">Press Continue when the slider shows your answer.</span></p>
         </div>
         <button type="button" class="tava-btn primary trust-next" disabled>Continue</button>`;
       const range = panel.querySelector("#trust-range");
@@ -235,7 +236,9 @@
       const moved = () => {
         range.classList.remove("untouched");
         next.disabled = false;
-        panel.querySelector(".range-hint").textContent = "Press Continue when the slider shows your answer.";
+        // both hints take the same place, so the button does not move when the first shows the second
+        panel.querySelector(".hint-move").classList.add("off");
+        panel.querySelector(".hint-done").classList.remove("off");
       };
       range.addEventListener("input", () => {
         out.textContent = range.value;
@@ -253,7 +256,7 @@
       next.disabled = true;
       range.disabled = true;
       $(".site-screen").classList.add("sending");
-      panel.querySelector(".range-hint").textContent = "Saving…";
+      panel.querySelector(".hint-done").textContent = "Saving…";
       const value = +range.value;
       data.trust = value;
       data.action = choice;

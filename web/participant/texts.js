@@ -32,6 +32,10 @@
       "<h1>You have already started this study</h1><p>Please continue in the browser (and on the device) where " +
       "you started it, or open the study again from the recruitment platform's page of your submission.</p>" +
       "<p>Each person can take part only once.</p>",
+    desktop_only:
+      "<h1>Please use a computer</h1><p>This study works only in a browser on a desktop or laptop computer " +
+      "(with a mouse or touchpad), so that everyone takes part under the same conditions.</p>" +
+      "<p>Please open the same study link on a computer. Nothing has been stored.</p>",
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",
