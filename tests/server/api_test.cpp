@@ -575,3 +575,22 @@ TEST_P(ServerApi, EveryAnswerBeforeItsStepIsRefusedOutOfOrder) {
   EXPECT_EQ(changed.json["step"], "declined") << "a repeated consent is answered with the stored one";
   EXPECT_TRUE(changed.json.value("repeated", false));
 }
+
+// What the pages learn without a participant: the study's [testbed] devices (GET /api/health, asked before
+// enrolment), and the admin list's N (the trust charts' x-axis ends there, however far a participant is).
+TEST_P(ServerApi, HealthNamesTheAdmittedDevicesAndTheAdminListNamesN) {
+  TempDir dir(GetParam());
+  {
+    Server s(dir);
+    const Reply health = s.get("/api/health");
+    ASSERT_EQ(health.status, 200);
+    EXPECT_EQ(health.json["devices"], "any");
+    EXPECT_EQ(s.get("/api/admin/participants", kAdmin).json["sites"], 3);
+  }
+  TempDir other(GetParam());
+  auto desktop = short_study(5);
+  desktop.testbed.devices = tava::study::Devices::desktop;
+  Server s(other, desktop);
+  EXPECT_EQ(s.get("/api/health").json["devices"], "desktop");
+  EXPECT_EQ(s.get("/api/admin/participants", kAdmin).json["sites"], 5);
+}

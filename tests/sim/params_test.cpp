@@ -170,6 +170,20 @@ TEST(StudyParams, MaxEvaluationsIsSettableAndStoredOnlyWhenChanged) {
             std::string::npos);
 }
 
+// [testbed] devices: "any" (the default) or "desktop"; operational, so the stored definition never holds it.
+TEST(StudyParams, DevicesIsAnyOrDesktopAndStaysOutOfTheStoredDefinition) {
+  EXPECT_EQ(preset("exp2").testbed.devices, Devices::any);
+  const Study desktop = parse_study("[testbed]\ndevices = \"desktop\"\n", "desktop.toml");
+  EXPECT_EQ(desktop.testbed.devices, Devices::desktop);
+  EXPECT_EQ(to_string(desktop.testbed.devices), "desktop");
+  EXPECT_NE(to_toml(desktop).find("\ndevices = \"desktop\" "), std::string::npos);
+  EXPECT_EQ(parse_study(to_toml(desktop), "again.toml").testbed.devices, Devices::desktop);
+  EXPECT_EQ(to_toml(desktop, false), to_toml(preset("exp2"), false)) << "devices changes no participant's agent";
+  EXPECT_NE(error_of("[testbed]\ndevices = \"phone\"\n").find("testbed.devices: 'phone' is not one of"), std::string::npos)
+      << error_of("[testbed]\ndevices = \"phone\"\n");
+  EXPECT_NE(error_of("[testbed]\ndevices = 1\n").find("testbed.devices"), std::string::npos);
+}
+
 // The definition `tava serve` stores and compares at start, byte for byte as the binaries before the
 // descriptors wrote it (tests/sim/golden/*.definition.toml), so existing databases still open.
 TEST(StudyParams, TheStoredDefinitionsOfThePresetsStayTheSame) {

@@ -336,7 +336,7 @@ std::string admin_token(const Request& q) { return bearer_token(q, q.method == "
 const std::vector<Route>& routes() {
   static const std::vector<Route> table{
       {"GET", "/api/health", [](Service& s, const Request&, const Params&) {
-         return json_response({{"ok", true}, {"study", s.study_id()}});
+         return json_response({{"ok", true}, {"study", s.study_id()}, {"devices", study::to_string(s.devices())}});
        }},
       {"POST", "/api/studies/:study/enroll", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);

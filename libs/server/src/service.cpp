@@ -891,7 +891,8 @@ Json Service::admin_participants(const std::string& token) {
     j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
     list.push_back(std::move(j));
   }
-  return {{"study", study_.name}, {"fast_answer_ms", threshold}, {"participants", list}, {"steps", steps_json()}};
+  return {{"study", study_.name}, {"sites", study_.sites}, {"fast_answer_ms", threshold}, {"participants", list},
+          {"steps", steps_json()}};
 }
 
 Json Service::admin_trust(const std::string& token, const std::string& participant) {

@@ -92,6 +92,8 @@ void Study::validate() const {
 
 // ---- testbed ------------------------------------------------------------------------------------------
 
+std::string_view to_string(Devices devices) { return devices == Devices::desktop ? "desktop" : "any"; }
+
 Testbed::Testbed()
     : consent_text(
           "You are invited to take part in a study on how people work with a recommender agent. You will play three "
@@ -193,6 +195,7 @@ constexpr FlagParam flag() {
 constexpr std::string_view kBehaviours[] = {"brd", "reverse-psychology", "disuse"};
 constexpr std::string_view kIrlTrusts[] = {"last-report", "estimate"};
 constexpr std::string_view kEstimations[] = {"mle", "map"};
+constexpr std::string_view kDevices[] = {"any", "desktop"};
 
 template <auto... Path>
 constexpr ChoiceParam behaviour() {
@@ -316,6 +319,15 @@ const std::vector<Param>& param_table() {
        "enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)", Stored::never},
       {"testbed", "fast_answer_ms", integer<&S::testbed, &TB::fast_answer_ms>(0, 600000), 8,
        "flag_fast: median gap between stored answers below it (ms; 0: off)", Stored::never},
+      {"testbed", "devices",
+       ChoiceParam{[](const Study& s) { return std::string(to_string(s.testbed.devices)); },
+                   [](Study& s, const std::string& name) {
+                     if (name != kDevices[0] && name != kDevices[1]) return false;
+                     s.testbed.devices = name == kDevices[0] ? Devices::any : Devices::desktop;
+                     return true;
+                   },
+                   kDevices},
+       13, "any | desktop (phones and tablets: a \"please use a computer\" page)", Stored::never},
       {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
       {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
       {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},

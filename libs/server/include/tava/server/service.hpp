@@ -168,6 +168,7 @@ class Service {
   Service& operator=(const Service&) = delete;
 
   [[nodiscard]] const std::string& study_id() const;
+  [[nodiscard]] study::Devices devices() const { return study_.testbed.devices; }  // [testbed] devices
   [[nodiscard]] const std::string& admin_token() const { return admin_token_; }
   EventHub& events() { return events_; }
 

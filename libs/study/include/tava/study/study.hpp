@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tava/core/config.hpp"
@@ -48,6 +49,11 @@ struct ComprehensionQuestion {
 
 // What the browser testbed and the experiment server need beyond the model (table [testbed] of a study file;
 // testbed.md). Ignored by the simulator.
+// Who may take part in the browser: any device, or desktop browsers only (phones and tablets get a "please use a
+// computer" page before enrolment; the rule is the page's, web/README.md).
+enum class Devices { any, desktop };
+std::string_view to_string(Devices devices);
+
 struct Testbed {
   std::string completion_url;  // recruitment platform redirect after the last save; "" = none (http[s]://…)
   std::string consent_text, instructions_text, debrief_text;
@@ -61,6 +67,7 @@ struct Testbed {
                                 // that neither declined nor were excluded count (the Latin-square slots)
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
+  Devices devices = Devices::any;
   Testbed();           // the default texts and items
   void validate() const;  // the item lists and questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
