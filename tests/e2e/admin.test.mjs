@@ -4,7 +4,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { serverAndBrowser, driveUntil, participantState, shot } from "./lib.mjs";
+import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, PHONE } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
@@ -51,6 +51,11 @@ test("the admin page lists the participant and its downloads hold the expected r
   // trust curves: two reports of mission 1 so far, refreshed by the event stream
   await row.locator(".show-trust").click();
   await admin.waitForFunction(() => document.querySelectorAll("#trust-charts .repdot").length >= 2, null, { timeout: 30000 });
+  // the x-axis runs to N (3 sites), not to the last site reported
+  const xTicks = await admin.$$eval("#trust-charts figure:first-child svg text.ax[text-anchor=middle]", (ts) =>
+    ts.map((t) => t.textContent).filter((t) => t !== "site")
+  );
+  assert.deepEqual(xTicks, ["0", "2", "3"]);
 
   await driveUntil(p, async () => false); // to the debrief
   await admin.waitForFunction((pid) => /finished/.test(document.querySelector(`tr[data-id="${pid}"]`)?.innerText || ""), id, { timeout: 30000 });
@@ -151,4 +156,16 @@ test("the admin page lists the participant and its downloads hold the expected r
   await report.waitForFunction(() => document.body && document.body.innerText.length > 0, null, { timeout: 60000 });
   assert.deepEqual(errors, []);
   await Promise.all([pctx.close(), pilotCtx.close(), adminCtx.close()]);
+});
+
+test("the admin page fits a phone: only its tables scroll sideways, in their own box", { timeout: 60000 }, async () => {
+  const ctx = await env.browser.newContext(PHONE);
+  const admin = await ctx.newPage();
+  await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
+  await admin.locator("#participants tbody tr").first().waitFor();
+  await admin.locator("#trust-charts figure").first().waitFor();
+  assert.equal(await sideOverflow(admin), 0);
+  const table = await admin.$eval("#participants", (t) => ({ table: t.scrollWidth, box: t.parentElement.clientWidth }));
+  assert.ok(table.box <= 390, `the table's box fits: ${JSON.stringify(table)}`);
+  await ctx.close();
 });

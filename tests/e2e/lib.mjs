@@ -30,8 +30,11 @@ export function freePort() {
 
 export const COMPLETION_URL = "https://example.org/tava-e2e-complete?cc=E2E";
 
-/** A small test study: preset exp2 with 3 sites per mission, a completion URL and known comprehension questions. */
-export function writeStudy(dir, sites = 3) {
+/**
+ * A small test study: preset exp2 with 3 sites per mission, a completion URL and known comprehension questions;
+ * `testbed`: more lines of its [testbed] table (e.g. `devices = "desktop"`).
+ */
+export function writeStudy(dir, sites = 3, testbed = "") {
   const f = join(dir, "e2e-study.toml");
   writeFileSync(
     f,
@@ -45,6 +48,7 @@ seeds = [11, 12, 13]
 
 [testbed]
 completion_url = "${COMPLETION_URL}"
+${testbed}
 
 [[testbed.comprehension]]
 id = "scan"
@@ -81,10 +85,10 @@ async function waitHttp(url, ms, proc) {
  * Starts `tava serve --study S --db D --port P --web W --admin-token T` and resolves when it answers.
  * Returns {base, study, adminToken, stop(), log()}.
  */
-export async function startServer({ sites = 3 } = {}) {
+export async function startServer({ sites = 3, testbed = "" } = {}) {
   if (!existsSync(TAVA)) throw new Error(`tava binary not found at ${TAVA} (set TAVA_BIN)`);
   const dir = mkdtempSync(join(tmpdir(), "tava-e2e-"));
-  const studyFile = writeStudy(dir, sites);
+  const studyFile = writeStudy(dir, sites, testbed);
   const port = await freePort();
   const adminToken = "e2e" + "0123456789abcdef".repeat(2);
   const args = ["serve", "--study", studyFile, "--db", join(dir, "tava.db"), "--port", String(port), "--web", WEB, "--admin-token", adminToken];
@@ -302,10 +306,10 @@ export async function participantState(page) {
 
 // Registers the hooks every browser test file needs: one real `tava serve` on a fresh test study and one
 // Chromium, started before the file's tests and stopped after them. Use `env.server` and `env.browser`.
-export function serverAndBrowser({ sites = 3 } = {}) {
+export function serverAndBrowser({ sites = 3, testbed = "" } = {}) {
   const env = { server: undefined, browser: undefined };
   before(async () => {
-    env.server = await startServer({ sites });
+    env.server = await startServer({ sites, testbed });
     env.browser = await launch();
   });
   after(async () => {
@@ -315,3 +319,34 @@ export function serverAndBrowser({ sites = 3 } = {}) {
   return env;
 }
 
+
+// The viewports the pages are checked at: a desktop, and phones (touch, a phone's user agent).
+export const DESKTOP = { viewport: { width: 1280, height: 800 } };
+const PHONE_UA =
+  "Mozilla/5.0 (Linux; Android 14; Pixel 8) AppleWebKit/537.36 (KHTML, like Gecko) Chrome/126.0.0.0 Mobile Safari/537.36";
+export const PHONE = { viewport: { width: 390, height: 844 }, isMobile: true, hasTouch: true, userAgent: PHONE_UA };
+export const SMALL_PHONE = { ...PHONE, viewport: { width: 360, height: 740 } };
+
+/**
+ * How far the page reaches beyond the screen sideways (0: nothing scrolls sideways): the document, and the
+ * jsPsych display element (it scrolls by itself). Elements that scroll in their own box (.table-wrap) do not count.
+ */
+export async function sideOverflow(page) {
+  return page.evaluate(() => {
+    // the layout viewport too: a mobile browser may zoom out to fit what overflows (innerWidth then grows)
+    const doc = document.documentElement.scrollWidth - Math.min(window.innerWidth, document.documentElement.clientWidth);
+    const root = document.querySelector(".jspsych-display-element");
+    const own = root ? root.scrollWidth - root.clientWidth : 0;
+    return Math.max(0, doc, own);
+  });
+}
+
+/** On the trust screen: moves the slider one step and returns the Continue button's box before and after. */
+export async function trustContinueBoxes(page) {
+  const box = () => page.locator(".trust-next").boundingBox();
+  const before = await box();
+  await page.focus("#trust-range");
+  await page.keyboard.press("ArrowRight");
+  await page.waitForFunction(() => !document.querySelector(".trust-next").disabled);
+  return { before, after: await box() };
+}

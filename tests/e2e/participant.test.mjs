@@ -3,7 +3,7 @@
 // debrief with the completion redirect shown only once the server confirmed the completion.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { serverAndBrowser, driveUntil, screen, participantState, shot, COMPLETION_URL } from "./lib.mjs";
+import { serverAndBrowser, driveUntil, screen, participantState, shot, trustContinueBoxes, COMPLETION_URL } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
@@ -17,10 +17,17 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   });
   await page.goto(`${env.server.base}/s/${env.server.study}?PROLIFIC_PID=e2e-full-1&STUDY_ID=s1&SESSION_ID=x1`);
   const seen = new Set();
-  const end = await driveUntil(page, async (s) => {
+  let trustChecked = false;
+  const end = await driveUntil(page, async (s, p) => {
     seen.add(s);
+    if (s === "trust" && !trustChecked) {
+      trustChecked = true;
+      const { before, after } = await trustContinueBoxes(p);
+      assert.deepEqual(after, before, "the trust screen's Continue button stays where it was when the slider is first moved");
+    }
     return false;
   });
+  assert.ok(trustChecked);
   assert.equal(end, "debrief");
   await shot(page, "debrief");
   for (const s of ["consent", "demographics", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "sliders", "likert"])

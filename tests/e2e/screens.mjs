@@ -1,0 +1,167 @@
+// Screenshots of every screen of the participant testbed (and the admin page, and the "please use a computer"
+// page of a desktop-only study) at a desktop size (1280×800) and a phone size (390×844), for docs/screens/:
+//   TAVA_BIN=build/apps/tava/tava node tests/e2e/screens.mjs [out folder, default docs/screens]
+// Uses the test study of lib.mjs (3 sites per mission) against the real server; pngquant, when installed,
+// makes the files smaller. Also reports any screen that scrolls sideways. Not part of `make test` (a few minutes).
+import { mkdirSync, writeFileSync, readdirSync, rmSync, statSync } from "node:fs";
+import { join, resolve } from "node:path";
+import { execFileSync } from "node:child_process";
+import { REPO, startServer, launch, driveUntil, screen, sideOverflow, DESKTOP, PHONE } from "./lib.mjs";
+
+const OUT = resolve(process.argv[2] || join(REPO, "docs", "screens"));
+const SIZES = [
+  ["desktop", DESKTOP],
+  ["phone", PHONE],
+];
+// What each screen is (the driver's names; where one name covers several screens, one title each, in order).
+const TITLES = {
+  consent: ["Consent"],
+  demographics: ["About you (demographics)"],
+  instructions: ["Instructions"],
+  practice_intro: ["Practice site: introduction"],
+  choice: ["Practice site: the recommendation and the choice", "Site 1 of mission 1: the recommendation and the choice"],
+  outcome: ["Practice site: the outcome", "Site 1 of mission 1: the outcome"],
+  trust: ["Practice site: the trust report with the recap (clock paused)", "Site 1 of mission 1: the trust report"],
+  comprehension: ["Comprehension check"],
+  slider: ["Mission start: preference between health and time", "Mission start: trust before the mission"],
+  sliders: ["After the mission: Muir trust (sliders)", "After the mission: NASA-TLX workload (sliders)"],
+  likert: ["After the mission: reliance intentions (7-point Likert)"],
+  debrief: ["Debrief with the completion redirect"],
+  declined: ["Declined consent"],
+  site40: ["A site of a mission of 40 sites (the map)"],
+  desktop_only: ['A desktop-only study on a phone: "please use a computer"'],
+  admin: ["Admin dashboard"],
+};
+const title = (name, k) => {
+  const t = TITLES[name] || [name];
+  return t[k - 1] || `${t[t.length - 1]} (${k})`;
+};
+const KEEP = { instructions: 8, choice: 2, outcome: 2, trust: 2, slider: 2, sliders: 2 };
+
+function optimise(file) {
+  try {
+    execFileSync("pngquant", ["--force", "--skip-if-larger", "--quality=70-90", "--strip", "--output", file, file], { stdio: "ignore" });
+  } catch (e) {
+    /* not installed, or no gain: keep the file as it is */
+  }
+}
+
+const rows = [];
+const wide = [];
+async function snap(page, size, name, k) {
+  await page.waitForTimeout(250); // transitions (health bar, halo) settle
+  const file = `${size}-${String(rows.filter((r) => r.size === size).length + 1).padStart(2, "0")}-${name}${k > 1 ? `-${k}` : ""}.png`;
+  await page.screenshot({ path: join(OUT, file), fullPage: true });
+  optimise(join(OUT, file));
+  const over = await sideOverflow(page);
+  if (over > 0) wide.push(`${file}: ${over} px wider than the screen`);
+  rows.push({ size, name, k, file });
+}
+
+mkdirSync(OUT, { recursive: true });
+for (const f of readdirSync(OUT)) if (f.endsWith(".png")) rmSync(join(OUT, f));
+
+const server = await startServer({ sites: 3 });
+const desktopOnly = await startServer({ sites: 3, testbed: 'devices = "desktop"' });
+const big = await startServer({ sites: 40 });
+const browser = await launch();
+try {
+  for (const [size, device] of SIZES) {
+    const ctx = await browser.newContext(device);
+    const page = await ctx.newPage();
+    await page.goto(`${server.base}/s/${server.study}?PROLIFIC_PID=screens-${size}&STUDY_ID=s&SESSION_ID=x`);
+    const seen = {};
+    let last = "";
+    let lastKey = "";
+    await driveUntil(
+      page,
+      async (s, p) => {
+        if (["loading", "busy", "retry", "debrief"].includes(s)) return false; // the debrief: once its button is there
+        const key = `${s}|${await p.evaluate(() => (document.querySelector(".jspsych-content") || document.body).innerText.slice(0, 200))}`;
+        if (key === lastKey) return false;
+        lastKey = key;
+        const st = await p.evaluate(() => (window.tavaState ? window.tavaState() : null));
+        // the sites of the first mission only (and the practice site)
+        if (["choice", "outcome", "trust"].includes(s) && st && st.mission > 1) return false;
+        if (s === last && !["instructions", "slider", "sliders"].includes(s)) return false;
+        last = s;
+        seen[s] = (seen[s] || 0) + 1;
+        if (seen[s] <= (KEEP[s] || 1)) await snap(p, size, s, seen[s]);
+        return false;
+      },
+      { shots: false }
+    );
+    if ((await screen(page)) === "debrief") {
+      await page.getByRole("button", { name: /return to the recruitment site/i }).waitFor();
+      await snap(page, size, "debrief", 1);
+    }
+    await ctx.close();
+
+    const declined = await browser.newContext(device);
+    const dp = await declined.newPage();
+    await dp.goto(`${server.base}/s/${server.study}`);
+    await dp.getByRole("button", { name: "I do not wish to take part" }).click();
+    await dp.waitForSelector('[data-screen="declined"]');
+    await snap(dp, size, "declined", 1);
+    await declined.close();
+
+    // the map of a real mission's 40 sites
+    const bctx = await browser.newContext(device);
+    const bp = await bctx.newPage();
+    await bp.goto(`${big.base}/s/${big.study}?PROLIFIC_PID=screens-40-${size}&STUDY_ID=s&SESSION_ID=x`);
+    await driveUntil(bp, async (s, p) => s === "choice" && (await p.evaluate(() => window.tavaState().step)) === "site", { shots: false });
+    await snap(bp, size, "site40", 1);
+    await bctx.close();
+
+    if (size === "phone") {
+      const dctx = await browser.newContext(device);
+      const dpage = await dctx.newPage();
+      await dpage.goto(`${desktopOnly.base}/s/${desktopOnly.study}`);
+      await dpage.waitForSelector('[data-screen="desktop_only"]');
+      await snap(dpage, size, "desktop_only", 1);
+      await dctx.close();
+    }
+
+    const actx = await browser.newContext(device);
+    const apage = await actx.newPage();
+    await apage.goto(`${server.base}/admin?token=${server.adminToken}`);
+    await apage.locator("#participants tbody tr", { hasText: `screens-${size}` }).locator(".show-trust").click();
+    await apage.waitForSelector("#trust-charts figure");
+    await snap(apage, size, "admin", 1);
+    await actx.close();
+  }
+} finally {
+  await browser.close();
+  await server.stop();
+  await desktopOnly.stop();
+  await big.stop();
+}
+
+let md = `# Screens of the participant testbed and the admin page
+
+Every screen a participant meets, in study order, at a desktop size (1280×800) and a phone size (390×844,
+touch), with the 3-site test study of \`tests/e2e/lib.mjs\` (a real study has 40 sites per mission). Made by
+\`TAVA_BIN=build/apps/tava/tava node tests/e2e/screens.mjs\` (a few minutes; pngquant makes the files smaller
+when installed); run it again after changing \`web/\`.
+
+| screen | desktop (1280×800) | phone (390×844) |
+|---|---|---|
+`;
+const names = [];
+for (const r of rows) if (!names.some((n) => n.name === r.name && n.k === r.k)) names.push(r);
+for (const n of names) {
+  const cell = (size) => {
+    const r = rows.find((x) => x.size === size && x.name === n.name && x.k === n.k);
+    return r ? `[${r.file}](${r.file})` : "—";
+  };
+  md += `| ${title(n.name, n.k)} | ${cell("desktop")} | ${cell("phone")} |\n`;
+}
+md += `\nThe "please use a computer" page is what a phone or tablet sees of a study with \`[testbed] devices = "desktop"\`
+(before it enrols: nothing is stored); a desktop sees the consent page.\n`;
+writeFileSync(join(OUT, "README.md"), md);
+const total = readdirSync(OUT).filter((f) => f.endsWith(".png")).reduce((a, f) => a + statSync(join(OUT, f)).size, 0);
+console.log(`screens: ${rows.length} screenshots, ${(total / 1e6).toFixed(2)} MB in ${OUT}`);
+if (wide.length) {
+  console.log(`screens wider than the screen:\n  ${wide.join("\n  ")}`);
+  process.exitCode = 1;
+}
