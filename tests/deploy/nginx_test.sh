@@ -94,7 +94,7 @@ grep -q "participant link: https://127.0.0.1:$HTTPS_PORT/s/" "$W/serve-trusted.t
 [ "$(curl -s -o /dev/null -w '%{http_code} %{redirect_url}' "http://127.0.0.1:$HTTP_PORT/s/x")" = "301 https://127.0.0.1/s/x" ] ||
   [ "$(curl -s -o /dev/null -w '%{http_code}' "http://127.0.0.1:$HTTP_PORT/s/x")" = "301" ] || fail "plain HTTP does not redirect"
 health=$(via_proxy -D "$W/headers" "https://127.0.0.1:$HTTPS_PORT/api/health")
-[ "$health" = '{"ok":true,"study":"exp2-uninformed"}' ] || fail "health through the proxy: $health"
+[ "$health" = '{"devices":"any","ok":true,"study":"exp2-uninformed"}' ] || fail "health through the proxy: $health"
 grep -qi "strict-transport-security: max-age=31536000" "$W/headers" || fail "no HSTS through the proxy"
 sleep 1.2  # the access log is flushed with the first line a second after the last flush
 via_proxy -o /dev/null "https://127.0.0.1:$HTTPS_PORT/api/health"
@@ -130,6 +130,6 @@ stop_tava
 
 # 3. tava serve's own HTTPS (no proxy).
 start_tava tls.log --tls-cert "$W/cert.pem" --tls-key "$W/key.pem"
-[ "$(curl -s --cacert "$W/cert.pem" "https://127.0.0.1:$TAVA_PORT/api/health")" = '{"ok":true,"study":"exp2-uninformed"}' ] || fail "tava serve --tls-cert"
+[ "$(curl -s --cacert "$W/cert.pem" "https://127.0.0.1:$TAVA_PORT/api/health")" = '{"devices":"any","ok":true,"study":"exp2-uninformed"}' ] || fail "tava serve --tls-cert"
 stop_tava
 echo "nginx_test: 1 passed, 0 failed"

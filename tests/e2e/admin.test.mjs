@@ -162,7 +162,7 @@ test("the admin page fits a phone: only its tables scroll sideways, in their own
   const ctx = await env.browser.newContext(PHONE);
   const admin = await ctx.newPage();
   await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
-  await admin.locator("#participants tbody tr").first().waitFor();
+  await admin.locator("#participants tbody tr .show-trust").first().click(); // the real participant, who finished
   await admin.locator("#trust-charts figure").first().waitFor();
   assert.equal(await sideOverflow(admin), 0);
   const table = await admin.$eval("#participants", (t) => ({ table: t.scrollWidth, box: t.parentElement.clientWidth }));
