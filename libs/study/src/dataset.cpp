@@ -2,24 +2,9 @@
 
 #include <charconv>
 #include <cmath>
+#include <type_traits>
 
 namespace tava::study {
-
-const std::string& missions_header() {
-  static const std::string header =
-      "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,"
-      "average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,"
-      "workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa\n";
-  return header;
-}
-
-const std::string& trials_header() {
-  static const std::string header =
-      "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
-      "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
-      "trust_fit_converged\n";
-  return header;
-}
 
 void append_number(std::string& out, double value) {
   char buf[64];
@@ -41,40 +26,183 @@ void append_field(std::string& out, const std::string& text) {
   out += '"';
 }
 
+const std::vector<Column<MissionRow>>& columns(const MissionRow&) {
+  using R = MissionRow;
+  static const std::vector<Column<R>> table{
+      {"study", &R::study},
+      {"participant", &R::participant},
+      {"source", &R::source},
+      {"mission", &R::mission},
+      {"strategy", &R::strategy},
+      {"prior", &R::prior},
+      {"layout_seed", &R::layout_seed},
+      {"sites", &R::sites, true},
+      {"preference_health", &R::preference_health},
+      {"initial_trust", &R::initial_trust},
+      {"average_trust", &R::average_trust, true},
+      {"end_trust", &R::end_trust, true},
+      {"agreements", &R::agreements, true},
+      {"end_health", &R::end_health, true},
+      {"time_used_s", &R::time_used_s, true},
+      {"performance", &R::performance, true},
+      {"muir_trust", &R::muir_trust, true},
+      {"reliance_intentions", &R::reliance_intentions, true},
+      {"workload", &R::workload, true},
+      {"estimated_health_weight", &R::estimated_health_weight, true},
+      {"true_health_weight", &R::true_health_weight},
+      {"true_alpha0", &R::true_alpha0},
+      {"true_beta0", &R::true_beta0},
+      {"true_v_s", &R::true_v_s},
+      {"true_v_f", &R::true_v_f},
+      {"true_kappa", &R::true_kappa},
+  };
+  return table;
+}
+
+const std::vector<Column<TrialRow>>& columns(const TrialRow&) {
+  using R = TrialRow;
+  static const std::vector<Column<R>> table{
+      {"study", &R::study},
+      {"participant", &R::participant},
+      {"source", &R::source},
+      {"mission", &R::mission},
+      {"strategy", &R::strategy},
+      {"site", &R::site},
+      {"prior_threat", &R::prior_threat, true},
+      {"after_scan", &R::after_scan},
+      {"threat", &R::threat},
+      {"recommendation", &R::recommendation},
+      {"action", &R::action},
+      {"agreed", &R::agreed, true},
+      {"success", &R::success, true},
+      {"trust_report", &R::trust_report},
+      {"trust_estimate", &R::trust_estimate, true},
+      {"health_weight_estimate", &R::health_weight_estimate, true},
+      {"alpha0", &R::alpha0, true},
+      {"beta0", &R::beta0, true},
+      {"v_s", &R::v_s, true},
+      {"v_f", &R::v_f, true},
+      {"health", &R::health, true},
+      {"time_s", &R::time_s, true},
+      {"decision_ms", &R::decision_ms},
+      {"trust_fit_converged", &R::trust_fit_converged, true},
+  };
+  return table;
+}
+
+const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
+  using R = QuestionnaireRow;
+  static const std::vector<Column<R>> table{
+      {"study", &R::study},   {"participant", &R::participant}, {"mission", &R::mission},
+      {"strategy", &R::strategy}, {"instrument", &R::instrument}, {"item", &R::item},
+      {"response", &R::response},
+  };
+  return table;
+}
+
 namespace {
 
-void sep(std::string& out) { out += ','; }
-void put(std::string& out, const std::string& s) { append_field(out, s), sep(out); }
-void put(std::string& out, double v) { append_number(out, v), sep(out); }
-void put(std::string& out, int v) { out += std::to_string(v), sep(out); }
-void put(std::string& out, const std::optional<double>& v) {
-  if (v) append_number(out, *v);
-  sep(out);
+template <class Row>
+std::string header() {
+  std::string out;
+  for (const auto& c : columns(Row{})) {
+    if (!out.empty()) out += ',';
+    out += c.name;
+  }
+  return out + '\n';
+}
+
+template <class Row>
+void append_row(std::string& out, const Row& row) {
+  bool first = true;
+  for (const auto& c : columns(row)) {
+    if (!first) out += ',';
+    first = false;
+    std::visit(
+        [&](auto member) {
+          const auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::string>) append_field(out, v);
+          else if constexpr (std::is_same_v<V, double>) append_number(out, v);
+          else if constexpr (std::is_same_v<V, std::optional<double>>) {
+            if (v) append_number(out, *v);
+          } else if constexpr (std::is_same_v<V, std::optional<int>>) {
+            if (v) out += std::to_string(*v);
+          } else {
+            out += std::to_string(v);
+          }
+        },
+        c.member);
+  }
+  out += '\n';
+}
+
+template <class Row>
+nlohmann::json row_json(const Row& row, Fields fields) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& c : columns(row)) {
+    if (fields == Fields::record && !c.record) continue;
+    std::visit(
+        [&](auto member) {
+          const auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
+            if (v) out[std::string(c.name)] = *v;
+          } else {
+            out[std::string(c.name)] = v;
+          }
+        },
+        c.member);
+  }
+  return out;
+}
+
+template <class Row>
+void read_json(const nlohmann::json& json, Row& row, Fields fields) {
+  for (const auto& c : columns(row)) {
+    if (fields == Fields::record && !c.record) continue;
+    const std::string key(c.name);
+    std::visit(
+        [&](auto member) {
+          auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
+            const auto it = json.find(key);
+            if (it == json.end() || it->is_null()) v.reset();
+            else v = it->template get<typename V::value_type>();
+          } else {
+            v = json.at(key).template get<V>();
+          }
+        },
+        c.member);
+  }
 }
 
 }  // namespace
 
-void append_csv(std::string& out, const MissionRow& r) {
-  put(out, r.study), put(out, r.participant), put(out, r.source), put(out, r.mission), put(out, r.strategy);
-  put(out, r.prior);
-  out += std::to_string(r.layout_seed), sep(out);
-  put(out, r.sites), put(out, r.preference_health), put(out, r.initial_trust), put(out, r.average_trust);
-  put(out, r.end_trust), put(out, r.agreements), put(out, r.end_health), put(out, r.time_used_s);
-  put(out, r.performance), put(out, r.muir_trust), put(out, r.reliance_intentions), put(out, r.workload);
-  put(out, r.estimated_health_weight), put(out, r.true_health_weight), put(out, r.true_alpha0);
-  put(out, r.true_beta0), put(out, r.true_v_s), put(out, r.true_v_f), put(out, r.true_kappa);
-  out.back() = '\n';
+const std::string& missions_header() {
+  static const std::string text = header<MissionRow>();
+  return text;
+}
+const std::string& trials_header() {
+  static const std::string text = header<TrialRow>();
+  return text;
+}
+const std::string& questionnaires_header() {
+  static const std::string text = header<QuestionnaireRow>();
+  return text;
 }
 
-void append_csv(std::string& out, const TrialRow& r) {
-  put(out, r.study), put(out, r.participant), put(out, r.source), put(out, r.mission), put(out, r.strategy);
-  put(out, r.site), put(out, r.prior_threat), put(out, r.after_scan), put(out, r.threat);
-  put(out, r.recommendation), put(out, r.action), put(out, r.agreed), put(out, r.success);
-  put(out, r.trust_report), put(out, r.trust_estimate), put(out, r.health_weight_estimate), put(out, r.alpha0);
-  put(out, r.beta0), put(out, r.v_s), put(out, r.v_f), put(out, r.health), put(out, r.time_s);
-  put(out, r.decision_ms), put(out, r.trust_fit_converged);
-  out.back() = '\n';
-}
+void append_csv(std::string& out, const MissionRow& row) { append_row(out, row); }
+void append_csv(std::string& out, const TrialRow& row) { append_row(out, row); }
+void append_csv(std::string& out, const QuestionnaireRow& row) { append_row(out, row); }
+
+nlohmann::json to_json(const MissionRow& row, Fields fields) { return row_json(row, fields); }
+nlohmann::json to_json(const TrialRow& row, Fields fields) { return row_json(row, fields); }
+nlohmann::json to_json(const QuestionnaireRow& row, Fields fields) { return row_json(row, fields); }
+void from_json(const nlohmann::json& json, MissionRow& row, Fields fields) { read_json(json, row, fields); }
+void from_json(const nlohmann::json& json, TrialRow& row, Fields fields) { read_json(json, row, fields); }
+void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields) { read_json(json, row, fields); }
 
 TrialRow trial_row(const MissionRow& id, const Scenario& scenario, const SiteRecord& rec) {
   TrialRow t;

@@ -1,9 +1,17 @@
 // The study data schema of data.md: one schema for simulated and real participants. The simulator and the
 // experiment server write these rows; the report reads them. Columns may only be added at the end.
+//
+// Each row type has one column table (`columns(Row{})`): its CSV header, CSV line and JSON (`to_json`,
+// `from_json`) are all derived from it, so a new column is one entry there. The columns marked `record` are
+// the ones the experiment server stores per trial (the model's values after a site) and per mission (the
+// measures), under the column name; their JSON is the stored text, so their names may never change.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <variant>
 #include <vector>
 
 #include "tava/core/scenario.hpp"
@@ -25,6 +33,7 @@ struct MissionRow {
   std::optional<double> true_health_weight;  // simulated only
   // Added columns (after data.md's): the simulated participant's true trust parameters and rationality.
   std::optional<double> true_alpha0, true_beta0, true_v_s, true_v_f, true_kappa;
+  bool operator==(const MissionRow&) const = default;
 };
 
 struct TrialRow {
@@ -40,12 +49,49 @@ struct TrialRow {
   std::optional<double> decision_ms;  // humans only
   // Added column: whether the trust refit after this site reached the bounded maximum.
   int trust_fit_converged = 1;
+  bool operator==(const TrialRow&) const = default;
 };
+
+// One answer of questionnaires.csv (an item of the demographics, the preference slider, Muir, reliance, TLX).
+struct QuestionnaireRow {
+  std::string study, participant;
+  std::optional<int> mission;  // none for the answers before the missions (demographics)
+  std::string strategy;        // the mission's strategy; empty without a mission
+  std::string instrument, item, response;
+  bool operator==(const QuestionnaireRow&) const = default;
+};
+
+// A column of a row type: its name (CSV header, JSON key) and member.
+template <class Row>
+struct Column {
+  using Member = std::variant<std::string Row::*, int Row::*, unsigned long long Row::*, double Row::*,
+                              std::optional<double> Row::*, std::optional<int> Row::*>;
+  std::string_view name;
+  Member member;
+  bool record = false;  // stored by the experiment server in its per-trial / per-mission JSON
+};
+const std::vector<Column<MissionRow>>& columns(const MissionRow&);
+const std::vector<Column<TrialRow>>& columns(const TrialRow&);
+const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&);
 
 const std::string& missions_header();  // one line, with '\n'
 const std::string& trials_header();
+const std::string& questionnaires_header();
 void append_csv(std::string& out, const MissionRow& row);  // one line, with '\n'
 void append_csv(std::string& out, const TrialRow& row);
+void append_csv(std::string& out, const QuestionnaireRow& row);
+
+// Which columns a row's JSON holds: every column, or those marked `record` (the server's stored JSON).
+enum class Fields { all, record };
+// The row as a JSON object keyed by column name; an absent optional is left out.
+nlohmann::json to_json(const MissionRow& row, Fields fields = Fields::all);
+nlohmann::json to_json(const TrialRow& row, Fields fields = Fields::all);
+nlohmann::json to_json(const QuestionnaireRow& row, Fields fields = Fields::all);
+// Reads those columns of `json` into `row`: a non-optional one is required (nlohmann::json::out_of_range
+// when missing), an absent optional is reset; other keys and columns are left alone.
+void from_json(const nlohmann::json& json, MissionRow& row, Fields fields = Fields::all);
+void from_json(const nlohmann::json& json, TrialRow& row, Fields fields = Fields::all);
+void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields = Fields::all);
 
 // Builds the rows of one mission from a Session's records (search-and-threat scenario: objectives health
 // and time). The identification fields (study, participant, …) come from `identity`.

@@ -1,0 +1,150 @@
+// The rows of data.md (libs/study dataset.hpp): every column of every row type through JSON and CSV and back,
+// the headers as data.md has them, and the keys of the JSON the experiment server stores.
+#include <gtest/gtest.h>
+
+#include <set>
+#include <string>
+#include <type_traits>
+
+#include "tava/stats/csv.hpp"
+#include "tava/study/dataset.hpp"
+
+namespace {
+
+using namespace tava;
+
+// A row whose every column holds a value of its own (strings with a comma and a quote, for the quoting).
+template <class Row>
+Row distinct_row() {
+  Row row;
+  int k = 0;
+  for (const auto& c : study::columns(row)) {
+    ++k;
+    std::visit(
+        [&](auto member) {
+          auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::string>) v = "v" + std::to_string(k) + ",\"" + std::string(c.name) + "\"";
+          else if constexpr (std::is_same_v<V, int> || std::is_same_v<V, std::optional<int>>) v = 100 + k;
+          else if constexpr (std::is_same_v<V, unsigned long long>) v = 9007199254740993ULL + static_cast<unsigned>(k);
+          else v = k + 0.125;
+        },
+        c.member);
+  }
+  return row;
+}
+
+template <class Row>
+Row without_optionals(Row row) {
+  for (const auto& c : study::columns(row)) {
+    std::visit(
+        [&](auto member) {
+          auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) v.reset();
+        },
+        c.member);
+  }
+  return row;
+}
+
+template <class Row>
+void expect_json_round_trip(const Row& row) {
+  Row back;
+  study::from_json(study::to_json(row), back);
+  EXPECT_TRUE(back == row) << study::to_json(row).dump();
+}
+
+// The CSV line read back with the report's reader: every column's field, by header name, is its value.
+template <class Row>
+void expect_csv_round_trip(const Row& row, const std::string& header) {
+  std::string text = header;
+  study::append_csv(text, row);
+  const stats::CsvTable table = stats::parse_csv(text, "rows");
+  ASSERT_EQ(table.num_rows(), 1u);
+  ASSERT_EQ(table.num_columns(), study::columns(row).size());
+  for (const auto& c : study::columns(row)) {
+    const std::size_t col = table.column(c.name);
+    std::visit(
+        [&](auto member) {
+          const auto& v = row.*member;
+          using V = std::decay_t<decltype(v)>;
+          if constexpr (std::is_same_v<V, std::string>) EXPECT_EQ(table.at(0, col), v) << c.name;
+          else if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
+            if (v) EXPECT_EQ(table.number(0, col), static_cast<double>(*v)) << c.name;
+            else EXPECT_TRUE(table.is_missing(0, col)) << c.name;
+          } else if constexpr (std::is_same_v<V, unsigned long long>) {
+            EXPECT_EQ(std::stoull(table.at(0, col)), v) << c.name;
+          } else {
+            EXPECT_EQ(table.number(0, col), static_cast<double>(v)) << c.name;
+          }
+        },
+        c.member);
+  }
+}
+
+template <class Row>
+std::set<std::string> record_keys() {
+  std::set<std::string> out;
+  for (const auto& [key, value] : study::to_json(distinct_row<Row>(), study::Fields::record).items()) out.insert(key);
+  return out;
+}
+
+TEST(Rows, EveryColumnThroughJsonAndBack) {
+  expect_json_round_trip(distinct_row<study::MissionRow>());
+  expect_json_round_trip(distinct_row<study::TrialRow>());
+  expect_json_round_trip(distinct_row<study::QuestionnaireRow>());
+  expect_json_round_trip(without_optionals(distinct_row<study::MissionRow>()));
+  expect_json_round_trip(without_optionals(distinct_row<study::TrialRow>()));
+  expect_json_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()));
+}
+
+TEST(Rows, EveryColumnThroughCsvAndBack) {
+  expect_csv_round_trip(distinct_row<study::MissionRow>(), study::missions_header());
+  expect_csv_round_trip(distinct_row<study::TrialRow>(), study::trials_header());
+  expect_csv_round_trip(distinct_row<study::QuestionnaireRow>(), study::questionnaires_header());
+  expect_csv_round_trip(without_optionals(distinct_row<study::MissionRow>()), study::missions_header());
+  expect_csv_round_trip(without_optionals(distinct_row<study::TrialRow>()), study::trials_header());
+  expect_csv_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()), study::questionnaires_header());
+}
+
+TEST(Rows, HeadersAreThoseOfDataMd) {
+  EXPECT_EQ(study::missions_header(),
+            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,"
+            "average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,"
+            "workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa\n");
+  EXPECT_EQ(study::trials_header(),
+            "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
+            "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
+            "trust_fit_converged\n");
+  EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response\n");
+}
+
+TEST(Rows, CsvLineOfAKnownRow) {
+  study::QuestionnaireRow q{"exp2", "p-1", std::nullopt, "", "demographics", "age", "31"};
+  std::string out;
+  study::append_csv(out, q);
+  q.mission = 2, q.strategy = "aligned", q.instrument = "muir", q.item = "muir_1", q.response = "say \"yes\", twice";
+  study::append_csv(out, q);
+  EXPECT_EQ(out, "exp2,p-1,,,demographics,age,31\nexp2,p-1,2,aligned,muir,muir_1,\"say \"\"yes\"\", twice\"\n");
+}
+
+// The server stores these keys per trial and per mission; databases hold them, so they may not change.
+TEST(Rows, RecordColumnsAreTheStoredKeys) {
+  EXPECT_EQ(record_keys<study::TrialRow>(),
+            (std::set<std::string>{"prior_threat", "success", "agreed", "trust_estimate", "health_weight_estimate", "alpha0",
+                                   "beta0", "v_s", "v_f", "health", "time_s", "trust_fit_converged"}));
+  EXPECT_EQ(record_keys<study::MissionRow>(),
+            (std::set<std::string>{"sites", "average_trust", "end_trust", "agreements", "end_health", "time_used_s",
+                                   "performance", "estimated_health_weight", "muir_trust", "reliance_intentions", "workload"}));
+  EXPECT_TRUE(record_keys<study::QuestionnaireRow>().empty());
+}
+
+TEST(Rows, ARecordMissingAColumnIsAnError) {
+  nlohmann::json record = study::to_json(distinct_row<study::TrialRow>(), study::Fields::record);
+  record.erase("alpha0");
+  study::TrialRow row;
+  EXPECT_THROW(study::from_json(record, row, study::Fields::record), nlohmann::json::out_of_range);
+}
+
+}  // namespace
