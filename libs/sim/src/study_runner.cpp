@@ -4,7 +4,6 @@
 #include <atomic>
 #include <cstdio>
 #include <exception>
-#include <filesystem>
 #include <mutex>
 #include <thread>
 
@@ -28,24 +27,7 @@ Participant PopulationSampler::sample(Rng& rng) const {
   return p;
 }
 
-StudyRunner::StudyRunner(study::Study study)
-    : study_(std::move(study)),
-      scenario_(std::make_shared<const Scenario>(study_.scenario())),
-      sampler_(study_) {
-  study_.validate();
-  model_ = study_.model;
-  if (model_.trust.estimation == TrustEstimation::maximum_a_posteriori) {
-    model_.trust.prior = fit_population_prior(sampler_.trust_population().members, model_.trust.bounds);
-  }
-  auto grid = std::make_shared<const WeightGrid>(scenario_->num_objectives(), model_.grid_step);
-  prior_ = std::make_shared<const WeightBelief>(study::make_prior(study_.prior, *scenario_, grid));
-  prior_name_ = study_.prior == "uniform" || study_.prior == "informed"
-                    ? study_.prior
-                    : std::filesystem::path(study_.prior).stem().string();
-  LayoutOptions layout = study_.layout;
-  layout.sites = study_.sites;
-  for (std::uint64_t seed : study_.layout_seeds) layouts_.push_back(generate_layout(seed, layout));
-}
+StudyRunner::StudyRunner(study::Study study) : experiment_(std::move(study)), sampler_(experiment_.study()) {}
 
 std::string StudyRunner::participant_id(int index) {
   char buf[32];
@@ -58,40 +40,36 @@ ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bo
   result.index = index;
   Rng person_rng = Rng::derive(seed, {static_cast<std::uint64_t>(index), 1});
   const Participant person = sampler_.sample(person_rng);
-  const auto& order = study_.latin_square[static_cast<std::size_t>(index) % study_.latin_square.size()];
-  const int health = std::max(0, scenario_->objective_index("health"));
+  const study::Study& study = experiment_.study();
+  const Scenario& scenario = *experiment_.scenario();
+  const int health = std::max(0, scenario.objective_index("health"));
 
-  for (int position = 0; position < study_.missions(); ++position) {
-    const Strategy strategy = study_.strategies[order[position]];
-    SessionConfig config;
-    config.scenario = scenario_;
-    config.model = model_;
-    config.strategy = strategy;
-    config.prior = prior_;
-    if (strategy == Strategy::aligned) config.robot_weights = person.weights;
+  for (int position = 0; position < study.missions(); ++position) {
+    const Strategy strategy = experiment_.strategy(index, position + 1);
     // Common random numbers: every mission of a participant replays the same stream of draws.
     Rng mission_rng = Rng::derive(seed, {static_cast<std::uint64_t>(index), 2});
-    const MissionLayout& layout = layouts_[position];
-    const MissionRun run = run_mission(person, config, layout, mission_rng);
+    const MissionLayout& layout = experiment_.layout(position + 1);
+    const MissionRun run =
+        run_mission(person, experiment_.session_config(strategy, position + 1, person.weights), layout, mission_rng);
 
     study::MissionRow row;
-    row.study = study_.name;
+    row.study = study.name;
     row.participant = participant_id(index);
     row.source = "simulated";
     row.mission = position + 1;
     row.strategy = std::string(to_string(strategy));
-    row.prior = strategy == Strategy::aligned ? "true-weights" : prior_name_;
+    row.prior = strategy == Strategy::aligned ? "true-weights" : experiment_.prior_name();
     row.layout_seed = layout.seed;
     row.preference_health = run.preference_health;
     row.initial_trust = run.initial_trust;
-    study::fill_measures(row, *scenario_, run.records);
+    study::fill_measures(row, scenario, run.records);
     row.true_health_weight = person.weights[health];
     row.true_alpha0 = person.theta.alpha0, row.true_beta0 = person.theta.beta0;
     row.true_v_s = person.theta.v_s, row.true_v_f = person.theta.v_f, row.true_kappa = person.kappa;
     if (format_csv) {
       study::append_csv(result.missions_csv, row);
       for (const auto& record : run.records) {
-        study::append_csv(result.trials_csv, study::trial_row(row, *scenario_, record));
+        study::append_csv(result.trials_csv, study::trial_row(row, scenario, record));
       }
     }
     result.missions.push_back(std::move(row));

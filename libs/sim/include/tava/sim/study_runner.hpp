@@ -12,6 +12,7 @@
 #include "tava/core/layout.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/study/dataset.hpp"
+#include "tava/study/experiment.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::sim {
@@ -46,7 +47,8 @@ class StudyRunner {
  public:
   explicit StudyRunner(study::Study study);
 
-  [[nodiscard]] const study::Study& study() const { return study_; }
+  [[nodiscard]] const study::Study& study() const { return experiment_.study(); }
+  [[nodiscard]] const study::Experiment& experiment() const { return experiment_; }
   [[nodiscard]] const PopulationSampler& sampler() const { return sampler_; }
   [[nodiscard]] static std::string participant_id(int index);  // "sim-000001" for index 0
 
@@ -57,13 +59,8 @@ class StudyRunner {
   void run(const RunOptions& options, const std::function<void(ParticipantResult&&)>& sink) const;
 
  private:
-  study::Study study_;
-  std::shared_ptr<const Scenario> scenario_;
-  std::shared_ptr<const WeightBelief> prior_;
-  std::string prior_name_;
-  std::vector<MissionLayout> layouts_;
+  study::Experiment experiment_;
   PopulationSampler sampler_;
-  ModelConfig model_;
 };
 
 }  // namespace tava::sim
