@@ -172,7 +172,7 @@ void add_serve_command(CLI::App& app) {
     if (!postgres && db.has_parent_path()) {
       std::error_code ec;
       fs::create_directories(db.parent_path(), ec);
-      if (ec) throw Error(db.parent_path().string() + ": cannot create the folder (" + ec.message() + ")", 74);
+      if (ec) throw Error(db.parent_path().string() + ": cannot create the folder (" + ec.message() + ")", ExitCode::io);
     }
     auto store = store::open_store(opt->db);
     const std::string db_note = postgres ? "PostgreSQL " + store::redacted(opt->db) + " (schema " +

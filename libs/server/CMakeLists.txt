@@ -4,9 +4,17 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 find_package(Boost 1.74 REQUIRED)  # Beast + Asio (header-only): the server's transport
 find_package(OpenSSL REQUIRED)     # its TLS (tava serve --tls-cert/--tls-key)
 
-# transport (http_server.cpp, the only file that includes Beast/Asio) → api → service.
+# transport (http_server.cpp, the only file that includes Beast/Asio) → api → service, whose units are the
+# participant flow (participants, with token_index), admin (lists, exports, report), agents, credentials and
+# the event hub.
 add_library(tava_server
   src/service.cpp
+  src/participants.cpp
+  src/token_index.cpp
+  src/admin.cpp
+  src/agents.cpp
+  src/credentials.cpp
+  src/event_hub.cpp
   src/api.cpp
   src/http_server.cpp
 )

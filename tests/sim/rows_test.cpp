@@ -94,6 +94,7 @@ TEST(Rows, EveryColumnThroughJsonAndBack) {
   expect_json_round_trip(distinct_row<study::MissionRow>());
   expect_json_round_trip(distinct_row<study::TrialRow>());
   expect_json_round_trip(distinct_row<study::QuestionnaireRow>());
+  expect_json_round_trip(distinct_row<study::ParticipantRow>());
   expect_json_round_trip(without_optionals(distinct_row<study::MissionRow>()));
   expect_json_round_trip(without_optionals(distinct_row<study::TrialRow>()));
   expect_json_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()));
@@ -103,6 +104,7 @@ TEST(Rows, EveryColumnThroughCsvAndBack) {
   expect_csv_round_trip(distinct_row<study::MissionRow>(), study::missions_header());
   expect_csv_round_trip(distinct_row<study::TrialRow>(), study::trials_header());
   expect_csv_round_trip(distinct_row<study::QuestionnaireRow>(), study::questionnaires_header());
+  expect_csv_round_trip(distinct_row<study::ParticipantRow>(), study::participants_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::MissionRow>()), study::missions_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::TrialRow>()), study::trials_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()), study::questionnaires_header());
@@ -118,6 +120,8 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
             "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
             "trust_fit_converged\n");
   EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response\n");
+  EXPECT_EQ(study::participants_header(),
+            "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n");
 }
 
 TEST(Rows, CsvLineOfAKnownRow) {
@@ -138,6 +142,7 @@ TEST(Rows, RecordColumnsAreTheStoredKeys) {
             (std::set<std::string>{"sites", "average_trust", "end_trust", "agreements", "end_health", "time_used_s",
                                    "performance", "estimated_health_weight", "muir_trust", "reliance_intentions", "workload"}));
   EXPECT_TRUE(record_keys<study::QuestionnaireRow>().empty());
+  EXPECT_TRUE(record_keys<study::ParticipantRow>().empty());
 }
 
 TEST(Rows, ARecordMissingAColumnIsAnError) {

@@ -316,7 +316,7 @@ Response Api::status_response(int status) {
 
 std::optional<Response> Api::authorize_admin(const Request& request) const {
   try {
-    service_.require_admin(bearer_token(request, true));
+    service_.admin().require_admin(bearer_token(request, true));
     return std::nullopt;
   } catch (...) {
     return error_response(std::current_exception());
@@ -361,14 +361,14 @@ const std::vector<Route>& routes() {
          b.finish();
          in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
          in.client = q.client;
-         return json_response(s.enroll(p[0], in));
+         return json_response(s.participants().enroll(p[0], in));
        }},
-      {"GET", "/api/state", [](Service& s, const Request& q, const Params&) { return json_response(s.state(participant_token(q))); }},
+      {"GET", "/api/state", [](Service& s, const Request& q, const Params&) { return json_response(s.participants().state(participant_token(q))); }},
       {"POST", "/api/consent", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          const bool accept = b.boolean("accept");
          b.finish();
-         return json_response(s.consent(participant_token(q), accept));
+         return json_response(s.participants().consent(participant_token(q), accept));
        }},
       {"POST", "/api/demographics", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
@@ -380,7 +380,7 @@ const std::vector<Route>& routes() {
          in.video_game_skill = b.string("video_game_skill", 100);
          in.ai_familiarity = b.string("ai_familiarity", 100);
          b.finish();
-         return json_response(s.demographics(participant_token(q), in));
+         return json_response(s.participants().demographics(participant_token(q), in));
        }},
       {"POST", "/api/instructions", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
@@ -389,7 +389,7 @@ const std::vector<Route>& routes() {
          std::map<std::string, std::string> answers;
          for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + brief(id), v, 1000);
          b.finish();
-         return json_response(s.instructions(participant_token(q), answers));
+         return json_response(s.participants().instructions(participant_token(q), answers));
        }},
       {"POST", "/api/missions/:m/start", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
@@ -398,10 +398,10 @@ const std::vector<Route>& routes() {
          in.preference_health = b.number("preference_health", 0.0, 1.0);
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
          b.finish();
-         return json_response(s.start_mission(participant_token(q), m, in));
+         return json_response(s.participants().start_mission(participant_token(q), m, in));
        }},
       {"GET", "/api/missions/:m/sites/:i", [](Service& s, const Request& q, const Params& p) {
-         return json_response(s.site(participant_token(q), path_integer("mission", p[0], 1, missions),
+         return json_response(s.participants().site(participant_token(q), path_integer("mission", p[0], 1, missions),
                                      path_integer("site", p[1], 1, sites)));
        }},
       {"POST", "/api/missions/:m/sites/:i/choice", [](Service& s, const Request& q, const Params& p) {
@@ -411,14 +411,14 @@ const std::vector<Route>& routes() {
          in.action = b.integer("action", 0, 1);
          in.decision_ms = b.optional_number("decision_ms", 0.0, 1e9);
          b.finish();
-         return json_response(s.choice(participant_token(q), m, i, in));
+         return json_response(s.participants().choice(participant_token(q), m, i, in));
        }},
       {"POST", "/api/missions/:m/sites/:i/trust", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          const double report = b.number("trust_report", 0.0, 1.0);
          b.finish();
-         return json_response(s.trust(participant_token(q), m, i, report));
+         return json_response(s.participants().trust(participant_token(q), m, i, report));
        }},
       {"POST", "/api/missions/:m/questionnaire", [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
@@ -441,30 +441,30 @@ const std::vector<Route>& routes() {
          for (const auto& d : tlx_dimensions()) in.tlx[d] = t.number(d, 0.0, 100.0);
          t.finish();
          b.finish();
-         return json_response(s.questionnaire(participant_token(q), m, in));
+         return json_response(s.participants().questionnaire(participant_token(q), m, in));
        }},
       {"POST", "/api/complete", [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          b.finish();
-         return json_response(s.complete(participant_token(q)));
+         return json_response(s.participants().complete(participant_token(q)));
        }},
       {"GET", "/api/admin/participants", [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin_participants(admin_token(q)));
+         return json_response(s.admin().participants(admin_token(q)));
        }},
       {"GET", "/api/admin/participants/:id/trust", [](Service& s, const Request& q, const Params& p) {
-         return json_response(s.admin_trust(admin_token(q), p[0]));
+         return json_response(s.admin().trust(admin_token(q), p[0]));
        }},
       {"POST", "/api/admin/participants/:id/exclude", [](Service& s, const Request& q, const Params& p) {
-         s.require_admin(admin_token(q));
+         s.admin().require_admin(admin_token(q));
          Body b(q.body);
          const bool excluded = b.boolean("excluded");
          b.finish();
-         return json_response(s.admin_exclude(admin_token(q), p[0], excluded));
+         return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
        }},
       {"GET", "/api/admin/export/:file", [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.body = s.admin_export(admin_token(q), p[0], pilot);
+         out.body = s.admin().export_csv(admin_token(q), p[0], pilot);
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] = "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
          out.headers["Cache-Control"] = "no-store";
@@ -472,49 +472,49 @@ const std::vector<Route>& routes() {
        }},
       {"GET", "/api/admin/report", [](Service& s, const Request& q, const Params&) {
          Response out;
-         out.body = s.admin_report(admin_token(q), pilot_query(q));
+         out.body = s.admin().report(admin_token(q), pilot_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
       {"GET", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin_agent_keys(admin_token(q)));
+         return json_response(s.admin().credentials(admin_token(q), "agent_key"));
        }},
       {"POST", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
-         s.require_admin(admin_token(q));
+         s.admin().require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
          in.label = b.string("label", 100);
          in.max_agents = b.optional_integer("max_agents", 1, 1000000);
          in.max_sites = b.optional_integer("max_sites", 1, sites);
          b.finish();
-         return json_response(s.admin_create_agent_key(admin_token(q), in), 201);
+         return json_response(s.admin().create_credential(admin_token(q), "agent_key", in), 201);
        }},
       {"POST", "/api/admin/agent-keys/:id/revoke", [](Service& s, const Request& q, const Params& p) {
-         s.require_admin(admin_token(q));
+         s.admin().require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
-         return json_response(s.admin_revoke_agent_key(admin_token(q), p[0]));
+         return json_response(s.admin().revoke_credential(admin_token(q), "agent_key", p[0]));
        }},
       {"GET", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin_pilot_links(admin_token(q)));
+         return json_response(s.admin().credentials(admin_token(q), "pilot_link"));
        }},
       {"POST", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
-         s.require_admin(admin_token(q));
+         s.admin().require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
          in.label = b.string("label", 100);
          b.finish();
-         return json_response(s.admin_create_pilot_link(admin_token(q), in), 201);
+         return json_response(s.admin().create_credential(admin_token(q), "pilot_link", in), 201);
        }},
       {"POST", "/api/admin/pilot-links/:id/revoke", [](Service& s, const Request& q, const Params& p) {
-         s.require_admin(admin_token(q));
+         s.admin().require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
-         return json_response(s.admin_revoke_pilot_link(admin_token(q), p[0]));
+         return json_response(s.admin().revoke_credential(admin_token(q), "pilot_link", p[0]));
        }},
       {"POST", "/api/agent/sessions", [](Service& s, const Request& q, const Params&) {
-         const AgentKey key = s.authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
+         const AgentKey key = s.credentials().authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
          Body b(q.body);
          AgentCreateInput in;
          in.study = b.string("study", 200);
@@ -533,7 +533,7 @@ const std::vector<Route>& routes() {
          }
          in.robot_health_weight = b.optional_number("robot_health_weight", 0.0, 1.0);
          b.finish();
-         return json_response(s.create_agent(key, in), 201);
+         return json_response(s.agents().create(key, in), 201);
        }},
       {"POST", "/api/agent/sessions/:id/recommend", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
@@ -541,7 +541,7 @@ const std::vector<Route>& routes() {
          in.site = b.integer("site", 1, sites);
          in.after_scan = b.number("after_scan", 0.0, 1.0);
          b.finish();
-         return json_response(s.recommend(p[0], participant_token(q), in));
+         return json_response(s.agents().recommend(p[0], participant_token(q), in));
        }},
       {"POST", "/api/agent/sessions/:id/outcome", [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
@@ -551,10 +551,10 @@ const std::vector<Route>& routes() {
          in.threat = b.integer("threat", 0, 1);
          in.trust_report = b.number("trust_report", 0.0, 1.0);
          b.finish();
-         return json_response(s.outcome(p[0], participant_token(q), in));
+         return json_response(s.agents().outcome(p[0], participant_token(q), in));
        }},
       {"GET", "/api/agent/sessions/:id", [](Service& s, const Request& q, const Params& p) {
-         return json_response(s.agent_state(p[0], participant_token(q)));
+         return json_response(s.agents().state(p[0], participant_token(q)));
        }},
   };
   return table;

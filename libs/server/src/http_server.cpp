@@ -228,7 +228,7 @@ class AccessLog {
   explicit AccessLog(const std::string& path) {
     if (path.empty()) return;
     out_.open(path, std::ios::app | std::ios::binary);
-    if (!out_) throw Error("--access-log: cannot open " + path + " for appending", 74);
+    if (!out_) throw Error("--access-log: cannot open " + path + " for appending", ExitCode::io);
   }
   ~AccessLog() {
     std::lock_guard lock(mutex_);
@@ -788,7 +788,7 @@ int HttpServer::bind() {
   if (impl_->port >= 0) return impl_->port;
   const auto& o = impl_->options;
   const auto fail = [&](const std::string& why) {
-    return Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) + " (" + why + ")", 74);
+    return Error("serve: cannot listen on " + o.host + ":" + std::to_string(o.port) + " (" + why + ")", ExitCode::io);
   };
   beast::error_code ec;
   const auto address = asio::ip::make_address(o.host, ec);

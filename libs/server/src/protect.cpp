@@ -16,7 +16,7 @@ std::string sha256_hex(std::string_view secret) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;
   if (EVP_Digest(secret.data(), secret.size(), digest, &size, EVP_sha256(), nullptr) != 1) {
-    throw Error("libcrypto: SHA-256 failed", 70);
+    throw Error("libcrypto: SHA-256 failed", ExitCode::software);
   }
   static const char* hex = "0123456789abcdef";
   std::string out;

@@ -100,6 +100,16 @@ const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
   return table;
 }
 
+const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
+  using R = ParticipantRow;
+  static const std::vector<Column<R>> table{
+      {"study", &R::study},         {"participant", &R::participant}, {"source", &R::source},
+      {"recruitment_platform", &R::recruitment_platform}, {"pilot", &R::pilot}, {"excluded", &R::excluded},
+      {"started_at", &R::started_at}, {"completed_at", &R::completed_at}, {"flag_fast", &R::flag_fast},
+  };
+  return table;
+}
+
 namespace {
 
 template <class Row>
@@ -193,16 +203,24 @@ const std::string& questionnaires_header() {
   return text;
 }
 
+const std::string& participants_header() {
+  static const std::string text = header<ParticipantRow>();
+  return text;
+}
+
 void append_csv(std::string& out, const MissionRow& row) { append_row(out, row); }
 void append_csv(std::string& out, const TrialRow& row) { append_row(out, row); }
 void append_csv(std::string& out, const QuestionnaireRow& row) { append_row(out, row); }
+void append_csv(std::string& out, const ParticipantRow& row) { append_row(out, row); }
 
 nlohmann::json to_json(const MissionRow& row, Fields fields) { return row_json(row, fields); }
 nlohmann::json to_json(const TrialRow& row, Fields fields) { return row_json(row, fields); }
 nlohmann::json to_json(const QuestionnaireRow& row, Fields fields) { return row_json(row, fields); }
+nlohmann::json to_json(const ParticipantRow& row, Fields fields) { return row_json(row, fields); }
 void from_json(const nlohmann::json& json, MissionRow& row, Fields fields) { read_json(json, row, fields); }
 void from_json(const nlohmann::json& json, TrialRow& row, Fields fields) { read_json(json, row, fields); }
 void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields) { read_json(json, row, fields); }
+void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields) { read_json(json, row, fields); }
 
 TrialRow trial_row(const MissionRow& id, const Scenario& scenario, const SiteRecord& rec) {
   TrialRow t;

@@ -61,6 +61,15 @@ struct QuestionnaireRow {
   bool operator==(const QuestionnaireRow&) const = default;
 };
 
+// One participant of participants.csv (data.md, "files added by the study instrument"), as the server exports it.
+struct ParticipantRow {
+  std::string study, participant, source, recruitment_platform;
+  int pilot = 0, excluded = 0;
+  std::string started_at, completed_at;  // UTC as stored; completed_at empty until the study is completed
+  int flag_fast = 0;
+  bool operator==(const ParticipantRow&) const = default;
+};
+
 // A column of a row type: its name (CSV header, JSON key) and member.
 template <class Row>
 struct Column {
@@ -73,13 +82,16 @@ struct Column {
 const std::vector<Column<MissionRow>>& columns(const MissionRow&);
 const std::vector<Column<TrialRow>>& columns(const TrialRow&);
 const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&);
+const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&);
 
 const std::string& missions_header();  // one line, with '\n'
 const std::string& trials_header();
 const std::string& questionnaires_header();
+const std::string& participants_header();
 void append_csv(std::string& out, const MissionRow& row);  // one line, with '\n'
 void append_csv(std::string& out, const TrialRow& row);
 void append_csv(std::string& out, const QuestionnaireRow& row);
+void append_csv(std::string& out, const ParticipantRow& row);
 
 // Which columns a row's JSON holds: every column, or those marked `record` (the server's stored JSON).
 enum class Fields { all, record };
@@ -87,11 +99,13 @@ enum class Fields { all, record };
 nlohmann::json to_json(const MissionRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const TrialRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const QuestionnaireRow& row, Fields fields = Fields::all);
+nlohmann::json to_json(const ParticipantRow& row, Fields fields = Fields::all);
 // Reads those columns of `json` into `row`: a non-optional one is required (nlohmann::json::out_of_range
 // when missing), an absent optional is reset; other keys and columns are left alone.
 void from_json(const nlohmann::json& json, MissionRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, TrialRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields = Fields::all);
+void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields = Fields::all);
 
 // Builds the rows of one mission from a Session's records (search-and-threat scenario: objectives health
 // and time). The identification fields (study, participant, …) come from `identity`.

@@ -1,0 +1,56 @@
+// The researcher's side of the experiment server (every call checks the admin token): the participant list
+// (with the fast-answer flag), a participant's trust, exclusion, the exports of data.md (missions.csv,
+// trials.csv, questionnaires.csv, participants.csv) and the report of them (libs/report, in memory), and the
+// agent keys and pilot links.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "tava/server/credentials.hpp"
+#include "tava/server/event_hub.hpp"
+#include "tava/server/messages.hpp"
+#include "tava/store/trial_store.hpp"
+#include "tava/study/experiment.hpp"
+
+namespace tava::server {
+
+class Admin {
+ public:
+  Admin(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options, EventHub& events,
+        Credentials& credentials, std::string admin_token);
+
+  [[nodiscard]] const std::string& admin_token() const { return admin_token_; }
+  // unauthorized unless `token` is the admin token.
+  void require_admin(const std::string& token) const;
+
+  Json participants(const std::string& token);
+  Json trust(const std::string& token, const std::string& participant);
+  Json exclude(const std::string& token, const std::string& participant, bool excluded);
+  // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group) or
+  // "participants.csv" (every participant of the group).
+  std::string export_csv(const std::string& token, const std::string& file, bool pilot);
+  std::string report(const std::string& token, bool pilot);
+
+  // kind: "agent_key" or "pilot_link" (Credentials).
+  Json credentials(const std::string& token, const std::string& kind);
+  Json create_credential(const std::string& token, const std::string& kind, const CredentialInput& input);
+  Json revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
+
+ private:
+  std::string export_locked(const std::string& file, bool pilot);
+  std::string participants_csv(bool pilot);
+  // participant id → the median gap between their stored answers (only those with enough answers)
+  std::map<std::string, double> answer_gaps();
+
+  const study::Experiment& experiment_;
+  store::TrialStore& store_;
+  const ServiceOptions& options_;
+  EventHub& events_;
+  Credentials& credentials_;
+  std::string admin_token_;
+};
+
+}  // namespace tava::server

@@ -1,0 +1,57 @@
+// The agent API: a program creates an agent (with an agent key of Credentials) and drives it site by site —
+// recommend for a site's scan, then the outcome — the same core Session as the participants' missions, built
+// from the study's Experiment, stored after every call and rebuilt by replay after a restart. Thread-safe:
+// the calls of one agent run one at a time.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tava/core/session.hpp"
+#include "tava/server/credentials.hpp"
+#include "tava/server/messages.hpp"
+#include "tava/server/slots.hpp"
+#include "tava/store/trial_store.hpp"
+#include "tava/study/experiment.hpp"
+
+namespace tava::server {
+
+class Agents {
+ public:
+  Agents(const study::Experiment& experiment, store::TrialStore& store);
+  ~Agents();
+
+  Json create(const AgentKey& key, const AgentCreateInput& input);
+  // agent = the agent's id, token = its bearer token
+  Json recommend(const std::string& agent, const std::string& token, const RecommendInput& input);
+  Json outcome(const std::string& agent, const std::string& token, const OutcomeInput& input);
+  Json state(const std::string& agent, const std::string& token);
+
+ private:
+  struct Live;  // an agent's Session and records
+  struct Slot {
+    std::mutex mutex;
+    std::unique_ptr<Live> live;
+  };
+  struct Held {  // an agent's slot, locked, and its record and sites read under the lock
+    std::shared_ptr<Slot> slot;
+    std::unique_lock<std::mutex> lock;
+    store::AgentRecord a;
+    std::vector<store::AgentSiteRecord> sites;
+  };
+  Held hold(const std::string& agent, const std::string& token);
+  Live& live(Held& h);
+  SessionConfig session_config(Strategy strategy, std::optional<double> robot_health_weight,
+                               std::vector<double> prior_threats) const;
+
+  const study::Experiment& experiment_;
+  store::TrialStore& store_;
+  Slots<Slot> slots_;  // by agent id
+};
+
+}  // namespace tava::server

@@ -1,0 +1,109 @@
+// What the service units (participants, admin, agents) take and throw: the decoded inputs of the api layer
+// (ranges checked there), the service's options, and ServiceError, whose Problem api.cpp maps to an HTTP status.
+#pragma once
+
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "tava/core/error.hpp"
+#include "tava/report/report.hpp"
+
+namespace tava::server {
+
+// What went wrong, independent of HTTP (api.cpp maps each to a status code).
+enum class Problem {
+  unauthorized,       // no or unknown token (or agent key, or a revoked one)
+  forbidden,          // a valid token of someone else; an unknown or revoked pilot link
+  not_found,          // unknown study, participant, agent, mission or site
+  out_of_order,       // an answer for another step / site than the current one
+  already_completed,  // a recruitment id that finished the study
+  already_enrolled,   // a recruitment id taking part, sent without its platform session id or token
+  limit_reached,      // an agent key that has made all the agents it may
+  too_many,           // the client's enrolment rate limit (retry after retry_after_s)
+  full,               // the study has its max_participants
+  unavailable,        // e.g. the report cannot be computed from the data so far
+};
+
+class ServiceError : public Error {
+ public:
+  ServiceError(Problem problem, const std::string& message, int retry_after_s = 0)
+      : Error(message, ExitCode::bad_input), problem_(problem), retry_after_s_(retry_after_s) {}
+  [[nodiscard]] Problem problem() const { return problem_; }
+  [[nodiscard]] int retry_after_s() const { return retry_after_s_; }  // 0: none
+
+ private:
+  Problem problem_;
+  int retry_after_s_;
+};
+
+// ---- decoded inputs -------------------------------------------------------------------------------------
+
+struct EnrollInput {
+  std::map<std::string, std::string> recruitment;  // PROLIFIC_PID, STUDY_ID, SESSION_ID, workerId, assignmentId, hitId
+  std::optional<std::string> pilot_code;  // the code of a pilot link (…?pilot=<code>)
+  std::string token;   // the Bearer token sent with the enrolment (the browser's stored one), may be empty
+  std::string client;  // the client's address (the rate limit)
+};
+struct DemographicsInput {
+  int age = 0;
+  std::string gender, department, video_game_frequency, video_game_skill, ai_familiarity;
+};
+struct MissionStartInput {
+  double preference_health = 0.5, initial_trust = 0.5;
+};
+struct ChoiceInput {
+  int action = 0;
+  std::optional<double> decision_ms;
+};
+struct QuestionnaireInput {
+  std::vector<double> muir;             // 9, 0..100
+  std::vector<int> reliance;            // 6, 1..7
+  std::map<std::string, double> tlx;    // mental, temporal, performance, effort, frustration: 0..100
+};
+struct AgentCreateInput {
+  std::string study, strategy, participant;
+  double initial_trust = 0.5;
+  std::optional<int> sites;                         // default: the study's N
+  std::optional<std::vector<double>> prior_threats; // default: the study's prior threat at every site
+  std::optional<double> robot_health_weight;        // w^r health; required for "aligned"
+};
+struct CredentialInput {  // a new agent key or pilot link of the admin page
+  std::string label;
+  std::optional<int> max_agents, max_sites;  // agent keys only
+};
+struct RecommendInput {
+  int site = 0;  // 1-based
+  double after_scan = 0.0;
+};
+struct OutcomeInput {
+  int site = 0, action = 0, threat = 0;
+  double trust_report = 0.0;
+};
+
+// The TLX dimensions, in data.md order.
+const std::vector<std::string>& tlx_dimensions();
+
+struct ServiceOptions {
+  std::string admin_token;  // empty: a random one
+  // Enrolments per client address: `enroll_burst` at once, refilled at `enroll_per_minute` (0: no limit).
+  double enroll_per_minute = 30.0;
+  int enroll_burst = 30;
+  // Agent keys given to `tava serve --agent-key` (besides those of the admin page), with their caps: agents
+  // per key, sites per agent (none: the study's N).
+  std::vector<std::string> agent_keys;
+  int agent_max_agents = 1000;
+  std::optional<int> agent_max_sites;
+  // The page of /api/admin/report from the exported tables (missions.csv, trials.csv, questionnaires.csv, in
+  // memory): libs/report's by default; empty: the report is unavailable. Throws InvalidInput when the data do
+  // not allow a report.
+  std::function<std::string(const report::Tables& tables)> report = tava::report::report_html;
+  void validate() const;  // InvalidInput naming the option, the value and its range
+};
+
+// The Latin-square row for the next participant: the least-filled row, the lowest index among ties.
+int least_filled_row(const std::vector<int>& counts);
+
+}  // namespace tava::server

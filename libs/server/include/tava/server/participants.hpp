@@ -1,0 +1,112 @@
+// The participant flow of the experiment server: enrolment (rate limit, pilot links, resumption, the
+// server-side Latin square), the steps of protocol.hpp, and each mission's agent (a core Session of the
+// study's Experiment, rebuilt after a restart by replaying the stored inputs).
+//
+// Every answer is written to the store (one durable transaction) before the call returns; a repeated answer
+// is answered with what was stored and changes nothing. Thread-safe: the calls of one participant run one at a
+// time (their lock; one store snapshot read under it, then at most one write), different participants in
+// parallel.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "tava/core/session.hpp"
+#include "tava/server/credentials.hpp"
+#include "tava/server/event_hub.hpp"
+#include "tava/server/messages.hpp"
+#include "tava/server/slots.hpp"
+#include "tava/server/protect.hpp"
+#include "tava/server/protocol.hpp"
+#include "tava/server/token_index.hpp"
+#include "tava/store/trial_store.hpp"
+#include "tava/study/experiment.hpp"
+
+namespace tava::server {
+
+// The TLX dimensions, in data.md order.
+const std::vector<std::string>& tlx_dimensions();
+// The typed position of a stored participant (a step name this build does not know is a damaged database).
+Position position_of(const store::ParticipantRecord& p);
+// The protocol's steps for the pages (GET /api/state, the admin list), in protocol order.
+Json steps_json();
+// A stored JSON text as an object ({} when empty).
+Json parse_or_empty(const std::string& text);
+// The recruitment ids a participant enrolled with (as stored).
+std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord& p);
+// The stored JSON of a site's record: the `record` columns of its trials.csv row (study/dataset.hpp) and
+// belief_updated. Participants' trials and the agent API's outcomes keep it.
+Json site_record_json(const Scenario& scenario, const SiteRecord& record);
+// A participant as the admin page lists them (and the admin events carry them).
+Json participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p);
+// The participant's summary as an admin event ("participant"), with the trial `extra` when given.
+void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
+                         const Json& extra = {});
+
+class Participants {
+ public:
+  // The options are validated (ServiceOptions::validate).
+  Participants(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
+               EventHub& events, Credentials& credentials);
+  ~Participants();
+
+  // token = the participant's bearer token
+  Json enroll(const std::string& study, const EnrollInput& input);
+  Json state(const std::string& token);
+  Json consent(const std::string& token, bool accept);
+  Json demographics(const std::string& token, const DemographicsInput& input);
+  Json instructions(const std::string& token, const std::map<std::string, std::string>& answers);
+  Json start_mission(const std::string& token, int mission, const MissionStartInput& input);
+  Json site(const std::string& token, int mission, int site);
+  Json choice(const std::string& token, int mission, int site, const ChoiceInput& input);
+  Json trust(const std::string& token, int mission, int site, double trust_report);
+  Json questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
+  Json complete(const std::string& token);
+
+ private:
+  struct Live;  // the current mission of a participant: Session + records
+  struct Slot {  // one participant's lock and live mission
+    std::mutex mutex;
+    std::unique_ptr<Live> live;
+  };
+  struct Held {  // a participant's slot, locked, and their record, missions and trials read under the lock
+    std::shared_ptr<Slot> slot;
+    std::unique_lock<std::mutex> lock;
+    store::ParticipantRecord p;
+    Position at;  // p.progress, typed
+    std::vector<store::MissionRecord> missions;
+    std::vector<store::TrialRecord> trials;
+  };
+
+  [[nodiscard]] const study::Study& study() const { return experiment_.study(); }
+  Held hold(const std::string& token);
+  Live& live_mission(Held& h, int mission);
+  std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, double preference_health,
+                                 double initial_trust) const;
+  Json prompt_json(int mission, int site, const Prompt& prompt, const std::vector<store::TrialRecord>& trials) const;
+  Json outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const;
+  void publish(const store::ParticipantRecord& p, const Json& extra = {});
+  // `p` as the store holds them after a write that moves them to `next`: built here (updated now) when the
+  // write was applied, read from the store when it was not.
+  store::ParticipantRecord as_stored(const store::ParticipantRecord& p, const Position& next, bool written);
+  // Where `answer` (for the mission and site its call names) moves the held participant, from the transition
+  // table; out_of_order when it is not the answer of their current step, mission and site.
+  Position next_of(const Held& h, Answer answer, int mission = 0, int site = 0) const;
+  [[noreturn]] void out_of_order(const store::ParticipantRecord& p, const std::string& wanted) const;
+
+  const study::Experiment& experiment_;
+  store::TrialStore& store_;
+  const ServiceOptions& options_;
+  EventHub& events_;
+  Credentials& credentials_;
+  TokenIndex tokens_;
+  std::unique_ptr<RateLimiter> enroll_limiter_;
+  Slots<Slot> slots_;  // by participant id
+};
+
+}  // namespace tava::server

@@ -1,0 +1,210 @@
+#include "tava/server/agents.hpp"
+
+#include <algorithm>
+
+#include "tava/server/participants.hpp"
+#include "tava/server/token_index.hpp"
+
+namespace tava::server {
+
+struct Agents::Live {
+  std::unique_ptr<Session> session;
+  std::vector<SiteRecord> records;
+};
+
+Agents::Agents(const study::Experiment& experiment, store::TrialStore& store) : experiment_(experiment), store_(store) {}
+
+Agents::~Agents() = default;
+
+// The robot's weights: aligned with `robot_health_weight` when given (required for the aligned strategy),
+// else the prior mean.
+SessionConfig Agents::session_config(Strategy strategy, std::optional<double> robot_health_weight,
+                                     std::vector<double> prior_threats) const {
+  const double w = robot_health_weight.value_or(0.5);
+  SessionConfig config = experiment_.session_config(strategy, 0, Weights{w, 1.0 - w});
+  if (robot_health_weight) config.robot_weights = Weights{w, 1.0 - w};
+  config.prior_threats = std::move(prior_threats);
+  return config;
+}
+
+Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
+  const study::Study& study = experiment_.study();
+  if (in.study != study.name) throw ServiceError(Problem::not_found, "study '" + in.study + "': not served here (this server runs '" + study.name + "')");
+  const auto strategy = strategy_from_string(in.strategy);
+  if (!strategy) throw InvalidInput("strategy: '" + in.strategy + "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
+  const int sites = in.prior_threats ? static_cast<int>(in.prior_threats->size()) : in.sites.value_or(study.sites);
+  if (in.sites && in.prior_threats && *in.sites != sites) {
+    throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) + " prior_threats");
+  }
+  if (sites > key.max_sites) {
+    throw InvalidInput((in.prior_threats ? "prior_threats: " + std::to_string(sites) + " sites are"
+                                         : "sites: " + std::to_string(sites) + " is") +
+                       " above the cap of agent key '" + key.label + "' (" + key.id + "): 1 to " +
+                       std::to_string(key.max_sites) + " sites per agent");
+  }
+  Json config = {{"sites", sites},
+                 {"prior_threats", in.prior_threats.value_or(std::vector<double>(static_cast<std::size_t>(sites), study.layout.prior_threat))}};
+  if (in.robot_health_weight) config["robot_health_weight"] = *in.robot_health_weight;
+  if (*strategy == Strategy::aligned && !in.robot_health_weight) {
+    throw InvalidInput("robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
+  }
+  store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(), study.name, in.participant,
+                            std::string(to_string(*strategy)), in.initial_trust, config.dump(), key.id};
+  auto live = std::make_unique<Live>();
+  // Validates everything (and fits θ) before anything is stored.
+  live->session = std::make_unique<Session>(
+      session_config(*strategy, in.robot_health_weight, config["prior_threats"].get<std::vector<double>>()), in.initial_trust);
+  switch (store_.create_agent(record, key.max_agents)) {
+    case store::AgentCreation::created: break;
+    case store::AgentCreation::revoked:
+      throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked");
+    case store::AgentCreation::at_cap:
+      throw ServiceError(Problem::limit_reached, "agent key '" + key.label + "' (" + key.id + "): has made its " +
+                                                     std::to_string(key.max_agents) +
+                                                     " agents (its max_agents); ask the researcher for another key");
+  }
+  {
+    const auto held = slots_.get(record.id);
+    std::lock_guard lock(held->mutex);
+    held->live = std::move(live);
+  }
+  return {{"agent_id", record.id}, {"token", record.token}, {"sites", sites}, {"strategy", record.strategy},
+          {"study", study.name}};
+}
+
+// As hold() for participants: the agent's calls run one at a time, its sites read after the lock is taken.
+Agents::Held Agents::hold(const std::string& agent, const std::string& token) {
+  if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: the agent's token (Bearer) is required");
+  auto a = store_.agent(agent);
+  if (!a) throw ServiceError(Problem::not_found, "agent '" + agent + "': unknown");
+  if (!tokens_equal(a->token, token)) throw ServiceError(Problem::forbidden, "Authorization: the token is not this agent's");
+  Held h;
+  h.slot = slots_.get(a->id);
+  h.lock = std::unique_lock(h.slot->mutex);
+  h.a = std::move(*a);
+  h.sites = store_.agent_sites(h.a.id);
+  return h;
+}
+
+Agents::Live& Agents::live(Held& h) {
+  auto& slot = h.slot->live;
+  const auto& a = h.a;
+  const auto& sites = h.sites;  // as above: another process may have stored outcomes since
+  const auto outcomes = static_cast<std::size_t>(
+      std::count_if(sites.begin(), sites.end(), [](const auto& site) { return !site.record.empty(); }));
+  if (slot && slot->records.size() == outcomes) return *slot;
+  const Json config = Json::parse(a.config);
+  const Strategy strategy = *strategy_from_string(a.strategy);
+  const std::optional<double> weight =
+      config.contains("robot_health_weight") ? std::optional(config["robot_health_weight"].get<double>()) : std::nullopt;
+  auto live = std::make_unique<Live>();
+  live->session = std::make_unique<Session>(
+      session_config(strategy, weight, config["prior_threats"].get<std::vector<double>>()), a.initial_trust);
+  for (const auto& site : sites) {
+    live->session->prompt(site.after_scan);
+    if (!site.record.empty()) live->records.push_back(live->session->submit({*site.action, *site.threat, *site.trust_report}));
+  }
+  slot = std::move(live);
+  return *slot;
+}
+
+namespace {
+Json agent_prompt_json(const Prompt& p, int sites) {
+  return {{"site", p.site + 1}, {"sites", sites}, {"after_scan", p.after_scan}, {"recommendation", p.recommendation},
+          {"q", p.q}, {"trust_estimate", p.trust_estimate}};
+}
+}  // namespace
+
+Json Agents::recommend(const std::string& agent, const std::string& token, const RecommendInput& in) {
+  Held h = hold(agent, token);
+  const auto& a = h.a;
+  Live& live = this->live(h);
+  Session& s = *live.session;
+  const int current = s.site() + 1;
+  if (in.site < current) {
+    for (const auto& stored : h.sites) {
+      if (stored.site != in.site) continue;
+      if (stored.after_scan != in.after_scan) {
+        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": already recommended for after_scan " +
+                                                      format_value(stored.after_scan) + "; the site is complete");
+      }
+      Json out = Json::parse(stored.record).at("prompt");
+      out["repeated"] = true;
+      return out;
+    }
+  }
+  if (s.finished() || in.site != current) {
+    throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": the agent's current site is " +
+                                                  (s.finished() ? std::string("none (all ") + std::to_string(s.sites()) + " done)" : std::to_string(current)));
+  }
+  if (s.phase() == Session::Phase::awaiting_response) {
+    for (const auto& stored : h.sites) {
+      if (stored.site == in.site && stored.after_scan != in.after_scan) {
+        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": already recommended for after_scan " +
+                                                      format_value(stored.after_scan) + "; report its outcome first");
+      }
+    }
+  }
+  const Prompt& p = s.prompt(in.after_scan);
+  store_.put_agent_scan(a.id, in.site, in.after_scan);
+  return agent_prompt_json(p, s.sites());
+}
+
+Json Agents::outcome(const std::string& agent, const std::string& token, const OutcomeInput& in) {
+  Held h = hold(agent, token);
+  const auto& a = h.a;
+  Live& live = this->live(h);
+  Session& s = *live.session;
+  for (const auto& stored : h.sites) {
+    if (stored.site == in.site && !stored.record.empty()) {
+      Json out = Json::parse(stored.record);
+      out.erase("prompt");
+      out["repeated"] = true;
+      return out;
+    }
+  }
+  if (s.finished() || in.site != s.site() + 1 || s.phase() != Session::Phase::awaiting_response) {
+    throw ServiceError(Problem::out_of_order, "outcome of site " + std::to_string(in.site) + ": call recommend for site " +
+                                                  std::to_string(s.site() + 1) + " first");
+  }
+  double scan = 0.0;
+  for (const auto& stored : h.sites) {
+    if (stored.site == in.site) scan = stored.after_scan;
+  }
+  const Json prompt = agent_prompt_json(s.prompt(scan), s.sites());
+  const SiteRecord record = s.submit({in.action, in.threat, in.trust_report});
+  Json out = site_record_json(*live.session->config().scenario, record);
+  out["site"] = in.site;
+  out["after_scan"] = record.after_scan;
+  out["recommendation"] = record.recommendation;
+  out["action"] = record.action;
+  out["threat"] = record.threat;
+  out["trust_report"] = record.trust_report;
+  out["finished"] = s.finished();
+  Json stored = out;
+  stored["prompt"] = prompt;
+  try {
+    store_.put_agent_outcome(a.id, in.site, in.action, in.threat, in.trust_report, stored.dump());
+  } catch (...) {
+    h.slot->live.reset();  // rebuild from the store next time
+    throw;
+  }
+  live.records.push_back(record);
+  return out;
+}
+
+Json Agents::state(const std::string& agent, const std::string& token) {
+  Held h = hold(agent, token);
+  const auto& a = h.a;
+  Live& live = this->live(h);
+  Json records = Json::array();
+  for (const auto& stored : h.sites) {
+    if (!stored.record.empty()) records.push_back(Json::parse(stored.record));
+  }
+  return {{"agent_id", a.id}, {"study", a.study}, {"participant", a.participant}, {"strategy", a.strategy},
+          {"initial_trust", a.initial_trust}, {"sites", live.session->sites()},
+          {"site", live.session->finished() ? Json(nullptr) : Json(live.session->site() + 1)},
+          {"finished", live.session->finished()}, {"records", records}};
+}
+
+}  // namespace tava::server

@@ -1,0 +1,624 @@
+#include "tava/server/participants.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+
+#include "tava/study/dataset.hpp"
+
+namespace tava::server {
+
+const std::vector<std::string>& tlx_dimensions() {
+  static const std::vector<std::string> dims{"mental", "temporal", "performance", "effort", "frustration"};
+  return dims;
+}
+
+int least_filled_row(const std::vector<int>& counts) {
+  return static_cast<int>(std::min_element(counts.begin(), counts.end()) - counts.begin());
+}
+
+Position position_of(const store::ParticipantRecord& p) {
+  const auto step = step_from_string(p.progress.step);
+  if (!step) throw store::StoreError("participant " + p.id + ": stored at an unknown step '" + p.progress.step + "'");
+  return {*step, p.progress.mission, p.progress.site};
+}
+
+// The pages take the step names from here.
+Json steps_json() {
+  Json out = Json::array();
+  for (const auto& s : kSteps) {
+    out.push_back({{"step", std::string(s.name)}, {"phase", std::string(to_string(s.phase))}, {"final", s.final}});
+  }
+  return out;
+}
+
+Json parse_or_empty(const std::string& text) { return text.empty() ? Json::object() : Json::parse(text); }
+
+std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord& p) {
+  std::map<std::string, std::string> out;
+  const Json ids = parse_or_empty(p.recruitment);
+  for (const auto& [k, v] : ids.items()) {
+    if (v.is_string()) out[k] = v.get<std::string>();
+  }
+  return out;
+}
+
+Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
+  Json out = study::to_json(study::trial_row(study::MissionRow{}, scenario, record), study::Fields::record);
+  out["belief_updated"] = record.belief_updated;
+  return out;
+}
+
+Json participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p) {
+  Json order = Json::array();
+  for (int m = 1; m <= experiment.study().missions(); ++m) order.push_back(std::string(to_string(experiment.strategy(p.latin_row, m))));
+  return {{"id", p.id},
+          {"recruitment", parse_or_empty(p.recruitment)},
+          {"pilot", p.pilot},
+          {"excluded", p.excluded},
+          {"step", p.progress.step},
+          {"mission", p.progress.mission},
+          {"site", p.progress.site},
+          {"latin_row", p.latin_row},
+          {"condition_order", order},
+          {"started", p.created_at},
+          {"updated", p.updated_at}};
+}
+
+void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
+                         const Json& extra) {
+  Json doc = {{"participant", participant_summary(experiment, p)}};
+  if (!extra.is_null()) doc["trial"] = extra;
+  events.publish("participant", doc.dump());
+}
+
+namespace {
+
+using store::Progress;
+
+Progress progress_of(const Position& at) { return {std::string(to_string(at.step)), at.mission, at.site}; }
+
+// The step names of the participants who hold no Latin-square row (the store counts the others).
+std::vector<std::string> free_steps() {
+  std::vector<std::string> out;
+  for (const auto& s : kSteps) {
+    if (!s.holds_slot) out.emplace_back(s.name);
+  }
+  return out;
+}
+
+// What a refusal calls an answer: its name, with the mission and site its call names.
+std::string answer_text(Answer answer, int mission, int site) {
+  const Transition& t = transition(answer);
+  std::string out(t.name);
+  if (t.scope == Scope::site) out.append(" ").append(std::to_string(site)).append(" of mission");
+  if (t.scope != Scope::participant) out.append(" ").append(std::to_string(mission));
+  return out;
+}
+
+std::string number_text(double v) {
+  std::string out;
+  study::append_number(out, v);
+  return out;
+}
+
+// Route positions of the town map, in [0, 1]²: a serpentine through a grid, the same for every participant.
+Json route_map(int sites, int current) {
+  const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(sites)))));
+  const int rows = (sites + cols - 1) / cols;
+  Json route = Json::array();
+  for (int i = 0; i < sites; ++i) {
+    const int r = i / cols, c = (r % 2 == 0) ? i % cols : cols - 1 - i % cols;
+    route.push_back({std::round(1000.0 * (c + 0.5) / cols) / 1000.0, std::round(1000.0 * (r + 0.5) / rows) / 1000.0});
+  }
+  return {{"route", route}, {"current", current}};
+}
+
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
+}
+
+// The time now in the stores' format: UTC, milliseconds, e.g. 2026-12-13T07:40:12.345Z.
+std::string utc_now() {
+  const auto now = std::chrono::system_clock::now();
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  const std::time_t t = std::chrono::system_clock::to_time_t(now);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char text[64];
+  std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return text;
+}
+
+}  // namespace
+
+struct Participants::Live {
+  int mission = 0;
+  std::unique_ptr<Session> session;
+  std::vector<SiteRecord> records;
+};
+
+Participants::Participants(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
+                           EventHub& events, Credentials& credentials)
+    : experiment_(experiment), store_(store), options_(options), events_(events), credentials_(credentials),
+      tokens_(store, experiment.study().name) {
+  if (options_.enroll_per_minute > 0) {
+    enroll_limiter_ = std::make_unique<RateLimiter>(options_.enroll_per_minute, options_.enroll_burst);
+  }
+}
+
+Participants::~Participants() = default;
+
+// The calls of one participant run one at a time (their slot's lock); different participants in parallel.
+// The record, missions and trials are read (one snapshot) after the lock is taken, so they hold every answer
+// acknowledged before.
+Participants::Held Participants::hold(const std::string& token) {
+  if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: a participant token (Bearer) is required");
+  const std::string id = tokens_.find(token);
+  if (id.empty()) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
+  Held h;
+  h.slot = slots_.get(id);
+  h.lock = std::unique_lock(h.slot->mutex);
+  auto snapshot = store_.snapshot(id);
+  if (!snapshot) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
+  if (snapshot->participant.study != study().name) throw ServiceError(Problem::forbidden, "the token belongs to another study");
+  h.p = std::move(snapshot->participant);
+  h.at = position_of(h.p);
+  h.missions = std::move(snapshot->missions);
+  h.trials = std::move(snapshot->trials);
+  return h;
+}
+
+Position Participants::next_of(const Held& h, Answer answer, int mission, int site) const {
+  if (!allowed(h.at, answer, mission, site)) out_of_order(h.p, answer_text(answer, mission, site));
+  return next(h.at, answer);
+}
+
+void Participants::out_of_order(const store::ParticipantRecord& p, const std::string& wanted) const {
+  std::string at = "'" + p.progress.step + "'";
+  if (p.progress.mission > 0) at += " of mission " + std::to_string(p.progress.mission);
+  if (p.progress.site > 0) at += ", site " + std::to_string(p.progress.site);
+  throw ServiceError(Problem::out_of_order, wanted + ": the participant is at step " + at);
+}
+
+// Rebuilds the mission's agent by replaying the stored inputs when it is not in memory (restart, eviction).
+Participants::Live& Participants::live_mission(Held& h, int mission) {
+  auto& slot = h.slot->live;
+  const auto& p = h.p;
+  const auto& trials = h.trials;
+  const auto& missions = h.missions;
+  // Other server processes on the same database may have stored answers since: the cached agent is used only
+  // while it holds exactly the stored reports of the mission.
+  const auto reported = static_cast<std::size_t>(
+      std::count_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.trust_report; }));
+  if (slot && slot->mission == mission && slot->records.size() == reported) return *slot;
+  slot.reset();
+  const auto it = std::find_if(missions.begin(), missions.end(), [&](const auto& m) { return m.position == mission; });
+  if (it == missions.end()) throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": not started");
+  auto live = new_live(p, mission, it->preference_health, it->initial_trust);
+  for (const auto& t : trials) {
+    if (t.mission != mission) continue;
+    live->session->prompt(t.after_scan);
+    if (t.trust_report) live->records.push_back(live->session->submit({t.action, t.threat, *t.trust_report}));
+  }
+  slot = std::move(live);
+  return *slot;
+}
+
+void Participants::publish(const store::ParticipantRecord& p, const Json& extra) {
+  publish_participant(events_, experiment_, p, extra);
+}
+
+store::ParticipantRecord Participants::as_stored(const store::ParticipantRecord& p, const Position& next,
+                                                 bool written) {
+  if (!written) {  // another server process stored this answer first: what the store holds
+    auto now = store_.participant(p.id);
+    return now ? *now : p;
+  }
+  store::ParticipantRecord q = p;
+  q.progress = progress_of(next);
+  q.updated_at = utc_now();
+  return q;
+}
+
+// The agent of mission `mission` at its start; its construction validates the values (θ fit to the initial report).
+std::unique_ptr<Participants::Live> Participants::new_live(const store::ParticipantRecord& p, int mission,
+                                                           double preference_health, double initial_trust) const {
+  auto live = std::make_unique<Live>();
+  live->mission = mission;
+  // Humans: the aligned baseline aligns the robot with the participant's stated preference.
+  live->session = std::make_unique<Session>(
+      experiment_.session_config(experiment_.strategy(p.latin_row, mission), mission,
+                                 Weights{preference_health, 1.0 - preference_health}),
+      initial_trust);
+  return live;
+}
+
+// ---- enrolment and state --------------------------------------------------------------------------------
+
+Json Participants::enroll(const std::string& study_name, const EnrollInput& input) {
+  if (study_name != study().name) throw ServiceError(Problem::not_found, "study '" + study_name + "': not served here (this server runs '" + study().name + "')");
+  if (enroll_limiter_) {
+    if (const int wait = enroll_limiter_->take(input.client); wait > 0) {
+      throw ServiceError(Problem::too_many,
+                         "enrolment: more than " + format_value(options_.enroll_per_minute) +
+                             " enrolments per minute from your address (bursts of " + std::to_string(options_.enroll_burst) +
+                             "); try again in " + std::to_string(wait) + " s",
+                         wait);
+    }
+  }
+  const auto recruitment = canonical_recruitment(input.recruitment);
+  store::NewParticipant np;
+  np.study = study().name;
+  np.token = random_token();
+  if (input.pilot_code) np.credential = credentials_.pilot_link_of(*input.pilot_code);
+  np.pilot = np.credential.has_value() || study().testbed.pilot;
+  np.progress = progress_of(kEnrolled);
+  np.free_steps = free_steps();
+  Json stored = Json::object();
+  for (const auto& [k, v] : recruitment) stored[k] = v;
+  np.recruitment = stored.dump();
+  np.recruitment_key = recruitment_key(recruitment);
+  const int cap = study().testbed.max_participants;
+  const auto choose = [&](const std::vector<int>& counts) {
+    // The cap counts what the Latin square counts: participants of the main data that neither declined nor
+    // were excluded (excluding a fake participant frees its place).
+    if (!np.pilot) {
+      long taken = 0;
+      for (int c : counts) taken += c;
+      if (taken >= cap) {
+        throw ServiceError(Problem::full, "study '" + study().name + "': is full (" + std::to_string(cap) +
+                                              " participants, its max_participants); no new participants are taken");
+      }
+    }
+    return least_filled_row(counts);
+  };
+  const auto result = store_.enroll(np, static_cast<int>(study().latin_square.size()), choose);
+  const auto& p = result.participant;
+  if (!result.created) {
+    if (position_of(p).step == Step::done) {
+      throw ServiceError(Problem::already_completed, "recruitment id " + *np.recruitment_key + ": has already completed this study");
+    }
+    // Resumed only by the browser that holds the participant's token, or with the platform session id of the
+    // first enrolment (the same submission reopened); never by the recruitment id alone.
+    const bool by_token = !input.token.empty() && tokens_equal(input.token, p.token);
+    const std::map<std::string, std::string> first = recruitment_of(p);
+    const std::string session = platform_session(recruitment), first_session = platform_session(first);
+    const bool by_session = !session.empty() && !first_session.empty() &&
+                            recruitment_platform(recruitment) == recruitment_platform(first) &&
+                            tokens_equal(session, first_session);
+    if (!by_token && !by_session) {
+      throw ServiceError(Problem::already_enrolled,
+                         "recruitment id " + *np.recruitment_key +
+                             ": is already taking part in this study; please continue in the browser where you "
+                             "started (the same study link of the recruitment platform resumes it there)");
+    }
+  }
+  tokens_.add(p.token, p.id);
+  if (result.created) publish(p);
+  return {{"token", p.token}, {"participant", p.id}, {"state", p.progress.step}, {"resumed", !result.created}};
+}
+
+Json Participants::state(const std::string& token) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const auto& tb = study().testbed;
+  Json missions = Json::array();
+  for (int m = 1; m <= study().missions(); ++m) {
+    missions.push_back({{"position", m}, {"sites", study().sites}, {"layout_seed", study().layout_seeds[m - 1]}});
+  }
+  Json comprehension = Json::array();
+  for (const auto& q : tb.comprehension) comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
+  Json tlx = Json::array();
+  for (const auto& d : tlx_dimensions()) tlx.push_back(d);
+  Json config = {{"consent_text", tb.consent_text},
+                 {"instructions_text", tb.instructions_text},
+                 {"debrief_text", tb.debrief_text},
+                 {"muir_items", tb.muir_items},
+                 {"reliance_items", tb.reliance_items},
+                 {"tlx_items", tlx},
+                 {"comprehension", comprehension},
+                 {"sites", study().sites},
+                 {"missions", study().missions()},
+                 {"start_health", study().costs.start_health},
+                 {"health_loss", study().costs.health_loss},
+                 {"search_time_s", {{"alone", study().costs.search_time_s},
+                                    {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
+                 {"trust_slider_step", study().population.slider_step},
+                 {"has_completion_url", !tb.completion_url.empty()}};
+  Json current = Json::object();
+  const Position& pr = h.at;
+  if (pr.step == Step::site) {
+    Live& live = live_mission(h, pr.mission);
+    const double scan = experiment_.layout(pr.mission).after_scan[pr.site - 1];
+    current = prompt_json(pr.mission, pr.site, live.session->prompt(scan), h.trials);
+  } else if (pr.step == Step::trust) {
+    const auto& trials = h.trials;
+    for (const auto& t : trials) {
+      if (t.mission == pr.mission && t.site == pr.site) {
+        current = outcome_json(t, trials);
+        current["site"] = t.site;
+        current["after_scan"] = t.after_scan;
+        current["recommendation"] = t.recommendation;
+        current["action"] = t.action;
+      }
+    }
+  } else if (pr.step == Step::done) {
+    current = {{"redirect_url", tb.completion_url.empty() ? Json(nullptr) : Json(tb.completion_url)}};
+  }
+  if (pr.step == Step::site || pr.step == Step::trust) {
+    // Where the trust slider starts: the mission's last report (its initial report before the first site), so
+    // a participant resuming on another device sees the slider where they left it.
+    std::optional<double> last;
+    for (const auto& m : h.missions) {
+      if (m.position == pr.mission) last = m.initial_trust;
+    }
+    for (const auto& t : h.trials) {  // by site
+      if (t.mission == pr.mission && t.trust_report) last = *t.trust_report;
+    }
+    if (last) current["last_trust_report"] = *last;
+  }
+  return {{"participant", p.id}, {"study", study().name}, {"step", to_string(pr.step)}, {"mission", pr.mission},
+          {"site", pr.site}, {"pilot", p.pilot}, {"missions", missions}, {"config", config}, {"current", current},
+          {"steps", steps_json()}};
+}
+
+// ---- the steps before the missions ------------------------------------------------------------------------
+
+Json Participants::consent(const std::string& token, bool accept) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
+  if (auto stored = store_.answer(p.id, answer_kind(answer))) {
+    const bool accepted = Json::parse(*stored).at("accept").get<bool>();
+    const Answer given = accepted ? Answer::accept_consent : Answer::decline_consent;
+    return {{"accept", accepted}, {"step", to_string(transition(given).to)}, {"repeated", true}};
+  }
+  const Position next = next_of(h, answer);
+  const bool written = store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
+  publish(as_stored(p, next, written));
+  return {{"accept", accept}, {"step", to_string(next.step)}};
+}
+
+Json Participants::demographics(const std::string& token, const DemographicsInput& in) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const std::string kind = answer_kind(Answer::demographics);
+  if (store_.answer(p.id, kind)) return {{"step", p.progress.step}, {"repeated", true}};
+  const Position next = next_of(h, Answer::demographics);
+  const Json doc = {{"age", in.age}, {"gender", in.gender}, {"department", in.department},
+                    {"video_game_frequency", in.video_game_frequency}, {"video_game_skill", in.video_game_skill},
+                    {"ai_familiarity", in.ai_familiarity}};
+  std::vector<store::QuestionnaireItem> items;
+  for (const auto& [key, value] : doc.items()) {
+    items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
+  }
+  const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
+  publish(as_stored(p, next, written));
+  return {{"step", to_string(next.step)}};
+}
+
+Json Participants::instructions(const std::string& token, const std::map<std::string, std::string>& answers) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const std::string kind = answer_kind(Answer::instructions);
+  if (store_.answer(p.id, kind)) {
+    return {{"correct", true}, {"wrong", Json::array()}, {"step", p.progress.step}, {"repeated", true}};
+  }
+  const Position next = next_of(h, Answer::instructions);
+  for (const auto& [id, answer] : answers) {
+    const auto& qs = study().testbed.comprehension;
+    if (std::none_of(qs.begin(), qs.end(), [&, &key = id](const auto& q) { return q.id == key; })) {
+      throw InvalidInput("comprehension." + id + ": not a question of this study");
+    }
+  }
+  Json wrong = Json::array();
+  for (const auto& q : study().testbed.comprehension) {
+    const auto it = answers.find(q.id);
+    if (it == answers.end() || it->second != q.answer) wrong.push_back(q.id);
+  }
+  if (!wrong.empty()) return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
+  const bool written = store_.put_answer(p.id, kind, Json{{"comprehension", answers}}.dump(), {}, progress_of(next));
+  publish(as_stored(p, next, written));
+  return {{"correct", true}, {"wrong", wrong}, {"step", to_string(next.step)}, {"mission", next.mission}};
+}
+
+// ---- missions ---------------------------------------------------------------------------------------------
+
+Json Participants::start_mission(const std::string& token, int mission, const MissionStartInput& in) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  if (mission < 1 || mission > study().missions()) {
+    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": outside [1, " + std::to_string(study().missions()) + "]");
+  }
+  for (const auto& m : h.missions) {
+    if (m.position == mission) {
+      return {{"mission", mission}, {"sites", study().sites}, {"preference_health", m.preference_health},
+              {"initial_trust", m.initial_trust}, {"step", p.progress.step}, {"repeated", true}};
+    }
+  }
+  const Position next = next_of(h, Answer::start_mission, mission);
+  const Strategy strategy = experiment_.strategy(p.latin_row, mission);
+  auto live = new_live(p, mission, in.preference_health, in.initial_trust);  // first: it validates the values
+  store::MissionRecord record{p.id, mission, std::string(to_string(strategy)), study().layout_seeds[mission - 1],
+                              in.preference_health, in.initial_trust, ""};
+  const std::vector<store::QuestionnaireItem> items{
+      {p.id, mission, "preference", "health", number_text(in.preference_health)}};
+  const bool written = store_.start_mission(record, items, progress_of(next));
+  h.slot->live = std::move(live);
+  publish(as_stored(p, next, written));
+  return {{"mission", mission}, {"sites", study().sites}, {"preference_health", in.preference_health},
+          {"initial_trust", in.initial_trust}, {"step", to_string(next.step)}, {"site", next.site}};
+}
+
+Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
+                               const std::vector<store::TrialRecord>& trials) const {
+  const Scenario& scenario = *experiment_.scenario();
+  double health = study().costs.start_health, time = 0.0;
+  const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
+  for (const auto& tr : trials) {
+    if (tr.mission != mission || tr.site >= site) continue;
+    health -= scenario.objectives()[h].world_cost[tr.threat][tr.action];
+    time += scenario.objectives()[t].world_cost[tr.threat][tr.action];
+  }
+  return {{"mission", mission},
+          {"site", site},
+          {"sites", study().sites},
+          {"after_scan", prompt.after_scan},
+          {"recommendation", prompt.recommendation},
+          {"search_time_s", {{"alone", study().costs.search_time_s},
+                             {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
+          {"health", health},
+          {"time_s", time},
+          {"map", route_map(study().sites, site)}};
+}
+
+Json Participants::outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const {
+  const Scenario& scenario = *experiment_.scenario();
+  double health = study().costs.start_health, time = 0.0;
+  const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
+  for (const auto& tr : trials) {
+    if (tr.mission != trial.mission || tr.site > trial.site) continue;
+    health -= scenario.objectives()[h].world_cost[tr.threat][tr.action];
+    time += scenario.objectives()[t].world_cost[tr.threat][tr.action];
+  }
+  return {{"threat", trial.threat},
+          {"health", health},
+          {"time_s", time},
+          {"health_lost", scenario.objectives()[h].world_cost[trial.threat][trial.action]},
+          {"time_taken_s", scenario.objectives()[t].world_cost[trial.threat][trial.action]}};
+}
+
+Json Participants::site(const std::string& token, int mission, int site) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const Position& pr = h.at;
+  if (!((pr.step == Step::site || pr.step == Step::trust) && pr.mission == mission && pr.site == site)) {
+    out_of_order(p, "site " + std::to_string(site) + " of mission " + std::to_string(mission));
+  }
+  Live& live = live_mission(h, mission);
+  const double scan = experiment_.layout(mission).after_scan[site - 1];
+  return prompt_json(mission, site, live.session->prompt(scan), h.trials);
+}
+
+Json Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  for (const auto& t : h.trials) {
+    if (t.mission == mission && t.site == site) {
+      Json out = outcome_json(t, h.trials);
+      out["action"] = t.action;
+      out["repeated"] = true;
+      return out;
+    }
+  }
+  const Position next = next_of(h, Answer::choice, mission, site);
+  Live& live = live_mission(h, mission);
+  const MissionLayout& layout = experiment_.layout(mission);
+  const Prompt& prompt = live.session->prompt(layout.after_scan[site - 1]);
+  store::TrialRecord trial{p.id, mission, site, prompt.after_scan, prompt.recommendation, in.action,
+                           layout.threat[site - 1], in.decision_ms, std::nullopt, ""};
+  const bool written = store_.put_choice(trial, progress_of(next));
+  h.trials.push_back(trial);
+  publish(as_stored(p, next, written));
+  Json out = outcome_json(trial, h.trials);
+  out["action"] = in.action;
+  out["step"] = to_string(next.step);
+  return out;
+}
+
+Json Participants::trust(const std::string& token, int mission, int site, double trust_report) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const auto& trials = h.trials;
+  const auto it = std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
+  const bool last = site == study().sites;
+  const Answer answer = last ? Answer::last_trust_report : Answer::trust_report;
+  const std::string_view after = to_string(transition(answer).to);
+  if (it != trials.end() && it->trust_report) {
+    return {{"next", after}, {"trust_report", *it->trust_report}, {"step", p.progress.step}, {"repeated", true}};
+  }
+  if (it == trials.end()) out_of_order(p, answer_text(answer, mission, site));
+  const Position next = next_of(h, answer, mission, site);
+  Live& live = live_mission(h, mission);
+  live.session->prompt(it->after_scan);
+  const SiteRecord record = live.session->submit({it->action, it->threat, trust_report});
+  std::optional<std::string> measures;
+  if (last) {
+    auto records = live.records;
+    records.push_back(record);
+    study::MissionRow row;
+    row.preference_health = h.missions[static_cast<std::size_t>(mission - 1)].preference_health;
+    study::fill_measures(row, *experiment_.scenario(), records);
+    measures = study::to_json(row, study::Fields::record).dump();
+  }
+  const Json rec = site_record_json(*experiment_.scenario(), record);
+  bool written = false;
+  try {
+    written = store_.put_trust_report(p.id, mission, site, trust_report, rec.dump(), measures, progress_of(next));
+  } catch (...) {
+    h.slot->live.reset();  // the agent moved on but the store did not: rebuild from the store next time
+    throw;
+  }
+  live.records.push_back(record);
+  publish(as_stored(p, next, written), {{"mission", mission}, {"site", site}, {"strategy", std::string(to_string(experiment_.strategy(p.latin_row, mission)))},
+                 {"trust_report", trust_report}, {"trust_estimate", record.trust_estimate}});
+  return {{"next", after}, {"trust_report", trust_report}, {"step", to_string(next.step)}};
+}
+
+Json Participants::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const bool last = mission == study().missions();
+  const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
+  const std::string kind = answer_kind(answer, mission);
+  if (store_.answer(p.id, kind)) {
+    return {{"next", to_string(transition(answer).to)}, {"step", p.progress.step}, {"repeated", true}};
+  }
+  const Position next = next_of(h, answer, mission);
+  std::vector<store::QuestionnaireItem> items;
+  std::vector<double> muir, reliance, tlx;
+  for (std::size_t i = 0; i < in.muir.size(); ++i) {
+    items.push_back({p.id, mission, "muir", "muir_" + std::to_string(i + 1), number_text(in.muir[i])});
+    muir.push_back(in.muir[i]);
+  }
+  for (std::size_t i = 0; i < in.reliance.size(); ++i) {
+    items.push_back({p.id, mission, "reliance", "reliance_" + std::to_string(i + 1), std::to_string(in.reliance[i])});
+    reliance.push_back(in.reliance[i]);
+  }
+  for (const auto& d : tlx_dimensions()) {
+    const double v = in.tlx.at(d);
+    items.push_back({p.id, mission, "tlx", d, number_text(v)});
+    tlx.push_back(d == "performance" ? 100.0 - v : v);
+  }
+  study::MissionRow measures;  // those of the mission's last site, stored with its trust report
+  study::from_json(parse_or_empty(h.missions[static_cast<std::size_t>(mission - 1)].measures), measures, study::Fields::record);
+  measures.muir_trust = mean(muir);
+  measures.reliance_intentions = mean(reliance);
+  measures.workload = mean(tlx);
+  const bool written = store_.put_questionnaire(p.id, kind, mission, items,
+                                                study::to_json(measures, study::Fields::record).dump(), progress_of(next));
+  h.slot->live.reset();
+  publish(as_stored(p, next, written));
+  return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};
+}
+
+Json Participants::complete(const std::string& token) {
+  Held h = hold(token);
+  const auto& p = h.p;
+  const auto& url = study().testbed.completion_url;
+  const Json redirect = url.empty() ? Json(nullptr) : Json(url);
+  const std::string kind = answer_kind(Answer::complete);
+  const std::string_view after = to_string(transition(Answer::complete).to);
+  if (store_.answer(p.id, kind)) return {{"redirect_url", redirect}, {"step", after}, {"repeated", true}};
+  const Position next = next_of(h, Answer::complete);
+  const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
+  publish(as_stored(p, next, written));
+  return {{"redirect_url", redirect}, {"step", to_string(next.step)}};
+}
+
+}  // namespace tava::server
