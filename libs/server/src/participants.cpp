@@ -14,10 +14,6 @@ const std::vector<std::string>& tlx_dimensions() {
   return dims;
 }
 
-int least_filled_row(const std::vector<int>& counts) {
-  return static_cast<int>(std::min_element(counts.begin(), counts.end()) - counts.begin());
-}
-
 Position position_of(const store::ParticipantRecord& p) {
   const auto step = step_from_string(p.progress.step);
   if (!step) throw store::StoreError("participant " + p.id + ": stored at an unknown step '" + p.progress.step + "'");
