@@ -86,7 +86,8 @@ void expect_csv_round_trip(const Row& row, const std::string& header) {
 template <class Row>
 std::set<std::string> record_keys() {
   std::set<std::string> out;
-  for (const auto& [key, value] : study::to_json(distinct_row<Row>(), study::Fields::record).items()) out.insert(key);
+  const nlohmann::json record = study::to_json(distinct_row<Row>(), study::Fields::record);
+  for (const auto& [key, value] : record.items()) out.insert(key);
   return out;
 }
 
