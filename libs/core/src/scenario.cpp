@@ -80,6 +80,14 @@ void Scenario::validate_weights(const std::string& what, std::span<const double>
   }
 }
 
+void Scenario::spend(std::span<double> spent, int outcome, int action) const {
+  for (int k = 0; k < num_objectives(); ++k) {
+    const Objective& o = objectives_[k];
+    spent[k] += o.world_cost[outcome][action];
+    if (o.floored) spent[k] = std::min(spent[k], o.budget);
+  }
+}
+
 void Scenario::validate_action(const std::string& what, int action) const {
   if (action < 0 || action >= num_actions()) {
     throw InvalidInput(what + ": " + std::to_string(action) + " is outside [0, " + std::to_string(num_actions() - 1) +

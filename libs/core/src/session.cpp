@@ -1,6 +1,5 @@
 #include "tava/core/session.hpp"
 
-#include <algorithm>
 #include <cmath>
 
 #include "tava/core/error.hpp"
@@ -122,11 +121,7 @@ SiteRecord Session::submit(const Response& response) {
   record.fit = fit_;
   record.trust_estimate = current_trust_estimate();
 
-  for (int k = 0; k < scenario_.num_objectives(); ++k) {
-    const Objective& o = scenario_.objectives()[k];
-    world_spent_[k] += o.world_cost[response.threat][response.action];
-    if (o.floored) world_spent_[k] = std::min(world_spent_[k], o.budget);
-  }
+  scenario_.spend(world_spent_, response.threat, response.action);
   record.world_spent = world_spent_;
 
   last_report_ = response.trust_report;

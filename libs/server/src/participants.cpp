@@ -451,16 +451,25 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
           {"initial_trust", in.initial_trust}, {"step", to_string(next.step)}, {"site", next.site}};
 }
 
+// What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
+std::vector<double> Participants::world_spent(int mission, int last, const std::vector<store::TrialRecord>& trials) const {
+  const Scenario& scenario = *experiment_.scenario();
+  std::vector<double> spent(scenario.num_objectives(), 0.0);
+  std::vector<const store::TrialRecord*> sites;
+  for (const auto& tr : trials) {
+    if (tr.mission == mission && tr.site <= last) sites.push_back(&tr);
+  }
+  std::sort(sites.begin(), sites.end(), [](const auto* a, const auto* b) { return a->site < b->site; });
+  for (const auto* tr : sites) scenario.spend(spent, tr->threat, tr->action);
+  return spent;
+}
+
 Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
                                const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
-  double health = study().costs.start_health, time = 0.0;
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
-  for (const auto& tr : trials) {
-    if (tr.mission != mission || tr.site >= site) continue;
-    health -= scenario.objectives()[h].world_cost[tr.threat][tr.action];
-    time += scenario.objectives()[t].world_cost[tr.threat][tr.action];
-  }
+  const std::vector<double> spent = world_spent(mission, site - 1, trials);
+  const double health = scenario.objectives()[h].budget - spent[h], time = spent[t];
   return {{"mission", mission},
           {"site", site},
           {"sites", study().sites},
@@ -475,18 +484,14 @@ Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
 
 Json Participants::outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
-  double health = study().costs.start_health, time = 0.0;
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
-  for (const auto& tr : trials) {
-    if (tr.mission != trial.mission || tr.site > trial.site) continue;
-    health -= scenario.objectives()[h].world_cost[tr.threat][tr.action];
-    time += scenario.objectives()[t].world_cost[tr.threat][tr.action];
-  }
+  const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials),
+                            after = world_spent(trial.mission, trial.site, trials);
   return {{"threat", trial.threat},
-          {"health", health},
-          {"time_s", time},
-          {"health_lost", scenario.objectives()[h].world_cost[trial.threat][trial.action]},
-          {"time_taken_s", scenario.objectives()[t].world_cost[trial.threat][trial.action]}};
+          {"health", scenario.objectives()[h].budget - after[h]},
+          {"time_s", after[t]},
+          {"health_lost", after[h] - before[h]},
+          {"time_taken_s", after[t] - before[t]}};
 }
 
 Json Participants::site(const std::string& token, int mission, int site) {

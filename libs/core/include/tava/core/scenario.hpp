@@ -54,6 +54,10 @@ class Scenario {
 
   // Throws InvalidInput naming `what` unless weights has m entries in [0, 1] summing to 1 (±1e-9).
   void validate_weights(const std::string& what, std::span<const double> weights) const;
+
+  // The world after one more site: adds each objective's world cost of (outcome, action) to `spent` (m
+  // entries), what a floored objective spends capped at its budget (model.md §7: health never below 0).
+  void spend(std::span<double> spent, int outcome, int action) const;
   void validate_action(const std::string& what, int action) const;
 
  private:

@@ -88,6 +88,7 @@ class Participants {
   Live& live_mission(Held& h, int mission);
   std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, double preference_health,
                                  double initial_trust) const;
+  std::vector<double> world_spent(int mission, int last, const std::vector<store::TrialRecord>& trials) const;
   Json prompt_json(int mission, int site, const Prompt& prompt, const std::vector<store::TrialRecord>& trials) const;
   Json outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const;
   void publish(const store::ParticipantRecord& p, const Json& extra = {});
