@@ -1,8 +1,12 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test executable per library (fast links); CLI integration tests check output by regex.
+# One test executable per library (fast links); CLI integration tests check output by regex. What they share
+# is in support/: the temporary folder, the test database, the Latin-square rule, the CLI harness (cli.cmake).
+add_subdirectory(support)
+include(support/cli.cmake)
 add_subdirectory(core)
+add_subdirectory(study)
 add_subdirectory(sim)
 add_subdirectory(cli)
 add_subdirectory(stats)

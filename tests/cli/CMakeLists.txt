@@ -1,22 +1,5 @@
 # Integration tests of the `tava` command line: exit codes, JSON keys, error messages, no NaN.
-set(TAVA $<TARGET_FILE:tava>)
-set(CHECK ${CMAKE_CURRENT_SOURCE_DIR}/check.cmake)
-
-# tava_cli_check(NAME <name> ARGS <arg>... [RC <code>] [MATCH <regex>...] [STDOUT_NOT <regex>...])
-function(tava_cli_check)
-  cmake_parse_arguments(T "" "NAME;RC" "ARGS;MATCH;STDOUT_NOT" ${ARGN})
-  if(NOT DEFINED T_RC)
-    set(T_RC 0)
-  endif()
-  list(JOIN T_ARGS "@@" args)
-  list(JOIN T_MATCH "@@" match)
-  list(JOIN T_STDOUT_NOT "@@" stdout_not)
-  add_test(NAME cli.${T_NAME}
-           COMMAND ${CMAKE_COMMAND} -DTAVA=${TAVA} -DARGS=${args} -DEXPECT_RC=${T_RC} -DMATCH=${match}
-                   -DSTDOUT_NOT=${stdout_not} -P ${CHECK})
-  set_tests_properties(cli.${T_NAME} PROPERTIES TIMEOUT 60 LABELS cli)
-endfunction()
-
+# tava_cli_check: tests/support/cli.cmake.
 set(THETA --theta 60,30,15,35)
 
 # ---- the commands run and print what they promise -------------------------------------------------------
@@ -29,8 +12,20 @@ tava_cli_check(NAME solve.one-site-by-hand
                ARGS solve --sites-left 1 --after-scan 0.3 --theta 3,2,1,3 --robot-health-weight 0.8 --kappa 0 --json
                MATCH "\"q\":\\[-2\\.3199999[0-9]*,-2\\.08[0-9]*\\]|\"q\":\\[-2\\.32[0-9]*,-2\\.0799999[0-9]*\\]|\"q\":\\[-2\\.32,-2\\.08\\]"
                      "\"recommendation\":1")
-tava_cli_check(NAME solve.three-behaviours ARGS solve --after-scan 0.9 ${THETA} --behaviour disuse
-                    --model-health-weight 0.9 --json MATCH "\"behaviour\":\"disuse\"" "\"recommendation\":")
+# Forty sites, s = 0.9, the human modelled with health weight 0.9, the robot optimizing 0.5: Q of each behaviour
+# model by backward induction from model.md alone (solve_reference.py, which agrees to every printed digit).
+tava_cli_check(NAME solve.three-behaviours.disuse ARGS solve --after-scan 0.9 ${THETA} --behaviour disuse
+                    --model-health-weight 0.9 --json
+               MATCH "\"behaviour\":\"disuse\"" "\"q\":\\[-41\\.85993471390[0-9]*,-40\\.64359964677[0-9]*\\]"
+                     "\"recommendation\":1" "\"trust\":0\\.66666666666[0-9]*")
+tava_cli_check(NAME solve.three-behaviours.brd ARGS solve --after-scan 0.9 ${THETA} --behaviour brd
+                    --model-health-weight 0.9 --json
+               MATCH "\"behaviour\":\"brd\"" "\"q\":\\[-38\\.27412373795[0-9]*,-37\\.52670110517[0-9]*\\]"
+                     "\"recommendation\":1")
+tava_cli_check(NAME solve.three-behaviours.reverse-psychology ARGS solve --after-scan 0.9 ${THETA}
+                    --behaviour reverse-psychology --model-health-weight 0.9 --json
+               MATCH "\"behaviour\":\"reverse-psychology\""
+                     "\"q\":\\[-37\\.63902125277[0-9]*,-37\\.61749314730[0-9]*\\]" "\"recommendation\":1")
 tava_cli_check(NAME irl.json ARGS irl --observe 0,1,0.4,0.5 --observe 1,1,0.6,0.8 --json
                MATCH "\"posterior_mean\":0\\.[0-9]" "\"grid\":\\[0\\.0,0\\.05,[0-9.,]+\\]" "\"posterior\":\\[0\\.[0-9.,e-]+\\]")
 # Grid step 0.25, disuse, recommend 0, the human uses the robot, trust 0.4, s = 0.5: all mass on
@@ -54,8 +49,16 @@ tava_cli_check(NAME fit-trust.json ARGS fit-trust --initial 0.6 --reports 1:0.7,
 tava_cli_check(NAME fit-trust.initial-only ARGS fit-trust --initial 0.5 --json MATCH "\"converged\":true")
 tava_cli_check(NAME fit-trust.human ARGS fit-trust --initial 0.6 --reports 1:0.7,0:0.4
                MATCH "alpha0 [0-9]" " converged after ")
-tava_cli_check(NAME demo.human ARGS demo --sites 6 MATCH "non-learner" "non-adaptive-learner" "adaptive-learner"
-                                                   "aligned" "performance")
+# Seed 1, six sites, threats at sites 2, 3 and 5 (the * row). Each strategy's totals follow from its rows:
+# agreements = sites where R = H; health = 100 − 5 per threat met alone (H = 0); time = 6 × 20 s + 15 s per
+# armored robot (H = 1); performance = 0.8 · health % + 0.2 · (100 − time / 1500 s · 100) (model.md section 7,
+# preference 0.8, budget 25 min): 0.8 · 90 + 0.2 · 91 = 90.2 and 0.8 · 100 + 0.2 · 89 = 97.8. The learners'
+# estimate moves off the prior's 0.5; the aligned robot recommends the robot exactly at the threats.
+tava_cli_check(NAME demo.human ARGS demo --sites 6
+               MATCH "non-learner +trust 0\\.68 -> 0\\.44 \\(mean 0\\.50\\) +agreements +5/6 +health +90 +time +135 s +performance 90\\.2 +estimated w_health 0\\.50\n  R 000000\n  H 000010\n     \\*\\* \\* \n"
+                     "non-adaptive-learner +trust 0\\.68 -> 0\\.44 \\(mean 0\\.50\\) +agreements +5/6 +health +90 +time +135 s +performance 90\\.2 +estimated w_health 0\\.53\n  R 000000\n  H 000010\n"
+                     "\nadaptive-learner +trust 0\\.68 -> 0\\.44 \\(mean 0\\.50\\) +agreements +5/6 +health +90 +time +135 s +performance 90\\.2 +estimated w_health 0\\.53\n  R 000000\n  H 000010\n"
+                     "aligned +trust 0\\.68 -> 0\\.82 \\(mean 0\\.78\\) +agreements +6/6 +health +100 +time +165 s +performance 97\\.8 +estimated w_health 0\\.50\n  R 011010\n  H 011010\n     \\*\\* \\* ")
 tava_cli_check(NAME demo.json ARGS demo --sites 8 --seed 3 --json
                MATCH "\"missions\":\\[{.*}\\]" "\"strategy\":\"adaptive-learner\"" "\"average_trust\":" "\"performance\":")
 tava_cli_check(NAME demo.informed ARGS demo --sites 4 --prior informed --health-weight 0 --json MATCH "\"prior\":\"informed\"")
@@ -136,28 +139,10 @@ tava_cli_check(NAME edge.fit-trust-zeros ARGS fit-trust --initial 0 --reports 0:
 tava_cli_check(NAME edge.fit-trust-ones ARGS fit-trust --initial 1 --reports 1:1,1:1,1:1,1:1 MATCH "converged")
 tava_cli_check(NAME edge.demo-one-site ARGS demo --sites 1 --health-weight 1 --json MATCH "\"missions\":")
 
-# ---- the same with plain add_test + set_tests_properties ------------------------------------------------
-add_test(NAME cli.plain.solve COMMAND ${TAVA} solve --after-scan 0.3 ${THETA} --json)
-set_tests_properties(cli.plain.solve PROPERTIES PASS_REGULAR_EXPRESSION "\"recommendation\":[01]"
-                                                FAIL_REGULAR_EXPRESSION "nan;NaN;null")
-add_test(NAME cli.plain.irl COMMAND ${TAVA} irl --observe 1,1,0.5,0.5 --json)
-set_tests_properties(cli.plain.irl PROPERTIES PASS_REGULAR_EXPRESSION "\"posterior_mean\":0\\.[0-9]+"
-                                              FAIL_REGULAR_EXPRESSION "nan;NaN;null")
-add_test(NAME cli.plain.fit-trust COMMAND ${TAVA} fit-trust --initial 0.6 --reports 1:0.7 --json)
-set_tests_properties(cli.plain.fit-trust PROPERTIES PASS_REGULAR_EXPRESSION "\"converged\":true"
-                                                    FAIL_REGULAR_EXPRESSION "nan;NaN;null")
-add_test(NAME cli.plain.demo COMMAND ${TAVA} demo --sites 5)
-set_tests_properties(cli.plain.demo PROPERTIES PASS_REGULAR_EXPRESSION "adaptive-learner" FAIL_REGULAR_EXPRESSION "nan;NaN")
-# A bad value fails (non-zero exit) ...
-add_test(NAME cli.plain.bad-weight-fails COMMAND ${TAVA} solve --after-scan 0.3 ${THETA} --robot-health-weight 1.2)
-set_tests_properties(cli.plain.bad-weight-fails PROPERTIES WILL_FAIL TRUE)
-# ... with exit code 2 exactly.
-add_test(NAME cli.plain.bad-weight-exit-2
-         COMMAND sh -c "\"$0\" solve --after-scan 0.3 --theta 60,30,15,35 --robot-health-weight 1.2; test $? -eq 2"
-                 ${TAVA})
-add_test(NAME cli.plain.bad-trust-exit-2 COMMAND sh -c "\"$0\" fit-trust --initial -0.1; test $? -eq 2" ${TAVA})
-add_test(NAME cli.plain.bad-list-exit-2 COMMAND sh -c "\"$0\" solve --after-scan 0.3 --theta 1,2,3; test $? -eq 2"
-                                                ${TAVA})
+# One observation, one report, five sites (the same commands as above on other input).
+tava_cli_check(NAME irl.one-observation ARGS irl --observe 1,1,0.5,0.5 --json MATCH "\"posterior_mean\":0\\.[0-9]+")
+tava_cli_check(NAME fit-trust.one-report ARGS fit-trust --initial 0.6 --reports 1:0.7 --json MATCH "\"converged\":true")
+tava_cli_check(NAME demo.five-sites ARGS demo --sites 5 MATCH "adaptive-learner")
 
 # Maximum a posteriori with the population prior: recorded in the output, and a bad name is exit 2.
 tava_cli_check(NAME fit-trust.map ARGS fit-trust --initial 0.7 --reports 1:0.72,1:0.76,0:0.6 --estimation map --json

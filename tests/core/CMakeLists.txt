@@ -10,4 +10,4 @@ add_executable(tava_core_tests
   session_test.cpp
 )
 target_link_libraries(tava_core_tests PRIVATE tava::core tava::sim GTest::gtest_main tava::warnings)
-gtest_discover_tests(tava_core_tests DISCOVERY_TIMEOUT 30)
+gtest_discover_tests(tava_core_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)

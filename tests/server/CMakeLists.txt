@@ -10,5 +10,5 @@ add_executable(tava_server_tests main.cpp api_test.cpp protocol_test.cpp securit
                                  transport_test.cpp backup_test.cpp)
 target_link_libraries(tava_server_tests PRIVATE tava::server tava::loadtest tava::store tava::study GTest::gtest
                                                 PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings)
-target_include_directories(tava_server_tests PRIVATE ${PROJECT_SOURCE_DIR}/tests/store)  # test_database.hpp
-gtest_discover_tests(tava_server_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120)
+target_link_libraries(tava_server_tests PRIVATE tava::test_support)  # tests/support: temp_dir.hpp, test_database.hpp
+gtest_discover_tests(tava_server_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)

@@ -1,5 +1,5 @@
 // Shared pieces of the server tests (API, security, reliability): a temporary folder (a database on either
-// store — tests/store/test_database.hpp — and a web root with a secret beside it), the short study, an
+// store — tests/support/test_database.hpp — and a web root with a secret beside it), the short study, an
 // in-process server on a free loopback port, the participant's first answers, and raw HTTP over a socket (for
 // requests an HTTP client library would normalise or refuse to send).
 #pragma once
@@ -13,7 +13,6 @@
 #include <functional>
 #include <fstream>
 #include <memory>
-#include <random>
 #include <string>
 
 #include "tava/server/http_client.hpp"
@@ -22,6 +21,7 @@
 #include "tava/store/open_store.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/study.hpp"
+#include "temp_dir.hpp"
 #include "test_database.hpp"
 
 namespace harness {
@@ -34,12 +34,13 @@ inline const std::string kAdmin = "admin-token-for-the-tests-0123456789";
 // The agent key of the test servers (as `tava serve --agent-key`): agent creation needs one.
 inline const std::string kAgentKey = "agent-key-for-the-tests-0123456789";
 
+// The test's temporary folder (tests/support/temp_dir.hpp) with a web root, a secret beside it and a database.
+// Members go in reverse order: the database (a PostgreSQL schema) before the folder.
 struct TempDir {
-  fs::path path;
+  tava::test::TempDir folder{"tava-harness"};
+  fs::path path = folder.path();
   std::unique_ptr<tava::test::TestDatabase> database;
   explicit TempDir(Backend backend = Backend::sqlite) {
-    std::random_device rd;
-    path = fs::temp_directory_path() / ("tava-harness-" + std::to_string(rd()) + std::to_string(rd()));
     fs::create_directories(path / "web" / "participant");
     fs::create_directories(path / "web" / "admin");
     std::ofstream(path / "web" / "participant" / "index.html") << "<!doctype html><title>participant</title>";
@@ -47,11 +48,6 @@ struct TempDir {
     std::ofstream(path / "web" / "participant" / "app.js") << "console.log('hi');";
     std::ofstream(path / "secret.txt") << "TOP-SECRET outside the web root";
     database = std::make_unique<tava::test::TestDatabase>(backend, path);
-  }
-  ~TempDir() {
-    database.reset();
-    std::error_code ec;
-    fs::remove_all(path, ec);
   }
   // The --db of the test: a SQLite file in the folder, or a PostgreSQL URL of a fresh schema.
   [[nodiscard]] std::string db() const { return database->location(); }

@@ -1,25 +1,19 @@
 // Known answers and round trips of what `tava power`, `tava merge` and `tava simulate` used to do in the
-// commands: replications.csv, the merge of power shards, power.csv, the summary of the simulated measures; and
-// the study-level pieces they rest on (the measures of Table 1, the atomic file writer).
+// commands: replications.csv, the merge of power shards, power.csv, the summary of the simulated measures
+// (the study-level pieces they rest on, the measures of Table 1 and the atomic file writer: tests/study).
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
-#include <unistd.h>
 
 #include "tava/core/error.hpp"
 #include "tava/sim/power.hpp"
 #include "tava/sim/summary.hpp"
-#include "tava/study/files.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/study.hpp"
 
 namespace {
 
 using namespace tava;
-namespace fs = std::filesystem;
 
 sim::ReplicationResult result(int n, int replication, const std::string& measure, double F, double p, bool gg,
                               std::vector<double> pairwise) {
@@ -134,24 +128,8 @@ TEST(Power, CsvKnownAnswer) {
             "24,performance,100,1,0,1,0.3333333333\n");
 }
 
-TEST(Measures, Table1OrderAndTheSimulatedOnes) {
-  std::vector<std::string> columns;
-  for (const auto& m : study::table1_measures()) columns.emplace_back(m.column);
-  EXPECT_EQ(columns, (std::vector<std::string>{"average_trust", "end_trust", "muir_trust", "agreements",
-                                               "reliance_intentions", "workload", "performance"}));
-  EXPECT_EQ(study::simulated_measures(),
-            (std::vector<std::string>{"average_trust", "end_trust", "agreements", "performance"}));
+TEST(Power, MeasuresAreTheSimulatedOnesOfTable1) {
   EXPECT_EQ(sim::power_measures(), study::simulated_measures());
-  study::MissionRow row;
-  row.average_trust = 0.6, row.end_trust = 0.7, row.agreements = 31, row.performance = 12.5, row.workload = 40.0;
-  EXPECT_EQ(study::measure("average_trust").value(row), 0.6);
-  EXPECT_EQ(study::measure("end_trust").value(row), 0.7);
-  EXPECT_EQ(study::measure("agreements").value(row), 31.0);
-  EXPECT_EQ(study::measure("performance").value(row), 12.5);
-  EXPECT_EQ(study::measure("workload").value(row), 40.0);
-  EXPECT_FALSE(study::measure("muir_trust").value(row).has_value());
-  EXPECT_EQ(study::measure("muir_trust").label, "Muir trust (0–100)");
-  EXPECT_THROW((void)study::measure("health"), InvalidInput);
 }
 
 TEST(Measures, SummaryIsMeanAndSdPerStrategyInOrderOfAppearance) {
@@ -176,75 +154,6 @@ TEST(Measures, SummaryIsMeanAndSdPerStrategyInOrderOfAppearance) {
   const auto a = s.cells("a");
   EXPECT_EQ(a[0].n, 1);
   EXPECT_EQ(a[0].sd, 0.0) << "one value: SD 0";
-}
-
-// A fresh folder under the system's temporary directory, removed afterwards.
-struct Folder {
-  fs::path path = fs::temp_directory_path() / ("tava-files-test-" + std::to_string(::getpid()) + "-" +
-                                               ::testing::UnitTest::GetInstance()->current_test_info()->name());
-  Folder() { fs::create_directories(path); }
-  ~Folder() { fs::remove_all(path); }
-  [[nodiscard]] std::size_t entries() const { return static_cast<std::size_t>(std::distance(fs::directory_iterator(path), fs::directory_iterator())); }
-};
-
-std::string read(const fs::path& p) {
-  std::ifstream in(p, std::ios::binary);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-TEST(Files, AtomicWriteReplacesTheFileAndLeavesNoTemporaryFile) {
-  Folder dir;
-  study::write_file_atomic(dir.path / "a.csv", "first\n");
-  EXPECT_EQ(read(dir.path / "a.csv"), "first\n");
-  const std::string big(200000, 'x');  // beyond the write buffer
-  study::write_file_atomic(dir.path / "a.csv", big);
-  EXPECT_EQ(read(dir.path / "a.csv"), big);
-  EXPECT_EQ(dir.entries(), 1u);
-}
-
-TEST(Files, AnUncommittedFileLeavesTheOldContents) {
-  Folder dir;
-  study::write_file_atomic(dir.path / "missions.csv", "old\n");
-  {
-    study::AtomicFile f(dir.path / "missions.csv");
-    f.write("half of the new");
-  }  // e.g. an exception before commit()
-  EXPECT_EQ(read(dir.path / "missions.csv"), "old\n");
-  EXPECT_EQ(dir.entries(), 1u);
-  study::AtomicFile f(dir.path / "missions.csv");
-  f.write("new ");
-  f.write("rows\n");
-  EXPECT_EQ(read(dir.path / "missions.csv"), "old\n") << "nothing visible before commit()";
-  f.commit();
-  EXPECT_EQ(read(dir.path / "missions.csv"), "new rows\n");
-  EXPECT_THROW(f.write("more"), StateError);
-}
-
-TEST(Files, AFailedWriteIsAnIoErrorExit74NeverBadInput) {
-  Folder dir;
-  try {
-    study::write_file_atomic(dir.path / "no-such-folder" / "table1.csv", "x");
-    FAIL() << "no error";
-  } catch (const IoError& e) {
-    EXPECT_EQ(e.exit_code(), 74);
-    EXPECT_EQ(e.exit_code(), static_cast<int>(ExitCode::io));
-    EXPECT_NE(std::string(e.what()).find("no-such-folder/table1.csv"), std::string::npos) << e.what();
-  }
-  std::ofstream(dir.path / "file") << "a file, not a folder";
-  try {
-    study::create_folder(dir.path / "file" / "sub");
-    FAIL() << "no error";
-  } catch (const IoError& e) {
-    EXPECT_EQ(e.exit_code(), 74);
-    EXPECT_NE(std::string(e.what()).find("cannot create the folder"), std::string::npos) << e.what();
-  }
-  if (::geteuid() != 0) {  // root writes anywhere
-    fs::permissions(dir.path, fs::perms::owner_read | fs::perms::owner_exec);
-    EXPECT_THROW(study::write_file_atomic(dir.path / "x.csv", "x"), IoError);
-    fs::permissions(dir.path, fs::perms::owner_all);
-  }
 }
 
 }  // namespace

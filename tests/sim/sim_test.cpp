@@ -1,9 +1,13 @@
 // Tests of libs/sim: the population sampler, the study design, reproducibility, prior learning, power.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <set>
+
+#include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/students_t.hpp>
 
 #include "tava/core/error.hpp"
 #include "tava/sim/power.hpp"
@@ -225,26 +229,109 @@ TEST(PriorLearning, RecoversTheMeanOfThePopulationItWasSimulatedFrom) {
   EXPECT_NEAR(total, 1.0, 1e-12);
 }
 
-TEST(Power, IsDeterministicAndBetweenZeroAndOne) {
+// A measure of a mission row, read from the row itself (not through study::measure).
+double measure_of(const study::MissionRow& row, const std::string& measure) {
+  if (measure == "average_trust") return row.average_trust;
+  if (measure == "end_trust") return row.end_trust;
+  if (measure == "agreements") return row.agreements;
+  if (measure == "performance") return row.performance;
+  ADD_FAILURE() << "unknown measure " << measure;
+  return 0.0;
+}
+
+// Power by hand: replication r of n participants is the study run with the seed derive(seed, {n, r}) (power.hpp);
+// its p is the one-way repeated-measures ANOVA's (sums of squares below, p from the F distribution; GG-corrected
+// cells are only checked against the uncorrected F) and its pairwise p-values are Bonferroni-adjusted paired t
+// tests (p = min(1, 3·2·(1 − T_{n−1}(|t|)))). Deterministic: the same with 1 and 2 threads.
+TEST(Power, EachReplicationIsTheRmAnovaOfItsOwnSimulatedStudy) {
   const sim::StudyRunner runner(small_study("exp2", 10));
+  constexpr int kN = 6, kReplications = 6;
   sim::PowerOptions options;
-  options.participants = {6};
-  options.replications = 6;
+  options.participants = {kN};
+  options.replications = kReplications;
+  options.seed = 5;
   options.threads = 2;
   const auto a = sim::run_power(runner, options);
   options.threads = 1;
   const auto b = sim::run_power(runner, options);
-  ASSERT_EQ(a.size(), 6u * sim::power_measures().size());
+  const auto& measures = sim::power_measures();
+  ASSERT_EQ(a.size(), kReplications * measures.size());
   for (std::size_t i = 0; i < a.size(); ++i) {
+    EXPECT_EQ(a[i].F, b[i].F);
     EXPECT_EQ(a[i].p, b[i].p);
     EXPECT_EQ(a[i].pairwise_p, b[i].pairwise_p);
-    EXPECT_GE(a[i].p, 0.0);
-    EXPECT_LE(a[i].p, 1.0);
   }
+
+  const std::vector<std::string> strategies{"non-learner", "non-adaptive-learner", "adaptive-learner"};
+  constexpr std::size_t k = 3;
+  std::map<std::string, int> significant;
+  int uncorrected = 0, pairs_checked = 0;
+  for (int r = 0; r < kReplications; ++r) {
+    sim::RunOptions run;
+    run.seed = Rng::derive(options.seed, {static_cast<std::uint64_t>(kN), static_cast<std::uint64_t>(r)}).next();
+    run.first = 0;
+    run.last = kN;
+    run.format_csv = false;
+    std::vector<sim::ParticipantResult> people;
+    runner.run(run, [&](sim::ParticipantResult&& p) { people.push_back(std::move(p)); });
+    ASSERT_EQ(people.size(), static_cast<std::size_t>(kN));
+    for (std::size_t m = 0; m < measures.size(); ++m) {
+      const sim::ReplicationResult& got = a[static_cast<std::size_t>(r) * measures.size() + m];
+      ASSERT_EQ(got.replication, r);
+      ASSERT_EQ(got.measure, measures[m]);
+      double x[kN][k];
+      for (int i = 0; i < kN; ++i) {
+        ASSERT_EQ(people[i].missions.size(), k);
+        for (const auto& mission : people[i].missions) {
+          const auto j = std::find(strategies.begin(), strategies.end(), mission.strategy) - strategies.begin();
+          ASSERT_LT(j, 3);
+          x[i][j] = measure_of(mission, measures[m]);
+        }
+      }
+      double grand = 0.0, row[kN] = {}, col[k] = {};
+      for (int i = 0; i < kN; ++i)
+        for (std::size_t j = 0; j < k; ++j) grand += x[i][j], row[i] += x[i][j] / k, col[j] += x[i][j] / kN;
+      grand /= kN * k;
+      double ss_total = 0.0, ss_effect = 0.0, ss_subjects = 0.0;
+      for (int i = 0; i < kN; ++i)
+        for (std::size_t j = 0; j < k; ++j) ss_total += (x[i][j] - grand) * (x[i][j] - grand);
+      for (std::size_t j = 0; j < k; ++j) ss_effect += kN * (col[j] - grand) * (col[j] - grand);
+      for (int i = 0; i < kN; ++i) ss_subjects += k * (row[i] - grand) * (row[i] - grand);
+      const double ss_error = ss_total - ss_effect - ss_subjects;
+      const double df1 = k - 1, df2 = (k - 1) * (kN - 1);
+      const std::string where = measures[m] + " replication " + std::to_string(r);
+      if (ss_error > 1e-9 * ss_total) {
+        const double F = (ss_effect / df1) / (ss_error / df2);
+        EXPECT_NEAR(got.F, F, 1e-9 * std::max(1.0, F)) << where;
+        if (!got.corrected) {
+          ++uncorrected;
+          EXPECT_NEAR(got.p, boost::math::cdf(boost::math::complement(boost::math::fisher_f(df1, df2), F)), 1e-9)
+              << where;
+        }
+      }
+      significant[measures[m]] += got.p < 0.05;
+      ASSERT_EQ(got.pairwise_p.size(), 3u);
+      std::size_t pair = 0;
+      for (std::size_t u = 0; u < k; ++u) {
+        for (std::size_t v = u + 1; v < k; ++v, ++pair) {
+          double mean = 0.0, sq = 0.0;
+          for (int i = 0; i < kN; ++i) mean += (x[i][u] - x[i][v]) / kN;
+          for (int i = 0; i < kN; ++i) sq += (x[i][u] - x[i][v] - mean) * (x[i][u] - x[i][v] - mean);
+          const double sd = std::sqrt(sq / (kN - 1));
+          if (sd <= 1e-12) continue;
+          const double t = mean / (sd / std::sqrt(static_cast<double>(kN)));
+          const double p = 2.0 * boost::math::cdf(boost::math::complement(boost::math::students_t(kN - 1), std::abs(t)));
+          EXPECT_NEAR(got.pairwise_p[pair], std::min(1.0, 3.0 * p), 1e-9) << where << " pair " << pair;
+          ++pairs_checked;
+        }
+      }
+    }
+  }
+  EXPECT_GE(uncorrected, 12) << "most cells should be checked against the uncorrected F test";
+  EXPECT_GE(pairs_checked, 48);
   for (const auto& cell : sim::summarize_power(a, 0.05)) {
-    EXPECT_EQ(cell.replications, 6);
-    EXPECT_GE(cell.power, 0.0);
-    EXPECT_LE(cell.power, 1.0);
+    EXPECT_EQ(cell.replications, kReplications);
+    EXPECT_DOUBLE_EQ(cell.power, significant[cell.measure] / static_cast<double>(kReplications)) << cell.measure;
   }
 }
 
@@ -263,57 +350,6 @@ TEST(Power, SummaryCountsTheSignificantReplications) {
   ASSERT_EQ(cells.size(), 1u);
   EXPECT_DOUBLE_EQ(cells[0].power, 0.75);
   EXPECT_DOUBLE_EQ(cells[0].pairwise_power[0], 0.5);
-}
-
-TEST(StudyFile, RoundTripsThroughToml) {
-  study::Study s = study::preset("exp1");
-  s.sites = 12;
-  s.model.kappa = 0.35;
-  s.population.health_weight = study::Distribution::beta(0.6, 5.0);
-  const study::Study back = study::parse_study(study::to_toml(s), "roundtrip.toml");
-  EXPECT_EQ(back.sites, 12);
-  EXPECT_EQ(back.model.kappa, 0.35);
-  EXPECT_EQ(back.prior, "informed");
-  EXPECT_EQ(back.population.health_weight.a, 0.6);
-  EXPECT_EQ(study::to_toml(back), study::to_toml(s));
-}
-
-// The operational keys of [testbed] (the server's cap and the fast-answer threshold) round-trip, are range
-// checked, and are left out of the definition the server stores (so a running study may change them).
-TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) {
-  study::Study s = study::preset("exp2");
-  EXPECT_EQ(s.testbed.max_participants, 1000);
-  EXPECT_EQ(s.testbed.fast_answer_ms, 500);
-  const study::Study back = study::parse_study("base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\n", "ops.toml");
-  EXPECT_EQ(back.testbed.max_participants, 40);
-  EXPECT_EQ(back.testbed.fast_answer_ms, 0);
-  EXPECT_EQ(study::parse_study(study::to_toml(back), "again.toml").testbed.max_participants, 40);
-  EXPECT_NE(study::to_toml(back).find("max_participants = 40"), std::string::npos);
-  const std::string definition = study::to_toml(back, false);
-  EXPECT_EQ(definition.find("max_participants"), std::string::npos);
-  EXPECT_EQ(definition.find("fast_answer_ms"), std::string::npos);
-  EXPECT_EQ(definition, study::to_toml(s, false)) << "the cap and the threshold do not change the definition";
-  for (const char* bad : {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\""}) {
-    EXPECT_THROW(study::parse_study(std::string("[testbed]\n") + bad + "\n", "bad.toml"), InvalidInput) << bad;
-  }
-}
-
-TEST(StudyFile, ErrorsNameTheKey) {
-  const auto message = [](const std::string& text) {
-    try {
-      study::parse_study(text, "bad.toml");
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
-  EXPECT_NE(message("[model]\nkapa = 0.3\n").find("unknown key 'model.kapa'"), std::string::npos);
-  EXPECT_NE(message("[model]\ngamma = 1.5\n").find("model.gamma: 1.5 is outside [0, 1]"), std::string::npos);
-  EXPECT_NE(message("sites = \"forty\"\n").find("sites: must be an integer"), std::string::npos);
-  EXPECT_NE(message("[robot]\nstrategies = [\"psychic\"]\n").find("'psychic' is not one of"), std::string::npos);
-  EXPECT_NE(message("sites = [\n").find("bad.toml:"), std::string::npos);
-  EXPECT_NE(message("[layout]\nseeds = [1, 2]\n").find("layout.seeds: has 2 seeds, needs one per mission (3)"),
-            std::string::npos);
 }
 
 }  // namespace

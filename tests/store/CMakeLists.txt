@@ -7,7 +7,8 @@ add_executable(tava_store_tests store_test.cpp)
 target_include_directories(tava_store_tests PRIVATE ${PROJECT_SOURCE_DIR}/libs/store/src)  # migrations.hpp
 target_link_libraries(tava_store_tests PRIVATE tava::store GTest::gtest_main PkgConfig::SQLITE3 PkgConfig::PQXX
                                                tava::warnings)
-gtest_discover_tests(tava_store_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60)
+target_link_libraries(tava_store_tests PRIVATE tava::test_support)  # tests/support
+gtest_discover_tests(tava_store_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 60 LABELS unit)
 
 # Several `tava serve` processes on one PostgreSQL database, through real HTTP (skipped, exit 77, without
 # TAVA_TEST_POSTGRES_URL): a round-robin participant and concurrent enrolments keep the Latin square balanced.

@@ -14,6 +14,8 @@
 #include "migrations.hpp"
 #include "tava/store/open_store.hpp"
 #include "tava/store/trial_store.hpp"
+#include "latin_square.hpp"
+#include "temp_dir.hpp"
 #include "test_database.hpp"
 
 namespace tava::store::detail {
@@ -24,20 +26,6 @@ namespace fs = std::filesystem;
 using namespace tava::store;
 
 namespace {
-
-struct TempDb {
-  fs::path dir;
-  TempDb() {
-    std::random_device rd;
-    dir = fs::temp_directory_path() / ("tava-store-test-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(dir);
-  }
-  ~TempDb() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-  [[nodiscard]] std::string path() const { return (dir / "test.db").string(); }
-};
 
 NewParticipant person(const std::string& token, std::optional<std::string> key = std::nullopt, bool pilot = false) {
   NewParticipant p;
@@ -50,11 +38,9 @@ NewParticipant person(const std::string& token, std::optional<std::string> key =
   return p;
 }
 
-int least(const std::vector<int>& counts) {
-  return static_cast<int>(std::min_element(counts.begin(), counts.end()) - counts.begin());
-}
-
 using tava::test::Backend;
+using tava::test::least_filled_row;
+using tava::test::TempDb;
 
 // The contract of TrialStore, on each backend.
 class Store : public ::testing::TestWithParam<Backend> {
@@ -63,7 +49,7 @@ class Store : public ::testing::TestWithParam<Backend> {
     if (GetParam() == Backend::postgres && !tava::test::postgres_test_url()) {
       GTEST_SKIP() << "TAVA_TEST_POSTGRES_URL is not set (.ci/run starts a PostgreSQL and sets it)";
     }
-    db_ = std::make_unique<tava::test::TestDatabase>(GetParam(), dir_.dir);
+    db_ = std::make_unique<tava::test::TestDatabase>(GetParam(), dir_.dir());
   }
   [[nodiscard]] std::string location() const { return db_->location(); }
   std::unique_ptr<TrialStore> open() const { return open_store(location()); }
@@ -217,7 +203,7 @@ TEST(SqliteStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
   EXPECT_FALSE(store->agent("a1")->credential.has_value());
   // The folded key is what the service looks up now: the first participant is found again.
   NewParticipant back = person("new", std::string("5f1e"));
-  const auto found = store->enroll(back, 3, least);
+  const auto found = store->enroll(back, 3, least_filled_row);
   EXPECT_FALSE(found.created);
   EXPECT_EQ(found.participant.id, "p00001");
 }
@@ -242,21 +228,21 @@ TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
   store->register_study("s", "d");
   std::vector<int> rows;
   for (const char* token : {"t0", "t1", "t2", "t3", "t4", "t5"}) {
-    rows.push_back(store->enroll(person(token), 3, least).participant.latin_row);
+    rows.push_back(store->enroll(person(token), 3, least_filled_row).participant.latin_row);
   }
   EXPECT_EQ(rows, (std::vector<int>{0, 1, 2, 0, 1, 2}));
-  const auto first = store->enroll(person("k1", "a"), 3, least);
+  const auto first = store->enroll(person("k1", "a"), 3, least_filled_row);
   EXPECT_TRUE(first.created);
   EXPECT_EQ(first.participant.id, "p00007");
-  const auto again = store->enroll(person("k2", "a"), 3, least);
+  const auto again = store->enroll(person("k2", "a"), 3, least_filled_row);
   EXPECT_FALSE(again.created);
   EXPECT_EQ(again.participant.token, "k1");
   // Excluded and declined participants free their rows; pilots are balanced on their own.
   ASSERT_TRUE(store->set_excluded("p00002", true));   // row 1
   EXPECT_TRUE(store->put_answer("p00003", "consent", "{}", {}, {"declined", 0, 0}));  // row 2
-  EXPECT_EQ(store->enroll(person("t8"), 3, least).participant.latin_row, 1);
-  EXPECT_EQ(store->enroll(person("t9"), 3, least).participant.latin_row, 2);
-  EXPECT_EQ(store->enroll(person("pilot", std::nullopt, true), 3, least).participant.latin_row, 0);
+  EXPECT_EQ(store->enroll(person("t8"), 3, least_filled_row).participant.latin_row, 1);
+  EXPECT_EQ(store->enroll(person("t9"), 3, least_filled_row).participant.latin_row, 2);
+  EXPECT_EQ(store->enroll(person("pilot", std::nullopt, true), 3, least_filled_row).participant.latin_row, 0);
   EXPECT_FALSE(store->set_excluded("nobody", true));
 }
 
@@ -266,7 +252,7 @@ TEST_P(Store, TheStepsThatFreeARowAreTheCallersNotTheStores) {
   const auto enroll = [&](const std::string& token, std::vector<std::string> free_steps) {
     NewParticipant p = person(token);
     p.free_steps = std::move(free_steps);
-    return store->enroll(p, 2, least).participant;
+    return store->enroll(p, 2, least_filled_row).participant;
   };
   const auto a = enroll("t0", {});  // row 0
   ASSERT_TRUE(store->put_answer(a.id, "consent", "{}", {}, {"declined", 0, 0}));
@@ -287,11 +273,11 @@ TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
   auto store = open();
   store->register_study("s", "d");
   store->register_study("other", "d");
-  for (const char* token : {"t1", "t2", "t3"}) store->enroll(person(token), 3, least);
+  for (const char* token : {"t1", "t2", "t3"}) store->enroll(person(token), 3, least_filled_row);
   auto elsewhere = person("o1");
   elsewhere.study = "other";
-  store->enroll(elsewhere, 3, least);  // seq 4, another study
-  store->enroll(person("t5"), 3, least);
+  store->enroll(elsewhere, 3, least_filled_row);  // seq 4, another study
+  store->enroll(person("t5"), 3, least_filled_row);
   const auto all = store->participants("s");
   ASSERT_EQ(all.size(), 4u);
   EXPECT_EQ(all[0].seq, 1);
@@ -326,7 +312,7 @@ TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
 TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   auto store = open();
   store->register_study("s", "d");
-  const auto p = store->enroll(person("tok"), 3, least).participant;
+  const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   EXPECT_TRUE(store->put_answer(p.id, "consent", R"({"accept":true})", {}, {"demographics", 0, 0}));
   EXPECT_FALSE(store->put_answer(p.id, "consent", R"({"accept":false})", {}, {"declined", 0, 0}));
   EXPECT_EQ(*store->answer(p.id, "consent"), R"({"accept":true})");
@@ -417,14 +403,14 @@ TEST_P(Store, CredentialsAreStoredOnceAndCapTheAgentsTheyMake) {
   // A pilot participant records its link.
   NewParticipant pilot = person("pt", std::nullopt, true);
   pilot.credential = "l-1";
-  store->enroll(pilot, 3, least);
+  store->enroll(pilot, 3, least_filled_row);
   EXPECT_EQ(store->credentials("s", "pilot_link")[0].uses, 1);
 }
 
 TEST_P(Store, ReadsTheTimesOfAnswersAndCompletions) {
   auto store = open();
   store->register_study("s", "d");
-  const auto p = store->enroll(person("tok"), 3, least).participant;
+  const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 7, 0.5, 0.5, ""}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.2, 0, 0, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, 0.5, "{}", std::nullopt, {"site", 1, 2}));
@@ -472,7 +458,7 @@ TEST_P(PostgresStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
   EXPECT_EQ(key("p00003"), "x");
   EXPECT_EQ(key("p00004"), std::nullopt);
   EXPECT_EQ(key("p00005"), "w9");
-  EXPECT_EQ(store->enroll(person("new", std::string("5f1e")), 3, least).participant.id, "p00001");
+  EXPECT_EQ(store->enroll(person("new", std::string("5f1e")), 3, least_filled_row).participant.id, "p00001");
 }
 
 TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
@@ -519,7 +505,7 @@ TEST_P(PostgresStore, ServersStartingAtOnceMigrateOnce) {
 TEST_P(PostgresStore, DoublesComeBackBitIdentical) {
   auto store = open();
   store->register_study("s", "d");
-  const auto p = store->enroll(person("tok"), 3, least).participant;
+  const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   const double scan = 0.1 + 0.2, report = 1.0 / 3.0, ms = 1e-300;
   ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, ""}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, scan, 1, 0, 1, ms, std::nullopt, ""}, {"trust", 1, 1}));
@@ -560,11 +546,11 @@ TEST_P(PostgresStore, ConcurrentEnrolmentsFromManyConnectionsStayBalanced) {
       for (int i = 0; i < kEach; ++i) {
         std::string token = "t";
         token.append(std::to_string(c)).append("-").append(std::to_string(i));
-        ids[c].push_back(stores[c]->enroll(person(token), 3, least).participant.id);
+        ids[c].push_back(stores[c]->enroll(person(token), 3, least_filled_row).participant.id);
       }
       std::string token = "k";
       token.append(std::to_string(c));
-      same_key_ids[c] = stores[c]->enroll(person(token, "prolific:SAME"), 3, least).participant.id;
+      same_key_ids[c] = stores[c]->enroll(person(token, "prolific:SAME"), 3, least_filled_row).participant.id;
     });
   }
   for (auto& t : threads) t.join();
@@ -591,7 +577,7 @@ TEST_P(PostgresStore, ConcurrentEnrolmentsFromManyConnectionsStayBalanced) {
 TEST_P(PostgresStore, ConcurrentRepeatsOfOneAnswerStoreItOnce) {
   auto a = open(), b = open();
   a->register_study("s", "d");
-  const auto p = a->enroll(person("tok"), 3, least).participant;
+  const auto p = a->enroll(person("tok"), 3, least_filled_row).participant;
   ASSERT_TRUE(a->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""}, {}, {"site", 1, 1}));
   for (int site = 1; site <= 20; ++site) {
     std::atomic<int> inserted{0}, reported{0};

@@ -171,10 +171,10 @@ TEST(StudyParams, MaxEvaluationsIsSettableAndStoredOnlyWhenChanged) {
 }
 
 // The definition `tava serve` stores and compares at start, byte for byte as the binaries before the
-// descriptors wrote it (tests/sim/golden/*.definition.toml), so existing databases still open.
+// descriptors wrote it (tests/study/golden/*.definition.toml), so existing databases still open.
 TEST(StudyParams, TheStoredDefinitionsOfThePresetsStayTheSame) {
   for (const char* name : {"exp1", "exp2"}) {
-    std::ifstream in(std::string(TAVA_SIM_TESTS_DIR) + "/golden/" + name + ".definition.toml", std::ios::binary);
+    std::ifstream in(std::string(TAVA_STUDY_TESTS_DIR) + "/golden/" + name + ".definition.toml", std::ios::binary);
     ASSERT_TRUE(in) << name;
     const std::string golden((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     EXPECT_EQ(to_toml(preset(name), false), golden) << name;

@@ -1,6 +1,6 @@
-# Runs the tava binary once and checks its exit code and output. Invoked by ctest as
-#   cmake -DTAVA=<binary> -DARGS=<a@@b@@c> -DEXPECT_RC=<n> [-DMATCH=<re1@@re2>] [-DSTDOUT_NOT=<re@@…>] -P check.cmake
-# (Regexes must not hold an unbalanced "[": CMake lists do not split inside brackets.)
+# Runs the tava binary once and checks its exit code and output (tava_cli_check of cli.cmake). Invoked by ctest as
+#   cmake -DTAVA=<binary> -DARGS=<a@@b@@c> -DEXPECT_RC=<n> [-DMATCH=<re1@@re2>] [-DSTDOUT_NOT=<re@@…>]
+#         [-DNONFINITE_OK=1] -P cli_check.cmake
 # MATCH regexes must all match stdout+stderr; STDOUT_NOT regexes must not match stdout. "@@" separates items.
 cmake_minimum_required(VERSION 3.25)
 string(REPLACE "@@" ";" args "${ARGS}")
@@ -19,10 +19,17 @@ if(DEFINED MATCH AND NOT MATCH STREQUAL "")
     endif()
   endforeach()
 endif()
-# No command ever prints NaN (nlohmann::json writes a NaN as null); nor infinities.
-set(not_match "(^|[^A-Za-z])([Nn]a[Nn]|-?inf)([^A-Za-z]|$)@@:null")
+# No command ever prints NaN (nlohmann::json writes a NaN as null); nor infinities (except `tava stats`).
+set(not_match "")
+if(NOT NONFINITE_OK)
+  set(not_match "(^|[^A-Za-z])([Nn]a[Nn]|-?inf)([^A-Za-z]|$)@@:null")
+endif()
 if(DEFINED STDOUT_NOT AND NOT STDOUT_NOT STREQUAL "")
-  string(APPEND not_match "@@${STDOUT_NOT}")
+  if(not_match STREQUAL "")
+    set(not_match "${STDOUT_NOT}")
+  else()
+    string(APPEND not_match "@@${STDOUT_NOT}")
+  endif()
 endif()
 string(REPLACE "@@" ";" not_match "${not_match}")
 foreach(re IN LISTS not_match)
