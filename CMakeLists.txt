@@ -1,11 +1,23 @@
 cmake_minimum_required(VERSION 3.25)
 project(tava VERSION 0.1.0 LANGUAGES CXX)
 
+# Build habits (CMakePresets.json): `release` (what `make` builds), `dev` (ASan + UBSan), `ci` (-Werror).
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON CACHE BOOL "Write compile_commands.json (clangd, clang-tidy)")
+option(TAVA_WERROR "Treat the warnings of tava::warnings as errors (the ci preset)" OFF)
+option(TAVA_SANITIZE "Build everything with AddressSanitizer + UndefinedBehaviorSanitizer; a finding aborts (dev)" OFF)
+
 # Warnings live on a private INTERFACE target, never as global flags.
 add_library(tava_warnings INTERFACE)
 target_compile_options(tava_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion
-                                               -Wno-sign-conversion)
+                                               -Wno-sign-conversion $<$<BOOL:${TAVA_WERROR}>:-Werror>)
 add_library(tava::warnings ALIAS tava_warnings)
+
+# Sanitizers are global (every library, test and program of the build), unlike the warnings: instrumenting
+# only some code misses the bugs at the boundaries. -fno-sanitize-recover: UBSan aborts on its first finding too.
+if(TAVA_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
