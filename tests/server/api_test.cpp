@@ -1,7 +1,7 @@
 // API tests: the real server (transport → api → service → store) on loopback, port 0, a temporary database
 // and web folder (harness.hpp); real HTTP. A short study (3 missions × 3 sites).
 // Every test runs on both stores (Backends/ServerApi.<test>/SQLite and …/PostgreSQL): a SQLite file always, a
-// fresh PostgreSQL schema when TAVA_TEST_POSTGRES_URL is set (.ci/run sets it; tests/store/test_database.hpp).
+// fresh PostgreSQL schema when TAVA_TEST_POSTGRES_URL is set (.ci/run sets it; tests/support/test_database.hpp).
 #include <gtest/gtest.h>
 #include <httplib.h>
 
