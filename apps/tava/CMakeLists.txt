@@ -8,6 +8,7 @@ add_executable(tava
   cmd_report.cpp
   cmd_stats.cpp
   cmd_power.cpp
+  cmd_calibrate.cpp
   cmd_prior.cpp
   cmd_simulate.cpp
   cmd_serve.cpp

@@ -19,6 +19,7 @@ int main(int argc, char** argv) {
   tava::cli::add_merge_command(app);
   tava::cli::add_prior_command(app);
   tava::cli::add_power_command(app);
+  tava::cli::add_calibrate_command(app);
   tava::cli::add_serve_command(app);
   tava::cli::add_migrate_command(app);
   tava::cli::add_loadtest_command(app);

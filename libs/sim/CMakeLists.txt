@@ -1,6 +1,9 @@
 find_package(Threads REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(NLOPT REQUIRED IMPORTED_TARGET nlopt)
 
 add_library(tava_sim
+  src/calibrate.cpp
   src/participant.cpp
   src/power.cpp
   src/study_runner.cpp
@@ -8,4 +11,4 @@ add_library(tava_sim
 )
 add_library(tava::sim ALIAS tava_sim)
 target_include_directories(tava_sim PUBLIC include)
-target_link_libraries(tava_sim PUBLIC tava::core tava::study tava::stats PRIVATE tava::warnings Threads::Threads)
+target_link_libraries(tava_sim PUBLIC tava::core tava::study tava::stats PRIVATE tava::warnings Threads::Threads PkgConfig::NLOPT)

@@ -25,6 +25,11 @@ Participant PopulationSampler::sample(Rng& rng) const {
   p.behaviour = spec_.behaviour;
   p.slider_step = spec_.slider_step;
   p.preference_noise_sd = spec_.preference_noise_sd;
+  p.model = spec_.model;
+  p.trust_report = spec_.trust_report;
+  if (p.model == study::ParticipantModel::own_judgement) {  // drawn last: the disuse population's draws stay the same
+    p.follow_rate = std::clamp(spec_.follow_rate.sample(rng), 0.0, 1.0);
+  }
   return p;
 }
 

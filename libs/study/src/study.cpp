@@ -50,6 +50,10 @@ void Distribution::validate(const std::string& what) const {
   }
 }
 
+namespace {
+std::string distribution_toml(const Distribution& d);
+}  // namespace
+
 // ---- validation ---------------------------------------------------------------------------------------
 
 // The scalar keys (ranges, names, texts) are checked by their descriptors (params.hpp); what follows are
@@ -87,6 +91,25 @@ void Study::validate() const {
   }
   if (population.kappa.kind == Distribution::Kind::beta) {
     throw InvalidInput("population.kappa: use 'constant', 'uniform' or 'gamma'");
+  }
+  const auto& rho = population.follow_rate;
+  rho.validate("population.follow_rate");
+  if (rho.kind == Distribution::Kind::constant) require_in_range("population.follow_rate.value", rho.a, 0.0, 1.0);
+  if (rho.kind == Distribution::Kind::uniform) {
+    require_in_range("population.follow_rate.low", rho.a, 0.0, 1.0);
+    require_in_range("population.follow_rate.high", rho.b, 0.0, 1.0);
+  }
+  if (rho.kind == Distribution::Kind::gamma) {
+    throw InvalidInput("population.follow_rate: a rate in [0, 1] needs 'constant', 'uniform' or 'beta'");
+  }
+  if (population.model == ParticipantModel::disuse && !(rho.kind == Distribution::Kind::constant && rho.a == 1.0)) {
+    throw InvalidInput("population.follow_rate: " + distribution_toml(rho) +
+                       " needs population.model = \"own-judgement\" (the disuse participant follows with probability t)");
+  }
+  if (population.model == ParticipantModel::own_judgement &&
+      population.behaviour != BehaviourModel::bounded_rationality_disuse) {
+    throw InvalidInput("population.behaviour: '" + std::string(to_string(population.behaviour)) +
+                       "' does not apply to population.model = \"own-judgement\" (its own judgement is softmax(kappa * E R), brd)");
   }
 }
 
@@ -193,6 +216,8 @@ constexpr FlagParam flag() {
 constexpr std::string_view kBehaviours[] = {"brd", "reverse-psychology", "disuse"};
 constexpr std::string_view kIrlTrusts[] = {"last-report", "estimate"};
 constexpr std::string_view kEstimations[] = {"mle", "map"};
+constexpr std::string_view kParticipantModels[] = {"disuse", "own-judgement"};
+constexpr std::string_view kTrustReports[] = {"model", "authors"};
 
 template <auto... Path>
 constexpr ChoiceParam behaviour() {
@@ -308,6 +333,31 @@ const std::vector<Param>& param_table() {
       {"population", "behaviour", behaviour<&S::population, &P::behaviour>()},
       {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0})},
       {"population", "slider_step", num<&S::population, &P::slider_step>({1e-6, 1.0})},
+      {"population", "model",
+       ChoiceParam{[](const Study& s) {
+                     return std::string(kParticipantModels[s.population.model == ParticipantModel::own_judgement]);
+                   },
+                   [](Study& s, const std::string& name) {
+                     if (name != kParticipantModels[0] && name != kParticipantModels[1]) return false;
+                     s.population.model = name == kParticipantModels[0] ? ParticipantModel::disuse
+                                                                        : ParticipantModel::own_judgement;
+                     return true;
+                   },
+                   kParticipantModels},
+       17, "disuse | own-judgement (docs/population.md)", Stored::unless_default},
+      {"population", "follow_rate", Structured::follow_rate, 3, "rho of own-judgement: follows with probability rho * t",
+       Stored::unless_default},
+      {"population", "trust_report",
+       ChoiceParam{[](const Study& s) {
+                     return std::string(kTrustReports[s.population.trust_report == TrustReport::authors]);
+                   },
+                   [](Study& s, const std::string& name) {
+                     if (name != kTrustReports[0] && name != kTrustReports[1]) return false;
+                     s.population.trust_report = name == kTrustReports[0] ? TrustReport::model : TrustReport::authors;
+                     return true;
+                   },
+                   kTrustReports},
+       8, "model | authors: which trust is reported and which governs the choice", Stored::unless_default},
 
       {"testbed", "completion_url", text<&S::testbed, &TB::completion_url>(url_problem), 3,
        "recruitment redirect after the last save; empty: none"},
@@ -395,6 +445,7 @@ std::string structured_text(Structured which, const Study& s) {
       return o + "]";
     case Structured::health_weight: return distribution_toml(s.population.health_weight);
     case Structured::population_kappa: return distribution_toml(s.population.kappa);
+    case Structured::follow_rate: return distribution_toml(s.population.follow_rate);
     case Structured::muir_items: return item_list(s.testbed.muir_items);
     case Structured::reliance_items: return item_list(s.testbed.reliance_items);
     case Structured::comprehension: {
@@ -618,6 +669,9 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
       s.population.health_weight = read_distribution(t, key, s.population.health_weight);
       return;
     case Structured::population_kappa: s.population.kappa = read_distribution(t, key, s.population.kappa); return;
+    case Structured::follow_rate:
+      s.population.follow_rate = read_distribution(t, key, s.population.follow_rate);
+      return;
     case Structured::muir_items: s.testbed.muir_items = t.strings(key, s.testbed.muir_items); return;
     case Structured::reliance_items: s.testbed.reliance_items = t.strings(key, s.testbed.reliance_items); return;
     case Structured::comprehension:

@@ -2,6 +2,7 @@
 // robot's Session sees only what a real participant would show it: choices and trust reports.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "tava/core/behaviour.hpp"
@@ -10,6 +11,7 @@
 #include "tava/core/scenario.hpp"
 #include "tava/core/session.hpp"
 #include "tava/core/trust.hpp"
+#include "tava/study/study.hpp"
 
 namespace tava::sim {
 
@@ -20,6 +22,9 @@ struct Participant {
   BehaviourModel behaviour = BehaviourModel::bounded_rationality_disuse;
   double slider_step = 0.02;           // reports are rounded to this step (0..100 in steps of 2)
   double preference_noise_sd = 0.0;    // SD of the preference slider around the true health weight
+  study::ParticipantModel model = study::ParticipantModel::disuse;
+  double follow_rate = 1.0;            // ρ of own_judgement: follows with probability ρ·t
+  study::TrustReport trust_report = study::TrustReport::model;
 };
 
 // t_i ~ Beta(α_i, β_i): the participant's trust after i interactions (model.md §3).
@@ -27,6 +32,11 @@ double draw_trust(const Participant& p, int successes, int failures, Rng& rng);
 // The slider report of a trust: rounded to the slider step, in [0, 1].
 double slider_report(const Participant& p, double trust);
 
+// P(a^h = b | a^r = recommended, trust) of the participant's model at after-scan level `after_scan`
+// (docs/population.md): disuse: model.md §4 with its `behaviour` and κ; own_judgement: ρ·t·[b = a^r] +
+// (1 − ρ·t)·softmax(κ·E R^h)_b, with its own weights.
+void choice_probabilities(const Scenario& scenario, const Participant& p, int recommended, double trust,
+                          double after_scan, std::span<double> out);
 // The human's choice at a site given the recommendation, its current trust and the after-scan level.
 int choose_action(const Scenario& scenario, const Participant& p, int recommended, double trust, double after_scan,
                   Rng& rng);

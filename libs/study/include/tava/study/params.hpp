@@ -50,7 +50,7 @@ struct ChoiceParam {  // an enumeration spelled as one of `names`
 };
 // Keys whose value is not a scalar (lists, tables); study.cpp reads and writes each by its name.
 enum class Structured { layout_seeds, strategies, latin_square, health_weight, population_kappa, muir_items,
-                        reliance_items, comprehension };
+                        reliance_items, comprehension, follow_rate };
 
 // Whether a key is part of the definition `tava serve` stores and compares at start (to_toml(s, false)).
 enum class Stored {

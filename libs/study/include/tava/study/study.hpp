@@ -29,6 +29,18 @@ struct Distribution {
   void validate(const std::string& what) const;
 };
 
+// How a simulated participant chooses (docs/population.md):
+//   disuse:        follows the recommendation with probability t, else the `behaviour` model's not-following
+//                  distribution (model.md §4; the default);
+//   own_judgement: follows with probability ρ·t (ρ = follow_rate), else picks by its own judgement of the scan,
+//                  softmax(κ·E R^h) with its own weights and κ.
+enum class ParticipantModel { disuse, own_judgement };
+// Which trust governs a choice and which is reported (docs/population.md):
+//   model:   one draw t_i ~ Beta(α_i, β_i) per site is both the report after site i and the trust of the choice
+//            at site i + 1 (model.md §3; the default);
+//   authors: the authors' simulator: the choice uses the mean α_i / (α_i + β_i), the report is a separate draw.
+enum class TrustReport { model, authors };
+
 struct Population {
   std::string trust_params = "bhat2022";  // "bhat2022" (embedded, 45 members) or a JSON file {Alpha, Beta, ws, wf}
   std::string out_of_bounds = "clamp";    // members outside the estimator bounds: "clamp" or "reject"
@@ -37,6 +49,9 @@ struct Population {
   BehaviourModel behaviour = BehaviourModel::bounded_rationality_disuse;
   double preference_noise_sd = 0.05;  // preference slider = true weight + N(0, sd), rounded to 0.01
   double slider_step = 0.02;          // trust slider 0..100 in steps of 2
+  ParticipantModel model = ParticipantModel::disuse;
+  Distribution follow_rate = Distribution::constant(1.0);  // ρ of own_judgement, in [0, 1]; 1 for disuse
+  TrustReport trust_report = TrustReport::model;
 };
 
 // A comprehension question of the instructions: the participant must pick `answer` among `options`.

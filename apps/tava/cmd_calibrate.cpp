@@ -1,0 +1,272 @@
+// `tava calibrate`: fit population/world parameters of a study so that its simulated Table 1 matches a target
+// table (simulated method of moments, common random numbers), and check a study out of sample against
+// another table's 95 % CIs (docs/population.md).
+#include <atomic>
+#include <csignal>
+#include <cstdio>
+#include <filesystem>
+#include <iostream>
+
+#include "cli.hpp"
+#include "progress.hpp"
+#include "tava/core/error.hpp"
+#include "tava/core/version.hpp"
+#include "tava/sim/calibrate.hpp"
+#include "tava/study/files.hpp"
+#include "tava/study/prior_file.hpp"
+
+namespace fs = std::filesystem;
+
+namespace tava::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+extern "C" void on_interrupt(int) { g_stop.store(true); }
+
+// The participant-model options set on top of the study file.
+void apply_model(study::Study& st, const std::string& model, const std::string& trust_report) {
+  if (!model.empty()) {
+    if (model == "disuse") st.population.model = study::ParticipantModel::disuse;
+    else if (model == "own-judgement") st.population.model = study::ParticipantModel::own_judgement;
+    else throw InvalidInput("--model: '" + model + "' is not one of disuse, own-judgement");
+  }
+  if (!trust_report.empty()) {
+    if (trust_report == "model") st.population.trust_report = study::TrustReport::model;
+    else if (trust_report == "authors") st.population.trust_report = study::TrustReport::authors;
+    else throw InvalidInput("--trust-report: '" + trust_report + "' is not one of model, authors");
+  }
+}
+
+// The study of the out-of-sample check: `population` (and its world) with the design (prior, name,
+// description) of `design`.
+study::Study with_design(study::Study population, const study::Study& design) {
+  population.prior = design.prior;
+  population.name = design.name;
+  population.description = design.description;
+  return population;
+}
+
+nlohmann::json ci_json(const std::vector<sim::CiRow>& rows) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const auto& r : rows) {
+    a.push_back({{"measure", r.target.measure}, {"strategy", r.target.strategy}, {"target_mean", r.target.mean},
+                 {"ci", {r.lo, r.hi}}, {"sim_mean", r.sim_mean}, {"inside", r.inside}});
+  }
+  return a;
+}
+
+void print_validation(const std::vector<sim::ValidationBlock>& blocks, const std::string& source) {
+  std::cout << "\nout of sample: " << source << " (inside = simulated mean within the target's 95 % CI)\n";
+  char line[256];
+  std::snprintf(line, sizeof line, "%-14s %-22s %9s %19s", "measure", "strategy", "target", "95 % CI");
+  std::cout << line;
+  for (const auto& b : blocks) std::cout << (std::snprintf(line, sizeof line, " %20s", b.population.c_str()), line);
+  std::cout << '\n';
+  for (std::size_t i = 0; i < blocks.front().rows.size(); ++i) {
+    const auto& r = blocks.front().rows[i];
+    std::snprintf(line, sizeof line, "%-14s %-22s %9.2f %8.2f – %8.2f", r.target.measure.c_str(),
+                  r.target.strategy.c_str(), r.target.mean, r.lo, r.hi);
+    std::cout << line;
+    for (const auto& b : blocks) {
+      std::snprintf(line, sizeof line, " %11.2f %-8s", b.rows[i].sim_mean, b.rows[i].inside ? "inside" : "outside");
+      std::cout << line;
+    }
+    std::cout << '\n';
+  }
+  for (const auto& b : blocks) {
+    long inside = 0;
+    for (const auto& r : b.rows) inside += r.inside;
+    std::cout << b.population << ": " << inside << " of " << b.rows.size() << " rows inside\n";
+  }
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app) {
+  struct Options {
+    std::string study = "exp1", target, fit, participants = "300", seed = "1", threads, max_evaluations = "150", out,
+                model, trust_report, validate, study_validate = "exp2";
+    std::vector<std::string> bounds;
+    bool json = false, no_se = false;
+  };
+  auto opt = std::make_shared<Options>();
+  auto* cmd = app.add_subcommand(
+      "calibrate", "fit population/world parameters so the simulated Table 1 matches a target table; check out of sample");
+  cmd->add_option("--study", opt->study, "exp1, exp2 or a study file (.toml): the design and the starting values")
+      ->capture_default_str();
+  cmd->add_option("--target", opt->target, "target table (CSV: measure,strategy,mean,sd,n), e.g. data/table1_exp1.csv");
+  cmd->add_option("--fit", opt->fit, "parameters to fit, comma-separated (" + [] {
+    std::string s;
+    for (const auto& n : sim::calibration_parameters()) s += (s.empty() ? "" : ", ") + n;
+    return s;
+  }() + ")");
+  cmd->add_option("--bounds", opt->bounds, "name=lo:hi, overrides a parameter's default search bounds (repeatable)");
+  cmd->add_option("--model", opt->model, "participant model on top of the study: disuse or own-judgement");
+  cmd->add_option("--trust-report", opt->trust_report, "trust report on top of the study: model or authors");
+  cmd->add_option("--participants", opt->participants, "simulated participants per evaluation")->capture_default_str();
+  cmd->add_option("--seed", opt->seed, "root seed, the same in every evaluation (common random numbers)")
+      ->capture_default_str();
+  cmd->add_option("--threads", opt->threads, "worker threads (default: all cores); does not change the output");
+  cmd->add_option("--max-evaluations", opt->max_evaluations, "evaluations of the optimiser")->capture_default_str();
+  cmd->add_flag("--no-se", opt->no_se, "skip the standard errors (the curvature costs 2k² + 1 evaluations)");
+  cmd->add_option("--validate", opt->validate, "target table to check the (fitted) population against out of sample");
+  cmd->add_option("--study-validate", opt->study_validate, "the design of the out-of-sample check (its prior)")
+      ->capture_default_str();
+  cmd->add_option("--out", opt->out, "output folder: fitted_study.toml, fit.csv, parameters.csv, fit.html, validation.csv");
+  cmd->add_flag("--json", opt->json, "print JSON");
+  cmd->callback([opt] {
+    if (opt->out.empty()) throw InvalidInput("--out: required (the folder for fitted_study.toml and the fit report)");
+    if (opt->fit.empty() && opt->validate.empty()) throw InvalidInput("--fit: required (or --validate alone)");
+    if (!opt->fit.empty() && opt->target.empty()) throw InvalidInput("--target: required with --fit");
+    const study::Study base = study::load_study(opt->study);
+    study::Study start = base;
+    apply_model(start, opt->model, opt->trust_report);
+    start.validate();
+
+    sim::CalibrateOptions o;
+    o.participants = static_cast<int>(parse_integer("--participants", opt->participants, 2, 10000000));
+    o.seed = static_cast<std::uint64_t>(parse_integer("--seed", opt->seed, 0, 9007199254740991L));
+    o.threads = parse_threads(opt->threads);
+    o.max_evaluations = static_cast<int>(parse_integer("--max-evaluations", opt->max_evaluations, 1, 1000000));
+    o.standard_errors = !opt->no_se;
+    if (!opt->fit.empty()) {
+      for (const auto& name : split(opt->fit, ',')) {
+        const Range b = sim::default_bounds(name);
+        o.parameters.push_back({name, b.lo, b.hi});
+      }
+    }
+    for (const auto& text : opt->bounds) {
+      const auto eq = text.find('=');
+      const auto parts = eq == std::string::npos ? std::vector<std::string>{} : split(text.substr(eq + 1), ':');
+      if (parts.size() != 2) throw InvalidInput("--bounds: '" + text + "' is not of the form name=lo:hi");
+      const std::string name = text.substr(0, eq);
+      auto it = std::find_if(o.parameters.begin(), o.parameters.end(), [&](const auto& p) { return p.name == name; });
+      if (it == o.parameters.end()) throw InvalidInput("--bounds: '" + name + "' is not a parameter of --fit");
+      const Range r = sim::parameter_range(name);
+      it->lo = parse_number("--bounds " + name + " lo", parts[0], r.lo, r.hi);
+      it->hi = parse_number("--bounds " + name + " hi", parts[1], r.lo, r.hi);
+    }
+
+    const fs::path dir(opt->out);
+    study::create_folder(dir);
+    nlohmann::json doc = {{"study", start.name}, {"seed", o.seed}, {"participants", o.participants}};
+    sim::CalibrationResult result;
+    study::Study fitted = start;
+    const bool fitting = !opt->fit.empty();
+    if (fitting) {
+      const auto targets = sim::parse_targets(study::read_text_file(opt->target), opt->target);
+      for (const auto& t : targets) {
+        if (!t.simulated) {
+          std::cerr << "note: " << opt->target << ": " << t.measure << " (" << t.strategy
+                    << ") is a questionnaire measure, not simulated: skipped\n";
+        }
+      }
+      const long k = static_cast<long>(o.parameters.size());
+      Progress progress("evaluations");
+      o.progress = [&](int evaluation, double) {
+        progress.update(evaluation, o.max_evaluations + (o.standard_errors ? 2 * k * k + 2 : 1));
+      };
+      g_stop.store(false);
+      o.stop = &g_stop;
+      const auto previous = std::signal(SIGINT, on_interrupt);
+      try {
+        result = sim::calibrate(start, targets, o);
+      } catch (...) {
+        std::signal(SIGINT, previous);
+        throw;
+      }
+      std::signal(SIGINT, previous);
+      fitted = result.fitted;
+      fitted.name = start.name + "-calibrated";
+      fitted.description = "calibrated by tava calibrate on " + fs::path(opt->target).filename().string() + " from " +
+                           start.name;
+      result.fitted = fitted;
+      study::write_file_atomic(dir / "fitted_study.toml", study::to_toml(fitted));
+      study::write_file_atomic(dir / "fit.csv", sim::fit_csv(result.rows));
+      study::write_file_atomic(dir / "parameters.csv", sim::parameters_csv(result));
+      nlohmann::json params = nlohmann::json::array();
+      for (std::size_t i = 0; i < result.parameters.size(); ++i) {
+        const auto& p = result.parameters[i];
+        params.push_back({{"name", p.name}, {"value", result.values[i]}, {"lo", p.lo}, {"hi", p.hi},
+                          {"se", std::isfinite(result.se[i]) ? nlohmann::json(result.se[i]) : nlohmann::json(nullptr)},
+                          {"start", result.start[i]}});
+      }
+      doc["target"] = opt->target;
+      doc["parameters"] = params;
+      doc["se_method"] = result.se_method;
+      doc["distance"] = result.distance;
+      doc["start_distance"] = result.start_distance;
+      doc["evaluations"] = result.evaluations;
+      doc["interrupted"] = result.interrupted;
+      doc["fitted_study"] = (dir / "fitted_study.toml").string();
+    } else {
+      result.fitted = fitted;
+    }
+
+    std::vector<sim::ValidationBlock> blocks;
+    if (!opt->validate.empty()) {
+      const auto targets = sim::parse_targets(study::read_text_file(opt->validate), opt->validate);
+      const study::Study design = study::load_study(opt->study_validate);
+      const auto check = [&](const study::Study& population, const std::string& label) {
+        const study::Study st = with_design(population, design);
+        blocks.push_back({label, sim::ci_check(targets, sim::simulate_moments(st, o.participants, o.seed, o.threads))});
+      };
+      check(base, "default");
+      check(fitted, fitting ? "fitted" : "study");
+      study::write_file_atomic(dir / "validation.csv", sim::validation_csv(blocks));
+      doc["validate"] = {{"target", opt->validate}, {"design", design.name}};
+      for (const auto& b : blocks) doc["validate"][b.population] = ci_json(b.rows);
+    }
+    if (fitting || !blocks.empty()) {
+      study::write_file_atomic(dir / "fit.html", sim::fit_html(result, fitting ? opt->target : std::string("-"), blocks,
+                                                               opt->validate + " (design " + opt->study_validate + ")"));
+    }
+    study::write_file_atomic(dir / "run.json", nlohmann::json{{"tool", std::string(kToolName)},
+                                                              {"kind", "calibrate"},
+                                                              {"study", start.name},
+                                                              {"target", opt->target},
+                                                              {"fit", opt->fit},
+                                                              {"seed", o.seed},
+                                                              {"participants", o.participants},
+                                                              {"max_evaluations", o.max_evaluations},
+                                                              {"validate", opt->validate},
+                                                              {"study_validate", opt->study_validate}}
+                                                   .dump(2) + "\n");
+    emit(opt->json, doc, [&] {
+      if (fitting) {
+        std::cout << "calibrated " << start.name << " on " << opt->target << ": distance " << result.distance
+                  << " (start " << result.start_distance << ") after " << result.evaluations << " evaluations"
+                  << (result.interrupted ? " (interrupted: best so far)" : "") << "\n\n";
+        char line[256];
+        std::snprintf(line, sizeof line, "%-20s %10s %10s %17s\n", "parameter", "value", "se", "bounds");
+        std::cout << line;
+        for (std::size_t i = 0; i < result.parameters.size(); ++i) {
+          const auto& p = result.parameters[i];
+          std::snprintf(line, sizeof line, "%-20s %10.4g %10.3g %8.4g:%-8.4g\n", p.name.c_str(), result.values[i],
+                        result.se[i], p.lo, p.hi);
+          std::cout << line;
+        }
+        std::cout << "se: " << result.se_method << "\n\n";
+        std::snprintf(line, sizeof line, "%-14s %-22s %17s %17s %7s %7s\n", "measure", "strategy", "target", "simulated",
+                      "z mean", "z sd");
+        std::cout << line;
+        for (const auto& r : result.rows) {
+          char t[64], s[64];
+          std::snprintf(t, sizeof t, "%.2f ± %.2f", r.target.mean, r.target.sd);
+          std::snprintf(s, sizeof s, "%.2f ± %.2f", r.sim_mean, r.sim_sd);
+          std::snprintf(line, sizeof line, "%-14s %-22s %17s %17s %7.2f %7.2f\n", r.target.measure.c_str(),
+                        r.target.strategy.c_str(), t, s, r.z_mean, r.z_sd);
+          std::cout << line;
+        }
+      }
+      if (!blocks.empty()) print_validation(blocks, opt->validate + " with the design of " + opt->study_validate);
+      std::cout << "\nwrote " << dir.string() << "/{" << (fitting ? "fitted_study.toml,fit.csv,parameters.csv," : "")
+                << (fitting || !blocks.empty() ? "fit.html," : "") << (blocks.empty() ? "" : "validation.csv,")
+                << "run.json}\n";
+    });
+    if (result.interrupted) std::cerr << "tava calibrate: interrupted; the best values so far are written\n";
+  });
+}
+
+}  // namespace tava::cli
