@@ -163,7 +163,9 @@ TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
   EXPECT_EQ(one.evaluations, two.evaluations);
   ASSERT_EQ(one.se.size(), 1u);
   EXPECT_TRUE(std::isnan(one.se[0]) == std::isnan(two.se[0]));
-  if (!std::isnan(one.se[0])) EXPECT_EQ(one.se[0], two.se[0]);
+  if (!std::isnan(one.se[0])) {
+    EXPECT_EQ(one.se[0], two.se[0]);
+  }
   EXPECT_EQ(fit_csv(one.rows), fit_csv(two.rows));
 }
 
