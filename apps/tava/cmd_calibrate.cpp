@@ -156,11 +156,16 @@ void add_calibrate_command(CLI::App& app) {
     const bool fitting = !opt->fit.empty();
     if (fitting) {
       const auto targets = sim::parse_targets(study::read_text_file(opt->target), opt->target);
+      std::string skipped;
+      long count = 0;
       for (const auto& t : targets) {
-        if (!t.simulated) {
-          std::cerr << "note: " << opt->target << ": " << t.measure << " (" << t.strategy
-                    << ") is a questionnaire measure, not simulated: skipped\n";
-        }
+        if (t.simulated) continue;
+        ++count;
+        if (skipped.find(t.measure) == std::string::npos) skipped += (skipped.empty() ? "" : ", ") + t.measure;
+      }
+      if (count > 0) {
+        std::cerr << "note: " << opt->target << ": " << count << " rows of questionnaire measures (" << skipped
+                  << ") are not simulated: skipped\n";
       }
       const long k = static_cast<long>(o.parameters.size());
       Progress progress("evaluations");

@@ -168,3 +168,15 @@ tava_cli_check(NAME bad.estimation RC 2 ARGS fit-trust --initial 0.7 --estimatio
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/prior-format-array.json "{\"format\":[[0,1],[0.5,0.5],[1,0]]}")
 tava_cli_check(NAME bad.prior-format RC 2 ARGS irl --prior ${CMAKE_CURRENT_BINARY_DIR}/prior-format-array.json
                MATCH "prior-format-array.json" "\"format\" must be")
+
+# tava calibrate: a bad target table is exit 2 naming the line and the column; the shipped Table 1 files load,
+# fit (a tiny run) and validate.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad-target.csv "measure,strategy,mean,sd,n\nagreements,non-learner,36,abc,30\n")
+tava_cli_check(NAME bad.calibrate-target RC 2
+               ARGS calibrate --target ${CMAKE_CURRENT_BINARY_DIR}/bad-target.csv --fit scan_a --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad
+               MATCH "bad-target.csv:2: sd: 'abc' is not a number > 0")
+tava_cli_check(NAME calibrate.tiny-fit-and-validate
+               ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a
+                    --participants 3 --max-evaluations 2 --no-se --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/calib-tiny --json
+               MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":\\[" "\"inside\":(true|false)")
