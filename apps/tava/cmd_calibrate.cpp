@@ -193,9 +193,10 @@ void add_calibrate_command(CLI::App& app) {
       nlohmann::json params = nlohmann::json::array();
       for (std::size_t i = 0; i < result.parameters.size(); ++i) {
         const auto& p = result.parameters[i];
-        params.push_back({{"name", p.name}, {"value", result.values[i]}, {"lo", p.lo}, {"hi", p.hi},
-                          {"se", std::isfinite(result.se[i]) ? nlohmann::json(result.se[i]) : nlohmann::json(nullptr)},
-                          {"start", result.start[i]}});
+        nlohmann::json entry = {{"name", p.name}, {"value", result.values[i]}, {"lo", p.lo}, {"hi", p.hi},
+                                {"start", result.start[i]}};
+        if (std::isfinite(result.se[i])) entry["se"] = result.se[i];  // absent: not computed or not identified
+        params.push_back(entry);
       }
       doc["target"] = opt->target;
       doc["parameters"] = params;

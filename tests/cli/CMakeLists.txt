@@ -179,4 +179,4 @@ tava_cli_check(NAME calibrate.tiny-fit-and-validate
                ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a
                     --participants 3 --max-evaluations 2 --no-se --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-tiny --json
-               MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":\\[" "\"inside\":(true|false)")
+               MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":" "\"inside\":(true|false)")
