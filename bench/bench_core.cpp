@@ -36,8 +36,9 @@ SessionConfig make_config(Strategy strategy, const std::string& prior_name) {
   SessionConfig config;
   config.scenario = scenario;
   config.strategy = strategy;
-  config.prior = std::make_shared<const WeightBelief>(
-      prior_name == "uniform" ? WeightBelief::uniform(grid) : WeightBelief::dirichlet(grid, kInformedPriorConcentration));
+  config.prior = std::make_shared<const WeightBelief>(prior_name == "uniform"
+                                                          ? WeightBelief::uniform(grid)
+                                                          : WeightBelief::dirichlet(grid, kInformedPriorConcentration));
   return config;
 }
 
@@ -81,8 +82,8 @@ void BM_SiteDecision(benchmark::State& state) {
     session.prompt(layout.after_scan[0]);
     state.ResumeTiming();
     for (int i = 0; i < layout.sites(); ++i) {
-      const int action = sim::choose_action(*config.scenario, human, session.prompt(layout.after_scan[i]).recommendation,
-                                            0.7, layout.after_scan[i], rng);
+      const int action = sim::choose_action(
+          *config.scenario, human, session.prompt(layout.after_scan[i]).recommendation, 0.7, layout.after_scan[i], rng);
       const double report = sim::slider_report(human, rng.beta(60, 30));
       const auto start = std::chrono::steady_clock::now();
       session.submit({action, layout.threat[i], report});

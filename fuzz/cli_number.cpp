@@ -28,8 +28,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   struct Range {
     double lo, hi;
   };
-  static constexpr Range number_ranges[] = {{0.0, 1.0}, {0.0, 1e6}, {1e-4, 1.0},
-                                            {-std::numeric_limits<double>::max(), std::numeric_limits<double>::max()}};
+  static constexpr Range number_ranges[] = {
+      {0.0, 1.0}, {0.0, 1e6}, {1e-4, 1.0}, {-std::numeric_limits<double>::max(), std::numeric_limits<double>::max()}};
   struct IntRange {
     long lo, hi;
   };

@@ -3,6 +3,8 @@
 // are the first three of the header (subject, within, dv), as the seeds (tests/stats/fixtures) have them; each
 // table is reshaped twice: strictly, and with listwise deletion and a level order.
 // Property checked: rm_anova's contract "nothing is NaN" (rm_anova.hpp).
+#include "tava/stats/csv.hpp"
+
 #include <cmath>
 #include <cstddef>
 #include <cstdint>
@@ -11,7 +13,6 @@
 #include <string>
 #include <string_view>
 
-#include "tava/stats/csv.hpp"
 #include "tava/stats/error.hpp"
 #include "tava/stats/rm_anova.hpp"
 

@@ -1,6 +1,6 @@
 // Fuzz target: the experiment server's request decoders, tava::server::Api::handle (libs/server/src/api.cpp),
-// over the real Service and a fresh SQLite store per input (a file on /dev/shm). Api::handle never throws: every error is
-// a response, so only sanitizer reports, leaks, hangs and an escaping exception are bugs. Also checked: every
+// over the real Service and a fresh SQLite store per input (a file on /dev/shm). Api::handle never throws: every error
+// is a response, so only sanitizer reports, leaks, hangs and an escaping exception are bugs. Also checked: every
 // response body is JSON (or a CSV/HTML download with status 200) and its status is one the API documents.
 //
 // An input is a sequence of requests separated by a line "---". A request is "METHOD /path?k=v&k2=v2", then
@@ -9,6 +9,8 @@
 // pilot link's code, "$TOKEN" / "$ID" by the last "token" / "id", "participant" or "agent_id" of a JSON response,
 // so that the seeds
 // (corpus/server_api/) walk a participant through the study and an agent through the agent API.
+#include <unistd.h>
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -19,8 +21,6 @@
 #include <string>
 #include <string_view>
 #include <vector>
-
-#include <unistd.h>
 
 #include "tava/server/api.hpp"
 #include "tava/server/service.hpp"
@@ -35,7 +35,8 @@ void replace_all(std::string& s, std::string_view from, const std::string& to) {
   }
 }
 
-tava::server::Request decode(std::string text, const std::string& token, const std::string& id, const std::string& code) {
+tava::server::Request decode(std::string text, const std::string& token, const std::string& id,
+                             const std::string& code) {
   replace_all(text, "$ADMIN", "fuzz-admin-token");
   replace_all(text, "$AGENT_KEY", "fuzz-agent-key-0123456789");
   replace_all(text, "$TOKEN", token);
@@ -63,7 +64,8 @@ tava::server::Request decode(std::string text, const std::string& token, const s
   r.path = target;
   while (line_end != std::string::npos) {
     const std::size_t next = text.find('\n', line_end + 1);
-    const std::string line = text.substr(line_end + 1, next == std::string::npos ? std::string::npos : next - line_end - 1);
+    const std::string line =
+        text.substr(line_end + 1, next == std::string::npos ? std::string::npos : next - line_end - 1);
     line_end = next;
     if (line.empty()) break;
     if (line.rfind("Authorization: ", 0) == 0) r.authorization = line.substr(15);

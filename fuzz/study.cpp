@@ -2,6 +2,8 @@
 // tava::InvalidInput is the documented answer to bad input; anything else escaping, a sanitizer report, a leak
 // or a hang is a bug. Property checked on every accepted file: to_toml() of the parsed study parses again into
 // a study that prints the same (the file `tava simulate --print-study` writes must load).
+#include "tava/study/study.hpp"
+
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -9,7 +11,6 @@
 #include <string>
 
 #include "tava/core/error.hpp"
-#include "tava/study/study.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string text(reinterpret_cast<const char*>(data), size);
@@ -29,8 +30,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     std::abort();
   }
   if (reprinted != printed) {
-    std::fprintf(stderr, "to_toml is not stable: printed\n%s\n--- reprinted\n%s\n", printed.c_str(),
-                 reprinted.c_str());
+    std::fprintf(stderr, "to_toml is not stable: printed\n%s\n--- reprinted\n%s\n", printed.c_str(), reprinted.c_str());
     std::abort();
   }
   return 0;

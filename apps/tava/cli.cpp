@@ -65,8 +65,7 @@ void ModelOptions::add_to(CLI::App& app, bool with_gamma) {
   if (with_gamma) app.add_option("--gamma", gamma, "MDP discount factor, [0, 1]")->capture_default_str();
   app.add_option("--health-cost", health_cost, "model cost H of an unprotected threat")->capture_default_str();
   app.add_option("--time-cost", time_cost, "model cost C of using the armored robot")->capture_default_str();
-  app.add_option("--behaviour", behaviour, "behaviour model: brd, reverse-psychology or disuse")
-      ->capture_default_str();
+  app.add_option("--behaviour", behaviour, "behaviour model: brd, reverse-psychology or disuse")->capture_default_str();
 }
 
 ModelConfig ModelOptions::config() const {

@@ -20,7 +20,9 @@ std::vector<std::string> split(const std::string& text, char separator);
 // `--shard I/N`: the I-th (1-based) of N deterministic slices of `total` items: [first, last).
 struct Shard {
   int index = 1, count = 1;
-  [[nodiscard]] int first(int total) const { return static_cast<int>(static_cast<long long>(index - 1) * total / count); }
+  [[nodiscard]] int first(int total) const {
+    return static_cast<int>(static_cast<long long>(index - 1) * total / count);
+  }
   [[nodiscard]] int last(int total) const { return static_cast<int>(static_cast<long long>(index) * total / count); }
 };
 Shard parse_shard(const std::string& text);
@@ -31,9 +33,9 @@ int parse_threads(const std::string& text);
 struct ModelOptions {
   std::string kappa = "0.2", gamma = "0.9", health_cost = "10", time_cost = "10", behaviour = "brd";
   void add_to(CLI::App& app, bool with_gamma);
-  ModelConfig config() const;             // parsed and validated
-  Scenario scenario() const;              // the search-and-threat scenario with these costs
-  nlohmann::json echo() const;            // the parameters used, for the JSON output
+  ModelConfig config() const;   // parsed and validated
+  Scenario scenario() const;    // the search-and-threat scenario with these costs
+  nlohmann::json echo() const;  // the parameters used, for the JSON output
 };
 
 // Prints `doc` as JSON (one line, then a newline) or calls `human` for the readable form.
@@ -50,10 +52,10 @@ void add_merge_command(CLI::App& app);
 void add_prior_command(CLI::App& app);
 void add_power_command(CLI::App& app);
 void add_calibrate_command(CLI::App& app);  // cmd_calibrate.cpp
-void add_serve_command(CLI::App& app);  // cmd_serve.cpp
-void add_migrate_command(CLI::App& app);  // cmd_migrate.cpp
-void add_loadtest_command(CLI::App& app);  // cmd_loadtest.cpp
-void add_backup_command(CLI::App& app);  // cmd_backup.cpp
+void add_serve_command(CLI::App& app);      // cmd_serve.cpp
+void add_migrate_command(CLI::App& app);    // cmd_migrate.cpp
+void add_loadtest_command(CLI::App& app);   // cmd_loadtest.cpp
+void add_backup_command(CLI::App& app);     // cmd_backup.cpp
 
 }  // namespace tava::cli
 

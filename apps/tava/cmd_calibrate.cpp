@@ -22,19 +22,27 @@ namespace tava::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
-extern "C" void on_interrupt(int) { g_stop.store(true); }
+extern "C" void on_interrupt(int) {
+  g_stop.store(true);
+}
 
 // The participant-model options set on top of the study file.
 void apply_model(study::Study& st, const std::string& model, const std::string& trust_report) {
   if (!model.empty()) {
-    if (model == "disuse") st.population.model = study::ParticipantModel::disuse;
-    else if (model == "own-judgement") st.population.model = study::ParticipantModel::own_judgement;
-    else throw InvalidInput("--model: '" + model + "' is not one of disuse, own-judgement");
+    if (model == "disuse")
+      st.population.model = study::ParticipantModel::disuse;
+    else if (model == "own-judgement")
+      st.population.model = study::ParticipantModel::own_judgement;
+    else
+      throw InvalidInput("--model: '" + model + "' is not one of disuse, own-judgement");
   }
   if (!trust_report.empty()) {
-    if (trust_report == "model") st.population.trust_report = study::TrustReport::model;
-    else if (trust_report == "authors") st.population.trust_report = study::TrustReport::authors;
-    else throw InvalidInput("--trust-report: '" + trust_report + "' is not one of model, authors");
+    if (trust_report == "model")
+      st.population.trust_report = study::TrustReport::model;
+    else if (trust_report == "authors")
+      st.population.trust_report = study::TrustReport::authors;
+    else
+      throw InvalidInput("--trust-report: '" + trust_report + "' is not one of model, authors");
   }
 }
 
@@ -50,8 +58,12 @@ study::Study with_design(study::Study population, const study::Study& design) {
 nlohmann::json ci_json(const std::vector<sim::CiRow>& rows) {
   nlohmann::json a = nlohmann::json::array();
   for (const auto& r : rows) {
-    a.push_back({{"measure", r.target.measure}, {"strategy", r.target.strategy}, {"target_mean", r.target.mean},
-                 {"ci", {r.lo, r.hi}}, {"sim_mean", r.sim_mean}, {"inside", r.inside}});
+    a.push_back({{"measure", r.target.measure},
+                 {"strategy", r.target.strategy},
+                 {"target_mean", r.target.mean},
+                 {"ci", {r.lo, r.hi}},
+                 {"sim_mean", r.sim_mean},
+                 {"inside", r.inside}});
   }
   return a;
 }
@@ -92,15 +104,17 @@ void add_calibrate_command(CLI::App& app) {
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand(
-      "calibrate", "fit population/world parameters so the simulated Table 1 matches a target table; check out of sample");
+      "calibrate",
+      "fit population/world parameters so the simulated Table 1 matches a target table; check out of sample");
   cmd->add_option("--study", opt->study, "exp1, exp2 or a study file (.toml): the design and the starting values")
       ->capture_default_str();
   cmd->add_option("--target", opt->target, "target table (CSV: measure,strategy,mean,sd,n), e.g. data/table1_exp1.csv");
-  cmd->add_option("--fit", opt->fit, "parameters to fit, comma-separated (" + [] {
-    std::string s;
-    for (const auto& n : sim::calibration_parameters()) s += (s.empty() ? "" : ", ") + n;
-    return s;
-  }() + ")");
+  cmd->add_option(
+      "--fit", opt->fit, "parameters to fit, comma-separated (" + [] {
+        std::string s;
+        for (const auto& n : sim::calibration_parameters()) s += (s.empty() ? "" : ", ") + n;
+        return s;
+      }() + ")");
   cmd->add_option("--bounds", opt->bounds, "name=lo:hi, overrides a parameter's default search bounds (repeatable)");
   cmd->add_option("--model", opt->model, "participant model on top of the study: disuse or own-judgement");
   cmd->add_option("--trust-report", opt->trust_report, "trust report on top of the study: model or authors");
@@ -113,7 +127,8 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--validate", opt->validate, "target table to check the (fitted) population against out of sample");
   cmd->add_option("--study-validate", opt->study_validate, "the design of the out-of-sample check (its prior)")
       ->capture_default_str();
-  cmd->add_option("--out", opt->out, "output folder: fitted_study.toml, fit.csv, parameters.csv, fit.html, validation.csv");
+  cmd->add_option("--out", opt->out,
+                  "output folder: fitted_study.toml, fit.csv, parameters.csv, fit.html, validation.csv");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (opt->out.empty()) throw InvalidInput("--out: required (the folder for fitted_study.toml and the fit report)");
@@ -184,8 +199,8 @@ void add_calibrate_command(CLI::App& app) {
       std::signal(SIGINT, previous);
       fitted = result.fitted;
       fitted.name = start.name + "-calibrated";
-      fitted.description = "calibrated by tava calibrate on " + fs::path(opt->target).filename().string() + " from " +
-                           start.name;
+      fitted.description =
+          "calibrated by tava calibrate on " + fs::path(opt->target).filename().string() + " from " + start.name;
       result.fitted = fitted;
       study::write_file_atomic(dir / "fitted_study.toml", study::to_toml(fitted));
       study::write_file_atomic(dir / "fit.csv", sim::fit_csv(result.rows));
@@ -193,8 +208,8 @@ void add_calibrate_command(CLI::App& app) {
       nlohmann::json params = nlohmann::json::array();
       for (std::size_t i = 0; i < result.parameters.size(); ++i) {
         const auto& p = result.parameters[i];
-        nlohmann::json entry = {{"name", p.name}, {"value", result.values[i]}, {"lo", p.lo}, {"hi", p.hi},
-                                {"start", result.start[i]}};
+        nlohmann::json entry = {
+            {"name", p.name}, {"value", result.values[i]}, {"lo", p.lo}, {"hi", p.hi}, {"start", result.start[i]}};
         if (std::isfinite(result.se[i])) entry["se"] = result.se[i];  // absent: not computed or not identified
         params.push_back(entry);
       }
@@ -225,8 +240,9 @@ void add_calibrate_command(CLI::App& app) {
       for (const auto& b : blocks) doc["validate"][b.population] = ci_json(b.rows);
     }
     if (fitting || !blocks.empty()) {
-      study::write_file_atomic(dir / "fit.html", sim::fit_html(result, fitting ? opt->target : std::string("-"), blocks,
-                                                               opt->validate + " (design " + opt->study_validate + ")"));
+      study::write_file_atomic(dir / "fit.html",
+                               sim::fit_html(result, fitting ? opt->target : std::string("-"), blocks,
+                                             opt->validate + " (design " + opt->study_validate + ")"));
     }
     study::write_file_atomic(dir / "run.json", nlohmann::json{{"tool", std::string(kToolName)},
                                                               {"kind", "calibrate"},
@@ -238,7 +254,8 @@ void add_calibrate_command(CLI::App& app) {
                                                               {"max_evaluations", o.max_evaluations},
                                                               {"validate", opt->validate},
                                                               {"study_validate", opt->study_validate}}
-                                                   .dump(2) + "\n");
+                                                       .dump(2) +
+                                                   "\n");
     emit(opt->json, doc, [&] {
       if (fitting) {
         std::cout << "calibrated " << start.name << " on " << opt->target << ": distance " << result.distance
@@ -254,8 +271,8 @@ void add_calibrate_command(CLI::App& app) {
           std::cout << line;
         }
         std::cout << "se: " << result.se_method << "\n\n";
-        std::snprintf(line, sizeof line, "%-14s %-22s %17s %17s %7s %7s\n", "measure", "strategy", "target", "simulated",
-                      "z mean", "z sd");
+        std::snprintf(line, sizeof line, "%-14s %-22s %17s %17s %7s %7s\n", "measure", "strategy", "target",
+                      "simulated", "z mean", "z sd");
         std::cout << line;
         for (const auto& r : result.rows) {
           char t[64], s[64];

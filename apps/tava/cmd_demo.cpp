@@ -40,13 +40,14 @@ void add_demo_command(CLI::App& app) {
 
     nlohmann::json missions = nlohmann::json::array();
     if (!opt->json) {
-      std::cout << "tava demo: a simulated participant (true health weight " << w << ", trust parameters 60, 30, 15, 35)\n"
-                << "searches " << layout.sites() << " sites with each strategy; the robot starts from the " << opt->prior
-                << " prior (mean health weight " << prior->mean()[0] << ").\n"
+      std::cout << "tava demo: a simulated participant (true health weight " << w
+                << ", trust parameters 60, 30, 15, 35)\n"
+                << "searches " << layout.sites() << " sites with each strategy; the robot starts from the "
+                << opt->prior << " prior (mean health weight " << prior->mean()[0] << ").\n"
                 << "Per site: R = recommendation, H = human's choice (0 alone, 1 armored robot), * = threat.\n\n";
     }
-    for (Strategy strategy : {Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner,
-                              Strategy::aligned}) {
+    for (Strategy strategy :
+         {Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner, Strategy::aligned}) {
       SessionConfig config;
       config.scenario = scenario;
       config.strategy = strategy;
@@ -83,8 +84,11 @@ void add_demo_command(CLI::App& app) {
       std::cout << line << "  R " << r << "\n  H " << h << "\n    " << threat << "\n";
     }
     if (opt->json) {
-      std::cout << nlohmann::json{{"seed", seed}, {"prior", opt->prior}, {"true_health_weight", w},
-                                  {"missions", missions}}.dump()
+      std::cout << nlohmann::json{{"seed", seed},
+                                  {"prior", opt->prior},
+                                  {"true_health_weight", w},
+                                  {"missions", missions}}
+                       .dump()
                 << '\n';
     }
   });

@@ -18,7 +18,8 @@ void add_migrate_command(CLI::App& app) {
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("migrate", "apply the database migrations (SQLite file or postgresql:// URL) and print the schema version");
+  auto* cmd = app.add_subcommand(
+      "migrate", "apply the database migrations (SQLite file or postgresql:// URL) and print the schema version");
   cmd->add_option("--db", opt->db, "SQLite database file, or postgresql://USER@HOST:PORT/DB")->required();
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {

@@ -31,7 +31,8 @@ TrustParams parse_theta(const std::string& text) {
   const auto shape = query_range::theta_shape, rate = query_range::theta_rate;
   return {parse_number("--theta alpha0", parts[0], shape.lo, shape.hi),
           parse_number("--theta beta0", parts[1], shape.lo, shape.hi),
-          parse_number("--theta v_s", parts[2], rate.lo, rate.hi), parse_number("--theta v_f", parts[3], rate.lo, rate.hi)};
+          parse_number("--theta v_s", parts[2], rate.lo, rate.hi),
+          parse_number("--theta v_f", parts[3], rate.lo, rate.hi)};
 }
 
 nlohmann::json theta_json(const TrustParams& t) {
@@ -99,8 +100,7 @@ void add_solve_command(CLI::App& app) {
                             {"failures", failures},
                             {"model", opt->model.echo()}}}};
     emit(opt->json, doc, [&] {
-      std::cout << "recommendation: " << sol.recommendation << " (" << scenario.actions()[sol.recommendation]
-                << ")\n";
+      std::cout << "recommendation: " << sol.recommendation << " (" << scenario.actions()[sol.recommendation] << ")\n";
       for (int a = 0; a < scenario.num_actions(); ++a) {
         std::cout << "  Q(" << scenario.actions()[a] << ") = " << fixed(sol.q[a], 6) << '\n';
       }
@@ -118,7 +118,8 @@ void add_irl_command(CLI::App& app) {
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("irl", "Bayesian IRL: the posterior over the human's health weight after observed choices");
+  auto* cmd =
+      app.add_subcommand("irl", "Bayesian IRL: the posterior over the human's health weight after observed choices");
   cmd->add_option("--step", opt->step, "grid step over the health weight; must divide 1")->capture_default_str();
   cmd->add_option("--prior", opt->prior, "uniform, informed, or a prior file (JSON)")->capture_default_str();
   cmd->add_option("--observe", opt->observations,
@@ -168,17 +169,21 @@ void add_irl_command(CLI::App& app) {
     auto params = opt->model.echo();
     params.erase("gamma");
     const TrustFitOptions clip;
-    nlohmann::json doc = {{"posterior_mean", mean[0]},
-                          {"posterior_mean_weights", mean},
-                          {"grid", health},
-                          {"posterior", std::vector<double>(belief.probabilities().begin(), belief.probabilities().end())},
-                          {"observations", observed},
-                          {"parameters", {{"step", step}, {"prior", opt->prior}, {"model", params},
-                                          {"trust_clip", {clip.report_floor, clip.report_ceiling}}}}};
+    nlohmann::json doc = {
+        {"posterior_mean", mean[0]},
+        {"posterior_mean_weights", mean},
+        {"grid", health},
+        {"posterior", std::vector<double>(belief.probabilities().begin(), belief.probabilities().end())},
+        {"observations", observed},
+        {"parameters",
+         {{"step", step},
+          {"prior", opt->prior},
+          {"model", params},
+          {"trust_clip", {clip.report_floor, clip.report_ceiling}}}}};
     emit(opt->json, doc, [&] {
       std::cout << "posterior mean health weight: " << fixed(mean[0]) << " (time " << fixed(mean[1]) << ")\n"
-                << "after " << opt->observations.size() << " observation(s), prior " << opt->prior << ", step "
-                << step << "\n";
+                << "after " << opt->observations.size() << " observation(s), prior " << opt->prior << ", step " << step
+                << "\n";
       for (std::size_t i = 0; i < grid->size(); ++i) {
         const double p = belief.probabilities()[i];
         std::cout << "  w_health " << fixed(health[i], 2) << "  " << fixed(p, 5) << "  "
@@ -194,7 +199,8 @@ void add_fit_trust_command(CLI::App& app) {
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("fit-trust", "fit the Beta trust parameters to trust reports (bounded maximum likelihood)");
+  auto* cmd =
+      app.add_subcommand("fit-trust", "fit the Beta trust parameters to trust reports (bounded maximum likelihood)");
   cmd->add_option("--initial", opt->initial, "T0, the pre-mission trust report, [0, 1]")->required();
   cmd->add_option("--reports", opt->reports,
                   "P1:T1,P2:T2,...: per site the robot's performance (0/1) and the trust report after it, [0, 1]");
@@ -244,8 +250,9 @@ void add_fit_trust_command(CLI::App& app) {
                             {"successes", successes},
                             {"failures", failures},
                             {"estimation", std::string(to_string(o.estimation))},
-                            {"bounds", {{"alpha0_beta0", {o.bounds.shape_lo, o.bounds.shape_hi}},
-                                        {"v_s_v_f", {o.bounds.rate_lo, o.bounds.rate_hi}}}},
+                            {"bounds",
+                             {{"alpha0_beta0", {o.bounds.shape_lo, o.bounds.shape_hi}},
+                              {"v_s_v_f", {o.bounds.rate_lo, o.bounds.rate_hi}}}},
                             {"report_clip", {o.report_floor, o.report_ceiling}},
                             {"start", theta_json(start)},
                             {"gradient_tolerance", o.gradient_tolerance}}}};

@@ -24,9 +24,13 @@ void report_power(const study::Study& st, const std::vector<sim::ReplicationResu
   nlohmann::json doc = nlohmann::json::array();
   for (const auto& c : cells) {
     nlohmann::json pairwise = nlohmann::json::array();
-    for (std::size_t k = 0; k < pairs.size(); ++k) pairwise.push_back({{"pair", pairs[k]}, {"power", c.pairwise_power[k]}});
-    doc.push_back({{"participants", c.participants}, {"measure", c.measure}, {"replications", c.replications},
-                   {"power", c.power}, {"pairwise", pairwise}});
+    for (std::size_t k = 0; k < pairs.size(); ++k)
+      pairwise.push_back({{"pair", pairs[k]}, {"power", c.pairwise_power[k]}});
+    doc.push_back({{"participants", c.participants},
+                   {"measure", c.measure},
+                   {"replications", c.replications},
+                   {"power", c.power},
+                   {"pairwise", pairwise}});
   }
   if (!out.empty()) study::write_file_atomic(fs::path(out) / "power.csv", sim::power_csv(st, cells));
   emit(json, {{"study", st.name}, {"alpha", alpha}, {"power", doc}}, [&] {
@@ -60,20 +64,23 @@ void report_power(const study::Study& st, const std::vector<sim::ReplicationResu
 
 void add_power_command(CLI::App& app) {
   struct Options {
-    std::string study = "exp2", participants = "12,24,36,48", replications = "100", seed = "1", alpha = "0.05",
-                threads, out, shard;
+    std::string study = "exp2", participants = "12,24,36,48", replications = "100", seed = "1", alpha = "0.05", threads,
+                out, shard;
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand("power", "power analysis by simulation: how many participants does the study need?");
   cmd->add_option("--study", opt->study, "exp1, exp2 or a study file (.toml)")->capture_default_str();
-  cmd->add_option("--participants", opt->participants, "participant counts to try, comma-separated")->capture_default_str();
-  cmd->add_option("--replications", opt->replications, "simulated studies per participant count")->capture_default_str();
+  cmd->add_option("--participants", opt->participants, "participant counts to try, comma-separated")
+      ->capture_default_str();
+  cmd->add_option("--replications", opt->replications, "simulated studies per participant count")
+      ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "root seed")->capture_default_str();
   cmd->add_option("--alpha", opt->alpha, "significance level")->capture_default_str();
   cmd->add_option("--threads", opt->threads, "worker threads (default: all cores); does not change the output");
   cmd->add_option("--out", opt->out, "folder for power.csv and replications.csv");
-  cmd->add_option("--shard", opt->shard, "I/N: run only the I-th of N slices of the replications; combine with 'tava merge'");
+  cmd->add_option("--shard", opt->shard,
+                  "I/N: run only the I-th of N slices of the replications; combine with 'tava merge'");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     sim::PowerOptions o;
@@ -102,14 +109,19 @@ void add_power_command(CLI::App& app) {
       study::create_folder(dir);
       study::write_file_atomic(dir / "replications.csv", sim::replications_csv(st, results));
       study::write_file_atomic(dir / "study.toml", study::to_toml(st));
-      study::write_file_atomic(dir / "run.json",
-                               nlohmann::json{{"tool", std::string(kToolName)}, {"kind", "power"}, {"study", st.name},
-                                              {"seed", o.seed}, {"participants", o.participants},
-                                              {"replications", o.replications}, {"alpha", o.alpha}}
-                                       .dump(2) + "\n");
+      study::write_file_atomic(dir / "run.json", nlohmann::json{{"tool", std::string(kToolName)},
+                                                                {"kind", "power"},
+                                                                {"study", st.name},
+                                                                {"seed", o.seed},
+                                                                {"participants", o.participants},
+                                                                {"replications", o.replications},
+                                                                {"alpha", o.alpha}}
+                                                         .dump(2) +
+                                                     "\n");
       if (!opt->shard.empty()) {
-        study::write_file_atomic(dir / "shard.json",
-                                 nlohmann::json{{"kind", "power"}, {"shard", shard_index}, {"shards", shard_count}}.dump(2) + "\n");
+        study::write_file_atomic(
+            dir / "shard.json",
+            nlohmann::json{{"kind", "power"}, {"shard", shard_index}, {"shards", shard_count}}.dump(2) + "\n");
       }
     }
     if (results.empty()) {

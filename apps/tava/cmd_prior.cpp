@@ -49,18 +49,21 @@ void add_prior_command(CLI::App& app) {
   };
   auto learn = std::make_shared<LearnOptions>();
   auto* cmd = prior->add_subcommand(
-      "learn", "learn an informed prior from earlier participants: the IRL from the uniform prior over each "
-               "participant's trials, averaged (model.md §6)");
+      "learn",
+      "learn an informed prior from earlier participants: the IRL from the uniform prior over each "
+      "participant's trials, averaged (model.md §6)");
   cmd->add_option("--trials", learn->trials, "trials.csv (data.md)")->required();
-  cmd->add_option("--missions", learn->missions, "missions.csv with the pre-mission trust (default: beside trials.csv)");
+  cmd->add_option("--missions", learn->missions,
+                  "missions.csv with the pre-mission trust (default: beside trials.csv)");
   cmd->add_option("--out", learn->out, "the prior file to write (JSON; - for standard output)")->capture_default_str();
-  cmd->add_option("--study", learn->study, "the model constants to use (kappa, grid step, behaviour): exp1, exp2 or a study file")
+  cmd->add_option("--study", learn->study,
+                  "the model constants to use (kappa, grid step, behaviour): exp1, exp2 or a study file")
       ->capture_default_str();
   cmd->callback([learn] {
     const study::Study st = study::load_study(learn->study);
     const Scenario scenario = st.scenario();
-    const fs::path missions_path = learn->missions.empty() ? fs::path(learn->trials).parent_path() / "missions.csv"
-                                                           : fs::path(learn->missions);
+    const fs::path missions_path =
+        learn->missions.empty() ? fs::path(learn->trials).parent_path() / "missions.csv" : fs::path(learn->missions);
     const stats::CsvTable missions = stats::read_csv(missions_path);
     const stats::CsvTable trials = stats::read_csv(learn->trials);
 
@@ -74,8 +77,8 @@ void add_prior_command(CLI::App& app) {
       }
     }
     const auto cp = trials.column("participant"), cm = trials.column("mission"), cs = trials.column("site"),
-               cr = trials.column("recommendation"), ca = trials.column("action"),
-               ct = trials.column("trust_report"), cscan = trials.column("after_scan");
+               cr = trials.column("recommendation"), ca = trials.column("action"), ct = trials.column("trust_report"),
+               cscan = trials.column("after_scan");
     std::map<std::string, std::vector<study::ChoiceObservation>> by_participant;
     std::vector<std::string> order;
     std::string last_key;
@@ -118,13 +121,15 @@ void add_prior_command(CLI::App& app) {
     std::string name = "informed", step = "0.05", out = "-";
   };
   auto show = std::make_shared<ShowOptions>();
-  auto* show_cmd = prior->add_subcommand("show", "print a named prior (uniform, informed) or a prior file as a prior file");
+  auto* show_cmd =
+      prior->add_subcommand("show", "print a named prior (uniform, informed) or a prior file as a prior file");
   show_cmd->add_option("name", show->name, "uniform, informed or a prior file")->capture_default_str();
   show_cmd->add_option("--step", show->step, "grid step over the health weight")->capture_default_str();
   show_cmd->add_option("--out", show->out, "file to write (- for standard output)")->capture_default_str();
   show_cmd->callback([show] {
     const Scenario scenario = search_and_threat();
-    auto grid = std::make_shared<const WeightGrid>(2, parse_number("--step", show->step, model_range::grid_step.lo, model_range::grid_step.hi));
+    auto grid = std::make_shared<const WeightGrid>(
+        2, parse_number("--step", show->step, model_range::grid_step.lo, model_range::grid_step.hi));
     const WeightBelief belief = study::make_prior(show->name, scenario, grid);
     const std::string description =
         show->name == "informed"

@@ -24,7 +24,8 @@ report::Tables read_tables(const fs::path& data_dir) {
   try {
     tables.missions = stats::read_csv(data_dir / "missions.csv");
     if (fs::exists(data_dir / "trials.csv")) tables.trials = stats::read_csv(data_dir / "trials.csv");
-    if (fs::exists(data_dir / "questionnaires.csv")) tables.questionnaires = stats::read_csv(data_dir / "questionnaires.csv");
+    if (fs::exists(data_dir / "questionnaires.csv"))
+      tables.questionnaires = stats::read_csv(data_dir / "questionnaires.csv");
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
   }

@@ -49,22 +49,47 @@ struct TransportOptions {
     const auto online = "Online (HTTPS, reverse proxy; docs/deploy.md)";
     cmd->add_option("--tls-cert", tls_cert, "HTTPS: the certificate chain (PEM file); with --tls-key")->group(online);
     cmd->add_option("--tls-key", tls_key, "HTTPS: the certificate's private key (PEM file)")->group(online);
-    cmd->add_option("--trusted-proxy", trusted_proxies,
-                    "ADDR[,ADDR]: reverse proxies whose Forwarded / X-Forwarded-For names the client (ignored from anyone else)")
+    cmd->add_option(
+           "--trusted-proxy", trusted_proxies,
+           "ADDR[,ADDR]: reverse proxies whose Forwarded / X-Forwarded-For names the client (ignored from anyone else)")
         ->delimiter(',')
         ->group(online);
-    cmd->add_option("--public-url", public_url, "the address participants use (e.g. https://study.example.org): the printed links")->group(online);
-    cmd->add_option("--access-log", access_log, "a file: one JSON line per request (client address, method, path without query, status, ms)")->group(online);
+    cmd->add_option("--public-url", public_url,
+                    "the address participants use (e.g. https://study.example.org): the printed links")
+        ->group(online);
+    cmd->add_option("--access-log", access_log,
+                    "a file: one JSON line per request (client address, method, path without query, status, ms)")
+        ->group(online);
     const auto group = "Limits (each request and connection; docs/api.md)";
-    cmd->add_option("--threads", threads, "service threads: API calls at once (each may wait for the disk)")->capture_default_str()->group(group);
-    cmd->add_option("--max-connections", max_connections, "open connections in all; more are refused at once with 503")->capture_default_str()->group(group);
-    cmd->add_option("--max-connections-per-client", per_client, "open connections from one client address; more are refused at once with 503")->capture_default_str()->group(group);
-    cmd->add_option("--max-header-bytes", header, "request line + headers; larger: 431")->capture_default_str()->group(group);
-    cmd->add_option("--max-body-bytes", body, "request body, chunked or not; larger: 413")->capture_default_str()->group(group);
-    cmd->add_option("--max-json-depth", depth, "nesting of arrays/objects in a JSON body; deeper: 400")->capture_default_str()->group(group);
-    cmd->add_option("--request-timeout", request, "seconds from a request's first byte to its last; slower: 408, closed")->capture_default_str()->group(group);
-    cmd->add_option("--idle-timeout", idle, "seconds a keep-alive connection may wait for its next request")->capture_default_str()->group(group);
-    cmd->add_option("--write-timeout", write, "seconds a client has to take a response")->capture_default_str()->group(group);
+    cmd->add_option("--threads", threads, "service threads: API calls at once (each may wait for the disk)")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-connections", max_connections, "open connections in all; more are refused at once with 503")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-connections-per-client", per_client,
+                    "open connections from one client address; more are refused at once with 503")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-header-bytes", header, "request line + headers; larger: 431")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-body-bytes", body, "request body, chunked or not; larger: 413")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-json-depth", depth, "nesting of arrays/objects in a JSON body; deeper: 400")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--request-timeout", request,
+                    "seconds from a request's first byte to its last; slower: 408, closed")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--idle-timeout", idle, "seconds a keep-alive connection may wait for its next request")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--write-timeout", write, "seconds a client has to take a response")
+        ->capture_default_str()
+        ->group(group);
   }
 
   server::HttpOptions parse(const std::string& host, int port, const std::string& web) const {
@@ -74,7 +99,8 @@ struct TransportOptions {
     o.web_root = web;
     o.threads = static_cast<int>(parse_integer("--threads", threads, 1, 1024));
     o.max_connections = static_cast<std::size_t>(parse_integer("--max-connections", max_connections, 1, 1'000'000));
-    o.max_connections_per_client = static_cast<std::size_t>(parse_integer("--max-connections-per-client", per_client, 1, 1'000'000));
+    o.max_connections_per_client =
+        static_cast<std::size_t>(parse_integer("--max-connections-per-client", per_client, 1, 1'000'000));
     o.max_header_bytes = static_cast<std::size_t>(parse_integer("--max-header-bytes", header, 1024, 1 << 20));
     o.max_body_bytes = static_cast<std::size_t>(parse_integer("--max-body-bytes", body, 1024, 1L << 30));
     o.max_json_depth = static_cast<int>(parse_integer("--max-json-depth", depth, 2, 1000));
@@ -112,18 +138,32 @@ void add_serve_command(CLI::App& app) {
     std::string agent_max_agents = "1000", agent_max_sites, enroll_rate = "30", enroll_burst = "30";
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("serve", "run the experiment server: the browser testbed, the admin dashboard and the agent API (docs/api.md)");
+  auto* cmd = app.add_subcommand(
+      "serve", "run the experiment server: the browser testbed, the admin dashboard and the agent API (docs/api.md)");
   cmd->add_option("--study", opt->study, "exp1, exp2, or a study file (.toml)")->required();
-  cmd->add_option("--db", opt->db, "SQLite database file (created if missing; WAL, every answer on disk before it is acknowledged), or postgresql://USER@HOST:PORT/DB (several servers may share it)")->capture_default_str();
+  cmd->add_option("--db", opt->db,
+                  "SQLite database file (created if missing; WAL, every answer on disk before it is acknowledged), or "
+                  "postgresql://USER@HOST:PORT/DB (several servers may share it)")
+      ->capture_default_str();
   cmd->add_option("--host", opt->host, "address to listen on (0.0.0.0: every interface)")->capture_default_str();
   cmd->add_option("--port", opt->port, "TCP port (0: any free port)")->capture_default_str();
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
-  cmd->add_option("--admin-token", opt->admin_token, "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
-  cmd->add_option("--agent-key", opt->agent_keys, "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
-  cmd->add_option("--agent-max-agents", opt->agent_max_agents, "agents each --agent-key key may create (also the default of keys made on the admin page)")->capture_default_str();
-  cmd->add_option("--agent-max-sites", opt->agent_max_sites, "sites per agent of an --agent-key key (default: the study's sites per mission)");
-  cmd->add_option("--enroll-rate", opt->enroll_rate, "enrolments per minute per client address (IPv6: per /64); 0: no limit (load tests)")->capture_default_str();
-  cmd->add_option("--enroll-burst", opt->enroll_burst, "enrolments a client address may make at once before --enroll-rate applies")->capture_default_str();
+  cmd->add_option("--admin-token", opt->admin_token,
+                  "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
+  cmd->add_option("--agent-key", opt->agent_keys,
+                  "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl "
+                  "rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
+  cmd->add_option("--agent-max-agents", opt->agent_max_agents,
+                  "agents each --agent-key key may create (also the default of keys made on the admin page)")
+      ->capture_default_str();
+  cmd->add_option("--agent-max-sites", opt->agent_max_sites,
+                  "sites per agent of an --agent-key key (default: the study's sites per mission)");
+  cmd->add_option("--enroll-rate", opt->enroll_rate,
+                  "enrolments per minute per client address (IPv6: per /64); 0: no limit (load tests)")
+      ->capture_default_str();
+  cmd->add_option("--enroll-burst", opt->enroll_burst,
+                  "enrolments a client address may make at once before --enroll-rate applies")
+      ->capture_default_str();
   auto transport = std::make_shared<TransportOptions>();
   transport->add_to(cmd);
   cmd->callback([opt, transport] {
@@ -164,7 +204,8 @@ void add_serve_command(CLI::App& app) {
     }
     options.agent_max_agents = static_cast<int>(parse_integer("--agent-max-agents", opt->agent_max_agents, 1, 1000000));
     if (!opt->agent_max_sites.empty()) {
-      options.agent_max_sites = static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, layout_range::kMaxSites));
+      options.agent_max_sites =
+          static_cast<int>(parse_integer("--agent-max-sites", opt->agent_max_sites, 1, layout_range::kMaxSites));
     }
     options.enroll_per_minute = parse_number("--enroll-rate", opt->enroll_rate, 0.0, 1e6);
     options.enroll_burst = static_cast<int>(parse_integer("--enroll-burst", opt->enroll_burst, 1, 1000000));
@@ -173,13 +214,14 @@ void add_serve_command(CLI::App& app) {
     if (!postgres && db.has_parent_path()) {
       std::error_code ec;
       fs::create_directories(db.parent_path(), ec);
-      if (ec) throw Error(db.parent_path().string() + ": cannot create the folder (" + ec.message() + ")", ExitCode::io);
+      if (ec)
+        throw Error(db.parent_path().string() + ": cannot create the folder (" + ec.message() + ")", ExitCode::io);
     }
     auto store = store::open_store(opt->db);
-    const std::string db_note = postgres ? "PostgreSQL " + store::redacted(opt->db) + " (schema " +
-                                               std::to_string(store::schema_version()) + ")"
-                                         : db.string() + " (schema " + std::to_string(store::schema_version()) +
-                                               ", WAL, synchronous=FULL)";
+    const std::string db_note =
+        postgres
+            ? "PostgreSQL " + store::redacted(opt->db) + " (schema " + std::to_string(store::schema_version()) + ")"
+            : db.string() + " (schema " + std::to_string(store::schema_version()) + ", WAL, synchronous=FULL)";
     const std::size_t agent_keys = options.agent_keys.size();
     const std::string enroll_note = options.enroll_per_minute > 0
                                         ? opt->enroll_rate + " per minute per address, bursts of " + opt->enroll_burst
@@ -197,8 +239,9 @@ void add_serve_command(CLI::App& app) {
 
     const std::string base = transport->base_url(opt->host, bound);
     if (!fs::exists(fs::path(opt->web) / "participant" / "index.html")) {
-      std::cout << "note: " << (fs::path(opt->web) / "participant" / "index.html").string()
-                << " not found: the pages will answer 404 (the API works); run from the repository root or pass --web\n";
+      std::cout
+          << "note: " << (fs::path(opt->web) / "participant" / "index.html").string()
+          << " not found: the pages will answer 404 (the API works); run from the repository root or pass --web\n";
     }
     std::cout << "tava serve: study " << st.name << " (" << st.missions() << " missions x " << st.sites << " sites"
               << (st.testbed.pilot ? ", pilot" : "") << "), database " << db_note << "\n"
@@ -209,15 +252,16 @@ void add_serve_command(CLI::App& app) {
               << "?pilot=<code>\n"
               << "admin link:       " << base << "/admin?token=" << service.admin_token() << "\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
-              << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more" : std::string("none given,"))
+              << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more"
+                                 : std::string("none given,"))
               << " on the admin page (Agent keys)\n"
               << "enrolment:        " << enroll_note << "; at most " << st.testbed.max_participants
               << " participants (max_participants)\n"
               << "limits:           " << http_options.max_connections << " connections ("
               << http_options.max_connections_per_client << " per client address), headers "
               << http_options.max_header_bytes << " B, bodies " << http_options.max_body_bytes << " B, JSON depth "
-              << http_options.max_json_depth << ", a request within " << TransportOptions::seconds(http_options.request_timeout)
-              << " s (see --help)\n"
+              << http_options.max_json_depth << ", a request within "
+              << TransportOptions::seconds(http_options.request_timeout) << " s (see --help)\n"
               << "Ctrl-C stops the server; every answer is already on disk.\n"
               << std::flush;
     http.run();

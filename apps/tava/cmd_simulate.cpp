@@ -51,7 +51,8 @@ nlohmann::json summary_json(const sim::MeasureSummary& summary) {
   for (const auto& name : summary.strategies()) {
     const auto cells = summary.cells(name);
     nlohmann::json entry = {{"strategy", name}, {"n", cells.front().n}};
-    for (std::size_t k = 0; k < measures.size(); ++k) entry[measures[k]] = {{"mean", cells[k].mean}, {"sd", cells[k].sd}};
+    for (std::size_t k = 0; k < measures.size(); ++k)
+      entry[measures[k]] = {{"mean", cells[k].mean}, {"sd", cells[k].sd}};
     doc.push_back(entry);
   }
   return doc;
@@ -76,14 +77,18 @@ void add_simulate_command(CLI::App& app) {
     bool json = false;
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("simulate", "run an in-silico study with simulated participants; writes missions.csv and trials.csv (data.md)");
+  auto* cmd = app.add_subcommand(
+      "simulate", "run an in-silico study with simulated participants; writes missions.csv and trials.csv (data.md)");
   cmd->add_option("--study", opt->study, "exp1, exp2, or a study file (.toml)")->capture_default_str();
   cmd->add_option("--participants", opt->participants, "number of simulated participants")->capture_default_str();
   cmd->add_option("--seed", opt->seed, "root seed: the same seed gives byte-identical files")->capture_default_str();
   cmd->add_option("--out", opt->out, "output folder (created if missing)");
   cmd->add_option("--threads", opt->threads, "worker threads (default: all cores); does not change the output");
-  cmd->add_option("--shard", opt->shard, "I/N: run only the I-th of N deterministic slices of the participants (1-based); combine with 'tava merge'");
-  cmd->add_option("--print-study", opt->print_study, "print the preset (exp1, exp2) or study file as a study file, and exit");
+  cmd->add_option(
+      "--shard", opt->shard,
+      "I/N: run only the I-th of N deterministic slices of the participants (1-based); combine with 'tava merge'");
+  cmd->add_option("--print-study", opt->print_study,
+                  "print the preset (exp1, exp2) or study file as a study file, and exit");
   cmd->add_flag("--json", opt->json, "print the summary as JSON");
   cmd->callback([opt] {
     if (!opt->print_study.empty()) {
@@ -123,10 +128,11 @@ void add_simulate_command(CLI::App& app) {
     study::write_file_atomic(dir / "run.json", run_json(st, seed, participants).dump(2) + "\n");
     if (!opt->shard.empty()) {
       study::write_file_atomic(dir / "shard.json", nlohmann::json{{"shard", shard.index},
-                                                    {"shards", shard.count},
-                                                    {"first_participant", run.first + 1},
-                                                    {"last_participant", run.last}}
-                                             .dump(2) + "\n");
+                                                                  {"shards", shard.count},
+                                                                  {"first_participant", run.first + 1},
+                                                                  {"last_participant", run.last}}
+                                                           .dump(2) +
+                                                       "\n");
     }
 
     const auto& population = runner.sampler().trust_population();
@@ -135,10 +141,11 @@ void add_simulate_command(CLI::App& app) {
                           {"seed", seed},
                           {"prior", st.prior},
                           {"out", dir.string()},
-                          {"trust_population", {{"source", population.source},
-                                                {"members", population.members.size()},
-                                                {"clamped", population.clamped},
-                                                {"rejected", population.rejected}}},
+                          {"trust_population",
+                           {{"source", population.source},
+                            {"members", population.members.size()},
+                            {"clamped", population.clamped},
+                            {"rejected", population.rejected}}},
                           {"summary", summary_json(summary)}};
     emit(opt->json, doc, [&] {
       std::cout << "study " << st.name << ": " << run.last - run.first << " simulated participants";
@@ -160,7 +167,8 @@ void add_merge_command(CLI::App& app) {
     std::string out;
   };
   auto opt = std::make_shared<Options>();
-  auto* cmd = app.add_subcommand("merge", "combine the shards of 'tava simulate --shard' into the files of one unsharded run");
+  auto* cmd =
+      app.add_subcommand("merge", "combine the shards of 'tava simulate --shard' into the files of one unsharded run");
   cmd->add_option("shards", opt->shards, "the shard folders")->required();
   cmd->add_option("--out", opt->out, "output folder")->required();
   cmd->callback([opt] {
@@ -187,7 +195,8 @@ void add_merge_command(CLI::App& app) {
       dirs.push_back({dir, {integer("shard"), integer("shards")}});
       const std::string this_kind =
           meta.contains("kind") && meta["kind"].is_string() ? meta["kind"].get<std::string>() : "study";
-      if (!kind.empty() && this_kind != kind) throw InvalidInput(d + ": a " + this_kind + " shard among " + kind + " shards");
+      if (!kind.empty() && this_kind != kind)
+        throw InvalidInput(d + ": a " + this_kind + " shard among " + kind + " shards");
       kind = this_kind;
       const std::string toml = study::read_text_file((dir / "study.toml").string());
       const std::string run = study::read_text_file((dir / "run.json").string());
@@ -198,17 +207,20 @@ void add_merge_command(CLI::App& app) {
         throw InvalidInput(d + ": belongs to another study, seed or participant count than " + opt->shards[0]);
       }
     }
-    std::sort(dirs.begin(), dirs.end(), [](const ShardDir& a, const ShardDir& b) { return a.shard.index < b.shard.index; });
+    std::sort(dirs.begin(), dirs.end(),
+              [](const ShardDir& a, const ShardDir& b) { return a.shard.index < b.shard.index; });
     const int count = dirs[0].shard.count;
     for (std::size_t i = 0; i < dirs.size(); ++i) {
       if (dirs[i].shard.count != count || dirs[i].shard.index != static_cast<int>(i) + 1) {
         throw InvalidInput("merge: needs shards 1.." + std::to_string(count) + " exactly once each; " +
-                           (dirs[i].shard.index == static_cast<int>(i) ? "shard " + std::to_string(i) + " appears twice"
-                                                                        : "shard " + std::to_string(i + 1) + " is missing"));
+                           (dirs[i].shard.index == static_cast<int>(i)
+                                ? "shard " + std::to_string(i) + " appears twice"
+                                : "shard " + std::to_string(i + 1) + " is missing"));
       }
     }
     if (static_cast<int>(dirs.size()) != count) {
-      throw InvalidInput("merge: shard " + std::to_string(dirs.size() + 1) + " of " + std::to_string(count) + " is missing");
+      throw InvalidInput("merge: shard " + std::to_string(dirs.size() + 1) + " of " + std::to_string(count) +
+                         " is missing");
     }
     const fs::path out(opt->out);
     study::create_folder(out);

@@ -14,7 +14,9 @@ namespace tava::cli {
 
 namespace {
 
-std::string num(const stats::Value& v, int digits = 4) { return stats::fixed(v, digits); }
+std::string num(const stats::Value& v, int digits = 4) {
+  return stats::fixed(v, digits);
+}
 
 std::string pad(std::string s, std::size_t width) {
   // Pads by code points so that "η" and "−" count once.
@@ -39,11 +41,12 @@ void print_human(const stats::RmAnovaResult& r, const std::string& file, const s
             << num(a.generalized_eta_squared) << "\n\n";
   std::cout << "Mauchly's test of sphericity (chi-square approximation)\n";
   if (r.mauchly.w) {
-    std::cout << "  W = " << num(r.mauchly.w) << ", chi-square(" << num(r.mauchly.df, 0) << ") = "
-              << num(r.mauchly.chi_square) << ", " << stats::format_p(r.mauchly.p) << " (p = " << num(r.mauchly.p, 6)
-              << ")\n";
+    std::cout << "  W = " << num(r.mauchly.w) << ", chi-square(" << num(r.mauchly.df, 0)
+              << ") = " << num(r.mauchly.chi_square) << ", " << stats::format_p(r.mauchly.p)
+              << " (p = " << num(r.mauchly.p, 6) << ")\n";
   } else {
-    std::cout << "  undefined" << (r.k_levels == 2 ? " (2 levels: sphericity holds trivially)" : " (no within-subject variance)")
+    std::cout << "  undefined"
+              << (r.k_levels == 2 ? " (2 levels: sphericity holds trivially)" : " (no within-subject variance)")
               << "\n";
   }
   const auto corrected = [&](const char* name, const stats::CorrectedTest& t, bool raw) {
@@ -70,8 +73,8 @@ void print_human(const stats::RmAnovaResult& r, const std::string& file, const s
   std::cout << "\nPairwise paired t-tests (Bonferroni over " << r.pairwise.size() << " comparisons)\n";
   for (const auto& c : r.pairwise) {
     std::cout << "  " << c.a << " − " << c.b << ": mean difference " << num(c.mean_difference) << " (sd "
-              << num(c.sd_difference) << "), t(" << stats::format_df(c.df) << ") = " << num(c.t) << ", p = "
-              << num(c.p) << ", Bonferroni p = " << num(c.p_bonferroni) << ", dz = " << num(c.cohens_dz) << "\n";
+              << num(c.sd_difference) << "), t(" << stats::format_df(c.df) << ") = " << num(c.t) << ", p = " << num(c.p)
+              << ", Bonferroni p = " << num(c.p_bonferroni) << ", dz = " << num(c.cohens_dz) << "\n";
   }
 }
 

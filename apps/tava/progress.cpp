@@ -7,7 +7,9 @@
 namespace tava::cli {
 
 Progress::Progress(std::string what)
-    : what_(std::move(what)), enabled_(isatty(STDERR_FILENO) == 1), start_(std::chrono::steady_clock::now()),
+    : what_(std::move(what)),
+      enabled_(isatty(STDERR_FILENO) == 1),
+      start_(std::chrono::steady_clock::now()),
       last_(start_) {}
 
 Progress::~Progress() {

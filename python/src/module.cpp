@@ -52,9 +52,12 @@ ModelConfig model_config(double kappa, double gamma, const std::string& behaviou
 
 const char* phase_name(Session::Phase phase) {
   switch (phase) {
-    case Session::Phase::awaiting_prompt: return "awaiting_prompt";
-    case Session::Phase::awaiting_response: return "awaiting_response";
-    case Session::Phase::finished: return "finished";
+    case Session::Phase::awaiting_prompt:
+      return "awaiting_prompt";
+    case Session::Phase::awaiting_response:
+      return "awaiting_response";
+    case Session::Phase::finished:
+      return "finished";
   }
   return "";
 }
@@ -193,7 +196,8 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
     require_in_range("robot_health_weight", *robot_health_weight, query_range::unit);
     config.robot_weights = Weights{*robot_health_weight, 1.0 - *robot_health_weight};
   } else if (strategy == Strategy::aligned) {
-    throw InvalidInput("robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
+    throw InvalidInput(
+        "robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
   }
   const int given = (mission ? 1 : 0) + (sites ? 1 : 0) + (prior_threats ? 1 : 0);
   if (given > 1) throw InvalidInput("mission, sites, prior_threats: give at most one of them");
@@ -202,7 +206,8 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
       throw InvalidInput("mission: " + std::to_string(*mission) + " is outside [1, " +
                          std::to_string(st.layout_seeds.size()) + "] (the study's mission positions)");
     }
-    config.prior_threats = generate_layout(st.layout_seeds[static_cast<std::size_t>(*mission - 1)], st.layout).prior_threat;
+    config.prior_threats =
+        generate_layout(st.layout_seeds[static_cast<std::size_t>(*mission - 1)], st.layout).prior_threat;
   } else if (prior_threats) {
     config.prior_threats = *prior_threats;
   } else {
@@ -280,15 +285,18 @@ PYBIND11_MODULE(_tava, m) {
 
   // ---- records ----
   py::class_<TrustParams>(m, "TrustParams", "θ = (α0, β0, v_s, v_f) of the Beta trust dynamics (model.md §3)")
-      .def(py::init([](double a, double b, double vs, double vf) { return TrustParams{a, b, vs, vf}; }),
-           py::arg("alpha0") = 1.0, py::arg("beta0") = 1.0, py::arg("v_s") = 20.0, py::arg("v_f") = 30.0)
-      .def(py::init([](const std::vector<double>& v) {
-             if (v.size() != 4) {
-               throw InvalidInput("theta: " + std::to_string(v.size()) + " values, expected 4: alpha0, beta0, v_s, v_f");
-             }
-             return TrustParams{v[0], v[1], v[2], v[3]};
+      .def(py::init([](double a, double b, double vs, double vf) {
+             return TrustParams{a, b, vs, vf};
            }),
-           py::arg("values"), "from (alpha0, beta0, v_s, v_f)")
+           py::arg("alpha0") = 1.0, py::arg("beta0") = 1.0, py::arg("v_s") = 20.0, py::arg("v_f") = 30.0)
+      .def(
+          py::init([](const std::vector<double>& v) {
+            if (v.size() != 4) {
+              throw InvalidInput("theta: " + std::to_string(v.size()) + " values, expected 4: alpha0, beta0, v_s, v_f");
+            }
+            return TrustParams{v[0], v[1], v[2], v[3]};
+          }),
+          py::arg("values"), "from (alpha0, beta0, v_s, v_f)")
       .def_readonly("alpha0", &TrustParams::alpha0)
       .def_readonly("beta0", &TrustParams::beta0)
       .def_readonly("v_s", &TrustParams::v_s)
@@ -338,7 +346,8 @@ PYBIND11_MODULE(_tava, m) {
       .def_readonly("fit", &SiteRecord::fit)
       .def_readonly("world_spent", &SiteRecord::world_spent)
       .def("to_dict", [](const SiteRecord& r) { return to_dict(r); })
-      .def("__repr__", [](const SiteRecord& r) { return "SiteRecord(" + py::repr(to_dict(r)).cast<std::string>() + ")"; });
+      .def("__repr__",
+           [](const SiteRecord& r) { return "SiteRecord(" + py::repr(to_dict(r)).cast<std::string>() + ")"; });
 
   py::class_<Solution>(m, "Solution", "the trust-aware MDP's recommendation for one site")
       .def_readonly("recommendation", &Solution::recommendation)
@@ -353,33 +362,45 @@ PYBIND11_MODULE(_tava, m) {
       .def(py::init([](double h, double c) { return std::make_shared<Scenario>(search_and_threat_with_costs(h, c)); }),
            py::arg("health_cost") = 10.0, py::arg("time_cost") = 10.0,
            "the paper's search-and-threat scenario with model costs H and C")
-      .def_static("from_study", [](const std::variant<std::string, study::Study>& spec) {
-        return std::make_shared<Scenario>(study_of(spec).scenario());
-      }, py::arg("study"), "the scenario of a preset (exp1, exp2), a study file or a Study")
+      .def_static(
+          "from_study",
+          [](const std::variant<std::string, study::Study>& spec) {
+            return std::make_shared<Scenario>(study_of(spec).scenario());
+          },
+          py::arg("study"), "the scenario of a preset (exp1, exp2), a study file or a Study")
       .def_property_readonly("name", &Scenario::name)
       .def_property_readonly("actions", &Scenario::actions)
-      .def_property_readonly("objectives", [](const Scenario& s) {
-        std::vector<std::string> names;
-        for (const auto& o : s.objectives()) names.push_back(o.name);
-        return names;
-      })
+      .def_property_readonly("objectives",
+                             [](const Scenario& s) {
+                               std::vector<std::string> names;
+                               for (const auto& o : s.objectives()) names.push_back(o.name);
+                               return names;
+                             })
       .def_property_readonly("num_objectives", &Scenario::num_objectives)
       .def_property_readonly("num_actions", &Scenario::num_actions)
-      .def("model_cost", [](const Scenario& s, int objective, int outcome, int action) {
-        if (objective < 0 || objective >= s.num_objectives()) {
-          throw InvalidInput("objective: " + std::to_string(objective) + " is outside [0, " + std::to_string(s.num_objectives() - 1) + "]");
-        }
-        if (outcome != 0 && outcome != 1) throw InvalidInput("outcome: " + std::to_string(outcome) + " must be 0 or 1");
-        s.validate_action("action", action);
-        return s.model_cost(objective, outcome, action);
-      }, py::arg("objective"), py::arg("outcome"), py::arg("action"))
-      .def("expected_rewards", [](const Scenario& s, const std::vector<double>& weights, double threat_level) {
-        s.validate_weights("weights", weights);
-        require_in_range("threat_level", threat_level, query_range::unit);
-        std::vector<double> out(static_cast<std::size_t>(s.num_actions()));
-        s.expected_rewards(weights, threat_level, out);
-        return out;
-      }, py::arg("weights"), py::arg("threat_level"), "E R(a) per action at threat level d (model.md §2)");
+      .def(
+          "model_cost",
+          [](const Scenario& s, int objective, int outcome, int action) {
+            if (objective < 0 || objective >= s.num_objectives()) {
+              throw InvalidInput("objective: " + std::to_string(objective) + " is outside [0, " +
+                                 std::to_string(s.num_objectives() - 1) + "]");
+            }
+            if (outcome != 0 && outcome != 1)
+              throw InvalidInput("outcome: " + std::to_string(outcome) + " must be 0 or 1");
+            s.validate_action("action", action);
+            return s.model_cost(objective, outcome, action);
+          },
+          py::arg("objective"), py::arg("outcome"), py::arg("action"))
+      .def(
+          "expected_rewards",
+          [](const Scenario& s, const std::vector<double>& weights, double threat_level) {
+            s.validate_weights("weights", weights);
+            require_in_range("threat_level", threat_level, query_range::unit);
+            std::vector<double> out(static_cast<std::size_t>(s.num_actions()));
+            s.expected_rewards(weights, threat_level, out);
+            return out;
+          },
+          py::arg("weights"), py::arg("threat_level"), "E R(a) per action at threat level d (model.md §2)");
 
   py::class_<study::Study>(m, "Study", "a study: a preset (exp1, exp2) or a TOML study file")
       .def(py::init([](const std::string& spec) { return study::load_study(spec); }), py::arg("spec") = "exp2")
@@ -388,11 +409,12 @@ PYBIND11_MODULE(_tava, m) {
       .def_readonly("sites", &study::Study::sites)
       .def_readonly("prior", &study::Study::prior)
       .def_readonly("layout_seeds", &study::Study::layout_seeds)
-      .def_property_readonly("strategies", [](const study::Study& s) {
-        std::vector<std::string> names;
-        for (Strategy x : s.strategies) names.emplace_back(to_string(x));
-        return names;
-      })
+      .def_property_readonly("strategies",
+                             [](const study::Study& s) {
+                               std::vector<std::string> names;
+                               for (Strategy x : s.strategies) names.emplace_back(to_string(x));
+                               return names;
+                             })
       .def_property_readonly("missions", &study::Study::missions)
       .def("scenario", [](const study::Study& s) { return std::make_shared<Scenario>(s.scenario()); })
       .def("to_toml", [](const study::Study& s) { return study::to_toml(s); })
@@ -400,23 +422,28 @@ PYBIND11_MODULE(_tava, m) {
 
   // ---- the agent ----
   py::class_<PySession>(m, "Session", "the robot's per-site state machine for one mission (model.md §6)")
-      .def(py::init(&make_session), py::arg("study") = "exp2", py::arg("strategy") = "adaptive-learner",
-           py::kw_only(), py::arg("initial_trust"), py::arg("mission") = py::none(), py::arg("sites") = py::none(),
+      .def(py::init(&make_session), py::arg("study") = "exp2", py::arg("strategy") = "adaptive-learner", py::kw_only(),
+           py::arg("initial_trust"), py::arg("mission") = py::none(), py::arg("sites") = py::none(),
            py::arg("prior_threats") = py::none(), py::arg("robot_health_weight") = py::none())
-      .def("prompt", [](PySession& s, double after_scan) { return s.session->prompt(after_scan); },
-           py::arg("after_scan"), "the recommendation for the current site, given the drone's after-scan threat level")
-      .def("submit", [](PySession& s, int action, int threat, double trust_report) {
-        SiteRecord r = s.session->submit({action, threat, trust_report});
-        s.records.push_back(r);
-        return r;
-      }, py::arg("action"), py::arg("threat"), py::arg("trust_report"),
-         "completes the site: the human's action, the revealed threat (0/1), the trust report in [0, 1]")
+      .def(
+          "prompt", [](PySession& s, double after_scan) { return s.session->prompt(after_scan); },
+          py::arg("after_scan"), "the recommendation for the current site, given the drone's after-scan threat level")
+      .def(
+          "submit",
+          [](PySession& s, int action, int threat, double trust_report) {
+            SiteRecord r = s.session->submit({action, threat, trust_report});
+            s.records.push_back(r);
+            return r;
+          },
+          py::arg("action"), py::arg("threat"), py::arg("trust_report"),
+          "completes the site: the human's action, the revealed threat (0/1), the trust report in [0, 1]")
       .def_property_readonly("phase", [](const PySession& s) { return phase_name(s.session->phase()); })
       .def_property_readonly("finished", [](const PySession& s) { return s.session->finished(); })
       .def_property_readonly("site", [](const PySession& s) { return s.session->site(); })
       .def_property_readonly("sites", [](const PySession& s) { return s.session->sites(); })
       .def_property_readonly("prior_threats", [](const PySession& s) { return s.session->config().prior_threats; })
-      .def_property_readonly("strategy", [](const PySession& s) { return std::string(to_string(s.session->config().strategy)); })
+      .def_property_readonly("strategy",
+                             [](const PySession& s) { return std::string(to_string(s.session->config().strategy)); })
       .def_property_readonly("study", [](const PySession& s) { return s.agent.study; })
       .def_property_readonly("successes", [](const PySession& s) { return s.session->successes(); })
       .def_property_readonly("failures", [](const PySession& s) { return s.session->failures(); })
@@ -425,42 +452,56 @@ PYBIND11_MODULE(_tava, m) {
       .def_property_readonly("robot_weights", [](const PySession& s) { return s.session->robot_weights(); })
       .def_property_readonly("weight_estimate", [](const PySession& s) { return s.session->belief().mean(); })
       .def_property_readonly("records", [](const PySession& s) { return s.records; })
-      .def("summary", [](const PySession& s, double preference_health) {
-        require_in_range("preference_health", preference_health, query_range::unit);
-        const MissionSummary sum = summarize(*s.agent.scenario, s.records, std::vector<double>{preference_health, 1.0 - preference_health});
-        py::dict d;
-        d["average_trust"] = sum.average_trust, d["end_trust"] = sum.end_trust, d["agreements"] = sum.agreements;
-        d["world_spent"] = sum.world_spent, d["performance"] = sum.performance;
-        return d;
-      }, py::arg("preference_health"), "the mission's measures (model.md §7) of the sites submitted so far");
+      .def(
+          "summary",
+          [](const PySession& s, double preference_health) {
+            require_in_range("preference_health", preference_health, query_range::unit);
+            const MissionSummary sum = summarize(*s.agent.scenario, s.records,
+                                                 std::vector<double>{preference_health, 1.0 - preference_health});
+            py::dict d;
+            d["average_trust"] = sum.average_trust, d["end_trust"] = sum.end_trust, d["agreements"] = sum.agreements;
+            d["world_spent"] = sum.world_spent, d["performance"] = sum.performance;
+            return d;
+          },
+          py::arg("preference_health"), "the mission's measures (model.md §7) of the sites submitted so far");
 
-  m.def("solve", [](double after_scan, const TrustParams& theta, int sites_left, double prior_threat,
-                    double robot_health_weight, std::optional<double> model_health_weight, int successes, int failures,
-                    double kappa, double gamma, double health_cost, double time_cost, const std::string& behaviour) {
-    const Scenario scenario = search_and_threat_with_costs(health_cost, time_cost);
-    SiteQuery q;
-    q.sites_left = sites_left, q.after_scan = after_scan, q.prior_threat = prior_threat;
-    q.robot_health_weight = robot_health_weight, q.model_health_weight = model_health_weight;
-    q.theta = theta, q.successes = successes, q.failures = failures;
-    const MdpSolution sol = solve_site(scenario, model_config(kappa, gamma, behaviour), q);
-    return Solution{sol.recommendation, scenario.actions()[static_cast<std::size_t>(sol.recommendation)], sol.q, sol.trust};
-  }, py::arg("after_scan"), py::arg("theta"), py::arg("sites_left") = 40, py::arg("prior_threat") = 0.575,
-     py::arg("robot_health_weight") = 0.5, py::arg("model_health_weight") = py::none(), py::arg("successes") = 0,
-     py::arg("failures") = 0, py::arg("kappa") = 0.2, py::arg("gamma") = 0.9, py::arg("health_cost") = 10.0,
-     py::arg("time_cost") = 10.0, py::arg("behaviour") = "brd",
-     "the recommendation for one site: the trust-aware MDP over the K remaining sites (`tava solve`)");
+  m.def(
+      "solve",
+      [](double after_scan, const TrustParams& theta, int sites_left, double prior_threat, double robot_health_weight,
+         std::optional<double> model_health_weight, int successes, int failures, double kappa, double gamma,
+         double health_cost, double time_cost, const std::string& behaviour) {
+        const Scenario scenario = search_and_threat_with_costs(health_cost, time_cost);
+        SiteQuery q;
+        q.sites_left = sites_left, q.after_scan = after_scan, q.prior_threat = prior_threat;
+        q.robot_health_weight = robot_health_weight, q.model_health_weight = model_health_weight;
+        q.theta = theta, q.successes = successes, q.failures = failures;
+        const MdpSolution sol = solve_site(scenario, model_config(kappa, gamma, behaviour), q);
+        return Solution{sol.recommendation, scenario.actions()[static_cast<std::size_t>(sol.recommendation)], sol.q,
+                        sol.trust};
+      },
+      py::arg("after_scan"), py::arg("theta"), py::arg("sites_left") = 40, py::arg("prior_threat") = 0.575,
+      py::arg("robot_health_weight") = 0.5, py::arg("model_health_weight") = py::none(), py::arg("successes") = 0,
+      py::arg("failures") = 0, py::arg("kappa") = 0.2, py::arg("gamma") = 0.9, py::arg("health_cost") = 10.0,
+      py::arg("time_cost") = 10.0, py::arg("behaviour") = "brd",
+      "the recommendation for one site: the trust-aware MDP over the K remaining sites (`tava solve`)");
 
   py::class_<Belief>(m, "WeightBelief", "the IRL posterior over the human's health weight on a grid (model.md §6)")
       .def(py::init(&make_belief), py::arg("prior") = "uniform", py::arg("step") = 0.05, py::arg("kappa") = 0.2,
            py::arg("behaviour") = "brd", py::arg("health_cost") = 10.0, py::arg("time_cost") = 10.0)
-      .def("update", [](Belief& b, int recommendation, int action, double trust, double after_scan) {
-        return observe_choice(b.belief, *b.scenario, b.model, {recommendation, action, trust, after_scan}, "observation");
-      }, py::arg("recommendation"), py::arg("action"), py::arg("trust"), py::arg("after_scan"),
-         "paper eq. 7; the trust is clipped like a trust report. False: impossible under every weight (unchanged)")
+      .def(
+          "update",
+          [](Belief& b, int recommendation, int action, double trust, double after_scan) {
+            return observe_choice(b.belief, *b.scenario, b.model, {recommendation, action, trust, after_scan},
+                                  "observation");
+          },
+          py::arg("recommendation"), py::arg("action"), py::arg("trust"), py::arg("after_scan"),
+          "paper eq. 7; the trust is clipped like a trust report. False: impossible under every weight (unchanged)")
       .def_property_readonly("grid", [](const Belief& b) { return health_grid(b.belief); })
-      .def_property_readonly("probabilities", [](const Belief& b) {
-        return std::vector<double>(b.belief.probabilities().begin(), b.belief.probabilities().end());
-      })
+      .def_property_readonly("probabilities",
+                             [](const Belief& b) {
+                               return std::vector<double>(b.belief.probabilities().begin(),
+                                                          b.belief.probabilities().end());
+                             })
       .def_property_readonly("mean", [](const Belief& b) { return b.belief.mean(); })
       .def_property_readonly("posterior_mean", [](const Belief& b) { return b.belief.mean()[0]; })
       .def_property_readonly("prior", [](const Belief& b) { return b.prior; })
@@ -473,20 +514,23 @@ PYBIND11_MODULE(_tava, m) {
         return d;
       });
 
-  m.def("fit_trust", [](double initial, const std::vector<std::pair<int, double>>& reports, const std::string& estimation) {
-    TrustFitOptions options;
-    if (estimation == "map") {
-      options.estimation = TrustEstimation::maximum_a_posteriori;
-      options.prior = fit_population_prior(study::load_trust_population(study::Population{}, options.bounds).members,
-                                           options.bounds);
-    } else if (estimation != "mle") {
-      throw InvalidInput("estimation: '" + estimation + "' is not 'mle' or 'map'");
-    }
-    std::vector<TrustReport> rs;
-    for (const auto& [p, t] : reports) rs.push_back({p, t});
-    return fit_trust_reports(options, initial, rs).fit;
-  }, py::arg("initial"), py::arg("reports") = std::vector<std::pair<int, double>>{}, py::arg("estimation") = "mle",
-     "θ fitted to the pre-mission report and (performance, trust) per site (`tava fit-trust`)");
+  m.def(
+      "fit_trust",
+      [](double initial, const std::vector<std::pair<int, double>>& reports, const std::string& estimation) {
+        TrustFitOptions options;
+        if (estimation == "map") {
+          options.estimation = TrustEstimation::maximum_a_posteriori;
+          options.prior = fit_population_prior(
+              study::load_trust_population(study::Population{}, options.bounds).members, options.bounds);
+        } else if (estimation != "mle") {
+          throw InvalidInput("estimation: '" + estimation + "' is not 'mle' or 'map'");
+        }
+        std::vector<TrustReport> rs;
+        for (const auto& [p, t] : reports) rs.push_back({p, t});
+        return fit_trust_reports(options, initial, rs).fit;
+      },
+      py::arg("initial"), py::arg("reports") = std::vector<std::pair<int, double>>{}, py::arg("estimation") = "mle",
+      "θ fitted to the pre-mission report and (performance, trust) per site (`tava fit-trust`)");
 
   m.def("_simulate_csv", &simulate_csv, py::arg("study"), py::arg("participants"), py::arg("seed"),
         py::arg("threads") = py::none(),

@@ -1,10 +1,11 @@
 // Human trust-behaviour models (model.md §4): bounded-rationality disuse, reverse psychology, disuse.
+#include "tava/core/behaviour.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "reference.hpp"
-#include "tava/core/behaviour.hpp"
 
 namespace tava {
 namespace {

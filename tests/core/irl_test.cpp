@@ -1,20 +1,25 @@
 // Bayesian IRL over the human's weights on a grid over the simplex (model.md §6).
+#include "tava/core/irl.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 
 #include "reference.hpp"
-#include "tava/core/irl.hpp"
 
 namespace tava {
 namespace {
 
 using BM = BehaviourModel;
 
-std::shared_ptr<const WeightGrid> grid(int m, double step) { return std::make_shared<const WeightGrid>(m, step); }
+std::shared_ptr<const WeightGrid> grid(int m, double step) {
+  return std::make_shared<const WeightGrid>(m, step);
+}
 
-double sum(std::span<const double> p) { return std::accumulate(p.begin(), p.end(), 0.0); }
+double sum(std::span<const double> p) {
+  return std::accumulate(p.begin(), p.end(), 0.0);
+}
 
 TEST(WeightGrid, TwoObjectivesDefaultStep) {
   const WeightGrid g(2, 0.05);
@@ -34,7 +39,7 @@ TEST(WeightGrid, TwoObjectivesDefaultStep) {
 TEST(WeightGrid, ThreeObjectiveSimplexSizeAndOrder) {
   // Step 0.5: compositions of 2 into 3 parts, first coordinate outermost and ascending.
   const WeightGrid g(3, 0.5);
-  const std::vector<std::vector<double>> expected{{0, 0, 1}, {0, 0.5, 0.5}, {0, 1, 0},
+  const std::vector<std::vector<double>> expected{{0, 0, 1},     {0, 0.5, 0.5}, {0, 1, 0},
                                                   {0.5, 0, 0.5}, {0.5, 0.5, 0}, {1, 0, 0}};
   ASSERT_EQ(g.size(), expected.size());
   for (std::size_t i = 0; i < g.size(); ++i)
@@ -194,8 +199,8 @@ void random_updates(const Scenario& sc, double step, std::uint64_t seed) {
     ASSERT_NEAR(total, 1.0, 1e-12) << "update " << i;
     for (std::size_t k = 0; k < g->size(); ++k) {
       const std::vector<double> w(g->point(k).begin(), g->point(k).end());
-      log_ref[k] += std::log(test::ref_action_probs(BM::bounded_rationality_disuse, test::ref_expected(sc, w, s),
-                                                    kappa, rec, trust)[act]);
+      log_ref[k] += std::log(
+          test::ref_action_probs(BM::bounded_rationality_disuse, test::ref_expected(sc, w, s), kappa, rec, trust)[act]);
     }
   }
   const double top = *std::max_element(log_ref.begin(), log_ref.end());

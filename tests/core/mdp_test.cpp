@@ -1,12 +1,13 @@
 // The trust-aware MDP (model.md §5): p_j and π_a, missions solved by hand, and backward induction against
 // a brute-force expectimax over the tree of histories.
+#include "tava/core/mdp.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <functional>
 
 #include "reference.hpp"
-#include "tava/core/mdp.hpp"
 
 namespace tava {
 namespace {
@@ -96,7 +97,8 @@ TEST(Mdp, OneSiteIsMyopic) {
   const Scenario sc = search_and_threat();
   // θ = (3, 2, ·, ·), no history: τ = 3/5 = 0.6. w^r = ŵ = (0.8, 0.2), s = 0.3: E R = (−2.4, −2).
   // κ = 0 (q = ½, ½): ρ_0 = 0.6·(−2.4) + 0.4·(−2.2) = −2.32, ρ_1 = 0.6·(−2) + 0.4·(−2.2) = −2.08.
-  MdpSolution sol = solve(sc, {0.3}, {3, 2, 1, 3}, 0, 0, {0.8, 0.2}, {0.8, 0.2}, BM::bounded_rationality_disuse, 0.0, 0.9);
+  MdpSolution sol =
+      solve(sc, {0.3}, {3, 2, 1, 3}, 0, 0, {0.8, 0.2}, {0.8, 0.2}, BM::bounded_rationality_disuse, 0.0, 0.9);
   ASSERT_EQ(sol.q.size(), 2u);
   EXPECT_NEAR(sol.q[0], -2.32, 1e-12);
   EXPECT_NEAR(sol.q[1], -2.08, 1e-12);

@@ -1,4 +1,6 @@
 // The one-shot queries of queries.hpp (tava solve / irl / fit-trust, and the Python module).
+#include "tava/core/queries.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -6,7 +8,6 @@
 #include <vector>
 
 #include "reference.hpp"
-#include "tava/core/queries.hpp"
 
 namespace tava {
 namespace {

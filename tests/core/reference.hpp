@@ -33,8 +33,8 @@ inline std::vector<double> ref_expected(const Scenario& sc, const std::vector<do
 
 // P(a^h = b | a^r = rec, t) per model.md §4. For reverse psychology with n > 2 actions, "the opposite" is
 // read as uniform over the other actions (the library's documented choice); disuse ties are split evenly.
-inline std::vector<double> ref_action_probs(BehaviourModel model, const std::vector<double>& er, double kappa,
-                                            int rec, double t) {
+inline std::vector<double> ref_action_probs(BehaviourModel model, const std::vector<double>& er, double kappa, int rec,
+                                            double t) {
   const auto n = er.size();
   std::vector<double> u(n, 0.0);
   if (model == BehaviourModel::bounded_rationality_disuse) {
@@ -89,17 +89,17 @@ inline std::vector<double> random_simplex(Rng& rng, int m) {
 }
 
 // Expects `statement` to throw tava::InvalidInput whose message contains every one of `fragments`.
-#define EXPECT_INVALID_INPUT(statement, ...)                                                       \
-  do {                                                                                             \
-    try {                                                                                          \
-      statement;                                                                                   \
-      ADD_FAILURE() << "expected InvalidInput from: " #statement;                                  \
-    } catch (const ::tava::InvalidInput& e_) {                                                     \
-      for (const std::string& f_ : std::vector<std::string>{__VA_ARGS__})                          \
-        EXPECT_NE(std::string(e_.what()).find(f_), std::string::npos)                              \
-            << "message '" << e_.what() << "' does not contain '" << f_ << "'";                    \
-      EXPECT_EQ(e_.exit_code(), 2);                                                                \
-    }                                                                                              \
+#define EXPECT_INVALID_INPUT(statement, ...)                                    \
+  do {                                                                          \
+    try {                                                                       \
+      statement;                                                                \
+      ADD_FAILURE() << "expected InvalidInput from: " #statement;               \
+    } catch (const ::tava::InvalidInput& e_) {                                  \
+      for (const std::string& f_ : std::vector<std::string>{__VA_ARGS__})       \
+        EXPECT_NE(std::string(e_.what()).find(f_), std::string::npos)           \
+            << "message '" << e_.what() << "' does not contain '" << f_ << "'"; \
+      EXPECT_EQ(e_.exit_code(), 2);                                             \
+    }                                                                           \
   } while (false)
 
 }  // namespace tava::test

@@ -99,16 +99,24 @@ void check_moments(const char* what, const std::function<double()>& draw, double
 
 TEST(Rng, SampleMoments) {
   Rng r(2718);
-  check_moments("normal", [&] { return r.normal(); }, 0.0, 1.0);
+  check_moments(
+      "normal", [&] { return r.normal(); }, 0.0, 1.0);
   // Gamma(k, 1): mean k, variance k (k < 1 uses the boosted branch)
-  check_moments("gamma(0.5)", [&] { return r.gamma(0.5); }, 0.5, 0.5);
-  check_moments("gamma(3.5)", [&] { return r.gamma(3.5); }, 3.5, 3.5);
-  check_moments("gamma(1)", [&] { return r.gamma(1.0); }, 1.0, 1.0);
+  check_moments(
+      "gamma(0.5)", [&] { return r.gamma(0.5); }, 0.5, 0.5);
+  check_moments(
+      "gamma(3.5)", [&] { return r.gamma(3.5); }, 3.5, 3.5);
+  check_moments(
+      "gamma(1)", [&] { return r.gamma(1.0); }, 1.0, 1.0);
   // Beta(a, b): mean a/(a+b), variance ab / ((a+b)²(a+b+1))
-  check_moments("beta(2, 5)", [&] { return r.beta(2, 5); }, 2.0 / 7, 10.0 / (49 * 8));
-  check_moments("beta(4, 28)", [&] { return r.beta(4, 28); }, 4.0 / 32, 112.0 / (32 * 32 * 33));
-  check_moments("beta(0.5, 0.5)", [&] { return r.beta(0.5, 0.5); }, 0.5, 0.25 / 2);
-  check_moments("beta(60, 30)", [&] { return r.beta(60, 30); }, 60.0 / 90, 1800.0 / (8100 * 91));
+  check_moments(
+      "beta(2, 5)", [&] { return r.beta(2, 5); }, 2.0 / 7, 10.0 / (49 * 8));
+  check_moments(
+      "beta(4, 28)", [&] { return r.beta(4, 28); }, 4.0 / 32, 112.0 / (32 * 32 * 33));
+  check_moments(
+      "beta(0.5, 0.5)", [&] { return r.beta(0.5, 0.5); }, 0.5, 0.25 / 2);
+  check_moments(
+      "beta(60, 30)", [&] { return r.beta(60, 30); }, 60.0 / 90, 1800.0 / (8100 * 91));
 }
 
 TEST(Layout, DefaultMission) {
@@ -155,8 +163,8 @@ TEST(Layout, ThreatCountRoundsHalvesUpDespiteBinaryRounding) {
     int threats = 0;
     for (int D : l.threat) threats += D;
     // 23N/40 = k + ½ exactly; k + 1 is the rounding under both half-up and half-even for these N.
-    EXPECT_EQ(threats, (23 * n + 20) / 40) << "N = " << n << ": round(0.575 * " << n << ") = round("
-                                           << (23 * n) / 40 << ".5)";
+    EXPECT_EQ(threats, (23 * n + 20) / 40)
+        << "N = " << n << ": round(0.575 * " << n << ") = round(" << (23 * n) / 40 << ".5)";
   }
 }
 

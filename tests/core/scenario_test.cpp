@@ -1,10 +1,11 @@
 // Rewards and expected rewards (model.md §2) of the search-and-threat scenario, H = C = 10.
+#include "tava/core/scenario.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
 
 #include "reference.hpp"
-#include "tava/core/scenario.hpp"
 
 namespace tava {
 namespace {
@@ -41,10 +42,10 @@ TEST(SearchThreat, RewardsByHand) {
   const Scenario sc = search_and_threat();
   const Weights w{0.8, 0.2};
   // R(D, a) = −w_h·h(D, a) − w_t·c(a)
-  EXPECT_DOUBLE_EQ(sc.reward(w, 0, 0), 0.0);           // no threat, alone: no cost
-  EXPECT_DOUBLE_EQ(sc.reward(w, 0, 1), -0.2 * 10);     // −2: robot time
-  EXPECT_DOUBLE_EQ(sc.reward(w, 1, 0), -0.8 * 10);     // −8: unprotected threat
-  EXPECT_DOUBLE_EQ(sc.reward(w, 1, 1), -0.2 * 10);     // −2
+  EXPECT_DOUBLE_EQ(sc.reward(w, 0, 0), 0.0);        // no threat, alone: no cost
+  EXPECT_DOUBLE_EQ(sc.reward(w, 0, 1), -0.2 * 10);  // −2: robot time
+  EXPECT_DOUBLE_EQ(sc.reward(w, 1, 0), -0.8 * 10);  // −8: unprotected threat
+  EXPECT_DOUBLE_EQ(sc.reward(w, 1, 1), -0.2 * 10);  // −2
   const Weights health_only{1.0, 0.0}, time_only{0.0, 1.0};
   EXPECT_DOUBLE_EQ(sc.reward(health_only, 1, 0), -10.0);
   EXPECT_DOUBLE_EQ(sc.reward(health_only, 1, 1), 0.0);

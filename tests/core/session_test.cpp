@@ -1,5 +1,7 @@
 // The Session state machine and the three strategies (model.md §6), the records, summarize() (§7),
 // and a 3-objective, 3-action scenario end to end.
+#include "tava/core/session.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -8,7 +10,6 @@
 
 #include "reference.hpp"
 #include "tava/core/layout.hpp"
-#include "tava/core/session.hpp"
 #include "tava/sim/participant.hpp"
 
 namespace tava {
@@ -32,7 +33,9 @@ SessionConfig make_config(Strategy strategy, int sites, std::shared_ptr<const Sc
   return c;
 }
 
-std::vector<double> probs(const WeightBelief& b) { return {b.probabilities().begin(), b.probabilities().end()}; }
+std::vector<double> probs(const WeightBelief& b) {
+  return {b.probabilities().begin(), b.probabilities().end()};
+}
 
 // Realized performance p_j by model.md §3 (ties count as success), with the reference reward.
 bool ref_success(const Scenario& sc, const Weights& w, int outcome, int rec) {
@@ -140,7 +143,8 @@ TEST(Session, InvalidInputsNameTheField) {
   c.scenario = nullptr;
   EXPECT_INVALID_INPUT(Session(c, 0.5), "scenario");
   c = make_config(Strategy::adaptive_learner, 2);
-  c.prior = make_config(Strategy::adaptive_learner, 2, std::make_shared<const Scenario>(test::three_by_three()), 0.05).prior;
+  c.prior =
+      make_config(Strategy::adaptive_learner, 2, std::make_shared<const Scenario>(test::three_by_three()), 0.05).prior;
   EXPECT_INVALID_INPUT(Session(c, 0.5), "objectives");
 }
 
@@ -156,7 +160,8 @@ StrategyRun drive_and_check(SessionConfig config, std::uint64_t seed, const Weig
   const auto scenario = config.scenario;
   const Scenario& sc = *scenario;
   const auto tr = traits(config.strategy);
-  const bool learns = config.strategy == Strategy::non_adaptive_learner || config.strategy == Strategy::adaptive_learner;
+  const bool learns =
+      config.strategy == Strategy::non_adaptive_learner || config.strategy == Strategy::adaptive_learner;
   EXPECT_EQ(tr.updates_belief, learns);
 
   LayoutOptions lo;
@@ -180,7 +185,8 @@ StrategyRun drive_and_check(SessionConfig config, std::uint64_t seed, const Weig
   std::vector<double> spent(sc.num_objectives(), 0.0);
 
   for (int i = 0; i < layout.sites(); ++i) {
-    SCOPED_TRACE(std::string(to_string(config.strategy)) + " seed " + std::to_string(seed) + " site " + std::to_string(i));
+    SCOPED_TRACE(std::string(to_string(config.strategy)) + " seed " + std::to_string(seed) + " site " +
+                 std::to_string(i));
     const WeightBelief before = session.belief();
     run.beliefs.push_back(probs(before));
     const Weights mean = before.mean();
@@ -197,8 +203,8 @@ StrategyRun drive_and_check(SessionConfig config, std::uint64_t seed, const Weig
     expect_weights_near(p.optimized_weights, optimized, 1e-15, "optimized weights");
     std::vector<double> threats(config.prior_threats.begin() + i, config.prior_threats.end());
     threats[0] = s;
-    const MdpSolution expected = solver.solve({threats, theta, S, F, optimized, modelled, config.model.behaviour,
-                                               config.model.kappa, config.model.gamma});
+    const MdpSolution expected = solver.solve(
+        {threats, theta, S, F, optimized, modelled, config.model.behaviour, config.model.kappa, config.model.gamma});
     EXPECT_EQ(p.recommendation, expected.recommendation);
     EXPECT_EQ(p.q.size(), expected.q.size());
     for (std::size_t a = 0; a < std::min(p.q.size(), expected.q.size()); ++a) EXPECT_NEAR(p.q[a], expected.q[a], 1e-12);
@@ -227,8 +233,8 @@ StrategyRun drive_and_check(SessionConfig config, std::uint64_t seed, const Weig
     // or no update at all.
     WeightBelief manual = before;
     if (learns) {
-      const double t = config.model.irl_trust == IrlTrust::last_report ? std::clamp(last_report, 0.01, 0.99)
-                                                                       : p.trust_estimate;
+      const double t =
+          config.model.irl_trust == IrlTrust::last_report ? std::clamp(last_report, 0.01, 0.99) : p.trust_estimate;
       const bool ok = manual.update(sc, config.model.behaviour, config.model.kappa, p.recommendation, action, t, s);
       EXPECT_EQ(r.belief_updated, ok);
     } else {
@@ -260,7 +266,8 @@ StrategyRun drive_and_check(SessionConfig config, std::uint64_t seed, const Weig
 
     for (int k = 0; k < sc.num_objectives(); ++k) spent[k] += sc.objectives()[k].world_cost[r.threat][action];
     EXPECT_EQ(r.world_spent.size(), spent.size());
-    for (int k = 0; k < sc.num_objectives() && k < static_cast<int>(r.world_spent.size()); ++k) EXPECT_NEAR(r.world_spent[k], spent[k], 1e-9);
+    for (int k = 0; k < sc.num_objectives() && k < static_cast<int>(r.world_spent.size()); ++k)
+      EXPECT_NEAR(r.world_spent[k], spent[k], 1e-9);
     last_report = report;
   }
   EXPECT_TRUE(session.finished());
@@ -342,8 +349,7 @@ TEST(SessionStrategies, LastReportIsTheIrlTrust) {
   c.strategy = Strategy::non_adaptive_learner;
   c.model.grid_step = 0.25;
   c.model.behaviour = BM::disuse;
-  c.prior = std::make_shared<const WeightBelief>(
-      WeightBelief::uniform(std::make_shared<const WeightGrid>(2, 0.25)));
+  c.prior = std::make_shared<const WeightBelief>(WeightBelief::uniform(std::make_shared<const WeightGrid>(2, 0.25)));
   c.prior_threats = {0.575, 0.575};
   Session s(c, 0.4);
   const Prompt& p = s.prompt(0.5);
@@ -362,8 +368,7 @@ TEST(SessionStrategies, LastReportIsTheIrlTrust) {
 // non-learner's first-site Q values are −30.998 / −33.349).
 TEST(SessionStrategies, UniformPriorMeanIsExactlyOneHalf) {
   SessionConfig c = make_config(Strategy::non_learner, 40);
-  c.prior = std::make_shared<const WeightBelief>(
-      WeightBelief::uniform(std::make_shared<const WeightGrid>(2, 0.05)));
+  c.prior = std::make_shared<const WeightBelief>(WeightBelief::uniform(std::make_shared<const WeightGrid>(2, 0.05)));
   Session s(c, 0.6);
   const Scenario& sc = *c.scenario;
   EXPECT_EQ(s.robot_weights()[0], 0.5) << std::setprecision(17) << "w^r_health = " << s.robot_weights()[0];
@@ -505,12 +510,14 @@ TEST(SessionThreeByThree, EndToEnd) {
   EXPECT_EQ(m.world_spent.size(), 3u);
   // Performance = Σ_k pref_k·(100 − 100·spent_k / budget_k)
   double expected = 0;
-  for (int k = 0; k < 3; ++k) expected += Weights{0.1, 0.6, 0.3}[k] * (100 - 100 * m.world_spent[k] / scenario->objectives()[k].budget);
+  for (int k = 0; k < 3; ++k)
+    expected += Weights{0.1, 0.6, 0.3}[k] * (100 - 100 * m.world_spent[k] / scenario->objectives()[k].budget);
   EXPECT_NEAR(m.performance, expected, 1e-9);
 }
 
 TEST(Strategy, NamesAndTraits) {
-  for (Strategy s : {Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner, Strategy::aligned})
+  for (Strategy s :
+       {Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner, Strategy::aligned})
     EXPECT_EQ(strategy_from_string(to_string(s)), s);
   EXPECT_FALSE(strategy_from_string("adaptive").has_value());
   // model.md §6 table

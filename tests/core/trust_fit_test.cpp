@@ -15,8 +15,12 @@ namespace tava {
 namespace {
 
 using Vec4 = std::array<double, 4>;
-TrustParams to_theta(const Vec4& x) { return {x[0], x[1], x[2], x[3]}; }
-Vec4 to_vec(const TrustParams& t) { return {t.alpha0, t.beta0, t.v_s, t.v_f}; }
+TrustParams to_theta(const Vec4& x) {
+  return {x[0], x[1], x[2], x[3]};
+}
+Vec4 to_vec(const TrustParams& t) {
+  return {t.alpha0, t.beta0, t.v_s, t.v_f};
+}
 
 struct Report {
   int successes, failures;
@@ -97,7 +101,8 @@ double dense_search(const TrustEstimator& e, Rng& rng) {
   double best = grid.front().first;
   for (int i = 0; i < 4; ++i) best = std::max(best, ascend(e, grid[i].second, 4000));
   for (int i = 0; i < 12; ++i) {
-    const Vec4 x{1 + 199 * rng.uniform(), 1 + 199 * rng.uniform(), 0.1 + 100 * rng.uniform(), 0.1 + 100 * rng.uniform()};
+    const Vec4 x{1 + 199 * rng.uniform(), 1 + 199 * rng.uniform(), 0.1 + 100 * rng.uniform(),
+                 0.1 + 100 * rng.uniform()};
     best = std::max(best, ascend(e, x, 4000));
   }
   return best;
@@ -200,7 +205,8 @@ TEST(TrustFit, GradientMatchesFiniteDifferences) {
         down[k] -= h;
         const double fd = (e.objective(to_theta(up)) - e.objective(to_theta(down))) / (2 * h);
         EXPECT_NEAR(g[k], fd, 1e-5 * (1 + std::abs(fd))) << "component " << k << " trial " << trial;
-        const double fdl = (ref_log_likelihood(reports, to_theta(up)) - ref_log_likelihood(reports, to_theta(down))) / (2 * h);
+        const double fdl =
+            (ref_log_likelihood(reports, to_theta(up)) - ref_log_likelihood(reports, to_theta(down))) / (2 * h);
         EXPECT_NEAR(gl[k], fdl, 1e-5 * (1 + std::abs(fdl))) << "likelihood component " << k << " trial " << trial;
       }
     }

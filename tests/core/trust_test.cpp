@@ -1,10 +1,11 @@
 // Beta trust dynamics (model.md §3): α_i = α0 + v_s·S_i, β_i = β0 + v_f·F_i, trust = the Beta mean.
+#include "tava/core/trust.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "reference.hpp"
-#include "tava/core/trust.hpp"
 
 namespace tava {
 namespace {

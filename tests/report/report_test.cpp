@@ -2,17 +2,17 @@
 // of the command (golden/, written by that binary: `tava report --data report` on tests/stats/data/report, and
 // `--data exp2-missions` on data/exp2-missions, missions.csv of `tava simulate --study exp2 --participants 24
 // --seed 1`), in memory; errors are bad input naming the file; the server's CSV texts give the same report.
+#include "tava/report/report.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
-
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "tava/core/error.hpp"
-#include "tava/report/report.hpp"
 
 namespace {
 
@@ -41,7 +41,8 @@ std::optional<std::string> read_if(const fs::path& p) {
 // The tables of a data folder as the server gives them: CSV texts.
 report::Tables tables_of(const fs::path& dir, const std::string& source) {
   const auto trials = read_if(dir / "trials.csv"), questionnaires = read_if(dir / "questionnaires.csv");
-  auto t = report::tables_from_csv(read(dir / "missions.csv"), trials ? std::optional<std::string_view>(*trials) : std::nullopt,
+  auto t = report::tables_from_csv(read(dir / "missions.csv"),
+                                   trials ? std::optional<std::string_view>(*trials) : std::nullopt,
                                    questionnaires ? std::optional<std::string_view>(*questionnaires) : std::nullopt);
   t.source = source;
   return t;
@@ -67,16 +68,15 @@ void expect_golden(const report::Report& r, const std::string& name) {
 
 TEST(BuildReport, TwoStudiesGiveTheBytesOfBefore) {
   const auto r = report::build_report(tables_of(test_dir() / ".." / "stats" / "data" / "report", "report"));
-  EXPECT_EQ(paths(r), (std::vector<std::string>{
-                          "table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html",
-                          "figures/exp-sim_average_trust.svg", "figures/exp-sim_end_trust.svg",
-                          "figures/exp-sim_agreements.svg", "figures/exp-sim_performance.svg",
-                          "figures/exp-sim_trust_over_sites.svg", "figures/exp__human___pilot_average_trust.svg",
-                          "figures/exp__human___pilot_end_trust.svg", "figures/exp__human___pilot_muir_trust.svg",
-                          "figures/exp__human___pilot_agreements.svg",
-                          "figures/exp__human___pilot_reliance_intentions.svg",
-                          "figures/exp__human___pilot_workload.svg", "figures/exp__human___pilot_performance.svg",
-                          "figures/exp__human___pilot_trust_over_sites.svg"}));
+  EXPECT_EQ(paths(r),
+            (std::vector<std::string>{
+                "table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html",
+                "figures/exp-sim_average_trust.svg", "figures/exp-sim_end_trust.svg", "figures/exp-sim_agreements.svg",
+                "figures/exp-sim_performance.svg", "figures/exp-sim_trust_over_sites.svg",
+                "figures/exp__human___pilot_average_trust.svg", "figures/exp__human___pilot_end_trust.svg",
+                "figures/exp__human___pilot_muir_trust.svg", "figures/exp__human___pilot_agreements.svg",
+                "figures/exp__human___pilot_reliance_intentions.svg", "figures/exp__human___pilot_workload.svg",
+                "figures/exp__human___pilot_performance.svg", "figures/exp__human___pilot_trust_over_sites.svg"}));
   expect_golden(r, "report");
   ASSERT_EQ(r.studies.size(), 2u);
   EXPECT_EQ(r.studies[0].name, "exp-sim");
@@ -94,7 +94,8 @@ TEST(BuildReport, GreenhouseGeisserCorrectionsAndNoTrialsGiveTheBytesOfBefore) {
   EXPECT_EQ(r.notes, (std::vector<std::string>{"No trials.csv: no trust-over-sites chart."}));
   ASSERT_EQ(r.studies.size(), 1u);
   int corrected = 0;
-  for (const auto& m : r.studies[0].measures) corrected += m.text.find("Greenhouse-Geisser corrected") != std::string::npos;
+  for (const auto& m : r.studies[0].measures)
+    corrected += m.text.find("Greenhouse-Geisser corrected") != std::string::npos;
   EXPECT_EQ(corrected, 3) << "end trust, agreements and performance fail Mauchly's test";
   for (const auto& j : r.results) {
     const bool gg = j["reported"]["correction"] == "greenhouse-geisser";
@@ -125,11 +126,13 @@ TEST(BuildReport, ErrorsAreBadInputNamingTheFile) {
   EXPECT_NE(message([] { (void)report::tables_from_csv("a,b\n1,2\n", "x,\"y\n", std::nullopt); }).find("trials.csv"),
             std::string::npos);
   const std::string no_strategy = message([] {
-    (void)report::build_report(report::tables_from_csv("participant,average_trust\np1,0.5\n", std::nullopt, std::nullopt));
+    (void)report::build_report(
+        report::tables_from_csv("participant,average_trust\np1,0.5\n", std::nullopt, std::nullopt));
   });
   EXPECT_NE(no_strategy.find("missions.csv: no column 'strategy'"), std::string::npos) << no_strategy;
   const std::string empty = message([] {
-    (void)report::build_report(report::tables_from_csv("participant,strategy,average_trust\n", std::nullopt, std::nullopt));
+    (void)report::build_report(
+        report::tables_from_csv("participant,strategy,average_trust\n", std::nullopt, std::nullopt));
   });
   EXPECT_NE(empty.find("missions.csv: no finished missions yet"), std::string::npos) << empty;
   const std::string questionnaire = message([] {
@@ -156,15 +159,18 @@ TEST(Report, OneParticipantGivesDescriptivesAndSaysWhatTheTestsNeed) {
   EXPECT_TRUE(trust["conditions"][0]["sd"].is_null());
   EXPECT_EQ(trust["conditions"][2]["name"], "adaptive-learner");
   EXPECT_EQ(trust["conditions"][2]["mean"], 0.6);
-  EXPECT_NE(trust["note"].get<std::string>().find("needs at least 2 participants with a value for every strategy; the data have 1"),
-            std::string::npos) << trust.dump();
+  EXPECT_NE(trust["note"].get<std::string>().find(
+                "needs at least 2 participants with a value for every strategy; the data have 1"),
+            std::string::npos)
+      << trust.dump();
   // agreements has no value for one strategy: two strategies' descriptives
   EXPECT_EQ(r.results[1]["conditions"].size(), 2u);
   const std::string& table = r.file("table1.md");
   EXPECT_NE(table.find("0.50 (n = 1)"), std::string::npos) << table;
   EXPECT_NE(table.find("0.25 (n = 1)"), std::string::npos) << table;
   EXPECT_EQ(table.find("F("), std::string::npos) << table;
-  EXPECT_NE(r.file("report.md").find("descriptives only: a repeated-measures ANOVA needs at least 2"), std::string::npos);
+  EXPECT_NE(r.file("report.md").find("descriptives only: a repeated-measures ANOVA needs at least 2"),
+            std::string::npos);
   EXPECT_EQ(r.file("table1.csv").find("nan"), std::string::npos) << r.file("table1.csv");
   EXPECT_NE(r.html().find("descriptives only"), std::string::npos);
 
@@ -177,10 +183,10 @@ TEST(Report, OneParticipantGivesDescriptivesAndSaysWhatTheTestsNeed) {
             std::string::npos);
 
   // Two complete participants: the ANOVA (F is defined), no note.
-  const report::Report two = report::build_report(report::tables_from_csv(
-      "participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
-      "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
-      std::nullopt, std::nullopt));
+  const report::Report two = report::build_report(
+      report::tables_from_csv("participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
+                              "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
+                              std::nullopt, std::nullopt));
   EXPECT_FALSE(two.results[0]["reported"].is_null());
   EXPECT_FALSE(two.results[0].contains("note"));
 }

@@ -50,8 +50,10 @@ std::string header_of(const std::string& raw, const std::string& name) {
 std::string raw_enroll(const Server& s, const std::string& from, const Json& body = {{"recruitment", Json::object()}}) {
   const std::string b = body.dump();
   return raw_http(s.http->port(),
-                  "POST " + kEnroll + " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nConnection: close\r\n"
-                  "Content-Length: " + std::to_string(b.size()) + "\r\n\r\n" + b,
+                  "POST " + kEnroll +
+                      " HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nConnection: close\r\n"
+                      "Content-Length: " +
+                      std::to_string(b.size()) + "\r\n\r\n" + b,
                   from);
 }
 
@@ -94,7 +96,9 @@ Json admin_participant(const Server& s, const std::string& id) {
 }  // namespace
 
 INSTANTIATE_TEST_SUITE_P(Backends, Abuse, ::testing::Values(Backend::sqlite, Backend::postgres),
-                         [](const ::testing::TestParamInfo<Backend>& param) { return tava::test::backend_name(param.param); });
+                         [](const ::testing::TestParamInfo<Backend>& param) {
+                           return tava::test::backend_name(param.param);
+                         });
 
 // ---- agents ------------------------------------------------------------------------------------------------
 
@@ -178,7 +182,8 @@ TEST_P(Abuse, AKeyMakesAtMostItsCapOfAgents) {
   const Reply made = s.post("/api/admin/agent-keys", kAdmin, {{"label", "small"}, {"max_agents", 3}});
   ASSERT_EQ(made.status, 201) << made.text;
   const std::string key = made.json["key"];
-  for (int i = 0; i < 3; ++i) ASSERT_EQ(s.post("/api/agent/sessions", key, agent_body("u" + std::to_string(i))).status, 201);
+  for (int i = 0; i < 3; ++i)
+    ASSERT_EQ(s.post("/api/agent/sessions", key, agent_body("u" + std::to_string(i))).status, 201);
   const Reply over = s.post("/api/agent/sessions", key, agent_body("u4"));
   EXPECT_EQ(over.status, 403) << over.text;
   EXPECT_EQ(over.json.value("code", ""), "limit_reached");
@@ -211,7 +216,8 @@ TEST_P(Abuse, AnAgentHasAtMostTheSitesOfItsKey) {
   four["sites"] = 3;
   EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, four).status, 201);
   // A key with its own cap.
-  const std::string key = s.post("/api/admin/agent-keys", kAdmin, {{"label", "long runs"}, {"max_sites", 5}}).json["key"];
+  const std::string key =
+      s.post("/api/admin/agent-keys", kAdmin, {{"label", "long runs"}, {"max_sites", 5}}).json["key"];
   Json five = agent_body();
   five["prior_threats"] = std::vector<double>(5, 0.5);
   EXPECT_EQ(s.post("/api/agent/sessions", key, five).status, 201);
@@ -234,8 +240,10 @@ TEST_P(Abuse, AnEnrolmentFloodFromOneAddressIsRateLimitedAndOthersStillEnrol) {
   std::string refused;
   for (int i = 0; i < 60 && refused.empty(); ++i) {
     const std::string r = raw_enroll(s, "127.0.0.1");
-    if (raw_status(r) == 200) ++accepted;
-    else refused = r;
+    if (raw_status(r) == 200)
+      ++accepted;
+    else
+      refused = r;
   }
   const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   ASSERT_FALSE(refused.empty()) << "60 enrolments from one address in " << elapsed << " s were all accepted";
@@ -299,7 +307,8 @@ TEST_P(Abuse, AFullStudyRefusesNewParticipantsWith503) {
 TEST_P(Abuse, ARecruitmentIdResumesOnlyWithItsSessionIdOrItsToken) {
   TempDir dir(GetParam());
   Server s(dir);
-  const Reply victim = enroll(s, {{"PROLIFIC_PID", "5f1e2d0a9b8c7d6e5f4a3b2c"}, {"STUDY_ID", "st"}, {"SESSION_ID", "se55"}});
+  const Reply victim =
+      enroll(s, {{"PROLIFIC_PID", "5f1e2d0a9b8c7d6e5f4a3b2c"}, {"STUDY_ID", "st"}, {"SESSION_ID", "se55"}});
   ASSERT_EQ(victim.status, 200);
   const std::string token = victim.json["token"];
   pass_intro(s, token);
@@ -372,7 +381,9 @@ TEST_P(Abuse, AFinishedRecruitmentIdCannotEnrolAgainInAnyForm) {
   EXPECT_EQ(inside.status, 400) << inside.text;
   EXPECT_NE(inside.json.value("error", "").find("recruitment.PROLIFIC_PID"), std::string::npos) << inside.text;
   EXPECT_NE(inside.json.value("error", "").find("U+200B"), std::string::npos) << inside.text;
-  const Reply cyrillic = enroll(s, {{"workerId", "A\xD0\x92" "C"}});  // a Cyrillic В among Latin letters
+  const Reply cyrillic = enroll(s, {{"workerId",
+                                     "A\xD0\x92"
+                                     "C"}});  // a Cyrillic В among Latin letters
   EXPECT_EQ(cyrillic.status, 400) << cyrillic.text;
   EXPECT_EQ(enroll(s, {{"PROLIFIC_PID", "  " + zwsp}}).status, 400) << "empty once trimmed";
   EXPECT_EQ(s.store->participants("test-study").size(), 1u) << "never a new participant";
@@ -417,7 +428,9 @@ TEST_P(Abuse, PilotParticipantsOnlyThroughAPilotLinkOfTheAdminPage) {
   EXPECT_EQ(links.text.find(code), std::string::npos) << "the list never holds a code";
   EXPECT_EQ(links.json["links"][0]["participants"], 1);
   EXPECT_EQ(links.json["links"][0]["label"], "lab run");
-  ASSERT_EQ(s.post("/api/admin/pilot-links/" + link.json["id"].get<std::string>() + "/revoke", kAdmin, Json::object()).status, 200);
+  ASSERT_EQ(
+      s.post("/api/admin/pilot-links/" + link.json["id"].get<std::string>() + "/revoke", kAdmin, Json::object()).status,
+      200);
   const Reply revoked = s.post(kEnroll, "", {{"pilot", code}});
   EXPECT_EQ(revoked.status, 403);
   EXPECT_NE(revoked.json.value("error", "").find("revoked"), std::string::npos) << revoked.text;
@@ -495,6 +508,7 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
   ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
   EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
   EXPECT_EQ(rows[1][8], "1") << "a script answered every site at once: flagged under the default 500 ms: " << csv.text;
-  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].end())),
-            (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "", "0"}));
+  EXPECT_EQ(
+      (std::vector<std::string>(rows[2].begin() + 1, rows[2].end())),
+      (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "", "0"}));
 }

@@ -15,7 +15,9 @@ using namespace harness;
 
 namespace {
 
-std::size_t lines(const std::string& text) { return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')); }
+std::size_t lines(const std::string& text) {
+  return static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n'));
+}
 
 // A pilot participant enrols through a pilot link of the admin page (a new one each time here).
 Json enroll(const Server& s, const Json& recruitment = Json::object(), bool pilot = false) {
@@ -33,8 +35,12 @@ Json questionnaire() {
 }
 
 // The participant's deterministic answers at a site.
-int action_at(int mission, int site) { return (mission + site) % 2; }
-double report_at(int mission, int site) { return 0.5 + 0.02 * (mission * 3 + site); }
+int action_at(int mission, int site) {
+  return (mission + site) % 2;
+}
+double report_at(int mission, int site) {
+  return 0.5 + 0.02 * (mission * 3 + site);
+}
 
 // Mission m from the start through every site; returns the prompts seen.
 std::vector<Json> play_mission(const Server& s, const std::string& token, int m, int from_site = 1, int to_site = 3) {
@@ -69,7 +75,9 @@ class ServerApi : public ::testing::TestWithParam<Backend> {
 }  // namespace
 
 INSTANTIATE_TEST_SUITE_P(Backends, ServerApi, ::testing::Values(Backend::sqlite, Backend::postgres),
-                         [](const ::testing::TestParamInfo<Backend>& param) { return tava::test::backend_name(param.param); });
+                         [](const ::testing::TestParamInfo<Backend>& param) {
+                           return tava::test::backend_name(param.param);
+                         });
 
 TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   TempDir dir(GetParam());
@@ -100,7 +108,8 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_TRUE(c.json["correct"].get<bool>());
 
   ASSERT_EQ(s.post("/api/missions/1/start", token, {{"preference_health", 0.7}, {"initial_trust", 0.6}}).status, 200);
-  EXPECT_EQ(s.get("/api/state", token).json["current"]["last_trust_report"], 0.6) << "before the first site: the initial report";
+  EXPECT_EQ(s.get("/api/state", token).json["current"]["last_trust_report"], 0.6)
+      << "before the first site: the initial report";
   for (int m = 1; m <= 3; ++m) {
     const auto prompts = play_mission(s, token, m);
     EXPECT_EQ(prompts.size(), 3u);
@@ -130,8 +139,12 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_EQ(lines(missions), 1u + 3u);
   EXPECT_EQ(lines(trials), 1u + 9u);
   EXPECT_EQ(lines(q), 1u + 6u + 63u);
-  EXPECT_EQ(missions.substr(0, missions.find('\n')), "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa");
-  EXPECT_NE(missions.find("test-study,p00001,human,1,non-learner,uniform,101,3,0.7,0.6,"), std::string::npos) << missions;
+  EXPECT_EQ(missions.substr(0, missions.find('\n')),
+            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,average_"
+            "trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,workload,"
+            "estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa");
+  EXPECT_NE(missions.find("test-study,p00001,human,1,non-learner,uniform,101,3,0.7,0.6,"), std::string::npos)
+      << missions;
   // Muir mean 50, reliance mean 3.5, workload (40 + 30 + (100 − 80) + 50 + 20) / 5 = 32.
   EXPECT_NE(missions.find(",50,3.5,32,"), std::string::npos) << missions;
   EXPECT_NE(trials.find("test-study,p00001,human,1,non-learner,1,"), std::string::npos) << trials;
@@ -219,7 +232,9 @@ TEST_P(ServerApi, RestartInTheMiddleOfAMissionResumesWithIdenticalPrompts) {
     before = play_mission(s, token, 2, 1, 1);
     // Site 2: the choice is stored, the trust slider is open when the server stops.
     before.push_back(s.get("/api/missions/2/sites/2", token).json);
-    ASSERT_EQ(s.post("/api/missions/2/sites/2/choice", token, {{"action", action_at(2, 2)}, {"decision_ms", 1002}}).status, 200);
+    ASSERT_EQ(
+        s.post("/api/missions/2/sites/2/choice", token, {{"action", action_at(2, 2)}, {"decision_ms", 1002}}).status,
+        200);
   }  // the server stops
   {
     Server s(restarted_dir);  // a new server on the same database
@@ -268,10 +283,10 @@ TEST_P(ServerApi, LatinSquareIsBalancedAndReusesTheSlotOfAnExcludedParticipant) 
   const Reply ex = s.post("/api/admin/participants/p00005/exclude", kAdmin, {{"excluded", true}});
   ASSERT_EQ(ex.status, 200);
   EXPECT_TRUE(ex.json["excluded"].get<bool>());
-  enroll(s);  // takes row 1 of the excluded p00005
+  enroll(s);                                         // takes row 1 of the excluded p00005
   const std::string declining = enroll(s)["token"];  // row 0 (counts 2, 2, 2 → lowest)
   EXPECT_EQ(s.post("/api/consent", declining, {{"accept", false}}).json["step"], "declined");
-  enroll(s);  // takes row 0 again: a declined participant holds no slot
+  enroll(s);                        // takes row 0 again: a declined participant holds no slot
   enroll(s, Json::object(), true);  // pilots are balanced on their own: row 0
   const Reply after = s.get("/api/admin/participants", kAdmin);
   ASSERT_EQ(after.json["participants"].size(), 10u);
@@ -326,24 +341,31 @@ TEST_P(ServerApi, BadInputIsAnswered4xxAndChangesNothing) {
       {"POST", site + "/trust", token, R"({"trust_report": 0.5})", 409, "out_of_order", "trust report of site 1"},
       {"POST", "/api/missions/1/sites/2/choice", token, R"({"action": 1})", 409, "out_of_order", "site 2"},
       {"GET", "/api/missions/1/sites/3", token, "", 409, "out_of_order", "site 3"},
-      {"POST", "/api/missions/2/start", token, R"({"preference_health": 0.5, "initial_trust": 0.5})", 409, "out_of_order", "mission 2"},
-      {"POST", "/api/missions/1/start", other, R"({"preference_health": 0.5, "initial_trust": 1.5})", 400, "invalid_input", "initial_trust"},
-      {"POST", "/api/missions/9/start", token, R"({"preference_health": 0.5, "initial_trust": 0.5})", 404, "not_found", "mission 9"},
+      {"POST", "/api/missions/2/start", token, R"({"preference_health": 0.5, "initial_trust": 0.5})", 409,
+       "out_of_order", "mission 2"},
+      {"POST", "/api/missions/1/start", other, R"({"preference_health": 0.5, "initial_trust": 1.5})", 400,
+       "invalid_input", "initial_trust"},
+      {"POST", "/api/missions/9/start", token, R"({"preference_health": 0.5, "initial_trust": 0.5})", 404, "not_found",
+       "mission 9"},
       {"GET", "/api/missions/x/sites/1", token, "", 400, "invalid_input", "mission: 'x'"},
       {"POST", "/api/missions/1/questionnaire", token, questionnaire().dump(), 409, "out_of_order", "questionnaire"},
       {"POST", "/api/demographics", other, R"({"age": 5})", 400, "invalid_input", "age"},
       {"POST", "/api/consent", other, R"({"accept": "yes"})", 400, "invalid_input", "accept"},
       {"POST", "/api/demographics", other, demographics().dump(), 409, "out_of_order", "consent"},
       {"POST", site + "/choice", "", R"({"action": 1})", 401, "unauthorized", "token"},
-      {"POST", site + "/choice", "0123456789abcdef0123456789abcdef", R"({"action": 1})", 401, "unauthorized", "unknown"},
+      {"POST", site + "/choice", "0123456789abcdef0123456789abcdef", R"({"action": 1})", 401, "unauthorized",
+       "unknown"},
       {"GET", "/api/admin/participants", token, "", 401, "unauthorized", "admin"},
       {"POST", "/api/admin/participants/p00001/exclude", other, R"({"excluded": true})", 401, "unauthorized", "admin"},
       {"POST", "/api/admin/participants/p00099/exclude", kAdmin, R"({"excluded": true})", 404, "not_found", "p00099"},
-      {"POST", "/api/admin/participants/p00001/exclude", kAdmin, R"({"excluded": 1})", 400, "invalid_input", "excluded"},
+      {"POST", "/api/admin/participants/p00001/exclude", kAdmin, R"({"excluded": 1})", 400, "invalid_input",
+       "excluded"},
       {"GET", "/api/admin/export/secrets.csv", kAdmin, "", 404, "not_found", "secrets.csv"},
       {"POST", "/api/studies/other-study/enroll", "", "{}", 404, "not_found", "other-study"},
-      {"POST", "/api/studies/test-study/enroll", "", R"({"recruitment": {"PROLIFIC_PID": ""}})", 400, "invalid_input", "PROLIFIC_PID"},
-      {"POST", "/api/studies/test-study/enroll", "", R"({"recruitment": {"EMAIL": "a@b"}})", 400, "invalid_input", "EMAIL"},
+      {"POST", "/api/studies/test-study/enroll", "", R"({"recruitment": {"PROLIFIC_PID": ""}})", 400, "invalid_input",
+       "PROLIFIC_PID"},
+      {"POST", "/api/studies/test-study/enroll", "", R"({"recruitment": {"EMAIL": "a@b"}})", 400, "invalid_input",
+       "EMAIL"},
       {"GET", "/api/nothing", token, "", 404, "not_found", "no such endpoint"},
       {"GET", "/api/consent", token, "", 405, "method_not_allowed", "GET"},
   };
@@ -365,14 +387,19 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
   {
     Server s(dir);
     const Reply created = s.post("/api/agent/sessions", kAgentKey,
-                                 {{"study", "test-study"}, {"strategy", "adaptive-learner"}, {"initial_trust", 0.7},
+                                 {{"study", "test-study"},
+                                  {"strategy", "adaptive-learner"},
+                                  {"initial_trust", 0.7},
                                   {"participant", "unity-42"}});
     ASSERT_EQ(created.status, 201) << created.text;
     id = created.json["agent_id"];
     token = created.json["token"];
     EXPECT_EQ(created.json["sites"], 3);
-    other_token = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"},
-                                                      {"initial_trust", 0.5}, {"participant", "unity-43"}})
+    other_token = s.post("/api/agent/sessions", kAgentKey,
+                         {{"study", "test-study"},
+                          {"strategy", "non-learner"},
+                          {"initial_trust", 0.5},
+                          {"participant", "unity-43"}})
                       .json["token"];
     const std::string base = "/api/agent/sessions/" + id;
     first = s.post(base + "/recommend", token, {{"site", 1}, {"after_scan", 0.3}}).json;
@@ -380,19 +407,28 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
     EXPECT_EQ(first["q"].size(), 2u);
     EXPECT_EQ(s.post(base + "/recommend", token, {{"site", 1}, {"after_scan", 0.3}}).json, first);
     EXPECT_EQ(s.post(base + "/recommend", token, {{"site", 1}, {"after_scan", 0.8}}).status, 409);
-    EXPECT_EQ(s.post(base + "/outcome", token, {{"site", 2}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}}).status, 409);
+    EXPECT_EQ(
+        s.post(base + "/outcome", token, {{"site", 2}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}}).status,
+        409);
     EXPECT_EQ(s.post(base + "/recommend", other_token, {{"site", 1}, {"after_scan", 0.3}}).status, 403);
     EXPECT_EQ(s.get(base, other_token).status, 403);
     EXPECT_EQ(s.get("/api/agent/sessions/a-unknown", token).status, 404);
-    EXPECT_EQ(s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 2}, {"trust_report", 0.8}}).status, 400);
-    const Reply out = s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}});
+    EXPECT_EQ(
+        s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 2}, {"trust_report", 0.8}}).status,
+        400);
+    const Reply out =
+        s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}});
     ASSERT_EQ(out.status, 200) << out.text;
-    EXPECT_TRUE(out.json.contains("success") && out.json.contains("alpha0") && out.json.contains("health_weight_estimate"));
-    const Reply again = s.post(base + "/outcome", token, {{"site", 1}, {"action", 0}, {"threat", 1}, {"trust_report", 0.1}});
+    EXPECT_TRUE(out.json.contains("success") && out.json.contains("alpha0") &&
+                out.json.contains("health_weight_estimate"));
+    const Reply again =
+        s.post(base + "/outcome", token, {{"site", 1}, {"action", 0}, {"threat", 1}, {"trust_report", 0.1}});
     EXPECT_EQ(again.json["trust_report"], 0.8);
     EXPECT_EQ(again.json["trust_estimate"], out.json["trust_estimate"]);
-    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "psychic"}, {"initial_trust", 0.5},
-                                                 {"participant", "x"}}).status, 400);
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey,
+                     {{"study", "test-study"}, {"strategy", "psychic"}, {"initial_trust", 0.5}, {"participant", "x"}})
+                  .status,
+              400);
   }
   {
     Server s(dir);  // after a restart the agent continues where it was
@@ -403,12 +439,18 @@ TEST_P(ServerApi, AgentApiForOtherTestbeds) {
     EXPECT_EQ(state.json["records"].size(), 1u);
     const Json second = s.post(base + "/recommend", token, {{"site", 2}, {"after_scan", 0.6}}).json;
     Server c(control_dir);
-    const Json created = c.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "adaptive-learner"},
-                                                            {"initial_trust", 0.7}, {"participant", "control"}}).json;
+    const Json created = c.post("/api/agent/sessions", kAgentKey,
+                                {{"study", "test-study"},
+                                 {"strategy", "adaptive-learner"},
+                                 {"initial_trust", 0.7},
+                                 {"participant", "control"}})
+                             .json;
     const std::string cbase = "/api/agent/sessions/" + created["agent_id"].get<std::string>();
     const std::string ctoken = created["token"];
     EXPECT_EQ(c.post(cbase + "/recommend", ctoken, {{"site", 1}, {"after_scan", 0.3}}).json, first);
-    EXPECT_EQ(c.post(cbase + "/outcome", ctoken, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}}).status, 200);
+    EXPECT_EQ(
+        c.post(cbase + "/outcome", ctoken, {{"site", 1}, {"action", 1}, {"threat", 0}, {"trust_report", 0.8}}).status,
+        200);
     EXPECT_EQ(c.post(cbase + "/recommend", ctoken, {{"site", 2}, {"after_scan", 0.6}}).json, second);
   }
 }
@@ -480,7 +522,8 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
   const Reply one = s.get("/api/admin/report?token=" + kAdmin);  // a pilot of one: descriptives, no ANOVA yet
   EXPECT_EQ(one.status, 200) << one.text;
   EXPECT_NE(one.text.find("descriptives only: a repeated-measures ANOVA needs at least 2 participants"),
-            std::string::npos) << one.text;
+            std::string::npos)
+      << one.text;
 
   participate();
   const Reply report = s.get("/api/admin/report?token=" + kAdmin);
@@ -490,7 +533,8 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
   tables.source = "study test-study, exported by tava serve";
   EXPECT_EQ(report.text, tava::report::report_html(tables));
   EXPECT_NE(report.text.find("Table 1. test-study: mean ± SD per measure and strategy (n = 2)"), std::string::npos);
-  EXPECT_NE(report.text.find("<b>Muir trust (0–100)</b>"), std::string::npos) << "the questionnaire measures are analysed";
+  EXPECT_NE(report.text.find("<b>Muir trust (0–100)</b>"), std::string::npos)
+      << "the questionnaire measures are analysed";
   EXPECT_NE(report.text.find("Trust over sites — test-study"), std::string::npos) << "the chart of trials.csv";
 }
 
@@ -519,9 +563,14 @@ TEST_P(ServerApi, EveryAnswerBeforeItsStepIsRefusedOutOfOrder) {
     for (int i = 1; i <= 3; ++i) {
       const std::string site = base + "/sites/" + std::to_string(i);
       flow.push_back({site + "/choice", {{"action", action_at(m, i)}}, "trust", m, i});
-      flow.push_back({site + "/trust", {{"trust_report", report_at(m, i)}}, i < 3 ? "site" : "questionnaire", m, i < 3 ? i + 1 : 0});
+      flow.push_back({site + "/trust",
+                      {{"trust_report", report_at(m, i)}},
+                      i < 3 ? "site" : "questionnaire",
+                      m,
+                      i < 3 ? i + 1 : 0});
     }
-    flow.push_back({base + "/questionnaire", questionnaire(), m < 3 ? "mission_start" : "debrief", m < 3 ? m + 1 : 0, 0});
+    flow.push_back(
+        {base + "/questionnaire", questionnaire(), m < 3 ? "mission_start" : "debrief", m < 3 ? m + 1 : 0, 0});
   }
   flow.push_back({"/api/complete", Json::object(), "done", 0, 0});
   ASSERT_EQ(flow.size(), 28u);

@@ -1,6 +1,8 @@
 // `tava backup` while a study runs: a backup taken in the middle of a load holds every answer that was stored
 // before it started (and so every answer acknowledged by then: answers are stored before they are
 // acknowledged), passes PRAGMA integrity_check, and a server starts from it.
+#include "tava/store/backup.hpp"
+
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -8,7 +10,6 @@
 
 #include "harness.hpp"
 #include "tava/loadtest/loadtest.hpp"
-#include "tava/store/backup.hpp"
 
 using namespace harness;
 

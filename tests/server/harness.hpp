@@ -10,8 +10,8 @@
 #include <unistd.h>
 
 #include <filesystem>
-#include <functional>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -77,8 +77,9 @@ struct Server {
   std::unique_ptr<tava::server::HttpClient> client;
   std::string last_report_header;  // the header of the missions table the last report was given
 
-// `transport`: the HTTP limits (its host, port and web root are the test's).
-  Server(const TempDir& dir, const tava::study::Study& study, tava::server::HttpOptions transport, bool stub_report = true)
+  // `transport`: the HTTP limits (its host, port and web root are the test's).
+  Server(const TempDir& dir, const tava::study::Study& study, tava::server::HttpOptions transport,
+         bool stub_report = true)
       : Server(dir, study, {}, std::move(transport), stub_report) {}
   // `configure` may change the service's options; by default the enrolment rate limit is off (the tests enrol
   // many participants from 127.0.0.1) and kAgentKey is the one agent key. `stub_report`: the report is a
@@ -91,12 +92,14 @@ struct Server {
     options.admin_token = kAdmin;
     options.enroll_per_minute = 0;
     options.agent_keys = {kAgentKey};
-    if (stub_report) options.report = [this](const tava::report::Tables& tables) {
-      last_report_header.clear();
-      for (const auto& column : tables.missions.header()) last_report_header += (last_report_header.empty() ? "" : ",") + column;
-      const int files = 1 + tables.trials.has_value() + tables.questionnaires.has_value();
-      return "<html>report over " + std::to_string(files) + " files</html>";
-    };
+    if (stub_report)
+      options.report = [this](const tava::report::Tables& tables) {
+        last_report_header.clear();
+        for (const auto& column : tables.missions.header())
+          last_report_header += (last_report_header.empty() ? "" : ",") + column;
+        const int files = 1 + tables.trials.has_value() + tables.questionnaires.has_value();
+        return "<html>report over " + std::to_string(files) + " files</html>";
+      };
     if (configure) configure(options);
     service = std::make_unique<tava::server::Service>(study, *store, options);
     transport.host = "127.0.0.1";
@@ -120,7 +123,9 @@ struct Server {
     if (r.content_type.rfind("application/json", 0) == 0) out.json = Json::parse(r.body, nullptr, false);
     return out;
   }
-  [[nodiscard]] Reply get(const std::string& path, const std::string& token = "") const { return call("GET", path, token); }
+  [[nodiscard]] Reply get(const std::string& path, const std::string& token = "") const {
+    return call("GET", path, token);
+  }
   [[nodiscard]] Reply post(const std::string& path, const std::string& token, const Json& body) const {
     return call("POST", path, token, body.dump());
   }
@@ -191,8 +196,12 @@ inline int raw_status(const std::string& response) {
 }
 
 inline const Json& demographics() {
-  static const Json d = {{"age", 23}, {"gender", "female"}, {"department", "Robotics"},
-                         {"video_game_frequency", "weekly"}, {"video_game_skill", "medium"}, {"ai_familiarity", "some"}};
+  static const Json d = {{"age", 23},
+                         {"gender", "female"},
+                         {"department", "Robotics"},
+                         {"video_game_frequency", "weekly"},
+                         {"video_game_skill", "medium"},
+                         {"ai_familiarity", "some"}};
   return d;
 }
 inline Json comprehension_answers() {

@@ -1,11 +1,11 @@
 // The participant protocol's table (libs/server protocol.hpp) on its own: the step names (what the API sends
 // and databases hold: they may never change), every allowed transition with the mission and site it leads to,
 // that every other (step, answer) pair is refused, and the kinds the once-only answers are stored under.
+#include "tava/server/protocol.hpp"
+
 #include <gtest/gtest.h>
 
 #include <set>
-
-#include "tava/server/protocol.hpp"
 
 using namespace tava::server;
 
@@ -55,7 +55,8 @@ TEST(Protocol, EveryAllowedTransitionLeadsWhereTheFlowSays) {
     // Another step: refused.
     for (const auto& s : kSteps) {
       if (s.step == c.from.step) continue;
-      EXPECT_FALSE(allowed({s.step, c.from.mission, c.from.site}, c.answer, c.mission, c.site)) << what << " at " << s.name;
+      EXPECT_FALSE(allowed({s.step, c.from.mission, c.from.site}, c.answer, c.mission, c.site))
+          << what << " at " << s.name;
     }
     // The right step, another mission or site than the call names: refused where the call names them.
     const Scope scope = transition(c.answer).scope;

@@ -29,7 +29,8 @@ class ChildServer {
       ::dup2(out[1], 1);
       ::close(out[0]);
       ::close(out[1]);
-      ::execl("/proc/self/exe", "tava_server_tests", "--serve-child", db.c_str(), p.c_str(), web.c_str(), s.c_str(), nullptr);
+      ::execl("/proc/self/exe", "tava_server_tests", "--serve-child", db.c_str(), p.c_str(), web.c_str(), s.c_str(),
+              nullptr);
       ::_exit(127);
     }
     ::close(out[1]);
@@ -68,8 +69,8 @@ TEST(Reliability, SigkillInTheMiddleOfALoadLosesNothingAcknowledged) {
   tava::server::load::Options o;
   o.url = "http://127.0.0.1:" + std::to_string(port);
   o.participants = participants;
-  o.think_ms = 4;      // spreads the load over a few seconds, so the kills land in the middle of it
-  o.retry_s = 30;      // the clients keep re-sending while the server is down
+  o.think_ms = 4;  // spreads the load over a few seconds, so the kills land in the middle of it
+  o.retry_s = 30;  // the clients keep re-sending while the server is down
   o.seed = 7;
   o.acknowledged = &acknowledged;
   const long per_participant = 1 + 3 + 3 * (1 + 3 * sites + 1) + 1;
@@ -110,9 +111,11 @@ namespace {
 
 std::string scalar(sqlite3* db, const std::string& sql) {
   sqlite3_stmt* st = nullptr;
-  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK) return std::string("error: ") + sqlite3_errmsg(db);
+  if (sqlite3_prepare_v2(db, sql.c_str(), -1, &st, nullptr) != SQLITE_OK)
+    return std::string("error: ") + sqlite3_errmsg(db);
   std::string out;
-  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr) out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
+  if (sqlite3_step(st) == SQLITE_ROW && sqlite3_column_text(st, 0) != nullptr)
+    out = reinterpret_cast<const char*>(sqlite3_column_text(st, 0));
   sqlite3_finalize(st);
   return out;
 }
@@ -135,7 +138,8 @@ TEST(Reliability, LockedDatabaseAnswers503AndChangesNothing) {
 
   sqlite3* other = nullptr;
   ASSERT_EQ(sqlite3_open(dir.db().c_str(), &other), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);  // another writer holds the lock
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr),
+            SQLITE_OK);  // another writer holds the lock
   const Reply locked = s.post("/api/missions/1/sites/1/choice", token, {{"action", 1}, {"decision_ms", 100}});
   EXPECT_EQ(locked.status, 503) << locked.text;
   EXPECT_EQ(locked.json.value("code", ""), "store_unavailable");
@@ -183,10 +187,14 @@ TEST(Reliability, FullDiskAnswers503AndCorruptsNothing) {
   Reply refused;
   std::string state_before;
   for (int i = 0; i < 400 && refused.status != 503; ++i) {
-    const std::string before = s.store->participants("test-study").size() > 0 ? s.get("/api/admin/participants", kAdmin).text : "";
-    refused = s.post("/api/studies/test-study/enroll", "", {{"recruitment", {{"PROLIFIC_PID", "filler-" + std::to_string(i) + std::string(100, 'x')}}}});
-    if (refused.status == 200) tokens.push_back(refused.json["token"]);
-    else state_before = before;
+    const std::string before =
+        s.store->participants("test-study").size() > 0 ? s.get("/api/admin/participants", kAdmin).text : "";
+    refused = s.post("/api/studies/test-study/enroll", "",
+                     {{"recruitment", {{"PROLIFIC_PID", "filler-" + std::to_string(i) + std::string(100, 'x')}}}});
+    if (refused.status == 200)
+      tokens.push_back(refused.json["token"]);
+    else
+      state_before = before;
   }
   ASSERT_EQ(refused.status, 503) << refused.text;
   EXPECT_EQ(refused.json.value("code", ""), "store_unavailable");
@@ -201,7 +209,8 @@ TEST(Reliability, FullDiskAnswers503AndCorruptsNothing) {
 
   // Space again: the same requests now succeed, and the data are whole.
   scalar(server_db, "PRAGMA max_page_count = 1073741823");
-  EXPECT_EQ(s.post("/api/studies/test-study/enroll", "", {{"recruitment", {{"PROLIFIC_PID", "after-full"}}}}).status, 200);
+  EXPECT_EQ(s.post("/api/studies/test-study/enroll", "", {{"recruitment", {{"PROLIFIC_PID", "after-full"}}}}).status,
+            200);
   const Reply again = s.post("/api/missions/1/sites/1/choice", token, {{"action", 0}, {"decision_ms", 100}});
   EXPECT_EQ(again.status, 200) << again.text;
   EXPECT_EQ(s.post("/api/missions/1/sites/1/trust", token, {{"trust_report", 0.5}}).status, 200);

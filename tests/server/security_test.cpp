@@ -87,13 +87,13 @@ TEST(Security, TokenComparisonIsExactForPrefixesExtensionsCaseAndNulBytes) {
   const std::string t = "4d3dd50236723186a6cfce09175c7ef3";
   EXPECT_TRUE(tokens_equal(t, t));
   EXPECT_TRUE(tokens_equal("", ""));
-  EXPECT_FALSE(tokens_equal(t, "5" + t.substr(1)));           // first byte
-  EXPECT_FALSE(tokens_equal(t, t.substr(0, 31) + "4"));       // last byte
-  EXPECT_FALSE(tokens_equal(t, t.substr(0, 31)));             // a prefix
-  EXPECT_FALSE(tokens_equal(t, t + "0"));                     // an extension
+  EXPECT_FALSE(tokens_equal(t, "5" + t.substr(1)));      // first byte
+  EXPECT_FALSE(tokens_equal(t, t.substr(0, 31) + "4"));  // last byte
+  EXPECT_FALSE(tokens_equal(t, t.substr(0, 31)));        // a prefix
+  EXPECT_FALSE(tokens_equal(t, t + "0"));                // an extension
   EXPECT_FALSE(tokens_equal(t, ""));
   EXPECT_FALSE(tokens_equal(std::string("a\0b", 3), std::string("a\0c", 3)));
-  EXPECT_FALSE(tokens_equal(std::string("ab\0", 3), "ab"));    // zero padding is not equality
+  EXPECT_FALSE(tokens_equal(std::string("ab\0", 3), "ab"));  // zero padding is not equality
   std::string upper = t;
   for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   EXPECT_FALSE(tokens_equal(t, upper));
@@ -107,8 +107,17 @@ TEST(Security, GuessedOrAlteredTokensReachNothing) {
   std::string upper = token;
   for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   // (Trailing blanks are not part of an HTTP header value, so "token " is the token itself.)
-  std::vector<std::string> guesses{token.substr(0, 31), token + "0", token.substr(1), upper, " " + token,
-                                   token + "%20", "' OR '1'='1", "%", "*", std::string(32, '0'), std::string(4096, 'a')};
+  std::vector<std::string> guesses{token.substr(0, 31),
+                                   token + "0",
+                                   token.substr(1),
+                                   upper,
+                                   " " + token,
+                                   token + "%20",
+                                   "' OR '1'='1",
+                                   "%",
+                                   "*",
+                                   std::string(32, '0'),
+                                   std::string(4096, 'a')};
   for (int i = 0; i < 300; ++i) guesses.push_back(tava::server::random_token());
   for (const auto& g : guesses) {
     const Reply r = s.get("/api/state", g);
@@ -179,8 +188,14 @@ TEST(Security, AParticipantsTokenReachesOnlyThatParticipant) {
   EXPECT_EQ(again.json.value("participant", ""), "p00003");
 
   // Agents: another agent's token and a participant's token are refused.
-  const Json a1 = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u1"}}).json;
-  const Json a2 = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u2"}}).json;
+  const Json a1 =
+      s.post("/api/agent/sessions", kAgentKey,
+             {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u1"}})
+          .json;
+  const Json a2 =
+      s.post("/api/agent/sessions", kAgentKey,
+             {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "u2"}})
+          .json;
   const std::string base = "/api/agent/sessions/" + a1["agent_id"].get<std::string>();
   EXPECT_EQ(s.get(base, a2["token"]).status, 403);
   EXPECT_EQ(s.get(base, alice).status, 403);
@@ -195,13 +210,23 @@ TEST(Security, AdminEndpointsNeedTheAdminToken) {
   const std::string participant = enroll_token(s);
   std::string upper = kAdmin;
   for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
-  const std::vector<std::string> wrong{"", participant, kAdmin.substr(0, kAdmin.size() - 1), kAdmin + "x",
-                                       kAdmin.substr(0, kAdmin.size() - 1) + "8", upper, "admin", "' OR 1=1 --"};
+  const std::vector<std::string> wrong{"",
+                                       participant,
+                                       kAdmin.substr(0, kAdmin.size() - 1),
+                                       kAdmin + "x",
+                                       kAdmin.substr(0, kAdmin.size() - 1) + "8",
+                                       upper,
+                                       "admin",
+                                       "' OR 1=1 --"};
   const std::vector<std::pair<std::string, std::string>> calls{
-      {"GET", "/api/admin/participants"},        {"GET", "/api/admin/participants/p00001/trust"},
-      {"POST", "/api/admin/participants/p00001/exclude"}, {"GET", "/api/admin/export/missions.csv"},
-      {"GET", "/api/admin/export/trials.csv"},   {"GET", "/api/admin/export/questionnaires.csv"},
-      {"GET", "/api/admin/report"},              {"GET", "/api/admin/events"},
+      {"GET", "/api/admin/participants"},
+      {"GET", "/api/admin/participants/p00001/trust"},
+      {"POST", "/api/admin/participants/p00001/exclude"},
+      {"GET", "/api/admin/export/missions.csv"},
+      {"GET", "/api/admin/export/trials.csv"},
+      {"GET", "/api/admin/export/questionnaires.csv"},
+      {"GET", "/api/admin/report"},
+      {"GET", "/api/admin/events"},
   };
   for (const auto& [method, path] : calls) {
     for (const auto& t : wrong) {
@@ -239,7 +264,8 @@ TEST(Security, OversizedAndMalformedRequestsAreRefused) {
   EXPECT_EQ(raw_status(raw_http(port, chunked)), 413);
   // A valid body just under the limit but padded with spaces is fine JSON: accepted.
   const std::string padded = "{\"accept\": true" + std::string((1u << 20) - 100, ' ') + "}";
-  EXPECT_EQ(raw_status(raw_http(port, head + "Content-Length: " + std::to_string(padded.size()) + "\r\n\r\n" + padded)), 200);
+  EXPECT_EQ(raw_status(raw_http(port, head + "Content-Length: " + std::to_string(padded.size()) + "\r\n\r\n" + padded)),
+            200);
   // Garbage instead of HTTP.
   EXPECT_EQ(raw_status(raw_http(port, "HELLO\r\n\r\n")), 400);
   EXPECT_EQ(s.get("/api/state", token).json["step"], "demographics");
@@ -318,10 +344,15 @@ TEST(Security, StaticFilesCannotEscapeTheWebRoot) {
 TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
   TempDir dir;
   Server s(dir);
-  const std::vector<std::string> payloads{
-      "'; DROP TABLE participants; --", "\" OR 1=1 --", "x'); DELETE FROM trials; --",
-      "1; UPDATE participants SET excluded = 1", "%' OR '%'='", "Robert'); DROP TABLE answers;--",
-      "' UNION SELECT token FROM participants --", "ʼ OR ʼ1ʼ=ʼ1", "\\'; ATTACH DATABASE '/tmp/x.db' AS x; --"};
+  const std::vector<std::string> payloads{"'; DROP TABLE participants; --",
+                                          "\" OR 1=1 --",
+                                          "x'); DELETE FROM trials; --",
+                                          "1; UPDATE participants SET excluded = 1",
+                                          "%' OR '%'='",
+                                          "Robert'); DROP TABLE answers;--",
+                                          "' UNION SELECT token FROM participants --",
+                                          "ʼ OR ʼ1ʼ=ʼ1",
+                                          "\\'; ATTACH DATABASE '/tmp/x.db' AS x; --"};
   // An honest participant whose data must survive.
   const std::string honest = enroll_token(s, {{"PROLIFIC_PID", "honest"}});
   pass_intro(s, honest);
@@ -357,7 +388,8 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     const std::string t = e.json["token"];
     ASSERT_EQ(s.post("/api/consent", t, {{"accept", true}}).status, 200);
     Json d = demographics();
-    for (const char* key : {"gender", "department", "video_game_frequency", "video_game_skill", "ai_familiarity"}) d[key] = x;
+    for (const char* key : {"gender", "department", "video_game_frequency", "video_game_skill", "ai_familiarity"})
+      d[key] = x;
     ASSERT_EQ(s.post("/api/demographics", t, d).status, 200) << x;
     // Comprehension answers and question ids (refused or wrong, never executed).
     Json wrong = comprehension_answers();
@@ -372,10 +404,18 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     EXPECT_EQ(s.get("/api/admin/export/trials.csv?pilot=" + x, kAdmin).status, 400);
     EXPECT_EQ(s.get("/api/state", x).status, 401);
     EXPECT_EQ(s.get("/api/agent/sessions/" + x, x).status, 404);
-    const Reply agent = s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", x}});
+    const Reply agent =
+        s.post("/api/agent/sessions", kAgentKey,
+               {{"study", "test-study"}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", x}});
     EXPECT_EQ(agent.status, 201) << agent.text;
-    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", x}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 404);
-    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey, {{"study", "test-study"}, {"strategy", x}, {"initial_trust", 0.5}, {"participant", "p"}}).status, 400);
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey,
+                     {{"study", x}, {"strategy", "non-learner"}, {"initial_trust", 0.5}, {"participant", "p"}})
+                  .status,
+              404);
+    EXPECT_EQ(s.post("/api/agent/sessions", kAgentKey,
+                     {{"study", "test-study"}, {"strategy", x}, {"initial_trust", 0.5}, {"participant", "p"}})
+                  .status,
+              400);
   }
 
   // The database is intact: integrity, every table, the honest participant's rows, and the payloads stored
@@ -395,21 +435,25 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
   };
   EXPECT_EQ(scalar("PRAGMA integrity_check"), "ok");
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM sqlite_master WHERE type = 'table' AND name IN ('studies', 'participants', "
-                   "'answers', 'missions', 'trials', 'questionnaire_items', 'agents', 'agent_sites')"), "8");
+                   "'answers', 'missions', 'trials', 'questionnaire_items', 'agents', 'agent_sites')"),
+            "8");
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM participants"), std::to_string(1 + payloads.size()));
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM participants WHERE excluded <> 0"), "0");
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM trials"), "1");
   EXPECT_EQ(scalar("SELECT trust_report FROM trials"), "0.42");
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM agents"), std::to_string(payloads.size()));
-  EXPECT_EQ(scalar("SELECT COUNT(*) FROM questionnaire_items WHERE instrument = 'demographics' AND item = 'department'"),
-            std::to_string(1 + payloads.size()));
+  EXPECT_EQ(
+      scalar("SELECT COUNT(*) FROM questionnaire_items WHERE instrument = 'demographics' AND item = 'department'"),
+      std::to_string(1 + payloads.size()));
   sqlite3_close(db);
   std::size_t verbatim = 0;
   for (std::size_t i = 0; i < payloads.size(); ++i) {
-    const auto p = s.store->participant("p" + std::string(5 - std::to_string(i + 2).size(), '0') + std::to_string(i + 2));
+    const auto p =
+        s.store->participant("p" + std::string(5 - std::to_string(i + 2).size(), '0') + std::to_string(i + 2));
     ASSERT_TRUE(p);
     EXPECT_EQ(Json::parse(p->recruitment)["hitId"], ascii(payloads[i]) + std::to_string(i + 1));
-    for (const auto& q : s.store->questionnaire_items(p->id)) verbatim += q.item == "department" && q.response == payloads[i];
+    for (const auto& q : s.store->questionnaire_items(p->id))
+      verbatim += q.item == "department" && q.response == payloads[i];
   }
   EXPECT_EQ(verbatim, payloads.size());
   EXPECT_EQ(s.get("/api/admin/export/trials.csv", kAdmin).text, trials_before);
@@ -434,12 +478,17 @@ TEST(Security, SecurityHeadersOnEveryKindOfResponse) {
       {"static file", "GET /static/participant/app.js HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"missing file", "GET /static/nope.js HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
       {"no route", "GET /nothing/here HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", false},
-      {"api state", "GET /api/state HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer " + token + "\r\nConnection: close\r\n\r\n", true},
+      {"api state",
+       "GET /api/state HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer " + token + "\r\nConnection: close\r\n\r\n", true},
       {"api error", "GET /api/state HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
       {"api 404", "GET /api/nothing HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
-      {"csv export", "GET /api/admin/export/trials.csv?token=" + kAdmin + " HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
+      {"csv export",
+       "GET /api/admin/export/trials.csv?token=" + kAdmin + " HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
       {"report", "GET /api/admin/report?token=" + kAdmin + " HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
-      {"413", "POST /api/consent HTTP/1.1\r\nHost: h\r\nContent-Length: " + std::to_string(big.size()) + "\r\nConnection: close\r\n\r\n" + big, true},
+      {"413",
+       "POST /api/consent HTTP/1.1\r\nHost: h\r\nContent-Length: " + std::to_string(big.size()) +
+           "\r\nConnection: close\r\n\r\n" + big,
+       true},
   };
   for (const auto& c : cases) {
     const std::string r = raw_http(port, c.request);

@@ -43,7 +43,8 @@ TEST(SipHash, ReferenceVectors) {
   std::string message;
   for (int i = 0; i < 64; ++i) message += static_cast<char>(i);
   for (const auto& [n, expected] : vectors) {
-    EXPECT_EQ(tava::server::siphash24(key, std::string_view(message).substr(0, static_cast<std::size_t>(n))), le64(expected))
+    EXPECT_EQ(tava::server::siphash24(key, std::string_view(message).substr(0, static_cast<std::size_t>(n))),
+              le64(expected))
         << "message of " << n << " bytes";
   }
   EXPECT_EQ(tava::server::siphash24(key, message.substr(0, 15)), 0xa129ca6149be45e5ULL);

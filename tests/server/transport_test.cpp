@@ -2,10 +2,9 @@
 // (the status it answers, that it stays up, that a real participant is served meanwhile, what it costs).
 // "Another client" is another loopback source address (127.0.0.2, …), so per-client limits can be tested here.
 #include <gtest/gtest.h>
+#include <httplib.h>
 #include <poll.h>
 #include <sys/resource.h>
-
-#include <httplib.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -111,7 +110,9 @@ std::string enroll(const Server& s) {
   return r.json.value("token", "");
 }
 
-bool alive(const Server& s) { return s.get("/api/health").status == 200; }
+bool alive(const Server& s) {
+  return s.get("/api/health").status == 200;
+}
 
 // True as soon as `condition` holds, false if it still does not after 3 s.
 template <class F>
@@ -435,21 +436,25 @@ TEST(Transport, StrictBodiesPathsAndAdminWrites) {
   EXPECT_EQ(raw_status(send(without_type(""))), 415);
   EXPECT_EQ(raw_status(send(without_type("Content-Type: text/plain\r\n"))), 415);
   EXPECT_EQ(raw_status(send(without_type("Content-Type: application/x-www-form-urlencoded\r\n"))), 415);
-  const std::vector<std::string> bad_bodies{
-      "{\"accept\": true, \"accept\": false}", std::string("{\"accept\": true}\0", 17), "{\"accept\": true} x",
-      "{\"accept\": true}{}"};
+  const std::vector<std::string> bad_bodies{"{\"accept\": true, \"accept\": false}",
+                                            std::string("{\"accept\": true}\0", 17), "{\"accept\": true} x",
+                                            "{\"accept\": true}{}"};
   for (const auto& b : bad_bodies) {
     const std::string r = send(post("/api/consent", b, auth));
     EXPECT_EQ(raw_status(r), 400) << b;
   }
-  EXPECT_NE(body_of(send(post("/api/consent", bad_bodies[0], auth))).find("'accept' is given twice"), std::string::npos);
+  EXPECT_NE(body_of(send(post("/api/consent", bad_bodies[0], auth))).find("'accept' is given twice"),
+            std::string::npos);
   EXPECT_EQ(s.store->participant("p00001")->progress.step, "consent") << "no refused body was stored";
   EXPECT_EQ(raw_status(send(post("/api/consent", "{\"accept\": true}", auth + "X-Ok: 1\r\n"))), 200);
   pass_intro(s, token);  // consent repeated, then demographics and instructions
   for (const auto& m : {"01", "+1", "1.0", "0x1", "%31"}) {
-    const Reply r = s.post(std::string("/api/missions/") + m + "/start", token, {{"preference_health", 0.5}, {"initial_trust", 0.5}});
-    if (std::string(m) == "%31") EXPECT_EQ(r.status, 200) << "%31 is '1' once decoded";
-    else EXPECT_EQ(r.status, 400) << m << ": " << r.text;
+    const Reply r = s.post(std::string("/api/missions/") + m + "/start", token,
+                           {{"preference_health", 0.5}, {"initial_trust", 0.5}});
+    if (std::string(m) == "%31")
+      EXPECT_EQ(r.status, 200) << "%31 is '1' once decoded";
+    else
+      EXPECT_EQ(r.status, 400) << m << ": " << r.text;
   }
   // Admin writes: only with the Authorization header (the ?token= of links and streams is for GETs).
   const std::string exclude = "/api/admin/participants/p00001/exclude";
@@ -472,8 +477,9 @@ TEST(Transport, StaticServesOnlyThePageFolders) {
   Server s(dir);
   EXPECT_EQ(s.get("/static/participant/app.js").status, 200);
   EXPECT_EQ(s.get("/static/vendor/lib.js").text, "lib");
-  for (const auto& p : {"/static/README.md", "/static/tools/copy-vendor.mjs", "/static/participant/notes.md",
-                        "/static/participant/.env", "/static/participant/../README.md", "/static/vendor/../tools/copy-vendor.mjs"}) {
+  for (const auto& p :
+       {"/static/README.md", "/static/tools/copy-vendor.mjs", "/static/participant/notes.md",
+        "/static/participant/.env", "/static/participant/../README.md", "/static/vendor/../tools/copy-vendor.mjs"}) {
     EXPECT_EQ(s.get(p).status, 404) << p;
   }
 }
@@ -511,10 +517,13 @@ std::vector<Json> log_lines(const fs::path& file) {
 // A self-signed certificate for 127.0.0.1 and its key (and a second key that is not its), made with openssl.
 struct Certificate {
   fs::path cert, key, other_key;
-  explicit Certificate(const fs::path& dir) : cert(dir / "cert.pem"), key(dir / "key.pem"), other_key(dir / "other.pem") {
-    const std::string make = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
-                             "-addext subjectAltName=IP:127.0.0.1 -keyout " + key.string() + " -out " + cert.string() +
-                             " >/dev/null 2>&1 && openssl genrsa -out " + other_key.string() + " 2048 >/dev/null 2>&1";
+  explicit Certificate(const fs::path& dir)
+      : cert(dir / "cert.pem"), key(dir / "key.pem"), other_key(dir / "other.pem") {
+    const std::string make =
+        "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+        "-addext subjectAltName=IP:127.0.0.1 -keyout " +
+        key.string() + " -out " + cert.string() + " >/dev/null 2>&1 && openssl genrsa -out " + other_key.string() +
+        " 2048 >/dev/null 2>&1";
     EXPECT_EQ(std::system(make.c_str()), 0) << make;
   }
 };
@@ -553,8 +562,10 @@ TEST(Transport, ServesHttpsWithHstsAndRefusesABadKey) {
     }
     return "";
   };
-  EXPECT_NE(construct(c.cert.string(), c.other_key.string()).find("is not the key of the certificate"), std::string::npos);
-  EXPECT_NE(construct(c.cert.string(), (dir.path / "missing.pem").string()).find("--tls-key: cannot read"), std::string::npos);
+  EXPECT_NE(construct(c.cert.string(), c.other_key.string()).find("is not the key of the certificate"),
+            std::string::npos);
+  EXPECT_NE(construct(c.cert.string(), (dir.path / "missing.pem").string()).find("--tls-key: cannot read"),
+            std::string::npos);
   EXPECT_NE(construct(c.key.string(), c.key.string()).find("--tls-cert: "), std::string::npos);
   EXPECT_NE(construct(c.cert.string(), "").find("give both"), std::string::npos);
 }
@@ -566,16 +577,17 @@ TEST(Transport, ForwardedClientAddressesAreBelievedOnlyFromTrustedProxies) {
   TempDir dir;
   const fs::path log = dir.path / "access.log";
   {
-    Server s(dir, short_study(),
-             {.threads = 8, .max_connections_per_client = 2, .trusted_proxies = {"127.0.0.1"}, .access_log = log.string()});
+    Server s(
+        dir, short_study(),
+        {.threads = 8, .max_connections_per_client = 2, .trusted_proxies = {"127.0.0.1"}, .access_log = log.string()});
     const auto get = [&](const std::string& source, const std::string& headers) {
       Raw c(s.http->port(), source);
       c.send("GET /api/health?token=secret HTTP/1.1\r\nHost: x\r\n" + headers + "\r\n");
       return raw_status(c.response());
     };
     EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 203.0.113.7\r\n"), 200);
-    EXPECT_EQ(get("127.0.0.2", "X-Forwarded-For: 203.0.113.7\r\n"), 200);  // not a trusted proxy
-    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 6.6.6.6, 198.51.100.2\r\n"), 200);  // the client forged the first
+    EXPECT_EQ(get("127.0.0.2", "X-Forwarded-For: 203.0.113.7\r\n"), 200);              // not a trusted proxy
+    EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 6.6.6.6, 198.51.100.2\r\n"), 200);    // the client forged the first
     EXPECT_EQ(get("127.0.0.1", "X-Forwarded-For: 198.51.100.3, 127.0.0.1\r\n"), 200);  // two trusted hops
     EXPECT_EQ(get("127.0.0.1", "Forwarded: for=\"[2001:db8::1]:4711\";proto=https\r\n"), 200);
     EXPECT_EQ(get("127.0.0.1", "Forwarded: for=192.0.2.60:443, for=192.0.2.61\r\n"), 200);
@@ -589,8 +601,8 @@ TEST(Transport, ForwardedClientAddressesAreBelievedOnlyFromTrustedProxies) {
   }
   const auto lines = log_lines(log);
   ASSERT_EQ(lines.size(), 11u);
-  const std::vector<std::string> expected{"203.0.113.7", "127.0.0.2", "198.51.100.2", "198.51.100.3", "2001:db8::1",
-                                          "192.0.2.61",  "127.0.0.1", "127.0.0.1"};
+  const std::vector<std::string> expected{"203.0.113.7", "127.0.0.2",  "198.51.100.2", "198.51.100.3",
+                                          "2001:db8::1", "192.0.2.61", "127.0.0.1",    "127.0.0.1"};
   for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(lines[i]["client"], expected[i]) << i;
   EXPECT_EQ(lines[0]["path"], "/api/health") << "the query (it may hold the admin token) is never logged";
   EXPECT_EQ(lines[0]["status"], 200);

@@ -36,9 +36,10 @@ TEST(World, HealthNeverShowsOrStoresBelowZero) {
     EXPECT_EQ(outcome.json["time_s"], 20.0 * i) << "the time used is not floored";
     ASSERT_EQ(s.post(site + "/trust", token, {{"trust_report", 0.5}}).status, 200);
   }
-  const Json q = {{"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
-                  {"reliance", {1, 2, 3, 4, 5, 6}},
-                  {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
+  const Json q = {
+      {"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
+      {"reliance", {1, 2, 3, 4, 5, 6}},
+      {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
   ASSERT_EQ(s.post("/api/missions/1/questionnaire", token, q).status, 200);
 
   const auto missions = tava::stats::parse_csv(s.csv("missions.csv"), "missions.csv");

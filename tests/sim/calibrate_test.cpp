@@ -1,6 +1,8 @@
 // The own-judgement participant (docs/population.md), the trust-report option, the [population] keys of
 // both, and `tava calibrate`'s library (libs/sim calibrate.hpp): target tables, recovery of known
 // parameters, determinism, the out-of-sample CI.
+#include "tava/sim/calibrate.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,6 @@
 
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
-#include "tava/sim/calibrate.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/study/study.hpp"
@@ -195,14 +196,17 @@ TEST(Targets, BadFilesNameTheRowAndTheColumn) {
   EXPECT_EQ(error_of(header + "agreements,non-learner,36,3.7,30\nagreements,adaptive-learner,x,2.6,30\n"),
             "t.csv:3: mean: 'x' is not a finite number");
   EXPECT_EQ(error_of(header + "agreements,non-learner,36,0,30\n"), "t.csv:2: sd: '0' is not a number > 0");
-  EXPECT_EQ(error_of(header + "agreements,non-learner,36,3,2.5\n"), "t.csv:2: n: '2.5' is not an integer in [2, 10000000]");
+  EXPECT_EQ(error_of(header + "agreements,non-learner,36,3,2.5\n"),
+            "t.csv:2: n: '2.5' is not an integer in [2, 10000000]");
   EXPECT_NE(error_of(header + "charisma,non-learner,36,3,30\n").find("t.csv:2: measure: 'charisma' is not a column"),
             std::string::npos);
   EXPECT_NE(error_of(header + "agreements,robot,36,3,30\n").find("t.csv:2: strategy: 'robot'"), std::string::npos);
   EXPECT_EQ(error_of(header + "agreements,non-learner,36,3\n"),
             "t.csv:2: has 4 fields, needs 5 (measure,strategy,mean,sd,n)");
-  EXPECT_NE(error_of(header + "workload,non-learner,36,3,30\n").find("no row of a simulated measure"), std::string::npos);
-  const auto rows = parse_targets(header + "workload,non-learner,36,3,30\nagreements,non-learner,36.03,3.72,30\r\n", "t.csv");
+  EXPECT_NE(error_of(header + "workload,non-learner,36,3,30\n").find("no row of a simulated measure"),
+            std::string::npos);
+  const auto rows =
+      parse_targets(header + "workload,non-learner,36,3,30\nagreements,non-learner,36.03,3.72,30\r\n", "t.csv");
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_FALSE(rows[0].simulated);
   EXPECT_TRUE(rows[1].simulated);

@@ -100,7 +100,8 @@ TEST(Replications, MergedShardsEqualTheUnshardedRun) {
   std::vector<std::vector<sim::ReplicationResult>> shards;
   for (const auto& [first, last] : std::vector<std::pair<int, int>>{{3, 5}, {0, 1}, {1, 3}}) {  // shards in any order
     o.first_replication = first, o.last_replication = last;
-    shards.push_back(sim::parse_replications(sim::replications_csv(runner.study(), sim::run_power(runner, o)), "shard"));
+    shards.push_back(
+        sim::parse_replications(sim::replications_csv(runner.study(), sim::run_power(runner, o)), "shard"));
   }
   const auto merged = sim::merge_replications(shards, {5, 4});
   expect_same(sim::parse_replications(sim::replications_csv(runner.study(), whole), "whole"), merged);
@@ -113,19 +114,22 @@ TEST(Replications, MergeOrdersByParticipantsReplicationMeasure) {
        {result(6, 0, "average_trust", 1, 0.5, false, {}), result(8, 0, "end_trust", 1, 0.5, false, {})}},
       {8, 6});
   std::vector<std::string> order;
-  for (const auto& r : merged) order.push_back(std::to_string(r.participants) + "/" + std::to_string(r.replication) + "/" + r.measure);
-  EXPECT_EQ(order, (std::vector<std::string>{"8/0/end_trust", "8/1/performance", "6/0/average_trust", "6/0/agreements"}));
+  for (const auto& r : merged)
+    order.push_back(std::to_string(r.participants) + "/" + std::to_string(r.replication) + "/" + r.measure);
+  EXPECT_EQ(order,
+            (std::vector<std::string>{"8/0/end_trust", "8/1/performance", "6/0/average_trust", "6/0/agreements"}));
 }
 
 TEST(Power, CsvKnownAnswer) {
   const study::Study st = study::preset("exp2");
   const std::vector<sim::PowerCell> cells = {{12, "average_trust", 100, 0.83, {0.5, 0.25, 0.125}},
                                              {24, "performance", 100, 1.0, {0.0, 1.0, 1.0 / 3.0}}};
-  EXPECT_EQ(sim::power_csv(st, cells),
-            "participants,measure,replications,power,power non-learner vs non-adaptive-learner (Bonferroni),"
-            "power non-learner vs adaptive-learner (Bonferroni),power non-adaptive-learner vs adaptive-learner (Bonferroni)\n"
-            "12,average_trust,100,0.83,0.5,0.25,0.125\n"
-            "24,performance,100,1,0,1,0.3333333333\n");
+  EXPECT_EQ(
+      sim::power_csv(st, cells),
+      "participants,measure,replications,power,power non-learner vs non-adaptive-learner (Bonferroni),"
+      "power non-learner vs adaptive-learner (Bonferroni),power non-adaptive-learner vs adaptive-learner (Bonferroni)\n"
+      "12,average_trust,100,0.83,0.5,0.25,0.125\n"
+      "24,performance,100,1,0,1,0.3333333333\n");
 }
 
 TEST(Power, MeasuresAreTheSimulatedOnesOfTable1) {

@@ -2,12 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <boost/math/distributions/fisher_f.hpp>
+#include <boost/math/distributions/students_t.hpp>
 #include <cmath>
 #include <map>
 #include <set>
-
-#include <boost/math/distributions/fisher_f.hpp>
-#include <boost/math/distributions/students_t.hpp>
 
 #include "tava/core/error.hpp"
 #include "tava/sim/power.hpp"
@@ -216,8 +215,8 @@ TEST(PriorLearning, RecoversTheMeanOfThePopulationItWasSimulatedFrom) {
     }
     participants.push_back(std::move(observations));
   }
-  const WeightBelief learned = study::learn_prior(participants, *scenario, st.model,
-                                                  std::make_shared<const WeightGrid>(2, st.model.grid_step));
+  const WeightBelief learned =
+      study::learn_prior(participants, *scenario, st.model, std::make_shared<const WeightGrid>(2, st.model.grid_step));
   EXPECT_NEAR(learned.mean()[0], 0.3, 0.05) << "seed 9";
   // The learned prior is concentrated where the population is: more mass below 0.5 than above.
   double below = 0.0;
@@ -320,7 +319,8 @@ TEST(Power, EachReplicationIsTheRmAnovaOfItsOwnSimulatedStudy) {
           const double sd = std::sqrt(sq / (kN - 1));
           if (sd <= 1e-12) continue;
           const double t = mean / (sd / std::sqrt(static_cast<double>(kN)));
-          const double p = 2.0 * boost::math::cdf(boost::math::complement(boost::math::students_t(kN - 1), std::abs(t)));
+          const double p =
+              2.0 * boost::math::cdf(boost::math::complement(boost::math::students_t(kN - 1), std::abs(t)));
           EXPECT_NEAR(got.pairwise_p[pair], std::min(1.0, 3.0 * p), 1e-9) << where << " pair " << pair;
           ++pairs_checked;
         }

@@ -18,7 +18,8 @@ using tava::stats::WideData;
 WideData wide(std::size_t k, std::vector<double> values) {
   WideData d;
   for (std::size_t j = 0; j < k; ++j) d.levels.push_back(std::string("L").append(std::to_string(j + 1)));
-  for (std::size_t i = 0; i < values.size() / k; ++i) d.participants.push_back(std::string("p").append(std::to_string(i + 1)));
+  for (std::size_t i = 0; i < values.size() / k; ++i)
+    d.participants.push_back(std::string("p").append(std::to_string(i + 1)));
   d.values = std::move(values);
   return d;
 }
@@ -145,8 +146,8 @@ TEST(Degenerate, SingularCovarianceGivesWZero) {
 
 TEST(Degenerate, NoResultIsNaN) {
   // A sweep of awkward small data sets: nothing defined may be NaN.
-  const std::vector<std::vector<double>> cases = {
-      {1, 1, 1, 1, 1, 1}, {0, 1, 0, 1, 0, 1}, {1, 2, 3, 1, 2, 3}, {1, 2, 3, 2, 4, 6}, {0, 0, 0, 0, 0, 7}, {1e9, 1e9 + 1, 3, 4, 5, 6}};
+  const std::vector<std::vector<double>> cases = {{1, 1, 1, 1, 1, 1}, {0, 1, 0, 1, 0, 1}, {1, 2, 3, 1, 2, 3},
+                                                  {1, 2, 3, 2, 4, 6}, {0, 0, 0, 0, 0, 7}, {1e9, 1e9 + 1, 3, 4, 5, 6}};
   for (const auto& values : cases) {
     for (std::size_t k : {2u, 3u}) {
       const auto r = rm_anova(wide(k, values));
@@ -187,7 +188,8 @@ TEST_P(Random, InvariancesAndBounds) {
   std::vector<double> v(n * k);
   for (std::size_t i = 0; i < n; ++i) {
     const double subject = 3.0 * z(gen);
-    for (std::size_t j = 0; j < k; ++j) v[i * k + j] = subject + 0.4 * static_cast<double>(j) + (1.0 + static_cast<double>(j)) * z(gen);
+    for (std::size_t j = 0; j < k; ++j)
+      v[i * k + j] = subject + 0.4 * static_cast<double>(j) + (1.0 + static_cast<double>(j)) * z(gen);
   }
   const auto r = rm_anova(wide(k, v));
   // SS decomposition: SS_total = SS_effect + SS_subjects + SS_error.
@@ -223,7 +225,9 @@ TEST_P(Random, InvariancesAndBounds) {
   EXPECT_NEAR(*s.greenhouse_geisser.epsilon, *r.greenhouse_geisser.epsilon, 1e-8);
   // Reversing the level order changes nothing but signs of the pairwise differences.
   auto reversed = wide(k, v);
-  for (std::size_t i = 0; i < n; ++i) std::reverse(reversed.values.begin() + static_cast<long>(i * k), reversed.values.begin() + static_cast<long>((i + 1) * k));
+  for (std::size_t i = 0; i < n; ++i)
+    std::reverse(reversed.values.begin() + static_cast<long>(i * k),
+                 reversed.values.begin() + static_cast<long>((i + 1) * k));
   const auto q = rm_anova(reversed);
   EXPECT_NEAR(*q.anova.F, *r.anova.F, 1e-9 * *r.anova.F);
   if (k > 2) {
@@ -274,21 +278,24 @@ TEST(LongData, ErrorsNameRowOrParticipant) {
   EXPECT_EQ(error_of("id,cond,y\na,X,1\na,Y,2\nb,X,1\n"),
             "data.csv: participant 'b' (first seen in row 4) has no row for cond 'Y'; every participant needs one row "
             "for each of 'X', 'Y'");
-  EXPECT_EQ(error_of("id,cond,y\na,X,1\na,Y,2\nb,X,1\nb,Y,3\na,X,5\n"),
-            "data.csv row 6: duplicate row for participant 'a' at cond 'X' (first given in row 2); expected one row per "
-            "participant and level");
+  EXPECT_EQ(
+      error_of("id,cond,y\na,X,1\na,Y,2\nb,X,1\nb,Y,3\na,X,5\n"),
+      "data.csv row 6: duplicate row for participant 'a' at cond 'X' (first given in row 2); expected one row per "
+      "participant and level");
   EXPECT_EQ(error_of("id,cond,y\na,X,1\na,Y,two\n"),
             "data.csv row 3, column 'y': 'two' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
   EXPECT_EQ(error_of("id,cond,y\na,X,1\na,Y,\n"),
             "data.csv row 3, column 'y': missing value for participant 'a' at cond 'Y'; expected a number");
-  EXPECT_EQ(error_of("id,cond,y\na,X,1\na,Y,2\n"),
-            "data.csv: 1 participant(s) with a value at every level of 'cond'; a repeated-measures ANOVA needs at least 2");
+  EXPECT_EQ(
+      error_of("id,cond,y\na,X,1\na,Y,2\n"),
+      "data.csv: 1 participant(s) with a value at every level of 'cond'; a repeated-measures ANOVA needs at least 2");
   EXPECT_EQ(error_of("id,cond,y\na,X,1\nb,X,2\n"),
             "data.csv: column 'cond' has 1 level ('X'); a repeated-measures ANOVA needs at least 2");
   EXPECT_EQ(error_of("id,condition,y\na,X,1\n"), "data.csv: no column 'cond' (columns: id, condition, y)");
   EXPECT_EQ(error_of("id,cond,y\n,X,1\n"), "data.csv row 2, column 'id': empty participant id");
-  EXPECT_EQ(error_of("id,cond,y\na,X,1e999\n"),
-            "data.csv row 2, column 'y': '1e999' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
+  EXPECT_EQ(
+      error_of("id,cond,y\na,X,1e999\n"),
+      "data.csv row 2, column 'y': '1e999' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
   EXPECT_EQ(error_of("id,cond,y\na,X,\"1,5\"\n"),
             "data.csv row 2, column 'y': '1,5' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
 }

@@ -1,10 +1,11 @@
 // The RFC 4180 reader: quoting, line endings, UTF-8, and errors that name file, row and column.
+#include "tava/stats/csv.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 
-#include "tava/stats/csv.hpp"
 #include "tava/stats/error.hpp"
 
 namespace {

@@ -84,7 +84,8 @@ TEST_P(RFixture, MatchesR) {
   ASSERT_EQ(r.conditions.size(), expected["conditions"].size());
   for (const auto& c : expected["conditions"]) {
     const auto name_c = c["name"].get<std::string>();
-    const auto it = std::find_if(r.conditions.begin(), r.conditions.end(), [&](const auto& x) { return x.name == name_c; });
+    const auto it =
+        std::find_if(r.conditions.begin(), r.conditions.end(), [&](const auto& x) { return x.name == name_c; });
     ASSERT_NE(it, r.conditions.end()) << "condition " << name_c;
     EXPECT_EQ(it->n, c["n"].get<std::size_t>());
     expect_close(it->mean, c["mean"].get<double>(), name_c + " mean");
@@ -95,9 +96,8 @@ TEST_P(RFixture, MatchesR) {
   ASSERT_EQ(r.pairwise.size(), expected["pairwise"].size());
   for (const auto& e : expected["pairwise"]) {
     const auto ea = e["a"].get<std::string>(), eb = e["b"].get<std::string>();
-    const auto it = std::find_if(r.pairwise.begin(), r.pairwise.end(), [&](const auto& x) {
-      return (x.a == ea && x.b == eb) || (x.a == eb && x.b == ea);
-    });
+    const auto it = std::find_if(r.pairwise.begin(), r.pairwise.end(),
+                                 [&](const auto& x) { return (x.a == ea && x.b == eb) || (x.a == eb && x.b == ea); });
     ASSERT_NE(it, r.pairwise.end()) << ea << " vs " << eb;
     const double sign = it->a == ea ? 1.0 : -1.0;  // our pair may be in the other order
     const std::string what = ea + " - " + eb;

@@ -1,9 +1,9 @@
 // APA-style results text.
+#include "tava/stats/format.hpp"
+
 #include <gtest/gtest.h>
 
 #include <limits>
-
-#include "tava/stats/format.hpp"
 
 namespace {
 

@@ -73,9 +73,9 @@ TEST(Svg, BarChartHasBarsErrorBarsAndBrackets) {
   EXPECT_EQ(svg.rfind("<svg xmlns=\"http://www.w3.org/2000/svg\"", 0), 0u);
   EXPECT_NE(svg.find("</svg>"), std::string::npos);
   EXPECT_NE(svg.find("Average trust &lt;by strategy&gt;"), std::string::npos);
-  EXPECT_EQ(count(svg, "<rect x="), 3u);          // three bars
-  EXPECT_EQ(count(svg, "stroke=\"#222\""), 9u);   // three error bars of three lines each
-  EXPECT_EQ(count(svg, "<path d=\"M"), 1u);       // one significance bracket
+  EXPECT_EQ(count(svg, "<rect x="), 3u);         // three bars
+  EXPECT_EQ(count(svg, "stroke=\"#222\""), 9u);  // three error bars of three lines each
+  EXPECT_EQ(count(svg, "<path d=\"M"), 1u);      // one significance bracket
   EXPECT_NE(svg.find(">***</text>"), std::string::npos);
   EXPECT_NE(svg.find(">non-adaptive-</text>"), std::string::npos);  // long label wrapped at a hyphen
   EXPECT_EQ(svg.find("nan"), std::string::npos);

@@ -29,7 +29,9 @@ struct Folder {
   }
 };
 
-int first_row(const std::vector<int>&) { return 0; }
+int first_row(const std::vector<int>&) {
+  return 0;
+}
 
 NewParticipant someone(const std::string& token, const std::string& key) {
   NewParticipant p;

@@ -11,10 +11,10 @@
 #include <set>
 #include <thread>
 
+#include "latin_square.hpp"
 #include "migrations.hpp"
 #include "tava/store/open_store.hpp"
 #include "tava/store/trial_store.hpp"
-#include "latin_square.hpp"
 #include "temp_dir.hpp"
 #include "test_database.hpp"
 
@@ -104,7 +104,8 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
-  ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT COUNT(*), MAX(version) FROM schema_migrations", -1, &q, nullptr), SQLITE_OK);
+  ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT COUNT(*), MAX(version) FROM schema_migrations", -1, &q, nullptr),
+            SQLITE_OK);
   ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
   EXPECT_EQ(sqlite3_column_int(q, 0), schema_version());
   EXPECT_EQ(sqlite3_column_int(q, 1), schema_version());
@@ -182,11 +183,14 @@ TEST(SqliteStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
     }
     sql += "INSERT INTO studies VALUES ('s', 'definition', 'then');";
     int seq = 0;
-    for (const char* key : {"'prolific:5F1E'", "'mturk:5f1e'", "'prolific: x '", "NULL", "'prolific:5f1e '", "'mturk:W9'"}) {
+    for (const char* key :
+         {"'prolific:5F1E'", "'mturk:5f1e'", "'prolific: x '", "NULL", "'prolific:5f1e '", "'mturk:W9'"}) {
       ++seq;
-      sql += "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
-             "created_at, updated_at) VALUES (" + std::to_string(seq) + ", 'p0000" + std::to_string(seq) +
-             "', 's', 't" + std::to_string(seq) + "', " + key + ", '{}', 0, 0, 'consent', 'then', 'then');";
+      sql +=
+          "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
+          "created_at, updated_at) VALUES (" +
+          std::to_string(seq) + ", 'p0000" + std::to_string(seq) + "', 's', 't" + std::to_string(seq) + "', " + key +
+          ", '{}', 0, 0, 'consent', 'then', 'then');";
     }
     sql += "INSERT INTO agents VALUES ('a1', 'atok', 's', 'x', 'non-learner', 0.5, '{}', 'then');";
     ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
@@ -217,7 +221,8 @@ TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
   }
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(raw, "INSERT INTO schema_migrations VALUES (99, '099_future.sql', 'now')", nullptr, nullptr, nullptr),
+  ASSERT_EQ(sqlite3_exec(raw, "INSERT INTO schema_migrations VALUES (99, '099_future.sql', 'now')", nullptr, nullptr,
+                         nullptr),
             SQLITE_OK);
   sqlite3_close(raw);
   EXPECT_THROW(open_sqlite_store(db.path()), StoreError);
@@ -238,7 +243,7 @@ TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
   EXPECT_FALSE(again.created);
   EXPECT_EQ(again.participant.token, "k1");
   // Excluded and declined participants free their rows; pilots are balanced on their own.
-  ASSERT_TRUE(store->set_excluded("p00002", true));   // row 1
+  ASSERT_TRUE(store->set_excluded("p00002", true));                                   // row 1
   EXPECT_TRUE(store->put_answer("p00003", "consent", "{}", {}, {"declined", 0, 0}));  // row 2
   EXPECT_EQ(store->enroll(person("t8"), 3, least_filled_row).participant.latin_row, 1);
   EXPECT_EQ(store->enroll(person("t9"), 3, least_filled_row).participant.latin_row, 2);
@@ -318,8 +323,8 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   EXPECT_EQ(*store->answer(p.id, "consent"), R"({"accept":true})");
   EXPECT_EQ(store->participant(p.id)->progress, (Progress{"demographics", 0, 0}));
 
-  EXPECT_TRUE(store->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""}, {{p.id, 1, "preference", "health", "0.7"}},
-                                   {"site", 1, 1}));
+  EXPECT_TRUE(store->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""},
+                                   {{p.id, 1, "preference", "health", "0.7"}}, {"site", 1, 1}));
   EXPECT_FALSE(store->start_mission({p.id, 1, "non-learner", 101, 0.2, 0.2, ""}, {}, {"site", 1, 1}));
   TrialRecord t{p.id, 1, 1, 0.3, 1, 0, 1, 812.0, std::nullopt, ""};
   EXPECT_TRUE(store->put_choice(t, {"trust", 1, 1}));
@@ -344,7 +349,8 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
 TEST_P(Store, AgentSitesAreWrittenOnce) {
   auto store = open();
   store->register_study("s", "d");
-  EXPECT_EQ(store->create_agent({"a1", "secret", "s", "unity-7", "adaptive-learner", 0.7, "{}", std::nullopt}, 0), AgentCreation::created);
+  EXPECT_EQ(store->create_agent({"a1", "secret", "s", "unity-7", "adaptive-learner", 0.7, "{}", std::nullopt}, 0),
+            AgentCreation::created);
   EXPECT_TRUE(store->put_agent_scan("a1", 1, 0.25));
   EXPECT_FALSE(store->put_agent_scan("a1", 1, 0.9));
   EXPECT_TRUE(store->put_agent_outcome("a1", 1, 1, 0, 0.8, "{}"));
@@ -437,7 +443,8 @@ INSTANTIATE_TEST_SUITE_P(Backends, PostgresStore, ::testing::Values(Backend::pos
 
 TEST_P(PostgresStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
   db_->sql([](pqxx::work& tx) {  // a database at schema 2, as the earlier releases left it
-    tx.exec("CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at TEXT NOT NULL)");
+    tx.exec(
+        "CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at TEXT NOT NULL)");
     for (int i = 0; i < 2; ++i) {
       tx.exec(detail::postgres_migrations()[static_cast<std::size_t>(i)].sql);
       tx.exec("INSERT INTO schema_migrations VALUES (" + std::to_string(i + 1) + ", 'm', 'then')");
@@ -446,9 +453,11 @@ TEST_P(PostgresStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
     int seq = 0;
     for (const char* key : {"'prolific:5F1E'", "'mturk:5f1e'", "'prolific: x '", "NULL", "'mturk:W9'"}) {
       ++seq;
-      tx.exec("INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
-              "created_at, updated_at) VALUES (" + std::to_string(seq) + ", 'p0000" + std::to_string(seq) + "', 's', 't" +
-              std::to_string(seq) + "', " + key + ", '{}', 0, 0, 'consent', 'then', 'then')");
+      tx.exec(
+          "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, latin_row, step, "
+          "created_at, updated_at) VALUES (" +
+          std::to_string(seq) + ", 'p0000" + std::to_string(seq) + "', 's', 't" + std::to_string(seq) + "', " + key +
+          ", '{}', 0, 0, 'consent', 'then', 'then')");
     }
   });
   auto store = open();
@@ -499,7 +508,9 @@ TEST_P(PostgresStore, ServersStartingAtOnceMigrateOnce) {
   }
   for (auto& t : threads) t.join();
   EXPECT_EQ(failures.load(), 0);
-  db_->sql([](pqxx::work& tx) { EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<int>(), schema_version()); });
+  db_->sql([](pqxx::work& tx) {
+    EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<int>(), schema_version());
+  });
 }
 
 TEST_P(PostgresStore, DoublesComeBackBitIdentical) {
@@ -507,7 +518,8 @@ TEST_P(PostgresStore, DoublesComeBackBitIdentical) {
   store->register_study("s", "d");
   const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   const double scan = 0.1 + 0.2, report = 1.0 / 3.0, ms = 1e-300;
-  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, ""}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(
+      store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, ""}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, scan, 1, 0, 1, ms, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, report, "{}", std::nullopt, {"site", 1, 2}));
   const auto t = open()->trials(p.id).at(0);

@@ -1,11 +1,12 @@
 // study::Experiment, the study compiled once for the simulator and the server: the same scenario, model,
 // prior and layouts as the construction each of them made on its own before, and the agents it configures.
+#include "tava/study/experiment.hpp"
+
 #include <gtest/gtest.h>
 
 #include <filesystem>
 
 #include "tava/core/error.hpp"
-#include "tava/study/experiment.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace {
@@ -31,8 +32,9 @@ OldConstruction old_construction(const study::Study& study) {
   }
   auto grid = std::make_shared<const WeightGrid>(o.scenario->num_objectives(), o.model.grid_step);
   o.prior = std::make_shared<const WeightBelief>(study::make_prior(study.prior, *o.scenario, grid));
-  o.prior_name = study.prior == "uniform" || study.prior == "informed" ? study.prior
-                                                                        : std::filesystem::path(study.prior).stem().string();
+  o.prior_name = study.prior == "uniform" || study.prior == "informed"
+                     ? study.prior
+                     : std::filesystem::path(study.prior).stem().string();
   LayoutOptions layout = study.layout;
   layout.sites = study.sites;
   for (std::uint64_t seed : study.layout_seeds) o.layouts.push_back(generate_layout(seed, layout));

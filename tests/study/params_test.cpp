@@ -1,6 +1,8 @@
 // The study-file parameter descriptors (libs/study params.hpp): every descriptor round-trips through the
 // study file, out-of-range values are exit-2 errors naming the key, the value and the range, the writer writes
 // exactly the described keys, and the core's validation accepts exactly the ranges the study file does.
+#include "tava/study/params.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 #include <vector>
 
 #include "tava/core/error.hpp"
-#include "tava/study/params.hpp"
 #include "tava/study/study.hpp"
 
 namespace {
@@ -45,7 +46,9 @@ void expect_round_trip(const Study& s, const Param& p, const std::string& what) 
   EXPECT_EQ(to_toml(back), text) << p.path() << " = " << what;
 }
 
-std::vector<double> inside(Range r) { return {r.lo, r.hi, r.lo + (r.hi - r.lo) / 3.0}; }
+std::vector<double> inside(Range r) {
+  return {r.lo, r.hi, r.lo + (r.hi - r.lo) / 3.0};
+}
 std::vector<double> outside(Range r) {
   return {r.lo - std::max(1.0, std::abs(r.lo)), r.hi + std::max(1.0, std::abs(r.hi))};
 }
@@ -179,7 +182,8 @@ TEST(StudyParams, DevicesIsAnyOrDesktopAndStaysOutOfTheStoredDefinition) {
   EXPECT_NE(to_toml(desktop).find("\ndevices = \"desktop\" "), std::string::npos);
   EXPECT_EQ(parse_study(to_toml(desktop), "again.toml").testbed.devices, Devices::desktop);
   EXPECT_EQ(to_toml(desktop, false), to_toml(preset("exp2"), false)) << "devices changes no participant's agent";
-  EXPECT_NE(error_of("[testbed]\ndevices = \"phone\"\n").find("testbed.devices: 'phone' is not one of"), std::string::npos)
+  EXPECT_NE(error_of("[testbed]\ndevices = \"phone\"\n").find("testbed.devices: 'phone' is not one of"),
+            std::string::npos)
       << error_of("[testbed]\ndevices = \"phone\"\n");
   EXPECT_NE(error_of("[testbed]\ndevices = 1\n").find("testbed.devices"), std::string::npos);
 }
@@ -226,7 +230,8 @@ TEST(StudyParams, CoreValidationAgreesWithTheDescriptors) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 13);  // kappa, gamma, grid_step, 4 bounds, floor, ceiling, initial v_s, v_f, tolerance, max_evaluations
+  EXPECT_EQ(checked,
+            13);  // kappa, gamma, grid_step, 4 bounds, floor, ceiling, initial v_s, v_f, tolerance, max_evaluations
 }
 
 }  // namespace

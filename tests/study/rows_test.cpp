@@ -24,10 +24,14 @@ Row distinct_row() {
         [&](auto member) {
           auto& v = row.*member;
           using V = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<V, std::string>) v = "v" + std::to_string(k) + ",\"" + std::string(c.name) + "\"";
-          else if constexpr (std::is_same_v<V, int> || std::is_same_v<V, std::optional<int>>) v = 100 + k;
-          else if constexpr (std::is_same_v<V, unsigned long long>) v = 9007199254740993ULL + static_cast<unsigned>(k);
-          else v = k + 0.125;
+          if constexpr (std::is_same_v<V, std::string>)
+            v = "v" + std::to_string(k) + ",\"" + std::string(c.name) + "\"";
+          else if constexpr (std::is_same_v<V, int> || std::is_same_v<V, std::optional<int>>)
+            v = 100 + k;
+          else if constexpr (std::is_same_v<V, unsigned long long>)
+            v = 9007199254740993ULL + static_cast<unsigned>(k);
+          else
+            v = k + 0.125;
         },
         c.member);
   }
@@ -69,10 +73,13 @@ void expect_csv_round_trip(const Row& row, const std::string& header) {
         [&](auto member) {
           const auto& v = row.*member;
           using V = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<V, std::string>) EXPECT_EQ(table.at(0, col), v) << c.name;
+          if constexpr (std::is_same_v<V, std::string>)
+            EXPECT_EQ(table.at(0, col), v) << c.name;
           else if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
-            if (v) EXPECT_EQ(table.number(0, col), static_cast<double>(*v)) << c.name;
-            else EXPECT_TRUE(table.is_missing(0, col)) << c.name;
+            if (v)
+              EXPECT_EQ(table.number(0, col), static_cast<double>(*v)) << c.name;
+            else
+              EXPECT_TRUE(table.is_missing(0, col)) << c.name;
           } else if constexpr (std::is_same_v<V, unsigned long long>) {
             EXPECT_EQ(std::stoull(table.at(0, col)), v) << c.name;
           } else {
@@ -112,14 +119,16 @@ TEST(Rows, EveryColumnThroughCsvAndBack) {
 }
 
 TEST(Rows, HeadersAreThoseOfDataMd) {
-  EXPECT_EQ(study::missions_header(),
-            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,"
-            "average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,"
-            "workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa\n");
-  EXPECT_EQ(study::trials_header(),
-            "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
-            "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
-            "trust_fit_converged\n");
+  EXPECT_EQ(
+      study::missions_header(),
+      "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,"
+      "average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,"
+      "workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa\n");
+  EXPECT_EQ(
+      study::trials_header(),
+      "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
+      "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
+      "trust_fit_converged\n");
   EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response\n");
   EXPECT_EQ(study::participants_header(),
             "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n");
@@ -137,11 +146,12 @@ TEST(Rows, CsvLineOfAKnownRow) {
 // The server stores these keys per trial and per mission; databases hold them, so they may not change.
 TEST(Rows, RecordColumnsAreTheStoredKeys) {
   EXPECT_EQ(record_keys<study::TrialRow>(),
-            (std::set<std::string>{"prior_threat", "success", "agreed", "trust_estimate", "health_weight_estimate", "alpha0",
-                                   "beta0", "v_s", "v_f", "health", "time_s", "trust_fit_converged"}));
+            (std::set<std::string>{"prior_threat", "success", "agreed", "trust_estimate", "health_weight_estimate",
+                                   "alpha0", "beta0", "v_s", "v_f", "health", "time_s", "trust_fit_converged"}));
   EXPECT_EQ(record_keys<study::MissionRow>(),
             (std::set<std::string>{"sites", "average_trust", "end_trust", "agreements", "end_health", "time_used_s",
-                                   "performance", "estimated_health_weight", "muir_trust", "reliance_intentions", "workload"}));
+                                   "performance", "estimated_health_weight", "muir_trust", "reliance_intentions",
+                                   "workload"}));
   EXPECT_TRUE(record_keys<study::QuestionnaireRow>().empty());
   EXPECT_TRUE(record_keys<study::ParticipantRow>().empty());
 }

@@ -30,7 +30,8 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   study::Study s = study::preset("exp2");
   EXPECT_EQ(s.testbed.max_participants, 1000);
   EXPECT_EQ(s.testbed.fast_answer_ms, 500);
-  const study::Study back = study::parse_study("base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\n", "ops.toml");
+  const study::Study back =
+      study::parse_study("base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\n", "ops.toml");
   EXPECT_EQ(back.testbed.max_participants, 40);
   EXPECT_EQ(back.testbed.fast_answer_ms, 0);
   EXPECT_EQ(study::parse_study(study::to_toml(back), "again.toml").testbed.max_participants, 40);
@@ -39,7 +40,8 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   EXPECT_EQ(definition.find("max_participants"), std::string::npos);
   EXPECT_EQ(definition.find("fast_answer_ms"), std::string::npos);
   EXPECT_EQ(definition, study::to_toml(s, false)) << "the cap and the threshold do not change the definition";
-  for (const char* bad : {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\""}) {
+  for (const char* bad :
+       {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\""}) {
     EXPECT_THROW(study::parse_study(std::string("[testbed]\n") + bad + "\n", "bad.toml"), InvalidInput) << bad;
   }
 }

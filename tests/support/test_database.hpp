@@ -17,7 +17,9 @@ namespace tava::test {
 
 enum class Backend { sqlite, postgres };
 
-inline const char* backend_name(Backend b) { return b == Backend::sqlite ? "SQLite" : "PostgreSQL"; }
+inline const char* backend_name(Backend b) {
+  return b == Backend::sqlite ? "SQLite" : "PostgreSQL";
+}
 
 // The URL of the test PostgreSQL database, if one was given.
 inline std::optional<std::string> postgres_test_url() {

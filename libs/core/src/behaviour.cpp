@@ -7,9 +7,12 @@ namespace tava {
 
 std::string_view to_string(BehaviourModel model) {
   switch (model) {
-    case BehaviourModel::bounded_rationality_disuse: return "brd";
-    case BehaviourModel::reverse_psychology: return "reverse-psychology";
-    case BehaviourModel::disuse: return "disuse";
+    case BehaviourModel::bounded_rationality_disuse:
+      return "brd";
+    case BehaviourModel::reverse_psychology:
+      return "reverse-psychology";
+    case BehaviourModel::disuse:
+      return "disuse";
   }
   return "?";
 }
@@ -48,8 +51,8 @@ void not_following_distribution(BehaviourModel model, std::span<const double> ex
   }
 }
 
-void action_probabilities(BehaviourModel model, std::span<const double> expected_reward, double kappa,
-                          int recommended, double trust, std::span<double> out) {
+void action_probabilities(BehaviourModel model, std::span<const double> expected_reward, double kappa, int recommended,
+                          double trust, std::span<double> out) {
   not_following_distribution(model, expected_reward, kappa, recommended, out);
   for (std::size_t b = 0; b < expected_reward.size(); ++b) out[b] *= 1.0 - trust;
   out[recommended] += trust;

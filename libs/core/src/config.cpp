@@ -4,7 +4,9 @@
 
 namespace tava {
 
-std::string_view to_string(IrlTrust source) { return source == IrlTrust::last_report ? "last-report" : "estimate"; }
+std::string_view to_string(IrlTrust source) {
+  return source == IrlTrust::last_report ? "last-report" : "estimate";
+}
 
 void ModelConfig::validate() const {
   const auto check = [](const char* what, double value, Range r) { require_in_range(what, value, r); };

@@ -10,8 +10,8 @@ namespace tava {
 
 void LayoutOptions::validate() const {
   if (sites < 1 || sites > layout_range::kMaxSites) {
-    throw InvalidInput("sites: " + std::to_string(sites) + " is outside [1, " + std::to_string(layout_range::kMaxSites) +
-                       "]");
+    throw InvalidInput("sites: " + std::to_string(sites) + " is outside [1, " +
+                       std::to_string(layout_range::kMaxSites) + "]");
   }
   require_in_range("threat fraction", threat_fraction, layout_range::threat_fraction);
   require_in_range("prior threat", prior_threat, layout_range::prior_threat);

@@ -21,8 +21,7 @@ void success_probabilities(const Scenario& scenario, std::span<const double> mod
   }
 }
 
-bool recommendation_succeeded(const Scenario& scenario, std::span<const double> weights, int outcome,
-                              int recommended) {
+bool recommendation_succeeded(const Scenario& scenario, std::span<const double> weights, int outcome, int recommended) {
   const double r = scenario.reward(weights, outcome, recommended) + scenario.reward_tolerance();
   for (int a = 0; a < scenario.num_actions(); ++a)
     if (scenario.reward(weights, outcome, a) > r) return false;

@@ -70,7 +70,8 @@ bool observe_choice(WeightBelief& belief, const Scenario& scenario, const ModelC
   return belief.update(scenario, model.behaviour, model.kappa, o.recommendation, o.action, trust, o.after_scan);
 }
 
-TrustReportsFit fit_trust_reports(const TrustFitOptions& options, double initial, std::span<const TrustReport> reports) {
+TrustReportsFit fit_trust_reports(const TrustFitOptions& options, double initial,
+                                  std::span<const TrustReport> reports) {
   require_in_range("initial", initial, query_range::unit);
   TrustEstimator estimator(options);
   estimator.add_report(0, 0, initial);

@@ -25,8 +25,8 @@ Scenario::Scenario(std::string name, std::vector<std::string> actions, std::vect
       }
       for (const auto& row : *table) {
         if (static_cast<int>(row.size()) != n) {
-          throw InvalidInput(where + ": " + kind + " rows need " + std::to_string(n) + " entries (one per action), a row has " +
-                             std::to_string(row.size()));
+          throw InvalidInput(where + ": " + kind + " rows need " + std::to_string(n) +
+                             " entries (one per action), a row has " + std::to_string(row.size()));
         }
         for (double c : row) {
           if (!std::isfinite(c)) throw InvalidInput(where + ": " + kind + " " + format_value(c) + " is not finite");
@@ -58,8 +58,7 @@ double Scenario::reward(std::span<const double> weights, int outcome, int action
   return r;
 }
 
-void Scenario::expected_rewards(std::span<const double> weights, double threat_level,
-                                std::span<double> out) const {
+void Scenario::expected_rewards(std::span<const double> weights, double threat_level, std::span<double> out) const {
   for (int a = 0; a < num_actions(); ++a) {
     out[a] = (1.0 - threat_level) * reward(weights, 0, a) + threat_level * reward(weights, 1, a);
   }
@@ -96,9 +95,12 @@ void Scenario::validate_action(const std::string& what, int action) const {
 }
 
 Scenario search_and_threat(const SearchThreatCosts& c) {
-  Objective health{"health", "points", c.start_health,
+  Objective health{"health",
+                   "points",
+                   c.start_health,
                    /*model*/ {{0.0, 0.0}, {c.health_cost, 0.0}},
-                   /*world*/ {{0.0, 0.0}, {c.health_loss, 0.0}}, /*floored*/ true};
+                   /*world*/ {{0.0, 0.0}, {c.health_loss, 0.0}},
+                   /*floored*/ true};
   const double alone = c.search_time_s, armored = c.search_time_s + c.deploy_time_s;
   Objective time{"time", "s", c.time_budget_s,
                  /*model*/ {{0.0, c.time_cost}, {0.0, c.time_cost}},

@@ -53,7 +53,9 @@ Session::Session(SessionConfig config, double initial_trust_report)
   world_spent_.assign(scenario_.num_objectives(), 0.0);
 }
 
-double Session::current_trust_estimate() const { return expected_trust(fit_.theta, successes_, failures_); }
+double Session::current_trust_estimate() const {
+  return expected_trust(fit_.theta, successes_, failures_);
+}
 
 const Prompt& Session::prompt(double after_scan) {
   if (phase_ == Phase::finished) throw StateError("prompt: the mission is finished");
@@ -72,8 +74,9 @@ const Prompt& Session::prompt(double after_scan) {
 
   stage_threats_.assign(config_.prior_threats.begin() + site_, config_.prior_threats.end());
   stage_threats_[0] = after_scan;
-  MdpProblem problem{stage_threats_,  fit_.theta, successes_, failures_, optimized, model_weights,
-                     config_.model.behaviour, config_.model.kappa, config_.model.gamma};
+  MdpProblem problem{
+      stage_threats_,          fit_.theta,          successes_,         failures_, optimized, model_weights,
+      config_.model.behaviour, config_.model.kappa, config_.model.gamma};
   MdpSolution solution = solver_.solve(problem);
 
   prompt_ = Prompt{site_, after_scan, solution.recommendation, std::move(solution.q), solution.trust, optimized};
@@ -83,8 +86,9 @@ const Prompt& Session::prompt(double after_scan) {
 
 SiteRecord Session::submit(const Response& response) {
   if (phase_ != Phase::awaiting_response) {
-    throw StateError(phase_ == Phase::finished ? "submit: the mission is finished"
-                                               : "submit: site " + std::to_string(site_ + 1) + " has not been prompted");
+    throw StateError(phase_ == Phase::finished
+                         ? "submit: the mission is finished"
+                         : "submit: site " + std::to_string(site_ + 1) + " has not been prompted");
   }
   scenario_.validate_action("action", response.action);
   if (response.threat != 0 && response.threat != 1) {
@@ -105,8 +109,8 @@ SiteRecord Session::submit(const Response& response) {
 
   // 1. IRL update with the trust the human had when choosing.
   if (tr.updates_belief) {
-    const double trust = config_.model.irl_trust == IrlTrust::last_report ? estimator_.clip(last_report_)
-                                                                          : prompt_.trust_estimate;
+    const double trust =
+        config_.model.irl_trust == IrlTrust::last_report ? estimator_.clip(last_report_) : prompt_.trust_estimate;
     record.belief_updated = belief_.update(scenario_, config_.model.behaviour, config_.model.kappa,
                                            prompt_.recommendation, response.action, trust, prompt_.after_scan);
   }
@@ -144,8 +148,7 @@ MissionSummary summarize(const Scenario& scenario, const std::vector<SiteRecord>
   summary.end_trust = records.back().trust_report;
   summary.world_spent = records.back().world_spent;
   for (int k = 0; k < scenario.num_objectives(); ++k) {
-    summary.performance +=
-        preference[k] * (100.0 - 100.0 * summary.world_spent[k] / scenario.objectives()[k].budget);
+    summary.performance += preference[k] * (100.0 - 100.0 * summary.world_spent[k] / scenario.objectives()[k].budget);
   }
   return summary;
 }

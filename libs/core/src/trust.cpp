@@ -14,14 +14,20 @@ namespace {
 
 using no_promotion = boost::math::policies::policy<boost::math::policies::promote_double<false>>;
 
-inline double digamma(double x) { return boost::math::digamma(x, no_promotion()); }
+inline double digamma(double x) {
+  return boost::math::digamma(x, no_promotion());
+}
 inline double log_gamma(double x) {
   int sign;
   return lgamma_r(x, &sign);
 }
 
-std::array<double, 4> as_array(const TrustParams& t) { return {t.alpha0, t.beta0, t.v_s, t.v_f}; }
-TrustParams from_array(const double* x) { return {x[0], x[1], x[2], x[3]}; }
+std::array<double, 4> as_array(const TrustParams& t) {
+  return {t.alpha0, t.beta0, t.v_s, t.v_f};
+}
+TrustParams from_array(const double* x) {
+  return {x[0], x[1], x[2], x[3]};
+}
 
 }  // namespace
 
@@ -189,8 +195,16 @@ double TrustEstimator::projected_gradient_norm(const TrustParams& theta) const {
 
 TrustFit TrustEstimator::fit(const TrustParams& start) {
   if (reports_.empty()) throw StateError("trust fit: no reports to fit");
-  FitState state{this, nullptr, options_.bounds.lower(), options_.bounds.upper(), options_.gradient_tolerance, 0,
-                 false, -HUGE_VAL, HUGE_VAL, {0, 0, 0, 0}};
+  FitState state{this,
+                 nullptr,
+                 options_.bounds.lower(),
+                 options_.bounds.upper(),
+                 options_.gradient_tolerance,
+                 0,
+                 false,
+                 -HUGE_VAL,
+                 HUGE_VAL,
+                 {0, 0, 0, 0}};
   std::array<double, 4> x = as_array(start);
   for (int k = 0; k < 4; ++k) x[k] = std::clamp(x[k], state.lo[k], state.hi[k]);
 

@@ -9,7 +9,8 @@ namespace tava::server {
 
 void parse_http_url(const std::string& url, std::string& host, int& port, bool* tls) {
   const auto bad = [&] {
-    return InvalidInput("--url: '" + url + "' is not of the form http://HOST:PORT or https://HOST:PORT (e.g. http://127.0.0.1:8080)");
+    return InvalidInput("--url: '" + url +
+                        "' is not of the form http://HOST:PORT or https://HOST:PORT (e.g. http://127.0.0.1:8080)");
   };
   const bool https = url.rfind("https://", 0) == 0;
   if (!https && url.rfind("http://", 0) != 0) throw bad();

@@ -10,11 +10,11 @@
 #include "tava/core/error.hpp"
 #include "tava/core/mdp.hpp"
 #include "tava/core/rng.hpp"
-#include "tava/store/open_store.hpp"
 #include "tava/loadtest/http_client.hpp"
 #include "tava/server/protocol.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
+#include "tava/store/open_store.hpp"
 
 namespace tava::server::load {
 
@@ -32,8 +32,8 @@ int Ledger::questionnaire_items() const {
 
 namespace {
 
-const std::vector<std::string> kKinds{"enroll", "state", "consent", "demographics", "instructions", "mission_start",
-                                      "prompt", "choice", "trust", "questionnaire", "complete"};
+const std::vector<std::string> kKinds{"enroll", "state",  "consent", "demographics",  "instructions", "mission_start",
+                                      "prompt", "choice", "trust",   "questionnaire", "complete"};
 
 struct Failure : std::runtime_error {
   using std::runtime_error::runtime_error;
@@ -69,7 +69,10 @@ struct Stop {};  // the run ended between two requests
 class Worker {
  public:
   Worker(Shared& s, ThreadResult& out, int thread)
-      : s_(s), out_(out), http_(s.options.url, 60.0), think_(Rng::derive(s.options.seed, {999, static_cast<std::uint64_t>(thread)})) {}
+      : s_(s),
+        out_(out),
+        http_(s.options.url, 60.0),
+        think_(Rng::derive(s.options.seed, {999, static_cast<std::uint64_t>(thread)})) {}
 
   void run() {
     for (;;) {
@@ -93,8 +96,8 @@ class Worker {
   }
 
  private:
-  Json call(const std::string& kind, bool post, const std::string& path, const std::string& token,
-            const Json& body, Ledger& ledger) {
+  Json call(const std::string& kind, bool post, const std::string& path, const std::string& token, const Json& body,
+            Ledger& ledger) {
     if (s_.stopping()) throw Stop{};
     if (s_.options.think_ms > 0) {
       const double ms = think_.uniform() * 2.0 * s_.options.think_ms;
@@ -119,10 +122,11 @@ class Worker {
       }
       out_.latency[kind].push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
       if (r.status != 200) {
-        const std::string hint = r.status == 429 ? " (the server's enrolment rate limit: start it with --enroll-rate 0 for a load test)"
-                                 : r.status == 503 && r.body.find("study_full") != std::string::npos
-                                     ? " (raise [testbed] max_participants, or use a fresh --db, for a load test)"
-                                     : "";
+        const std::string hint =
+            r.status == 429 ? " (the server's enrolment rate limit: start it with --enroll-rate 0 for a load test)"
+            : r.status == 503 && r.body.find("study_full") != std::string::npos
+                ? " (raise [testbed] max_participants, or use a fresh --db, for a load test)"
+                : "";
         throw Failure(kind + " " + path + ": HTTP " + std::to_string(r.status) + " " + r.body.substr(0, 300) + hint);
       }
       Json doc;
@@ -148,7 +152,8 @@ class Worker {
     if (st.value("step", "") != l.step || st.value("mission", -1) != l.mission || st.value("site", -1) != l.site) {
       throw Failure("after the restart the server has the participant at " + st.value("step", "?") + " " +
                     std::to_string(st.value("mission", -1)) + "/" + std::to_string(st.value("site", -1)) +
-                    ", its acknowledged answers at " + l.step + " " + std::to_string(l.mission) + "/" + std::to_string(l.site));
+                    ", its acknowledged answers at " + l.step + " " + std::to_string(l.mission) + "/" +
+                    std::to_string(l.site));
     }
   }
 
@@ -157,7 +162,8 @@ class Worker {
   void advance(Ledger& l, const Json& reply, Answer answer) {
     const Position at{step_from_string(l.step).value_or(kEnrolled.step), l.mission, l.site};
     if (!allowed(at, answer, l.mission, l.site)) {
-      throw Failure("the participant at " + l.step + " cannot give the answer '" + std::string(transition(answer).name) + "'");
+      throw Failure("the participant at " + l.step + " cannot give the answer '" +
+                    std::string(transition(answer).name) + "'");
     }
     const Position to = next(at, answer);
     l.step = std::string(to_string(to.step)), l.mission = to.mission, l.site = to.site;
@@ -174,16 +180,23 @@ class Worker {
     const sim::Participant person = s_.sampler.sample(person_rng);
     Rng rng = Rng::derive(s_.options.seed, {static_cast<std::uint64_t>(index), 2});
 
-    const Json e = call("enroll", true, "/api/studies/" + study.name + "/enroll", "",
-                        {{"recruitment", {{"PROLIFIC_PID", l.pid}, {"STUDY_ID", "loadtest"}, {"SESSION_ID", s_.options.run_id}}}}, l);
+    const Json e = call(
+        "enroll", true, "/api/studies/" + study.name + "/enroll", "",
+        {{"recruitment", {{"PROLIFIC_PID", l.pid}, {"STUDY_ID", "loadtest"}, {"SESSION_ID", s_.options.run_id}}}}, l);
     l.id = e.at("participant"), l.token = e.at("token"), l.enrolled = true;
     l.step = e.at("state");
     resume_check(l);
     if (l.step != to_string(kEnrolled.step)) throw Failure("a new participant starts at " + l.step);
     advance(l, call("consent", true, "/api/consent", l.token, {{"accept", true}}, l), Answer::accept_consent);
-    advance(l, call("demographics", true, "/api/demographics", l.token,
-                    {{"age", 18 + static_cast<int>(rng.below(50))}, {"gender", "prefer not to say"}, {"department", "Load test"},
-                     {"video_game_frequency", "weekly"}, {"video_game_skill", "medium"}, {"ai_familiarity", "some"}}, l),
+    advance(l,
+            call("demographics", true, "/api/demographics", l.token,
+                 {{"age", 18 + static_cast<int>(rng.below(50))},
+                  {"gender", "prefer not to say"},
+                  {"department", "Load test"},
+                  {"video_game_frequency", "weekly"},
+                  {"video_game_skill", "medium"},
+                  {"ai_familiarity", "some"}},
+                 l),
             Answer::demographics);
     Json comprehension = Json::object();
     for (const auto& q : study.testbed.comprehension) comprehension[q.id] = q.answer;
@@ -199,7 +212,9 @@ class Worker {
       int successes = 0, failures = 0;
       double trust = sim::draw_trust(person, 0, 0, rng);
       const double initial = sim::slider_report(person, trust);
-      advance(l, call("mission_start", true, base + "/start", l.token, {{"preference_health", preference}, {"initial_trust", initial}}, l),
+      advance(l,
+              call("mission_start", true, base + "/start", l.token,
+                   {{"preference_health", preference}, {"initial_trust", initial}}, l),
               Answer::start_mission);
       l.missions[m] = {preference, initial};
       for (int i = 1; i <= study.sites; ++i) {
@@ -209,7 +224,8 @@ class Worker {
         const int rec = prompt.at("recommendation");
         const double scan = prompt.at("after_scan");
         const int action = sim::choose_action(s_.scenario, person, rec, trust, scan, rng);
-        const Json outcome = call("choice", true, site + "/choice", l.token, {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l);
+        const Json outcome = call("choice", true, site + "/choice", l.token,
+                                  {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l);
         if (outcome.at("action") != action) throw Failure(site + ": the stored action differs from the one sent");
         advance(l, outcome, Answer::choice);
         l.trials[{m, i}].action = action;
@@ -218,18 +234,23 @@ class Worker {
         trust = sim::draw_trust(person, successes, failures, rng);
         const double report = sim::slider_report(person, trust);
         const Json t = call("trust", true, site + "/trust", l.token, {{"trust_report", report}}, l);
-        if (std::abs(t.at("trust_report").get<double>() - report) > 1e-12) throw Failure(site + ": the stored trust report differs");
+        if (std::abs(t.at("trust_report").get<double>() - report) > 1e-12)
+          throw Failure(site + ": the stored trust report differs");
         const bool last = i == study.sites;
         advance(l, t, last ? Answer::last_trust_report : Answer::trust_report);
         l.trials[{m, i}].trust_report = report;
       }
       Json muir = Json::array(), reliance = Json::array();
-      for (int k = 0; k < 9; ++k) muir.push_back(std::clamp(std::round(trust * 100.0) + static_cast<double>(rng.below(11)) - 5.0, 0.0, 100.0));
+      for (int k = 0; k < 9; ++k)
+        muir.push_back(std::clamp(std::round(trust * 100.0) + static_cast<double>(rng.below(11)) - 5.0, 0.0, 100.0));
       for (int k = 0; k < 6; ++k) reliance.push_back(1 + static_cast<int>(rng.below(7)));
       Json tlx = Json::object();
-      for (const char* d : {"mental", "temporal", "performance", "effort", "frustration"}) tlx[d] = static_cast<double>(rng.below(101));
+      for (const char* d : {"mental", "temporal", "performance", "effort", "frustration"})
+        tlx[d] = static_cast<double>(rng.below(101));
       const bool last = m == study.missions();
-      advance(l, call("questionnaire", true, base + "/questionnaire", l.token, {{"muir", muir}, {"reliance", reliance}, {"tlx", tlx}}, l),
+      advance(l,
+              call("questionnaire", true, base + "/questionnaire", l.token,
+                   {{"muir", muir}, {"reliance", reliance}, {"tlx", tlx}}, l),
               last ? Answer::last_questionnaire : Answer::questionnaire);
     }
     advance(l, call("complete", true, "/api/complete", l.token, Json::object(), l), Answer::complete);
@@ -280,7 +301,10 @@ Report run(const study::Study& study, const Options& options_in) {
   {
     HttpClient probe(options.url, 10.0);
     const HttpReply h = probe.get("/api/health");
-    if (h.status != 200) throw Error("loadtest: " + options.url + "/api/health: " + (h.status == 0 ? h.error : "HTTP " + std::to_string(h.status)), ExitCode::unavailable);
+    if (h.status != 200)
+      throw Error(
+          "loadtest: " + options.url + "/api/health: " + (h.status == 0 ? h.error : "HTTP " + std::to_string(h.status)),
+          ExitCode::unavailable);
     const Json doc = Json::parse(h.body, nullptr, false);
     if (!doc.is_object() || doc.value("study", "") != study.name) {
       throw InvalidInput("--study: the server runs '" + (doc.is_object() ? doc.value("study", "?") : std::string("?")) +
@@ -334,25 +358,33 @@ Report run(const study::Study& study, const Options& options_in) {
 Json Report::to_json() const {
   Json lat = Json::object();
   for (const auto& s : latency) {
-    lat[s.kind] = {{"count", s.count}, {"p50_ms", s.p50_ms}, {"p95_ms", s.p95_ms}, {"p99_ms", s.p99_ms},
-                   {"max_ms", s.max_ms}, {"mean_ms", s.mean_ms}};
+    lat[s.kind] = {{"count", s.count},   {"p50_ms", s.p50_ms}, {"p95_ms", s.p95_ms},
+                   {"p99_ms", s.p99_ms}, {"max_ms", s.max_ms}, {"mean_ms", s.mean_ms}};
   }
-  return {{"wall_s", wall_s}, {"requests", requests}, {"requests_per_s", wall_s > 0 ? static_cast<double>(requests) / wall_s : 0.0},
-          {"errors", errors}, {"transport_failures", transport_failures}, {"resume_checks", resume_checks},
-          {"participants_started", participants_started}, {"participants_done", participants_done},
-          {"latency", lat}, {"error_samples", error_samples}};
+  return {{"wall_s", wall_s},
+          {"requests", requests},
+          {"requests_per_s", wall_s > 0 ? static_cast<double>(requests) / wall_s : 0.0},
+          {"errors", errors},
+          {"transport_failures", transport_failures},
+          {"resume_checks", resume_checks},
+          {"participants_started", participants_started},
+          {"participants_done", participants_done},
+          {"latency", lat},
+          {"error_samples", error_samples}};
 }
 
 Json Check::to_json() const {
-  return {{"source", source}, {"ok", ok()}, {"participants", participants}, {"trials", trials}, {"reports", reports},
-          {"missions", missions}, {"questionnaire_items", items}, {"problems", problems}};
+  return {{"source", source},   {"ok", ok()},           {"participants", participants}, {"trials", trials},
+          {"reports", reports}, {"missions", missions}, {"questionnaire_items", items}, {"problems", problems}};
 }
 
 // ---- checks -----------------------------------------------------------------------------------------------
 
 namespace {
 
-bool same(double a, double b) { return std::abs(a - b) <= 1e-9; }
+bool same(double a, double b) {
+  return std::abs(a - b) <= 1e-9;
+}
 
 // Minimal RFC 4180 reader: rows of fields.
 std::vector<std::vector<std::string>> read_csv(const std::string& text) {
@@ -363,9 +395,12 @@ std::vector<std::vector<std::string>> read_csv(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
     const char c = text[i];
     if (quoted) {
-      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"') field += '"', ++i;
-      else if (c == '"') quoted = false;
-      else field += c;
+      if (c == '"' && i + 1 < text.size() && text[i + 1] == '"')
+        field += '"', ++i;
+      else if (c == '"')
+        quoted = false;
+      else
+        field += c;
     } else if (c == '"') {
       quoted = true, any = true;
     } else if (c == ',') {
@@ -426,8 +461,9 @@ Check check_database(const std::string& db, const study::Study& study, const std
     check.participants++;
     const store::Progress& at = snapshot->participant.progress;
     if (at.step != l.step || at.mission != l.mission || at.site != l.site) {
-      check.problems.push_back(who + ": stored at " + at.step + " " + std::to_string(at.mission) + "/" + std::to_string(at.site) +
-                               ", acknowledged " + l.step + " " + std::to_string(l.mission) + "/" + std::to_string(l.site));
+      check.problems.push_back(who + ": stored at " + at.step + " " + std::to_string(at.mission) + "/" +
+                               std::to_string(at.site) + ", acknowledged " + l.step + " " + std::to_string(l.mission) +
+                               "/" + std::to_string(l.site));
     }
     std::map<std::pair<int, int>, Ledger::Site> trials;
     for (const auto& t : snapshot->trials) trials[{t.mission, t.site}] = {t.action, t.trust_report};
@@ -447,23 +483,29 @@ Check check_database(const std::string& db, const study::Study& study, const std
       if (t.trust_report) check.reports++;
     }
     for (const auto& [key, t] : l.trials) {
-      if (!trials.count(key)) check.problems.push_back(who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second) + ": acknowledged but LOST");
+      if (!trials.count(key))
+        check.problems.push_back(who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second) +
+                                 ": acknowledged but LOST");
     }
     std::map<int, std::pair<double, double>> missions;
     for (const auto& m : snapshot->missions) missions[m.position] = {m.preference_health, m.initial_trust};
     check.missions += static_cast<long>(missions.size());
-    if (missions.size() != l.missions.size()) check.problems.push_back(who + ": " + std::to_string(missions.size()) + " missions stored, " + std::to_string(l.missions.size()) + " acknowledged");
+    if (missions.size() != l.missions.size())
+      check.problems.push_back(who + ": " + std::to_string(missions.size()) + " missions stored, " +
+                               std::to_string(l.missions.size()) + " acknowledged");
     for (const auto& [m, v] : l.missions) {
       const auto it = missions.find(m);
       if (it == missions.end() || !same(it->second.first, v.first) || !same(it->second.second, v.second)) {
         check.problems.push_back(who + ": mission " + std::to_string(m) + " start differs or is lost");
       }
     }
-    if (answers[l.id] != l.answers) check.problems.push_back(who + ": stored answers differ from the acknowledged ones");
+    if (answers[l.id] != l.answers)
+      check.problems.push_back(who + ": stored answers differ from the acknowledged ones");
     const auto items = static_cast<long>(st->questionnaire_items(l.id).size());
     check.items += items;
     if (items != l.questionnaire_items()) {
-      check.problems.push_back(who + ": " + std::to_string(items) + " questionnaire items stored, " + std::to_string(l.questionnaire_items()) + " acknowledged");
+      check.problems.push_back(who + ": " + std::to_string(items) + " questionnaire items stored, " +
+                               std::to_string(l.questionnaire_items()) + " acknowledged");
     }
   }
   return check;
@@ -476,7 +518,10 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   HttpClient http(url, 120.0);
   const auto fetch = [&](const std::string& path) {
     const HttpReply r = http.get(path, admin_token);
-    if (r.status != 200) throw Error("loadtest: " + path + ": " + (r.status == 0 ? r.error : "HTTP " + std::to_string(r.status) + " " + r.body), ExitCode::unavailable);
+    if (r.status != 200)
+      throw Error(
+          "loadtest: " + path + ": " + (r.status == 0 ? r.error : "HTTP " + std::to_string(r.status) + " " + r.body),
+          ExitCode::unavailable);
     return r.body;
   };
   std::map<std::string, const Ledger*> by_id;
@@ -494,7 +539,8 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
     const Ledger& l = *it->second;
     check.participants++;
     if (p.at("step") != l.step || p.at("mission") != l.mission || p.at("site") != l.site) {
-      check.problems.push_back(l.pid + " (" + l.id + "): stored at " + p.at("step").get<std::string>() + ", acknowledged " + l.step);
+      check.problems.push_back(l.pid + " (" + l.id + "): stored at " + p.at("step").get<std::string>() +
+                               ", acknowledged " + l.step);
     }
   }
   for (const auto& l : ledgers) {
@@ -528,14 +574,16 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
         check.problems.push_back(at + ": exported but its trust report was never acknowledged");
         continue;
       }
-      if (std::stoi(row.at(ca)) != t->second.action || std::abs(std::stod(row.at(ct)) - *t->second.trust_report) > 1e-8) {
+      if (std::stoi(row.at(ca)) != t->second.action ||
+          std::abs(std::stod(row.at(ct)) - *t->second.trust_report) > 1e-8) {
         check.problems.push_back(at + ": exported values differ from the acknowledged ones");
       }
     }
     for (const auto& [id, l] : by_id) {
       for (const auto& [key, t] : l->trials) {
         if (t.trust_report && !seen[id].count(key)) {
-          check.problems.push_back(l->pid + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second) + ": acknowledged but LOST");
+          check.problems.push_back(l->pid + " mission " + std::to_string(key.first) + " site " +
+                                   std::to_string(key.second) + ": acknowledged but LOST");
         }
       }
     }
@@ -553,7 +601,9 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
         if (t != l->trials.end() && t->second.trust_report) expected++;
       }
       check.missions += count[id];
-      if (count[id] != expected) check.problems.push_back(l->pid + ": " + std::to_string(count[id]) + " mission rows exported, " + std::to_string(expected) + " acknowledged");
+      if (count[id] != expected)
+        check.problems.push_back(l->pid + ": " + std::to_string(count[id]) + " mission rows exported, " +
+                                 std::to_string(expected) + " acknowledged");
     }
   }
   // questionnaires.csv: every item.
@@ -565,7 +615,8 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
     for (const auto& [id, l] : by_id) {
       check.items += count[id];
       if (count[id] != l->questionnaire_items()) {
-        check.problems.push_back(l->pid + ": " + std::to_string(count[id]) + " questionnaire items exported, " + std::to_string(l->questionnaire_items()) + " acknowledged");
+        check.problems.push_back(l->pid + ": " + std::to_string(count[id]) + " questionnaire items exported, " +
+                                 std::to_string(l->questionnaire_items()) + " acknowledged");
       }
     }
   }

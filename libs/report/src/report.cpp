@@ -43,7 +43,9 @@ std::vector<std::string> ordered_strategies(const std::vector<std::string>& seen
   return sorted;
 }
 
-stats::Value finite_or_null(double v) { return std::isfinite(v) ? stats::Value(v) : std::nullopt; }
+stats::Value finite_or_null(double v) {
+  return std::isfinite(v) ? stats::Value(v) : std::nullopt;
+}
 
 struct MeasureResult {
   const study::Measure* measure;
@@ -87,8 +89,8 @@ std::string mean_sd(const stats::ConditionSummary& c) {
 std::string results_sentence(const MeasureResult& m) {
   if (!m.untested.empty()) return "descriptives only: " + m.untested;
   const auto& r = m.result;
-  std::string s = stats::format_f_test(m.test.df1, m.test.df2, r.anova.F, m.test.p) + ", ηp² = " +
-                  stats::no_leading_zero(r.anova.partial_eta_squared, 2);
+  std::string s = stats::format_f_test(m.test.df1, m.test.df2, r.anova.F, m.test.p) +
+                  ", ηp² = " + stats::no_leading_zero(r.anova.partial_eta_squared, 2);
   if (m.test.greenhouse_geisser) {
     s += " (Greenhouse-Geisser corrected, ε = " + stats::no_leading_zero(r.greenhouse_geisser.epsilon, 2) +
          "; Mauchly's W = " + stats::no_leading_zero(r.mauchly.w, 2) + ", " + stats::format_p(r.mauchly.p) + ")";
@@ -98,8 +100,8 @@ std::string results_sentence(const MeasureResult& m) {
 
 std::string pairwise_sentence(const stats::PairwiseComparison& c) {
   return c.a + " vs " + c.b + ": M_diff = " + stats::fixed(c.mean_difference, 2) + ", t(" + stats::format_df(c.df) +
-         ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) + ", dz = " +
-         stats::fixed(c.cohens_dz, 2);
+         ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) +
+         ", dz = " + stats::fixed(c.cohens_dz, 2);
 }
 
 std::vector<std::string> strategies_of(const StudyReport& s) {
@@ -113,7 +115,8 @@ std::vector<std::string> strategies_of(const StudyReport& s) {
 
 stats::TextTable table1(const StudyReport& s) {
   stats::TextTable t;
-  t.caption = "Table 1. " + s.name + ": mean ± SD per measure and strategy (n = " + std::to_string(s.participants) + ")";
+  t.caption =
+      "Table 1. " + s.name + ": mean ± SD per measure and strategy (n = " + std::to_string(s.participants) + ")";
   t.header = {"Measure"};
   for (const auto& name : strategies_of(s)) t.header.push_back(name);
   for (const char* h : {"F", "p", "ηp²"}) t.header.push_back(h);
@@ -125,8 +128,8 @@ stats::TextTable table1(const StudyReport& s) {
       t.rows.push_back(row);
       continue;
     }
-    row.push_back("F(" + stats::format_df(m.test.df1) + ", " + stats::format_df(m.test.df2) + ") = " +
-                  stats::fixed(m.result.anova.F, 2) + (m.test.greenhouse_geisser ? " †" : ""));
+    row.push_back("F(" + stats::format_df(m.test.df1) + ", " + stats::format_df(m.test.df2) +
+                  ") = " + stats::fixed(m.result.anova.F, 2) + (m.test.greenhouse_geisser ? " †" : ""));
     const std::string p = stats::format_p(m.test.p);
     row.push_back(p.rfind("p = ", 0) == 0 ? p.substr(4) : p.substr(2));  // "< .001", ".023"
     row.push_back(stats::no_leading_zero(m.result.anova.partial_eta_squared, 2));
@@ -135,7 +138,8 @@ stats::TextTable table1(const StudyReport& s) {
   }
   t.notes = {"* p < .05, ** p < .01, *** p < .001 (one-way repeated-measures ANOVA over strategies)."};
   if (std::any_of(s.measures.begin(), s.measures.end(), [](const auto& m) { return m.test.greenhouse_geisser; })) {
-    t.notes.emplace_back("† Greenhouse-Geisser corrected degrees of freedom and p: Mauchly's test rejected sphericity (p < .05).");
+    t.notes.emplace_back(
+        "† Greenhouse-Geisser corrected degrees of freedom and p: Mauchly's test rejected sphericity (p < .05).");
   }
   for (const auto& n : s.notes) t.notes.push_back(n);
   return t;
@@ -174,14 +178,17 @@ std::string figure_trust(const StudyReport& s) {
   c.note = "mean over participants ± 1 SE (shaded)";
   c.width = 1000;
   c.height = 430;
-  for (const auto& curve : s.trust) c.series.push_back({curve.strategy + " (n = " + std::to_string(curve.participants) + ")", curve.site, curve.mean, curve.se});
+  for (const auto& curve : s.trust)
+    c.series.push_back(
+        {curve.strategy + " (n = " + std::to_string(curve.participants) + ")", curve.site, curve.mean, curve.se});
   return stats::render_svg(c);
 }
 
 // Per study: trust_report by strategy × site (mean and SE over rows, one row per participant).
 void add_trust_curves(const stats::CsvTable& trials, const std::string& study, bool has_study, StudyReport& report) {
   const auto cs = trials.find_column("study");
-  const std::size_t strategy = trials.column("strategy"), site = trials.column("site"), trust = trials.column("trust_report");
+  const std::size_t strategy = trials.column("strategy"), site = trials.column("site"),
+                    trust = trials.column("trust_report");
   const std::size_t participant = trials.column("participant");
   std::map<std::string, std::map<double, std::vector<double>>> values;
   std::map<std::string, std::set<std::string>> people;
@@ -210,17 +217,21 @@ void add_trust_curves(const stats::CsvTable& trials, const std::string& study, b
 
 std::string html_page(const std::vector<StudyReport>& studies, const std::string& source,
                       const std::vector<std::string>& global_notes) {
-  std::string h = "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tava report</title>\n<style>\n"
-                  "body{font-family:Helvetica,Arial,'DejaVu Sans',sans-serif;margin:24px auto;max-width:1100px;color:#222;line-height:1.45}\n"
-                  "h1{font-size:26px;margin-bottom:4px}h2{font-size:21px;border-bottom:2px solid #0072B2;padding-bottom:4px;margin-top:36px}\n"
-                  "h3{font-size:16px;margin-top:24px}\n"
-                  "table{border-collapse:collapse;margin:8px 0;font-size:14px}caption{text-align:left;font-weight:bold;padding:4px 0}\n"
-                  "th,td{padding:5px 10px;border-bottom:1px solid #ddd}thead th{border-bottom:2px solid #444;background:#f5f7fa}\n"
-                  "td.r,th.r{text-align:right}td.c,th.c{text-align:center}tbody tr:nth-child(even){background:#fafafa}\n"
-                  ".note{font-size:12.5px;color:#555;margin:2px 0}.meta{color:#555;font-size:14px}\n"
-                  ".figs{display:flex;flex-wrap:wrap;gap:12px}.figs svg{border:1px solid #e5e5e5;border-radius:4px}\n"
-                  "ul.results li{margin:4px 0}code{background:#f2f2f2;padding:1px 4px;border-radius:3px}\n"
-                  "</style>\n</head>\n<body>\n";
+  std::string h =
+      "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tava report</title>\n<style>\n"
+      "body{font-family:Helvetica,Arial,'DejaVu Sans',sans-serif;margin:24px "
+      "auto;max-width:1100px;color:#222;line-height:1.45}\n"
+      "h1{font-size:26px;margin-bottom:4px}h2{font-size:21px;border-bottom:2px solid "
+      "#0072B2;padding-bottom:4px;margin-top:36px}\n"
+      "h3{font-size:16px;margin-top:24px}\n"
+      "table{border-collapse:collapse;margin:8px 0;font-size:14px}caption{text-align:left;font-weight:bold;padding:4px "
+      "0}\n"
+      "th,td{padding:5px 10px;border-bottom:1px solid #ddd}thead th{border-bottom:2px solid #444;background:#f5f7fa}\n"
+      "td.r,th.r{text-align:right}td.c,th.c{text-align:center}tbody tr:nth-child(even){background:#fafafa}\n"
+      ".note{font-size:12.5px;color:#555;margin:2px 0}.meta{color:#555;font-size:14px}\n"
+      ".figs{display:flex;flex-wrap:wrap;gap:12px}.figs svg{border:1px solid #e5e5e5;border-radius:4px}\n"
+      "ul.results li{margin:4px 0}code{background:#f2f2f2;padding:1px 4px;border-radius:3px}\n"
+      "</style>\n</head>\n<body>\n";
   h += "<h1>Study report</h1>\n<p class=\"meta\">Data: <code>" + stats::html_escape(source) +
        "</code> · written by <code>tava report</code> · one-way repeated-measures ANOVAs over strategies, "
        "Mauchly's test (χ² approximation), Greenhouse-Geisser correction where sphericity is rejected (p &lt; .05), "
@@ -283,7 +294,8 @@ std::string table1_csv(const std::vector<StudyReport>& studies) {
         csv.header.push_back(name + " mean");
         csv.header.push_back(name + " sd");
       }
-      for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared", "mark"}) csv.header.push_back(h);
+      for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared", "mark"})
+        csv.header.push_back(h);
     }
     for (const auto& m : s.measures) {
       std::vector<std::string> row = {s.name, m.column()};
@@ -298,9 +310,10 @@ std::string table1_csv(const std::vector<StudyReport>& studies) {
         csv.rows.push_back(row);
         continue;
       }
-      row.insert(row.end(), {std::to_string(m.result.n_participants), m.test.greenhouse_geisser ? "greenhouse-geisser" : "none",
-                             plain(m.test.df1), plain(m.test.df2), plain(m.result.anova.F), plain(m.test.p),
-                             plain(m.result.anova.partial_eta_squared), stats::significance_mark(m.test.p)});
+      row.insert(row.end(),
+                 {std::to_string(m.result.n_participants), m.test.greenhouse_geisser ? "greenhouse-geisser" : "none",
+                  plain(m.test.df1), plain(m.test.df2), plain(m.result.anova.F), plain(m.test.p),
+                  plain(m.result.anova.partial_eta_squared), stats::significance_mark(m.test.p)});
       row.resize(csv.header.size());
       csv.rows.push_back(row);
     }
@@ -313,7 +326,8 @@ std::vector<std::string> study_names(const stats::CsvTable& missions) {
   std::vector<std::string> names;
   if (const auto col = missions.find_column("study")) {
     for (std::size_t r = 0; r < missions.num_rows(); ++r) {
-      if (std::find(names.begin(), names.end(), missions.at(r, *col)) == names.end()) names.push_back(missions.at(r, *col));
+      if (std::find(names.begin(), names.end(), missions.at(r, *col)) == names.end())
+        names.push_back(missions.at(r, *col));
     }
   }
   if (names.empty()) names.push_back("study");
@@ -350,7 +364,8 @@ std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const
     strategies_of_participant[sub.at(r, cp)].insert(strategy);
   }
   std::size_t complete = 0;
-  for (const auto& [participant, strategies] : strategies_of_participant) complete += strategies.size() == values.size();
+  for (const auto& [participant, strategies] : strategies_of_participant)
+    complete += strategies.size() == values.size();
   if (complete >= 2 && values.size() >= 2) return std::nullopt;
   MeasureResult m{&measure, {}, {}, {}, {}};
   m.result.n_participants = strategies_of_participant.size();
@@ -360,10 +375,12 @@ std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const
     const double undefined = std::numeric_limits<double>::quiet_NaN();
     m.result.conditions.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
   }
-  m.untested = values.size() < 2
-                   ? "a repeated-measures ANOVA needs at least 2 strategies; the data have " + std::to_string(values.size())
-                   : "a repeated-measures ANOVA needs at least 2 participants with a value for every strategy; the data "
-                     "have " + std::to_string(complete);
+  m.untested =
+      values.size() < 2
+          ? "a repeated-measures ANOVA needs at least 2 strategies; the data have " + std::to_string(values.size())
+          : "a repeated-measures ANOVA needs at least 2 participants with a value for every strategy; the data "
+            "have " +
+                std::to_string(complete);
   return m;
 }
 
@@ -371,7 +388,10 @@ nlohmann::json descriptives_json(const stats::RmAnovaResult& r) {
   nlohmann::json doc = {{"n_participants", r.n_participants}, {"k_levels", r.k_levels}};
   auto& conditions = doc["conditions"] = nlohmann::json::array();
   for (const auto& c : r.conditions) {
-    conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", value_json(finite_or_null(c.sd))},
+    conditions.push_back({{"name", c.name},
+                          {"n", c.n},
+                          {"mean", c.mean},
+                          {"sd", value_json(finite_or_null(c.sd))},
                           {"se", value_json(finite_or_null(c.se))}});
   }
   return doc;
@@ -384,7 +404,8 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
   StudyReport report;
   report.name = name;
   report.slug = slug(name);
-  const auto sub = study_col ? missions.filter([&](std::size_t r) { return missions.at(r, *study_col) == name; }) : missions;
+  const auto sub =
+      study_col ? missions.filter([&](std::size_t r) { return missions.at(r, *study_col) == name; }) : missions;
   std::set<std::string> people;
   for (std::size_t r = 0; r < sub.num_rows(); ++r) people.insert(sub.at(r, sub.column("participant")));
   report.participants = people.size();
@@ -437,7 +458,8 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
     results.push_back(j);
     report.measures.push_back(std::move(m));
   }
-  for (const auto& m : report.measures) report.figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
+  for (const auto& m : report.measures)
+    report.figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
   if (tables.trials) {
     if (!tables.trials->find_column("trust_report")) {
       report.notes.push_back("trials.csv has no trust_report column: no trust-over-sites chart.");
@@ -483,7 +505,8 @@ Report build_report(const Tables& tables) {
     (void)tables.missions.column("participant");
     (void)tables.missions.column("strategy");
     const auto names = study_names(tables.missions);
-    if (names.size() > 1) out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
+    if (names.size() > 1)
+      out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
     if (!tables.trials) out.notes.push_back("No trials.csv: no trust-over-sites chart.");
     if (tables.questionnaires) out.notes.push_back(questionnaire_note(*tables.questionnaires));
     if (tables.missions.num_rows() == 0) throw InvalidInput("missions.csv: no finished missions yet");
@@ -514,7 +537,9 @@ Report build_report(const Tables& tables) {
   return out;
 }
 
-std::string report_html(const Tables& tables) { return build_report(tables).html(); }
+std::string report_html(const Tables& tables) {
+  return build_report(tables).html();
+}
 
 nlohmann::json value_json(const stats::Value& v) {
   if (!v) return nullptr;
@@ -524,37 +549,36 @@ nlohmann::json value_json(const stats::Value& v) {
 
 nlohmann::json anova_json(const stats::RmAnovaResult& r) {
   const auto& a = r.anova;
-  nlohmann::json doc = {
-      {"n_participants", r.n_participants},
-      {"k_levels", r.k_levels},
-      {"anova",
-       {{"F", value_json(a.F)},
-        {"df1", a.df1},
-        {"df2", a.df2},
-        {"p", value_json(a.p)},
-        {"ss_effect", a.ss_effect},
-        {"ss_error", a.ss_error},
-        {"ss_subjects", a.ss_subjects},
-        {"ms_effect", a.ms_effect},
-        {"ms_error", a.ms_error},
-        {"partial_eta_squared", value_json(a.partial_eta_squared)},
-        {"generalized_eta_squared", value_json(a.generalized_eta_squared)}}},
-      {"mauchly",
-       {{"w", value_json(r.mauchly.w)},
-        {"chi_square", value_json(r.mauchly.chi_square)},
-        {"df", value_json(r.mauchly.df)},
-        {"p", value_json(r.mauchly.p)}}},
-      {"greenhouse_geisser",
-       {{"epsilon", value_json(r.greenhouse_geisser.epsilon)},
-        {"df1", value_json(r.greenhouse_geisser.df1)},
-        {"df2", value_json(r.greenhouse_geisser.df2)},
-        {"p", value_json(r.greenhouse_geisser.p)}}},
-      {"huynh_feldt",
-       {{"epsilon", value_json(r.huynh_feldt.epsilon)},
-        {"epsilon_raw", value_json(r.huynh_feldt.epsilon_raw)},
-        {"df1", value_json(r.huynh_feldt.df1)},
-        {"df2", value_json(r.huynh_feldt.df2)},
-        {"p", value_json(r.huynh_feldt.p)}}}};
+  nlohmann::json doc = {{"n_participants", r.n_participants},
+                        {"k_levels", r.k_levels},
+                        {"anova",
+                         {{"F", value_json(a.F)},
+                          {"df1", a.df1},
+                          {"df2", a.df2},
+                          {"p", value_json(a.p)},
+                          {"ss_effect", a.ss_effect},
+                          {"ss_error", a.ss_error},
+                          {"ss_subjects", a.ss_subjects},
+                          {"ms_effect", a.ms_effect},
+                          {"ms_error", a.ms_error},
+                          {"partial_eta_squared", value_json(a.partial_eta_squared)},
+                          {"generalized_eta_squared", value_json(a.generalized_eta_squared)}}},
+                        {"mauchly",
+                         {{"w", value_json(r.mauchly.w)},
+                          {"chi_square", value_json(r.mauchly.chi_square)},
+                          {"df", value_json(r.mauchly.df)},
+                          {"p", value_json(r.mauchly.p)}}},
+                        {"greenhouse_geisser",
+                         {{"epsilon", value_json(r.greenhouse_geisser.epsilon)},
+                          {"df1", value_json(r.greenhouse_geisser.df1)},
+                          {"df2", value_json(r.greenhouse_geisser.df2)},
+                          {"p", value_json(r.greenhouse_geisser.p)}}},
+                        {"huynh_feldt",
+                         {{"epsilon", value_json(r.huynh_feldt.epsilon)},
+                          {"epsilon_raw", value_json(r.huynh_feldt.epsilon_raw)},
+                          {"df1", value_json(r.huynh_feldt.df1)},
+                          {"df2", value_json(r.huynh_feldt.df2)},
+                          {"p", value_json(r.huynh_feldt.p)}}}};
   auto& conditions = doc["conditions"] = nlohmann::json::array();
   for (const auto& c : r.conditions) {
     conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", c.sd}, {"se", c.se}});

@@ -8,14 +8,20 @@
 
 namespace tava::server {
 
-Admin::Admin(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options, EventHub& events,
-             Credentials& credentials, std::string admin_token)
-    : experiment_(experiment), store_(store), options_(options), events_(events), credentials_(credentials),
+Admin::Admin(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
+             EventHub& events, Credentials& credentials, std::string admin_token)
+    : experiment_(experiment),
+      store_(store),
+      options_(options),
+      events_(events),
+      credentials_(credentials),
       admin_token_(std::move(admin_token)) {}
 
 void Admin::require_admin(const std::string& token) const {
-  if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: the admin token (Bearer or ?token=) is required");
-  if (!tokens_equal(token, admin_token_)) throw ServiceError(Problem::unauthorized, "Authorization: not the admin token");
+  if (token.empty())
+    throw ServiceError(Problem::unauthorized, "Authorization: the admin token (Bearer or ?token=) is required");
+  if (!tokens_equal(token, admin_token_))
+    throw ServiceError(Problem::unauthorized, "Authorization: not the admin token");
 }
 
 std::map<std::string, double> Admin::answer_gaps() {
@@ -24,7 +30,8 @@ std::map<std::string, double> Admin::answer_gaps() {
   for (std::size_t i = 0; i < times.size();) {
     std::size_t j = i;
     while (j < times.size() && times[j].participant == times[i].participant) ++j;
-    const std::vector<store::TrialTimes> one(times.begin() + static_cast<std::ptrdiff_t>(i), times.begin() + static_cast<std::ptrdiff_t>(j));
+    const std::vector<store::TrialTimes> one(times.begin() + static_cast<std::ptrdiff_t>(i),
+                                             times.begin() + static_cast<std::ptrdiff_t>(j));
     if (const auto gap = median_answer_gap_ms(one)) out[times[i].participant] = *gap;
     i = j;
   }
@@ -43,14 +50,18 @@ Json Admin::participants(const std::string& token) {
     j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
     list.push_back(std::move(j));
   }
-  return {{"study", experiment_.study().name}, {"sites", experiment_.study().sites}, {"fast_answer_ms", threshold},
-          {"participants", list}, {"steps", steps_json()}};
+  return {{"study", experiment_.study().name},
+          {"sites", experiment_.study().sites},
+          {"fast_answer_ms", threshold},
+          {"participants", list},
+          {"steps", steps_json()}};
 }
 
 Json Admin::trust(const std::string& token, const std::string& participant) {
   require_admin(token);
   const auto p = store_.participant(participant);
-  if (!p || p->study != experiment_.study().name) throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
+  if (!p || p->study != experiment_.study().name)
+    throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
   const auto trials = store_.trials(p->id);
   Json missions = Json::array();
   for (const auto& m : store_.missions(p->id)) {
@@ -59,10 +70,13 @@ Json Admin::trust(const std::string& token, const std::string& participant) {
       if (t.mission != m.position || !t.trust_report) continue;
       study::TrialRow row;
       study::from_json(Json::parse(t.record), row, study::Fields::record);
-      sites.push_back({{"site", t.site}, {"trust_report", *t.trust_report}, {"trust_estimate", row.trust_estimate},
+      sites.push_back({{"site", t.site},
+                       {"trust_report", *t.trust_report},
+                       {"trust_estimate", row.trust_estimate},
                        {"health_weight_estimate", row.health_weight_estimate}});
     }
-    missions.push_back({{"mission", m.position}, {"strategy", m.strategy}, {"initial_trust", m.initial_trust}, {"sites", sites}});
+    missions.push_back(
+        {{"mission", m.position}, {"strategy", m.strategy}, {"initial_trust", m.initial_trust}, {"sites", sites}});
   }
   return {{"participant", p->id}, {"missions", missions}};
 }
@@ -70,7 +84,8 @@ Json Admin::trust(const std::string& token, const std::string& participant) {
 Json Admin::exclude(const std::string& token, const std::string& participant, bool excluded) {
   require_admin(token);
   const auto p = store_.participant(participant);
-  if (!p || p->study != experiment_.study().name) throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
+  if (!p || p->study != experiment_.study().name)
+    throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
   store_.set_excluded(p->id, excluded);
   const auto now = store_.participant(p->id);
   publish_participant(events_, experiment_, *now);
@@ -89,9 +104,10 @@ std::string Admin::participants_csv(bool pilot) {
     const auto gap = gaps.find(p.id);
     const auto done = completed.find(p.id);
     const bool fast = gap != gaps.end() && gap->second < experiment_.study().testbed.fast_answer_ms;
-    study::append_csv(out, study::ParticipantRow{experiment_.study().name, p.id, "human", recruitment_platform(recruitment),
-                                                 p.pilot ? 1 : 0, p.excluded ? 1 : 0, p.created_at,
-                                                 done != completed.end() ? done->second : "", fast ? 1 : 0});
+    study::append_csv(out,
+                      study::ParticipantRow{experiment_.study().name, p.id, "human", recruitment_platform(recruitment),
+                                            p.pilot ? 1 : 0, p.excluded ? 1 : 0, p.created_at,
+                                            done != completed.end() ? done->second : "", fast ? 1 : 0});
   }
   return out;
 }
@@ -99,10 +115,16 @@ std::string Admin::participants_csv(bool pilot) {
 std::string Admin::export_locked(const std::string& file, bool pilot) {
   if (file == "participants.csv") return participants_csv(pilot);
   std::string out;
-  if (file == "missions.csv") out = study::missions_header();
-  else if (file == "trials.csv") out = study::trials_header();
-  else if (file == "questionnaires.csv") out = study::questionnaires_header();
-  else throw ServiceError(Problem::not_found, "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv");
+  if (file == "missions.csv")
+    out = study::missions_header();
+  else if (file == "trials.csv")
+    out = study::trials_header();
+  else if (file == "questionnaires.csv")
+    out = study::questionnaires_header();
+  else
+    throw ServiceError(
+        Problem::not_found,
+        "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv");
   for (const auto& p : store_.participants(experiment_.study().name)) {
     if (p.excluded || p.pilot != pilot) continue;
     const auto missions = store_.missions(p.id);
@@ -139,9 +161,9 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
     } else {
       for (const auto& q : store_.questionnaire_items(p.id)) {
         const bool in_mission = q.mission > 0;
-        study::append_csv(out, study::QuestionnaireRow{experiment_.study().name, p.id, in_mission ? std::optional(q.mission) : std::nullopt,
-                                                       in_mission ? strategy(q.mission) : "", q.instrument, q.item,
-                                                       q.response});
+        study::append_csv(out, study::QuestionnaireRow{
+                                   experiment_.study().name, p.id, in_mission ? std::optional(q.mission) : std::nullopt,
+                                   in_mission ? strategy(q.mission) : "", q.instrument, q.item, q.response});
       }
     }
   }
@@ -160,10 +182,12 @@ std::string Admin::report(const std::string& token, bool pilot) {
                     questionnaires = export_locked("questionnaires.csv", pilot);
   try {
     report::Tables tables = report::tables_from_csv(missions, trials, questionnaires);
-    tables.source = "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
+    tables.source =
+        "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
     return options_.report(tables);
   } catch (const InvalidInput& e) {
-    throw ServiceError(Problem::unavailable, std::string("report: the data collected so far do not allow it (") + e.what() + ")");
+    throw ServiceError(Problem::unavailable,
+                       std::string("report: the data collected so far do not allow it (") + e.what() + ")");
   }
 }
 

@@ -12,7 +12,8 @@ struct Agents::Live {
   std::vector<SiteRecord> records;
 };
 
-Agents::Agents(const study::Experiment& experiment, store::TrialStore& store) : experiment_(experiment), store_(store) {}
+Agents::Agents(const study::Experiment& experiment, store::TrialStore& store)
+    : experiment_(experiment), store_(store) {}
 
 Agents::~Agents() = default;
 
@@ -29,12 +30,17 @@ SessionConfig Agents::session_config(Strategy strategy, std::optional<double> ro
 
 Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   const study::Study& study = experiment_.study();
-  if (in.study != study.name) throw ServiceError(Problem::not_found, "study '" + in.study + "': not served here (this server runs '" + study.name + "')");
+  if (in.study != study.name)
+    throw ServiceError(Problem::not_found,
+                       "study '" + in.study + "': not served here (this server runs '" + study.name + "')");
   const auto strategy = strategy_from_string(in.strategy);
-  if (!strategy) throw InvalidInput("strategy: '" + in.strategy + "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
+  if (!strategy)
+    throw InvalidInput("strategy: '" + in.strategy +
+                       "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
   const int sites = in.prior_threats ? static_cast<int>(in.prior_threats->size()) : in.sites.value_or(study.sites);
   if (in.sites && in.prior_threats && *in.sites != sites) {
-    throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) + " prior_threats");
+    throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) +
+                       " prior_threats");
   }
   if (sites > key.max_sites) {
     throw InvalidInput((in.prior_threats ? "prior_threats: " + std::to_string(sites) + " sites are"
@@ -43,19 +49,23 @@ Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
                        std::to_string(key.max_sites) + " sites per agent");
   }
   Json config = {{"sites", sites},
-                 {"prior_threats", in.prior_threats.value_or(std::vector<double>(static_cast<std::size_t>(sites), study.layout.prior_threat))}};
+                 {"prior_threats", in.prior_threats.value_or(std::vector<double>(static_cast<std::size_t>(sites),
+                                                                                 study.layout.prior_threat))}};
   if (in.robot_health_weight) config["robot_health_weight"] = *in.robot_health_weight;
   if (*strategy == Strategy::aligned && !in.robot_health_weight) {
-    throw InvalidInput("robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
+    throw InvalidInput(
+        "robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
   }
-  store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(), study.name, in.participant,
-                            std::string(to_string(*strategy)), in.initial_trust, config.dump(), key.id};
+  store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(),   study.name,    in.participant,
+                            std::string(to_string(*strategy)),   in.initial_trust, config.dump(), key.id};
   auto live = std::make_unique<Live>();
   // Validates everything (and fits θ) before anything is stored.
   live->session = std::make_unique<Session>(
-      session_config(*strategy, in.robot_health_weight, config["prior_threats"].get<std::vector<double>>()), in.initial_trust);
+      session_config(*strategy, in.robot_health_weight, config["prior_threats"].get<std::vector<double>>()),
+      in.initial_trust);
   switch (store_.create_agent(record, key.max_agents)) {
-    case store::AgentCreation::created: break;
+    case store::AgentCreation::created:
+      break;
     case store::AgentCreation::revoked:
       throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked");
     case store::AgentCreation::at_cap:
@@ -68,7 +78,10 @@ Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
     std::lock_guard lock(held->mutex);
     held->live = std::move(live);
   }
-  return {{"agent_id", record.id}, {"token", record.token}, {"sites", sites}, {"strategy", record.strategy},
+  return {{"agent_id", record.id},
+          {"token", record.token},
+          {"sites", sites},
+          {"strategy", record.strategy},
           {"study", study.name}};
 }
 
@@ -77,7 +90,8 @@ Agents::Held Agents::hold(const std::string& agent, const std::string& token) {
   if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: the agent's token (Bearer) is required");
   auto a = store_.agent(agent);
   if (!a) throw ServiceError(Problem::not_found, "agent '" + agent + "': unknown");
-  if (!tokens_equal(a->token, token)) throw ServiceError(Problem::forbidden, "Authorization: the token is not this agent's");
+  if (!tokens_equal(a->token, token))
+    throw ServiceError(Problem::forbidden, "Authorization: the token is not this agent's");
   Held h;
   h.slot = slots_.get(a->id);
   h.lock = std::unique_lock(h.slot->mutex);
@@ -95,14 +109,16 @@ Agents::Live& Agents::live(Held& h) {
   if (slot && slot->records.size() == outcomes) return *slot;
   const Json config = Json::parse(a.config);
   const Strategy strategy = *strategy_from_string(a.strategy);
-  const std::optional<double> weight =
-      config.contains("robot_health_weight") ? std::optional(config["robot_health_weight"].get<double>()) : std::nullopt;
+  const std::optional<double> weight = config.contains("robot_health_weight")
+                                           ? std::optional(config["robot_health_weight"].get<double>())
+                                           : std::nullopt;
   auto live = std::make_unique<Live>();
   live->session = std::make_unique<Session>(
       session_config(strategy, weight, config["prior_threats"].get<std::vector<double>>()), a.initial_trust);
   for (const auto& site : sites) {
     live->session->prompt(site.after_scan);
-    if (!site.record.empty()) live->records.push_back(live->session->submit({*site.action, *site.threat, *site.trust_report}));
+    if (!site.record.empty())
+      live->records.push_back(live->session->submit({*site.action, *site.threat, *site.trust_report}));
   }
   slot = std::move(live);
   return *slot;
@@ -110,8 +126,12 @@ Agents::Live& Agents::live(Held& h) {
 
 namespace {
 Json agent_prompt_json(const Prompt& p, int sites) {
-  return {{"site", p.site + 1}, {"sites", sites}, {"after_scan", p.after_scan}, {"recommendation", p.recommendation},
-          {"q", p.q}, {"trust_estimate", p.trust_estimate}};
+  return {{"site", p.site + 1},
+          {"sites", sites},
+          {"after_scan", p.after_scan},
+          {"recommendation", p.recommendation},
+          {"q", p.q},
+          {"trust_estimate", p.trust_estimate}};
 }
 }  // namespace
 
@@ -125,7 +145,8 @@ Json Agents::recommend(const std::string& agent, const std::string& token, const
     for (const auto& stored : h.sites) {
       if (stored.site != in.site) continue;
       if (stored.after_scan != in.after_scan) {
-        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": already recommended for after_scan " +
+        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) +
+                                                      ": already recommended for after_scan " +
                                                       format_value(stored.after_scan) + "; the site is complete");
       }
       Json out = Json::parse(stored.record).at("prompt");
@@ -134,13 +155,16 @@ Json Agents::recommend(const std::string& agent, const std::string& token, const
     }
   }
   if (s.finished() || in.site != current) {
-    throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": the agent's current site is " +
-                                                  (s.finished() ? std::string("none (all ") + std::to_string(s.sites()) + " done)" : std::to_string(current)));
+    throw ServiceError(Problem::out_of_order,
+                       "site " + std::to_string(in.site) + ": the agent's current site is " +
+                           (s.finished() ? std::string("none (all ") + std::to_string(s.sites()) + " done)"
+                                         : std::to_string(current)));
   }
   if (s.phase() == Session::Phase::awaiting_response) {
     for (const auto& stored : h.sites) {
       if (stored.site == in.site && stored.after_scan != in.after_scan) {
-        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) + ": already recommended for after_scan " +
+        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) +
+                                                      ": already recommended for after_scan " +
                                                       format_value(stored.after_scan) + "; report its outcome first");
       }
     }
@@ -164,8 +188,9 @@ Json Agents::outcome(const std::string& agent, const std::string& token, const O
     }
   }
   if (s.finished() || in.site != s.site() + 1 || s.phase() != Session::Phase::awaiting_response) {
-    throw ServiceError(Problem::out_of_order, "outcome of site " + std::to_string(in.site) + ": call recommend for site " +
-                                                  std::to_string(s.site() + 1) + " first");
+    throw ServiceError(Problem::out_of_order, "outcome of site " + std::to_string(in.site) +
+                                                  ": call recommend for site " + std::to_string(s.site() + 1) +
+                                                  " first");
   }
   double scan = 0.0;
   for (const auto& stored : h.sites) {
@@ -201,10 +226,15 @@ Json Agents::state(const std::string& agent, const std::string& token) {
   for (const auto& stored : h.sites) {
     if (!stored.record.empty()) records.push_back(Json::parse(stored.record));
   }
-  return {{"agent_id", a.id}, {"study", a.study}, {"participant", a.participant}, {"strategy", a.strategy},
-          {"initial_trust", a.initial_trust}, {"sites", live.session->sites()},
+  return {{"agent_id", a.id},
+          {"study", a.study},
+          {"participant", a.participant},
+          {"strategy", a.strategy},
+          {"initial_trust", a.initial_trust},
+          {"sites", live.session->sites()},
           {"site", live.session->finished() ? Json(nullptr) : Json(live.session->site() + 1)},
-          {"finished", live.session->finished()}, {"records", records}};
+          {"finished", live.session->finished()},
+          {"records", records}};
 }
 
 }  // namespace tava::server

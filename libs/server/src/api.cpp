@@ -72,11 +72,13 @@ class Body {
     return x;
   }
   static int check_integer(const std::string& what, const Json& v, long lo, long hi) {
-    const bool integral = v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
+    const bool integral =
+        v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
     if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
     const double x = v.get<double>();
     if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-      throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+      throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
+                         "]");
     }
     return static_cast<int>(x);
   }
@@ -101,12 +103,13 @@ class Body {
 // A number in a path: decimal digits without a leading zero ("01", "+1", " 1" are not numbers here).
 int path_integer(const std::string& what, const std::string& text, long lo, long hi) {
   long v = 0;
-  const bool canonical = !text.empty() && text.size() <= 9 && text.find_first_not_of("0123456789") == std::string::npos &&
+  const bool canonical = !text.empty() && text.size() <= 9 &&
+                         text.find_first_not_of("0123456789") == std::string::npos &&
                          (text.size() == 1 || text[0] != '0');
   const auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
   if (!canonical || ec != std::errc() || end != text.data() + text.size() || v < lo || v > hi) {
-    throw InvalidInput(what + ": '" + brief(text) + "' is not an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                       "] (decimal digits, no leading zero)");
+    throw InvalidInput(what + ": '" + brief(text) + "' is not an integer in [" + std::to_string(lo) + ", " +
+                       std::to_string(hi) + "] (decimal digits, no leading zero)");
   }
   return static_cast<int>(v);
 }
@@ -137,9 +140,10 @@ Response json_response(const Json& doc, int status = 200) {
 constexpr std::size_t kMaxMessageBytes = 400;
 
 Response error(int status, const std::string& code, const std::string& message) {
-  return json_response({{"error", message.size() > kMaxMessageBytes ? message.substr(0, kMaxMessageBytes) + "…" : message},
-                        {"code", code}},
-                       status);
+  return json_response(
+      {{"error", message.size() > kMaxMessageBytes ? message.substr(0, kMaxMessageBytes) + "…" : message},
+       {"code", code}},
+      status);
 }
 
 bool is_json_media_type(const std::string& content_type) {
@@ -157,12 +161,16 @@ void check_body_bytes(const std::string& text, int max_depth) {
   for (const char ch : text) {
     if (ch == '\0') throw InvalidInput("body: contains a NUL byte");
     if (in_string) {
-      if (escaped) escaped = false;
-      else if (ch == '\\') escaped = true;
-      else if (ch == '"') in_string = false;
+      if (escaped)
+        escaped = false;
+      else if (ch == '\\')
+        escaped = true;
+      else if (ch == '"')
+        in_string = false;
       continue;
     }
-    if (ch == '"') in_string = true;
+    if (ch == '"')
+      in_string = true;
     else if (ch == '[' || ch == '{') {
       if (++depth > max_depth) {
         throw InvalidInput("body: JSON nested deeper than " + std::to_string(max_depth) + " levels");
@@ -183,12 +191,15 @@ struct Route {
   std::function<Response(Service&, const Request&, const Params& params)> call;
 };
 
-bool match(const std::vector<std::string>& parts, const std::vector<std::string>& path, std::vector<std::string>& params) {
+bool match(const std::vector<std::string>& parts, const std::vector<std::string>& path,
+           std::vector<std::string>& params) {
   if (parts.size() != path.size()) return false;
   params.clear();
   for (std::size_t i = 0; i < parts.size(); ++i) {
-    if (!parts[i].empty() && parts[i][0] == ':') params.push_back(path[i]);
-    else if (parts[i] != path[i]) return false;
+    if (!parts[i].empty() && parts[i][0] == ':')
+      params.push_back(path[i]);
+    else if (parts[i] != path[i])
+      return false;
   }
   return true;
 }
@@ -201,7 +212,8 @@ bool pilot_query(const Request& r) {
   throw InvalidInput("pilot: '" + it->second + "' is not 1 or 0");
 }
 
-const std::vector<std::string> kRecruitmentKeys{"PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId"};
+const std::vector<std::string> kRecruitmentKeys{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
+                                                "workerId",     "assignmentId", "hitId"};
 
 }  // namespace
 
@@ -245,9 +257,12 @@ Json parse_strict_body(const std::string& text, int max_depth) {
   std::vector<std::set<std::string>> keys;
   std::string duplicate;
   const Json::parser_callback_t strict = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (event == Json::parse_event_t::object_start) keys.emplace_back();
-    else if (event == Json::parse_event_t::object_end) keys.pop_back();
-    else if (event == Json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second) {
+    if (event == Json::parse_event_t::object_start)
+      keys.emplace_back();
+    else if (event == Json::parse_event_t::object_end)
+      keys.pop_back();
+    else if (event == Json::parse_event_t::key && !keys.empty() &&
+             !keys.back().insert(parsed.get<std::string>()).second) {
       if (duplicate.empty()) duplicate = parsed.get<std::string>();
     }
     return true;
@@ -268,20 +283,29 @@ Response Api::error_response(std::exception_ptr e) {
     std::rethrow_exception(e);
   } catch (const ServiceError& x) {
     switch (x.problem()) {
-      case Problem::unauthorized: return error(401, "unauthorized", x.what());
-      case Problem::forbidden: return error(403, "forbidden", x.what());
-      case Problem::not_found: return error(404, "not_found", x.what());
-      case Problem::out_of_order: return error(409, "out_of_order", x.what());
-      case Problem::already_completed: return error(409, "already_completed", x.what());
-      case Problem::already_enrolled: return error(409, "already_enrolled", x.what());
-      case Problem::limit_reached: return error(403, "limit_reached", x.what());
+      case Problem::unauthorized:
+        return error(401, "unauthorized", x.what());
+      case Problem::forbidden:
+        return error(403, "forbidden", x.what());
+      case Problem::not_found:
+        return error(404, "not_found", x.what());
+      case Problem::out_of_order:
+        return error(409, "out_of_order", x.what());
+      case Problem::already_completed:
+        return error(409, "already_completed", x.what());
+      case Problem::already_enrolled:
+        return error(409, "already_enrolled", x.what());
+      case Problem::limit_reached:
+        return error(403, "limit_reached", x.what());
       case Problem::too_many: {
         Response r = error(429, "rate_limited", x.what());
         r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
         return r;
       }
-      case Problem::full: return error(503, "study_full", x.what());
-      case Problem::unavailable: return error(422, "unavailable", x.what());
+      case Problem::full:
+        return error(503, "study_full", x.what());
+      case Problem::unavailable:
+        return error(422, "unavailable", x.what());
     }
     return error(500, "internal", x.what());
   } catch (const InvalidInput& x) {
@@ -301,16 +325,27 @@ Response Api::error_response(std::exception_ptr e) {
 
 Response Api::status_response(int status) {
   switch (status) {
-    case 400: return error(400, "invalid_input", "the request is not valid HTTP");
-    case 404: return error(404, "not_found", "no such page");
-    case 405: return error(405, "method_not_allowed", "method not allowed");
-    case 408: return error(408, "timeout", "the request did not arrive in time; the connection is closed");
-    case 415: return error(415, "unsupported_media_type", "a request body must be JSON (Content-Type: application/json)");
-    case 413: return error(413, "too_large", "the request body is larger than the server accepts");
-    case 414: return error(414, "too_large", "the request line is longer than the server accepts");
-    case 431: return error(431, "too_large", "the request headers are larger than the server accepts");
-    case 503: return error(503, "busy", "the server has too many open connections (from your address, or in all); try again shortly");
-    default: return error(status, status >= 500 ? "internal" : "invalid_input", "HTTP " + std::to_string(status));
+    case 400:
+      return error(400, "invalid_input", "the request is not valid HTTP");
+    case 404:
+      return error(404, "not_found", "no such page");
+    case 405:
+      return error(405, "method_not_allowed", "method not allowed");
+    case 408:
+      return error(408, "timeout", "the request did not arrive in time; the connection is closed");
+    case 415:
+      return error(415, "unsupported_media_type", "a request body must be JSON (Content-Type: application/json)");
+    case 413:
+      return error(413, "too_large", "the request body is larger than the server accepts");
+    case 414:
+      return error(414, "too_large", "the request line is longer than the server accepts");
+    case 431:
+      return error(431, "too_large", "the request headers are larger than the server accepts");
+    case 503:
+      return error(503, "busy",
+                   "the server has too many open connections (from your address, or in all); try again shortly");
+    default:
+      return error(status, status >= 500 ? "internal" : "invalid_input", "HTTP " + std::to_string(status));
   }
 }
 
@@ -328,17 +363,23 @@ namespace {
 // The service checks numbers against the study; these bound the parse.
 constexpr int missions = 1000, sites = 10000;
 
-std::string participant_token(const Request& q) { return bearer_token(q, false); }
+std::string participant_token(const Request& q) {
+  return bearer_token(q, false);
+}
 // ?token= only for GETs (links and event streams cannot set headers); admin writes need the header.
-std::string admin_token(const Request& q) { return bearer_token(q, q.method == "GET"); }
+std::string admin_token(const Request& q) {
+  return bearer_token(q, q.method == "GET");
+}
 
 // The routes: built once; a call gets the service, the request and the path's parameters.
 const std::vector<Route>& routes() {
   static const std::vector<Route> table{
-      {"GET", "/api/health", [](Service& s, const Request&, const Params&) {
+      {"GET", "/api/health",
+       [](Service& s, const Request&, const Params&) {
          return json_response({{"ok", true}, {"study", s.study_id()}, {"devices", study::to_string(s.devices())}});
        }},
-      {"POST", "/api/studies/:study/enroll", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/studies/:study/enroll",
+       [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          EnrollInput in;
          const Json& rec = b.raw("recruitment", false);
@@ -353,24 +394,32 @@ const std::vector<Route>& routes() {
          // "pilot": the code of a pilot link (…?pilot=<code>, made on the admin page); false is no pilot.
          const Json& pilot = b.raw("pilot", false);
          if (pilot.is_boolean() && pilot.get<bool>()) {
-           throw InvalidInput("pilot: true is not accepted; pilot participants enrol through a pilot link of the admin "
-                              "page (/s/<study>?pilot=<code>), whose code goes here");
+           throw InvalidInput(
+               "pilot: true is not accepted; pilot participants enrol through a pilot link of the admin "
+               "page (/s/<study>?pilot=<code>), whose code goes here");
          }
-         if (pilot.is_string()) in.pilot_code = Body::check_string("pilot", pilot, 128);
-         else if (!pilot.is_null() && !pilot.is_boolean()) throw InvalidInput("pilot: must be the code of a pilot link (a string)");
+         if (pilot.is_string())
+           in.pilot_code = Body::check_string("pilot", pilot, 128);
+         else if (!pilot.is_null() && !pilot.is_boolean())
+           throw InvalidInput("pilot: must be the code of a pilot link (a string)");
          b.finish();
          in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
          in.client = q.client;
          return json_response(s.participants().enroll(p[0], in));
        }},
-      {"GET", "/api/state", [](Service& s, const Request& q, const Params&) { return json_response(s.participants().state(participant_token(q))); }},
-      {"POST", "/api/consent", [](Service& s, const Request& q, const Params&) {
+      {"GET", "/api/state",
+       [](Service& s, const Request& q, const Params&) {
+         return json_response(s.participants().state(participant_token(q)));
+       }},
+      {"POST", "/api/consent",
+       [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          const bool accept = b.boolean("accept");
          b.finish();
          return json_response(s.participants().consent(participant_token(q), accept));
        }},
-      {"POST", "/api/demographics", [](Service& s, const Request& q, const Params&) {
+      {"POST", "/api/demographics",
+       [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          DemographicsInput in;
          in.age = b.integer("age", 16, 120);
@@ -382,7 +431,8 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.participants().demographics(participant_token(q), in));
        }},
-      {"POST", "/api/instructions", [](Service& s, const Request& q, const Params&) {
+      {"POST", "/api/instructions",
+       [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          const Json& c = b.raw("comprehension", true);
          if (!c.is_object()) throw InvalidInput("comprehension: must be an object {question id: chosen option}");
@@ -391,7 +441,8 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.participants().instructions(participant_token(q), answers));
        }},
-      {"POST", "/api/missions/:m/start", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/missions/:m/start",
+       [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
          Body b(q.body);
          MissionStartInput in;
@@ -400,11 +451,13 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.participants().start_mission(participant_token(q), m, in));
        }},
-      {"GET", "/api/missions/:m/sites/:i", [](Service& s, const Request& q, const Params& p) {
+      {"GET", "/api/missions/:m/sites/:i",
+       [](Service& s, const Request& q, const Params& p) {
          return json_response(s.participants().site(participant_token(q), path_integer("mission", p[0], 1, missions),
-                                     path_integer("site", p[1], 1, sites)));
+                                                    path_integer("site", p[1], 1, sites)));
        }},
-      {"POST", "/api/missions/:m/sites/:i/choice", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/missions/:m/sites/:i/choice",
+       [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          ChoiceInput in;
@@ -413,14 +466,16 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.participants().choice(participant_token(q), m, i, in));
        }},
-      {"POST", "/api/missions/:m/sites/:i/trust", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/missions/:m/sites/:i/trust",
+       [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          const double report = b.number("trust_report", 0.0, 1.0);
          b.finish();
          return json_response(s.participants().trust(participant_token(q), m, i, report));
        }},
-      {"POST", "/api/missions/:m/questionnaire", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/missions/:m/questionnaire",
+       [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
          Body b(q.body);
          QuestionnaireInput in;
@@ -432,55 +487,67 @@ const std::vector<Route>& routes() {
            return v;
          };
          const Json& muir = list("muir", 9);
-         for (std::size_t k = 0; k < muir.size(); ++k) in.muir.push_back(Body::check_number("muir[" + std::to_string(k + 1) + "]", muir[k], 0, 100));
+         for (std::size_t k = 0; k < muir.size(); ++k)
+           in.muir.push_back(Body::check_number("muir[" + std::to_string(k + 1) + "]", muir[k], 0, 100));
          const Json& rel = list("reliance", 6);
-         for (std::size_t k = 0; k < rel.size(); ++k) in.reliance.push_back(Body::check_integer("reliance[" + std::to_string(k + 1) + "]", rel[k], 1, 7));
+         for (std::size_t k = 0; k < rel.size(); ++k)
+           in.reliance.push_back(Body::check_integer("reliance[" + std::to_string(k + 1) + "]", rel[k], 1, 7));
          const Json& tlx = b.raw("tlx", true);
-         if (!tlx.is_object()) throw InvalidInput("tlx: must be an object {mental, temporal, performance, effort, frustration}");
+         if (!tlx.is_object())
+           throw InvalidInput("tlx: must be an object {mental, temporal, performance, effort, frustration}");
          Body t(tlx, "tlx");
          for (const auto& d : tlx_dimensions()) in.tlx[d] = t.number(d, 0.0, 100.0);
          t.finish();
          b.finish();
          return json_response(s.participants().questionnaire(participant_token(q), m, in));
        }},
-      {"POST", "/api/complete", [](Service& s, const Request& q, const Params&) {
+      {"POST", "/api/complete",
+       [](Service& s, const Request& q, const Params&) {
          Body b(q.body);
          b.finish();
          return json_response(s.participants().complete(participant_token(q)));
        }},
-      {"GET", "/api/admin/participants", [](Service& s, const Request& q, const Params&) {
+      {"GET", "/api/admin/participants",
+       [](Service& s, const Request& q, const Params&) {
          return json_response(s.admin().participants(admin_token(q)));
        }},
-      {"GET", "/api/admin/participants/:id/trust", [](Service& s, const Request& q, const Params& p) {
+      {"GET", "/api/admin/participants/:id/trust",
+       [](Service& s, const Request& q, const Params& p) {
          return json_response(s.admin().trust(admin_token(q), p[0]));
        }},
-      {"POST", "/api/admin/participants/:id/exclude", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/admin/participants/:id/exclude",
+       [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
          Body b(q.body);
          const bool excluded = b.boolean("excluded");
          b.finish();
          return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
        }},
-      {"GET", "/api/admin/export/:file", [](Service& s, const Request& q, const Params& p) {
+      {"GET", "/api/admin/export/:file",
+       [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
          out.body = s.admin().export_csv(admin_token(q), p[0], pilot);
          out.content_type = "text/csv; charset=utf-8";
-         out.headers["Content-Disposition"] = "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
+         out.headers["Content-Disposition"] =
+             "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
-      {"GET", "/api/admin/report", [](Service& s, const Request& q, const Params&) {
+      {"GET", "/api/admin/report",
+       [](Service& s, const Request& q, const Params&) {
          Response out;
          out.body = s.admin().report(admin_token(q), pilot_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
-      {"GET", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
+      {"GET", "/api/admin/agent-keys",
+       [](Service& s, const Request& q, const Params&) {
          return json_response(s.admin().credentials(admin_token(q), "agent_key"));
        }},
-      {"POST", "/api/admin/agent-keys", [](Service& s, const Request& q, const Params&) {
+      {"POST", "/api/admin/agent-keys",
+       [](Service& s, const Request& q, const Params&) {
          s.admin().require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
@@ -490,16 +557,19 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().create_credential(admin_token(q), "agent_key", in), 201);
        }},
-      {"POST", "/api/admin/agent-keys/:id/revoke", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/admin/agent-keys/:id/revoke",
+       [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
          return json_response(s.admin().revoke_credential(admin_token(q), "agent_key", p[0]));
        }},
-      {"GET", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
+      {"GET", "/api/admin/pilot-links",
+       [](Service& s, const Request& q, const Params&) {
          return json_response(s.admin().credentials(admin_token(q), "pilot_link"));
        }},
-      {"POST", "/api/admin/pilot-links", [](Service& s, const Request& q, const Params&) {
+      {"POST", "/api/admin/pilot-links",
+       [](Service& s, const Request& q, const Params&) {
          s.admin().require_admin(admin_token(q));
          Body b(q.body);
          CredentialInput in;
@@ -507,14 +577,17 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().create_credential(admin_token(q), "pilot_link", in), 201);
        }},
-      {"POST", "/api/admin/pilot-links/:id/revoke", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/admin/pilot-links/:id/revoke",
+       [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
          Body b(q.body);
          b.finish();
          return json_response(s.admin().revoke_credential(admin_token(q), "pilot_link", p[0]));
        }},
-      {"POST", "/api/agent/sessions", [](Service& s, const Request& q, const Params&) {
-         const AgentKey key = s.credentials().authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
+      {"POST", "/api/agent/sessions",
+       [](Service& s, const Request& q, const Params&) {
+         const AgentKey key =
+             s.credentials().authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
          Body b(q.body);
          AgentCreateInput in;
          in.study = b.string("study", 200);
@@ -525,17 +598,20 @@ const std::vector<Route>& routes() {
          const Json& threats = b.raw("prior_threats", false);
          if (!threats.is_null()) {
            if (!threats.is_array() || threats.empty() || threats.size() > static_cast<std::size_t>(sites)) {
-             throw InvalidInput("prior_threats: must be a list of 1 to " + std::to_string(sites) + " numbers in [0, 1]");
+             throw InvalidInput("prior_threats: must be a list of 1 to " + std::to_string(sites) +
+                                " numbers in [0, 1]");
            }
            std::vector<double> d;
-           for (std::size_t k = 0; k < threats.size(); ++k) d.push_back(Body::check_number("prior_threats[" + std::to_string(k + 1) + "]", threats[k], 0.0, 1.0));
+           for (std::size_t k = 0; k < threats.size(); ++k)
+             d.push_back(Body::check_number("prior_threats[" + std::to_string(k + 1) + "]", threats[k], 0.0, 1.0));
            in.prior_threats = d;
          }
          in.robot_health_weight = b.optional_number("robot_health_weight", 0.0, 1.0);
          b.finish();
          return json_response(s.agents().create(key, in), 201);
        }},
-      {"POST", "/api/agent/sessions/:id/recommend", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/agent/sessions/:id/recommend",
+       [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          RecommendInput in;
          in.site = b.integer("site", 1, sites);
@@ -543,7 +619,8 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.agents().recommend(p[0], participant_token(q), in));
        }},
-      {"POST", "/api/agent/sessions/:id/outcome", [](Service& s, const Request& q, const Params& p) {
+      {"POST", "/api/agent/sessions/:id/outcome",
+       [](Service& s, const Request& q, const Params& p) {
          Body b(q.body);
          OutcomeInput in;
          in.site = b.integer("site", 1, sites);
@@ -553,7 +630,8 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.agents().outcome(p[0], participant_token(q), in));
        }},
-      {"GET", "/api/agent/sessions/:id", [](Service& s, const Request& q, const Params& p) {
+      {"GET", "/api/agent/sessions/:id",
+       [](Service& s, const Request& q, const Params& p) {
          return json_response(s.agents().state(p[0], participant_token(q)));
        }},
   };
@@ -565,7 +643,8 @@ const std::vector<Route>& routes() {
 Response Api::handle(const Request& r) const {
   try {
     if (!r.body.empty() && !is_json_media_type(r.content_type)) {
-      return error(415, "unsupported_media_type", "Content-Type: '" + brief(r.content_type) + "' is not application/json");
+      return error(415, "unsupported_media_type",
+                   "Content-Type: '" + brief(r.content_type) + "' is not application/json");
     }
     check_body_bytes(r.body, limits_.max_json_depth);
     const auto path = segments(r.path);
@@ -576,7 +655,8 @@ Response Api::handle(const Request& r) const {
       path_known = true;
       if (route.method == r.method) return route.call(service_, r, params);
     }
-    if (path_known) return error(405, "method_not_allowed", r.method + " " + brief(r.path, 200) + ": method not allowed");
+    if (path_known)
+      return error(405, "method_not_allowed", r.method + " " + brief(r.path, 200) + ": method not allowed");
     return error(404, "not_found", brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
   } catch (...) {
     return error_response(std::current_exception());

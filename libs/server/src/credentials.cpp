@@ -8,7 +8,9 @@
 namespace tava::server {
 
 namespace {
-const char* what(const std::string& kind) { return kind == "agent_key" ? "agent key" : "pilot link"; }
+const char* what(const std::string& kind) {
+  return kind == "agent_key" ? "agent key" : "pilot link";
+}
 }  // namespace
 
 Credentials::Credentials(store::TrialStore& store, std::string study, int study_sites, const ServiceOptions& options)
@@ -25,15 +27,18 @@ Credentials::Credentials(store::TrialStore& store, std::string study, int study_
 }
 
 bool Credentials::active(const store::CredentialRecord& c) const {
-  if (c.origin == "command_line" &&
-      std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(), c.hash) == command_line_key_hashes_.end()) {
+  if (c.origin == "command_line" && std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(),
+                                              c.hash) == command_line_key_hashes_.end()) {
     return false;  // given to another start of tava serve, not to this one
   }
   return !c.revoked_at;
 }
 
 Json Credentials::json(const store::CredentialRecord& c) const {
-  Json j = {{"id", c.id}, {"label", c.label}, {"origin", c.origin}, {"created", c.created_at},
+  Json j = {{"id", c.id},
+            {"label", c.label},
+            {"origin", c.origin},
+            {"created", c.created_at},
             {"revoked", c.revoked_at ? Json(*c.revoked_at) : Json(nullptr)}};
   if (c.kind == "agent_key") {
     j["agents"] = c.uses;
@@ -103,9 +108,11 @@ Json Credentials::revoke(const std::string& kind, const std::string& id) {
 std::string Credentials::pilot_link_of(const std::string& code) {
   const auto c = find("pilot_link", code);
   if (!c) {
-    throw ServiceError(Problem::forbidden, "pilot: not a pilot link of this study; ask the researcher for the link the admin page made");
+    throw ServiceError(Problem::forbidden,
+                       "pilot: not a pilot link of this study; ask the researcher for the link the admin page made");
   }
-  if (c->revoked_at) throw ServiceError(Problem::forbidden, "pilot: this pilot link was revoked; ask the researcher for a new one");
+  if (c->revoked_at)
+    throw ServiceError(Problem::forbidden, "pilot: this pilot link was revoked; ask the researcher for a new one");
   return c->id;
 }
 
@@ -117,10 +124,11 @@ AgentKey Credentials::authorize_agent_key(const std::string& key) {
   }
   const auto c = find("agent_key", key);
   const bool configured =
-      c && (c->origin != "command_line" ||
-            std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(), c->hash) != command_line_key_hashes_.end());
+      c && (c->origin != "command_line" || std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(),
+                                                     c->hash) != command_line_key_hashes_.end());
   if (!configured) throw ServiceError(Problem::unauthorized, "Authorization: not an agent key of this study");
-  if (c->revoked_at) throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked (" + *c->revoked_at + ")");
+  if (c->revoked_at)
+    throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked (" + *c->revoked_at + ")");
   return {c->id, c->label, c->max_agents.value_or(agent_max_agents_), c->max_sites.value_or(study_sites_)};
 }
 

@@ -39,15 +39,21 @@ using Clock = std::chrono::steady_clock;
 namespace {
 
 std::string content_type(const fs::path& path) {
-  static const std::map<std::string, std::string> types{
-      {".html", "text/html; charset=utf-8"}, {".js", "text/javascript; charset=utf-8"},
-      {".css", "text/css; charset=utf-8"},   {".json", "application/json"},
-      {".svg", "image/svg+xml"},             {".png", "image/png"},
-      {".jpg", "image/jpeg"},                {".gif", "image/gif"},
-      {".ico", "image/x-icon"},              {".woff", "font/woff"},
-      {".woff2", "font/woff2"},              {".ttf", "font/ttf"},
-      {".mp3", "audio/mpeg"},                {".wav", "audio/wav"},
-      {".webp", "image/webp"}};
+  static const std::map<std::string, std::string> types{{".html", "text/html; charset=utf-8"},
+                                                        {".js", "text/javascript; charset=utf-8"},
+                                                        {".css", "text/css; charset=utf-8"},
+                                                        {".json", "application/json"},
+                                                        {".svg", "image/svg+xml"},
+                                                        {".png", "image/png"},
+                                                        {".jpg", "image/jpeg"},
+                                                        {".gif", "image/gif"},
+                                                        {".ico", "image/x-icon"},
+                                                        {".woff", "font/woff"},
+                                                        {".woff2", "font/woff2"},
+                                                        {".ttf", "font/ttf"},
+                                                        {".mp3", "audio/mpeg"},
+                                                        {".wav", "audio/wav"},
+                                                        {".webp", "image/webp"}};
   const auto it = types.find(path.extension().string());
   return it == types.end() ? "" : it->second;
 }
@@ -247,8 +253,12 @@ class AccessLog {
     char stamp[64];
     std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
                   tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(millis));
-    const Json line = {{"at", stamp},  {"client", client}, {"method", brief(method, 16)},
-                       {"path", brief(path, 200)}, {"status", status}, {"ms", std::round(ms * 100) / 100}};
+    const Json line = {{"at", stamp},
+                       {"client", client},
+                       {"method", brief(method, 16)},
+                       {"path", brief(path, 200)},
+                       {"status", status},
+                       {"ms", std::round(ms * 100) / 100}};
     std::lock_guard lock(mutex_);
     out_ << line.dump() << '\n';
     if (now - flushed_ > std::chrono::seconds(1)) {
@@ -273,7 +283,8 @@ std::size_t connection_limit() {
     setrlimit(RLIMIT_NOFILE, &limit);
     getrlimit(RLIMIT_NOFILE, &limit);
   }
-  const std::size_t fds = limit.rlim_cur == RLIM_INFINITY ? std::size_t{1} << 20 : static_cast<std::size_t>(limit.rlim_cur);
+  const std::size_t fds =
+      limit.rlim_cur == RLIM_INFINITY ? std::size_t{1} << 20 : static_cast<std::size_t>(limit.rlim_cur);
   return fds > 128 ? fds - 64 : 64;
 }
 
@@ -390,7 +401,8 @@ struct HttpServer::Impl {
       if (!study.empty() && study.back() == '/') study.pop_back();
       if (study.empty() || study.find('/') != std::string::npos) return text_response(404, "not found");
       if (study != service.study_id()) {
-        return text_response(404, "no study '" + brief(study, 100) + "' here (this server runs '" + service.study_id() + "')");
+        return text_response(
+            404, "no study '" + brief(study, 100) + "' here (this server runs '" + service.study_id() + "')");
       }
       return file("participant/index.html");
     }
@@ -471,9 +483,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       beast::error_code ignored;
       self->socket_layer().socket().cancel(ignored);
     });
-    http::async_read_header(stream_, buffer_, *parser_, [self = shared_from_this()](beast::error_code ec, std::size_t) {
-      self->on_header(ec);
-    });
+    http::async_read_header(stream_, buffer_, *parser_,
+                            [self = shared_from_this()](beast::error_code ec, std::size_t) { self->on_header(ec); });
   }
 
   void on_header(beast::error_code ec) {
@@ -487,7 +498,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       if (v.empty() || v.find_first_not_of("0123456789") != beast::string_view::npos) return refuse(400);
     }
     if (req.count(http::field::transfer_encoding) > 0) {
-      if (req.count(http::field::transfer_encoding) > 1 || !beast::iequals(req[http::field::transfer_encoding], "chunked")) {
+      if (req.count(http::field::transfer_encoding) > 1 ||
+          !beast::iequals(req[http::field::transfer_encoding], "chunked")) {
         return refuse(400);
       }
     }
@@ -496,10 +508,11 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     if (parser_->is_done()) return on_request();
     if (beast::iequals(req[http::field::expect], "100-continue")) {
       auto reply = std::make_shared<std::string>("HTTP/1.1 100 Continue\r\n\r\n");
-      asio::async_write(stream_, asio::buffer(*reply), [self = shared_from_this(), reply](beast::error_code e, std::size_t) {
-        if (e) return self->close();
-        self->read_body();
-      });
+      asio::async_write(stream_, asio::buffer(*reply),
+                        [self = shared_from_this(), reply](beast::error_code e, std::size_t) {
+                          if (e) return self->close();
+                          self->read_body();
+                        });
       return;
     }
     read_body();
@@ -554,9 +567,10 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     }
     request->authorization = std::string(in[http::field::authorization]);
     request->content_type = std::string(in[http::field::content_type]);
-    request->client = proxy_ ? forwarded_client(peer_, forwarded_chain(in[http::field::forwarded], in["X-Forwarded-For"]),
-                                                 server_.trusted)
-                             : peer_;
+    request->client = proxy_
+                          ? forwarded_client(peer_, forwarded_chain(in[http::field::forwarded], in["X-Forwarded-For"]),
+                                             server_.trusted)
+                          : peer_;
     client_ = request->client;
     method_ = request->method;
     path_ = request->path;
@@ -653,8 +667,9 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
         last_event_id.find_first_not_of("0123456789") == std::string::npos) {
       cursor_ = std::min<std::uint64_t>(std::stoull(last_event_id), cursor_);
     }
-    std::string head = "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
-                       "X-Accel-Buffering: no\r\nTransfer-Encoding: chunked\r\n";
+    std::string head =
+        "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
+        "X-Accel-Buffering: no\r\nTransfer-Encoding: chunked\r\n";
     for (const auto& [k, v] : security_headers()) head += k + ": " + v + "\r\n";
     if constexpr (tls) head += "Strict-Transport-Security: max-age=31536000\r\n";
     head += "\r\n";
@@ -693,7 +708,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       pending_ += "0\r\n\r\n";
     } else {
       std::string text;
-      for (const auto& e : *events) text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
+      for (const auto& e : *events)
+        text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
       if (text.empty() && keep_alive_comment) text = ": keep-alive\n\n";
       if (!text.empty()) pending_ += chunk(text);
     }
@@ -706,27 +722,28 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     auto data = std::make_shared<std::string>(std::move(pending_));
     pending_.clear();
     socket_layer().expires_after(options().write_timeout);
-    asio::async_write(stream_, asio::buffer(*data), [self = shared_from_this(), data](beast::error_code ec, std::size_t) {
-      self->writing_ = false;
-      if (ec) {
-        self->ended_ = true;
-        if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
-        return self->close();
-      }
-      if (self->ended_ && self->pending_.empty()) {
-        if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
-        return self->finish();
-      }
-      self->flush();
-    });
+    asio::async_write(stream_, asio::buffer(*data),
+                      [self = shared_from_this(), data](beast::error_code ec, std::size_t) {
+                        self->writing_ = false;
+                        if (ec) {
+                          self->ended_ = true;
+                          if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
+                          return self->close();
+                        }
+                        if (self->ended_ && self->pending_.empty()) {
+                          if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
+                          return self->finish();
+                        }
+                        self->flush();
+                      });
   }
 
   HttpServer::Impl& server_;
   Stream stream_;
   asio::steady_timer deadline_;  // of the request being read
   bool reading_ = false, timed_out_ = false;
-  std::string peer_;  // the TCP peer's address
-  bool proxy_;        // the peer is a trusted proxy: the client is the one it forwards for
+  std::string peer_;                    // the TCP peer's address
+  bool proxy_;                          // the peer is a trusted proxy: the client is the one it forwards for
   std::string client_, method_, path_;  // of the request being answered (the access log)
   Clock::time_point started_;
   beast::flat_buffer buffer_;
@@ -749,7 +766,9 @@ void HttpServer::Impl::accept() {
       if (ec == asio::error::operation_aborted || stopped) return;
       // EMFILE and the like: try again shortly rather than spin.
       auto timer = std::make_shared<asio::steady_timer>(ioc, std::chrono::milliseconds(50));
-      timer->async_wait([this, timer](beast::error_code) { if (!stopped) accept(); });
+      timer->async_wait([this, timer](beast::error_code) {
+        if (!stopped) accept();
+      });
       return;
     }
     beast::error_code e;
@@ -762,7 +781,8 @@ void HttpServer::Impl::accept() {
         using Tls = beast::ssl_stream<beast::tcp_stream>;
         std::make_shared<Connection<Tls>>(*this, Tls(beast::tcp_stream(std::move(socket)), *tls), peer, proxy)->start();
       } else {
-        std::make_shared<Connection<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)), peer, proxy)->start();
+        std::make_shared<Connection<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)), peer, proxy)
+            ->start();
       }
     } else {
       // Refused at once, never queued: one write that does not wait (plain HTTP only), then closed.
@@ -776,7 +796,8 @@ void HttpServer::Impl::accept() {
   });
 }
 
-HttpServer::HttpServer(Service& service, HttpOptions options) : impl_(std::make_unique<Impl>(service, std::move(options))) {}
+HttpServer::HttpServer(Service& service, HttpOptions options)
+    : impl_(std::make_unique<Impl>(service, std::move(options))) {}
 
 HttpServer::~HttpServer() {
   stop();
@@ -839,8 +860,12 @@ void HttpServer::stop() {
   timer->async_wait([this, timer](beast::error_code) { impl_->ioc.stop(); });
 }
 
-int HttpServer::port() const { return impl_->port; }
+int HttpServer::port() const {
+  return impl_->port;
+}
 
-std::size_t HttpServer::connections() const { return impl_->limits.total(); }
+std::size_t HttpServer::connections() const {
+  return impl_->limits.total();
+}
 
 }  // namespace tava::server

@@ -29,7 +29,9 @@ Json steps_json() {
   return out;
 }
 
-Json parse_or_empty(const std::string& text) { return text.empty() ? Json::object() : Json::parse(text); }
+Json parse_or_empty(const std::string& text) {
+  return text.empty() ? Json::object() : Json::parse(text);
+}
 
 std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord& p) {
   std::map<std::string, std::string> out;
@@ -48,7 +50,8 @@ Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
 
 Json participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p) {
   Json order = Json::array();
-  for (int m = 1; m <= experiment.study().missions(); ++m) order.push_back(std::string(to_string(experiment.strategy(p.latin_row, m))));
+  for (int m = 1; m <= experiment.study().missions(); ++m)
+    order.push_back(std::string(to_string(experiment.strategy(p.latin_row, m))));
   return {{"id", p.id},
           {"recruitment", parse_or_empty(p.recruitment)},
           {"pilot", p.pilot},
@@ -73,7 +76,9 @@ namespace {
 
 using store::Progress;
 
-Progress progress_of(const Position& at) { return {std::string(to_string(at.step)), at.mission, at.site}; }
+Progress progress_of(const Position& at) {
+  return {std::string(to_string(at.step)), at.mission, at.site};
+}
 
 // The step names of the participants who hold no Latin-square row (the store counts the others).
 std::vector<std::string> free_steps() {
@@ -140,7 +145,11 @@ struct Participants::Live {
 
 Participants::Participants(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
                            EventHub& events, Credentials& credentials)
-    : experiment_(experiment), store_(store), options_(options), events_(events), credentials_(credentials),
+    : experiment_(experiment),
+      store_(store),
+      options_(options),
+      events_(events),
+      credentials_(credentials),
       tokens_(store, experiment.study().name) {
   if (options_.enroll_per_minute > 0) {
     enroll_limiter_ = std::make_unique<RateLimiter>(options_.enroll_per_minute, options_.enroll_burst);
@@ -153,7 +162,8 @@ Participants::~Participants() = default;
 // The record, missions and trials are read (one snapshot) after the lock is taken, so they hold every answer
 // acknowledged before.
 Participants::Held Participants::hold(const std::string& token) {
-  if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: a participant token (Bearer) is required");
+  if (token.empty())
+    throw ServiceError(Problem::unauthorized, "Authorization: a participant token (Bearer) is required");
   const std::string id = tokens_.find(token);
   if (id.empty()) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
   Held h;
@@ -161,7 +171,8 @@ Participants::Held Participants::hold(const std::string& token) {
   h.lock = std::unique_lock(h.slot->mutex);
   auto snapshot = store_.snapshot(id);
   if (!snapshot) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
-  if (snapshot->participant.study != study().name) throw ServiceError(Problem::forbidden, "the token belongs to another study");
+  if (snapshot->participant.study != study().name)
+    throw ServiceError(Problem::forbidden, "the token belongs to another study");
   h.p = std::move(snapshot->participant);
   h.at = position_of(h.p);
   h.missions = std::move(snapshot->missions);
@@ -189,12 +200,13 @@ Participants::Live& Participants::live_mission(Held& h, int mission) {
   const auto& missions = h.missions;
   // Other server processes on the same database may have stored answers since: the cached agent is used only
   // while it holds exactly the stored reports of the mission.
-  const auto reported = static_cast<std::size_t>(
-      std::count_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.trust_report; }));
+  const auto reported = static_cast<std::size_t>(std::count_if(
+      trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.trust_report; }));
   if (slot && slot->mission == mission && slot->records.size() == reported) return *slot;
   slot.reset();
   const auto it = std::find_if(missions.begin(), missions.end(), [&](const auto& m) { return m.position == mission; });
-  if (it == missions.end()) throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": not started");
+  if (it == missions.end())
+    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": not started");
   auto live = new_live(p, mission, it->preference_health, it->initial_trust);
   for (const auto& t : trials) {
     if (t.mission != mission) continue;
@@ -227,23 +239,25 @@ std::unique_ptr<Participants::Live> Participants::new_live(const store::Particip
   auto live = std::make_unique<Live>();
   live->mission = mission;
   // Humans: the aligned baseline aligns the robot with the participant's stated preference.
-  live->session = std::make_unique<Session>(
-      experiment_.session_config(experiment_.strategy(p.latin_row, mission), mission,
-                                 Weights{preference_health, 1.0 - preference_health}),
-      initial_trust);
+  live->session =
+      std::make_unique<Session>(experiment_.session_config(experiment_.strategy(p.latin_row, mission), mission,
+                                                           Weights{preference_health, 1.0 - preference_health}),
+                                initial_trust);
   return live;
 }
 
 // ---- enrolment and state --------------------------------------------------------------------------------
 
 Json Participants::enroll(const std::string& study_name, const EnrollInput& input) {
-  if (study_name != study().name) throw ServiceError(Problem::not_found, "study '" + study_name + "': not served here (this server runs '" + study().name + "')");
+  if (study_name != study().name)
+    throw ServiceError(Problem::not_found,
+                       "study '" + study_name + "': not served here (this server runs '" + study().name + "')");
   if (enroll_limiter_) {
     if (const int wait = enroll_limiter_->take(input.client); wait > 0) {
       throw ServiceError(Problem::too_many,
                          "enrolment: more than " + format_value(options_.enroll_per_minute) +
-                             " enrolments per minute from your address (bursts of " + std::to_string(options_.enroll_burst) +
-                             "); try again in " + std::to_string(wait) + " s",
+                             " enrolments per minute from your address (bursts of " +
+                             std::to_string(options_.enroll_burst) + "); try again in " + std::to_string(wait) + " s",
                          wait);
     }
   }
@@ -277,7 +291,8 @@ Json Participants::enroll(const std::string& study_name, const EnrollInput& inpu
   const auto& p = result.participant;
   if (!result.created) {
     if (position_of(p).step == Step::done) {
-      throw ServiceError(Problem::already_completed, "recruitment id " + *np.recruitment_key + ": has already completed this study");
+      throw ServiceError(Problem::already_completed,
+                         "recruitment id " + *np.recruitment_key + ": has already completed this study");
     }
     // Resumed only by the browser that holds the participant's token, or with the platform session id of the
     // first enrolment (the same submission reopened); never by the recruitment id alone.
@@ -308,7 +323,8 @@ Json Participants::state(const std::string& token) {
     missions.push_back({{"position", m}, {"sites", study().sites}, {"layout_seed", study().layout_seeds[m - 1]}});
   }
   Json comprehension = Json::array();
-  for (const auto& q : tb.comprehension) comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
+  for (const auto& q : tb.comprehension)
+    comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
   Json tlx = Json::array();
   for (const auto& d : tlx_dimensions()) tlx.push_back(d);
   Json config = {{"consent_text", tb.consent_text},
@@ -322,8 +338,9 @@ Json Participants::state(const std::string& token) {
                  {"missions", study().missions()},
                  {"start_health", study().costs.start_health},
                  {"health_loss", study().costs.health_loss},
-                 {"search_time_s", {{"alone", study().costs.search_time_s},
-                                    {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
+                 {"search_time_s",
+                  {{"alone", study().costs.search_time_s},
+                   {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
                  {"trust_slider_step", study().population.slider_step},
                  {"has_completion_url", !tb.completion_url.empty()}};
   Json current = Json::object();
@@ -359,8 +376,8 @@ Json Participants::state(const std::string& token) {
     if (last) current["last_trust_report"] = *last;
   }
   return {{"participant", p.id}, {"study", study().name}, {"step", to_string(pr.step)}, {"mission", pr.mission},
-          {"site", pr.site}, {"pilot", p.pilot}, {"missions", missions}, {"config", config}, {"current", current},
-          {"steps", steps_json()}};
+          {"site", pr.site},     {"pilot", p.pilot},      {"missions", missions},       {"config", config},
+          {"current", current},  {"steps", steps_json()}};
 }
 
 // ---- the steps before the missions ------------------------------------------------------------------------
@@ -375,7 +392,8 @@ Json Participants::consent(const std::string& token, bool accept) {
     return {{"accept", accepted}, {"step", to_string(transition(given).to)}, {"repeated", true}};
   }
   const Position next = next_of(h, answer);
-  const bool written = store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
+  const bool written =
+      store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
   publish(as_stored(p, next, written));
   return {{"accept", accept}, {"step", to_string(next.step)}};
 }
@@ -386,8 +404,11 @@ Json Participants::demographics(const std::string& token, const DemographicsInpu
   const std::string kind = answer_kind(Answer::demographics);
   if (store_.answer(p.id, kind)) return {{"step", p.progress.step}, {"repeated", true}};
   const Position next = next_of(h, Answer::demographics);
-  const Json doc = {{"age", in.age}, {"gender", in.gender}, {"department", in.department},
-                    {"video_game_frequency", in.video_game_frequency}, {"video_game_skill", in.video_game_skill},
+  const Json doc = {{"age", in.age},
+                    {"gender", in.gender},
+                    {"department", in.department},
+                    {"video_game_frequency", in.video_game_frequency},
+                    {"video_game_skill", in.video_game_skill},
                     {"ai_familiarity", in.ai_familiarity}};
   std::vector<store::QuestionnaireItem> items;
   for (const auto& [key, value] : doc.items()) {
@@ -429,30 +450,45 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
   Held h = hold(token);
   const auto& p = h.p;
   if (mission < 1 || mission > study().missions()) {
-    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": outside [1, " + std::to_string(study().missions()) + "]");
+    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": outside [1, " +
+                                               std::to_string(study().missions()) + "]");
   }
   for (const auto& m : h.missions) {
     if (m.position == mission) {
-      return {{"mission", mission}, {"sites", study().sites}, {"preference_health", m.preference_health},
-              {"initial_trust", m.initial_trust}, {"step", p.progress.step}, {"repeated", true}};
+      return {{"mission", mission},
+              {"sites", study().sites},
+              {"preference_health", m.preference_health},
+              {"initial_trust", m.initial_trust},
+              {"step", p.progress.step},
+              {"repeated", true}};
     }
   }
   const Position next = next_of(h, Answer::start_mission, mission);
   const Strategy strategy = experiment_.strategy(p.latin_row, mission);
   auto live = new_live(p, mission, in.preference_health, in.initial_trust);  // first: it validates the values
-  store::MissionRecord record{p.id, mission, std::string(to_string(strategy)), study().layout_seeds[mission - 1],
-                              in.preference_health, in.initial_trust, ""};
+  store::MissionRecord record{p.id,
+                              mission,
+                              std::string(to_string(strategy)),
+                              study().layout_seeds[mission - 1],
+                              in.preference_health,
+                              in.initial_trust,
+                              ""};
   const std::vector<store::QuestionnaireItem> items{
       {p.id, mission, "preference", "health", number_text(in.preference_health)}};
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   publish(as_stored(p, next, written));
-  return {{"mission", mission}, {"sites", study().sites}, {"preference_health", in.preference_health},
-          {"initial_trust", in.initial_trust}, {"step", to_string(next.step)}, {"site", next.site}};
+  return {{"mission", mission},
+          {"sites", study().sites},
+          {"preference_health", in.preference_health},
+          {"initial_trust", in.initial_trust},
+          {"step", to_string(next.step)},
+          {"site", next.site}};
 }
 
 // What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
-std::vector<double> Participants::world_spent(int mission, int last, const std::vector<store::TrialRecord>& trials) const {
+std::vector<double> Participants::world_spent(int mission, int last,
+                                              const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
   std::vector<double> spent(scenario.num_objectives(), 0.0);
   std::vector<const store::TrialRecord*> sites;
@@ -475,8 +511,9 @@ Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
           {"sites", study().sites},
           {"after_scan", prompt.after_scan},
           {"recommendation", prompt.recommendation},
-          {"search_time_s", {{"alone", study().costs.search_time_s},
-                             {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
+          {"search_time_s",
+           {{"alone", study().costs.search_time_s},
+            {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
           {"health", health},
           {"time_s", time},
           {"map", route_map(study().sites, site)}};
@@ -521,8 +558,9 @@ Json Participants::choice(const std::string& token, int mission, int site, const
   Live& live = live_mission(h, mission);
   const MissionLayout& layout = experiment_.layout(mission);
   const Prompt& prompt = live.session->prompt(layout.after_scan[site - 1]);
-  store::TrialRecord trial{p.id, mission, site, prompt.after_scan, prompt.recommendation, in.action,
-                           layout.threat[site - 1], in.decision_ms, std::nullopt, ""};
+  store::TrialRecord trial{
+      p.id,           mission,      site, prompt.after_scan, prompt.recommendation, in.action, layout.threat[site - 1],
+      in.decision_ms, std::nullopt, ""};
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
   publish(as_stored(p, next, written));
@@ -536,7 +574,8 @@ Json Participants::trust(const std::string& token, int mission, int site, double
   Held h = hold(token);
   const auto& p = h.p;
   const auto& trials = h.trials;
-  const auto it = std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
+  const auto it =
+      std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
   const bool last = site == study().sites;
   const Answer answer = last ? Answer::last_trust_report : Answer::trust_report;
   const std::string_view after = to_string(transition(answer).to);
@@ -566,8 +605,12 @@ Json Participants::trust(const std::string& token, int mission, int site, double
     throw;
   }
   live.records.push_back(record);
-  publish(as_stored(p, next, written), {{"mission", mission}, {"site", site}, {"strategy", std::string(to_string(experiment_.strategy(p.latin_row, mission)))},
-                 {"trust_report", trust_report}, {"trust_estimate", record.trust_estimate}});
+  publish(as_stored(p, next, written),
+          {{"mission", mission},
+           {"site", site},
+           {"strategy", std::string(to_string(experiment_.strategy(p.latin_row, mission)))},
+           {"trust_report", trust_report},
+           {"trust_estimate", record.trust_estimate}});
   return {{"next", after}, {"trust_report", trust_report}, {"step", to_string(next.step)}};
 }
 
@@ -597,12 +640,13 @@ Json Participants::questionnaire(const std::string& token, int mission, const Qu
     tlx.push_back(d == "performance" ? 100.0 - v : v);
   }
   study::MissionRow measures;  // those of the mission's last site, stored with its trust report
-  study::from_json(parse_or_empty(h.missions[static_cast<std::size_t>(mission - 1)].measures), measures, study::Fields::record);
+  study::from_json(parse_or_empty(h.missions[static_cast<std::size_t>(mission - 1)].measures), measures,
+                   study::Fields::record);
   measures.muir_trust = mean(muir);
   measures.reliance_intentions = mean(reliance);
   measures.workload = mean(tlx);
-  const bool written = store_.put_questionnaire(p.id, kind, mission, items,
-                                                study::to_json(measures, study::Fields::record).dump(), progress_of(next));
+  const bool written = store_.put_questionnaire(
+      p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
   h.slot->live.reset();
   publish(as_stored(p, next, written));
   return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};

@@ -31,7 +31,8 @@ std::string sha256_hex(std::string_view secret) {
 // ---- recruitment ids -----------------------------------------------------------------------------------
 
 const std::vector<std::string>& recruitment_fields() {
-  static const std::vector<std::string> fields{"PROLIFIC_PID", "STUDY_ID", "SESSION_ID", "workerId", "assignmentId", "hitId"};
+  static const std::vector<std::string> fields{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
+                                               "workerId",     "assignmentId", "hitId"};
   return fields;
 }
 
@@ -56,11 +57,16 @@ std::optional<std::vector<CodePoint>> decode(const std::string& s) {
     const auto b = static_cast<unsigned char>(s[i]);
     int n = 0;
     char32_t c = 0;
-    if (b < 0x80) n = 1, c = b;
-    else if ((b & 0xE0) == 0xC0) n = 2, c = b & 0x1F;
-    else if ((b & 0xF0) == 0xE0) n = 3, c = b & 0x0F;
-    else if ((b & 0xF8) == 0xF0) n = 4, c = b & 0x07;
-    else return std::nullopt;
+    if (b < 0x80)
+      n = 1, c = b;
+    else if ((b & 0xE0) == 0xC0)
+      n = 2, c = b & 0x1F;
+    else if ((b & 0xF0) == 0xE0)
+      n = 3, c = b & 0x0F;
+    else if ((b & 0xF8) == 0xF0)
+      n = 4, c = b & 0x07;
+    else
+      return std::nullopt;
     if (i + static_cast<std::size_t>(n) > s.size()) return std::nullopt;
     for (int k = 1; k < n; ++k) {
       const auto x = static_cast<unsigned char>(s[i + static_cast<std::size_t>(k)]);
@@ -81,7 +87,8 @@ std::string code_point_name(char32_t c) {
 
 std::string folded(std::string s, bool upper) {
   for (auto& ch : s) {
-    ch = static_cast<char>(upper ? std::toupper(static_cast<unsigned char>(ch)) : std::tolower(static_cast<unsigned char>(ch)));
+    ch = static_cast<char>(upper ? std::toupper(static_cast<unsigned char>(ch))
+                                 : std::tolower(static_cast<unsigned char>(ch)));
   }
   return s;
 }
@@ -105,8 +112,8 @@ std::string normalize_recruitment_value(const std::string& field, const std::str
     const char32_t c = (*points)[k].value;
     if (c >= 0x20 && c <= 0x7E) continue;
     const std::string kind = c < 0x20 || (c >= 0x7F && c <= 0x9F) ? "a control character"
-                             : trimmed(c)                          ? "an invisible (zero-width or format) character"
-                                                                   : "a character outside printable ASCII";
+                             : trimmed(c)                         ? "an invisible (zero-width or format) character"
+                                                                  : "a character outside printable ASCII";
     throw InvalidInput(what + ": contains " + kind + " (" + code_point_name(c) + ") at character " +
                        std::to_string(k - first + 1) +
                        "; recruitment ids are printable ASCII (U+0020 to U+007E), as the platforms issue them");
@@ -161,7 +168,8 @@ std::string RateLimiter::client_key(const std::string& address) {
   in6_addr v6{};
   if (::inet_pton(AF_INET6, address.c_str(), &v6) == 1) {
     const unsigned char* b = v6.s6_addr;
-    const bool mapped = std::all_of(b, b + 10, [](unsigned char x) { return x == 0; }) && b[10] == 0xff && b[11] == 0xff;
+    const bool mapped =
+        std::all_of(b, b + 10, [](unsigned char x) { return x == 0; }) && b[10] == 0xff && b[11] == 0xff;
     char text[INET6_ADDRSTRLEN];
     if (mapped) {
       std::snprintf(text, sizeof text, "%u.%u.%u.%u", b[12], b[13], b[14], b[15]);
@@ -179,8 +187,10 @@ void RateLimiter::prune(std::chrono::steady_clock::time_point now) {
   const double refill_s = burst_ * 60.0 / per_minute_;  // a bucket is full again after this long
   for (auto it = buckets_.begin(); it != buckets_.end();) {
     const double idle = std::chrono::duration<double>(now - it->second.at).count();
-    if (it->second.tokens + idle * per_minute_ / 60.0 >= burst_ || idle >= refill_s) it = buckets_.erase(it);
-    else ++it;
+    if (it->second.tokens + idle * per_minute_ / 60.0 >= burst_ || idle >= refill_s)
+      it = buckets_.erase(it);
+    else
+      ++it;
   }
   prune_at_ = std::max<std::size_t>(1024, 2 * buckets_.size());
 }

@@ -10,7 +10,8 @@ int least_filled_row(const std::vector<int>& counts) {
 
 void ServiceOptions::validate() const {
   if (enroll_per_minute < 0 || enroll_per_minute > 1e6) {
-    throw InvalidInput("enrolment rate: " + format_value(enroll_per_minute) + " per minute is outside [0, 1000000] (0: no limit)");
+    throw InvalidInput("enrolment rate: " + format_value(enroll_per_minute) +
+                       " per minute is outside [0, 1000000] (0: no limit)");
   }
   if (enroll_burst < 1 || enroll_burst > 1000000) {
     throw InvalidInput("enrolment burst: " + std::to_string(enroll_burst) + " is outside [1, 1000000]");
@@ -28,7 +29,8 @@ void ServiceOptions::validate() const {
                          " characters, needs 16 to 200 (e.g. 32 random hex digits: openssl rand -hex 16)");
     }
     for (unsigned char c : key) {
-      if (c <= 0x20 || c >= 0x7f) throw InvalidInput("agent key " + std::to_string(i + 1) + ": must be printable ASCII without spaces");
+      if (c <= 0x20 || c >= 0x7f)
+        throw InvalidInput("agent key " + std::to_string(i + 1) + ": must be printable ASCII without spaces");
     }
   }
 }
@@ -60,6 +62,8 @@ Service::Service(study::Study study, store::TrialStore& store, ServiceOptions op
              options_.admin_token.empty() ? random_token() : options_.admin_token),
       agents_(experiment_, store_) {}
 
-Service::~Service() { events_.close(); }
+Service::~Service() {
+  events_.close();
+}
 
 }  // namespace tava::server

@@ -48,7 +48,8 @@ std::uint64_t siphash24(const std::array<std::uint64_t, 2>& key, std::string_vie
     v3 ^= m, round(), round(), v0 ^= m;
   }
   std::uint64_t last = static_cast<std::uint64_t>(n & 0xff) << 56;
-  for (int k = 0; i + k < n; ++k) last |= static_cast<std::uint64_t>(static_cast<unsigned char>(data[i + k])) << (8 * k);
+  for (int k = 0; i + k < n; ++k)
+    last |= static_cast<std::uint64_t>(static_cast<unsigned char>(data[i + k])) << (8 * k);
   v3 ^= last, round(), round(), v0 ^= last;
   v2 ^= 0xff;
   round(), round(), round(), round();

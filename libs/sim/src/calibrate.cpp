@@ -23,8 +23,10 @@ namespace {
 std::vector<std::string> csv_fields(std::string_view line) {
   std::vector<std::string> out(1);
   for (char c : line) {
-    if (c == ',') out.emplace_back();
-    else if (c != '\r') out.back() += c;
+    if (c == ',')
+      out.emplace_back();
+    else if (c != '\r')
+      out.back() += c;
   }
   for (auto& f : out) {
     const auto a = f.find_first_not_of(' '), b = f.find_last_not_of(' ');
@@ -205,8 +207,12 @@ const std::vector<std::string>& calibration_parameters() {
   return names;
 }
 
-Range default_bounds(const std::string& name) { return info(name).bounds; }
-Range parameter_range(const std::string& name) { return info(name).range; }
+Range default_bounds(const std::string& name) {
+  return info(name).bounds;
+}
+Range parameter_range(const std::string& name) {
+  return info(name).range;
+}
 
 double get_parameter(const study::Study& s, const std::string& name) {
   info(name);
@@ -222,17 +228,25 @@ double get_parameter(const study::Study& s, const std::string& name) {
 
 void set_parameter(study::Study& s, const std::string& name, double v) {
   info(name);
-  if (name == "follow_rate") s.population.follow_rate = study::Distribution::constant(v);
-  else if (name == "kappa") s.population.kappa = study::Distribution::constant(v);
+  if (name == "follow_rate")
+    s.population.follow_rate = study::Distribution::constant(v);
+  else if (name == "kappa")
+    s.population.kappa = study::Distribution::constant(v);
   else if (name == "health_weight") {
     // Keeps the beta's concentration (a constant or uniform weight becomes a constant at v).
     auto& hw = s.population.health_weight;
-    hw = hw.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, hw.b) : study::Distribution::constant(v);
-  } else if (name == "preference_noise_sd") s.population.preference_noise_sd = v;
-  else if (name == "scan_a") s.layout.scan_a = v;
-  else if (name == "scan_b") s.layout.scan_b = v;
-  else if (name == "threat_fraction") s.layout.threat_fraction = v;
-  else s.costs.health_loss = v;
+    hw = hw.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, hw.b)
+                                                    : study::Distribution::constant(v);
+  } else if (name == "preference_noise_sd")
+    s.population.preference_noise_sd = v;
+  else if (name == "scan_a")
+    s.layout.scan_a = v;
+  else if (name == "scan_b")
+    s.layout.scan_b = v;
+  else if (name == "threat_fraction")
+    s.layout.threat_fraction = v;
+  else
+    s.costs.health_loss = v;
 }
 
 namespace {
@@ -256,7 +270,8 @@ struct Objective {
   }
   double value(const double* x) {
     const study::Study s = at(x);
-    const double d = distance(compare(targets, simulate_moments(s, options.participants, options.seed, options.threads)));
+    const double d =
+        distance(compare(targets, simulate_moments(s, options.participants, options.seed, options.threads)));
     ++evaluations;
     if (d < best) best = d, best_x.assign(x, x + options.parameters.size());
     if (options.progress) options.progress(evaluations, best);
@@ -377,7 +392,8 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
       for (unsigned r = 0; r < k; ++r) {
         if (r == c) continue;
         const double factor = A[r * k + c];
-        for (unsigned j = 0; j < k; ++j) A[r * k + j] -= factor * A[c * k + j], inv[r * k + j] -= factor * inv[c * k + j];
+        for (unsigned j = 0; j < k; ++j)
+          A[r * k + j] -= factor * A[c * k + j], inv[r * k + j] -= factor * inv[c * k + j];
       }
     }
     for (unsigned i = 0; i < k; ++i) {
@@ -437,26 +453,28 @@ std::string fit_html(const CalibrationResult& result, const std::string& target_
   using stats::html_escape;
   std::string h =
       "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>tava calibrate</title>\n<style>\n"
-      "body{font-family:Helvetica,Arial,'DejaVu Sans',sans-serif;margin:24px auto;max-width:1100px;color:#222;line-height:1.45}\n"
-      "h1{font-size:26px;margin-bottom:4px}h2{font-size:21px;border-bottom:2px solid #0072B2;padding-bottom:4px;margin-top:36px}\n"
+      "body{font-family:Helvetica,Arial,'DejaVu Sans',sans-serif;margin:24px "
+      "auto;max-width:1100px;color:#222;line-height:1.45}\n"
+      "h1{font-size:26px;margin-bottom:4px}h2{font-size:21px;border-bottom:2px solid "
+      "#0072B2;padding-bottom:4px;margin-top:36px}\n"
       "table{border-collapse:collapse;margin:8px 0;font-size:14px}\n"
       "th,td{padding:5px 10px;border-bottom:1px solid #ddd}thead th{border-bottom:2px solid #444;background:#f5f7fa}\n"
       "td.r,th.r{text-align:right}tbody tr:nth-child(even){background:#fafafa}td.no{color:#b00}\n"
       ".note{font-size:12.5px;color:#555;margin:2px 0}.meta{color:#555;font-size:14px}\n"
       "code{background:#f2f2f2;padding:1px 4px;border-radius:3px}\n"
       "</style>\n</head>\n<body>\n";
-  h += "<h1>Calibration</h1>\n<p class=\"meta\">Study <code>" + html_escape(result.fitted.name) + "</code> · target <code>" +
-       html_escape(target_source) + "</code> · written by <code>tava calibrate</code> · distance " +
-       num(result.distance, 5) + " (start " + num(result.start_distance, 5) + ") after " +
-       std::to_string(result.evaluations) + " evaluations" + (result.interrupted ? " · <b>interrupted</b>" : "") +
-       "</p>\n";
+  h += "<h1>Calibration</h1>\n<p class=\"meta\">Study <code>" + html_escape(result.fitted.name) +
+       "</code> · target <code>" + html_escape(target_source) +
+       "</code> · written by <code>tava calibrate</code> · distance " + num(result.distance, 5) + " (start " +
+       num(result.start_distance, 5) + ") after " + std::to_string(result.evaluations) + " evaluations" +
+       (result.interrupted ? " · <b>interrupted</b>" : "") + "</p>\n";
   h += "<h2>Parameters</h2>\n<table>\n<thead><tr><th>parameter</th><th class=\"r\">value</th><th class=\"r\">SE</th>"
        "<th class=\"r\">bounds</th><th class=\"r\">start</th></tr></thead>\n<tbody>\n";
   for (std::size_t i = 0; i < result.parameters.size(); ++i) {
     const auto& p = result.parameters[i];
-    h += "<tr><td>" + html_escape(p.name) + "</td><td class=\"r\">" + num(result.values[i], 4) + "</td><td class=\"r\">" +
-         num(result.se[i], 3) + "</td><td class=\"r\">" + num(p.lo, 4) + " – " + num(p.hi, 4) + "</td><td class=\"r\">" +
-         num(result.start[i], 4) + "</td></tr>\n";
+    h += "<tr><td>" + html_escape(p.name) + "</td><td class=\"r\">" + num(result.values[i], 4) +
+         "</td><td class=\"r\">" + num(result.se[i], 3) + "</td><td class=\"r\">" + num(p.lo, 4) + " – " +
+         num(p.hi, 4) + "</td><td class=\"r\">" + num(result.start[i], 4) + "</td></tr>\n";
   }
   h += "</tbody>\n</table>\n<p class=\"note\">SE: " + html_escape(result.se_method) +
        " of the distance at the optimum (Cov ≈ 2·H⁻¹).</p>\n";
@@ -464,15 +482,16 @@ std::string fit_html(const CalibrationResult& result, const std::string& target_
        "mean ± SD</th><th class=\"r\">n</th><th class=\"r\">simulated mean ± SD</th><th class=\"r\">z (mean)</th>"
        "<th class=\"r\">z (SD)</th></tr></thead>\n<tbody>\n";
   for (const auto& r : result.rows) {
-    h += "<tr><td>" + html_escape(r.target.measure) + "</td><td>" + html_escape(r.target.strategy) + "</td><td class=\"r\">" +
-         num(r.target.mean, 4) + " ± " + num(r.target.sd, 3) + "</td><td class=\"r\">" + std::to_string(r.target.n) +
-         "</td><td class=\"r\">" + num(r.sim_mean, 4) + " ± " + num(r.sim_sd, 3) + "</td><td class=\"r\">" +
-         num(r.z_mean, 3) + "</td><td class=\"r\">" + num(r.z_sd, 3) + "</td></tr>\n";
+    h += "<tr><td>" + html_escape(r.target.measure) + "</td><td>" + html_escape(r.target.strategy) +
+         "</td><td class=\"r\">" + num(r.target.mean, 4) + " ± " + num(r.target.sd, 3) + "</td><td class=\"r\">" +
+         std::to_string(r.target.n) + "</td><td class=\"r\">" + num(r.sim_mean, 4) + " ± " + num(r.sim_sd, 3) +
+         "</td><td class=\"r\">" + num(r.z_mean, 3) + "</td><td class=\"r\">" + num(r.z_sd, 3) + "</td></tr>\n";
   }
   h += "</tbody>\n</table>\n<p class=\"note\">z (mean) = (simulated − target) / (SD/√n); z (SD) = (simulated SD − "
        "target SD) / (SD/√(2(n−1))). Distance = Σ z².</p>\n";
   if (!validation.empty()) {
-    h += "<h2>Out of sample: <code>" + html_escape(validation_source) + "</code></h2>\n<table>\n<thead><tr><th>measure"
+    h += "<h2>Out of sample: <code>" + html_escape(validation_source) +
+         "</code></h2>\n<table>\n<thead><tr><th>measure"
          "</th><th>strategy</th><th class=\"r\">target mean</th><th class=\"r\">95 % CI</th>";
     for (const auto& b : validation) h += "<th class=\"r\">" + html_escape(b.population) + "</th>";
     h += "</tr></thead>\n<tbody>\n";

@@ -15,7 +15,9 @@
 
 namespace tava::sim {
 
-const std::vector<std::string>& power_measures() { return study::simulated_measures(); }
+const std::vector<std::string>& power_measures() {
+  return study::simulated_measures();
+}
 
 stats::WideData wide_measure(const std::vector<ParticipantResult>& participants, const std::string& measure,
                              const std::vector<std::string>& strategies) {

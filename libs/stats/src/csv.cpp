@@ -83,7 +83,8 @@ double CsvTable::number(std::size_t row, std::size_t col) const {
   const std::string& f = rows_[row][col];
   if (auto v = parse_double(f)) return *v;
   if (is_missing(row, col)) throw DataError(where(row, col) + ": missing value; expected a number");
-  throw DataError(where(row, col) + ": '" + f + "' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
+  throw DataError(where(row, col) + ": '" + f +
+                  "' is not a finite number (expected e.g. 0.75, '.' as decimal separator)");
 }
 
 std::optional<double> CsvTable::optional_number(std::size_t row, std::size_t col) const {
@@ -193,7 +194,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
   std::unordered_set<std::string> seen;
   for (std::size_t c = 0; c < header.size(); ++c) {
     if (header[c].empty()) fail(record_lines[0], "header column " + std::to_string(c + 1) + " has no name");
-    if (!seen.insert(header[c]).second) fail(record_lines[0], "duplicate column name '" + header[c] + "' in the header");
+    if (!seen.insert(header[c]).second)
+      fail(record_lines[0], "duplicate column name '" + header[c] + "' in the header");
   }
   CsvTable table(source, header);
   for (std::size_t r = 1; r < records.size(); ++r) {

@@ -9,8 +9,9 @@ namespace tava::stats {
 
 namespace {
 // Report underflow as 0 and never throw on overflow: tail probabilities are in [0, 1].
-using Policy = boost::math::policies::policy<boost::math::policies::underflow_error<boost::math::policies::ignore_error>,
-                                             boost::math::policies::overflow_error<boost::math::policies::ignore_error>>;
+using Policy =
+    boost::math::policies::policy<boost::math::policies::underflow_error<boost::math::policies::ignore_error>,
+                                  boost::math::policies::overflow_error<boost::math::policies::ignore_error>>;
 }  // namespace
 
 double f_upper_tail(double f, double df1, double df2) {
@@ -27,8 +28,8 @@ double chi_square_upper_tail(double x, double df) {
 
 double t_two_sided(double t, double df) {
   if (std::isinf(t)) return 0.0;
-  const double p =
-      2.0 * boost::math::cdf(boost::math::complement(boost::math::students_t_distribution<double, Policy>(df), std::fabs(t)));
+  const double p = 2.0 * boost::math::cdf(boost::math::complement(
+                             boost::math::students_t_distribution<double, Policy>(df), std::fabs(t)));
   return std::min(1.0, p);
 }
 

@@ -127,8 +127,8 @@ LongData to_wide(const CsvTable& table, const LongFormat& format) {
   // Level order: requested levels first, then the others by first appearance.
   std::vector<std::size_t> order;
   for (const auto& name : format.level_order) {
-    if (auto it = level_index.find(name); it != level_index.end() &&
-                                          std::find(order.begin(), order.end(), it->second) == order.end()) {
+    if (auto it = level_index.find(name);
+        it != level_index.end() && std::find(order.begin(), order.end(), it->second) == order.end()) {
       order.push_back(it->second);
     }
   }
@@ -184,7 +184,8 @@ LongData to_wide(const CsvTable& table, const LongFormat& format) {
 constexpr double kLargestValue = 1e100;
 
 void validate(const WideData& data) {
-  if (data.k() < 2) throw DataError("repeated-measures ANOVA: " + std::to_string(data.k()) + " level(s); need at least 2");
+  if (data.k() < 2)
+    throw DataError("repeated-measures ANOVA: " + std::to_string(data.k()) + " level(s); need at least 2");
   if (data.n() < 2) {
     throw DataError("repeated-measures ANOVA: " + std::to_string(data.n()) + " participant(s); need at least 2");
   }

@@ -23,7 +23,8 @@ std::string num(double v) {
 // Tick label with as many decimals as the tick step needs.
 std::string tick_label(double v, double step) {
   int decimals = 0;
-  while (decimals < 6 && std::fabs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-6) {
+  while (decimals < 6 &&
+         std::fabs(step * std::pow(10.0, decimals) - std::round(step * std::pow(10.0, decimals))) > 1e-6) {
     ++decimals;
   }
   char buf[32];
@@ -68,11 +69,12 @@ struct Frame {
 
 std::string open_svg(int width, int height, const std::string& title) {
   std::string s = "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"" + std::to_string(width) + "\" height=\"" +
-                  std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) + " " +
-                  std::to_string(height) + "\" role=\"img\" aria-label=\"" + html_escape(title) + "\">\n";
+                  std::to_string(height) + "\" viewBox=\"0 0 " + std::to_string(width) + " " + std::to_string(height) +
+                  "\" role=\"img\" aria-label=\"" + html_escape(title) + "\">\n";
   s += "<title>" + html_escape(title) + "</title>\n";
   s += "<rect width=\"100%\" height=\"100%\" fill=\"#ffffff\"/>\n";
-  s += text(width / 2.0, 24, title, std::string(kFont) + " font-size=\"15\" font-weight=\"bold\" text-anchor=\"middle\" fill=\"#222\"");
+  s += text(width / 2.0, 24, title,
+            std::string(kFont) + " font-size=\"15\" font-weight=\"bold\" text-anchor=\"middle\" fill=\"#222\"");
   return s;
 }
 
@@ -94,7 +96,9 @@ std::string y_axis(const Frame& f, const std::vector<double>& ticks, const std::
 
 }  // namespace
 
-std::string palette_colour(std::size_t i) { return kPalette[i % (sizeof kPalette / sizeof kPalette[0])]; }
+std::string palette_colour(std::size_t i) {
+  return kPalette[i % (sizeof kPalette / sizeof kPalette[0])];
+}
 
 std::vector<double> nice_ticks(double lo, double hi, int target) {
   if (!(hi > lo)) {
@@ -129,7 +133,8 @@ std::string render_svg(const BarChart& c) {
   if (data_hi <= data_lo) data_hi = data_lo + 1.0;
   const double span = data_hi - data_lo;
   const double bracket_step = span * 0.09;
-  const double hi_with_brackets = data_hi + (c.brackets.empty() ? 0.0 : bracket_step * (static_cast<double>(c.brackets.size()) + 0.6));
+  const double hi_with_brackets =
+      data_hi + (c.brackets.empty() ? 0.0 : bracket_step * (static_cast<double>(c.brackets.size()) + 0.6));
   const auto ticks = nice_ticks(c.y_min.value_or(data_lo), c.y_max.value_or(hi_with_brackets), 5);
 
   Frame f{64.0, c.width - 16.0, 44.0, c.height - (c.note.empty() ? 58.0 : 74.0), ticks.front(), ticks.back()};
@@ -143,7 +148,8 @@ std::string render_svg(const BarChart& c) {
   for (std::size_t i = 0; i < m; ++i) {
     const double x = centre(i), top = f.y(c.values[i]);
     s += "<rect x=\"" + num(x - bar / 2) + "\" y=\"" + num(std::min(top, zero)) + "\" width=\"" + num(bar) +
-         "\" height=\"" + num(std::fabs(zero - top)) + "\" fill=\"" + palette_colour(i) + "\" fill-opacity=\"0.85\"/>\n";
+         "\" height=\"" + num(std::fabs(zero - top)) + "\" fill=\"" + palette_colour(i) +
+         "\" fill-opacity=\"0.85\"/>\n";
     if (err(i) > 0.0) {
       const double y1 = f.y(c.values[i] - err(i)), y2 = f.y(c.values[i] + err(i));
       const std::string stroke = "stroke=\"#222\" stroke-width=\"1.5\"";
@@ -175,10 +181,12 @@ std::string render_svg(const BarChart& c) {
     const double x1 = centre(std::min(b.a, b.b)) + 4, x2 = centre(std::max(b.a, b.b)) - 4;
     s += "<path d=\"M" + num(x1) + " " + num(level + 6) + " V" + num(level) + " H" + num(x2) + " V" + num(level + 6) +
          "\" fill=\"none\" stroke=\"#444\" stroke-width=\"1.2\"/>\n";
-    s += text((x1 + x2) / 2, level - 3, b.label, std::string(kFont) + " font-size=\"12\" text-anchor=\"middle\" fill=\"#222\"");
+    s += text((x1 + x2) / 2, level - 3, b.label,
+              std::string(kFont) + " font-size=\"12\" text-anchor=\"middle\" fill=\"#222\"");
   }
   if (!c.note.empty()) {
-    s += text(c.width / 2.0, c.height - 10.0, c.note, std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#666\"");
+    s += text(c.width / 2.0, c.height - 10.0, c.note,
+              std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#666\"");
   }
   return s + "</svg>\n";
 }
@@ -200,8 +208,8 @@ std::string render_svg(const LineChart& c) {
   const auto x_ticks = nice_ticks(x_lo, x_hi, 8);
 
   const double legend_rows = std::ceil(static_cast<double>(c.series.size()) / 3.0);
-  Frame f{64.0, c.width - 20.0, 44.0 + 18.0 * legend_rows, c.height - (c.note.empty() ? 48.0 : 64.0), ticks.front(),
-          ticks.back()};
+  Frame f{64.0,          c.width - 20.0, 44.0 + 18.0 * legend_rows, c.height - (c.note.empty() ? 48.0 : 64.0),
+          ticks.front(), ticks.back()};
   const auto px = [&](double x) { return f.left + (x - x_lo) / (x_hi - x_lo) * (f.right - f.left); };
   std::string s = open_svg(c.width, c.height, c.title);
   s += y_axis(f, ticks, c.y_label);
@@ -209,10 +217,12 @@ std::string render_svg(const LineChart& c) {
   for (double t : x_ticks) {
     if (t < x_lo - 1e-9 || t > x_hi + 1e-9) continue;
     s += line(px(t), f.bottom, px(t), f.bottom + 4, "stroke=\"#888\"");
-    s += text(px(t), f.bottom + 17, tick_label(t, x_step), std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#444\"");
+    s += text(px(t), f.bottom + 17, tick_label(t, x_step),
+              std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#444\"");
   }
   s += line(f.left, f.bottom, f.right, f.bottom, "stroke=\"#888\" stroke-width=\"1\"");
-  s += text((f.left + f.right) / 2, f.bottom + 34, c.x_label, std::string(kFont) + " font-size=\"12\" text-anchor=\"middle\" fill=\"#333\"");
+  s += text((f.left + f.right) / 2, f.bottom + 34, c.x_label,
+            std::string(kFont) + " font-size=\"12\" text-anchor=\"middle\" fill=\"#333\"");
 
   for (std::size_t k = 0; k < c.series.size(); ++k) {
     const auto& sr = c.series[k];
@@ -237,7 +247,8 @@ std::string render_svg(const LineChart& c) {
     s += text(lx + 24, ly, sr.name, std::string(kFont) + " font-size=\"12\" fill=\"#222\"");
   }
   if (!c.note.empty()) {
-    s += text(c.width / 2.0, c.height - 10.0, c.note, std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#666\"");
+    s += text(c.width / 2.0, c.height - 10.0, c.note,
+              std::string(kFont) + " font-size=\"11\" text-anchor=\"middle\" fill=\"#666\"");
   }
   return s + "</svg>\n";
 }

@@ -39,22 +39,46 @@ std::string latex_escape(std::string_view text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '\\': out += "\\textbackslash{}"; break;
-      case '&': case '%': case '$': case '#': case '_': case '{': case '}': out += '\\'; out += c; break;
-      case '~': out += "\\textasciitilde{}"; break;
-      case '^': out += "\\textasciicircum{}"; break;
-      case '<': out += "$<$"; break;
-      case '>': out += "$>$"; break;
-      case '*': out += "$^{*}$"; break;
-      default: out += c;
+      case '\\':
+        out += "\\textbackslash{}";
+        break;
+      case '&':
+      case '%':
+      case '$':
+      case '#':
+      case '_':
+      case '{':
+      case '}':
+        out += '\\';
+        out += c;
+        break;
+      case '~':
+        out += "\\textasciitilde{}";
+        break;
+      case '^':
+        out += "\\textasciicircum{}";
+        break;
+      case '<':
+        out += "$<$";
+        break;
+      case '>':
+        out += "$>$";
+        break;
+      case '*':
+        out += "$^{*}$";
+        break;
+      default:
+        out += c;
     }
   }
   // Consecutive stars become one superscript: $^{*}$$^{*}$ → $^{**}$.
   out = replace_all(out, "$^{*}$$^{*}$$^{*}$", "$^{***}$");
   out = replace_all(out, "$^{*}$$^{*}$", "$^{**}$");
   const std::pair<std::string_view, std::string_view> symbols[] = {
-      {"±", "$\\pm$"}, {"−", "$-$"},        {"∞", "$\\infty$"}, {"η²", "$\\eta^2$"}, {"η", "$\\eta$"},
-      {"ε", "$\\varepsilon$"}, {"²", "$^2$"}, {"×", "$\\times$"}, {"†", "$^{\\dagger}$"}, {"—", "---"},        {"–", "--"}};
+      {"±", "$\\pm$"},     {"−", "$-$"},       {"∞", "$\\infty$"},
+      {"η²", "$\\eta^2$"}, {"η", "$\\eta$"},   {"ε", "$\\varepsilon$"},
+      {"²", "$^2$"},       {"×", "$\\times$"}, {"†", "$^{\\dagger}$"},
+      {"—", "---"},        {"–", "--"}};
   for (const auto& [from, to] : symbols) out = replace_all(out, from, to);
   return out;
 }
@@ -63,12 +87,23 @@ std::string html_escape(std::string_view text) {
   std::string out;
   for (char c : text) {
     switch (c) {
-      case '&': out += "&amp;"; break;
-      case '<': out += "&lt;"; break;
-      case '>': out += "&gt;"; break;
-      case '"': out += "&quot;"; break;
-      case '\'': out += "&#39;"; break;
-      default: out += c;
+      case '&':
+        out += "&amp;";
+        break;
+      case '<':
+        out += "&lt;";
+        break;
+      case '>':
+        out += "&gt;";
+        break;
+      case '"':
+        out += "&quot;";
+        break;
+      case '\'':
+        out += "&#39;";
+        break;
+      default:
+        out += c;
     }
   }
   return out;

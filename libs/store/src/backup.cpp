@@ -37,7 +37,8 @@ void publish(const fs::path& partial, const fs::path& out) {
   if (!sync_path(partial, false)) throw StoreError("backup: cannot sync " + partial.string());
   std::error_code ec;
   fs::rename(partial, out, ec);
-  if (ec) throw StoreError("backup: cannot rename " + partial.string() + " to " + out.string() + " (" + ec.message() + ")");
+  if (ec)
+    throw StoreError("backup: cannot rename " + partial.string() + " to " + out.string() + " (" + ec.message() + ")");
   sync_path(out.has_parent_path() ? out.parent_path() : fs::path("."), true);
 }
 
@@ -106,7 +107,8 @@ BackupResult backup_sqlite(const std::string& db, const fs::path& out, const fs:
 BackupResult backup_postgres(const std::string& url, const fs::path& out, const fs::path& partial) {
   BackupResult r;
   r.backend = "postgresql";
-  std::vector<std::string> args{"pg_dump", "--format=custom", "--no-owner", "--file=" + partial.string(), "--dbname=" + url};
+  std::vector<std::string> args{"pg_dump", "--format=custom", "--no-owner", "--file=" + partial.string(),
+                                "--dbname=" + url};
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
   argv.push_back(nullptr);
@@ -133,7 +135,8 @@ BackupResult backup(const std::string& db, const std::string& out) {
   const auto start = std::chrono::steady_clock::now();
   if (out.empty()) throw InvalidInput("--out: required");
   const fs::path target(out);
-  if (fs::exists(target)) throw InvalidInput("--out: '" + out + "' exists (a backup never overwrites a file; choose another name)");
+  if (fs::exists(target))
+    throw InvalidInput("--out: '" + out + "' exists (a backup never overwrites a file; choose another name)");
   if (target.has_parent_path() && !fs::is_directory(target.parent_path())) {
     throw InvalidInput("--out: the folder '" + target.parent_path().string() + "' does not exist");
   }

@@ -75,14 +75,18 @@ class Params {
   std::vector<std::optional<std::string>> values_;
 };
 
-std::string pg_text(const pqxx::field& f) { return f.is_null() ? std::string() : std::string(f.c_str(), f.size()); }
+std::string pg_text(const pqxx::field& f) {
+  return f.is_null() ? std::string() : std::string(f.c_str(), f.size());
+}
 long long pg_int64(const pqxx::field& f) {
   long long v = 0;
   const char* s = f.c_str();
   std::from_chars(s, s + f.size(), v);
   return v;
 }
-int pg_integer(const pqxx::field& f) { return static_cast<int>(pg_int64(f)); }
+int pg_integer(const pqxx::field& f) {
+  return static_cast<int>(pg_int64(f));
+}
 double pg_real(const pqxx::field& f) {
   double v = 0.0;
   const char* s = f.c_str();

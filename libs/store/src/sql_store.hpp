@@ -33,19 +33,21 @@ namespace tava::store::detail {
 
 // What the two SQL dialects spell differently.
 struct Dialect {
-  const char* now;              // the current time as the stores' UTC text with milliseconds
-  const char* insert_once;      // "INSERT …" of a row that is never overwritten: a repeat changes no row …
-  const char* insert_once_end;  // … and what ends that statement
-  const char* item_upsert;      // a questionnaire item (participant, mission, instrument, item, response): a
-                                // repeated item replaces the stored one and moves to the end of the order
-  const char* item_order;       // the column of that order
-  const char* study_scan;       // `study` in `WHERE <study_scan> = ? AND seq > ?` (SQLite: not through the
-                                // (study, pilot, latin_row) index, so seq is a range of the primary key)
-  const char* for_update;       // appended to the SELECT of a credential whose agents are counted next
+  const char* now;               // the current time as the stores' UTC text with milliseconds
+  const char* insert_once;       // "INSERT …" of a row that is never overwritten: a repeat changes no row …
+  const char* insert_once_end;   // … and what ends that statement
+  const char* item_upsert;       // a questionnaire item (participant, mission, instrument, item, response): a
+                                 // repeated item replaces the stored one and moves to the end of the order
+  const char* item_order;        // the column of that order
+  const char* study_scan;        // `study` in `WHERE <study_scan> = ? AND seq > ?` (SQLite: not through the
+                                 // (study, pilot, latin_row) index, so seq is a range of the primary key)
+  const char* for_update;        // appended to the SELECT of a credential whose agents are counted next
   const char* migration_folder;  // where the dialect's migrations are, for messages ("" or "postgres/")
 };
 
-inline int migration_version(const Migration& m) { return std::atoi(m.name.c_str()); }
+inline int migration_version(const Migration& m) {
+  return std::atoi(m.name.c_str());
+}
 
 inline int last_version(const std::vector<Migration>& all) {
   int version = 0;
@@ -74,8 +76,9 @@ class SqlStore final : public TrialStore {
   void register_study(const std::string& id, const std::string& definition) override {
     db_.write([&](Connection& c) {
       // Two servers starting at once: the second INSERT changes nothing, then both compare with the stored one.
-      static const std::string insert = std::string(d.insert_once) + " studies (id, definition, created_at) VALUES (?, ?, " +
-                                        d.now + ")" + d.insert_once_end;
+      static const std::string insert = std::string(d.insert_once) +
+                                        " studies (id, definition, created_at) VALUES (?, ?, " + d.now + ")" +
+                                        d.insert_once_end;
       c.prepare(insert).bind(id).bind(definition).run();
       auto q = c.prepare("SELECT definition FROM studies WHERE id = ?");
       q.bind(id);
@@ -106,7 +109,8 @@ class SqlStore final : public TrialStore {
         q.bind(p.study).bind(p.pilot);
         while (q.step()) {
           const int row = q.integer(0);
-          if (row >= 0 && row < rows && !is_free_step(p, q.text(1))) counts[static_cast<std::size_t>(row)] += q.integer(2);
+          if (row >= 0 && row < rows && !is_free_step(p, q.text(1)))
+            counts[static_cast<std::size_t>(row)] += q.integer(2);
         }
       }
       const int row = choose_row(counts);
@@ -118,9 +122,10 @@ class SqlStore final : public TrialStore {
       char id[32];
       std::snprintf(id, sizeof id, "p%05lld", static_cast<long long>(seq));
       static const std::string insert =
-          std::string("INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
-                      "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, "
-                      "?, ?, ?, ?, ?, ?, ") +
+          std::string(
+              "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
+              "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, "
+              "?, ?, ?, ?, ?, ?, ") +
           d.now + ", " + d.now + ") RETURNING " + participant_columns();
       auto q = c.prepare(insert);
       q.bind(seq)
@@ -160,7 +165,8 @@ class SqlStore final : public TrialStore {
   }
   bool set_excluded(const std::string& id, bool excluded) override {
     return db_.write([&](Connection& c) {
-      static const std::string sql = std::string("UPDATE participants SET excluded = ?, updated_at = ") + d.now + " WHERE id = ?";
+      static const std::string sql =
+          std::string("UPDATE participants SET excluded = ?, updated_at = ") + d.now + " WHERE id = ?";
       return c.prepare(sql).bind(excluded).bind(id).run() > 0;
     });
   }
@@ -233,7 +239,8 @@ class SqlStore final : public TrialStore {
                         const std::string& record, const std::optional<std::string>& mission_measures,
                         const Progress& next) override {
     return db_.write([&](Connection& c) {
-      static const std::string sql = std::string("UPDATE trials SET trust_report = ?, record = ?, reported_at = ") + d.now +
+      static const std::string sql = std::string("UPDATE trials SET trust_report = ?, record = ?, reported_at = ") +
+                                     d.now +
                                      " WHERE participant = ? AND mission = ? AND site = ? AND trust_report IS NULL";
       const auto n = c.prepare(sql).bind(trust_report).bind(record).bind(participant).bind(mission).bind(site).run();
       if (n == 0) return false;
@@ -271,8 +278,9 @@ class SqlStore final : public TrialStore {
   std::vector<QuestionnaireItem> questionnaire_items(const std::string& participant) override {
     return db_.read([&](Connection& c) {
       static const std::string sql =
-          std::string("SELECT participant, mission, instrument, item, response FROM questionnaire_items WHERE "
-                      "participant = ? ORDER BY mission, ") +
+          std::string(
+              "SELECT participant, mission, instrument, item, response FROM questionnaire_items WHERE "
+              "participant = ? ORDER BY mission, ") +
           d.item_order;
       auto q = c.prepare(sql);
       q.bind(participant);
@@ -311,8 +319,9 @@ class SqlStore final : public TrialStore {
 
   CredentialRecord put_credential(const CredentialRecord& cr) override {
     return db_.write([&](Connection& c) {
-      static const std::string sql = std::string("INSERT INTO credentials (id, kind, study, hash, origin, label, max_agents, "
-                                                 "max_sites, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ") +
+      static const std::string sql = std::string(
+                                         "INSERT INTO credentials (id, kind, study, hash, origin, label, max_agents, "
+                                         "max_sites, created_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ") +
                                      d.now +
                                      ") ON CONFLICT (study, hash) DO UPDATE SET label = excluded.label, max_agents = "
                                      "excluded.max_agents, max_sites = excluded.max_sites";
@@ -335,7 +344,8 @@ class SqlStore final : public TrialStore {
   }
   std::vector<CredentialRecord> credentials(const std::string& study, const std::string& kind) override {
     return db_.read([&](Connection& c) {
-      static const std::string sql = credential_select() + " WHERE c.study = ? AND c.kind = ? ORDER BY c.created_at, c.id";
+      static const std::string sql =
+          credential_select() + " WHERE c.study = ? AND c.kind = ? ORDER BY c.created_at, c.id";
       auto q = c.prepare(sql);
       q.bind(study).bind(kind);
       std::vector<CredentialRecord> out;
@@ -366,9 +376,10 @@ class SqlStore final : public TrialStore {
         n.bind(*a.credential);
         if (n.step() && n.int64(0) >= max_agents) return AgentCreation::at_cap;
       }
-      static const std::string sql = std::string("INSERT INTO agents (id, token, study, participant, strategy, "
-                                                 "initial_trust, config, credential, created_at) VALUES (?, ?, ?, ?, "
-                                                 "?, ?, ?, ?, ") +
+      static const std::string sql = std::string(
+                                         "INSERT INTO agents (id, token, study, participant, strategy, "
+                                         "initial_trust, config, credential, created_at) VALUES (?, ?, ?, ?, "
+                                         "?, ?, ?, ?, ") +
                                      d.now + ")";
       c.prepare(sql)
           .bind(a.id)
@@ -404,8 +415,9 @@ class SqlStore final : public TrialStore {
   bool put_agent_outcome(const std::string& agent, int site, int action, int threat, double trust_report,
                          const std::string& record) override {
     return db_.write([&](Connection& c) {
-      return c.prepare("UPDATE agent_sites SET action = ?, threat = ?, trust_report = ?, record = ? WHERE agent = ? AND "
-                       "site = ? AND record IS NULL")
+      return c.prepare(
+                  "UPDATE agent_sites SET action = ?, threat = ?, trust_report = ?, record = ? WHERE agent = ? AND "
+                  "site = ? AND record IS NULL")
                  .bind(action)
                  .bind(threat)
                  .bind(trust_report)
@@ -434,12 +446,14 @@ class SqlStore final : public TrialStore {
   void migrate(const std::vector<Migration>& all) {
     db_.write([&](Connection& c) {
       db_.lock_migrations(c);
-      c.exec_script("CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
-                    "applied_at TEXT NOT NULL)");
+      c.exec_script(
+          "CREATE TABLE IF NOT EXISTS schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, "
+          "applied_at TEXT NOT NULL)");
       const int current = stored_version(c);
       if (current > last_version(all)) {
-        throw StoreError(db_.where() + ": schema version " + std::to_string(current) + " is newer than this tava knows (" +
-                         std::to_string(last_version(all)) + "); use a newer tava");
+        throw StoreError(db_.where() + ": schema version " + std::to_string(current) +
+                         " is newer than this tava knows (" + std::to_string(last_version(all)) +
+                         "); use a newer tava");
       }
       for (const auto& m : all) {
         const int version = migration_version(m);
@@ -449,8 +463,8 @@ class SqlStore final : public TrialStore {
         } catch (const StoreError& e) {
           throw StoreError(db_.where() + ": migration " + d.migration_folder + m.name + " failed (" + e.what() + ")");
         }
-        static const std::string sql = std::string("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, ") +
-                                       d.now + ")";
+        static const std::string sql =
+            std::string("INSERT INTO schema_migrations (version, name, applied_at) VALUES (?, ?, ") + d.now + ")";
         c.prepare(sql).bind(version).bind(m.name).run();
       }
       return true;
@@ -472,17 +486,26 @@ class SqlStore final : public TrialStore {
     return q.step() ? q.integer(0) : 0;
   }
 
-  bool insert_answer(Connection& c, const std::string& participant, const std::string& kind, const std::string& payload) {
-    static const std::string sql = std::string(d.insert_once) + " answers (participant, kind, payload, created_at) VALUES (?, ?, ?, " +
-                                   d.now + ")" + d.insert_once_end;
+  bool insert_answer(Connection& c, const std::string& participant, const std::string& kind,
+                     const std::string& payload) {
+    static const std::string sql = std::string(d.insert_once) +
+                                   " answers (participant, kind, payload, created_at) VALUES (?, ?, ?, " + d.now + ")" +
+                                   d.insert_once_end;
     return c.prepare(sql).bind(participant).bind(kind).bind(payload).run() > 0;
   }
   static void insert_items(Connection& c, const std::vector<QuestionnaireItem>& items) {
     for (const auto& item : items) {
-      c.prepare(d.item_upsert).bind(item.participant).bind(item.mission).bind(item.instrument).bind(item.item).bind(item.response).run();
+      c.prepare(d.item_upsert)
+          .bind(item.participant)
+          .bind(item.mission)
+          .bind(item.instrument)
+          .bind(item.item)
+          .bind(item.response)
+          .run();
     }
   }
-  static void set_mission_measures(Connection& c, const std::string& participant, int mission, const std::string& measures) {
+  static void set_mission_measures(Connection& c, const std::string& participant, int mission,
+                                   const std::string& measures) {
     c.prepare("UPDATE missions SET measures = ? WHERE participant = ? AND position = ?")
         .bind(measures)
         .bind(participant)
@@ -490,8 +513,8 @@ class SqlStore final : public TrialStore {
         .run();
   }
   static void set_progress(Connection& c, const std::string& participant, const Progress& next) {
-    static const std::string sql = std::string("UPDATE participants SET step = ?, mission = ?, site = ?, updated_at = ") + d.now +
-                                   " WHERE id = ?";
+    static const std::string sql =
+        std::string("UPDATE participants SET step = ?, mission = ?, site = ?, updated_at = ") + d.now + " WHERE id = ?";
     c.prepare(sql).bind(next.step).bind(next.mission).bind(next.site).bind(participant).run();
   }
 
@@ -519,8 +542,9 @@ class SqlStore final : public TrialStore {
     return out;
   }
   static std::string trials_select(const char* record) {
-    return std::string("SELECT participant, mission, site, after_scan, recommendation, action, threat, decision_ms, "
-                       "trust_report, ") +
+    return std::string(
+               "SELECT participant, mission, site, after_scan, recommendation, action, threat, decision_ms, "
+               "trust_report, ") +
            record + " FROM trials WHERE participant = ? ORDER BY mission, site";
   }
 

@@ -263,7 +263,8 @@ class SqliteBackend {
     if (wal_fd_ < 0) return;  // synchronous=FULL: every commit was synced by SQLite
     std::unique_lock lock(sync_mutex_);
     while (durable_ < target) {
-      if (sync_failed_) throw StoreError("database: an earlier fsync of the write-ahead log failed; restart the server");
+      if (sync_failed_)
+        throw StoreError("database: an earlier fsync of the write-ahead log failed; restart the server");
       if (syncing_) {
         sync_cv_.wait(lock);
         continue;
@@ -275,10 +276,13 @@ class SqliteBackend {
       const int error = errno;
       lock.lock();
       syncing_ = false;
-      if (rc != 0) sync_failed_ = true;
-      else durable_ = std::max(durable_, upto);
+      if (rc != 0)
+        sync_failed_ = true;
+      else
+        durable_ = std::max(durable_, upto);
       sync_cv_.notify_all();
-      if (rc != 0) throw StoreError(std::string("database: cannot sync the write-ahead log (") + std::strerror(error) + ")");
+      if (rc != 0)
+        throw StoreError(std::string("database: cannot sync the write-ahead log (") + std::strerror(error) + ")");
     }
   }
 
@@ -319,6 +323,8 @@ std::vector<std::string> integrity_problems(const std::string& db) {
   return problems;
 }
 
-int schema_version() { return detail::last_version(detail::migrations()); }
+int schema_version() {
+  return detail::last_version(detail::migrations());
+}
 
 }  // namespace tava::store

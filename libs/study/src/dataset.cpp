@@ -93,8 +93,8 @@ const std::vector<Column<TrialRow>>& columns(const TrialRow&) {
 const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
   using R = QuestionnaireRow;
   static const std::vector<Column<R>> table{
-      {"study", &R::study},   {"participant", &R::participant}, {"mission", &R::mission},
-      {"strategy", &R::strategy}, {"instrument", &R::instrument}, {"item", &R::item},
+      {"study", &R::study},       {"participant", &R::participant}, {"mission", &R::mission},
+      {"strategy", &R::strategy}, {"instrument", &R::instrument},   {"item", &R::item},
       {"response", &R::response},
   };
   return table;
@@ -103,9 +103,11 @@ const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
 const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
   using R = ParticipantRow;
   static const std::vector<Column<R>> table{
-      {"study", &R::study},         {"participant", &R::participant}, {"source", &R::source},
-      {"recruitment_platform", &R::recruitment_platform}, {"pilot", &R::pilot}, {"excluded", &R::excluded},
-      {"started_at", &R::started_at}, {"completed_at", &R::completed_at}, {"flag_fast", &R::flag_fast},
+      {"study", &R::study},           {"participant", &R::participant},
+      {"source", &R::source},         {"recruitment_platform", &R::recruitment_platform},
+      {"pilot", &R::pilot},           {"excluded", &R::excluded},
+      {"started_at", &R::started_at}, {"completed_at", &R::completed_at},
+      {"flag_fast", &R::flag_fast},
   };
   return table;
 }
@@ -132,8 +134,10 @@ void append_row(std::string& out, const Row& row) {
         [&](auto member) {
           const auto& v = row.*member;
           using V = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<V, std::string>) append_field(out, v);
-          else if constexpr (std::is_same_v<V, double>) append_number(out, v);
+          if constexpr (std::is_same_v<V, std::string>)
+            append_field(out, v);
+          else if constexpr (std::is_same_v<V, double>)
+            append_number(out, v);
           else if constexpr (std::is_same_v<V, std::optional<double>>) {
             if (v) append_number(out, *v);
           } else if constexpr (std::is_same_v<V, std::optional<int>>) {
@@ -178,8 +182,10 @@ void read_json(const nlohmann::json& json, Row& row, Fields fields) {
           using V = std::decay_t<decltype(v)>;
           if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
             const auto it = json.find(key);
-            if (it == json.end() || it->is_null()) v.reset();
-            else v = it->template get<typename V::value_type>();
+            if (it == json.end() || it->is_null())
+              v.reset();
+            else
+              v = it->template get<typename V::value_type>();
           } else {
             v = json.at(key).template get<V>();
           }
@@ -208,19 +214,43 @@ const std::string& participants_header() {
   return text;
 }
 
-void append_csv(std::string& out, const MissionRow& row) { append_row(out, row); }
-void append_csv(std::string& out, const TrialRow& row) { append_row(out, row); }
-void append_csv(std::string& out, const QuestionnaireRow& row) { append_row(out, row); }
-void append_csv(std::string& out, const ParticipantRow& row) { append_row(out, row); }
+void append_csv(std::string& out, const MissionRow& row) {
+  append_row(out, row);
+}
+void append_csv(std::string& out, const TrialRow& row) {
+  append_row(out, row);
+}
+void append_csv(std::string& out, const QuestionnaireRow& row) {
+  append_row(out, row);
+}
+void append_csv(std::string& out, const ParticipantRow& row) {
+  append_row(out, row);
+}
 
-nlohmann::json to_json(const MissionRow& row, Fields fields) { return row_json(row, fields); }
-nlohmann::json to_json(const TrialRow& row, Fields fields) { return row_json(row, fields); }
-nlohmann::json to_json(const QuestionnaireRow& row, Fields fields) { return row_json(row, fields); }
-nlohmann::json to_json(const ParticipantRow& row, Fields fields) { return row_json(row, fields); }
-void from_json(const nlohmann::json& json, MissionRow& row, Fields fields) { read_json(json, row, fields); }
-void from_json(const nlohmann::json& json, TrialRow& row, Fields fields) { read_json(json, row, fields); }
-void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields) { read_json(json, row, fields); }
-void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields) { read_json(json, row, fields); }
+nlohmann::json to_json(const MissionRow& row, Fields fields) {
+  return row_json(row, fields);
+}
+nlohmann::json to_json(const TrialRow& row, Fields fields) {
+  return row_json(row, fields);
+}
+nlohmann::json to_json(const QuestionnaireRow& row, Fields fields) {
+  return row_json(row, fields);
+}
+nlohmann::json to_json(const ParticipantRow& row, Fields fields) {
+  return row_json(row, fields);
+}
+void from_json(const nlohmann::json& json, MissionRow& row, Fields fields) {
+  read_json(json, row, fields);
+}
+void from_json(const nlohmann::json& json, TrialRow& row, Fields fields) {
+  read_json(json, row, fields);
+}
+void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields) {
+  read_json(json, row, fields);
+}
+void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields) {
+  read_json(json, row, fields);
+}
 
 TrialRow trial_row(const MissionRow& id, const Scenario& scenario, const SiteRecord& rec) {
   TrialRow t;

@@ -26,7 +26,8 @@ Experiment::Experiment(Study study) : study_(std::move(study)) {
 
 const MissionLayout& Experiment::layout(int mission) const {
   if (mission < 1 || mission > static_cast<int>(layouts_.size())) {
-    throw InvalidInput("mission: " + std::to_string(mission) + " is outside [1, " + std::to_string(layouts_.size()) + "]");
+    throw InvalidInput("mission: " + std::to_string(mission) + " is outside [1, " + std::to_string(layouts_.size()) +
+                       "]");
   }
   return layouts_[static_cast<std::size_t>(mission - 1)];
 }

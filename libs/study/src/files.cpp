@@ -15,7 +15,9 @@ namespace tava::study {
 
 namespace {
 
-std::string reason(int error) { return std::generic_category().message(error); }
+std::string reason(int error) {
+  return std::generic_category().message(error);
+}
 
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what, int error) {
   throw IoError(path.string() + ": " + what + " (" + reason(error) + ")");

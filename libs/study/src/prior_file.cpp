@@ -45,8 +45,8 @@ WeightBelief prior_from_json(const nlohmann::json& doc, const Scenario& scenario
          std::to_string(probs.size()) + " values");
   }
   if (points.size() != grid->size()) {
-    fail("has " + std::to_string(points.size()) + " grid points; the model's grid (step " +
-         format_value(grid->step()) + ") has " + std::to_string(grid->size()));
+    fail("has " + std::to_string(points.size()) + " grid points; the model's grid (step " + format_value(grid->step()) +
+         ") has " + std::to_string(grid->size()));
   }
   std::vector<double> values(grid->size(), -1.0);
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -61,7 +61,8 @@ WeightBelief prior_from_json(const nlohmann::json& doc, const Scenario& scenario
       w.push_back(x.get<double>());
     }
     const std::size_t index = grid->find(w);
-    if (index == grid->size()) fail("grid point " + std::to_string(i) + " " + point.dump() + " is not on the model's grid");
+    if (index == grid->size())
+      fail("grid point " + std::to_string(i) + " " + point.dump() + " is not on the model's grid");
     if (values[index] >= 0.0) fail("grid point " + std::to_string(i) + " " + point.dump() + " appears twice");
     if (!probs[i].is_number()) fail("probability " + std::to_string(i) + " is " + probs[i].dump() + ", not a number");
     values[index] = probs[i].get<double>();

@@ -1,5 +1,7 @@
 #include "tava/study/study.hpp"
 
+#include <toml++/toml.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -7,7 +9,6 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
-#include <toml++/toml.h>
 
 #include "embedded_data.hpp"
 #include "tava/core/error.hpp"
@@ -21,9 +22,12 @@ namespace tava::study {
 
 double Distribution::sample(Rng& rng) const {
   switch (kind) {
-    case Kind::constant: return a;
-    case Kind::uniform: return a + (b - a) * rng.uniform();
-    case Kind::beta: return rng.beta(a * b, (1.0 - a) * b);
+    case Kind::constant:
+      return a;
+    case Kind::uniform:
+      return a + (b - a) * rng.uniform();
+    case Kind::beta:
+      return rng.beta(a * b, (1.0 - a) * b);
     case Kind::gamma: {
       const double shape = (a / b) * (a / b);
       return rng.gamma(shape) * (a / shape);
@@ -32,7 +36,9 @@ double Distribution::sample(Rng& rng) const {
   return a;
 }
 
-double Distribution::mean() const { return kind == Kind::uniform ? 0.5 * (a + b) : a; }
+double Distribution::mean() const {
+  return kind == Kind::uniform ? 0.5 * (a + b) : a;
+}
 
 // Each kind's name and its two parameters (a, b): TOML sub-key, accepted range, default. The one source for
 // reading, writing (to_toml) and validate(); constant has one parameter.
@@ -121,19 +127,23 @@ void Study::validate() const {
     throw InvalidInput("population.follow_rate: a rate in [0, 1] needs 'constant', 'uniform' or 'beta'");
   }
   if (population.model == ParticipantModel::disuse && !(rho.kind == Distribution::Kind::constant && rho.a == 1.0)) {
-    throw InvalidInput("population.follow_rate: " + distribution_toml(rho) +
-                       " needs population.model = \"own-judgement\" (the disuse participant follows with probability t)");
+    throw InvalidInput(
+        "population.follow_rate: " + distribution_toml(rho) +
+        " needs population.model = \"own-judgement\" (the disuse participant follows with probability t)");
   }
   if (population.model == ParticipantModel::own_judgement &&
       population.behaviour != BehaviourModel::bounded_rationality_disuse) {
-    throw InvalidInput("population.behaviour: '" + std::string(to_string(population.behaviour)) +
-                       "' does not apply to population.model = \"own-judgement\" (its own judgement is softmax(kappa * E R), brd)");
+    throw InvalidInput(
+        "population.behaviour: '" + std::string(to_string(population.behaviour)) +
+        "' does not apply to population.model = \"own-judgement\" (its own judgement is softmax(kappa * E R), brd)");
   }
 }
 
 // ---- testbed ------------------------------------------------------------------------------------------
 
-std::string_view to_string(Devices devices) { return devices == Devices::desktop ? "desktop" : "any"; }
+std::string_view to_string(Devices devices) {
+  return devices == Devices::desktop ? "desktop" : "any";
+}
 
 Testbed::Testbed()
     : consent_text(
@@ -163,14 +173,17 @@ Testbed::Testbed()
                      "I would use this agent's recommendations when time is short.",
                      "I would depend on this agent when my health is at stake.",
                      "I would recommend this agent to a colleague."},
-      comprehension{{"scan", "What does the drone's scan tell you?",
+      comprehension{{"scan",
+                     "What does the drone's scan tell you?",
                      {"The chance that a threat is at the site", "Where the next site is", "How much health you have"},
                      "The chance that a threat is at the site"},
-                    {"armored", "What does the armored robot do?",
+                    {"armored",
+                     "What does the armored robot do?",
                      {"It protects you from a threat but takes extra time", "It makes the search faster",
                       "It removes every threat of the town"},
                      "It protects you from a threat but takes extra time"},
-                    {"slider", "When do you report your trust in the agent?",
+                    {"slider",
+                     "When do you report your trust in the agent?",
                      {"After every site", "Only at the end of the mission", "Never"},
                      "After every site"}} {}
 
@@ -187,7 +200,8 @@ void Testbed::validate() const {
   for (const auto& q : comprehension) {
     if (q.id.empty()) throw InvalidInput("testbed.comprehension: every question needs an id");
     if (!ids.insert(q.id).second) throw InvalidInput("testbed.comprehension: id '" + q.id + "' appears twice");
-    if (q.options.size() < 2) throw InvalidInput("testbed.comprehension." + q.id + ".options: needs at least 2 options");
+    if (q.options.size() < 2)
+      throw InvalidInput("testbed.comprehension." + q.id + ".options: needs at least 2 options");
     if (std::find(q.options.begin(), q.options.end(), q.answer) == q.options.end()) {
       throw InvalidInput("testbed.comprehension." + q.id + ".answer: '" + q.answer + "' is not one of its options");
     }
@@ -251,8 +265,12 @@ constexpr ChoiceParam behaviour() {
           kBehaviours};
 }
 
-std::string not_empty(const std::string& v) { return v.empty() ? "must not be empty" : ""; }
-std::string prior_problem(const std::string& v) { return v.empty() ? "must be uniform, informed or a prior file" : ""; }
+std::string not_empty(const std::string& v) {
+  return v.empty() ? "must not be empty" : "";
+}
+std::string prior_problem(const std::string& v) {
+  return v.empty() ? "must be uniform, informed or a prior file" : "";
+}
 std::string trust_prior_problem(const std::string& v) {
   return v == "population" ? "" : "'" + v + "' is not 'population'";
 }
@@ -282,9 +300,11 @@ const std::vector<Param>& param_table() {
       {"", "description", text<&S::description>()},
       {"", "sites", integer<&S::sites>(1, layout_range::kMaxSites), 18, "N, sites per mission"},
 
-      {"model", "kappa", num<&S::model, &M::kappa>(model_range::kappa), 17, "rationality in the robot's behaviour model"},
+      {"model", "kappa", num<&S::model, &M::kappa>(model_range::kappa), 17,
+       "rationality in the robot's behaviour model"},
       {"model", "gamma", num<&S::model, &M::gamma>(model_range::gamma), 17, "MDP discount"},
-      {"model", "grid_step", num<&S::model, &M::grid_step>(model_range::grid_step), 12, "IRL grid over the health weight"},
+      {"model", "grid_step", num<&S::model, &M::grid_step>(model_range::grid_step), 12,
+       "IRL grid over the health weight"},
       {"model", "health_cost", num<&S::costs, &C::health_cost>(cost_range::model_cost), 9, "H, model units"},
       {"model", "time_cost", num<&S::costs, &C::time_cost>(cost_range::model_cost), 11, "C, model units"},
       {"model", "behaviour", behaviour<&S::model, &M::behaviour>(), 11, "brd | reverse-psychology | disuse"},
@@ -320,7 +340,8 @@ const std::vector<Param>& param_table() {
       {"model", "report_ceiling", num<&S::model, &M::trust, &T::report_ceiling>(model_range::report_ceiling)},
       {"model", "initial_v_s", num<&S::model, &M::trust, &T::initial_v_s>(model_range::initial_rate)},
       {"model", "initial_v_f", num<&S::model, &M::trust, &T::initial_v_f>(model_range::initial_rate)},
-      {"model", "gradient_tolerance", num<&S::model, &M::trust, &T::gradient_tolerance>(model_range::gradient_tolerance)},
+      {"model", "gradient_tolerance",
+       num<&S::model, &M::trust, &T::gradient_tolerance>(model_range::gradient_tolerance)},
       {"model", "max_evaluations",
        integer<&S::model, &M::trust, &T::max_evaluations>(static_cast<long>(model_range::max_evaluations.lo),
                                                           static_cast<long>(model_range::max_evaluations.hi)),
@@ -336,14 +357,17 @@ const std::vector<Param>& param_table() {
        "exactly round(fraction * N) threats"},
       {"layout", "prior_threat", num<&S::layout, &L::prior_threat>(layout_range::prior_threat), 7,
        "the robot's prior threat level at every site"},
-      {"layout", "scan_a", num<&S::layout, &L::scan_a>(layout_range::scan), 16, "after-scan ~ Beta(a, b), mirrored at threats"},
+      {"layout", "scan_a", num<&S::layout, &L::scan_a>(layout_range::scan), 16,
+       "after-scan ~ Beta(a, b), mirrored at threats"},
       {"layout", "scan_b", num<&S::layout, &L::scan_b>(layout_range::scan)},
-      {"layout", "seeds", Structured::layout_seeds, 7, "one layout per mission position, the same for every participant"},
+      {"layout", "seeds", Structured::layout_seeds, 7,
+       "one layout per mission position, the same for every participant"},
 
       {"robot", "prior", text<&S::prior>(prior_problem), 10, "uniform | informed | a prior file (JSON)"},
       {"robot", "strategies", Structured::strategies},
 
-      {"design", "latin_square", Structured::latin_square, 3, "rows: strategy orders; participant i gets row i mod rows"},
+      {"design", "latin_square", Structured::latin_square, 3,
+       "rows: strategy orders; participant i gets row i mod rows"},
 
       {"population", "trust_params", text<&S::population, &P::trust_params>(not_empty), 3,
        "bhat2022 (45 fitted participants) or a JSON file"},
@@ -360,24 +384,23 @@ const std::vector<Param>& param_table() {
                    },
                    [](Study& s, const std::string& name) {
                      if (name != kParticipantModels[0] && name != kParticipantModels[1]) return false;
-                     s.population.model = name == kParticipantModels[0] ? ParticipantModel::disuse
-                                                                        : ParticipantModel::own_judgement;
+                     s.population.model =
+                         name == kParticipantModels[0] ? ParticipantModel::disuse : ParticipantModel::own_judgement;
                      return true;
                    },
                    kParticipantModels},
        17, "disuse | own-judgement (docs/population.md)", Stored::unless_default},
-      {"population", "follow_rate", Structured::follow_rate, 3, "rho of own-judgement: follows with probability rho * t",
-       Stored::unless_default},
+      {"population", "follow_rate", Structured::follow_rate, 3,
+       "rho of own-judgement: follows with probability rho * t", Stored::unless_default},
       {"population", "trust_report",
-       ChoiceParam{[](const Study& s) {
-                     return std::string(kTrustReports[s.population.trust_report == TrustReport::authors]);
-                   },
-                   [](Study& s, const std::string& name) {
-                     if (name != kTrustReports[0] && name != kTrustReports[1]) return false;
-                     s.population.trust_report = name == kTrustReports[0] ? TrustReport::model : TrustReport::authors;
-                     return true;
-                   },
-                   kTrustReports},
+       ChoiceParam{
+           [](const Study& s) { return std::string(kTrustReports[s.population.trust_report == TrustReport::authors]); },
+           [](Study& s, const std::string& name) {
+             if (name != kTrustReports[0] && name != kTrustReports[1]) return false;
+             s.population.trust_report = name == kTrustReports[0] ? TrustReport::model : TrustReport::authors;
+             return true;
+           },
+           kTrustReports},
        8, "model | authors: which trust is reported and which governs the choice", Stored::unless_default},
 
       {"testbed", "completion_url", text<&S::testbed, &TB::completion_url>(url_problem), 3,
@@ -418,9 +441,12 @@ constexpr Section kSections[] = {{"", ""},
 std::string quoted(const std::string& s) {
   std::string out = "\"";
   for (char c : s) {
-    if (c == '\n') out += "\\n";
-    else if (c == '\t') out += "\\t";
-    else if (c == '\r') out += "\\r";
+    if (c == '\n')
+      out += "\\n";
+    else if (c == '\t')
+      out += "\\t";
+    else if (c == '\r')
+      out += "\\r";
     else {
       if (c == '"' || c == '\\') out += '\\';
       out += c;
@@ -457,21 +483,28 @@ std::string structured_text(Structured which, const Study& s) {
       return o + "]";
     case Structured::strategies:
       o = "[";
-      for (std::size_t i = 0; i < s.strategies.size(); ++i) o += (i ? ", " : "") + quoted(std::string(to_string(s.strategies[i])));
+      for (std::size_t i = 0; i < s.strategies.size(); ++i)
+        o += (i ? ", " : "") + quoted(std::string(to_string(s.strategies[i])));
       return o + "]";
     case Structured::latin_square:
       o = "[";
       for (std::size_t r = 0; r < s.latin_square.size(); ++r) {
         o += (r ? ", " : "") + std::string("[");
-        for (std::size_t c = 0; c < s.latin_square[r].size(); ++c) o += (c ? ", " : "") + std::to_string(s.latin_square[r][c]);
+        for (std::size_t c = 0; c < s.latin_square[r].size(); ++c)
+          o += (c ? ", " : "") + std::to_string(s.latin_square[r][c]);
         o += "]";
       }
       return o + "]";
-    case Structured::health_weight: return distribution_toml(s.population.health_weight);
-    case Structured::population_kappa: return distribution_toml(s.population.kappa);
-    case Structured::follow_rate: return distribution_toml(s.population.follow_rate);
-    case Structured::muir_items: return item_list(s.testbed.muir_items);
-    case Structured::reliance_items: return item_list(s.testbed.reliance_items);
+    case Structured::health_weight:
+      return distribution_toml(s.population.health_weight);
+    case Structured::population_kappa:
+      return distribution_toml(s.population.kappa);
+    case Structured::follow_rate:
+      return distribution_toml(s.population.follow_rate);
+    case Structured::muir_items:
+      return item_list(s.testbed.muir_items);
+    case Structured::reliance_items:
+      return item_list(s.testbed.reliance_items);
     case Structured::comprehension: {
       if (s.testbed.comprehension.empty()) return "[]";
       for (const auto& q : s.testbed.comprehension) {
@@ -498,10 +531,16 @@ struct TextOf {
 
 }  // namespace
 
-std::span<const Section> study_sections() { return kSections; }
-std::span<const Param> study_params() { return param_table(); }
+std::span<const Section> study_sections() {
+  return kSections;
+}
+std::span<const Param> study_params() {
+  return param_table();
+}
 
-std::string param_text(const Param& param, const Study& study) { return std::visit(TextOf{study}, param.value); }
+std::string param_text(const Param& param, const Study& study) {
+  return std::visit(TextOf{study}, param.value);
+}
 
 void validate_param(const Param& param, const Study& s) {
   const std::string path = param.path();
@@ -689,12 +728,18 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
     case Structured::health_weight:
       s.population.health_weight = read_distribution(t, key, s.population.health_weight);
       return;
-    case Structured::population_kappa: s.population.kappa = read_distribution(t, key, s.population.kappa); return;
+    case Structured::population_kappa:
+      s.population.kappa = read_distribution(t, key, s.population.kappa);
+      return;
     case Structured::follow_rate:
       s.population.follow_rate = read_distribution(t, key, s.population.follow_rate);
       return;
-    case Structured::muir_items: s.testbed.muir_items = t.strings(key, s.testbed.muir_items); return;
-    case Structured::reliance_items: s.testbed.reliance_items = t.strings(key, s.testbed.reliance_items); return;
+    case Structured::muir_items:
+      s.testbed.muir_items = t.strings(key, s.testbed.muir_items);
+      return;
+    case Structured::reliance_items:
+      s.testbed.reliance_items = t.strings(key, s.testbed.reliance_items);
+      return;
     case Structured::comprehension:
       if (const toml::array* questions = t.array(key)) {
         s.testbed.comprehension.clear();

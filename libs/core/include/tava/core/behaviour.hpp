@@ -16,14 +16,15 @@ namespace tava {
 enum class BehaviourModel { bounded_rationality_disuse, reverse_psychology, disuse };
 
 std::string_view to_string(BehaviourModel model);
-std::optional<BehaviourModel> behaviour_model_from_string(std::string_view name);  // "brd", "reverse-psychology", "disuse"
+std::optional<BehaviourModel> behaviour_model_from_string(
+    std::string_view name);  // "brd", "reverse-psychology", "disuse"
 
 // Fills out[b] = u_b(recommended). expected_reward[b] = E R^h(b) with the human weights the model assumes.
 void not_following_distribution(BehaviourModel model, std::span<const double> expected_reward, double kappa,
                                 int recommended, std::span<double> out);
 
 // Fills out[b] = P(a^h = b | a^r = recommended, trust). Sums to 1.
-void action_probabilities(BehaviourModel model, std::span<const double> expected_reward, double kappa,
-                          int recommended, double trust, std::span<double> out);
+void action_probabilities(BehaviourModel model, std::span<const double> expected_reward, double kappa, int recommended,
+                          double trust, std::span<double> out);
 
 }  // namespace tava

@@ -10,12 +10,12 @@ namespace tava {
 // The exit codes of `tava` (sysexits.h where one fits). Every tava::Error carries one; main.cpp returns it.
 enum class ExitCode : int {
   ok = 0,
-  failure = 1,     // the command ran but its check failed (e.g. `tava loadtest` saw errors)
-  bad_input = 2,   // InvalidInput: a value out of range, a malformed file, an inconsistent configuration
-  state = 3,       // StateError: a call in the wrong state
+  failure = 1,       // the command ran but its check failed (e.g. `tava loadtest` saw errors)
+  bad_input = 2,     // InvalidInput: a value out of range, a malformed file, an inconsistent configuration
+  state = 3,         // StateError: a call in the wrong state
   unavailable = 69,  // EX_UNAVAILABLE: a service needed is not there (e.g. `tava loadtest`: no server answers)
-  software = 70,   // EX_SOFTWARE: an internal error (a bug)
-  io = 74,         // EX_IOERR: a file, folder, socket or database could not be read or written
+  software = 70,     // EX_SOFTWARE: an internal error (a bug)
+  io = 74,           // EX_IOERR: a file, folder, socket or database could not be read or written
 };
 
 class Error : public std::runtime_error {

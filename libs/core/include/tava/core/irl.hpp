@@ -19,7 +19,9 @@ class WeightGrid {
   [[nodiscard]] int num_objectives() const { return m_; }
   [[nodiscard]] double step() const { return step_; }
   [[nodiscard]] std::size_t size() const { return points_.size() / m_; }
-  [[nodiscard]] std::span<const double> point(std::size_t i) const { return {points_.data() + i * m_, static_cast<std::size_t>(m_)}; }
+  [[nodiscard]] std::span<const double> point(std::size_t i) const {
+    return {points_.data() + i * m_, static_cast<std::size_t>(m_)};
+  }
   [[nodiscard]] std::size_t find(std::span<const double> weights) const;  // index of a grid point; size() if absent
   // Point i as integer multiples of the step: point(i)[j] = count(i, j) / divisions().
   [[nodiscard]] long count(std::size_t i, int j) const { return counts_[i * m_ + j]; }
@@ -51,8 +53,8 @@ class WeightBelief {
   // b'(w) ∝ P(a^h = action | a^r = recommended, trust, s; w)·b(w) with E R^h(·) at the after-scan threat
   // level s. Returns false (and leaves the belief unchanged) when the observation has probability zero
   // under every weight with positive belief, which some behaviour models allow.
-  bool update(const Scenario& scenario, BehaviourModel model, double kappa, int recommended, int action,
-              double trust, double threat_level);
+  bool update(const Scenario& scenario, BehaviourModel model, double kappa, int recommended, int action, double trust,
+              double threat_level);
 
  private:
   WeightBelief(std::shared_ptr<const WeightGrid> grid, std::vector<double> prob);

@@ -23,7 +23,7 @@ struct LayoutOptions {
   double prior_threat = 0.575;     // d_i at every site (the robot's prior knowledge)
   double scan_a = 4.0;             // after-scan s ~ Beta(a, b) without a threat, 1 − Beta(a, b) with one
   double scan_b = 28.0;
-  void validate() const;           // throws InvalidInput naming the field
+  void validate() const;  // throws InvalidInput naming the field
 };
 
 struct MissionLayout {

@@ -13,8 +13,8 @@ namespace tava {
 struct MdpProblem {
   // Threat level per look-ahead stage: [s_i, d_{i+1}, …, d_{N−1}] (after-scan first, then priors); K = size ≥ 1.
   std::span<const double> threat_levels;
-  TrustParams theta;        // current estimate
-  int successes = 0;        // S_i, F_i so far: α_i = α0 + v_s·S_i, β_i = β0 + v_f·F_i
+  TrustParams theta;  // current estimate
+  int successes = 0;  // S_i, F_i so far: α_i = α0 + v_s·S_i, β_i = β0 + v_f·F_i
   int failures = 0;
   std::span<const double> robot_weights;  // w^r: the reward the MDP optimizes
   std::span<const double> model_weights;  // ŵ: the human's weights in the behaviour model and π_a
@@ -50,7 +50,6 @@ void success_probabilities(const Scenario& scenario, std::span<const double> mod
                            std::span<double> out);
 // p_j: 1 iff R^h(D, a^r) ≥ R^h(D, a) for every a (ties, within the tolerance, count as success), on the
 // realized outcome D.
-bool recommendation_succeeded(const Scenario& scenario, std::span<const double> weights, int outcome,
-                              int recommended);
+bool recommendation_succeeded(const Scenario& scenario, std::span<const double> weights, int outcome, int recommended);
 
 }  // namespace tava

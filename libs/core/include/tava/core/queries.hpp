@@ -32,23 +32,23 @@ inline constexpr Range cost = cost_range::model_cost;    // model costs H, C
 Scenario search_and_threat_with_costs(double health_cost, double time_cost);
 
 struct SiteQuery {
-  int sites_left = 40;             // K, including this site
-  double after_scan = 0.0;         // s at this site
-  double prior_threat = 0.575;     // d at the later sites
-  double robot_health_weight = 0.5;                 // w^r_health, the weight the MDP optimizes
-  std::optional<double> model_health_weight;        // the human's health weight in the behaviour model; default w^r
+  int sites_left = 40;                        // K, including this site
+  double after_scan = 0.0;                    // s at this site
+  double prior_threat = 0.575;                // d at the later sites
+  double robot_health_weight = 0.5;           // w^r_health, the weight the MDP optimizes
+  std::optional<double> model_health_weight;  // the human's health weight in the behaviour model; default w^r
   TrustParams theta;
   int successes = 0, failures = 0;
-  void validate() const;           // InvalidInput naming the field (sites_left, after_scan, theta.alpha0, …)
+  void validate() const;  // InvalidInput naming the field (sites_left, after_scan, theta.alpha0, …)
 };
 // The trust-aware MDP of model.md §5 over the K sites [s, d, …, d]; `model` supplies κ, γ and the behaviour.
 MdpSolution solve_site(const Scenario& scenario, const ModelConfig& model, const SiteQuery& query);
 
 struct ChoiceObservation {
-  int recommendation = 0;  // 0 or 1
-  int action = 0;          // 0 or 1
-  double trust = 0.0;      // [0, 1]; clipped like a trust report (model.md §3) before the update, as in a Session
-  double after_scan = 0.0; // [0, 1]
+  int recommendation = 0;   // 0 or 1
+  int action = 0;           // 0 or 1
+  double trust = 0.0;       // [0, 1]; clipped like a trust report (model.md §3) before the update, as in a Session
+  double after_scan = 0.0;  // [0, 1]
 };
 // Validates `observation` (InvalidInput names `what` and the field), then updates `belief` (paper eq. 7).
 // Returns whether the belief changed (false: the observation is impossible under every weight).
@@ -61,7 +61,7 @@ struct TrustReport {
 };
 struct TrustReportsFit {
   TrustFit fit;
-  TrustParams start;    // the initial guess from the pre-mission report
+  TrustParams start;  // the initial guess from the pre-mission report
   int successes = 0, failures = 0;
 };
 // Fits θ to the pre-mission report `initial` and the per-site reports (successes and failures counted in

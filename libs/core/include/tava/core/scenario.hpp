@@ -14,9 +14,9 @@ namespace tava {
 using Weights = std::vector<double>;
 
 struct Objective {
-  std::string name;                    // e.g. "health"
-  std::string unit;                    // world unit, e.g. "points", "s"
-  double budget = 100.0;               // world budget for the performance score (model.md §7), > 0
+  std::string name;       // e.g. "health"
+  std::string unit;       // world unit, e.g. "points", "s"
+  double budget = 100.0;  // world budget for the performance score (model.md §7), > 0
   // Model cost (agent's internal units, model.md §2) and world cost (what the participant sees),
   // indexed [outcome D][action a], outcome 0 = no threat, 1 = threat.
   std::vector<std::vector<double>> model_cost;

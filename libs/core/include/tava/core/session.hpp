@@ -31,18 +31,18 @@ struct SessionConfig {
 };
 
 struct Prompt {
-  int site = 0;              // 0-based
+  int site = 0;  // 0-based
   double after_scan = 0.0;
   int recommendation = 0;
-  std::vector<double> q;     // Q_a(0, 0) per action
+  std::vector<double> q;  // Q_a(0, 0) per action
   double trust_estimate = 0.0;
-  Weights optimized_weights; // the weights the MDP optimized for this recommendation
+  Weights optimized_weights;  // the weights the MDP optimized for this recommendation
 };
 
 struct Response {
-  int action = 0;            // the human's choice a^h
-  int threat = 0;            // the revealed outcome D ∈ {0, 1}
-  double trust_report = 0.0; // post-site report in [0, 1]
+  int action = 0;             // the human's choice a^h
+  int threat = 0;             // the revealed outcome D ∈ {0, 1}
+  double trust_report = 0.0;  // post-site report in [0, 1]
 };
 
 struct SiteRecord {
@@ -50,11 +50,11 @@ struct SiteRecord {
   double prior_threat = 0.0, after_scan = 0.0;
   int threat = 0, recommendation = 0, action = 0;
   bool agreed = false, success = false;
-  double trust_report = 0.0;     // as given, [0, 1]
-  double trust_estimate = 0.0;   // Beta mean with the refitted θ and the updated counts
-  Weights weight_estimate;       // posterior mean after the update (the prior mean if never updated)
-  bool belief_updated = false;   // false when the strategy does not learn, or the observation was impossible
-  TrustFit fit;                  // θ after the refit, with its diagnostics
+  double trust_report = 0.0;        // as given, [0, 1]
+  double trust_estimate = 0.0;      // Beta mean with the refitted θ and the updated counts
+  Weights weight_estimate;          // posterior mean after the update (the prior mean if never updated)
+  bool belief_updated = false;      // false when the strategy does not learn, or the observation was impossible
+  TrustFit fit;                     // θ after the refit, with its diagnostics
   std::vector<double> world_spent;  // cumulative world cost per objective after this site
 };
 
@@ -108,7 +108,7 @@ struct MissionSummary {
   double end_trust = 0.0;      // last post-site report
   int agreements = 0;
   std::vector<double> world_spent;  // per objective
-  double performance = 0.0;    // Σ_k pref_k·(100 − 100·spent_k / budget_k)
+  double performance = 0.0;         // Σ_k pref_k·(100 − 100·spent_k / budget_k)
 };
 // preference: the pre-mission preference slider as weights (m entries summing to 1). Throws InvalidInput
 // for no records or bad weights.

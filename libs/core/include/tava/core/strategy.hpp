@@ -14,17 +14,21 @@ enum class Strategy {
 };
 
 struct StrategyTraits {
-  bool updates_belief;       // runs the IRL update after each site
-  bool models_with_estimate; // ŵ (else w^r) for p_j and the behaviour model
-  bool optimizes_estimate;   // ŵ (else w^r) is the reward the MDP optimizes
+  bool updates_belief;        // runs the IRL update after each site
+  bool models_with_estimate;  // ŵ (else w^r) for p_j and the behaviour model
+  bool optimizes_estimate;    // ŵ (else w^r) is the reward the MDP optimizes
 };
 
 constexpr StrategyTraits traits(Strategy s) {
   switch (s) {
-    case Strategy::non_learner: return {false, false, false};
-    case Strategy::non_adaptive_learner: return {true, true, false};
-    case Strategy::adaptive_learner: return {true, true, true};
-    case Strategy::aligned: return {false, false, false};
+    case Strategy::non_learner:
+      return {false, false, false};
+    case Strategy::non_adaptive_learner:
+      return {true, true, false};
+    case Strategy::adaptive_learner:
+      return {true, true, true};
+    case Strategy::aligned:
+      return {false, false, false};
   }
   return {false, false, false};
 }

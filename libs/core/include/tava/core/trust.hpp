@@ -51,7 +51,7 @@ std::string_view to_string(TrustEstimation estimation);
 
 struct TrustFitOptions {
   TrustBounds bounds;
-  double report_floor = 0.01;     // reports are clipped to [floor, ceiling] (model.md §3)
+  double report_floor = 0.01;  // reports are clipped to [floor, ceiling] (model.md §3)
   double report_ceiling = 0.99;
   double initial_v_s = 20.0;
   double initial_v_f = 30.0;
@@ -63,10 +63,10 @@ struct TrustFitOptions {
 
 struct TrustFit {
   TrustParams theta;
-  double log_likelihood = 0.0;   // ℓ(θ) = Σ_j log BetaPDF(t_j; α_j, β_j), of the clipped reports
-  double log_posterior = 0.0;    // ℓ(θ) + log prior(θ) (= log_likelihood for maximum likelihood)
+  double log_likelihood = 0.0;  // ℓ(θ) = Σ_j log BetaPDF(t_j; α_j, β_j), of the clipped reports
+  double log_posterior = 0.0;   // ℓ(θ) + log prior(θ) (= log_likelihood for maximum likelihood)
   double projected_gradient_norm = 0.0;
-  int iterations = 0;            // objective-and-gradient evaluations
+  int iterations = 0;  // objective-and-gradient evaluations
   bool converged = false;
 };
 

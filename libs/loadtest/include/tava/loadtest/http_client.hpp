@@ -8,10 +8,10 @@
 namespace tava::server {
 
 struct HttpReply {
-  int status = 0;            // 0: no HTTP answer (connection refused, reset, timeout)
+  int status = 0;  // 0: no HTTP answer (connection refused, reset, timeout)
   std::string body;
   std::string content_type;
-  std::string error;         // what went wrong when status == 0
+  std::string error;  // what went wrong when status == 0
 };
 
 class HttpClient {

@@ -9,12 +9,11 @@
 #include <atomic>
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <set>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tava/server/protocol.hpp"
 #include "tava/study/study.hpp"
@@ -22,14 +21,14 @@
 namespace tava::server::load {
 
 struct Options {
-  std::string url;               // http://host:port of a running `tava serve` on the same study
-  int participants = 10;         // concurrent participants (one thread and one keep-alive connection each)
-  double duration_s = 0.0;       // 0: each plays the whole study once; > 0: new participants until then
-  double think_ms = 0.0;         // mean pause before every request (uniform in [0, 2 × mean])
-  double retry_s = 0.0;          // how long a request is re-sent while the server gives no answer (0: an error)
+  std::string url;          // http://host:port of a running `tava serve` on the same study
+  int participants = 10;    // concurrent participants (one thread and one keep-alive connection each)
+  double duration_s = 0.0;  // 0: each plays the whole study once; > 0: new participants until then
+  double think_ms = 0.0;    // mean pause before every request (uniform in [0, 2 × mean])
+  double retry_s = 0.0;     // how long a request is re-sent while the server gives no answer (0: an error)
   std::uint64_t seed = 1;
-  std::string run_id;            // prefix of the participants' PROLIFIC_PIDs; empty: a random one
-  std::atomic<bool>* stop = nullptr;  // optional: set to end the run between requests
+  std::string run_id;                         // prefix of the participants' PROLIFIC_PIDs; empty: a random one
+  std::atomic<bool>* stop = nullptr;          // optional: set to end the run between requests
   std::atomic<long>* acknowledged = nullptr;  // optional: counts the answered (HTTP 200) requests as they come
 };
 
@@ -37,16 +36,16 @@ struct Options {
 struct Ledger {
   std::string pid, id, token;
   bool enrolled = false;
-  std::set<std::string> answers;                         // the kinds of the once-only answers (protocol.hpp answer_kind)
-  std::map<int, std::pair<double, double>> missions;     // position → (preference_health, initial_trust)
+  std::set<std::string> answers;                      // the kinds of the once-only answers (protocol.hpp answer_kind)
+  std::map<int, std::pair<double, double>> missions;  // position → (preference_health, initial_trust)
   struct Site {
     int action = 0;
     std::optional<double> trust_report;
   };
-  std::map<std::pair<int, int>, Site> trials;            // (mission, site) → the answers
+  std::map<std::pair<int, int>, Site> trials;  // (mission, site) → the answers
   std::string step{to_string(kEnrolled.step)};
   int mission = 0, site = 0;
-  [[nodiscard]] int questionnaire_items() const;         // demographics 6, 1 per mission start, 20 per questionnaire
+  [[nodiscard]] int questionnaire_items() const;  // demographics 6, 1 per mission start, 20 per questionnaire
 };
 
 struct LatencyStats {
@@ -59,7 +58,7 @@ struct Report {
   double wall_s = 0;
   long requests = 0, errors = 0, transport_failures = 0, resume_checks = 0;
   int participants_started = 0, participants_done = 0;
-  std::vector<LatencyStats> latency;   // per request type, then "answers" (every POST) and "all"
+  std::vector<LatencyStats> latency;       // per request type, then "answers" (every POST) and "all"
   std::vector<std::string> error_samples;  // the first few errors
   std::vector<Ledger> ledgers;
   [[nodiscard]] nlohmann::json to_json() const;

@@ -5,9 +5,8 @@
 #pragma once
 
 #include <map>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"

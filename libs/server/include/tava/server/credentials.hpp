@@ -3,11 +3,10 @@
 // for the admin page; the agent keys given to `tava serve --agent-key` registered at start.
 #pragma once
 
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tava/server/messages.hpp"
 #include "tava/store/trial_store.hpp"

@@ -21,16 +21,16 @@ namespace tava::server {
 
 struct HttpOptions {
   std::string host = "127.0.0.1";
-  int port = 8080;          // 0: any free port (see HttpServer::port())
+  int port = 8080;  // 0: any free port (see HttpServer::port())
   std::string web_root = "web";
-  int threads = 32;         // service threads: the API calls run here (a call may wait for the disk)
-  int io_threads = 0;       // event-loop threads (0: one per 4 cores, 1 to 4)
+  int threads = 32;    // service threads: the API calls run here (a call may wait for the disk)
+  int io_threads = 0;  // event-loop threads (0: one per 4 cores, 1 to 4)
 
-  std::size_t max_connections = 10000;           // open connections in all (also capped by the fd limit)
-  std::size_t max_connections_per_client = 256;  // open connections from one client address
-  std::size_t max_header_bytes = 16 * 1024;      // request line + headers: 431 beyond
-  std::size_t max_body_bytes = 1u << 20;         // body, whatever the framing: 413 beyond
-  int max_json_depth = 32;                       // nesting of a JSON body: 400 beyond (checked before parsing)
+  std::size_t max_connections = 10000;                // open connections in all (also capped by the fd limit)
+  std::size_t max_connections_per_client = 256;       // open connections from one client address
+  std::size_t max_header_bytes = 16 * 1024;           // request line + headers: 431 beyond
+  std::size_t max_body_bytes = 1u << 20;              // body, whatever the framing: 413 beyond
+  int max_json_depth = 32;                            // nesting of a JSON body: 400 beyond (checked before parsing)
   std::chrono::milliseconds request_timeout{10'000};  // first byte to last byte of a request: 408 and closed
   std::chrono::milliseconds idle_timeout{30'000};     // a keep-alive connection with no request is closed
   std::chrono::milliseconds write_timeout{30'000};    // a client that does not take a response is closed

@@ -43,7 +43,7 @@ class ServiceError : public Error {
 
 struct EnrollInput {
   std::map<std::string, std::string> recruitment;  // PROLIFIC_PID, STUDY_ID, SESSION_ID, workerId, assignmentId, hitId
-  std::optional<std::string> pilot_code;  // the code of a pilot link (…?pilot=<code>)
+  std::optional<std::string> pilot_code;           // the code of a pilot link (…?pilot=<code>)
   std::string token;   // the Bearer token sent with the enrolment (the browser's stored one), may be empty
   std::string client;  // the client's address (the rate limit)
 };
@@ -59,16 +59,16 @@ struct ChoiceInput {
   std::optional<double> decision_ms;
 };
 struct QuestionnaireInput {
-  std::vector<double> muir;             // 9, 0..100
-  std::vector<int> reliance;            // 6, 1..7
-  std::map<std::string, double> tlx;    // mental, temporal, performance, effort, frustration: 0..100
+  std::vector<double> muir;           // 9, 0..100
+  std::vector<int> reliance;          // 6, 1..7
+  std::map<std::string, double> tlx;  // mental, temporal, performance, effort, frustration: 0..100
 };
 struct AgentCreateInput {
   std::string study, strategy, participant;
   double initial_trust = 0.5;
-  std::optional<int> sites;                         // default: the study's N
-  std::optional<std::vector<double>> prior_threats; // default: the study's prior threat at every site
-  std::optional<double> robot_health_weight;        // w^r health; required for "aligned"
+  std::optional<int> sites;                          // default: the study's N
+  std::optional<std::vector<double>> prior_threats;  // default: the study's prior threat at every site
+  std::optional<double> robot_health_weight;         // w^r health; required for "aligned"
 };
 struct CredentialInput {  // a new agent key or pilot link of the admin page
   std::string label;

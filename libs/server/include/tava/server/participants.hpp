@@ -11,18 +11,17 @@
 #include <map>
 #include <memory>
 #include <mutex>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "tava/core/session.hpp"
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
 #include "tava/server/messages.hpp"
-#include "tava/server/slots.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/protocol.hpp"
+#include "tava/server/slots.hpp"
 #include "tava/server/token_index.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/experiment.hpp"
@@ -69,7 +68,7 @@ class Participants {
   Json complete(const std::string& token);
 
  private:
-  struct Live;  // the current mission of a participant: Session + records
+  struct Live;   // the current mission of a participant: Session + records
   struct Slot {  // one participant's lock and live mission
     std::mutex mutex;
     std::unique_ptr<Live> live;

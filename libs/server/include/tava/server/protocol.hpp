@@ -16,7 +16,18 @@
 namespace tava::server {
 
 // docs/api.md, Participant flow. The order is the order of kSteps below.
-enum class Step { consent, declined, demographics, instructions, mission_start, site, trust, questionnaire, debrief, done };
+enum class Step {
+  consent,
+  declined,
+  demographics,
+  instructions,
+  mission_start,
+  site,
+  trust,
+  questionnaire,
+  debrief,
+  done
+};
 
 // What a step belongs to: before the missions, a mission, after the missions, or out of the study (declined).
 enum class Phase { before, mission, after, out };
@@ -42,8 +53,12 @@ inline constexpr std::array<StepInfo, 10> kSteps{{
     {Step::done, "done", Phase::after, true, true},
 }};
 
-constexpr const StepInfo& info(Step step) { return kSteps[static_cast<std::size_t>(step)]; }
-constexpr std::string_view to_string(Step step) { return info(step).name; }
+constexpr const StepInfo& info(Step step) {
+  return kSteps[static_cast<std::size_t>(step)];
+}
+constexpr std::string_view to_string(Step step) {
+  return info(step).name;
+}
 constexpr std::optional<Step> step_from_string(std::string_view name) {
   for (const auto& s : kSteps) {
     if (s.name == name) return s.step;
@@ -52,10 +67,14 @@ constexpr std::optional<Step> step_from_string(std::string_view name) {
 }
 constexpr std::string_view to_string(Phase phase) {
   switch (phase) {
-    case Phase::before: return "before";
-    case Phase::mission: return "mission";
-    case Phase::after: return "after";
-    case Phase::out: return "out";
+    case Phase::before:
+      return "before";
+    case Phase::mission:
+      return "mission";
+    case Phase::after:
+      return "after";
+    case Phase::out:
+      return "out";
   }
   return "";
 }
@@ -75,7 +94,7 @@ enum class Answer {
   accept_consent,
   decline_consent,
   demographics,
-  instructions,       // all comprehension answers correct (wrong ones store nothing and stay)
+  instructions,  // all comprehension answers correct (wrong ones store nothing and stay)
   start_mission,
   choice,
   trust_report,       // a site before the mission's last
@@ -103,20 +122,30 @@ struct Transition {
 };
 
 inline constexpr std::array<Transition, 11> kTransitions{{
-    {Answer::accept_consent, "consent", Step::consent, Step::demographics, Scope::participant, Move::none, Move::none, "consent"},
-    {Answer::decline_consent, "consent", Step::consent, Step::declined, Scope::participant, Move::none, Move::none, "consent"},
-    {Answer::demographics, "demographics", Step::demographics, Step::instructions, Scope::participant, Move::none, Move::none, "demographics"},
-    {Answer::instructions, "instructions", Step::instructions, Step::mission_start, Scope::participant, Move::first, Move::none, "instructions"},
-    {Answer::start_mission, "start of mission", Step::mission_start, Step::site, Scope::mission, Move::keep, Move::first, ""},
+    {Answer::accept_consent, "consent", Step::consent, Step::demographics, Scope::participant, Move::none, Move::none,
+     "consent"},
+    {Answer::decline_consent, "consent", Step::consent, Step::declined, Scope::participant, Move::none, Move::none,
+     "consent"},
+    {Answer::demographics, "demographics", Step::demographics, Step::instructions, Scope::participant, Move::none,
+     Move::none, "demographics"},
+    {Answer::instructions, "instructions", Step::instructions, Step::mission_start, Scope::participant, Move::first,
+     Move::none, "instructions"},
+    {Answer::start_mission, "start of mission", Step::mission_start, Step::site, Scope::mission, Move::keep,
+     Move::first, ""},
     {Answer::choice, "choice at site", Step::site, Step::trust, Scope::site, Move::keep, Move::keep, ""},
     {Answer::trust_report, "trust report of site", Step::trust, Step::site, Scope::site, Move::keep, Move::next, ""},
-    {Answer::last_trust_report, "trust report of site", Step::trust, Step::questionnaire, Scope::site, Move::keep, Move::none, ""},
-    {Answer::questionnaire, "questionnaire of mission", Step::questionnaire, Step::mission_start, Scope::mission, Move::next, Move::none, "questionnaire-", true},
-    {Answer::last_questionnaire, "questionnaire of mission", Step::questionnaire, Step::debrief, Scope::mission, Move::none, Move::none, "questionnaire-", true},
+    {Answer::last_trust_report, "trust report of site", Step::trust, Step::questionnaire, Scope::site, Move::keep,
+     Move::none, ""},
+    {Answer::questionnaire, "questionnaire of mission", Step::questionnaire, Step::mission_start, Scope::mission,
+     Move::next, Move::none, "questionnaire-", true},
+    {Answer::last_questionnaire, "questionnaire of mission", Step::questionnaire, Step::debrief, Scope::mission,
+     Move::none, Move::none, "questionnaire-", true},
     {Answer::complete, "completion", Step::debrief, Step::done, Scope::participant, Move::none, Move::none, "complete"},
 }};
 
-constexpr const Transition& transition(Answer answer) { return kTransitions[static_cast<std::size_t>(answer)]; }
+constexpr const Transition& transition(Answer answer) {
+  return kTransitions[static_cast<std::size_t>(answer)];
+}
 
 // Whether a participant at `at` may give `answer` for the mission and site its call names (0: none named).
 constexpr bool allowed(const Position& at, Answer answer, int mission = 0, int site = 0) {
@@ -132,10 +161,14 @@ constexpr Position next(const Position& at, Answer answer) {
   const Transition& t = transition(answer);
   const auto move = [](Move m, int v) {
     switch (m) {
-      case Move::none: return 0;
-      case Move::keep: return v;
-      case Move::first: return 1;
-      case Move::next: return v + 1;
+      case Move::none:
+        return 0;
+      case Move::keep:
+        return v;
+      case Move::first:
+        return 1;
+      case Move::next:
+        return v + 1;
     }
     return 0;
   };

@@ -68,8 +68,8 @@ struct FitParameter {
 
 struct CalibrateOptions {
   std::vector<FitParameter> parameters;
-  int participants = 300;    // simulated per evaluation
-  std::uint64_t seed = 1;    // the same in every evaluation (common random numbers)
+  int participants = 300;  // simulated per evaluation
+  std::uint64_t seed = 1;  // the same in every evaluation (common random numbers)
   int threads = 1;
   int max_evaluations = 150;  // of the optimiser (the curvature for the standard errors comes on top)
   double tolerance = 1e-3;    // relative change of the normalised parameters at which the optimiser stops
@@ -79,13 +79,13 @@ struct CalibrateOptions {
 };
 
 struct CalibrationResult {
-  study::Study fitted;              // the base study with the best values set
+  study::Study fitted;  // the base study with the best values set
   std::vector<FitParameter> parameters;
-  std::vector<double> values;       // best, per parameter
-  std::vector<double> start;        // where the optimiser started (the base study's values, clamped)
-  std::vector<double> se;           // standard error (NaN when the curvature does not identify it)
-  std::string se_method;            // "curvature" or "none"
-  std::vector<FitRow> rows;         // at the best values
+  std::vector<double> values;  // best, per parameter
+  std::vector<double> start;   // where the optimiser started (the base study's values, clamped)
+  std::vector<double> se;      // standard error (NaN when the curvature does not identify it)
+  std::string se_method;       // "curvature" or "none"
+  std::vector<FitRow> rows;    // at the best values
   double distance = 0.0, start_distance = 0.0;
   int evaluations = 0;
   bool interrupted = false;

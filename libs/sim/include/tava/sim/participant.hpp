@@ -16,14 +16,14 @@
 namespace tava::sim {
 
 struct Participant {
-  TrustParams theta;  // true trust dynamics (model.md §3)
-  Weights weights;    // true reward weights
-  double kappa = 1.0; // rationality when not following
+  TrustParams theta;   // true trust dynamics (model.md §3)
+  Weights weights;     // true reward weights
+  double kappa = 1.0;  // rationality when not following
   BehaviourModel behaviour = BehaviourModel::bounded_rationality_disuse;
-  double slider_step = 0.02;           // reports are rounded to this step (0..100 in steps of 2)
-  double preference_noise_sd = 0.0;    // SD of the preference slider around the true health weight
+  double slider_step = 0.02;         // reports are rounded to this step (0..100 in steps of 2)
+  double preference_noise_sd = 0.0;  // SD of the preference slider around the true health weight
   study::ParticipantModel model = study::ParticipantModel::disuse;
-  double follow_rate = 1.0;            // ρ of own_judgement: follows with probability ρ·t
+  double follow_rate = 1.0;  // ρ of own_judgement: follows with probability ρ·t
   study::TrustReport trust_report = study::TrustReport::model;
 };
 

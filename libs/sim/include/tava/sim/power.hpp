@@ -22,8 +22,8 @@ struct ReplicationResult {
   int participants = 0;
   int replication = 0;  // 0-based
   std::string measure;
-  double F = 0.0;       // +inf when the error variance is 0; 0 when undefined (no variation at all)
-  double p = 1.0;       // the p used for the decision (1 when undefined)
+  double F = 0.0;  // +inf when the error variance is 0; 0 when undefined (no variation at all)
+  double p = 1.0;  // the p used for the decision (1 when undefined)
   bool corrected = false;
   std::vector<double> pairwise_p;  // Bonferroni-adjusted
 };

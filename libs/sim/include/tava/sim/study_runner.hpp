@@ -30,9 +30,9 @@ class PopulationSampler {
 };
 
 struct ParticipantResult {
-  int index = 0;                          // 0-based position in the study
+  int index = 0;                            // 0-based position in the study
   std::vector<study::MissionRow> missions;  // in mission order
-  std::string missions_csv, trials_csv;   // the CSV lines, when formatting was requested
+  std::string missions_csv, trials_csv;     // the CSV lines, when formatting was requested
 };
 
 struct RunOptions {

@@ -7,8 +7,8 @@
 namespace tava::store {
 
 struct BackupResult {
-  std::string out;                 // the file written
-  std::string backend;             // "sqlite" or "postgresql"
+  std::string out;      // the file written
+  std::string backend;  // "sqlite" or "postgresql"
   std::int64_t bytes = 0;
   std::string integrity;           // SQLite: the answer of PRAGMA integrity_check ("ok"); PostgreSQL: pg_dump's exit
   std::int64_t participants = -1;  // rows in the copy (SQLite; -1 for PostgreSQL: read them after pg_restore)

@@ -42,7 +42,7 @@ struct ParticipantRecord {
   std::int64_t seq = 0;  // enrolment order in the database (1, 2, …; the number in the id)
   std::string id, study, token;
   std::optional<std::string> recruitment_key;  // the case-folded recruitment id (PROLIFIC_PID or workerId)
-  std::string recruitment;  // JSON object
+  std::string recruitment;                     // JSON object
   bool pilot = false, excluded = false;
   int latin_row = 0;
   Progress progress;
@@ -92,7 +92,7 @@ struct TrialRecord {
 struct TrialTimes {
   std::string participant;
   int mission = 0, site = 0;
-  std::string chosen_at;                 // the choice
+  std::string chosen_at;                   // the choice
   std::optional<std::string> reported_at;  // the trust report (empty until then)
 };
 
@@ -112,7 +112,7 @@ struct QuestionnaireItem {
 struct AgentRecord {
   std::string id, token, study, participant, strategy;
   double initial_trust = 0.0;
-  std::string config;  // JSON
+  std::string config;                     // JSON
   std::optional<std::string> credential;  // the agent key (credential id) that made it
 };
 
@@ -121,8 +121,8 @@ struct AgentRecord {
 // (origin "command_line", agent keys only; the row is refreshed at every start).
 struct CredentialRecord {
   std::string id, kind, study, hash, origin, label;  // kind: "agent_key" | "pilot_link"; hash: hex
-  std::optional<int> max_agents, max_sites;           // agent keys: agents it may make; sites per agent (none: N)
-  std::string created_at;                             // as stored (set by the store)
+  std::optional<int> max_agents, max_sites;          // agent keys: agents it may make; sites per agent (none: N)
+  std::string created_at;                            // as stored (set by the store)
   std::optional<std::string> revoked_at;
   std::int64_t uses = 0;  // read only: agents made with it (agent keys), participants enrolled (pilot links)
 };

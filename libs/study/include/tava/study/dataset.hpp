@@ -21,7 +21,7 @@ namespace tava::study {
 
 struct MissionRow {
   std::string study, participant, source;  // source: "simulated" or "human"
-  int mission = 0;                          // position in the participant's order, 1-based
+  int mission = 0;                         // position in the participant's order, 1-based
   std::string strategy, prior;
   unsigned long long layout_seed = 0;
   int sites = 0;

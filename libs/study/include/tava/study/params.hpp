@@ -20,8 +20,8 @@ namespace tava::study {
 // The member Study.*P1.*P2… as a function, for const and non-const studies alike.
 template <auto... Path>
 struct Member {
-  static auto& get(Study& s) { return (s .* ... .* Path); }
-  static const auto& get(const Study& s) { return (s .* ... .* Path); }
+  static auto& get(Study& s) { return (s.*....*Path); }
+  static const auto& get(const Study& s) { return (s.*....*Path); }
 };
 
 struct NumberParam {  // a TOML float (an integer is accepted), [range.lo, range.hi]
@@ -49,8 +49,17 @@ struct ChoiceParam {  // an enumeration spelled as one of `names`
   std::span<const std::string_view> names;
 };
 // Keys whose value is not a scalar (lists, tables); study.cpp reads and writes each by its name.
-enum class Structured { layout_seeds, strategies, latin_square, health_weight, population_kappa, muir_items,
-                        reliance_items, comprehension, follow_rate };
+enum class Structured {
+  layout_seeds,
+  strategies,
+  latin_square,
+  health_weight,
+  population_kappa,
+  muir_items,
+  reliance_items,
+  comprehension,
+  follow_rate
+};
 
 // Whether a key is part of the definition `tava serve` stores and compares at start (to_toml(s, false)).
 enum class Stored {
@@ -64,11 +73,13 @@ struct Param {
   std::string_view section;  // the TOML table: "" (top level), "model", "world", …
   std::string_view key;
   std::variant<NumberParam, IntegerParam, TextParam, FlagParam, ChoiceParam, Structured> value;
-  int pad = 0;                // spaces between the value and "# comment" (as study files have always been written)
+  int pad = 0;                    // spaces between the value and "# comment" (as study files have always been written)
   std::string_view comment = "";  // "" = none
   Stored stored = Stored::always;
 
-  [[nodiscard]] std::string path() const { return section.empty() ? std::string(key) : std::string(section) + "." + std::string(key); }
+  [[nodiscard]] std::string path() const {
+    return section.empty() ? std::string(key) : std::string(section) + "." + std::string(key);
+  }
 };
 
 // The tables of a study file, in file order, with the comment of their header line.

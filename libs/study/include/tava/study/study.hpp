@@ -83,22 +83,22 @@ struct Testbed {
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
   Devices devices = Devices::any;
-  Testbed();           // the default texts and items
-  void validate() const;  // the item lists and questions (scalar keys: Study::validate); throws InvalidInput naming the key
+  Testbed();  // the default texts and items
+  void validate()
+      const;  // the item lists and questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
 
 struct Study {
   std::string name = "exp2-uninformed";
   std::string description;
   int sites = 40;
-  SearchThreatCosts costs;      // model costs H, C and the world's consequences
-  ModelConfig model;            // the robot's model (model.md)
+  SearchThreatCosts costs;                 // model costs H, C and the world's consequences
+  ModelConfig model;                       // the robot's model (model.md)
   std::string trust_prior = "population";  // for trust_estimation = "map": "population" (fitted to the population)
-  LayoutOptions layout;         // layout.sites is kept equal to `sites`
+  LayoutOptions layout;                    // layout.sites is kept equal to `sites`
   std::vector<std::uint64_t> layout_seeds{101, 102, 103};  // one per mission position
   std::string prior = "uniform";  // the robot's prior b_0: "uniform", "informed" or a prior file
-  std::vector<Strategy> strategies{Strategy::non_learner, Strategy::non_adaptive_learner,
-                                   Strategy::adaptive_learner};
+  std::vector<Strategy> strategies{Strategy::non_learner, Strategy::non_adaptive_learner, Strategy::adaptive_learner};
   std::vector<std::vector<int>> latin_square{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}};  // rows: orders of strategy indices
   Population population;
   Testbed testbed;
