@@ -17,6 +17,7 @@
 #include "tava/sim/study_runner.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/prior_file.hpp"
+#include "tava/study/experiment.hpp"
 #include "tava/study/study.hpp"
 
 namespace py = pybind11;
@@ -143,37 +144,14 @@ std::vector<double> health_grid(const WeightBelief& b) {
 
 // ---- a study's agent: what a Session of a study needs (as the simulator and the server build it) -------------
 
-struct Agent {
-  study::Study study;
-  std::shared_ptr<const Scenario> scenario;
-  ModelConfig model;
-  std::shared_ptr<const WeightBelief> prior;
-};
-
 study::Study study_of(const std::variant<std::string, study::Study>& spec) {
   if (const auto* name = std::get_if<std::string>(&spec)) return study::load_study(*name);
   return std::get<study::Study>(spec);
 }
 
-Agent make_agent(study::Study st) {
-  st.layout.sites = st.sites;
-  st.validate();
-  Agent a;
-  a.scenario = std::make_shared<const Scenario>(st.scenario());
-  a.model = st.model;
-  if (a.model.trust.estimation == TrustEstimation::maximum_a_posteriori) {
-    const auto population = study::load_trust_population(st.population, a.model.trust.bounds);
-    a.model.trust.prior = fit_population_prior(population.members, a.model.trust.bounds);
-  }
-  auto grid = std::make_shared<const WeightGrid>(a.scenario->num_objectives(), a.model.grid_step);
-  a.prior = std::make_shared<const WeightBelief>(study::make_prior(st.prior, *a.scenario, grid));
-  a.study = std::move(st);
-  return a;
-}
-
 // A Session with its study and the records it produced.
 struct PySession {
-  Agent agent;
+  std::unique_ptr<const study::Experiment> experiment;
   std::unique_ptr<Session> session;
   std::vector<SiteRecord> records;
 };
@@ -184,14 +162,10 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
                                         std::optional<std::vector<double>> prior_threats,
                                         std::optional<double> robot_health_weight) {
   auto s = std::make_unique<PySession>();
-  s->agent = make_agent(study_of(spec));
-  const study::Study& st = s->agent.study;
+  s->experiment = std::make_unique<const study::Experiment>(study_of(spec));
+  const study::Study& st = s->experiment->study();
   const Strategy strategy = strategy_named(strategy_name);
-  SessionConfig config;
-  config.scenario = s->agent.scenario;
-  config.model = s->agent.model;
-  config.strategy = strategy;
-  config.prior = s->agent.prior;
+  SessionConfig config = s->experiment->session_config(strategy, 0, {});
   if (robot_health_weight) {
     require_in_range("robot_health_weight", *robot_health_weight, query_range::unit);
     config.robot_weights = Weights{*robot_health_weight, 1.0 - *robot_health_weight};
@@ -206,13 +180,14 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
       throw InvalidInput("mission: " + std::to_string(*mission) + " is outside [1, " +
                          std::to_string(st.layout_seeds.size()) + "] (the study's mission positions)");
     }
-    config.prior_threats =
-        generate_layout(st.layout_seeds[static_cast<std::size_t>(*mission - 1)], st.layout).prior_threat;
+    config.prior_threats = s->experiment->layout(*mission).prior_threat;
   } else if (prior_threats) {
     config.prior_threats = *prior_threats;
   } else {
     const int n = sites.value_or(st.sites);
-    if (n < 1 || n > 100000) throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, 100000]");
+    if (n < 1 || n > layout_range::kMaxSites) {
+      throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, " + std::to_string(layout_range::kMaxSites) + "]");
+    }
     config.prior_threats.assign(static_cast<std::size_t>(n), st.layout.prior_threat);
   }
   s->session = std::make_unique<Session>(std::move(config), initial_trust);
@@ -444,7 +419,7 @@ PYBIND11_MODULE(_tava, m) {
       .def_property_readonly("prior_threats", [](const PySession& s) { return s.session->config().prior_threats; })
       .def_property_readonly("strategy",
                              [](const PySession& s) { return std::string(to_string(s.session->config().strategy)); })
-      .def_property_readonly("study", [](const PySession& s) { return s.agent.study; })
+      .def_property_readonly("study", [](const PySession& s) { return s.experiment->study(); })
       .def_property_readonly("successes", [](const PySession& s) { return s.session->successes(); })
       .def_property_readonly("failures", [](const PySession& s) { return s.session->failures(); })
       .def_property_readonly("trust_fit", [](const PySession& s) { return s.session->trust_fit(); })
@@ -456,7 +431,7 @@ PYBIND11_MODULE(_tava, m) {
           "summary",
           [](const PySession& s, double preference_health) {
             require_in_range("preference_health", preference_health, query_range::unit);
-            const MissionSummary sum = summarize(*s.agent.scenario, s.records,
+            const MissionSummary sum = summarize(*s.experiment->scenario(), s.records,
                                                  std::vector<double>{preference_health, 1.0 - preference_health});
             py::dict d;
             d["average_trust"] = sum.average_trust, d["end_trust"] = sum.end_trust, d["agreements"] = sum.agreements;
