@@ -16,8 +16,8 @@
 #include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/study/dataset.hpp"
-#include "tava/study/prior_file.hpp"
 #include "tava/study/experiment.hpp"
+#include "tava/study/prior_file.hpp"
 #include "tava/study/study.hpp"
 
 namespace py = pybind11;
@@ -186,7 +186,8 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
   } else {
     const int n = sites.value_or(st.sites);
     if (n < 1 || n > layout_range::kMaxSites) {
-      throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, " + std::to_string(layout_range::kMaxSites) + "]");
+      throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, " + std::to_string(layout_range::kMaxSites) +
+                         "]");
     }
     config.prior_threats.assign(static_cast<std::size_t>(n), st.layout.prior_threat);
   }
