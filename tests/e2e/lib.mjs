@@ -34,6 +34,9 @@ export const COMPLETION_URL = "https://example.org/tava-e2e-complete?cc=E2E";
  * A small test study: preset exp2 with 3 sites per mission, a completion URL and known comprehension questions;
  * `testbed`: more lines of its [testbed] table (e.g. `devices = "desktop"`).
  */
+/** The test study's armored-robot deployment wait (s): short, but long enough to be measured by the tests. */
+export const DEPLOY_WAIT_S = 1.5;
+
 export function writeStudy(dir, sites = 3, testbed = "") {
   const f = join(dir, "e2e-study.toml");
   writeFileSync(
@@ -48,6 +51,8 @@ seeds = [11, 12, 13]
 
 [testbed]
 completion_url = "${COMPLETION_URL}"
+deploy_wait_s = ${DEPLOY_WAIT_S}
+search_wait_s = 0.2
 ${testbed}
 
 [[testbed.comprehension]]

@@ -3,7 +3,7 @@
 // debrief with the completion redirect shown only once the server confirmed the completion.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { serverAndBrowser, driveUntil, screen, participantState, shot, trustContinueBoxes, COMPLETION_URL } from "./lib.mjs";
+import { serverAndBrowser, driveUntil, screen, participantState, shot, trustContinueBoxes, COMPLETION_URL, DEPLOY_WAIT_S } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
@@ -18,8 +18,20 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   await page.goto(`${env.server.base}/s/${env.server.study}?PROLIFIC_PID=e2e-full-1&STUDY_ID=s1&SESSION_ID=x1`);
   const seen = new Set();
   let trustChecked = false;
+  let waitChecked = false;
   const end = await driveUntil(page, async (s, p) => {
     seen.add(s);
+    if (s === "choice" && !waitChecked) {
+      // the deployment lasts the study's deploy_wait_s (from /api/state), with its progress on the page
+      waitChecked = true;
+      const t0 = Date.now();
+      await p.getByRole("button", { name: "Use the armored robot" }).click();
+      const lane = p.locator(".outcome-lane.with-robot");
+      assert.equal(await lane.evaluate((el) => el.style.getPropertyValue("--robot-ms")), `${DEPLOY_WAIT_S * 1000}ms`);
+      await p.locator(".outcome-next").waitFor({ state: "visible", timeout: 20000 });
+      const waited = Date.now() - t0;
+      assert.ok(waited >= DEPLOY_WAIT_S * 1000, `the outcome came after the deployment wait (${waited} ms)`);
+    }
     if (s === "trust" && !trustChecked) {
       trustChecked = true;
       const { before, after } = await trustContinueBoxes(p);
@@ -28,6 +40,7 @@ test("a participant goes through the whole study and reaches the debrief", { tim
     return false;
   });
   assert.ok(trustChecked);
+  assert.ok(waitChecked, "an armored-robot deployment was seen");
   assert.equal(end, "debrief");
   await shot(page, "debrief");
   for (const s of ["consent", "demographics", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "sliders", "likert"])

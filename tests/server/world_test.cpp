@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "harness.hpp"
 #include "tava/stats/csv.hpp"
@@ -53,6 +54,32 @@ TEST(World, HealthNeverShowsOrStoresBelowZero) {
   }
   EXPECT_EQ(trials.number(24, trials.column("health")), 0.0);
   EXPECT_EQ(trials.number(24, trials.column("time_s")), 500.0);
+}
+
+}  // namespace
+
+namespace {
+
+// The real waits of a site come from the study file; by default the paper's deployment of about 15 s.
+TEST(World, TheWaitsThePageGetsAreTheStudysAndByDefaultThePapers) {
+  EXPECT_EQ(tava::study::preset("exp2").testbed.deploy_wait_s, 15.0);
+  EXPECT_EQ(tava::study::preset("exp1").testbed.deploy_wait_s, 15.0);
+  for (const double deploy : {15.0, 2.5}) {
+    tava::study::Study study = short_study();
+    study.testbed.deploy_wait_s = deploy;
+    study.testbed.search_wait_s = 0.25;
+    TempDir dir;
+    Server s(dir, study);
+    const Reply enrolled = s.post("/api/studies/test-study/enroll", "", {{"recruitment", Json::object()}});
+    ASSERT_EQ(enrolled.status, 200) << enrolled.text;
+    const Reply st = s.get("/api/state", enrolled.json["token"]);
+    ASSERT_EQ(st.status, 200) << st.text;
+    EXPECT_EQ(st.json["config"]["timing"]["robot_ms"], std::lround(1000 * deploy)) << st.text;
+    EXPECT_EQ(st.json["config"]["timing"]["search_ms"], 250) << st.text;
+  }
+  tava::study::Study bad = short_study();
+  bad.testbed.deploy_wait_s = -1;
+  EXPECT_THROW(bad.validate(), tava::InvalidInput);
 }
 
 }  // namespace

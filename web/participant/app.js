@@ -131,12 +131,10 @@
     } else if (st != null) w.search_time_s = +st;
     return w;
   };
+  // The real waits of a site, from the study file ([testbed] deploy_wait_s, search_wait_s) through /api/state.
   const timing = () => {
     const tm = cfg().timing || {};
-    return {
-      robot_ms: tm.robot_ms != null ? tm.robot_ms : tm.robot_animation_ms != null ? tm.robot_animation_ms : 2200,
-      search_ms: tm.search_ms != null ? tm.search_ms : tm.search_animation_ms != null ? tm.search_animation_ms : 1000,
-    };
+    return { robot_ms: +tm.robot_ms || 0, search_ms: +tm.search_ms || 0 };
   };
   const missions = () => (state && state.missions) || [];
   const missionInfo = (m) => missions().find((x) => +x.position === +m) || missions()[m - 1] || { sites: 40, layout_seed: m };

@@ -172,9 +172,15 @@
         const t1 = outcome.time_s != null ? outcome.time_s : t0 + (outcome.time_taken_s || (choice ? tArmored : tAlone));
         const total = animMs + anim.search_ms;
         const startTick = performance.now();
+        const status = panel.querySelector(".outcome-status");
         const tick = setInterval(() => {
-          const f = Math.min(1, (performance.now() - startTick) / Math.max(total, 1));
+          const elapsed = performance.now() - startTick;
+          const f = Math.min(1, elapsed / Math.max(total, 1));
           setClock(t0 + (t1 - t0) * f);
+          // the deployment's progress: the robot on the map and in the lane, and the seconds still to wait
+          if (choice && elapsed < animMs) {
+            status.textContent = `The armored robot is moving to the site… about ${Math.ceil((animMs - elapsed) / 1000)} s`;
+          }
         }, 100);
         await robotDone;
         panel.querySelector(".outcome-status").textContent = "Searching the site…";

@@ -327,22 +327,25 @@ Json Participants::state(const std::string& token) {
     comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
   Json tlx = Json::array();
   for (const auto& d : tlx_dimensions()) tlx.push_back(d);
-  Json config = {{"consent_text", tb.consent_text},
-                 {"instructions_text", tb.instructions_text},
-                 {"debrief_text", tb.debrief_text},
-                 {"muir_items", tb.muir_items},
-                 {"reliance_items", tb.reliance_items},
-                 {"tlx_items", tlx},
-                 {"comprehension", comprehension},
-                 {"sites", study().sites},
-                 {"missions", study().missions()},
-                 {"start_health", study().costs.start_health},
-                 {"health_loss", study().costs.health_loss},
-                 {"search_time_s",
-                  {{"alone", study().costs.search_time_s},
-                   {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
-                 {"trust_slider_step", study().population.slider_step},
-                 {"has_completion_url", !tb.completion_url.empty()}};
+  Json config = {
+      {"consent_text", tb.consent_text},
+      {"instructions_text", tb.instructions_text},
+      {"debrief_text", tb.debrief_text},
+      {"muir_items", tb.muir_items},
+      {"reliance_items", tb.reliance_items},
+      {"tlx_items", tlx},
+      {"comprehension", comprehension},
+      {"sites", study().sites},
+      {"missions", study().missions()},
+      {"start_health", study().costs.start_health},
+      {"health_loss", study().costs.health_loss},
+      {"search_time_s",
+       {{"alone", study().costs.search_time_s},
+        {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
+      {"trust_slider_step", study().population.slider_step},
+      {"timing",
+       {{"robot_ms", std::lround(1000.0 * tb.deploy_wait_s)}, {"search_ms", std::lround(1000.0 * tb.search_wait_s)}}},
+      {"has_completion_url", !tb.completion_url.empty()}};
   Json current = Json::object();
   const Position& pr = h.at;
   if (pr.step == Step::site) {

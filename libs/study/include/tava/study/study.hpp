@@ -76,6 +76,10 @@ struct Testbed {
   std::vector<std::string> reliance_items;  // exactly kRelianceItems (measures.hpp; 7-point Likert, 1..7)
   std::vector<ComprehensionQuestion> comprehension;  // all must be answered correctly to continue
   bool pilot = false;  // every participant of this study is a pilot (data kept apart from real data)
+  // The real waits of a site on the page (s): the armored robot's deployment (the paper: "about 15 seconds"),
+  // shown as the robot's progress, then the search. The world's time costs are [world] search/deploy_time_s.
+  double deploy_wait_s = 15.0;
+  double search_wait_s = 1.0;
   // Operational limits of the experiment server (not part of the stored study definition: changing them
   // changes no participant's agent, so a running study may change them without a new name):
   int max_participants = 1000;  // enrolments beyond it are refused (503 study_full); non-pilot participants
