@@ -496,7 +496,11 @@ TEST_P(ServerApi, ServesThePagesAndNothingOutsideTheWebFolder) {
   Server s(dir);
   EXPECT_NE(s.get("/s/test-study").text.find("participant"), std::string::npos);
   EXPECT_NE(s.get("/s/test-study?PROLIFIC_PID=x").text.find("participant"), std::string::npos);
-  EXPECT_EQ(s.get("/s/other-study").status, 404);
+  const Reply other = s.get("/s/other-study%3Cscript%3E");  // an unknown study link: a page, not plain text
+  EXPECT_EQ(other.status, 404);
+  EXPECT_EQ(other.content_type.rfind("text/html", 0), 0u) << other.content_type;
+  EXPECT_NE(other.text.find("This study link does not work"), std::string::npos) << other.text;
+  EXPECT_EQ(other.text.find("script"), std::string::npos) << "the link's text is not echoed";
   EXPECT_NE(s.get("/admin").text.find("admin"), std::string::npos);
   EXPECT_EQ(s.get("/static/participant/app.js").text, "console.log('hi');");
   EXPECT_EQ(s.get("/static/../secret.txt").status, 404);

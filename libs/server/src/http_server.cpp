@@ -115,6 +115,22 @@ Response text_response(int status, const std::string& text) {
   return r;
 }
 
+// The page a participant sees for a study link this server does not run (it names no study: the link's text
+// is not echoed into HTML).
+Response unknown_study_page() {
+  Response r;
+  r.status = 404;
+  r.content_type = "text/html; charset=utf-8";
+  r.body =
+      "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><meta name=\"viewport\" "
+      "content=\"width=device-width, initial-scale=1\"><title>Study not found</title>"
+      "<link rel=\"stylesheet\" href=\"/static/participant/style.css\"></head>\n<body><main class=\"notice\">"
+      "<h1>This study link does not work</h1><p>There is no study under this link on this server. Please check "
+      "the link you were given (copy it again from the recruitment site), or contact the researchers.</p>"
+      "</main></body>\n</html>\n";
+  return r;
+}
+
 // A response written in one piece by a refused connection (before any parsing): the JSON error of `status`.
 std::string canned(int status) {
   const Response r = Api::status_response(status);
@@ -400,10 +416,7 @@ struct HttpServer::Impl {
       std::string study = r.path.substr(3);
       if (!study.empty() && study.back() == '/') study.pop_back();
       if (study.empty() || study.find('/') != std::string::npos) return text_response(404, "not found");
-      if (study != service.study_id()) {
-        return text_response(
-            404, "no study '" + brief(study, 100) + "' here (this server runs '" + service.study_id() + "')");
-      }
+      if (study != service.study_id()) return unknown_study_page();
       return file("participant/index.html");
     }
     if (r.path == "/admin" || r.path == "/admin/") return file("admin/index.html");
