@@ -122,17 +122,16 @@ if(TAVA_FUZZ_SERVER)
   target_include_directories(tava_fuzz_store PUBLIC ${PROJECT_SOURCE_DIR}/libs/store/include
                                              PRIVATE ${PROJECT_SOURCE_DIR}/libs/store/src)
   target_link_libraries(tava_fuzz_store PUBLIC tava_fuzz_core PRIVATE PkgConfig::TAVA_FUZZ_SQLITE3)
-  # service.cpp, api.cpp and protect.cpp only: http_server.cpp (the Beast transport) and any client/tooling
-  # sources are not part of request decoding.
+  # libs/server's sources but http_server.cpp (the Beast transport): it is not part of request decoding.
   find_package(OpenSSL REQUIRED COMPONENTS Crypto)
   # libs/report: the service's /api/admin/report.
   tava_fuzz_sources(report_sources tava_report)
   add_library(tava_fuzz_report STATIC ${report_sources})
   target_include_directories(tava_fuzz_report PUBLIC ${PROJECT_SOURCE_DIR}/libs/report/include)
   target_link_libraries(tava_fuzz_report PUBLIC tava_fuzz_stats tava_fuzz_study nlohmann_json::nlohmann_json)
-  add_library(tava_fuzz_server STATIC ${PROJECT_SOURCE_DIR}/libs/server/src/service.cpp
-                                      ${PROJECT_SOURCE_DIR}/libs/server/src/api.cpp
-                                      ${PROJECT_SOURCE_DIR}/libs/server/src/protect.cpp)
+  tava_fuzz_sources(server_sources tava_server)
+  list(FILTER server_sources EXCLUDE REGEX "/http_server\\.cpp$")
+  add_library(tava_fuzz_server STATIC ${server_sources})
   target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include)
   target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store tava_fuzz_report Threads::Threads OpenSSL::Crypto)
   tava_fuzz_target(server_api tava_fuzz_server)

@@ -107,10 +107,6 @@ std::string redacted(const std::string& db) {
   return db.substr(0, colon + 1) + "***" + db.substr(at);
 }
 
-bool is_postgres_url(const std::string& db) {
-  return db.rfind("postgresql://", 0) == 0 || db.rfind("postgres://", 0) == 0;
-}
-
 namespace {
 
 std::string trim(std::string s) {

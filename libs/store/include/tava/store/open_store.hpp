@@ -11,7 +11,9 @@
 namespace tava::store {
 
 // True for postgresql://… and postgres://… (libpq's URI forms).
-bool is_postgres_url(const std::string& db);
+inline bool is_postgres_url(const std::string& db) {
+  return db.rfind("postgresql://", 0) == 0 || db.rfind("postgres://", 0) == 0;
+}
 
 // Connects to a PostgreSQL database given as a libpq URI and applies the numbered migrations of
 // libs/store/sql/postgres/ it has not seen (under an advisory lock, so several servers may start at once).
