@@ -525,8 +525,9 @@ Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
 Json Participants::outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
-  const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials),
-                            after = world_spent(trial.mission, trial.site, trials);
+  const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials);
+  std::vector<double> after = before;
+  scenario.spend(after, trial.threat, trial.action);
   return {{"threat", trial.threat},
           {"health", scenario.objectives()[h].budget - after[h]},
           {"time_s", after[t]},
