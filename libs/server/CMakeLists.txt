@@ -8,6 +8,7 @@ find_package(OpenSSL REQUIRED)     # its TLS (tava serve --tls-cert/--tls-key)
 # the event hub.
 add_library(tava_server
   src/service.cpp
+  src/encode.cpp
   src/participants.cpp
   src/token_index.cpp
   src/admin.cpp

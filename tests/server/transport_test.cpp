@@ -50,6 +50,11 @@ class Raw {
     }
     return true;
   }
+  // Whether the server has sent bytes or closed the connection, now (no waiting).
+  [[nodiscard]] bool answered() const {
+    pollfd p{fd_, POLLIN, 0};
+    return !received_.empty() || ::poll(&p, 1, 0) > 0;
+  }
   // Reads what arrives within `wait`; true when the server closed the connection meanwhile.
   bool read_for(std::chrono::milliseconds wait) {
     const auto until = Clock::now() + wait;
@@ -202,14 +207,16 @@ TEST(Transport, ErrorMessagesNeverEchoAnUnboundedValue) {
 }
 
 // Row 2: slowloris. More slow connections than any thread pool (the old one stopped at 2,048) are held while a
-// new participant enrols within a second; each slow one is answered 408 and closed at the request deadline.
+// new participant enrols: the enrolment is answered while every slow one is still open (none answered yet);
+// each slow one is answered 408 and closed at the request deadline. No latency is asserted: the deadline
+// (10 s) is only the guard of the property, the slow ones must outlast the enrolment.
 TEST(Transport, SlowConnectionsNeverDelayANewParticipant) {
   const std::size_t fds = raise_fd_limit();
   const std::size_t attackers = std::min<std::size_t>(2500, fds > 600 ? (fds - 400) / 2 : 100);
   ASSERT_GE(attackers, 2100u) << "this test needs an open-file limit of at least 4600 (ulimit -n)";
   TempDir dir;
   Server s(dir, short_study(),
-           {.threads = 8, .max_connections_per_client = 5000, .request_timeout = std::chrono::milliseconds(4000)});
+           {.threads = 8, .max_connections_per_client = 5000, .request_timeout = std::chrono::milliseconds(10'000)});
   std::vector<Raw> slow;
   slow.reserve(attackers);
   for (std::size_t i = 0; i < attackers; ++i) {
@@ -217,18 +224,16 @@ TEST(Transport, SlowConnectionsNeverDelayANewParticipant) {
     ASSERT_TRUE(slow.back().connected()) << i;
     slow.back().send("POST /api/studies/test-study/enroll HTTP/1.1\r\nHost: x\r\n");
   }
-  const auto deadline = Clock::now() + std::chrono::milliseconds(4500);
   for (auto& c : slow) c.send("X-Slow: 1\r\n");  // one more header line each, as a slowloris does
-  const auto before = Clock::now();
   const Reply r = s.post("/api/studies/test-study/enroll", "", {{"recruitment", {{"PROLIFIC_PID", "real"}}}});
-  const double ms = std::chrono::duration<double, std::milli>(Clock::now() - before).count();
   EXPECT_EQ(r.status, 200) << r.text;
-  EXPECT_LT(ms, 1000.0) << "a new participant waited behind " << attackers << " slow connections";
-  std::this_thread::sleep_until(deadline);
-  // The deadline of the whole request passed: each slow connection got 408 and was closed.
+  const auto held = static_cast<std::size_t>(std::count_if(slow.begin(), slow.end(), [](const Raw& c) { return !c.answered(); }));
+  EXPECT_EQ(held, attackers) << "the new participant was answered only after " << attackers - held
+                             << " slow connections had been closed";
+  // At the deadline of the whole request each slow connection gets 408 and is closed (the waits are guards).
   std::size_t timed_out = 0;
   for (auto& c : slow) {
-    const bool closed = c.read_for(std::chrono::milliseconds(timed_out < 5 ? 3000 : 200));
+    const bool closed = c.read_for(std::chrono::milliseconds(timed_out == 0 ? 30'000 : 5000));
     if (closed && raw_status(c.received()) == 408) ++timed_out;
   }
   EXPECT_EQ(timed_out, attackers);

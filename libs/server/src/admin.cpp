@@ -38,50 +38,40 @@ std::map<std::string, double> Admin::answer_gaps() {
   return out;
 }
 
-Json Admin::participants(const std::string& token) {
+ParticipantList Admin::participants(const std::string& token) {
   require_admin(token);
   const auto gaps = answer_gaps();
   const int threshold = experiment_.study().testbed.fast_answer_ms;
-  Json list = Json::array();
+  ParticipantList out{experiment_.study().name, experiment_.study().sites, threshold, {}};
   for (const auto& p : store_.participants(experiment_.study().name)) {
-    Json j = participant_summary(experiment_, p);
     const auto gap = gaps.find(p.id);
-    j["median_answer_gap_ms"] = gap == gaps.end() ? Json(nullptr) : Json(gap->second);
-    j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
-    list.push_back(std::move(j));
+    out.participants.push_back({participant_summary(experiment_, p),
+                                gap == gaps.end() ? std::nullopt : std::optional(gap->second),
+                                gap != gaps.end() && gap->second < threshold});
   }
-  return {{"study", experiment_.study().name},
-          {"sites", experiment_.study().sites},
-          {"fast_answer_ms", threshold},
-          {"participants", list},
-          {"steps", steps_json()}};
+  return out;
 }
 
-Json Admin::trust(const std::string& token, const std::string& participant) {
+TrustHistory Admin::trust(const std::string& token, const std::string& participant) {
   require_admin(token);
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
     throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
   const auto trials = store_.trials(p->id);
-  Json missions = Json::array();
+  TrustHistory out{p->id, {}};
   for (const auto& m : store_.missions(p->id)) {
-    Json sites = Json::array();
+    TrustMission& mission = out.missions.emplace_back(TrustMission{m.position, m.strategy, m.initial_trust, {}});
     for (const auto& t : trials) {
       if (t.mission != m.position || !t.trust_report) continue;
       study::TrialRow row;
       study::from_json(Json::parse(t.record), row, study::Fields::record);
-      sites.push_back({{"site", t.site},
-                       {"trust_report", *t.trust_report},
-                       {"trust_estimate", row.trust_estimate},
-                       {"health_weight_estimate", row.health_weight_estimate}});
+      mission.sites.push_back({t.site, *t.trust_report, row.trust_estimate, row.health_weight_estimate});
     }
-    missions.push_back(
-        {{"mission", m.position}, {"strategy", m.strategy}, {"initial_trust", m.initial_trust}, {"sites", sites}});
   }
-  return {{"participant", p->id}, {"missions", missions}};
+  return out;
 }
 
-Json Admin::exclude(const std::string& token, const std::string& participant, bool excluded) {
+ParticipantSummary Admin::exclude(const std::string& token, const std::string& participant, bool excluded) {
   require_admin(token);
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
@@ -191,17 +181,18 @@ std::string Admin::report(const std::string& token, bool pilot) {
   }
 }
 
-Json Admin::credentials(const std::string& token, const std::string& kind) {
+CredentialList Admin::credentials(const std::string& token, const std::string& kind) {
   require_admin(token);
-  return {{"study", experiment_.study().name}, {kind == "agent_key" ? "keys" : "links", credentials_.list(kind)}};
+  return {experiment_.study().name, kind == "agent_key", credentials_.list(kind)};
 }
 
-Json Admin::create_credential(const std::string& token, const std::string& kind, const CredentialInput& input) {
+CredentialView Admin::create_credential(const std::string& token, const std::string& kind,
+                                        const CredentialInput& input) {
   require_admin(token);
   return credentials_.create(kind, input);
 }
 
-Json Admin::revoke_credential(const std::string& token, const std::string& kind, const std::string& id) {
+CredentialView Admin::revoke_credential(const std::string& token, const std::string& kind, const std::string& id) {
   require_admin(token);
   return credentials_.revoke(kind, id);
 }

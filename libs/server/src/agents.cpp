@@ -2,8 +2,10 @@
 
 #include <algorithm>
 
+#include "tava/server/encode.hpp"
 #include "tava/server/participants.hpp"
 #include "tava/server/token_index.hpp"
+#include "tava/study/dataset.hpp"
 
 namespace tava::server {
 
@@ -28,7 +30,7 @@ SessionConfig Agents::session_config(Strategy strategy, std::optional<double> ro
   return config;
 }
 
-Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
+AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   const study::Study& study = experiment_.study();
   if (in.study != study.name)
     throw ServiceError(Problem::not_found,
@@ -78,11 +80,7 @@ Json Agents::create(const AgentKey& key, const AgentCreateInput& in) {
     std::lock_guard lock(held->mutex);
     held->live = std::move(live);
   }
-  return {{"agent_id", record.id},
-          {"token", record.token},
-          {"sites", sites},
-          {"strategy", record.strategy},
-          {"study", study.name}};
+  return {record.id, record.token, sites, record.strategy, study.name};
 }
 
 // As hold() for participants: the agent's calls run one at a time, its sites read after the lock is taken.
@@ -125,17 +123,12 @@ Agents::Live& Agents::live(Held& h) {
 }
 
 namespace {
-Json agent_prompt_json(const Prompt& p, int sites) {
-  return {{"site", p.site + 1},
-          {"sites", sites},
-          {"after_scan", p.after_scan},
-          {"recommendation", p.recommendation},
-          {"q", p.q},
-          {"trust_estimate", p.trust_estimate}};
+AgentPrompt agent_prompt(const Prompt& p, int sites) {
+  return {p.site + 1, sites, p.after_scan, p.recommendation, p.q, p.trust_estimate};
 }
 }  // namespace
 
-Json Agents::recommend(const std::string& agent, const std::string& token, const RecommendInput& in) {
+AgentPrompt Agents::recommend(const std::string& agent, const std::string& token, const RecommendInput& in) {
   Held h = hold(agent, token);
   const auto& a = h.a;
   Live& live = this->live(h);
@@ -149,8 +142,8 @@ Json Agents::recommend(const std::string& agent, const std::string& token, const
                                                       ": already recommended for after_scan " +
                                                       format_value(stored.after_scan) + "; the site is complete");
       }
-      Json out = Json::parse(stored.record).at("prompt");
-      out["repeated"] = true;
+      AgentPrompt out = decode_agent_site(Json::parse(stored.record)).prompt;
+      out.repeated = true;
       return out;
     }
   }
@@ -171,19 +164,18 @@ Json Agents::recommend(const std::string& agent, const std::string& token, const
   }
   const Prompt& p = s.prompt(in.after_scan);
   store_.put_agent_scan(a.id, in.site, in.after_scan);
-  return agent_prompt_json(p, s.sites());
+  return agent_prompt(p, s.sites());
 }
 
-Json Agents::outcome(const std::string& agent, const std::string& token, const OutcomeInput& in) {
+AgentOutcome Agents::outcome(const std::string& agent, const std::string& token, const OutcomeInput& in) {
   Held h = hold(agent, token);
   const auto& a = h.a;
   Live& live = this->live(h);
   Session& s = *live.session;
   for (const auto& stored : h.sites) {
     if (stored.site == in.site && !stored.record.empty()) {
-      Json out = Json::parse(stored.record);
-      out.erase("prompt");
-      out["repeated"] = true;
+      AgentOutcome out = decode_agent_site(Json::parse(stored.record)).outcome;
+      out.repeated = true;
       return out;
     }
   }
@@ -196,20 +188,20 @@ Json Agents::outcome(const std::string& agent, const std::string& token, const O
   for (const auto& stored : h.sites) {
     if (stored.site == in.site) scan = stored.after_scan;
   }
-  const Json prompt = agent_prompt_json(s.prompt(scan), s.sites());
+  const AgentPrompt prompt = agent_prompt(s.prompt(scan), s.sites());
   const SiteRecord record = s.submit({in.action, in.threat, in.trust_report});
-  Json out = site_record_json(*live.session->config().scenario, record);
-  out["site"] = in.site;
-  out["after_scan"] = record.after_scan;
-  out["recommendation"] = record.recommendation;
-  out["action"] = record.action;
-  out["threat"] = record.threat;
-  out["trust_report"] = record.trust_report;
-  out["finished"] = s.finished();
-  Json stored = out;
-  stored["prompt"] = prompt;
+  const AgentOutcome out{study::trial_row(study::MissionRow{}, *live.session->config().scenario, record),
+                         record.belief_updated,
+                         in.site,
+                         record.after_scan,
+                         record.recommendation,
+                         record.action,
+                         record.threat,
+                         record.trust_report,
+                         s.finished()};
   try {
-    store_.put_agent_outcome(a.id, in.site, in.action, in.threat, in.trust_report, stored.dump());
+    store_.put_agent_outcome(a.id, in.site, in.action, in.threat, in.trust_report,
+                             encode(AgentSite{out, prompt}).dump());
   } catch (...) {
     h.slot->live.reset();  // rebuild from the store next time
     throw;
@@ -218,23 +210,23 @@ Json Agents::outcome(const std::string& agent, const std::string& token, const O
   return out;
 }
 
-Json Agents::state(const std::string& agent, const std::string& token) {
+AgentState Agents::state(const std::string& agent, const std::string& token) {
   Held h = hold(agent, token);
   const auto& a = h.a;
   Live& live = this->live(h);
-  Json records = Json::array();
+  AgentState out{a.id,
+                 a.study,
+                 a.participant,
+                 a.strategy,
+                 a.initial_trust,
+                 live.session->sites(),
+                 live.session->finished() ? std::nullopt : std::optional(live.session->site() + 1),
+                 live.session->finished(),
+                 {}};
   for (const auto& stored : h.sites) {
-    if (!stored.record.empty()) records.push_back(Json::parse(stored.record));
+    if (!stored.record.empty()) out.records.push_back(decode_agent_site(Json::parse(stored.record)));
   }
-  return {{"agent_id", a.id},
-          {"study", a.study},
-          {"participant", a.participant},
-          {"strategy", a.strategy},
-          {"initial_trust", a.initial_trust},
-          {"sites", live.session->sites()},
-          {"site", live.session->finished() ? Json(nullptr) : Json(live.session->site() + 1)},
-          {"finished", live.session->finished()},
-          {"records", records}};
+  return out;
 }
 
 }  // namespace tava::server

@@ -7,6 +7,8 @@
 #include <set>
 #include <vector>
 
+#include "tava/server/encode.hpp"
+
 namespace tava::server {
 
 namespace {
@@ -134,6 +136,12 @@ Response json_response(const Json& doc, int status = 200) {
   r.body = doc.dump(-1, ' ', false, Json::error_handler_t::replace);
   r.headers["Cache-Control"] = "no-store";
   return r;
+}
+
+// A service's result (results.hpp) as its reply: encoded by encode.hpp, here only.
+template <class Result>
+Response json_response(const Result& result, int status = 200) {
+  return json_response(encode(result), status);
 }
 
 // Messages name values briefly (brief()); the cap here holds for any message, whatever it quotes.

@@ -34,20 +34,15 @@ bool Credentials::active(const store::CredentialRecord& c) const {
   return !c.revoked_at;
 }
 
-Json Credentials::json(const store::CredentialRecord& c) const {
-  Json j = {{"id", c.id},
-            {"label", c.label},
-            {"origin", c.origin},
-            {"created", c.created_at},
-            {"revoked", c.revoked_at ? Json(*c.revoked_at) : Json(nullptr)}};
-  if (c.kind == "agent_key") {
-    j["agents"] = c.uses;
-    j["max_agents"] = c.max_agents.value_or(agent_max_agents_);
-    j["max_sites"] = c.max_sites.value_or(study_sites_);
-  } else {
-    j["participants"] = c.uses;
+CredentialView Credentials::view(const store::CredentialRecord& c) const {
+  CredentialView v;
+  v.id = c.id, v.label = c.label, v.origin = c.origin, v.created = c.created_at, v.revoked = c.revoked_at;
+  v.agent_key = c.kind == "agent_key", v.uses = c.uses;
+  if (v.agent_key) {
+    v.max_agents = c.max_agents.value_or(agent_max_agents_);
+    v.max_sites = c.max_sites.value_or(study_sites_);
   }
-  return j;
+  return v;
 }
 
 std::optional<store::CredentialRecord> Credentials::find(const std::string& kind, const std::string& secret) {
@@ -59,17 +54,17 @@ std::optional<store::CredentialRecord> Credentials::find(const std::string& kind
   return found;
 }
 
-Json Credentials::list(const std::string& kind) {
-  Json out = Json::array();
+std::vector<CredentialView> Credentials::list(const std::string& kind) {
+  std::vector<CredentialView> out;
   for (const auto& c : store_.credentials(study_, kind)) {
-    Json j = json(c);
-    if (kind == "agent_key") j["active"] = active(c);
-    out.push_back(std::move(j));
+    CredentialView v = view(c);
+    if (kind == "agent_key") v.active = active(c);
+    out.push_back(std::move(v));
   }
   return out;
 }
 
-Json Credentials::create(const std::string& kind, const CredentialInput& in) {
+CredentialView Credentials::create(const std::string& kind, const CredentialInput& in) {
   store::CredentialRecord c;
   const bool agent = kind == "agent_key";
   const std::string secret = agent ? "ak_" + random_token() : random_token();
@@ -79,18 +74,18 @@ Json Credentials::create(const std::string& kind, const CredentialInput& in) {
     c.max_agents = in.max_agents.value_or(agent_max_agents_);
     c.max_sites = in.max_sites;
   }
-  Json j = json(store_.put_credential(c));
+  CredentialView v = view(store_.put_credential(c));
   if (agent) {
-    j["key"] = secret;
-    j["active"] = true;
+    v.key = secret;
+    v.active = true;
   } else {
-    j["code"] = secret;
-    j["link"] = "/s/" + study_ + "?pilot=" + secret;
+    v.code = secret;
+    v.link = "/s/" + study_ + "?pilot=" + secret;
   }
-  return j;
+  return v;
 }
 
-Json Credentials::revoke(const std::string& kind, const std::string& id) {
+CredentialView Credentials::revoke(const std::string& kind, const std::string& id) {
   const auto by_id = [&]() -> std::optional<store::CredentialRecord> {
     for (auto& c : store_.credentials(study_, kind)) {
       if (c.id == id) return std::move(c);
@@ -100,9 +95,9 @@ Json Credentials::revoke(const std::string& kind, const std::string& id) {
   if (!by_id() || !store_.revoke_credential(study_, id)) {
     throw ServiceError(Problem::not_found, std::string(what(kind)) + " '" + id + "': unknown");
   }
-  Json j = json(*by_id());
-  if (kind == "agent_key") j["active"] = false;
-  return j;
+  CredentialView v = view(*by_id());
+  if (kind == "agent_key") v.active = false;
+  return v;
 }
 
 std::string Credentials::pilot_link_of(const std::string& code) {

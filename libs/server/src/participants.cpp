@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <ctime>
 
+#include "tava/server/encode.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
@@ -20,15 +21,6 @@ Position position_of(const store::ParticipantRecord& p) {
   return {*step, p.progress.mission, p.progress.site};
 }
 
-// The pages take the step names from here.
-Json steps_json() {
-  Json out = Json::array();
-  for (const auto& s : kSteps) {
-    out.push_back({{"step", std::string(s.name)}, {"phase", std::string(to_string(s.phase))}, {"final", s.final}});
-  }
-  return out;
-}
-
 Json parse_or_empty(const std::string& text) {
   return text.empty() ? Json::object() : Json::parse(text);
 }
@@ -42,34 +34,26 @@ std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord
   return out;
 }
 
-Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
-  Json out = study::to_json(study::trial_row(study::MissionRow{}, scenario, record), study::Fields::record);
-  out["belief_updated"] = record.belief_updated;
-  return out;
-}
-
-Json participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p) {
-  Json order = Json::array();
+ParticipantSummary participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p) {
+  std::vector<std::string> order;
   for (int m = 1; m <= experiment.study().missions(); ++m)
-    order.push_back(std::string(to_string(experiment.strategy(p.latin_row, m))));
-  return {{"id", p.id},
-          {"recruitment", parse_or_empty(p.recruitment)},
-          {"pilot", p.pilot},
-          {"excluded", p.excluded},
-          {"step", p.progress.step},
-          {"mission", p.progress.mission},
-          {"site", p.progress.site},
-          {"latin_row", p.latin_row},
-          {"condition_order", order},
-          {"started", p.created_at},
-          {"updated", p.updated_at}};
+    order.emplace_back(to_string(experiment.strategy(p.latin_row, m)));
+  return {p.id,
+          recruitment_of(p),
+          p.pilot,
+          p.excluded,
+          p.progress.step,
+          p.progress.mission,
+          p.progress.site,
+          p.latin_row,
+          order,
+          p.created_at,
+          p.updated_at};
 }
 
 void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
-                         const Json& extra) {
-  Json doc = {{"participant", participant_summary(experiment, p)}};
-  if (!extra.is_null()) doc["trial"] = extra;
-  events.publish("participant", doc.dump());
+                         const std::optional<TrialEvent>& trial) {
+  events.publish("participant", encode(ParticipantEvent{participant_summary(experiment, p), trial}).dump());
 }
 
 namespace {
@@ -105,15 +89,19 @@ std::string number_text(double v) {
 }
 
 // Route positions of the town map, in [0, 1]²: a serpentine through a grid, the same for every participant.
-Json route_map(int sites, int current) {
+std::vector<std::pair<double, double>> route_map(int sites) {
   const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(sites)))));
   const int rows = (sites + cols - 1) / cols;
-  Json route = Json::array();
+  std::vector<std::pair<double, double>> route;
   for (int i = 0; i < sites; ++i) {
     const int r = i / cols, c = (r % 2 == 0) ? i % cols : cols - 1 - i % cols;
-    route.push_back({std::round(1000.0 * (c + 0.5) / cols) / 1000.0, std::round(1000.0 * (r + 0.5) / rows) / 1000.0});
+    route.emplace_back(std::round(1000.0 * (c + 0.5) / cols) / 1000.0, std::round(1000.0 * (r + 0.5) / rows) / 1000.0);
   }
-  return {{"route", route}, {"current", current}};
+  return route;
+}
+
+SearchTimes search_times(const SearchThreatCosts& costs) {
+  return {costs.search_time_s, costs.search_time_s + costs.deploy_time_s};
 }
 
 double mean(const std::vector<double>& v) {
@@ -217,8 +205,8 @@ Participants::Live& Participants::live_mission(Held& h, int mission) {
   return *slot;
 }
 
-void Participants::publish(const store::ParticipantRecord& p, const Json& extra) {
-  publish_participant(events_, experiment_, p, extra);
+void Participants::publish(const store::ParticipantRecord& p, const std::optional<TrialEvent>& trial) {
+  publish_participant(events_, experiment_, p, trial);
 }
 
 store::ParticipantRecord Participants::as_stored(const store::ParticipantRecord& p, const Position& next,
@@ -248,7 +236,7 @@ std::unique_ptr<Participants::Live> Participants::new_live(const store::Particip
 
 // ---- enrolment and state --------------------------------------------------------------------------------
 
-Json Participants::enroll(const std::string& study_name, const EnrollInput& input) {
+EnrollResult Participants::enroll(const std::string& study_name, const EnrollInput& input) {
   if (study_name != study().name)
     throw ServiceError(Problem::not_found,
                        "study '" + study_name + "': not served here (this server runs '" + study().name + "')");
@@ -311,60 +299,40 @@ Json Participants::enroll(const std::string& study_name, const EnrollInput& inpu
   }
   tokens_.add(p.token, p.id);
   if (result.created) publish(p);
-  return {{"token", p.token}, {"participant", p.id}, {"state", p.progress.step}, {"resumed", !result.created}};
+  return {p.token, p.id, p.progress.step, !result.created};
 }
 
-Json Participants::state(const std::string& token) {
+StateResult Participants::state(const std::string& token) {
   Held h = hold(token);
   const auto& p = h.p;
   const auto& tb = study().testbed;
-  Json missions = Json::array();
-  for (int m = 1; m <= study().missions(); ++m) {
-    missions.push_back({{"position", m}, {"sites", study().sites}, {"layout_seed", study().layout_seeds[m - 1]}});
-  }
-  Json comprehension = Json::array();
-  for (const auto& q : tb.comprehension)
-    comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
-  Json tlx = Json::array();
-  for (const auto& d : tlx_dimensions()) tlx.push_back(d);
-  Json config = {
-      {"consent_text", tb.consent_text},
-      {"instructions_text", tb.instructions_text},
-      {"debrief_text", tb.debrief_text},
-      {"muir_items", tb.muir_items},
-      {"reliance_items", tb.reliance_items},
-      {"tlx_items", tlx},
-      {"comprehension", comprehension},
-      {"sites", study().sites},
-      {"missions", study().missions()},
-      {"start_health", study().costs.start_health},
-      {"health_loss", study().costs.health_loss},
-      {"search_time_s",
-       {{"alone", study().costs.search_time_s},
-        {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
-      {"trust_slider_step", study().population.slider_step},
-      {"timing",
-       {{"robot_ms", std::lround(1000.0 * tb.deploy_wait_s)}, {"search_ms", std::lround(1000.0 * tb.search_wait_s)}}},
-      {"has_completion_url", !tb.completion_url.empty()}};
-  Json current = Json::object();
+  StateResult out;
+  for (int m = 1; m <= study().missions(); ++m) out.missions.push_back({m, study().sites, study().layout_seeds[m - 1]});
+  TestbedConfig& config = out.config;
+  config.consent_text = tb.consent_text, config.instructions_text = tb.instructions_text;
+  config.debrief_text = tb.debrief_text;
+  config.muir_items = tb.muir_items, config.reliance_items = tb.reliance_items, config.tlx_items = tlx_dimensions();
+  for (const auto& q : tb.comprehension) config.comprehension.push_back({q.id, q.question, q.options});
+  config.sites = study().sites, config.missions = study().missions();
+  config.start_health = study().costs.start_health, config.health_loss = study().costs.health_loss;
+  config.search_time_s = search_times(study().costs);
+  config.trust_slider_step = study().population.slider_step;
+  config.robot_ms = std::lround(1000.0 * tb.deploy_wait_s), config.search_ms = std::lround(1000.0 * tb.search_wait_s);
+  config.has_completion_url = !tb.completion_url.empty();
   const Position& pr = h.at;
   if (pr.step == Step::site) {
     Live& live = live_mission(h, pr.mission);
     const double scan = experiment_.layout(pr.mission).after_scan[pr.site - 1];
-    current = prompt_json(pr.mission, pr.site, live.session->prompt(scan), h.trials);
+    out.prompt = prompt_of(pr.mission, pr.site, live.session->prompt(scan), h.trials);
   } else if (pr.step == Step::trust) {
     const auto& trials = h.trials;
     for (const auto& t : trials) {
-      if (t.mission == pr.mission && t.site == pr.site) {
-        current = outcome_json(t, trials);
-        current["site"] = t.site;
-        current["after_scan"] = t.after_scan;
-        current["recommendation"] = t.recommendation;
-        current["action"] = t.action;
-      }
+      if (t.mission == pr.mission && t.site == pr.site)
+        out.chosen = ChosenSite{outcome_of(t, trials), t.site, t.after_scan, t.recommendation, t.action};
     }
   } else if (pr.step == Step::done) {
-    current = {{"redirect_url", tb.completion_url.empty() ? Json(nullptr) : Json(tb.completion_url)}};
+    out.done = true;
+    if (!tb.completion_url.empty()) out.redirect_url = tb.completion_url;
   }
   if (pr.step == Step::site || pr.step == Step::trust) {
     // Where the trust slider starts: the mission's last report (its initial report before the first site), so
@@ -376,36 +344,36 @@ Json Participants::state(const std::string& token) {
     for (const auto& t : h.trials) {  // by site
       if (t.mission == pr.mission && t.trust_report) last = *t.trust_report;
     }
-    if (last) current["last_trust_report"] = *last;
+    out.last_trust_report = last;
   }
-  return {{"participant", p.id}, {"study", study().name}, {"step", to_string(pr.step)}, {"mission", pr.mission},
-          {"site", pr.site},     {"pilot", p.pilot},      {"missions", missions},       {"config", config},
-          {"current", current},  {"steps", steps_json()}};
+  out.participant = p.id, out.study = study().name, out.step = to_string(pr.step);
+  out.mission = pr.mission, out.site = pr.site, out.pilot = p.pilot;
+  return out;
 }
 
 // ---- the steps before the missions ------------------------------------------------------------------------
 
-Json Participants::consent(const std::string& token, bool accept) {
+ConsentResult Participants::consent(const std::string& token, bool accept) {
   Held h = hold(token);
   const auto& p = h.p;
   const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
   if (auto stored = store_.answer(p.id, answer_kind(answer))) {
     const bool accepted = Json::parse(*stored).at("accept").get<bool>();
     const Answer given = accepted ? Answer::accept_consent : Answer::decline_consent;
-    return {{"accept", accepted}, {"step", to_string(transition(given).to)}, {"repeated", true}};
+    return {accepted, std::string(to_string(transition(given).to)), true};
   }
   const Position next = next_of(h, answer);
   const bool written =
       store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"accept", accept}, {"step", to_string(next.step)}};
+  return {accept, std::string(to_string(next.step))};
 }
 
-Json Participants::demographics(const std::string& token, const DemographicsInput& in) {
+StepResult Participants::demographics(const std::string& token, const DemographicsInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::demographics);
-  if (store_.answer(p.id, kind)) return {{"step", p.progress.step}, {"repeated", true}};
+  if (store_.answer(p.id, kind)) return {p.progress.step, true};
   const Position next = next_of(h, Answer::demographics);
   const Json doc = {{"age", in.age},
                     {"gender", in.gender},
@@ -419,16 +387,15 @@ Json Participants::demographics(const std::string& token, const DemographicsInpu
   }
   const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"step", to_string(next.step)}};
+  return {std::string(to_string(next.step))};
 }
 
-Json Participants::instructions(const std::string& token, const std::map<std::string, std::string>& answers) {
+InstructionsResult Participants::instructions(const std::string& token,
+                                              const std::map<std::string, std::string>& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::instructions);
-  if (store_.answer(p.id, kind)) {
-    return {{"correct", true}, {"wrong", Json::array()}, {"step", p.progress.step}, {"repeated", true}};
-  }
+  if (store_.answer(p.id, kind)) return {true, {}, p.progress.step, std::nullopt, true};
   const Position next = next_of(h, Answer::instructions);
   for (const auto& [id, answer] : answers) {
     const auto& qs = study().testbed.comprehension;
@@ -436,20 +403,20 @@ Json Participants::instructions(const std::string& token, const std::map<std::st
       throw InvalidInput("comprehension." + id + ": not a question of this study");
     }
   }
-  Json wrong = Json::array();
+  std::vector<std::string> wrong;
   for (const auto& q : study().testbed.comprehension) {
     const auto it = answers.find(q.id);
     if (it == answers.end() || it->second != q.answer) wrong.push_back(q.id);
   }
-  if (!wrong.empty()) return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
+  if (!wrong.empty()) return {false, wrong, p.progress.step, std::nullopt};
   const bool written = store_.put_answer(p.id, kind, Json{{"comprehension", answers}}.dump(), {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"correct", true}, {"wrong", wrong}, {"step", to_string(next.step)}, {"mission", next.mission}};
+  return {true, wrong, std::string(to_string(next.step)), next.mission};
 }
 
 // ---- missions ---------------------------------------------------------------------------------------------
 
-Json Participants::start_mission(const std::string& token, int mission, const MissionStartInput& in) {
+MissionStartResult Participants::start_mission(const std::string& token, int mission, const MissionStartInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
   if (mission < 1 || mission > study().missions()) {
@@ -458,12 +425,7 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
   }
   for (const auto& m : h.missions) {
     if (m.position == mission) {
-      return {{"mission", mission},
-              {"sites", study().sites},
-              {"preference_health", m.preference_health},
-              {"initial_trust", m.initial_trust},
-              {"step", p.progress.step},
-              {"repeated", true}};
+      return {mission, study().sites, m.preference_health, m.initial_trust, p.progress.step, std::nullopt, true};
     }
   }
   const Position next = next_of(h, Answer::start_mission, mission);
@@ -481,12 +443,7 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   publish(as_stored(p, next, written));
-  return {{"mission", mission},
-          {"sites", study().sites},
-          {"preference_health", in.preference_health},
-          {"initial_trust", in.initial_trust},
-          {"step", to_string(next.step)},
-          {"site", next.site}};
+  return {mission, study().sites, in.preference_health, in.initial_trust, std::string(to_string(next.step)), next.site};
 }
 
 // What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
@@ -503,39 +460,36 @@ std::vector<double> Participants::world_spent(int mission, int last,
   return spent;
 }
 
-Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
-                               const std::vector<store::TrialRecord>& trials) const {
+SitePrompt Participants::prompt_of(int mission, int site, const Prompt& prompt,
+                                   const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
   const std::vector<double> spent = world_spent(mission, site - 1, trials);
   const double health = scenario.objectives()[h].budget - spent[h], time = spent[t];
-  return {{"mission", mission},
-          {"site", site},
-          {"sites", study().sites},
-          {"after_scan", prompt.after_scan},
-          {"recommendation", prompt.recommendation},
-          {"search_time_s",
-           {{"alone", study().costs.search_time_s},
-            {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
-          {"health", health},
-          {"time_s", time},
-          {"map", route_map(study().sites, site)}};
+  return {mission,
+          site,
+          study().sites,
+          prompt.after_scan,
+          prompt.recommendation,
+          search_times(study().costs),
+          health,
+          time,
+          route_map(study().sites),
+          site};
 }
 
-Json Participants::outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const {
+SiteOutcome Participants::outcome_of(const store::TrialRecord& trial,
+                                     const std::vector<store::TrialRecord>& trials) const {
   const Scenario& scenario = *experiment_.scenario();
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
   const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials);
   std::vector<double> after = before;
   scenario.spend(after, trial.threat, trial.action);
-  return {{"threat", trial.threat},
-          {"health", scenario.objectives()[h].budget - after[h]},
-          {"time_s", after[t]},
-          {"health_lost", after[h] - before[h]},
-          {"time_taken_s", after[t] - before[t]}};
+  return {trial.threat, scenario.objectives()[h].budget - after[h], after[t], after[h] - before[h],
+          after[t] - before[t]};
 }
 
-Json Participants::site(const std::string& token, int mission, int site) {
+SitePrompt Participants::site(const std::string& token, int mission, int site) {
   Held h = hold(token);
   const auto& p = h.p;
   const Position& pr = h.at;
@@ -544,19 +498,14 @@ Json Participants::site(const std::string& token, int mission, int site) {
   }
   Live& live = live_mission(h, mission);
   const double scan = experiment_.layout(mission).after_scan[site - 1];
-  return prompt_json(mission, site, live.session->prompt(scan), h.trials);
+  return prompt_of(mission, site, live.session->prompt(scan), h.trials);
 }
 
-Json Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
+ChoiceResult Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
   for (const auto& t : h.trials) {
-    if (t.mission == mission && t.site == site) {
-      Json out = outcome_json(t, h.trials);
-      out["action"] = t.action;
-      out["repeated"] = true;
-      return out;
-    }
+    if (t.mission == mission && t.site == site) return {outcome_of(t, h.trials), t.action, std::nullopt, true};
   }
   const Position next = next_of(h, Answer::choice, mission, site);
   Live& live = live_mission(h, mission);
@@ -568,13 +517,10 @@ Json Participants::choice(const std::string& token, int mission, int site, const
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
   publish(as_stored(p, next, written));
-  Json out = outcome_json(trial, h.trials);
-  out["action"] = in.action;
-  out["step"] = to_string(next.step);
-  return out;
+  return {outcome_of(trial, h.trials), in.action, std::string(to_string(next.step))};
 }
 
-Json Participants::trust(const std::string& token, int mission, int site, double trust_report) {
+TrustResult Participants::trust(const std::string& token, int mission, int site, double trust_report) {
   Held h = hold(token);
   const auto& p = h.p;
   const auto& trials = h.trials;
@@ -582,10 +528,8 @@ Json Participants::trust(const std::string& token, int mission, int site, double
       std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
   const bool last = site == study().sites;
   const Answer answer = last ? Answer::last_trust_report : Answer::trust_report;
-  const std::string_view after = to_string(transition(answer).to);
-  if (it != trials.end() && it->trust_report) {
-    return {{"next", after}, {"trust_report", *it->trust_report}, {"step", p.progress.step}, {"repeated", true}};
-  }
+  const std::string after(to_string(transition(answer).to));
+  if (it != trials.end() && it->trust_report) return {after, *it->trust_report, p.progress.step, true};
   if (it == trials.end()) out_of_order(p, answer_text(answer, mission, site));
   const Position next = next_of(h, answer, mission, site);
   Live& live = live_mission(h, mission);
@@ -610,23 +554,18 @@ Json Participants::trust(const std::string& token, int mission, int site, double
   }
   live.records.push_back(record);
   publish(as_stored(p, next, written),
-          {{"mission", mission},
-           {"site", site},
-           {"strategy", std::string(to_string(experiment_.strategy(p.latin_row, mission)))},
-           {"trust_report", trust_report},
-           {"trust_estimate", record.trust_estimate}});
-  return {{"next", after}, {"trust_report", trust_report}, {"step", to_string(next.step)}};
+          TrialEvent{mission, site, std::string(to_string(experiment_.strategy(p.latin_row, mission))), trust_report,
+                     record.trust_estimate});
+  return {after, trust_report, std::string(to_string(next.step))};
 }
 
-Json Participants::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
+QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
   Held h = hold(token);
   const auto& p = h.p;
   const bool last = mission == study().missions();
   const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
   const std::string kind = answer_kind(answer, mission);
-  if (store_.answer(p.id, kind)) {
-    return {{"next", to_string(transition(answer).to)}, {"step", p.progress.step}, {"repeated", true}};
-  }
+  if (store_.answer(p.id, kind)) return {std::string(to_string(transition(answer).to)), p.progress.step, true};
   const Position next = next_of(h, answer, mission);
   std::vector<store::QuestionnaireItem> items;
   std::vector<double> muir, reliance, tlx;
@@ -653,21 +592,21 @@ Json Participants::questionnaire(const std::string& token, int mission, const Qu
       p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
   h.slot->live.reset();
   publish(as_stored(p, next, written));
-  return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};
+  return {std::string(to_string(next.step)), std::string(to_string(next.step))};
 }
 
-Json Participants::complete(const std::string& token) {
+CompleteResult Participants::complete(const std::string& token) {
   Held h = hold(token);
   const auto& p = h.p;
   const auto& url = study().testbed.completion_url;
-  const Json redirect = url.empty() ? Json(nullptr) : Json(url);
+  const std::optional<std::string> redirect = url.empty() ? std::nullopt : std::optional(url);
   const std::string kind = answer_kind(Answer::complete);
-  const std::string_view after = to_string(transition(Answer::complete).to);
-  if (store_.answer(p.id, kind)) return {{"redirect_url", redirect}, {"step", after}, {"repeated", true}};
+  const std::string after(to_string(transition(Answer::complete).to));
+  if (store_.answer(p.id, kind)) return {redirect, after, true};
   const Position next = next_of(h, Answer::complete);
   const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
   publish(as_stored(p, next, written));
-  return {{"redirect_url", redirect}, {"step", to_string(next.step)}};
+  return {redirect, std::string(to_string(next.step))};
 }
 
 }  // namespace tava::server

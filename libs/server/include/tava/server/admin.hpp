@@ -5,12 +5,12 @@
 #pragma once
 
 #include <map>
-#include <nlohmann/json.hpp>
 #include <string>
 
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
 #include "tava/server/messages.hpp"
+#include "tava/server/results.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/experiment.hpp"
 
@@ -25,18 +25,18 @@ class Admin {
   // unauthorized unless `token` is the admin token.
   void require_admin(const std::string& token) const;
 
-  Json participants(const std::string& token);
-  Json trust(const std::string& token, const std::string& participant);
-  Json exclude(const std::string& token, const std::string& participant, bool excluded);
+  ParticipantList participants(const std::string& token);
+  TrustHistory trust(const std::string& token, const std::string& participant);
+  ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
   // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group) or
   // "participants.csv" (every participant of the group).
   std::string export_csv(const std::string& token, const std::string& file, bool pilot);
   std::string report(const std::string& token, bool pilot);
 
   // kind: "agent_key" or "pilot_link" (Credentials).
-  Json credentials(const std::string& token, const std::string& kind);
-  Json create_credential(const std::string& token, const std::string& kind, const CredentialInput& input);
-  Json revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
+  CredentialList credentials(const std::string& token, const std::string& kind);
+  CredentialView create_credential(const std::string& token, const std::string& kind, const CredentialInput& input);
+  CredentialView revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
 
  private:
   std::string export_locked(const std::string& file, bool pilot);

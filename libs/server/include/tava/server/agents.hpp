@@ -7,13 +7,13 @@
 #include <map>
 #include <memory>
 #include <mutex>
-#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "tava/core/session.hpp"
 #include "tava/server/credentials.hpp"
 #include "tava/server/messages.hpp"
+#include "tava/server/results.hpp"
 #include "tava/server/slots.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/experiment.hpp"
@@ -25,11 +25,11 @@ class Agents {
   Agents(const study::Experiment& experiment, store::TrialStore& store);
   ~Agents();
 
-  Json create(const AgentKey& key, const AgentCreateInput& input);
+  AgentCreated create(const AgentKey& key, const AgentCreateInput& input);
   // agent = the agent's id, token = its bearer token
-  Json recommend(const std::string& agent, const std::string& token, const RecommendInput& input);
-  Json outcome(const std::string& agent, const std::string& token, const OutcomeInput& input);
-  Json state(const std::string& agent, const std::string& token);
+  AgentPrompt recommend(const std::string& agent, const std::string& token, const RecommendInput& input);
+  AgentOutcome outcome(const std::string& agent, const std::string& token, const OutcomeInput& input);
+  AgentState state(const std::string& agent, const std::string& token);
 
  private:
   struct Live;  // an agent's Session and records

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "tava/server/messages.hpp"
+#include "tava/server/results.hpp"
 #include "tava/store/trial_store.hpp"
 
 namespace tava::server {
@@ -34,13 +35,13 @@ class Credentials {
 
   // For the admin page (the caller checks the admin token); kind: "agent_key" or "pilot_link". The secret
   // (key, or code and link) is in the reply of `create` only.
-  Json list(const std::string& kind);
-  Json create(const std::string& kind, const CredentialInput& input);
+  std::vector<CredentialView> list(const std::string& kind);
+  CredentialView create(const std::string& kind, const CredentialInput& input);
   // Revokes the credential `id` of `kind` (not_found when there is none); the credential as stored afterwards.
-  Json revoke(const std::string& kind, const std::string& id);
+  CredentialView revoke(const std::string& kind, const std::string& id);
 
  private:
-  Json json(const store::CredentialRecord& c) const;
+  [[nodiscard]] CredentialView view(const store::CredentialRecord& c) const;
   [[nodiscard]] bool active(const store::CredentialRecord& c) const;  // agent keys: not revoked, given to this start
   std::optional<store::CredentialRecord> find(const std::string& kind, const std::string& secret);
 

@@ -21,6 +21,7 @@
 #include "tava/server/messages.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/protocol.hpp"
+#include "tava/server/results.hpp"
 #include "tava/server/slots.hpp"
 #include "tava/server/token_index.hpp"
 #include "tava/store/trial_store.hpp"
@@ -32,20 +33,15 @@ namespace tava::server {
 const std::vector<std::string>& tlx_dimensions();
 // The typed position of a stored participant (a step name this build does not know is a damaged database).
 Position position_of(const store::ParticipantRecord& p);
-// The protocol's steps for the pages (GET /api/state, the admin list), in protocol order.
-Json steps_json();
 // A stored JSON text as an object ({} when empty).
 Json parse_or_empty(const std::string& text);
 // The recruitment ids a participant enrolled with (as stored).
 std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord& p);
-// The stored JSON of a site's record: the `record` columns of its trials.csv row (study/dataset.hpp) and
-// belief_updated. Participants' trials and the agent API's outcomes keep it.
-Json site_record_json(const Scenario& scenario, const SiteRecord& record);
 // A participant as the admin page lists them (and the admin events carry them).
-Json participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p);
-// The participant's summary as an admin event ("participant"), with the trial `extra` when given.
+ParticipantSummary participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p);
+// The participant's summary as an admin event ("participant"), with the trial when given.
 void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
-                         const Json& extra = {});
+                         const std::optional<TrialEvent>& trial = std::nullopt);
 
 class Participants {
  public:
@@ -55,17 +51,17 @@ class Participants {
   ~Participants();
 
   // token = the participant's bearer token
-  Json enroll(const std::string& study, const EnrollInput& input);
-  Json state(const std::string& token);
-  Json consent(const std::string& token, bool accept);
-  Json demographics(const std::string& token, const DemographicsInput& input);
-  Json instructions(const std::string& token, const std::map<std::string, std::string>& answers);
-  Json start_mission(const std::string& token, int mission, const MissionStartInput& input);
-  Json site(const std::string& token, int mission, int site);
-  Json choice(const std::string& token, int mission, int site, const ChoiceInput& input);
-  Json trust(const std::string& token, int mission, int site, double trust_report);
-  Json questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
-  Json complete(const std::string& token);
+  EnrollResult enroll(const std::string& study, const EnrollInput& input);
+  StateResult state(const std::string& token);
+  ConsentResult consent(const std::string& token, bool accept);
+  StepResult demographics(const std::string& token, const DemographicsInput& input);
+  InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers);
+  MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input);
+  SitePrompt site(const std::string& token, int mission, int site);
+  ChoiceResult choice(const std::string& token, int mission, int site, const ChoiceInput& input);
+  TrustResult trust(const std::string& token, int mission, int site, double trust_report);
+  QuestionnaireResult questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
+  CompleteResult complete(const std::string& token);
 
  private:
   struct Live;   // the current mission of a participant: Session + records
@@ -88,9 +84,10 @@ class Participants {
   std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, double preference_health,
                                  double initial_trust) const;
   std::vector<double> world_spent(int mission, int last, const std::vector<store::TrialRecord>& trials) const;
-  Json prompt_json(int mission, int site, const Prompt& prompt, const std::vector<store::TrialRecord>& trials) const;
-  Json outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const;
-  void publish(const store::ParticipantRecord& p, const Json& extra = {});
+  SitePrompt prompt_of(int mission, int site, const Prompt& prompt,
+                       const std::vector<store::TrialRecord>& trials) const;
+  SiteOutcome outcome_of(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const;
+  void publish(const store::ParticipantRecord& p, const std::optional<TrialEvent>& trial = std::nullopt);
   // `p` as the store holds them after a write that moves them to `next`: built here (updated now) when the
   // write was applied, read from the store when it was not.
   store::ParticipantRecord as_stored(const store::ParticipantRecord& p, const Position& next, bool written);

@@ -1,0 +1,256 @@
+// What the service units (participants, admin, agents, credentials) return: typed values, encoded as the
+// replies of docs/api.md by encode.hpp (called by api.cpp) and nowhere else. `repeated`: the call repeated an
+// answer already stored (the reply says so; nothing changed).
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tava/study/dataset.hpp"
+
+namespace tava::server {
+
+// ---- participants -------------------------------------------------------------------------------------
+
+struct EnrollResult {
+  std::string token, participant, state;
+  bool resumed = false;
+};
+
+struct SearchTimes {  // s per search: alone, with the armored robot
+  double alone = 0.0, armored = 0.0;
+};
+
+// A site as the participant sees it before choosing (GET /api/missions/:m/sites/:i).
+struct SitePrompt {
+  int mission = 0, site = 0, sites = 0;
+  double after_scan = 0.0;
+  int recommendation = 0;
+  SearchTimes search_time_s;
+  double health = 0.0, time_s = 0.0;             // the world's health left and time spent before the site
+  std::vector<std::pair<double, double>> route;  // the town map's route, in [0, 1]²
+  int current = 0;                               // the site on the route
+};
+
+// What a site's choice cost in the world.
+struct SiteOutcome {
+  int threat = 0;
+  double health = 0.0, time_s = 0.0, health_lost = 0.0, time_taken_s = 0.0;
+};
+
+// A site chosen but not yet reported (GET /api/state at the trust step).
+struct ChosenSite {
+  SiteOutcome outcome;
+  int site = 0;
+  double after_scan = 0.0;
+  int recommendation = 0, action = 0;
+};
+
+struct MissionInfo {
+  int position = 0, sites = 0;
+  std::uint64_t layout_seed = 0;
+};
+
+struct ComprehensionItem {
+  std::string id, question;
+  std::vector<std::string> options;
+};
+
+// The study as the pages show it.
+struct TestbedConfig {
+  std::string consent_text, instructions_text, debrief_text;
+  std::vector<std::string> muir_items, reliance_items, tlx_items;
+  std::vector<ComprehensionItem> comprehension;
+  int sites = 0, missions = 0;
+  double start_health = 0.0, health_loss = 0.0;
+  SearchTimes search_time_s;
+  double trust_slider_step = 0.0;
+  long robot_ms = 0, search_ms = 0;  // the waits shown
+  bool has_completion_url = false;
+};
+
+struct StateResult {
+  std::string participant, study, step;
+  int mission = 0, site = 0;
+  bool pilot = false;
+  std::vector<MissionInfo> missions;
+  TestbedConfig config;
+  // current: the site's prompt (step site), the chosen site (step trust), the redirect (step done), else none
+  std::optional<SitePrompt> prompt;
+  std::optional<ChosenSite> chosen;
+  bool done = false;
+  std::optional<std::string> redirect_url;  // when done; none: the study has no completion URL
+  std::optional<double> last_trust_report;  // steps site and trust
+};
+
+struct ConsentResult {
+  bool accept = false;
+  std::string step;
+  bool repeated = false;
+};
+
+struct StepResult {  // demographics
+  std::string step;
+  bool repeated = false;
+};
+
+struct InstructionsResult {
+  bool correct = false;
+  std::vector<std::string> wrong;  // question ids
+  std::string step;
+  std::optional<int> mission;  // when accepted now
+  bool repeated = false;
+};
+
+struct MissionStartResult {
+  int mission = 0, sites = 0;
+  double preference_health = 0.0, initial_trust = 0.0;
+  std::string step;
+  std::optional<int> site;  // when started now
+  bool repeated = false;
+};
+
+struct ChoiceResult {
+  SiteOutcome outcome;
+  int action = 0;
+  std::optional<std::string> step;  // when chosen now
+  bool repeated = false;
+};
+
+struct TrustResult {
+  std::string next;
+  double trust_report = 0.0;
+  std::string step;
+  bool repeated = false;
+};
+
+struct QuestionnaireResult {
+  std::string next, step;
+  bool repeated = false;
+};
+
+struct CompleteResult {
+  std::optional<std::string> redirect_url;  // none: the study has no completion URL
+  std::string step;
+  bool repeated = false;
+};
+
+// ---- admin --------------------------------------------------------------------------------------------
+
+// A participant as the admin page lists them (and the admin events carry them).
+struct ParticipantSummary {
+  std::string id;
+  std::map<std::string, std::string> recruitment;
+  bool pilot = false, excluded = false;
+  std::string step;
+  int mission = 0, site = 0, latin_row = 0;
+  std::vector<std::string> condition_order;  // the strategies by mission
+  std::string started, updated;
+};
+
+// The trial of an admin event: a trust report just stored.
+struct TrialEvent {
+  int mission = 0, site = 0;
+  std::string strategy;
+  double trust_report = 0.0, trust_estimate = 0.0;
+};
+
+// An admin event "participant".
+struct ParticipantEvent {
+  ParticipantSummary participant;
+  std::optional<TrialEvent> trial;
+};
+
+struct ListedParticipant {
+  ParticipantSummary summary;
+  std::optional<double> median_answer_gap_ms;
+  bool flag_fast = false;
+};
+
+struct ParticipantList {
+  std::string study;
+  int sites = 0, fast_answer_ms = 0;
+  std::vector<ListedParticipant> participants;
+};
+
+struct TrustSite {
+  int site = 0;
+  double trust_report = 0.0, trust_estimate = 0.0, health_weight_estimate = 0.0;
+};
+struct TrustMission {
+  int mission = 0;
+  std::string strategy;
+  double initial_trust = 0.0;
+  std::vector<TrustSite> sites;
+};
+struct TrustHistory {
+  std::string participant;
+  std::vector<TrustMission> missions;
+};
+
+// An agent key or pilot link for the admin page.
+struct CredentialView {
+  std::string id, label, origin, created;
+  std::optional<std::string> revoked;
+  bool agent_key = false;
+  std::int64_t uses = 0;                  // agents made (agent keys), participants enrolled (pilot links)
+  int max_agents = 0, max_sites = 0;      // agent keys
+  std::optional<bool> active;             // agent keys
+  std::optional<std::string> key;         // a new agent key's secret
+  std::optional<std::string> code, link;  // a new pilot link's secret
+};
+struct CredentialList {
+  std::string study;
+  bool agent_keys = false;  // else pilot links
+  std::vector<CredentialView> credentials;
+};
+
+// ---- agents -------------------------------------------------------------------------------------------
+
+struct AgentCreated {
+  std::string agent_id, token;
+  int sites = 0;
+  std::string strategy, study;
+};
+
+struct AgentPrompt {
+  int site = 0, sites = 0;  // site: 1-based
+  double after_scan = 0.0;
+  int recommendation = 0;
+  std::vector<double> q;
+  double trust_estimate = 0.0;
+  bool repeated = false;
+};
+
+// A site's outcome: the `record` columns of its trials.csv row (study/dataset.hpp) and the reported values.
+struct AgentOutcome {
+  study::TrialRow record;  // its record columns
+  bool belief_updated = false;
+  int site = 0;
+  double after_scan = 0.0;
+  int recommendation = 0, action = 0, threat = 0;
+  double trust_report = 0.0;
+  bool finished = false;
+  bool repeated = false;
+};
+
+// A site's outcome as the store keeps it, with the recommendation made for it.
+struct AgentSite {
+  AgentOutcome outcome;
+  AgentPrompt prompt;
+};
+
+struct AgentState {
+  std::string agent_id, study, participant, strategy;
+  double initial_trust = 0.0;
+  int sites = 0;
+  std::optional<int> site;  // none when finished
+  bool finished = false;
+  std::vector<AgentSite> records;
+};
+
+}  // namespace tava::server

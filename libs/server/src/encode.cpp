@@ -1,0 +1,334 @@
+#include "tava/server/encode.hpp"
+
+#include "tava/server/protocol.hpp"
+
+namespace tava::server {
+
+namespace {
+
+Json search_times(const SearchTimes& t) {
+  return {{"alone", t.alone}, {"armored", t.armored}};
+}
+
+Json optional_text(const std::optional<std::string>& text) {
+  return text ? Json(*text) : Json(nullptr);
+}
+
+Json outcome_json(const SiteOutcome& o) {
+  return {{"threat", o.threat},
+          {"health", o.health},
+          {"time_s", o.time_s},
+          {"health_lost", o.health_lost},
+          {"time_taken_s", o.time_taken_s}};
+}
+
+Json record_json(const study::TrialRow& row, bool belief_updated) {
+  Json out = study::to_json(row, study::Fields::record);
+  out["belief_updated"] = belief_updated;
+  return out;
+}
+
+void mark_repeated(Json& out, bool repeated) {
+  if (repeated) out["repeated"] = true;
+}
+
+}  // namespace
+
+// The pages take the step names from here.
+Json steps_json() {
+  Json out = Json::array();
+  for (const auto& s : kSteps) {
+    out.push_back({{"step", std::string(s.name)}, {"phase", std::string(to_string(s.phase))}, {"final", s.final}});
+  }
+  return out;
+}
+
+// ---- participants -------------------------------------------------------------------------------------
+
+Json encode(const EnrollResult& r) {
+  return {{"token", r.token}, {"participant", r.participant}, {"state", r.state}, {"resumed", r.resumed}};
+}
+
+Json encode(const SitePrompt& r) {
+  Json route = Json::array();
+  for (const auto& [x, y] : r.route) route.push_back({x, y});
+  return {{"mission", r.mission},
+          {"site", r.site},
+          {"sites", r.sites},
+          {"after_scan", r.after_scan},
+          {"recommendation", r.recommendation},
+          {"search_time_s", search_times(r.search_time_s)},
+          {"health", r.health},
+          {"time_s", r.time_s},
+          {"map", {{"route", route}, {"current", r.current}}}};
+}
+
+Json encode(const StateResult& r) {
+  Json missions = Json::array();
+  for (const auto& m : r.missions)
+    missions.push_back({{"position", m.position}, {"sites", m.sites}, {"layout_seed", m.layout_seed}});
+  const TestbedConfig& c = r.config;
+  Json comprehension = Json::array();
+  for (const auto& q : c.comprehension)
+    comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
+  Json tlx = Json::array();
+  for (const auto& d : c.tlx_items) tlx.push_back(d);
+  const Json config = {{"consent_text", c.consent_text},
+                       {"instructions_text", c.instructions_text},
+                       {"debrief_text", c.debrief_text},
+                       {"muir_items", c.muir_items},
+                       {"reliance_items", c.reliance_items},
+                       {"tlx_items", tlx},
+                       {"comprehension", comprehension},
+                       {"sites", c.sites},
+                       {"missions", c.missions},
+                       {"start_health", c.start_health},
+                       {"health_loss", c.health_loss},
+                       {"search_time_s", search_times(c.search_time_s)},
+                       {"trust_slider_step", c.trust_slider_step},
+                       {"timing", {{"robot_ms", c.robot_ms}, {"search_ms", c.search_ms}}},
+                       {"has_completion_url", c.has_completion_url}};
+  Json current = Json::object();
+  if (r.prompt) {
+    current = encode(*r.prompt);
+  } else if (r.chosen) {
+    current = outcome_json(r.chosen->outcome);
+    current["site"] = r.chosen->site;
+    current["after_scan"] = r.chosen->after_scan;
+    current["recommendation"] = r.chosen->recommendation;
+    current["action"] = r.chosen->action;
+  } else if (r.done) {
+    current = {{"redirect_url", optional_text(r.redirect_url)}};
+  }
+  if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
+  return {{"participant", r.participant}, {"study", r.study}, {"step", r.step},
+          {"mission", r.mission},         {"site", r.site},   {"pilot", r.pilot},
+          {"missions", missions},         {"config", config}, {"current", current},
+          {"steps", steps_json()}};
+}
+
+Json encode(const ConsentResult& r) {
+  Json out = {{"accept", r.accept}, {"step", r.step}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const StepResult& r) {
+  Json out = {{"step", r.step}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const InstructionsResult& r) {
+  Json wrong = Json::array();
+  for (const auto& id : r.wrong) wrong.push_back(id);
+  Json out = {{"correct", r.correct}, {"wrong", wrong}, {"step", r.step}};
+  if (r.mission) out["mission"] = *r.mission;
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const MissionStartResult& r) {
+  Json out = {{"mission", r.mission},
+              {"sites", r.sites},
+              {"preference_health", r.preference_health},
+              {"initial_trust", r.initial_trust},
+              {"step", r.step}};
+  if (r.site) out["site"] = *r.site;
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const ChoiceResult& r) {
+  Json out = outcome_json(r.outcome);
+  out["action"] = r.action;
+  if (r.step) out["step"] = *r.step;
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const TrustResult& r) {
+  Json out = {{"next", r.next}, {"trust_report", r.trust_report}, {"step", r.step}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const QuestionnaireResult& r) {
+  Json out = {{"next", r.next}, {"step", r.step}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const CompleteResult& r) {
+  Json out = {{"redirect_url", optional_text(r.redirect_url)}, {"step", r.step}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+// ---- admin --------------------------------------------------------------------------------------------
+
+Json encode(const ParticipantSummary& r) {
+  Json recruitment = Json::object();
+  for (const auto& [k, v] : r.recruitment) recruitment[k] = v;
+  Json order = Json::array();
+  for (const auto& s : r.condition_order) order.push_back(s);
+  return {{"id", r.id},
+          {"recruitment", recruitment},
+          {"pilot", r.pilot},
+          {"excluded", r.excluded},
+          {"step", r.step},
+          {"mission", r.mission},
+          {"site", r.site},
+          {"latin_row", r.latin_row},
+          {"condition_order", order},
+          {"started", r.started},
+          {"updated", r.updated}};
+}
+
+Json encode(const ParticipantEvent& r) {
+  Json doc = {{"participant", encode(r.participant)}};
+  if (r.trial) {
+    doc["trial"] = {{"mission", r.trial->mission},
+                    {"site", r.trial->site},
+                    {"strategy", r.trial->strategy},
+                    {"trust_report", r.trial->trust_report},
+                    {"trust_estimate", r.trial->trust_estimate}};
+  }
+  return doc;
+}
+
+Json encode(const ParticipantList& r) {
+  Json list = Json::array();
+  for (const auto& p : r.participants) {
+    Json j = encode(p.summary);
+    j["median_answer_gap_ms"] = p.median_answer_gap_ms ? Json(*p.median_answer_gap_ms) : Json(nullptr);
+    j["flag_fast"] = p.flag_fast;
+    list.push_back(std::move(j));
+  }
+  return {{"study", r.study},
+          {"sites", r.sites},
+          {"fast_answer_ms", r.fast_answer_ms},
+          {"participants", list},
+          {"steps", steps_json()}};
+}
+
+Json encode(const TrustHistory& r) {
+  Json missions = Json::array();
+  for (const auto& m : r.missions) {
+    Json sites = Json::array();
+    for (const auto& s : m.sites) {
+      sites.push_back({{"site", s.site},
+                       {"trust_report", s.trust_report},
+                       {"trust_estimate", s.trust_estimate},
+                       {"health_weight_estimate", s.health_weight_estimate}});
+    }
+    missions.push_back(
+        {{"mission", m.mission}, {"strategy", m.strategy}, {"initial_trust", m.initial_trust}, {"sites", sites}});
+  }
+  return {{"participant", r.participant}, {"missions", missions}};
+}
+
+Json encode(const CredentialView& r) {
+  Json j = {{"id", r.id},
+            {"label", r.label},
+            {"origin", r.origin},
+            {"created", r.created},
+            {"revoked", optional_text(r.revoked)}};
+  if (r.agent_key) {
+    j["agents"] = r.uses;
+    j["max_agents"] = r.max_agents;
+    j["max_sites"] = r.max_sites;
+  } else {
+    j["participants"] = r.uses;
+  }
+  if (r.active) j["active"] = *r.active;
+  if (r.key) j["key"] = *r.key;
+  if (r.code) j["code"] = *r.code;
+  if (r.link) j["link"] = *r.link;
+  return j;
+}
+
+Json encode(const CredentialList& r) {
+  Json list = Json::array();
+  for (const auto& c : r.credentials) list.push_back(encode(c));
+  return {{"study", r.study}, {r.agent_keys ? "keys" : "links", list}};
+}
+
+// ---- agents -------------------------------------------------------------------------------------------
+
+Json encode(const AgentCreated& r) {
+  return {
+      {"agent_id", r.agent_id}, {"token", r.token}, {"sites", r.sites}, {"strategy", r.strategy}, {"study", r.study}};
+}
+
+Json encode(const AgentPrompt& r) {
+  Json out = {{"site", r.site},
+              {"sites", r.sites},
+              {"after_scan", r.after_scan},
+              {"recommendation", r.recommendation},
+              {"q", r.q},
+              {"trust_estimate", r.trust_estimate}};
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const AgentOutcome& r) {
+  Json out = record_json(r.record, r.belief_updated);
+  out["site"] = r.site;
+  out["after_scan"] = r.after_scan;
+  out["recommendation"] = r.recommendation;
+  out["action"] = r.action;
+  out["threat"] = r.threat;
+  out["trust_report"] = r.trust_report;
+  out["finished"] = r.finished;
+  mark_repeated(out, r.repeated);
+  return out;
+}
+
+Json encode(const AgentSite& r) {
+  Json out = encode(r.outcome);
+  out["prompt"] = encode(r.prompt);
+  return out;
+}
+
+Json encode(const AgentState& r) {
+  Json records = Json::array();
+  for (const auto& s : r.records) records.push_back(encode(s));
+  return {{"agent_id", r.agent_id},
+          {"study", r.study},
+          {"participant", r.participant},
+          {"strategy", r.strategy},
+          {"initial_trust", r.initial_trust},
+          {"sites", r.sites},
+          {"site", r.site ? Json(*r.site) : Json(nullptr)},
+          {"finished", r.finished},
+          {"records", records}};
+}
+
+Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
+  return record_json(study::trial_row(study::MissionRow{}, scenario, record), record.belief_updated);
+}
+
+AgentSite decode_agent_site(const Json& stored) {
+  AgentSite s;
+  AgentOutcome& o = s.outcome;
+  study::from_json(stored, o.record, study::Fields::record);
+  o.belief_updated = stored.at("belief_updated").get<bool>();
+  o.site = stored.at("site").get<int>();
+  o.after_scan = stored.at("after_scan").get<double>();
+  o.recommendation = stored.at("recommendation").get<int>();
+  o.action = stored.at("action").get<int>();
+  o.threat = stored.at("threat").get<int>();
+  o.trust_report = stored.at("trust_report").get<double>();
+  o.finished = stored.at("finished").get<bool>();
+  const Json& p = stored.at("prompt");
+  s.prompt.site = p.at("site").get<int>();
+  s.prompt.sites = p.at("sites").get<int>();
+  s.prompt.after_scan = p.at("after_scan").get<double>();
+  s.prompt.recommendation = p.at("recommendation").get<int>();
+  s.prompt.q = p.at("q").get<std::vector<double>>();
+  s.prompt.trust_estimate = p.at("trust_estimate").get<double>();
+  return s;
+}
+
+}  // namespace tava::server
