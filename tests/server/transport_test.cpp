@@ -227,7 +227,8 @@ TEST(Transport, SlowConnectionsNeverDelayANewParticipant) {
   for (auto& c : slow) c.send("X-Slow: 1\r\n");  // one more header line each, as a slowloris does
   const Reply r = s.post("/api/studies/test-study/enroll", "", {{"recruitment", {{"PROLIFIC_PID", "real"}}}});
   EXPECT_EQ(r.status, 200) << r.text;
-  const auto held = static_cast<std::size_t>(std::count_if(slow.begin(), slow.end(), [](const Raw& c) { return !c.answered(); }));
+  const auto held =
+      static_cast<std::size_t>(std::count_if(slow.begin(), slow.end(), [](const Raw& c) { return !c.answered(); }));
   EXPECT_EQ(held, attackers) << "the new participant was answered only after " << attackers - held
                              << " slow connections had been closed";
   // At the deadline of the whole request each slow connection gets 408 and is closed (the waits are guards).
