@@ -4,30 +4,18 @@
 #include <sqlite3.h>
 
 #include <filesystem>
-#include <random>
 
 #include "tava/store/open_store.hpp"
 #include "tava/store/trial_store.hpp"
+#include "temp_dir.hpp"
 #include "test_database.hpp"
 
 namespace fs = std::filesystem;
 using namespace tava::store;
 using tava::test::Backend;
+using tava::test::TempDir;
 
 namespace {
-
-struct Folder {
-  fs::path dir;
-  Folder() {
-    std::random_device rd;
-    dir = fs::temp_directory_path() / ("tava-store-ro-test-" + std::to_string(rd()) + std::to_string(rd()));
-    fs::create_directories(dir);
-  }
-  ~Folder() {
-    std::error_code ec;
-    fs::remove_all(dir, ec);
-  }
-};
 
 int first_row(const std::vector<int>&) {
   return 0;
@@ -48,9 +36,9 @@ class ReadOnlyStore : public ::testing::TestWithParam<Backend> {
     if (GetParam() == Backend::postgres && !tava::test::postgres_test_url()) {
       GTEST_SKIP() << "TAVA_TEST_POSTGRES_URL is not set (.ci/run starts a PostgreSQL and sets it)";
     }
-    db_ = std::make_unique<tava::test::TestDatabase>(GetParam(), folder_.dir);
+    db_ = std::make_unique<tava::test::TestDatabase>(GetParam(), folder_.path());
   }
-  Folder folder_;
+  TempDir folder_{"tava-store-ro-test"};
   std::unique_ptr<tava::test::TestDatabase> db_;
 };
 
@@ -91,12 +79,12 @@ TEST_P(ReadOnlyStore, ReadsWhatWasWrittenAndRefusesEveryWrite) {
 }
 
 TEST(ReadOnlySqliteStore, CreatesNoFileAndMigratesNothing) {
-  Folder folder;
-  const std::string missing = (folder.dir / "missing.db").string();
+  TempDir folder("tava-store-ro-test");
+  const std::string missing = (folder / "missing.db").string();
   EXPECT_THROW(open_sqlite_store(missing, Access::read_only), StoreError);
   EXPECT_FALSE(fs::exists(missing));
 
-  const std::string path = (folder.dir / "old.db").string();
+  const std::string path = (folder / "old.db").string();
   open_sqlite_store(path)->register_study("s", "d");
   const auto exec = [&](const std::string& sql) {
     sqlite3* raw = nullptr;
@@ -115,14 +103,14 @@ TEST(ReadOnlySqliteStore, CreatesNoFileAndMigratesNothing) {
 }
 
 TEST(IntegrityProblems, NoneInAGoodFileNoneLookedForInPostgreSql) {
-  Folder folder;
-  const std::string path = (folder.dir / "good.db").string();
+  TempDir folder("tava-store-ro-test");
+  const std::string path = (folder / "good.db").string();
   {
     auto store = open_sqlite_store(path);
     store->register_study("s", "d");
     store->enroll(someone("t1", "a"), 2, first_row);
   }
   EXPECT_TRUE(integrity_problems(path).empty());
-  EXPECT_THROW(integrity_problems((folder.dir / "missing.db").string()), StoreError);
+  EXPECT_THROW(integrity_problems((folder / "missing.db").string()), StoreError);
   EXPECT_TRUE(integrity_problems("postgresql://nobody@127.0.0.1:1/none").empty());
 }
