@@ -3,10 +3,12 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <iterator>
 #include <memory>
 #include <optional>
 #include <string>
 #include <thread>
+#include <utility>
 #include <variant>
 #include <vector>
 
@@ -15,6 +17,7 @@
 #include "tava/core/session.hpp"
 #include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
+#include "tava/study/agent.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/experiment.hpp"
 #include "tava/study/prior_file.hpp"
@@ -165,14 +168,8 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
   s->experiment = std::make_unique<const study::Experiment>(study_of(spec));
   const study::Study& st = s->experiment->study();
   const Strategy strategy = strategy_named(strategy_name);
-  SessionConfig config = s->experiment->session_config(strategy, 0, {});
-  if (robot_health_weight) {
-    require_in_range("robot_health_weight", *robot_health_weight, query_range::unit);
-    config.robot_weights = Weights{*robot_health_weight, 1.0 - *robot_health_weight};
-  } else if (strategy == Strategy::aligned) {
-    throw InvalidInput(
-        "robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
-  }
+  study::agent_robot_weights(strategy, robot_health_weight);  // checked first: InvalidInput
+  std::vector<double> prior;
   const int given = (mission ? 1 : 0) + (sites ? 1 : 0) + (prior_threats ? 1 : 0);
   if (given > 1) throw InvalidInput("mission, sites, prior_threats: give at most one of them");
   if (mission) {
@@ -180,19 +177,34 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
       throw InvalidInput("mission: " + std::to_string(*mission) + " is outside [1, " +
                          std::to_string(st.layout_seeds.size()) + "] (the study's mission positions)");
     }
-    config.prior_threats = s->experiment->layout(*mission).prior_threat;
+    prior = s->experiment->layout(*mission).prior_threat;
   } else if (prior_threats) {
-    config.prior_threats = *prior_threats;
+    prior = *prior_threats;
   } else {
-    const int n = sites.value_or(st.sites);
+    const int n = study::agent_sites(st, sites);
     if (n < 1 || n > layout_range::kMaxSites) {
       throw InvalidInput("sites: " + std::to_string(n) + " is outside [1, " + std::to_string(layout_range::kMaxSites) +
                          "]");
     }
-    config.prior_threats.assign(static_cast<std::size_t>(n), st.layout.prior_threat);
+    prior = study::agent_prior_threats(st, n);
   }
-  s->session = std::make_unique<Session>(std::move(config), initial_trust);
+  s->session = std::make_unique<Session>(
+      study::agent_session_config(*s->experiment, strategy, robot_health_weight, std::move(prior)), initial_trust);
   return s;
+}
+
+// ---- the tables' columns: {table: [(column, kind)]} from libs/study's column tables -------------------------
+
+// kind: "text", "int", "uint" or "float", the column's C++ type (an optional one has its value's kind).
+template <class Row>
+std::vector<std::pair<std::string, std::string>> column_kinds() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& c : study::columns(Row{})) {
+    static constexpr const char* kinds[] = {"text", "int", "uint", "float", "float", "int"};  // Column::Member order
+    static_assert(std::variant_size_v<typename study::Column<Row>::Member> == std::size(kinds));
+    out.emplace_back(std::string(c.name), kinds[c.member.index()]);
+  }
+  return out;
 }
 
 // ---- simulate: StudyRunner with the GIL released; Ctrl-C is seen between blocks of participants -----------
@@ -512,4 +524,15 @@ PYBIND11_MODULE(_tava, m) {
         py::arg("threads") = py::none(),
         "(missions.csv, trials.csv, study.toml) as `tava simulate` writes them; the GIL is released while it runs");
   m.def("_headers", [] { return py::make_tuple(study::missions_header(), study::trials_header()); });
+  m.def(
+      "_columns",
+      [] {
+        py::dict d;
+        d["missions"] = column_kinds<study::MissionRow>();
+        d["trials"] = column_kinds<study::TrialRow>();
+        d["questionnaires"] = column_kinds<study::QuestionnaireRow>();
+        return d;
+      },
+      "{table: [(column, kind)]}: the columns of missions.csv, trials.csv, questionnaires.csv in file order, kind "
+      "'text', 'int', 'uint' or 'float' (libs/study/dataset.hpp)");
 }

@@ -1,6 +1,6 @@
 """The study tables of data.md as NumPy structured arrays or pandas DataFrames.
 
-Column types follow the schema of ../shared/design/data.md (libs/study/dataset.hpp writes the files):
+Column types are those of libs/study/dataset.hpp's column tables (which write the files of data.md):
 text columns are Python ``str`` (object), counts and 0/1 flags ``int64``, measures ``float64`` with an empty
 cell (a human-only or simulated-only column) read as NaN. Columns added later are read as numbers when every
 cell is one, else as text.
@@ -10,32 +10,15 @@ import csv
 import io
 import os
 
+from . import _tava
+
 _TEXT, _INT, _FLOAT = "O", "<i8", "<f8"
+_DTYPES = {"text": _TEXT, "int": _INT, "uint": "<u8", "float": _FLOAT}
 
-MISSIONS = {
-    "study": _TEXT, "participant": _TEXT, "source": _TEXT, "mission": _INT, "strategy": _TEXT, "prior": _TEXT,
-    "layout_seed": "<u8", "sites": _INT, "preference_health": _FLOAT, "initial_trust": _FLOAT,
-    "average_trust": _FLOAT, "end_trust": _FLOAT, "agreements": _INT, "end_health": _FLOAT,
-    "time_used_s": _FLOAT, "performance": _FLOAT, "muir_trust": _FLOAT, "reliance_intentions": _FLOAT,
-    "workload": _FLOAT, "estimated_health_weight": _FLOAT, "true_health_weight": _FLOAT, "true_alpha0": _FLOAT,
-    "true_beta0": _FLOAT, "true_v_s": _FLOAT, "true_v_f": _FLOAT, "true_kappa": _FLOAT,
-}
-
-TRIALS = {
-    "study": _TEXT, "participant": _TEXT, "source": _TEXT, "mission": _INT, "strategy": _TEXT, "site": _INT,
-    "prior_threat": _FLOAT, "after_scan": _FLOAT, "threat": _INT, "recommendation": _INT, "action": _INT,
-    "agreed": _INT, "success": _INT, "trust_report": _FLOAT, "trust_estimate": _FLOAT,
-    "health_weight_estimate": _FLOAT, "alpha0": _FLOAT, "beta0": _FLOAT, "v_s": _FLOAT, "v_f": _FLOAT,
-    "health": _FLOAT, "time_s": _FLOAT, "decision_ms": _FLOAT, "trust_fit_converged": _INT,
-}
-
-# `response` is a number or text (data.md), so it stays text.
-QUESTIONNAIRES = {
-    "study": _TEXT, "participant": _TEXT, "mission": _INT, "strategy": _TEXT, "instrument": _TEXT,
-    "item": _TEXT, "response": _TEXT, "position": _INT,
-}
-
-SCHEMAS = {"missions": MISSIONS, "trials": TRIALS, "questionnaires": QUESTIONNAIRES}
+# {table: {column: dtype}}, from the C++ type of each column (libs/study/dataset.hpp, via _tava._columns()).
+SCHEMAS = {table: {name: _DTYPES[kind] for name, kind in columns} for table, columns in _tava._columns().items()}
+# data.md's questionnaires.csv adds `position` (the order an item was shown), which libs/study does not write.
+SCHEMAS["questionnaires"]["position"] = _INT
 
 
 def _pandas():

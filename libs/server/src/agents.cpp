@@ -5,6 +5,7 @@
 #include "tava/server/encode.hpp"
 #include "tava/server/participants.hpp"
 #include "tava/server/token_index.hpp"
+#include "tava/study/agent.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
@@ -19,17 +20,6 @@ Agents::Agents(const study::Experiment& experiment, store::TrialStore& store)
 
 Agents::~Agents() = default;
 
-// The robot's weights: aligned with `robot_health_weight` when given (required for the aligned strategy),
-// else the prior mean.
-SessionConfig Agents::session_config(Strategy strategy, std::optional<double> robot_health_weight,
-                                     std::vector<double> prior_threats) const {
-  const double w = robot_health_weight.value_or(0.5);
-  SessionConfig config = experiment_.session_config(strategy, 0, Weights{w, 1.0 - w});
-  if (robot_health_weight) config.robot_weights = Weights{w, 1.0 - w};
-  config.prior_threats = std::move(prior_threats);
-  return config;
-}
-
 AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   const study::Study& study = experiment_.study();
   if (in.study != study.name)
@@ -39,7 +29,7 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   if (!strategy)
     throw InvalidInput("strategy: '" + in.strategy +
                        "' is not one of non-learner, non-adaptive-learner, adaptive-learner, aligned");
-  const int sites = in.prior_threats ? static_cast<int>(in.prior_threats->size()) : in.sites.value_or(study.sites);
+  const int sites = in.prior_threats ? static_cast<int>(in.prior_threats->size()) : study::agent_sites(study, in.sites);
   if (in.sites && in.prior_threats && *in.sites != sites) {
     throw InvalidInput("sites: " + std::to_string(*in.sites) + " differs from the " + std::to_string(sites) +
                        " prior_threats");
@@ -51,20 +41,17 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
                        std::to_string(key.max_sites) + " sites per agent");
   }
   Json config = {{"sites", sites},
-                 {"prior_threats", in.prior_threats.value_or(std::vector<double>(static_cast<std::size_t>(sites),
-                                                                                 study.layout.prior_threat))}};
+                 {"prior_threats", in.prior_threats.value_or(study::agent_prior_threats(study, sites))}};
   if (in.robot_health_weight) config["robot_health_weight"] = *in.robot_health_weight;
-  if (*strategy == Strategy::aligned && !in.robot_health_weight) {
-    throw InvalidInput(
-        "robot_health_weight: required for the aligned strategy (the health weight in [0, 1] to align with)");
-  }
+  study::agent_robot_weights(*strategy, in.robot_health_weight);  // InvalidInput for aligned without one
   store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(),   study.name,    in.participant,
                             std::string(to_string(*strategy)),   in.initial_trust, config.dump(), key.id};
   auto live = std::make_unique<Live>();
   // Validates everything (and fits θ) before anything is stored.
-  live->session = std::make_unique<Session>(
-      session_config(*strategy, in.robot_health_weight, config["prior_threats"].get<std::vector<double>>()),
-      in.initial_trust);
+  live->session =
+      std::make_unique<Session>(study::agent_session_config(experiment_, *strategy, in.robot_health_weight,
+                                                            config["prior_threats"].get<std::vector<double>>()),
+                                in.initial_trust);
   switch (store_.create_agent(record, key.max_agents)) {
     case store::AgentCreation::created:
       break;
@@ -107,12 +94,12 @@ Agents::Live& Agents::live(Held& h) {
   if (slot && slot->records.size() == outcomes) return *slot;
   const Json config = Json::parse(a.config);
   const Strategy strategy = *strategy_from_string(a.strategy);
-  const std::optional<double> weight = config.contains("robot_health_weight")
-                                           ? std::optional(config["robot_health_weight"].get<double>())
-                                           : std::nullopt;
+  std::optional<double> weight;
+  if (config.contains("robot_health_weight")) weight = config["robot_health_weight"].get<double>();
   auto live = std::make_unique<Live>();
   live->session = std::make_unique<Session>(
-      session_config(strategy, weight, config["prior_threats"].get<std::vector<double>>()), a.initial_trust);
+      study::agent_session_config(experiment_, strategy, weight, config["prior_threats"].get<std::vector<double>>()),
+      a.initial_trust);
   for (const auto& site : sites) {
     live->session->prompt(site.after_scan);
     if (!site.record.empty())

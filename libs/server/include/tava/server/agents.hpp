@@ -45,8 +45,6 @@ class Agents {
   };
   Held hold(const std::string& agent, const std::string& token);
   Live& live(Held& h);
-  SessionConfig session_config(Strategy strategy, std::optional<double> robot_health_weight,
-                               std::vector<double> prior_threats) const;
 
   const study::Experiment& experiment_;
   store::TrialStore& store_;
