@@ -14,6 +14,7 @@ add_library(tava_server
   src/agents.cpp
   src/credentials.cpp
   src/event_hub.cpp
+  src/events_log.cpp
   src/api.cpp
   src/http_server.cpp
 )

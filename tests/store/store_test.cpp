@@ -100,7 +100,7 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 3);
+  EXPECT_EQ(schema_version(), 4);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -434,6 +434,68 @@ TEST_P(Store, ReadsTheTimesOfAnswersAndCompletions) {
   EXPECT_EQ(store->answer_times("s", "complete").count(p.id), 1u);
   EXPECT_TRUE(store->answer_times("s", "consent").empty());
   EXPECT_TRUE(store->trial_times("other").empty());
+}
+
+// The events stream: appended in order (seq 1, 2, … per participant), a batch all or nothing under the cap,
+// a once-only event stored once, read per participant and for the whole study in enrolment order.
+TEST_P(Store, AppendsEventsInOrderUnderTheCapAndOnce) {
+  auto store = open();
+  store->register_study("s", "d");
+  store->register_study("t", "d");
+  const auto p = store->enroll(person("tok1"), 3, least_filled_row).participant;
+  const auto q = store->enroll(person("tok2"), 3, least_filled_row).participant;
+  NewParticipant other = person("tok3");
+  other.study = "t";
+  const auto r = store->enroll(other, 3, least_filled_row).participant;
+  const auto event = [](const std::string& who, const std::string& name, std::optional<double> client_ms, int m,
+                        int i, const std::string& detail) {
+    EventRecord e;
+    e.participant = who, e.event = name, e.client_ms = client_ms, e.mission = m, e.site = i, e.detail = detail;
+    return e;
+  };
+  ASSERT_TRUE(store->append_events(
+      p.id, {event(p.id, "load", 1.7e12, 0, 0, R"({"device":"desktop"})"), event(p.id, "page", 1.7e12 + 5, 0, 0, "{}")},
+      4));
+  ASSERT_TRUE(store->append_events(q.id, {event(q.id, "hidden", 12.5, 1, 2, "{}")}));
+  ASSERT_TRUE(store->append_event_once(event(p.id, "shown", std::nullopt, 1, 1, "{}")));
+  EXPECT_FALSE(store->append_event_once(event(p.id, "shown", std::nullopt, 1, 1, R"({"again":1})")))
+      << "the same event, mission and site is stored once";
+  EXPECT_TRUE(store->append_event_once(event(p.id, "shown", std::nullopt, 1, 2, "{}"))) << "another site";
+  EXPECT_FALSE(store->append_events(
+      p.id, {event(p.id, "page", 1.0, 0, 0, "{}"), event(p.id, "page", 2.0, 0, 0, "{}")}, 5))
+      << "4 stored + 2 > the cap of 5: nothing stored";
+  EXPECT_TRUE(store->append_events(p.id, {event(p.id, "page", 3.0, 0, 0, "{}")}, 5)) << "4 + 1 = the cap";
+  EXPECT_TRUE(store->append_events(p.id, {}, 5)) << "an empty batch at the cap stores nothing and is fine";
+  EXPECT_THROW(store->append_events("p99999", {event("p99999", "page", 1.0, 0, 0, "{}")}), StoreError);
+
+  const auto mine = store->events(p.id);
+  ASSERT_EQ(mine.size(), 5u);
+  for (std::size_t k = 0; k < mine.size(); ++k) {
+    EXPECT_EQ(mine[k].seq, static_cast<std::int64_t>(k + 1));
+    EXPECT_EQ(mine[k].participant, p.id);
+    EXPECT_EQ(mine[k].at.size(), 24u) << mine[k].at;  // 2026-12-13T07:40:12.345Z
+  }
+  EXPECT_EQ(mine[0].event, "load");
+  EXPECT_EQ(mine[0].detail, R"({"device":"desktop"})");
+  EXPECT_EQ(mine[0].client_ms, 1.7e12);
+  EXPECT_EQ(mine[1].client_ms, 1.7e12 + 5);
+  EXPECT_EQ(mine[2].event, "shown");
+  EXPECT_EQ(mine[2].detail, "{}");
+  EXPECT_FALSE(mine[2].client_ms.has_value());
+  EXPECT_EQ(mine[2].mission, 1);
+  EXPECT_EQ(mine[2].site, 1);
+  EXPECT_EQ(mine[3].site, 2);
+  EXPECT_EQ(mine[4].client_ms, 3.0);
+  EXPECT_GE(mine[4].at, mine[0].at);
+
+  const auto all = store->study_events("s");
+  ASSERT_EQ(all.size(), 6u);
+  EXPECT_EQ(all[4], mine[4]);
+  EXPECT_EQ(all[5].participant, q.id);
+  EXPECT_EQ(all[5].seq, 1);
+  EXPECT_EQ(all[5].event, "hidden");
+  EXPECT_TRUE(store->study_events("t").empty()) << r.id << " has no events";
+  EXPECT_TRUE(store->events(r.id).empty());
 }
 
 // ---- PostgreSQL only: migrations, and several connections (as several `tava serve` processes) at once ----

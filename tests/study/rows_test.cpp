@@ -103,6 +103,9 @@ TEST(Rows, EveryColumnThroughJsonAndBack) {
   expect_json_round_trip(distinct_row<study::TrialRow>());
   expect_json_round_trip(distinct_row<study::QuestionnaireRow>());
   expect_json_round_trip(distinct_row<study::ParticipantRow>());
+  expect_json_round_trip(distinct_row<study::EventRow>());
+  expect_json_round_trip(without_optionals(distinct_row<study::ParticipantRow>()));
+  expect_json_round_trip(without_optionals(distinct_row<study::EventRow>()));
   expect_json_round_trip(without_optionals(distinct_row<study::MissionRow>()));
   expect_json_round_trip(without_optionals(distinct_row<study::TrialRow>()));
   expect_json_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()));
@@ -113,6 +116,8 @@ TEST(Rows, EveryColumnThroughCsvAndBack) {
   expect_csv_round_trip(distinct_row<study::TrialRow>(), study::trials_header());
   expect_csv_round_trip(distinct_row<study::QuestionnaireRow>(), study::questionnaires_header());
   expect_csv_round_trip(distinct_row<study::ParticipantRow>(), study::participants_header());
+  expect_csv_round_trip(distinct_row<study::EventRow>(), study::events_header());
+  expect_csv_round_trip(without_optionals(distinct_row<study::EventRow>()), study::events_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::MissionRow>()), study::missions_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::TrialRow>()), study::trials_header());
   expect_csv_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()), study::questionnaires_header());
@@ -131,7 +136,9 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
       "trust_fit_converged\n");
   EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response\n");
   EXPECT_EQ(study::participants_header(),
-            "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n");
+            "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
+            "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden\n");
+  EXPECT_EQ(study::events_header(), "study,participant,at,client_ms,mission,site,event,detail\n");
 }
 
 TEST(Rows, CsvLineOfAKnownRow) {
@@ -154,6 +161,7 @@ TEST(Rows, RecordColumnsAreTheStoredKeys) {
                                    "workload"}));
   EXPECT_TRUE(record_keys<study::QuestionnaireRow>().empty());
   EXPECT_TRUE(record_keys<study::ParticipantRow>().empty());
+  EXPECT_TRUE(record_keys<study::EventRow>().empty());
 }
 
 TEST(Rows, ARecordMissingAColumnIsAnError) {

@@ -30,8 +30,11 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   study::Study s = study::preset("exp2");
   EXPECT_EQ(s.testbed.max_participants, 1000);
   EXPECT_EQ(s.testbed.fast_answer_ms, 500);
-  const study::Study back =
-      study::parse_study("base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\n", "ops.toml");
+  EXPECT_EQ(s.testbed.flag_hidden_s, 60.0);
+  const study::Study back = study::parse_study(
+      "base = \"exp2\"\n[testbed]\nmax_participants = 40\nfast_answer_ms = 0\nflag_hidden_s = 12.5\n", "ops.toml");
+  EXPECT_EQ(back.testbed.flag_hidden_s, 12.5);
+  EXPECT_EQ(study::parse_study(study::to_toml(back), "again.toml").testbed.flag_hidden_s, 12.5);
   EXPECT_EQ(back.testbed.max_participants, 40);
   EXPECT_EQ(back.testbed.fast_answer_ms, 0);
   EXPECT_EQ(study::parse_study(study::to_toml(back), "again.toml").testbed.max_participants, 40);
@@ -39,9 +42,11 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   const std::string definition = study::to_toml(back, false);
   EXPECT_EQ(definition.find("max_participants"), std::string::npos);
   EXPECT_EQ(definition.find("fast_answer_ms"), std::string::npos);
+  EXPECT_EQ(definition.find("flag_hidden_s"), std::string::npos);
   EXPECT_EQ(definition, study::to_toml(s, false)) << "the cap and the threshold do not change the definition";
   for (const char* bad :
-       {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\""}) {
+       {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\"",
+        "flag_hidden_s = -1", "flag_hidden_s = 86401"}) {
     EXPECT_THROW(study::parse_study(std::string("[testbed]\n") + bad + "\n", "bad.toml"), InvalidInput) << bad;
   }
 }

@@ -1,6 +1,7 @@
 #include "tava/server/admin.hpp"
 
 #include "tava/report/report.hpp"
+#include "tava/server/events_log.hpp"
 #include "tava/server/participants.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/token_index.hpp"
@@ -41,18 +42,27 @@ std::map<std::string, double> Admin::answer_gaps() {
 Json Admin::participants(const std::string& token) {
   require_admin(token);
   const auto gaps = answer_gaps();
-  const int threshold = experiment_.study().testbed.fast_answer_ms;
+  const auto& testbed = experiment_.study().testbed;
+  const int threshold = testbed.fast_answer_ms;
+  const auto summaries = summarise_events(store_.study_events(experiment_.study().name));
   Json list = Json::array();
   for (const auto& p : store_.participants(experiment_.study().name)) {
     Json j = participant_summary(experiment_, p);
     const auto gap = gaps.find(p.id);
     j["median_answer_gap_ms"] = gap == gaps.end() ? Json(nullptr) : Json(gap->second);
     j["flag_fast"] = gap != gaps.end() && gap->second < threshold;
+    const auto it = summaries.find(p.id);
+    const EventSummary events = it == summaries.end() ? EventSummary{} : it->second;
+    j["device"] = events.device.empty() ? Json(nullptr) : Json(events.device);
+    j["hidden_s"] = events.hidden_s;
+    j["reloads"] = events.reloads;
+    j["flag_hidden"] = flag_hidden(testbed, events.hidden_s);
     list.push_back(std::move(j));
   }
   return {{"study", experiment_.study().name},
           {"sites", experiment_.study().sites},
           {"fast_answer_ms", threshold},
+          {"flag_hidden_s", testbed.flag_hidden_s},
           {"participants", list},
           {"steps", steps_json()}};
 }
@@ -98,22 +108,50 @@ std::string Admin::participants_csv(bool pilot) {
   std::string out = study::participants_header();
   const auto gaps = answer_gaps();
   const auto completed = store_.answer_times(experiment_.study().name, answer_kind(Answer::complete));
+  const auto summaries = summarise_events(store_.study_events(experiment_.study().name));
+  const auto& testbed = experiment_.study().testbed;
   for (const auto& p : store_.participants(experiment_.study().name)) {
     if (p.pilot != pilot) continue;
     const auto recruitment = recruitment_of(p);
     const auto gap = gaps.find(p.id);
     const auto done = completed.find(p.id);
-    const bool fast = gap != gaps.end() && gap->second < experiment_.study().testbed.fast_answer_ms;
-    study::append_csv(out,
-                      study::ParticipantRow{experiment_.study().name, p.id, "human", recruitment_platform(recruitment),
-                                            p.pilot ? 1 : 0, p.excluded ? 1 : 0, p.created_at,
-                                            done != completed.end() ? done->second : "", fast ? 1 : 0});
+    const auto it = summaries.find(p.id);
+    const EventSummary events = it == summaries.end() ? EventSummary{} : it->second;
+    study::ParticipantRow row;
+    row.study = experiment_.study().name, row.participant = p.id, row.source = "human";
+    row.recruitment_platform = recruitment_platform(recruitment);
+    row.pilot = p.pilot ? 1 : 0, row.excluded = p.excluded ? 1 : 0;
+    row.started_at = p.created_at, row.completed_at = done != completed.end() ? done->second : "";
+    row.device = events.device, row.viewport_width = events.viewport_width;
+    row.viewport_height = events.viewport_height;
+    row.flag_fast = gap != gaps.end() && gap->second < testbed.fast_answer_ms ? 1 : 0;
+    row.hidden_s = events.hidden_s, row.reloads = events.reloads;
+    row.flag_hidden = flag_hidden(testbed, events.hidden_s) ? 1 : 0;
+    study::append_csv(out, row);
+  }
+  return out;
+}
+
+// events.csv (docs/data.md): every event of the group's participants, excluded ones too (participants.csv
+// says who is excluded), by participant and order of storing.
+std::string Admin::events_csv(bool pilot) {
+  std::string out = study::events_header();
+  std::map<std::string, bool> in_group;
+  for (const auto& p : store_.participants(experiment_.study().name)) in_group[p.id] = p.pilot == pilot;
+  for (const auto& e : store_.study_events(experiment_.study().name)) {
+    if (!in_group[e.participant]) continue;
+    study::EventRow row{experiment_.study().name, e.participant, e.at, e.client_ms, std::nullopt, std::nullopt,
+                        e.event, e.detail};
+    if (e.mission > 0) row.mission = e.mission;
+    if (e.site > 0) row.site = e.site;
+    study::append_csv(out, row);
   }
   return out;
 }
 
 std::string Admin::export_locked(const std::string& file, bool pilot) {
   if (file == "participants.csv") return participants_csv(pilot);
+  if (file == "events.csv") return events_csv(pilot);
   std::string out;
   if (file == "missions.csv")
     out = study::missions_header();
@@ -124,7 +162,8 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
   else
     throw ServiceError(
         Problem::not_found,
-        "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv");
+        "export '" + file +
+            "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
   for (const auto& p : store_.participants(experiment_.study().name)) {
     if (p.excluded || p.pilot != pilot) continue;
     const auto missions = store_.missions(p.id);

@@ -212,6 +212,14 @@ bool pilot_query(const Request& r) {
   throw InvalidInput("pilot: '" + it->second + "' is not 1 or 0");
 }
 
+// GET /api/state?resume=1: the page's first state call after a load that did not enrol its participant.
+bool resume_query(const Request& r) {
+  const auto it = r.query.find("resume");
+  if (it == r.query.end()) return false;
+  if (it->second == "1") return true;
+  throw InvalidInput("resume: '" + brief(it->second) + "' is not 1");
+}
+
 const std::vector<std::string> kRecruitmentKeys{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
                                                 "workerId",     "assignmentId", "hitId"};
 
@@ -306,6 +314,8 @@ Response Api::error_response(std::exception_ptr e) {
         return error(503, "study_full", x.what());
       case Problem::unavailable:
         return error(422, "unavailable", x.what());
+      case Problem::too_large:
+        return error(413, "too_large", x.what());
     }
     return error(500, "internal", x.what());
   } catch (const InvalidInput& x) {
@@ -409,7 +419,12 @@ const std::vector<Route>& routes() {
        }},
       {"GET", "/api/state",
        [](Service& s, const Request& q, const Params&) {
-         return json_response(s.participants().state(participant_token(q)));
+         return json_response(s.participants().state(participant_token(q), resume_query(q)));
+       }},
+      {"POST", "/api/events",
+       [](Service& s, const Request& q, const Params&) {
+         const std::string token = participant_token(q);
+         return json_response(s.participants().events(token, decode_client_events(parse_strict_body(q.body, -1))));
        }},
       {"POST", "/api/consent",
        [](Service& s, const Request& q, const Params&) {

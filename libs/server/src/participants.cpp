@@ -150,7 +150,8 @@ Participants::Participants(const study::Experiment& experiment, store::TrialStor
       options_(options),
       events_(events),
       credentials_(credentials),
-      tokens_(store, experiment.study().name) {
+      tokens_(store, experiment.study().name),
+      log_(store) {
   if (options_.enroll_per_minute > 0) {
     enroll_limiter_ = std::make_unique<RateLimiter>(options_.enroll_per_minute, options_.enroll_burst);
   }
@@ -314,17 +315,21 @@ Json Participants::enroll(const std::string& study_name, const EnrollInput& inpu
   return {{"token", p.token}, {"participant", p.id}, {"state", p.progress.step}, {"resumed", !result.created}};
 }
 
-Json Participants::state(const std::string& token) {
+Json Participants::state(const std::string& token, bool resumed) {
   Held h = hold(token);
   const auto& p = h.p;
+  if (resumed) log_.reload(p.id, h.at.mission, h.at.site, {{"step", p.progress.step}});
   const auto& tb = study().testbed;
   Json missions = Json::array();
   for (int m = 1; m <= study().missions(); ++m) {
     missions.push_back({{"position", m}, {"sites", study().sites}, {"layout_seed", study().layout_seeds[m - 1]}});
   }
   Json comprehension = Json::array();
-  for (const auto& q : tb.comprehension)
-    comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
+  for (std::size_t i = 0; i < tb.comprehension.size(); ++i) {
+    const auto& q = tb.comprehension[i];
+    comprehension.push_back(
+        {{"id", q.id}, {"question", q.question}, {"options", comprehension_options(study(), p.id, i)}});
+  }
   Json tlx = Json::array();
   for (const auto& d : tlx_dimensions()) tlx.push_back(d);
   Json config = {
@@ -397,6 +402,7 @@ Json Participants::consent(const std::string& token, bool accept) {
   const Position next = next_of(h, answer);
   const bool written =
       store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
+  if (written) log_.answer(p.id, "consent", 0, {{"accept", accept}});
   publish(as_stored(p, next, written));
   return {{"accept", accept}, {"step", to_string(next.step)}};
 }
@@ -418,6 +424,7 @@ Json Participants::demographics(const std::string& token, const DemographicsInpu
     items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
   }
   const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
+  if (written) log_.answer(p.id, "demographics", 0, Json::object());
   publish(as_stored(p, next, written));
   return {{"step", to_string(next.step)}};
 }
@@ -441,8 +448,20 @@ Json Participants::instructions(const std::string& token, const std::map<std::st
     const auto it = answers.find(q.id);
     if (it == answers.end() || it->second != q.answer) wrong.push_back(q.id);
   }
-  if (!wrong.empty()) return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
-  const bool written = store_.put_answer(p.id, kind, Json{{"comprehension", answers}}.dump(), {}, progress_of(next));
+  const int attempt = log_.comprehension_attempts(p.id) + 1;
+  const Json order = comprehension_orders(study(), p.id);
+  if (!wrong.empty()) {
+    log_.attempt(p.id, "instructions",
+                 {{"attempt", attempt}, {"correct", false}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
+    return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
+  }
+  const bool written = store_.put_answer(
+      p.id, kind, Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}}.dump(), {},
+      progress_of(next));
+  if (written) {
+    log_.answer(p.id, "instructions", 0,
+                {{"attempt", attempt}, {"correct", true}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
+  }
   publish(as_stored(p, next, written));
   return {{"correct", true}, {"wrong", wrong}, {"step", to_string(next.step)}, {"mission", next.mission}};
 }
@@ -480,6 +499,10 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
       {p.id, mission, "preference", "health", number_text(in.preference_health)}};
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
+  if (written) {
+    log_.answer(p.id, "mission_start", mission,
+                {{"preference_health", in.preference_health}, {"initial_trust", in.initial_trust}});
+  }
   publish(as_stored(p, next, written));
   return {{"mission", mission},
           {"sites", study().sites},
@@ -544,7 +567,11 @@ Json Participants::site(const std::string& token, int mission, int site) {
   }
   Live& live = live_mission(h, mission);
   const double scan = experiment_.layout(mission).after_scan[site - 1];
-  return prompt_json(mission, site, live.session->prompt(scan), h.trials);
+  const Prompt& prompt = live.session->prompt(scan);
+  if (pr.step == Step::site) {
+    log_.shown(p.id, mission, site, {{"after_scan", prompt.after_scan}, {"recommendation", prompt.recommendation}});
+  }
+  return prompt_json(mission, site, prompt, h.trials);
 }
 
 Json Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
@@ -567,6 +594,10 @@ Json Participants::choice(const std::string& token, int mission, int site, const
       in.decision_ms, std::nullopt, ""};
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
+  if (written) {
+    log_.choice(p.id, mission, site,
+                {{"action", in.action}, {"decision_ms", in.decision_ms ? Json(*in.decision_ms) : Json(nullptr)}});
+  }
   publish(as_stored(p, next, written));
   Json out = outcome_json(trial, h.trials);
   out["action"] = in.action;
@@ -609,6 +640,7 @@ Json Participants::trust(const std::string& token, int mission, int site, double
     throw;
   }
   live.records.push_back(record);
+  if (written) log_.trust(p.id, mission, site, {{"trust_report", trust_report}});
   publish(as_stored(p, next, written),
           {{"mission", mission},
            {"site", site},
@@ -652,6 +684,7 @@ Json Participants::questionnaire(const std::string& token, int mission, const Qu
   const bool written = store_.put_questionnaire(
       p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
   h.slot->live.reset();
+  if (written) log_.answer(p.id, "questionnaire", mission, Json::object());
   publish(as_stored(p, next, written));
   return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};
 }
@@ -666,8 +699,14 @@ Json Participants::complete(const std::string& token) {
   if (store_.answer(p.id, kind)) return {{"redirect_url", redirect}, {"step", after}, {"repeated", true}};
   const Position next = next_of(h, Answer::complete);
   const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
+  if (written) log_.answer(p.id, "complete", 0, Json::object());
   publish(as_stored(p, next, written));
   return {{"redirect_url", redirect}, {"step", to_string(next.step)}};
+}
+
+Json Participants::events(const std::string& token, const std::vector<ClientEvent>& events) {
+  Held h = hold(token);
+  return log_.client(h.p.id, events);
 }
 
 }  // namespace tava::server

@@ -317,6 +317,47 @@ class SqlStore final : public TrialStore {
     });
   }
 
+  bool append_events(const std::string& participant, const std::vector<EventRecord>& events,
+                     std::optional<std::int64_t> cap) override {
+    return db_.write([&](Connection& c) {
+      std::int64_t seq = lock_events(c, participant);
+      if (cap && seq + static_cast<std::int64_t>(events.size()) > *cap) return false;
+      for (const auto& e : events) insert_event(c, participant, ++seq, e);
+      return true;
+    });
+  }
+  bool append_event_once(const EventRecord& e) override {
+    return db_.write([&](Connection& c) {
+      const std::int64_t seq = lock_events(c, e.participant);
+      auto q = c.prepare("SELECT 1 FROM events WHERE participant = ? AND event = ? AND mission = ? AND site = ?");
+      q.bind(e.participant).bind(e.event).bind(e.mission).bind(e.site);
+      if (q.step()) return false;
+      insert_event(c, e.participant, seq + 1, e);
+      return true;
+    });
+  }
+  std::vector<EventRecord> events(const std::string& participant) override {
+    return db_.read([&](Connection& c) {
+      static const std::string sql = event_select() + " WHERE e.participant = ? ORDER BY e.seq";
+      auto q = c.prepare(sql);
+      q.bind(participant);
+      std::vector<EventRecord> out;
+      while (q.step()) out.push_back(read_event(q));
+      return out;
+    });
+  }
+  std::vector<EventRecord> study_events(const std::string& study) override {
+    return db_.read([&](Connection& c) {
+      static const std::string sql =
+          event_select() + " JOIN participants p ON p.id = e.participant WHERE p.study = ? ORDER BY p.seq, e.seq";
+      auto q = c.prepare(sql);
+      q.bind(study);
+      std::vector<EventRecord> out;
+      while (q.step()) out.push_back(read_event(q));
+      return out;
+    });
+  }
+
   CredentialRecord put_credential(const CredentialRecord& cr) override {
     return db_.write([&](Connection& c) {
       static const std::string sql = std::string(
@@ -546,6 +587,43 @@ class SqlStore final : public TrialStore {
                "SELECT participant, mission, site, after_scan, recommendation, action, threat, decision_ms, "
                "trust_report, ") +
            record + " FROM trials WHERE participant = ? ORDER BY mission, site";
+  }
+
+  // Within write(): serialises the participant's appends (PostgreSQL: the participant's row FOR UPDATE;
+  // SQLite: the write transaction) and returns their last seq (0: none).
+  static std::int64_t lock_events(Connection& c, const std::string& participant) {
+    static const std::string lock = std::string("SELECT id FROM participants WHERE id = ?") + d.for_update;
+    {
+      auto q = c.prepare(lock);
+      q.bind(participant);
+      if (!q.step()) throw StoreError("database: events of an unknown participant '" + participant + "'");
+    }
+    auto q = c.prepare("SELECT COALESCE(MAX(seq), 0) FROM events WHERE participant = ?");
+    q.bind(participant);
+    return q.step() ? q.int64(0) : 0;
+  }
+  static void insert_event(Connection& c, const std::string& participant, std::int64_t seq, const EventRecord& e) {
+    static const std::string sql = std::string(
+                                       "INSERT INTO events (participant, seq, at, client_ms, mission, site, event, "
+                                       "detail) VALUES (?, ?, ") +
+                                   d.now + ", ?, ?, ?, ?, ?)";
+    c.prepare(sql)
+        .bind(participant)
+        .bind(seq)
+        .bind(e.client_ms)
+        .bind(e.mission)
+        .bind(e.site)
+        .bind(e.event)
+        .bind(e.detail)
+        .run();
+  }
+  static std::string event_select() {
+    return "SELECT e.participant, e.seq, e.at, e.client_ms, e.mission, e.site, e.event, e.detail FROM events e";
+  }
+  template <class Statement>
+  static EventRecord read_event(const Statement& q) {
+    return {q.text(0),    q.int64(1),   q.text(2), q.optional_real(3), q.integer(4),
+            q.integer(5), q.text(6),    q.text(7)};
   }
 
   static std::string credential_select() {

@@ -107,7 +107,19 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
       {"source", &R::source},         {"recruitment_platform", &R::recruitment_platform},
       {"pilot", &R::pilot},           {"excluded", &R::excluded},
       {"started_at", &R::started_at}, {"completed_at", &R::completed_at},
-      {"flag_fast", &R::flag_fast},
+      {"device", &R::device},         {"viewport_width", &R::viewport_width},
+      {"viewport_height", &R::viewport_height},
+      {"flag_fast", &R::flag_fast},   {"hidden_s", &R::hidden_s},
+      {"reloads", &R::reloads},       {"flag_hidden", &R::flag_hidden},
+  };
+  return table;
+}
+
+const std::vector<Column<EventRow>>& columns(const EventRow&) {
+  using R = EventRow;
+  static const std::vector<Column<R>> table{
+      {"study", &R::study}, {"participant", &R::participant}, {"at", &R::at},         {"client_ms", &R::client_ms},
+      {"mission", &R::mission}, {"site", &R::site},           {"event", &R::event}, {"detail", &R::detail},
   };
   return table;
 }
@@ -213,6 +225,10 @@ const std::string& participants_header() {
   static const std::string text = header<ParticipantRow>();
   return text;
 }
+const std::string& events_header() {
+  static const std::string text = header<EventRow>();
+  return text;
+}
 
 void append_csv(std::string& out, const MissionRow& row) {
   append_row(out, row);
@@ -224,6 +240,9 @@ void append_csv(std::string& out, const QuestionnaireRow& row) {
   append_row(out, row);
 }
 void append_csv(std::string& out, const ParticipantRow& row) {
+  append_row(out, row);
+}
+void append_csv(std::string& out, const EventRow& row) {
   append_row(out, row);
 }
 
@@ -239,6 +258,9 @@ nlohmann::json to_json(const QuestionnaireRow& row, Fields fields) {
 nlohmann::json to_json(const ParticipantRow& row, Fields fields) {
   return row_json(row, fields);
 }
+nlohmann::json to_json(const EventRow& row, Fields fields) {
+  return row_json(row, fields);
+}
 void from_json(const nlohmann::json& json, MissionRow& row, Fields fields) {
   read_json(json, row, fields);
 }
@@ -249,6 +271,9 @@ void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields)
   read_json(json, row, fields);
 }
 void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields) {
+  read_json(json, row, fields);
+}
+void from_json(const nlohmann::json& json, EventRow& row, Fields fields) {
   read_json(json, row, fields);
 }
 

@@ -414,6 +414,8 @@ const std::vector<Param>& param_table() {
        "enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)", Stored::never},
       {"testbed", "fast_answer_ms", integer<&S::testbed, &TB::fast_answer_ms>(0, 600000), 8,
        "flag_fast: median gap between stored answers below it (ms; 0: off)", Stored::never},
+      {"testbed", "flag_hidden_s", num<&S::testbed, &TB::flag_hidden_s>({0.0, 86400.0}), 9,
+       "flag_hidden: the page hidden longer than this in all (s; 0: off)", Stored::never},
       {"testbed", "devices",
        ChoiceParam{[](const Study& s) { return std::string(to_string(s.testbed.devices)); },
                    [](Study& s, const std::string& name) {

@@ -41,6 +41,7 @@ class Admin {
  private:
   std::string export_locked(const std::string& file, bool pilot);
   std::string participants_csv(bool pilot);
+  std::string events_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)
   std::map<std::string, double> answer_gaps();
 

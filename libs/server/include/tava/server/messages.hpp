@@ -25,6 +25,7 @@ enum class Problem {
   too_many,           // the client's enrolment rate limit (retry after retry_after_s)
   full,               // the study has its max_participants
   unavailable,        // e.g. the report cannot be computed from the data so far
+  too_large,          // more than the server keeps of something (a participant's events)
 };
 
 class ServiceError : public Error {

@@ -18,6 +18,7 @@
 #include "tava/core/session.hpp"
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
+#include "tava/server/events_log.hpp"
 #include "tava/server/messages.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/protocol.hpp"
@@ -56,7 +57,8 @@ class Participants {
 
   // token = the participant's bearer token
   Json enroll(const std::string& study, const EnrollInput& input);
-  Json state(const std::string& token);
+  // resumed: the page's first state call after a load that did not enrol the participant (a reload event).
+  Json state(const std::string& token, bool resumed = false);
   Json consent(const std::string& token, bool accept);
   Json demographics(const std::string& token, const DemographicsInput& input);
   Json instructions(const std::string& token, const std::map<std::string, std::string>& answers);
@@ -66,6 +68,8 @@ class Participants {
   Json trust(const std::string& token, int mission, int site, double trust_report);
   Json questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
   Json complete(const std::string& token);
+  // The page's events (POST /api/events), stored for the token's participant.
+  Json events(const std::string& token, const std::vector<ClientEvent>& events);
 
  private:
   struct Live;   // the current mission of a participant: Session + records
@@ -107,6 +111,7 @@ class Participants {
   TokenIndex tokens_;
   std::unique_ptr<RateLimiter> enroll_limiter_;
   Slots<Slot> slots_;  // by participant id
+  EventsLog log_;
 };
 
 }  // namespace tava::server

@@ -127,6 +127,19 @@ struct CredentialRecord {
   std::int64_t uses = 0;  // read only: agents made with it (agent keys), participants enrolled (pilot links)
 };
 
+// One event of a participant's events stream (events.csv of data.md): what the server saw (a site's prompt
+// served, an answer stored, a reload) or what the page reported (POST /api/events).
+struct EventRecord {
+  std::string participant;
+  std::int64_t seq = 0;             // set by the store: the participant's events numbered 1, 2, … as stored
+  std::string at;                   // set by the store: when stored (server clock, the stores' UTC text)
+  std::optional<double> client_ms;  // the page's clock (ms since 1970); empty for the server's own events
+  int mission = 0, site = 0;        // 0: none
+  std::string event;
+  std::string detail = "{}";  // JSON object
+  bool operator==(const EventRecord&) const = default;
+};
+
 enum class AgentCreation { created, revoked, at_cap };
 
 struct AgentSiteRecord {
@@ -194,6 +207,17 @@ class TrialStore {
   // participant id → when their once-only answer of `kind` was stored (participants who gave it only), e.g.
   // the completion.
   virtual std::map<std::string, std::string> answer_times(const std::string& study, const std::string& kind) = 0;
+
+  // The events stream. append_events stores `events` (all of one participant, in order) in one transaction;
+  // with a cap, nothing is stored when the participant would then hold more than `cap` events (returns
+  // false). append_event_once stores `event` unless the participant holds an event of the same name, mission
+  // and site (returns false then). Appends of one participant run one after another, in every server process.
+  virtual bool append_events(const std::string& participant, const std::vector<EventRecord>& events,
+                             std::optional<std::int64_t> cap = std::nullopt) = 0;
+  virtual bool append_event_once(const EventRecord& event) = 0;
+  virtual std::vector<EventRecord> events(const std::string& participant) = 0;  // by seq
+  // Every event of the study's participants, by participant (enrolment order), then seq.
+  virtual std::vector<EventRecord> study_events(const std::string& study) = 0;
 
   // Credentials (agent keys, pilot links). put_credential inserts one; for a (study, hash) already stored it
   // updates label and caps instead (a command-line key at every start) and keeps id and revoked_at. Returns

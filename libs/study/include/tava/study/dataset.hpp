@@ -61,13 +61,29 @@ struct QuestionnaireRow {
   bool operator==(const QuestionnaireRow&) const = default;
 };
 
-// One participant of participants.csv (data.md, "files added by the study instrument"), as the server exports it.
+// One participant of participants.csv (data.md, "files added by the study instrument"; docs/data.md), as the
+// server exports it.
 struct ParticipantRow {
   std::string study, participant, source, recruitment_platform;
   int pilot = 0, excluded = 0;
   std::string started_at, completed_at;  // UTC as stored; completed_at empty until the study is completed
+  std::string device;                    // desktop | phone | tablet (the page's first load event); empty: none
+  std::optional<int> viewport_width, viewport_height;  // CSS px, of that load event
   int flag_fast = 0;
+  double hidden_s = 0.0;  // total time the page was hidden (s; the page's visible events)
+  int reloads = 0;        // reload events (docs/data.md)
+  int flag_hidden = 0;    // hidden_s above the study's [testbed] flag_hidden_s (never when it is 0)
   bool operator==(const ParticipantRow&) const = default;
+};
+
+// One event of events.csv (data.md, "files added by the study instrument"; docs/data.md).
+struct EventRow {
+  std::string study, participant;
+  std::string at;                   // server clock, UTC ISO 8601 with milliseconds
+  std::optional<double> client_ms;  // the page's clock (ms since 1970); empty for the server's own events
+  std::optional<int> mission, site;  // empty outside a mission (site: outside a site)
+  std::string event, detail;         // detail: JSON text
+  bool operator==(const EventRow&) const = default;
 };
 
 // A column of a row type: its name (CSV header, JSON key) and member.
@@ -83,15 +99,18 @@ const std::vector<Column<MissionRow>>& columns(const MissionRow&);
 const std::vector<Column<TrialRow>>& columns(const TrialRow&);
 const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&);
 const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&);
+const std::vector<Column<EventRow>>& columns(const EventRow&);
 
 const std::string& missions_header();  // one line, with '\n'
 const std::string& trials_header();
 const std::string& questionnaires_header();
 const std::string& participants_header();
+const std::string& events_header();
 void append_csv(std::string& out, const MissionRow& row);  // one line, with '\n'
 void append_csv(std::string& out, const TrialRow& row);
 void append_csv(std::string& out, const QuestionnaireRow& row);
 void append_csv(std::string& out, const ParticipantRow& row);
+void append_csv(std::string& out, const EventRow& row);
 
 // Which columns a row's JSON holds: every column, or those marked `record` (the server's stored JSON).
 enum class Fields { all, record };
@@ -100,12 +119,14 @@ nlohmann::json to_json(const MissionRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const TrialRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const QuestionnaireRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const ParticipantRow& row, Fields fields = Fields::all);
+nlohmann::json to_json(const EventRow& row, Fields fields = Fields::all);
 // Reads those columns of `json` into `row`: a non-optional one is required (nlohmann::json::out_of_range
 // when missing), an absent optional is reset; other keys and columns are left alone.
 void from_json(const nlohmann::json& json, MissionRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, TrialRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields = Fields::all);
+void from_json(const nlohmann::json& json, EventRow& row, Fields fields = Fields::all);
 
 // Builds the rows of one mission from a Session's records (search-and-threat scenario: objectives health
 // and time). The identification fields (study, participant, …) come from `identity`.

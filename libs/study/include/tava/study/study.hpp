@@ -86,6 +86,8 @@ struct Testbed {
                                 // that neither declined nor were excluded count (the Latin-square slots)
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
+  double flag_hidden_s = 60.0;  // flag_hidden: the page was hidden (another tab, another window) for longer than
+                                // this many seconds in all (docs/data.md); 0: never flagged
   Devices devices = Devices::any;
   Testbed();  // the default texts and items
   void validate()
@@ -119,7 +121,7 @@ Study preset(const std::string& name);
 Study load_study(const std::string& spec);
 Study parse_study(const std::string& toml_text, const std::string& source);
 // The study as a study file (every key). `operational = false` leaves out the keys that do not change a
-// participant's agent ([testbed] max_participants, fast_answer_ms): the definition the server stores and
+// participant's agent ([testbed] max_participants, fast_answer_ms, flag_hidden_s, devices): the definition the server stores and
 // compares at start (so a running study may raise its cap; the text of databases made before those keys
 // existed stays the same).
 std::string to_toml(const Study& study, bool operational = true);
