@@ -670,3 +670,25 @@ TEST_P(PostgresStore, ConcurrentRepeatsOfOneAnswerStoreItOnce) {
   }
   EXPECT_EQ(a->trials(p.id).size(), 20u);
 }
+
+// Two server processes appending one participant's events at once: every event stored, numbered 1..n without
+// a gap or a repeat, and the cap holds exactly (the appends run one after another).
+TEST_P(PostgresStore, ConcurrentAppendsOfOneParticipantAreNumberedInOrderAndCapped) {
+  auto a = open(), b = open();
+  a->register_study("s", "d");
+  const auto p = a->enroll(person("tok"), 3, least_filled_row).participant;
+  EventRecord e;
+  e.participant = p.id, e.event = "page", e.client_ms = 1.0;
+  const std::vector<EventRecord> three{e, e, e};
+  std::atomic<int> stored{0};
+  const auto run = [&](TrialStore& store) {
+    for (int k = 0; k < 20; ++k) stored += store.append_events(p.id, three, 90);
+  };
+  std::thread ta([&] { run(*a); }), tb([&] { run(*b); });
+  ta.join();
+  tb.join();
+  EXPECT_EQ(stored.load(), 30) << "30 batches of 3 fill the cap of 90; the other 10 are refused";
+  const auto events = a->events(p.id);
+  ASSERT_EQ(events.size(), 90u);
+  for (std::size_t k = 0; k < events.size(); ++k) EXPECT_EQ(events[k].seq, static_cast<std::int64_t>(k + 1));
+}

@@ -50,7 +50,7 @@ std::string names_text() {
 
 void require_keys(const Json& object, const std::string& where, const std::set<std::string>& allowed) {
   for (const auto& [key, value] : object.items()) {
-    if (!allowed.count(key)) throw InvalidInput(where + "." + brief(key) + ": unknown key");
+    if (!allowed.count(key)) throw InvalidInput((where == "body" ? "" : where + ".") + brief(key) + ": unknown key");
   }
 }
 
@@ -141,8 +141,8 @@ std::vector<ClientEvent> decode_client_events(const Json& body) {
     const auto name = std::find_if(names.begin(), names.end(), [&](const auto& n) { return ce.event == n.name; });
     if (name == names.end())
       throw InvalidInput(where + ".event: '" + brief(ce.event) + "' is not one of " + names_text());
-    if (!e.contains("client_ms")) throw InvalidInput(where + ".client_ms: required (the page's Date.now())");
-    ce.client_ms = number_in(e.at("client_ms"), where + ".client_ms", 0, 1e14);
+    if (!e.contains("client_ms")) throw InvalidInput(where + ".client_ms: required (ms since the page loaded, performance.now())");
+    ce.client_ms = number_in(e.at("client_ms"), where + ".client_ms", 0, 1e10);
     if (e.contains("mission")) ce.mission = integer_in(e.at("mission"), where + ".mission", 0, 1000);
     if (e.contains("site")) ce.site = integer_in(e.at("site"), where + ".site", 0, 10000);
     if (ce.site > 0 && ce.mission == 0) throw InvalidInput(where + ".site: given without its mission");

@@ -7,7 +7,7 @@ CREATE TABLE events (
   participant TEXT NOT NULL REFERENCES participants(id),
   seq         INTEGER NOT NULL CHECK (seq >= 1),
   at          TEXT NOT NULL,              -- when stored (server clock, UTC ISO 8601 with milliseconds)
-  client_ms   REAL,                       -- the page's clock (ms since 1970, Date.now()); NULL: a server event
+  client_ms   REAL,                       -- the page's clock: ms since it loaded (performance.now()); NULL: a server event
   mission     INTEGER NOT NULL DEFAULT 0, -- 0: outside a mission
   site        INTEGER NOT NULL DEFAULT 0, -- 0: not at a site
   event       TEXT NOT NULL,              -- shown, choice, trust, answer, reload (server); page, load, … (page)

@@ -29,7 +29,7 @@ inline constexpr std::int64_t kMaxEventsPerParticipant = 5000;  // stored events
 // One event of the page, decoded and validated (decode_client_events).
 struct ClientEvent {
   std::string event;
-  double client_ms = 0.0;
+  double client_ms = 0.0;  // ms since the page loaded (performance.now())
   int mission = 0, site = 0;
   Json detail = Json::object();
 };

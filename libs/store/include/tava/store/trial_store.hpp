@@ -133,7 +133,7 @@ struct EventRecord {
   std::string participant;
   std::int64_t seq = 0;             // set by the store: the participant's events numbered 1, 2, … as stored
   std::string at;                   // set by the store: when stored (server clock, the stores' UTC text)
-  std::optional<double> client_ms;  // the page's clock (ms since 1970); empty for the server's own events
+  std::optional<double> client_ms;  // the page's clock: ms since it loaded; empty: a server event
   int mission = 0, site = 0;        // 0: none
   std::string event;
   std::string detail = "{}";  // JSON object
