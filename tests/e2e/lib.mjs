@@ -305,6 +305,46 @@ export async function driveUntil(page, until, { timeoutMs = 240000, ...opts } = 
   throw new Error(`driver: still not there after ${timeoutMs} ms (screen ${await screen(page)})`);
 }
 
+/** RFC 4180 CSV (quoted fields with commas, quotes and newlines) → rows as objects keyed by the header. */
+export function parseCsv(text) {
+  const rows = [];
+  let row = [], field = "", quoted = false;
+  for (let k = 0; k < text.length; k++) {
+    const c = text[k];
+    if (quoted) {
+      if (c === '"' && text[k + 1] === '"') (field += '"'), k++;
+      else if (c === '"') quoted = false;
+      else field += c;
+    } else if (c === '"') quoted = true;
+    else if (c === ",") row.push(field), (field = "");
+    else if (c === "\n") row.push(field), rows.push(row), (row = []), (field = "");
+    else if (c !== "\r") field += c;
+  }
+  if (field || row.length) row.push(field), rows.push(row);
+  const header = rows.shift() || [];
+  return rows.map((r) => Object.fromEntries(header.map((h, k) => [h, r[k]])));
+}
+
+/** The server's events.csv (GET /api/admin/export/events.csv), parsed. */
+export async function eventsCsv(server) {
+  const r = await fetch(`${server.base}/api/admin/export/events.csv`, { headers: { Authorization: `Bearer ${server.adminToken}` } });
+  if (r.status !== 200) throw new Error(`events.csv: HTTP ${r.status}`);
+  return parseCsv(await r.text());
+}
+
+/** Makes the page's tab hidden for `ms`, then visible again (the visibilitychange events a tab switch fires). */
+export async function hideTab(page, ms) {
+  const set = (state) =>
+    page.evaluate((st) => {
+      Object.defineProperty(document, "visibilityState", { value: st, configurable: true });
+      Object.defineProperty(document, "hidden", { value: st === "hidden", configurable: true });
+      document.dispatchEvent(new Event("visibilitychange"));
+    }, state);
+  await set("hidden");
+  await new Promise((r) => setTimeout(r, ms));
+  await set("visible");
+}
+
 export async function participantState(page) {
   return page.evaluate(() => (window.tavaState ? window.tavaState() : null));
 }

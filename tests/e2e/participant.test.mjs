@@ -3,7 +3,18 @@
 // debrief with the completion redirect shown only once the server confirmed the completion.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { serverAndBrowser, driveUntil, screen, participantState, shot, trustContinueBoxes, COMPLETION_URL, DEPLOY_WAIT_S } from "./lib.mjs";
+import {
+  serverAndBrowser,
+  driveUntil,
+  screen,
+  participantState,
+  shot,
+  trustContinueBoxes,
+  eventsCsv,
+  hideTab,
+  COMPLETION_URL,
+  DEPLOY_WAIT_S,
+} from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
@@ -19,8 +30,26 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   const seen = new Set();
   let trustChecked = false;
   let waitChecked = false;
+  let orderChecked = false;
+  let hiddenAt = null;
   const end = await driveUntil(page, async (s, p) => {
     seen.add(s);
+    if (s === "comprehension" && !orderChecked) {
+      // the options in the server's order for this participant (GET /api/state), not the page's own
+      orderChecked = true;
+      const shown = await p.$$eval(".jspsych-survey-multi-choice-question", (qs) =>
+        qs.map((q) => [...q.querySelectorAll(".jspsych-survey-multi-choice-option label")].map((l) => l.innerText.trim()))
+      );
+      const server = (await participantState(p)).config.comprehension.map((q) => q.options);
+      assert.deepEqual(shown, server, "the comprehension options appear in the server's order");
+    }
+    if (s === "choice" && hiddenAt == null) {
+      const st = await participantState(p);
+      if (st.mission === 1 && st.site === 2) {
+        hiddenAt = { mission: st.mission, site: st.site };
+        await hideTab(p, 400);
+      }
+    }
     if (s === "choice" && !waitChecked) {
       // the deployment lasts the study's deploy_wait_s (from /api/state), with its progress on the page
       waitChecked = true;
@@ -41,6 +70,8 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   });
   assert.ok(trustChecked);
   assert.ok(waitChecked, "an armored-robot deployment was seen");
+  assert.ok(orderChecked, "the comprehension check was seen");
+  assert.ok(hiddenAt, "the tab was hidden once at mission 1, site 2");
   assert.equal(end, "debrief");
   await shot(page, "debrief");
   for (const s of ["consent", "demographics", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "sliders", "likert"])
@@ -62,6 +93,32 @@ test("a participant goes through the whole study and reaches the debrief", { tim
       assert.ok(posted.includes(`/api/missions/${m}/sites/${i}/trust`), `trust ${m}/${i}`);
     }
   }
+
+  // the server's events: each site shown, chosen and reported; the page's load, its screens, and the tab hidden
+  // then visible again (with the time it was hidden) at mission 1, site 2
+  const id = st.participant;
+  let events = [];
+  for (let k = 0; k < 50; k++) {
+    events = (await eventsCsv(env.server)).filter((e) => e.participant === id);
+    if (events.some((e) => e.event === "visible")) break;
+    await new Promise((r) => setTimeout(r, 100));
+  }
+  const has = (name, m, i) => events.some((e) => e.event === name && e.mission === String(m) && e.site === String(i));
+  for (let m = 1; m <= 3; m++) {
+    for (let i = 1; i <= 3; i++) for (const name of ["shown", "choice", "trust"]) assert.ok(has(name, m, i), `${name} ${m}/${i} stored`);
+  }
+  const at = (name) => events.findIndex((e) => e.event === name);
+  assert.ok(has("hidden", 1, 2) && has("visible", 1, 2), "hidden and visible at mission 1, site 2");
+  assert.ok(at("hidden") < at("visible"), "hidden before visible");
+  const visible = events[at("visible")];
+  assert.ok(JSON.parse(visible.detail).hidden_ms >= 400, `the hidden time (${visible.detail})`);
+  assert.ok(+visible.client_ms > +events[at("hidden")].client_ms, "the page's clock moves on");
+  const load = events.find((e) => e.event === "load");
+  assert.ok(load, "the page's load event");
+  assert.deepEqual(JSON.parse(load.detail), { device: "desktop", width: 1280, height: 800 });
+  assert.ok(events.some((e) => e.event === "page" && JSON.parse(e.detail).screen === "consent"), "the consent screen's page event");
+  const attempts = events.filter((e) => e.event === "answer" && JSON.parse(e.detail).answer === "instructions");
+  assert.equal(attempts.length, 1, "one comprehension attempt, right the first time");
 
   // the button leads to the study's completion URL (intercepted: no network here)
   await page.route("https://example.org/**", (route) => route.fulfill({ status: 200, contentType: "text/html", body: "<p>done</p>" }));

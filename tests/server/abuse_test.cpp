@@ -459,7 +459,8 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
     const Json p = admin_participant(s, "p00001");
     const std::string csv = s.csv("participants.csv");
     EXPECT_EQ(csv.substr(0, csv.find('\n')),
-              "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast");
+              "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
+              "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden");
     EXPECT_NE(csv.find("test-study,p00001,human,prolific,0,0,"), std::string::npos) << csv;
     return std::make_pair(p, csv);
   };
@@ -467,12 +468,12 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
   const auto [fast, fast_csv] = run(60000, std::chrono::milliseconds(0));
   EXPECT_TRUE(fast["flag_fast"].get<bool>()) << fast.dump();
   EXPECT_LT(fast["median_answer_gap_ms"].get<double>(), 60000.0);
-  EXPECT_EQ(fast_csv.substr(fast_csv.size() - 3), ",1\n") << fast_csv;
+  EXPECT_EQ(fast_csv.substr(fast_csv.size() - 9), ",1,0,0,0\n") << fast_csv << " (flag_fast, hidden_s, reloads, flag_hidden)";
   // …and not when it pauses longer than the threshold between its answers, or with the flag off (0).
   const auto [slow, slow_csv] = run(20, std::chrono::milliseconds(40));
   EXPECT_FALSE(slow["flag_fast"].get<bool>()) << slow.dump();
   EXPECT_GE(slow["median_answer_gap_ms"].get<double>(), 39.0);
-  EXPECT_EQ(slow_csv.substr(slow_csv.size() - 3), ",0\n") << slow_csv;
+  EXPECT_EQ(slow_csv.substr(slow_csv.size() - 9), ",0,0,0,0\n") << slow_csv;
   const auto [off, off_csv] = run(0, std::chrono::milliseconds(0));
   EXPECT_FALSE(off["flag_fast"].get<bool>()) << off.dump();
 }
@@ -500,15 +501,16 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
     rows.push_back(cells);
   }
   ASSERT_EQ(rows.size(), 3u) << csv.text;
-  for (const auto& r : rows) ASSERT_EQ(r.size(), 9u) << csv.text;
+  for (const auto& r : rows) ASSERT_EQ(r.size(), 15u) << csv.text;
   EXPECT_EQ(rows[0][7], "completed_at");
   const auto p1 = s.store->participant("p00001");
   EXPECT_EQ((std::vector<std::string>(rows[1].begin(), rows[1].begin() + 7)),
             (std::vector<std::string>{"test-study", "p00001", "human", "mturk", "0", "0", p1->created_at}));
   ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
   EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
-  EXPECT_EQ(rows[1][8], "1") << "a script answered every site at once: flagged under the default 500 ms: " << csv.text;
-  EXPECT_EQ(
-      (std::vector<std::string>(rows[2].begin() + 1, rows[2].end())),
-      (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "", "0"}));
+  EXPECT_EQ(rows[0][11], "flag_fast");
+  EXPECT_EQ(rows[1][11], "1") << "a script answered every site at once: flagged under the default 500 ms: " << csv.text;
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].end())),
+            (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "",
+                                      "", "", "", "0", "0", "0", "0"}));
 }

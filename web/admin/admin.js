@@ -85,12 +85,29 @@
       ? `<span class="tag fast" title="median ${Math.round(p.median_answer_gap_ms)} ms between stored answers${fastMs != null ? ` (below the study's fast_answer_ms of ${fastMs} ms)` : ""}: a scripted run?">fast answers</span>`
       : "";
 
+  // data quality from the events stream: time with the page hidden (flagged above the study's flag_hidden_s),
+  // reloads, the device
+  let hiddenS = null;
+  const secs = (x) => `${Math.round(+x || 0)} s`;
+  const hiddenTag = (p) =>
+    p.flag_hidden
+      ? `<span class="tag hidden-long" title="the page was hidden for ${secs(p.hidden_s)} in all${hiddenS ? ` (more than the study's flag_hidden_s of ${secs(hiddenS)})` : ""}: away from the task?">hidden ${secs(p.hidden_s)}</span>`
+      : "";
+  const quality = (p) => {
+    const parts = [];
+    if (p.hidden_s != null) parts.push(`hidden ${secs(p.hidden_s)}`);
+    if (p.reloads != null) parts.push(`${+p.reloads} reload${+p.reloads === 1 ? "" : "s"}`);
+    if (p.device) parts.push(esc(p.device));
+    return parts.length ? `<div class="dq">${parts.join(" · ")}</div>` : "";
+  };
+
   // ---------- participants table ----------
   async function loadParticipants() {
     const r = await api("GET", "/api/admin/participants");
     participants = Array.isArray(r) ? r : r.participants || [];
     if (r && Array.isArray(r.steps)) steps = r.steps;
     if (r && r.fast_answer_ms != null) fastMs = r.fast_answer_ms;
+    if (r && r.flag_hidden_s != null) hiddenS = r.flag_hidden_s;
     if (r && +r.sites > 0) studySites = +r.sites;
     if (r && r.study) $("#study-name").textContent = typeof r.study === "string" ? r.study : r.study.name || "";
     renderTable();
@@ -107,7 +124,7 @@
         const ex = isExcluded(p);
         return `<tr data-id="${esc(id)}" class="${ex ? "excluded" : ""} ${selected === id ? "selected" : ""}">
           <td><button class="linkish show-trust" data-id="${esc(id)}" aria-label="Show the trust curves of ${esc(id)}">${esc(id)}</button>
-            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${fastTag(p)}</td>
+            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${fastTag(p)}${hiddenTag(p)}${quality(p)}</td>
           <td class="mono">${esc(recruitId(p))}</td>
           <td><div class="prog" role="progressbar" aria-valuemin="0" aria-valuemax="100" aria-valuenow="${Math.round(pr.frac * 100)}"
               aria-label="progress"><div style="width:${(pr.frac * 100).toFixed(1)}%"></div></div>

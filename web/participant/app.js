@@ -70,8 +70,10 @@
     return r;
   }
 
-  async function refresh() {
-    state = await api("GET", "/api/state");
+  // resumed: the page's first state call after a load that did not enrol its participant (the server records a
+  // reload event, docs/data.md).
+  async function refresh(resumed) {
+    state = await api("GET", resumed ? "/api/state?resume=1" : "/api/state");
     texts = window.TavaTexts.merge(state.config || {});
     return state;
   }
@@ -89,6 +91,109 @@
     await refresh();
     return res;
   }
+
+  // ---------- the events stream (POST /api/events; docs/data.md) ----------
+  // The page's own events, queued and sent in batches of at most 50 every few seconds and at once when the tab
+  // is hidden; a plain fetch (keepalive) that the participant never waits for: a failed batch is dropped, and
+  // events still queued when the tab closes are lost. client_ms is the page's clock (performance.now()).
+  // Screens are named as the e2e driver names them; the device is classified here (desktop, phone, tablet).
+  const events = (() => {
+    const queue = [];
+    let stopped = false; // the server keeps no more of this participant's events (413)
+    let hiddenAt = null;
+    let lastScreen = null;
+    let small = false;
+    const where = () => {
+      const at = state && (state.step === "site" || state.step === "trust");
+      return at ? { mission: state.mission, site: state.site } : state && state.mission ? { mission: state.mission } : {};
+    };
+    function add(event, detail, place) {
+      if (stopped) return;
+      queue.push(Object.assign({ event, client_ms: Math.round(performance.now() * 10) / 10 }, place || where(), detail ? { detail } : {}));
+      if (queue.length >= 50) flush();
+    }
+    function flush() {
+      if (stopped || !token || !queue.length) return;
+      const batch = queue.splice(0, 50);
+      fetch("/api/events", {
+        method: "POST",
+        headers: { "Content-Type": "application/json", Authorization: "Bearer " + token },
+        body: JSON.stringify({ events: batch }),
+        keepalive: true,
+      })
+        .then((r) => {
+          if (r.status === 413) stopped = true;
+        })
+        .catch(() => {});
+      if (queue.length) flush();
+    }
+    function device() {
+      if (!isPhoneOrTablet()) return "desktop";
+      const shortSide = Math.min(window.screen.width || 0, window.screen.height || 0);
+      return shortSide >= 600 ? "tablet" : "phone";
+    }
+    const size = () => ({ width: Math.round(window.innerWidth), height: Math.round(window.innerHeight) });
+    function checkSize() {
+      const now = size().width < 360;
+      if (now && !small) add("too_small", size());
+      small = now;
+    }
+    function screenName() {
+      const q = (sel) => document.querySelector(sel);
+      if (q(".trust-next")) return "trust";
+      if (q(".outcome-next")) return "outcome";
+      if (q(".choice-btn")) return "choice";
+      if (q("#jspsych-instructions-next")) return "instructions";
+      if (q("#jspsych-survey-multi-choice_form")) return "comprehension";
+      if (q("#jspsych-survey-likert-form")) return "likert";
+      if (q("#jspsych-survey-html-form") && q("#age")) return "demographics";
+      if (q("#jspsych-survey-html-form") && q(".q-range")) return "sliders";
+      if (q("#jspsych-html-slider-response-response")) return "slider";
+      const card = q("[data-screen]");
+      return card && /^[A-Za-z0-9_.-]{1,64}$/.test(card.dataset.screen) ? card.dataset.screen : null;
+    }
+    function watchScreens() {
+      let pending = false;
+      new MutationObserver(() => {
+        if (pending) return;
+        pending = true;
+        requestAnimationFrame(() => {
+          pending = false;
+          const name = screenName();
+          if (name && name !== lastScreen) add("page", { screen: name });
+          if (name) lastScreen = name;
+        });
+      }).observe(document.getElementById("tava-root"), { childList: true, subtree: true });
+    }
+    function start() {
+      add("load", Object.assign({ device: device() }, size()));
+      checkSize();
+      watchScreens();
+      document.addEventListener("visibilitychange", () => {
+        if (document.visibilityState === "hidden") {
+          hiddenAt = performance.now();
+          add("hidden");
+          flush();
+        } else if (hiddenAt != null) {
+          add("visible", { hidden_ms: Math.round(performance.now() - hiddenAt) });
+          hiddenAt = null;
+          flush();
+        }
+      });
+      let timer = null;
+      window.addEventListener("resize", () => {
+        clearTimeout(timer);
+        timer = setTimeout(() => {
+          add("resize", size());
+          checkSize();
+        }, 500);
+      });
+      setInterval(flush, 5000);
+      flush();
+    }
+    return { start, flush };
+  })();
+  window.tavaEvents = events; // for the end-to-end tests: flush() sends what is queued
 
   // ---------- helpers ----------
   const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
@@ -655,9 +760,10 @@
     document.title = texts.title;
     try {
       if (!(await admitted())) return fatal(texts.desktop_only, "desktop_only");
-      if (!token || Object.keys(recruitment).length) await enroll();
+      let created = false;
+      if (!token || Object.keys(recruitment).length) created = !(await enroll()).resumed;
       try {
-        await refresh();
+        await refresh(!created);
       } catch (e) {
         if (e instanceof HttpError && (e.status === 401 || e.status === 403 || e.status === 404)) {
           await enroll();
@@ -675,6 +781,7 @@
     document.title = texts.title;
     window.tavaState = () => state; // for the end-to-end tests
     document.getElementById("tava-root").innerHTML = "";
+    events.start();
     jsPsych.run([main]);
   }
   boot();
