@@ -468,7 +468,8 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
   const auto [fast, fast_csv] = run(60000, std::chrono::milliseconds(0));
   EXPECT_TRUE(fast["flag_fast"].get<bool>()) << fast.dump();
   EXPECT_LT(fast["median_answer_gap_ms"].get<double>(), 60000.0);
-  EXPECT_EQ(fast_csv.substr(fast_csv.size() - 9), ",1,0,0,0\n") << fast_csv << " (flag_fast, hidden_s, reloads, flag_hidden)";
+  EXPECT_EQ(fast_csv.substr(fast_csv.size() - 9), ",1,0,0,0\n")
+      << fast_csv << " (flag_fast, hidden_s, reloads, flag_hidden)";
   // …and not when it pauses longer than the threshold between its answers, or with the flag off (0).
   const auto [slow, slow_csv] = run(20, std::chrono::milliseconds(40));
   EXPECT_FALSE(slow["flag_fast"].get<bool>()) << slow.dump();

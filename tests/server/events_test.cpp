@@ -106,8 +106,8 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
 
   const auto events = s.store->events(id);
   EXPECT_EQ(names(events),
-            (std::vector<std::string>{"load", "page", "answer", "answer", "answer", "answer", "shown", "reload", "choice",
-                                      "hidden", "visible", "too_small", "resize", "trust"}));
+            (std::vector<std::string>{"load", "page", "answer", "answer", "answer", "answer", "shown", "reload",
+                                      "choice", "hidden", "visible", "too_small", "resize", "trust"}));
   ASSERT_EQ(events.size(), 14u);
   const auto detail = [&](std::size_t k) { return Json::parse(events[k].detail); };
   EXPECT_EQ(detail(2), (Json{{"answer", "consent"}, {"accept", true}}));
@@ -139,15 +139,17 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
   EXPECT_EQ(rows[0], "study,participant,at,client_ms,mission,site,event,detail");
   EXPECT_EQ(rows[1], "test-study," + id + "," + events[0].at +
                          ",1500,,,load,\"{\"\"device\"\":\"\"tablet\"\",\"\"height\"\":1180,\"\"width\"\":820}\"");
-  EXPECT_EQ(rows[9], "test-study," + id + "," + events[8].at + ",,1,1,choice,\"{\"\"action\"\":1,\"\"decision_ms\"\":1234.0}\"");
+  EXPECT_EQ(rows[9],
+            "test-study," + id + "," + events[8].at + ",,1,1,choice,\"{\"\"action\"\":1,\"\"decision_ms\"\":1234.0}\"");
   EXPECT_EQ(csv_lines(s.csv("events.csv", true)).size(), 1u) << "pilot data are kept apart";
 
   // participants.csv: the device and viewport of the load, hidden 3 s (above this study's 2.5 s), 1 reload.
   const auto participants = csv_lines(s.csv("participants.csv"));
   ASSERT_EQ(participants.size(), 2u);
-  EXPECT_EQ(participants[0],
-            "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,viewport_width,"
-            "viewport_height,flag_fast,hidden_s,reloads,flag_hidden");
+  EXPECT_EQ(
+      participants[0],
+      "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,viewport_width,"
+      "viewport_height,flag_fast,hidden_s,reloads,flag_hidden");
   EXPECT_NE(participants[1].find(",,tablet,820,1180,0,3,1,1"), std::string::npos) << participants[1];
 
   const Reply list = s.get("/api/admin/participants", kAdmin);
@@ -167,10 +169,10 @@ TEST_P(ServerEvents, NoFlagWhenTheThresholdIsOffAndEmptyColumnsWithoutEvents) {
   study.testbed.flag_hidden_s = 0;
   Server s(dir, study);
   const std::string a = enroll(s), b = enroll(s);
-  ASSERT_EQ(s.post("/api/events", a,
-                   batch({{{"event", "visible"}, {"client_ms", 5.0}, {"detail", {{"hidden_ms", 9e8}}}}}))
-                .status,
-            200);
+  ASSERT_EQ(
+      s.post("/api/events", a, batch({{{"event", "visible"}, {"client_ms", 5.0}, {"detail", {{"hidden_ms", 9e8}}}}}))
+          .status,
+      200);
   const auto rows = csv_lines(s.csv("participants.csv"));
   ASSERT_EQ(rows.size(), 3u);
   EXPECT_NE(rows[1].find(",,,,0,900000,0,0"), std::string::npos) << rows[1];
@@ -221,8 +223,8 @@ TEST_P(ServerEvents, ComprehensionOptionsAreShuffledPerParticipantAndEveryAttemp
   ASSERT_EQ(s.post("/api/consent", token, {{"accept", true}}).status, 200);
   ASSERT_EQ(s.post("/api/demographics", token, demographics()).status, 200);
   Json wrong = comprehension_answers();
-  wrong[questions[0].id] = questions[0].options[0] == questions[0].answer ? questions[0].options[1]
-                                                                          : questions[0].options[0];
+  wrong[questions[0].id] =
+      questions[0].options[0] == questions[0].answer ? questions[0].options[1] : questions[0].options[0];
   for (int k = 0; k < 2; ++k)
     EXPECT_EQ(s.post("/api/instructions", token, {{"comprehension", wrong}}).json["correct"], false);
   ASSERT_EQ(s.post("/api/instructions", token, {{"comprehension", comprehension_answers()}}).json["correct"], true);
@@ -254,7 +256,8 @@ TEST_P(ServerEvents, MalformedBatchesAreRefusedAndStoreNothing) {
   const std::string token = enroll(s), id = id_of(s, token);
   std::string deep = "{\"x\":1}";
   for (int k = 0; k < 40; ++k) deep = "{\"a\":" + deep + "}";
-  const Json load_ok = {{"event", "load"}, {"client_ms", 1.0}, {"detail", {{"device", "desktop"}, {"width", 1}, {"height", 1}}}};
+  const Json load_ok = {
+      {"event", "load"}, {"client_ms", 1.0}, {"detail", {{"device", "desktop"}, {"width", 1}, {"height", 1}}}};
   struct Case {
     std::string body, field;
   };
@@ -276,7 +279,8 @@ TEST_P(ServerEvents, MalformedBatchesAreRefusedAndStoreNothing) {
       {R"({"events":[{"event":"hidden","client_ms":1,"detail":[1]}]})", "events[1].detail: must be an object"},
       {R"({"events":[{"event":"hidden","client_ms":1,"detail":{"x":1}}]})", "events[1].detail.x: unknown key"},
       {R"({"events":[{"event":"visible","client_ms":1}]})", "events[1].detail.hidden_ms: required"},
-      {R"({"events":[{"event":"visible","client_ms":1,"detail":{"hidden_ms":"1"}}]})", "hidden_ms: \"1\" is not a number"},
+      {R"({"events":[{"event":"visible","client_ms":1,"detail":{"hidden_ms":"1"}}]})",
+       "hidden_ms: \"1\" is not a number"},
       {R"({"events":[{"event":"load","client_ms":1,"detail":{"device":"watch","width":1,"height":1}}]})",
        "device: \"watch\" is not desktop, phone or tablet"},
       {R"({"events":[{"event":"page","client_ms":1,"detail":{"screen":"<script>"}}]})", "is not a screen name"},

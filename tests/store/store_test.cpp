@@ -447,8 +447,8 @@ TEST_P(Store, AppendsEventsInOrderUnderTheCapAndOnce) {
   NewParticipant other = person("tok3");
   other.study = "t";
   const auto r = store->enroll(other, 3, least_filled_row).participant;
-  const auto event = [](const std::string& who, const std::string& name, std::optional<double> client_ms, int m,
-                        int i, const std::string& detail) {
+  const auto event = [](const std::string& who, const std::string& name, std::optional<double> client_ms, int m, int i,
+                        const std::string& detail) {
     EventRecord e;
     e.participant = who, e.event = name, e.client_ms = client_ms, e.mission = m, e.site = i, e.detail = detail;
     return e;
@@ -461,8 +461,8 @@ TEST_P(Store, AppendsEventsInOrderUnderTheCapAndOnce) {
   EXPECT_FALSE(store->append_event_once(event(p.id, "shown", std::nullopt, 1, 1, R"({"again":1})")))
       << "the same event, mission and site is stored once";
   EXPECT_TRUE(store->append_event_once(event(p.id, "shown", std::nullopt, 1, 2, "{}"))) << "another site";
-  EXPECT_FALSE(store->append_events(
-      p.id, {event(p.id, "page", 1.0, 0, 0, "{}"), event(p.id, "page", 2.0, 0, 0, "{}")}, 5))
+  EXPECT_FALSE(
+      store->append_events(p.id, {event(p.id, "page", 1.0, 0, 0, "{}"), event(p.id, "page", 2.0, 0, 0, "{}")}, 5))
       << "4 stored + 2 > the cap of 5: nothing stored";
   EXPECT_TRUE(store->append_events(p.id, {event(p.id, "page", 3.0, 0, 0, "{}")}, 5)) << "4 + 1 = the cap";
   EXPECT_TRUE(store->append_events(p.id, {}, 5)) << "an empty batch at the cap stores nothing and is fine";

@@ -44,9 +44,8 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   EXPECT_EQ(definition.find("fast_answer_ms"), std::string::npos);
   EXPECT_EQ(definition.find("flag_hidden_s"), std::string::npos);
   EXPECT_EQ(definition, study::to_toml(s, false)) << "the cap and the threshold do not change the definition";
-  for (const char* bad :
-       {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1", "max_participants = \"many\"",
-        "flag_hidden_s = -1", "flag_hidden_s = 86401"}) {
+  for (const char* bad : {"max_participants = 0", "max_participants = 1000001", "fast_answer_ms = -1",
+                          "max_participants = \"many\"", "flag_hidden_s = -1", "flag_hidden_s = 86401"}) {
     EXPECT_THROW(study::parse_study(std::string("[testbed]\n") + bad + "\n", "bad.toml"), InvalidInput) << bad;
   }
 }

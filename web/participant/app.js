@@ -138,18 +138,22 @@
       if (now && !small) add("too_small", size());
       small = now;
     }
+    // [selector, screen name], the first present names the screen; else the card's data-screen
+    const SCREENS = [
+      [".trust-next", "trust"],
+      [".outcome-next", "outcome"],
+      [".choice-btn", "choice"],
+      ["#jspsych-instructions-next", "instructions"],
+      ["#jspsych-survey-multi-choice_form", "comprehension"],
+      ["#jspsych-survey-likert-form", "likert"],
+      ["#jspsych-survey-html-form #age", "demographics"],
+      ["#jspsych-survey-html-form .q-range", "sliders"],
+      ["#jspsych-html-slider-response-response", "slider"],
+    ];
     function screenName() {
-      const q = (sel) => document.querySelector(sel);
-      if (q(".trust-next")) return "trust";
-      if (q(".outcome-next")) return "outcome";
-      if (q(".choice-btn")) return "choice";
-      if (q("#jspsych-instructions-next")) return "instructions";
-      if (q("#jspsych-survey-multi-choice_form")) return "comprehension";
-      if (q("#jspsych-survey-likert-form")) return "likert";
-      if (q("#jspsych-survey-html-form") && q("#age")) return "demographics";
-      if (q("#jspsych-survey-html-form") && q(".q-range")) return "sliders";
-      if (q("#jspsych-html-slider-response-response")) return "slider";
-      const card = q("[data-screen]");
+      const hit = SCREENS.find(([sel]) => document.querySelector(sel));
+      if (hit) return hit[1];
+      const card = document.querySelector("[data-screen]");
       return card && /^[A-Za-z0-9_.-]{1,64}$/.test(card.dataset.screen) ? card.dataset.screen : null;
     }
     function watchScreens() {

@@ -140,8 +140,8 @@ std::string Admin::events_csv(bool pilot) {
   for (const auto& p : store_.participants(experiment_.study().name)) in_group[p.id] = p.pilot == pilot;
   for (const auto& e : store_.study_events(experiment_.study().name)) {
     if (!in_group[e.participant]) continue;
-    study::EventRow row{experiment_.study().name, e.participant, e.at, e.client_ms, std::nullopt, std::nullopt,
-                        e.event, e.detail};
+    study::EventRow row{
+        experiment_.study().name, e.participant, e.at, e.client_ms, std::nullopt, std::nullopt, e.event, e.detail};
     if (e.mission > 0) row.mission = e.mission;
     if (e.site > 0) row.site = e.site;
     study::append_csv(out, row);
@@ -162,8 +162,7 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
   else
     throw ServiceError(
         Problem::not_found,
-        "export '" + file +
-            "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
+        "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
   for (const auto& p : store_.participants(experiment_.study().name)) {
     if (p.excluded || p.pilot != pilot) continue;
     const auto missions = store_.missions(p.id);

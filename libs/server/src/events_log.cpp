@@ -29,8 +29,10 @@ constexpr double kMaxPixels = 100000, kMaxMs = 1e9;
 
 const std::vector<ClientEventName>& client_event_names() {
   static const std::vector<ClientEventName> names{
-      {"load", {{"device", Kind::device, 0, 0}, {"width", Kind::integer, 0, kMaxPixels},
-                {"height", Kind::integer, 0, kMaxPixels}}},
+      {"load",
+       {{"device", Kind::device, 0, 0},
+        {"width", Kind::integer, 0, kMaxPixels},
+        {"height", Kind::integer, 0, kMaxPixels}}},
       {"page", {{"screen", Kind::text, 1, 64}}},
       {"hidden", {}},
       {"visible", {{"hidden_ms", Kind::number, 0, kMaxMs}}},
@@ -62,7 +64,8 @@ double number_in(const Json& v, const std::string& what, double lo, double hi) {
 }
 
 int integer_in(const Json& v, const std::string& what, double lo, double hi) {
-  const bool integral = v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
+  const bool integral =
+      v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
   if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
   return static_cast<int>(number_in(v, what, lo, hi));
 }
@@ -97,8 +100,8 @@ Json decode_detail(const ClientEventName& name, const Json& given, const std::st
         break;
       }
       case Kind::device: {
-        const bool known = v.is_string() && std::find(kDevices.begin(), kDevices.end(), v.get<std::string>()) !=
-                                                kDevices.end();
+        const bool known =
+            v.is_string() && std::find(kDevices.begin(), kDevices.end(), v.get<std::string>()) != kDevices.end();
         if (!known) throw InvalidInput(what + ": " + brief(v) + " is not desktop, phone or tablet");
         out[k.key] = v;
         break;
@@ -141,7 +144,8 @@ std::vector<ClientEvent> decode_client_events(const Json& body) {
     const auto name = std::find_if(names.begin(), names.end(), [&](const auto& n) { return ce.event == n.name; });
     if (name == names.end())
       throw InvalidInput(where + ".event: '" + brief(ce.event) + "' is not one of " + names_text());
-    if (!e.contains("client_ms")) throw InvalidInput(where + ".client_ms: required (ms since the page loaded, performance.now())");
+    if (!e.contains("client_ms"))
+      throw InvalidInput(where + ".client_ms: required (ms since the page loaded, performance.now())");
     ce.client_ms = number_in(e.at("client_ms"), where + ".client_ms", 0, 1e10);
     if (e.contains("mission")) ce.mission = integer_in(e.at("mission"), where + ".mission", 0, 1000);
     if (e.contains("site")) ce.site = integer_in(e.at("site"), where + ".site", 0, 10000);

@@ -455,9 +455,9 @@ Json Participants::instructions(const std::string& token, const std::map<std::st
                  {{"attempt", attempt}, {"correct", false}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
     return {{"correct", false}, {"wrong", wrong}, {"step", p.progress.step}};
   }
-  const bool written = store_.put_answer(
-      p.id, kind, Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}}.dump(), {},
-      progress_of(next));
+  const bool written =
+      store_.put_answer(p.id, kind, Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}}.dump(),
+                        {}, progress_of(next));
   if (written) {
     log_.answer(p.id, "instructions", 0,
                 {{"attempt", attempt}, {"correct", true}, {"wrong", wrong}, {"answers", answers}, {"order", order}});

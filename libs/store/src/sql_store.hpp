@@ -622,8 +622,7 @@ class SqlStore final : public TrialStore {
   }
   template <class Statement>
   static EventRecord read_event(const Statement& q) {
-    return {q.text(0),    q.int64(1),   q.text(2), q.optional_real(3), q.integer(4),
-            q.integer(5), q.text(6),    q.text(7)};
+    return {q.text(0), q.int64(1), q.text(2), q.optional_real(3), q.integer(4), q.integer(5), q.text(6), q.text(7)};
   }
 
   static std::string credential_select() {

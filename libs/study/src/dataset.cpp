@@ -103,14 +103,21 @@ const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
 const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
   using R = ParticipantRow;
   static const std::vector<Column<R>> table{
-      {"study", &R::study},           {"participant", &R::participant},
-      {"source", &R::source},         {"recruitment_platform", &R::recruitment_platform},
-      {"pilot", &R::pilot},           {"excluded", &R::excluded},
-      {"started_at", &R::started_at}, {"completed_at", &R::completed_at},
-      {"device", &R::device},         {"viewport_width", &R::viewport_width},
+      {"study", &R::study},
+      {"participant", &R::participant},
+      {"source", &R::source},
+      {"recruitment_platform", &R::recruitment_platform},
+      {"pilot", &R::pilot},
+      {"excluded", &R::excluded},
+      {"started_at", &R::started_at},
+      {"completed_at", &R::completed_at},
+      {"device", &R::device},
+      {"viewport_width", &R::viewport_width},
       {"viewport_height", &R::viewport_height},
-      {"flag_fast", &R::flag_fast},   {"hidden_s", &R::hidden_s},
-      {"reloads", &R::reloads},       {"flag_hidden", &R::flag_hidden},
+      {"flag_fast", &R::flag_fast},
+      {"hidden_s", &R::hidden_s},
+      {"reloads", &R::reloads},
+      {"flag_hidden", &R::flag_hidden},
   };
   return table;
 }
@@ -118,8 +125,9 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
 const std::vector<Column<EventRow>>& columns(const EventRow&) {
   using R = EventRow;
   static const std::vector<Column<R>> table{
-      {"study", &R::study}, {"participant", &R::participant}, {"at", &R::at},         {"client_ms", &R::client_ms},
-      {"mission", &R::mission}, {"site", &R::site},           {"event", &R::event}, {"detail", &R::detail},
+      {"study", &R::study},         {"participant", &R::participant}, {"at", &R::at},
+      {"client_ms", &R::client_ms}, {"mission", &R::mission},         {"site", &R::site},
+      {"event", &R::event},         {"detail", &R::detail},
   };
   return table;
 }

@@ -23,7 +23,7 @@ using Json = nlohmann::json;
 
 // Limits of POST /api/events (docs/api.md).
 inline constexpr std::size_t kMaxEventsPerRequest = 50;
-inline constexpr std::size_t kMaxEventDetailBytes = 1024;        // the detail object as JSON text
+inline constexpr std::size_t kMaxEventDetailBytes = 1024;       // the detail object as JSON text
 inline constexpr std::int64_t kMaxEventsPerParticipant = 5000;  // stored events of all sources; beyond: 413
 
 // One event of the page, decoded and validated (decode_client_events).
@@ -41,7 +41,7 @@ std::vector<ClientEvent> decode_client_events(const Json& body);
 
 // A participant's events, summarised.
 struct EventSummary {
-  std::string device;                        // of the first load event; empty: none
+  std::string device;  // of the first load event; empty: none
   std::optional<int> viewport_width, viewport_height;
   double hidden_s = 0.0;  // the hidden_ms of the visible events, in s
   int reloads = 0;

@@ -79,8 +79,8 @@ struct ParticipantRow {
 // One event of events.csv (data.md, "files added by the study instrument"; docs/data.md).
 struct EventRow {
   std::string study, participant;
-  std::string at;                   // server clock, UTC ISO 8601 with milliseconds
-  std::optional<double> client_ms;  // the page's clock: ms since it loaded; empty: a server event
+  std::string at;                    // server clock, UTC ISO 8601 with milliseconds
+  std::optional<double> client_ms;   // the page's clock: ms since it loaded; empty: a server event
   std::optional<int> mission, site;  // empty outside a mission (site: outside a site)
   std::string event, detail;         // detail: JSON text
   bool operator==(const EventRow&) const = default;

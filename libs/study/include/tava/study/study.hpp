@@ -121,8 +121,8 @@ Study preset(const std::string& name);
 Study load_study(const std::string& spec);
 Study parse_study(const std::string& toml_text, const std::string& source);
 // The study as a study file (every key). `operational = false` leaves out the keys that do not change a
-// participant's agent ([testbed] max_participants, fast_answer_ms, flag_hidden_s, devices): the definition the server stores and
-// compares at start (so a running study may raise its cap; the text of databases made before those keys
+// participant's agent ([testbed] max_participants, fast_answer_ms, flag_hidden_s, devices): the definition the server
+// stores and compares at start (so a running study may raise its cap; the text of databases made before those keys
 // existed stays the same).
 std::string to_toml(const Study& study, bool operational = true);
 
