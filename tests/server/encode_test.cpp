@@ -96,19 +96,28 @@ TEST(Encode, AdminReplies) {
   EXPECT_EQ(encode(ParticipantEvent{summary(), TrialEvent{1, 2, "aligned", 0.5, 0.25}}).dump(),
             R"({"participant":)" + s +
                 R"(,"trial":{"mission":1,"site":2,"strategy":"aligned","trust_estimate":0.25,"trust_report":0.5}})");
-  const ParticipantList list{"st", 3, 500, {{summary(), 250.5, true}, {summary(), std::nullopt, false}}};
+  const ParticipantList list{
+      "st", 3, 500, 60.0, {{summary(), 250.5, true, "phone", 12.5, 2, false}, {summary(), std::nullopt, false}}};
   const Json l = encode(list);
   EXPECT_EQ(l.at("steps"), steps_json());
   EXPECT_EQ(l.at("participants").at(0).at("median_answer_gap_ms").dump(), "250.5");
   EXPECT_EQ(l.at("participants").at(0).at("flag_fast"), true);
   EXPECT_EQ(l.at("participants").at(1).at("median_answer_gap_ms").dump(), "null");
   Json first = l.at("participants").at(0);
-  first.erase("median_answer_gap_ms"), first.erase("flag_fast");
+  EXPECT_EQ(l.at("participants").at(0).at("device"), "phone");
+  EXPECT_EQ(l.at("participants").at(1).at("device").dump(), "null");
+  EXPECT_EQ(l.at("participants").at(0).at("hidden_s").dump(), "12.5");
+  EXPECT_EQ(l.at("participants").at(0).at("reloads").dump(), "2");
+  EXPECT_EQ(l.at("participants").at(0).at("flag_hidden"), false);
+  for (const char* key : {"median_answer_gap_ms", "flag_fast", "device", "hidden_s", "reloads", "flag_hidden"})
+    first.erase(key);
   EXPECT_EQ(first.dump(), s);
+  EXPECT_EQ(l.at("flag_hidden_s").dump(), "60.0");
   EXPECT_EQ(l.at("study"), "st");
   EXPECT_EQ(l.at("sites").dump(), "3");
   EXPECT_EQ(l.at("fast_answer_ms").dump(), "500");
-  EXPECT_EQ(l.size(), 5u);
+  EXPECT_EQ(l.size(), 6u);
+  EXPECT_EQ(encode(EventsResult{3}).dump(), R"({"stored":3})");
   EXPECT_EQ(encode(TrustHistory{"p1", {{1, "aligned", 0.5, {{1, 0.75, 0.5, 0.25}}}}}).dump(),
             R"({"missions":[{"initial_trust":0.5,"mission":1,"sites":[{"health_weight_estimate":0.25,"site":1,)"
             R"("trust_estimate":0.5,"trust_report":0.75}],"strategy":"aligned"}],"participant":"p1"})");

@@ -167,6 +167,8 @@ Json encode(const CompleteResult& r) {
 
 // ---- admin --------------------------------------------------------------------------------------------
 
+Json encode(const EventsResult& r) { return {{"stored", r.stored}}; }
+
 Json encode(const ParticipantSummary& r) {
   Json recruitment = Json::object();
   for (const auto& [k, v] : r.recruitment) recruitment[k] = v;
@@ -203,11 +205,16 @@ Json encode(const ParticipantList& r) {
     Json j = encode(p.summary);
     j["median_answer_gap_ms"] = p.median_answer_gap_ms ? Json(*p.median_answer_gap_ms) : Json(nullptr);
     j["flag_fast"] = p.flag_fast;
+    j["device"] = p.device.empty() ? Json(nullptr) : Json(p.device);
+    j["hidden_s"] = p.hidden_s;
+    j["reloads"] = p.reloads;
+    j["flag_hidden"] = p.flag_hidden;
     list.push_back(std::move(j));
   }
   return {{"study", r.study},
           {"sites", r.sites},
           {"fast_answer_ms", r.fast_answer_ms},
+          {"flag_hidden_s", r.flag_hidden_s},
           {"participants", list},
           {"steps", steps_json()}};
 }

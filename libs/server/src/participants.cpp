@@ -138,7 +138,8 @@ Participants::Participants(const study::Experiment& experiment, store::TrialStor
       options_(options),
       events_(events),
       credentials_(credentials),
-      tokens_(store, experiment.study().name) {
+      tokens_(store, experiment.study().name),
+      log_(store) {
   if (options_.enroll_per_minute > 0) {
     enroll_limiter_ = std::make_unique<RateLimiter>(options_.enroll_per_minute, options_.enroll_burst);
   }
@@ -302,9 +303,10 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   return {p.token, p.id, p.progress.step, !result.created};
 }
 
-StateResult Participants::state(const std::string& token) {
+StateResult Participants::state(const std::string& token, bool resumed) {
   Held h = hold(token);
   const auto& p = h.p;
+  if (resumed) log_.reload(p.id, h.at.mission, h.at.site, {{"step", p.progress.step}});
   const auto& tb = study().testbed;
   StateResult out;
   for (int m = 1; m <= study().missions(); ++m) out.missions.push_back({m, study().sites, study().layout_seeds[m - 1]});
@@ -312,7 +314,10 @@ StateResult Participants::state(const std::string& token) {
   config.consent_text = tb.consent_text, config.instructions_text = tb.instructions_text;
   config.debrief_text = tb.debrief_text;
   config.muir_items = tb.muir_items, config.reliance_items = tb.reliance_items, config.tlx_items = tlx_dimensions();
-  for (const auto& q : tb.comprehension) config.comprehension.push_back({q.id, q.question, q.options});
+  for (std::size_t i = 0; i < tb.comprehension.size(); ++i) {
+    const auto& q = tb.comprehension[i];
+    config.comprehension.push_back({q.id, q.question, comprehension_options(study(), p.id, i)});
+  }
   config.sites = study().sites, config.missions = study().missions();
   config.start_health = study().costs.start_health, config.health_loss = study().costs.health_loss;
   config.search_time_s = search_times(study().costs);
@@ -365,6 +370,7 @@ ConsentResult Participants::consent(const std::string& token, bool accept) {
   const Position next = next_of(h, answer);
   const bool written =
       store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
+  if (written) log_.answer(p.id, "consent", 0, {{"accept", accept}});
   publish(as_stored(p, next, written));
   return {accept, std::string(to_string(next.step))};
 }
@@ -386,6 +392,7 @@ StepResult Participants::demographics(const std::string& token, const Demographi
     items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
   }
   const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
+  if (written) log_.answer(p.id, "demographics", 0, Json::object());
   publish(as_stored(p, next, written));
   return {std::string(to_string(next.step))};
 }
@@ -408,8 +415,20 @@ InstructionsResult Participants::instructions(const std::string& token,
     const auto it = answers.find(q.id);
     if (it == answers.end() || it->second != q.answer) wrong.push_back(q.id);
   }
-  if (!wrong.empty()) return {false, wrong, p.progress.step, std::nullopt};
-  const bool written = store_.put_answer(p.id, kind, Json{{"comprehension", answers}}.dump(), {}, progress_of(next));
+  const int attempt = log_.comprehension_attempts(p.id) + 1;
+  const Json order = comprehension_orders(study(), p.id);
+  if (!wrong.empty()) {
+    log_.attempt(p.id, "instructions",
+                 {{"attempt", attempt}, {"correct", false}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
+    return {false, wrong, p.progress.step, std::nullopt};
+  }
+  const bool written =
+      store_.put_answer(p.id, kind, Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}}.dump(),
+                        {}, progress_of(next));
+  if (written) {
+    log_.answer(p.id, "instructions", 0,
+                {{"attempt", attempt}, {"correct", true}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
+  }
   publish(as_stored(p, next, written));
   return {true, wrong, std::string(to_string(next.step)), next.mission};
 }
@@ -442,6 +461,10 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
       {p.id, mission, "preference", "health", number_text(in.preference_health)}};
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
+  if (written) {
+    log_.answer(p.id, "mission_start", mission,
+                {{"preference_health", in.preference_health}, {"initial_trust", in.initial_trust}});
+  }
   publish(as_stored(p, next, written));
   return {mission, study().sites, in.preference_health, in.initial_trust, std::string(to_string(next.step)), next.site};
 }
@@ -498,7 +521,11 @@ SitePrompt Participants::site(const std::string& token, int mission, int site) {
   }
   Live& live = live_mission(h, mission);
   const double scan = experiment_.layout(mission).after_scan[site - 1];
-  return prompt_of(mission, site, live.session->prompt(scan), h.trials);
+  const Prompt& prompt = live.session->prompt(scan);
+  if (pr.step == Step::site) {
+    log_.shown(p.id, mission, site, {{"after_scan", prompt.after_scan}, {"recommendation", prompt.recommendation}});
+  }
+  return prompt_of(mission, site, prompt, h.trials);
 }
 
 ChoiceResult Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
@@ -516,6 +543,10 @@ ChoiceResult Participants::choice(const std::string& token, int mission, int sit
       in.decision_ms, std::nullopt, ""};
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
+  if (written) {
+    log_.choice(p.id, mission, site,
+                {{"action", in.action}, {"decision_ms", in.decision_ms ? Json(*in.decision_ms) : Json(nullptr)}});
+  }
   publish(as_stored(p, next, written));
   return {outcome_of(trial, h.trials), in.action, std::string(to_string(next.step))};
 }
@@ -553,6 +584,7 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
     throw;
   }
   live.records.push_back(record);
+  if (written) log_.trust(p.id, mission, site, {{"trust_report", trust_report}});
   publish(as_stored(p, next, written),
           TrialEvent{mission, site, std::string(to_string(experiment_.strategy(p.latin_row, mission))), trust_report,
                      record.trust_estimate});
@@ -591,6 +623,7 @@ QuestionnaireResult Participants::questionnaire(const std::string& token, int mi
   const bool written = store_.put_questionnaire(
       p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
   h.slot->live.reset();
+  if (written) log_.answer(p.id, "questionnaire", mission, Json::object());
   publish(as_stored(p, next, written));
   return {std::string(to_string(next.step)), std::string(to_string(next.step))};
 }
@@ -605,8 +638,14 @@ CompleteResult Participants::complete(const std::string& token) {
   if (store_.answer(p.id, kind)) return {redirect, after, true};
   const Position next = next_of(h, Answer::complete);
   const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
+  if (written) log_.answer(p.id, "complete", 0, Json::object());
   publish(as_stored(p, next, written));
   return {redirect, std::string(to_string(next.step))};
+}
+
+EventsResult Participants::events(const std::string& token, const std::vector<ClientEvent>& events) {
+  Held h = hold(token);
+  return log_.client(h.p.id, events);
 }
 
 }  // namespace tava::server

@@ -26,6 +26,7 @@ Json encode(const ChoiceResult& r);
 Json encode(const TrustResult& r);
 Json encode(const QuestionnaireResult& r);
 Json encode(const CompleteResult& r);
+Json encode(const EventsResult& r);
 
 Json encode(const ParticipantSummary& r);
 Json encode(const ParticipantEvent& r);

@@ -133,6 +133,10 @@ struct QuestionnaireResult {
   bool repeated = false;
 };
 
+struct EventsResult {  // POST /api/events
+  std::size_t stored = 0;
+};
+
 struct CompleteResult {
   std::optional<std::string> redirect_url;  // none: the study has no completion URL
   std::string step;
@@ -169,11 +173,16 @@ struct ListedParticipant {
   ParticipantSummary summary;
   std::optional<double> median_answer_gap_ms;
   bool flag_fast = false;
+  std::string device;  // of the page's first load event; "" = none yet
+  double hidden_s = 0.0;
+  int reloads = 0;
+  bool flag_hidden = false;
 };
 
 struct ParticipantList {
   std::string study;
   int sites = 0, fast_answer_ms = 0;
+  double flag_hidden_s = 0.0;
   std::vector<ListedParticipant> participants;
 };
 
