@@ -1,6 +1,6 @@
 // `tava report`: the paper's analysis of a study directory (data.md schema), by libs/report: reads the CSVs,
 // builds the report in memory, writes its files (Table 1 in Markdown, LaTeX and CSV, report.md, results.json,
-// SVG charts, one offline HTML page) and prints a summary.
+// SVG charts, one offline HTML page; with participants.csv the participants table) and prints a summary.
 #include <filesystem>
 #include <iostream>
 
@@ -17,7 +17,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// missions.csv, and trials.csv / questionnaires.csv when present, from the data folder.
+// missions.csv, and trials.csv / questionnaires.csv / participants.csv when present, from the data folder.
 report::Tables read_tables(const fs::path& data_dir) {
   report::Tables tables;
   tables.source = data_dir.string();
@@ -26,6 +26,7 @@ report::Tables read_tables(const fs::path& data_dir) {
     if (fs::exists(data_dir / "trials.csv")) tables.trials = stats::read_csv(data_dir / "trials.csv");
     if (fs::exists(data_dir / "questionnaires.csv"))
       tables.questionnaires = stats::read_csv(data_dir / "questionnaires.csv");
+    if (fs::exists(data_dir / "participants.csv")) tables.participants = stats::read_csv(data_dir / "participants.csv");
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
   }
@@ -42,8 +43,9 @@ void add_report_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand(
       "report",
-      "the paper's analysis of a study directory (missions.csv; optional trials.csv, questionnaires.csv): Table 1 "
-      "(Markdown, LaTeX, CSV), results text, SVG charts and an offline HTML report");
+      "the paper's analysis of a study directory (missions.csv; optional trials.csv, questionnaires.csv, "
+      "participants.csv): Table 1 and the participants table (Markdown, LaTeX, CSV), results text, SVG charts and "
+      "an offline HTML report");
   cmd->add_option("--data", opt->data, "directory holding missions.csv (data.md schema)")->required();
   cmd->add_option("--out", opt->out, "output directory (default: DATA/report)");
   cmd->add_flag("--json", opt->json, "print a JSON summary (files written and every ANOVA) instead of text");
@@ -68,6 +70,7 @@ void add_report_command(CLI::App& app) {
       for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
       for (const auto& s : rep.studies) {
         std::cout << "\n" << s.name << " (" << s.participants << " participants)\n";
+        if (!s.participants_text.empty()) std::cout << "  participants: " << s.participants_text << "\n";
         for (const auto& m : s.measures) std::cout << "  " << m.label << ": " << m.text << "\n";
         for (const auto& n : s.notes) std::cout << "  note: " << n << "\n";
       }

@@ -3,6 +3,7 @@
 find_package(nlohmann_json 3.11 REQUIRED)
 
 add_library(tava_report
+  src/participants.cpp
   src/report.cpp
 )
 add_library(tava::report ALIAS tava_report)

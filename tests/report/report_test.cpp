@@ -6,10 +6,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 
 #include "tava/core/error.hpp"
@@ -189,6 +191,207 @@ TEST(Report, OneParticipantGivesDescriptivesAndSaysWhatTheTestsNeed) {
                               std::nullopt, std::nullopt));
   EXPECT_FALSE(two.results[0]["reported"].is_null());
   EXPECT_FALSE(two.results[0].contains("note"));
+}
+
+// The hand-made study of tests/report/data/questionnaires: 5 participants with missions (p5 without a row in
+// participants.csv), p9 in participants.csv without a mission; per-mission NASA-TLX scores after true_kappa.
+report::Report questionnaires_report() {
+  auto t = tables_of(test_dir() / "data" / "questionnaires", "questionnaires");
+  t.participants =
+      tava::stats::parse_csv(read(test_dir() / "data" / "questionnaires" / "participants.csv"), "participants.csv");
+  return report::build_report(t);
+}
+
+// The lines of a text, without their line ends (LF or CRLF).
+std::vector<std::string> lines(const std::string& text) {
+  std::vector<std::string> out;
+  std::stringstream in(text);
+  for (std::string line; std::getline(in, line);) {
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // to_csv ends records with CRLF
+    out.push_back(line);
+  }
+  return out;
+}
+
+// By hand: ages 20, 22, 25, 29 (p9's 80 does not count): mean 24, SD √(46 / 3) = 3.9157800; extraversion
+// 3.5, 4, 2.25, 1: mean 2.6875, SD √(5.421875 / 3) = 1.3443555; gender and department counted, most frequent
+// first, ties by value; the empty department answer is not counted.
+TEST(ParticipantsTable, CountsTheParticipantsWithAMissionByHand) {
+  const auto r = questionnaires_report();
+  EXPECT_EQ(lines(r.file("participants.csv")),
+            (std::vector<std::string>{
+                "study,column,label,kind,n,mean,sd,min,max,value,count",
+                "exp2,,N,participants,5,,,,,,",
+                "exp2,demographics_age,Age,numeric,4,24,3.915780041,20,29,,",
+                "exp2,demographics_gender,Gender,categorical,4,,,,,Female,2",
+                "exp2,demographics_gender,Gender,categorical,4,,,,,Male,1",
+                "exp2,demographics_gender,Gender,categorical,4,,,,,Non-binary,1",
+                "exp2,demographics_department,demographics_department,categorical,3,,,,,CS,2",
+                "exp2,demographics_department,demographics_department,categorical,3,,,,,ME,1",
+                "exp2,ipip_extraversion,ipip_extraversion,numeric,4,2.6875,1.344355484,1,4,,",
+            }));
+  const std::string& md = r.file("participants.md");
+  for (const char* cell :
+       {"Participants. exp2: N = 5", "24.00 ± 3.92 (range 20–29)", "Female 2, Male 1, Non-binary 1", "CS 2, ME 1",
+        "2.69 ± 1.34 (range 1–4)", "1 participant(s) with a mission have no row in participants.csv.",
+        "the exports leave out pilot and excluded participants"})
+    EXPECT_NE(md.find(cell), std::string::npos) << cell << " not in\n" << md;
+  EXPECT_LT(md.find("| Age"), md.find("| Gender"));
+  EXPECT_LT(md.find("| Gender"), md.find("| demographics_department"));
+  EXPECT_NE(r.file("participants.tex").find("24.00 $\\pm$ 3.92"), std::string::npos) << r.file("participants.tex");
+  ASSERT_EQ(r.studies.size(), 1u);
+  const std::string sentence = "N = 5; age 24.00 ± 3.92 (range 20–29); gender: Female 2, Male 1, Non-binary 1";
+  EXPECT_EQ(r.studies[0].participants_text, sentence);
+  EXPECT_NE(r.file("report.md").find("- **Participants**: " + sentence), std::string::npos);
+  EXPECT_NE(r.html().find("<b>Participants</b>: " + sentence), std::string::npos);
+  EXPECT_NE(r.html().find("Participants. exp2: N = 5"), std::string::npos);
+  EXPECT_EQ(paths(r)[3], "participants.md");
+  EXPECT_EQ(paths(r)[5], "participants.csv");
+}
+
+// n participants each with a mission of every strategy and participants.csv answering `nationality` (one per
+// participant; empty: not answered).
+report::Tables nationality_tables(const std::vector<std::string>& nationality) {
+  std::string missions = "participant,strategy,average_trust\n",
+              participants = "participant,viewport_height,demographics_nationality,flag_fast\n";
+  for (std::size_t i = 0; i < nationality.size(); ++i) {
+    const std::string id = "p" + std::to_string(i);
+    for (const char* s : {"non-learner", "adaptive-learner"})
+      missions += id + "," + s + ",0." + std::to_string(i % 7 + 1) + "\n";
+    participants += id + ",900," + nationality[i] + ",0\n";
+  }
+  return report::tables_from_csv(missions, std::nullopt, std::nullopt, participants);
+}
+
+std::string nationality_cell(const std::vector<std::string>& nationality) {
+  const auto r = report::build_report(nationality_tables(nationality));
+  const std::string md = r.file("participants.md");
+  const auto at = md.find("| demographics_nationality");
+  EXPECT_NE(at, std::string::npos) << md;
+  return at == std::string::npos ? "" : md.substr(at, md.find('\n', at) - at);
+}
+
+std::vector<std::string> distinct(std::size_t n, std::size_t each = 1) {
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < n; ++i) out.insert(out.end(), each, "N" + std::to_string(i + 10));
+  return out;
+}
+
+// Free text: more than half of the answers distinct and more than 10 distinct values: not listed.
+TEST(ParticipantsTable, FreeTextIsCountedNotListed) {
+  EXPECT_NE(nationality_cell(distinct(11)).find("11 answers, free text"), std::string::npos);
+  auto twenty_one = distinct(11, 2);
+  twenty_one.pop_back();  // 21 answers, 11 distinct
+  EXPECT_NE(nationality_cell(twenty_one).find("21 answers, free text"), std::string::npos);
+  // 22 answers, 11 distinct (not more than half): counted
+  EXPECT_NE(nationality_cell(distinct(11, 2)).find("N10 2, N11 2"), std::string::npos);
+  // 10 distinct of 10 (not more than 10): counted
+  EXPECT_NE(nationality_cell(distinct(10)).find("N10 1, N11 1"), std::string::npos);
+  auto unanswered = distinct(11);
+  unanswered.insert(unanswered.end(), 3, "");
+  const std::string cell = nationality_cell(unanswered);
+  EXPECT_NE(cell.find("| 11 "), std::string::npos) << cell;
+  EXPECT_NE(cell.find("11 answers, free text"), std::string::npos) << cell;
+}
+
+TEST(ParticipantsTable, ErrorsNameTheRow) {
+  const std::string missions = "participant,strategy,average_trust\np1,non-learner,0.5\n";
+  try {
+    (void)report::build_report(
+        report::tables_from_csv(missions, std::nullopt, std::nullopt, "participant,demographics_age\np1,20\np1,21\n"));
+    ADD_FAILURE() << "no InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(
+        std::string(e.what()).find("participants.csv row 3, column 'participant': participant 'p1' appears twice"),
+        std::string::npos)
+        << e.what();
+  }
+}
+
+// missions.csv's columns after true_kappa: each analysed like Table 1's measures; an empty one skipped.
+TEST(QuestionnaireMeasures, AreRowsOfTable1WithTheirOwnAnova) {
+  const auto r = questionnaires_report();
+  std::vector<std::string> measures;
+  for (const auto& j : r.results) measures.push_back(j["measure"]);
+  EXPECT_EQ(measures, (std::vector<std::string>{"average_trust", "end_trust", "agreements", "performance", "tlx_mental",
+                                                "tlx_effort", "tlx_frustration"}));
+  const std::string& md = r.file("table1.md");
+  EXPECT_NE(md.find("NASA-TLX: effort"), std::string::npos) << md;
+  EXPECT_NE(md.find("NASA-TLX: frustration"), std::string::npos) << md;
+  EXPECT_EQ(md.find("NASA-TLX: physical demand |"), std::string::npos) << md;
+  EXPECT_NE(md.find("NASA-TLX: physical demand: skipped, column 'tlx_physical' is empty for every participant"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(r.file("table1.csv").find("\nexp2,tlx_effort,"), std::string::npos);
+  EXPECT_NE(r.file("report.md").find("- **NASA-TLX: effort**: F(2, 8) = "), std::string::npos) << r.file("report.md");
+  EXPECT_NO_THROW((void)r.file("figures/exp2_tlx_effort.svg"));
+  EXPECT_THROW((void)r.file("figures/exp2_tlx_physical.svg"), std::out_of_range);
+  // effort means by hand: non-learner (60+70+50+80+65)/5 = 65, adaptive-learner (40+45+35+50+40)/5 = 42
+  EXPECT_EQ(r.results[5]["conditions"][0]["mean"], 65.0);
+  EXPECT_EQ(r.results[5]["conditions"][2]["mean"], 42.0);
+}
+
+std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> fields;
+  std::stringstream in(line);
+  for (std::string f; std::getline(in, f, ',');) fields.push_back(f);
+  if (!line.empty() && line.back() == ',') fields.emplace_back();
+  return fields;
+}
+
+// A CSV without quoted fields with every line's fields changed by edit(fields, is the header).
+std::string edit_csv(const std::string& csv, const std::function<void(std::vector<std::string>&, bool)>& edit) {
+  std::string out;
+  bool header = true;
+  for (const auto& line : lines(csv)) {
+    auto fields = split(line);
+    edit(fields, header);
+    header = false;
+    for (std::size_t i = 0; i < fields.size(); ++i) out += (i ? "," : "") + fields[i];
+    out += "\n";
+  }
+  return out;
+}
+
+// Property: a questionnaire column's analysis is the one of the same values in muir_trust (the simulated
+// exp2 data, where three measures need the Greenhouse-Geisser correction).
+TEST(QuestionnaireMeasures, AnalysedAsTheSameValuesInMuirTrust) {
+  const std::string base = read(test_dir() / "data" / "exp2-missions" / "missions.csv");
+  const auto header = split(lines(base)[0]);
+  const auto index = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const std::size_t muir = index("muir_trust"), agreements = index("agreements");
+  ASSERT_LT(muir, header.size());
+  ASSERT_LT(agreements, header.size());
+  const auto score = [&](const std::vector<std::string>& f) { return std::to_string(std::stod(f[agreements]) * 2.5); };
+  const std::string extra =
+      edit_csv(base, [&](std::vector<std::string>& f, bool h) { f.push_back(h ? "tlx_effort" : score(f)); });
+  const std::string in_muir = edit_csv(base, [&](std::vector<std::string>& f, bool h) {
+    if (!h) f[muir] = score(f);
+  });
+  const auto a = report::build_report(report::tables_from_csv(extra, std::nullopt, std::nullopt));
+  const auto b = report::build_report(report::tables_from_csv(in_muir, std::nullopt, std::nullopt));
+  nlohmann::json ja, jb;
+  for (const auto& j : a.results) {
+    if (j["measure"] == "tlx_effort") ja = j;
+  }
+  for (const auto& j : b.results) {
+    if (j["measure"] == "muir_trust") jb = j;
+  }
+  ASSERT_FALSE(ja.is_null());
+  ASSERT_FALSE(jb.is_null());
+  ja.erase("measure");
+  jb.erase("measure");
+  EXPECT_EQ(ja, jb);
+  EXPECT_EQ(a.results.size(), b.results.size());
+  const auto row = [](const std::string& csv, const std::string& measure) {
+    for (const auto& l : lines(csv)) {
+      if (l.find("," + measure + ",") != std::string::npos) return l.substr(l.find(measure) + measure.size());
+    }
+    return std::string("none");
+  };
+  EXPECT_EQ(row(a.file("table1.csv"), "tlx_effort"), row(b.file("table1.csv"), "muir_trust"));
 }
 
 TEST(AnovaJson, UndefinedIsNullInfinityAString) {

@@ -10,6 +10,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "participants.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/strategy.hpp"
 #include "tava/stats/descriptives.hpp"
@@ -21,7 +22,17 @@
 
 namespace tava::report {
 
+std::string detail::plain(const stats::Value& v) {
+  if (!v) return "";
+  if (std::isinf(*v)) return *v > 0 ? "inf" : "-inf";
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", *v);
+  return buf;
+}
+
 namespace {
+
+using detail::plain;
 
 // Table 1's columns: the paper's strategies first, in its order; others (e.g. aligned) after them.
 const std::vector<std::string>& strategy_order() {
@@ -47,14 +58,19 @@ stats::Value finite_or_null(double v) {
   return std::isfinite(v) ? stats::Value(v) : std::nullopt;
 }
 
+// A column of missions.csv the report analyses: a Table 1 measure or a per-mission questionnaire score.
+struct MeasureColumn {
+  std::string column, label;
+};
+
 struct MeasureResult {
-  const study::Measure* measure;
+  MeasureColumn measure;
   stats::RmAnovaResult result;  // untested: only n_participants, k_levels and the conditions' descriptives
   std::vector<std::string> dropped;
   stats::ReportedTest test;  // GG corrected when Mauchly's test rejected sphericity
   std::string untested;      // why there is no ANOVA (fewer than 2 participants or strategies); empty: tested
-  [[nodiscard]] std::string label() const { return std::string(measure->label); }
-  [[nodiscard]] std::string column() const { return std::string(measure->column); }
+  [[nodiscard]] const std::string& label() const { return measure.label; }
+  [[nodiscard]] const std::string& column() const { return measure.column; }
 };
 
 struct TrustCurve {
@@ -70,7 +86,8 @@ struct StudyReport {
   std::vector<MeasureResult> measures;
   std::vector<std::string> notes;
   std::vector<TrustCurve> trust;
-  std::vector<File> figures;  // paths relative to figures/
+  std::vector<File> figures;                                    // paths relative to figures/
+  std::optional<detail::ParticipantsTable> participants_table;  // when there is a participants.csv
 };
 
 std::string slug(const std::string& s) {
@@ -245,8 +262,14 @@ std::string html_page(const std::vector<StudyReport>& studies, const std::string
       for (const auto& x : s.sources) src += (src.empty() ? "" : ", ") + x;
       h += " · source: " + stats::html_escape(src);
     }
-    h += "</p>\n" + stats::to_html(table1(s));
+    h += "</p>\n";
+    if (s.participants_table) h += stats::to_html(detail::participants_text_table(*s.participants_table));
+    h += stats::to_html(table1(s));
     h += "<h3>Results</h3>\n<ul class=\"results\">\n";
+    if (s.participants_table) {
+      h += "<li><b>Participants</b>: " + stats::html_escape(detail::participants_sentence(*s.participants_table)) +
+           "</li>\n";
+    }
     for (const auto& m : s.measures) {
       h += "<li><b>" + stats::html_escape(m.label()) + "</b>: " + stats::html_escape(results_sentence(m)) + "<br>";
       std::string pw;
@@ -264,7 +287,11 @@ std::string markdown_report(const std::vector<StudyReport>& studies, const std::
   std::string md = "# Study report\n\n";
   for (const auto& n : global_notes) md += "- " + n + "\n";
   for (const auto& s : studies) {
-    md += "\n## " + s.name + "\n\n" + stats::to_markdown(table1(s)) + "\n### Results\n\n";
+    md += "\n## " + s.name + "\n\n";
+    if (s.participants_table) md += stats::to_markdown(detail::participants_text_table(*s.participants_table)) + "\n";
+    md += stats::to_markdown(table1(s)) + "\n### Results\n\n";
+    if (s.participants_table)
+      md += "- **Participants**: " + detail::participants_sentence(*s.participants_table) + "\n";
     for (const auto& m : s.measures) {
       md += "- **" + m.label() + "**: " + results_sentence(m) + "\n";
       for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
@@ -273,15 +300,6 @@ std::string markdown_report(const std::vector<StudyReport>& studies, const std::
     for (const auto& f : s.figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
   }
   return md;
-}
-
-// Machine-readable: 10 significant digits; "inf"/"-inf"; empty when undefined.
-std::string plain(const stats::Value& v) {
-  if (!v) return "";
-  if (std::isinf(*v)) return *v > 0 ? "inf" : "-inf";
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", *v);
-  return buf;
 }
 
 // Table 1 as CSV: one file for every study (a study column), means and SDs per strategy, the reported test.
@@ -321,6 +339,34 @@ std::string table1_csv(const std::vector<StudyReport>& studies) {
   return stats::to_csv(csv);
 }
 
+// missions.csv's last column of data.md; per-mission questionnaire scores `<questionnaire>_<score>` follow it.
+constexpr std::string_view kLastKnownColumn = "true_kappa";
+
+std::string questionnaire_label(const std::string& column) {
+  static const std::map<std::string, std::string, std::less<>> tlx = {{"tlx_mental", "NASA-TLX: mental demand"},
+                                                                      {"tlx_physical", "NASA-TLX: physical demand"},
+                                                                      {"tlx_temporal", "NASA-TLX: temporal demand"},
+                                                                      {"tlx_performance", "NASA-TLX: performance"},
+                                                                      {"tlx_effort", "NASA-TLX: effort"},
+                                                                      {"tlx_frustration", "NASA-TLX: frustration"}};
+  const auto it = tlx.find(column);
+  return it != tlx.end() ? it->second : column;
+}
+
+// The columns after kLastKnownColumn that are not Table 1 measures, in file order.
+std::vector<MeasureColumn> questionnaire_measures(const stats::CsvTable& missions) {
+  std::vector<MeasureColumn> out;
+  const auto last = missions.find_column(kLastKnownColumn);
+  if (!last) return out;
+  for (std::size_t c = *last + 1; c < missions.num_columns(); ++c) {
+    const std::string& name = missions.header()[c];
+    const auto known = study::table1_measures();
+    if (std::any_of(known.begin(), known.end(), [&](const auto& m) { return m.column == name; })) continue;
+    out.push_back({name, questionnaire_label(name)});
+  }
+  return out;
+}
+
 // The studies of missions.csv in order of first appearance (one unnamed "study" without a study column).
 std::vector<std::string> study_names(const stats::CsvTable& missions) {
   std::vector<std::string> names;
@@ -334,7 +380,7 @@ std::vector<std::string> study_names(const stats::CsvTable& missions) {
   return names;
 }
 
-std::string questionnaire_note(const stats::CsvTable& q) {
+std::string questionnaire_note(const stats::CsvTable& q, const std::vector<MeasureColumn>& extra) {
   const std::size_t inst = q.column("instrument");
   std::map<std::string, std::size_t> counts;
   for (std::size_t r = 0; r < q.num_rows(); ++r) ++counts[q.at(r, inst)];
@@ -344,13 +390,16 @@ std::string questionnaire_note(const stats::CsvTable& q) {
     s += (first ? "" : ", ") + name + " " + std::to_string(count) + " responses";
     first = false;
   }
-  return s + " (the per-mission scores used are missions.csv's muir_trust, reliance_intentions and workload columns).";
+  s += " (the per-mission scores used are missions.csv's muir_trust, reliance_intentions and workload columns";
+  for (std::size_t i = 0; i < extra.size(); ++i)
+    s += (i == 0 ? ", and its questionnaire scores " : ", ") + extra[i].column;
+  return s + ").";
 }
 
 // A measure of data that do not allow a repeated-measures ANOVA yet — fewer than 2 participants with a value
 // for every strategy, or fewer than 2 strategies (e.g. a pilot of one): per-strategy descriptives over the
 // values there are (SD undefined for one value) and the reason. std::nullopt when the ANOVA can run.
-std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const study::Measure& measure,
+std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const MeasureColumn& measure,
                                                std::size_t col) {
   const std::size_t cp = sub.column("participant"), cs = sub.column("strategy");
   std::map<std::string, std::vector<double>> values;
@@ -367,7 +416,7 @@ std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const
   for (const auto& [participant, strategies] : strategies_of_participant)
     complete += strategies.size() == values.size();
   if (complete >= 2 && values.size() >= 2) return std::nullopt;
-  MeasureResult m{&measure, {}, {}, {}, {}};
+  MeasureResult m{measure, {}, {}, {}, {}};
   m.result.n_participants = strategies_of_participant.size();
   m.result.k_levels = values.size();
   for (const auto& name : ordered_strategies(seen)) {
@@ -398,7 +447,8 @@ nlohmann::json descriptives_json(const stats::RmAnovaResult& r) {
 }
 
 // One study's section: an ANOVA per measure with data, its bar chart, the trust curves.
-StudyReport study_report(const Tables& tables, const std::string& name, nlohmann::json& results) {
+StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>& measures, const std::string& name,
+                         nlohmann::json& results) {
   const auto& missions = tables.missions;
   const auto study_col = missions.find_column("study");
   StudyReport report;
@@ -409,13 +459,15 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
   std::set<std::string> people;
   for (std::size_t r = 0; r < sub.num_rows(); ++r) people.insert(sub.at(r, sub.column("participant")));
   report.participants = people.size();
+  if (tables.participants)
+    report.participants_table = detail::participants_table(*tables.participants, name, study_col.has_value(), people);
   if (auto src = sub.find_column("source")) {
     std::set<std::string> sources;
     for (std::size_t r = 0; r < sub.num_rows(); ++r) sources.insert(sub.at(r, *src));
     report.sources.assign(sources.begin(), sources.end());
   }
-  for (const auto& measure : study::table1_measures()) {
-    const std::string column(measure.column), label(measure.label);
+  for (const auto& measure : measures) {
+    const std::string &column = measure.column, &label = measure.label;
     const auto col = sub.find_column(column);
     if (!col) {
       report.notes.push_back(label + ": skipped, no column '" + column + "'.");
@@ -441,7 +493,7 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
       continue;
     }
     auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
-    MeasureResult m{&measure, stats::rm_anova(data.data), data.dropped, {}, {}};
+    MeasureResult m{measure, stats::rm_anova(data.data), data.dropped, {}, {}};
     m.test = stats::reported_test(m.result);
     if (!m.dropped.empty()) {
       report.notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
@@ -478,12 +530,14 @@ StudyReport study_report(const Tables& tables, const std::string& name, nlohmann
 }  // namespace
 
 Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
-                       std::optional<std::string_view> questionnaires_csv) {
+                       std::optional<std::string_view> questionnaires_csv,
+                       std::optional<std::string_view> participants_csv) {
   try {
     Tables t;
     t.missions = stats::parse_csv(missions_csv, "missions.csv");
     if (trials_csv) t.trials = stats::parse_csv(*trials_csv, "trials.csv");
     if (questionnaires_csv) t.questionnaires = stats::parse_csv(*questionnaires_csv, "questionnaires.csv");
+    if (participants_csv) t.participants = stats::parse_csv(*participants_csv, "participants.csv");
     return t;
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
@@ -508,9 +562,13 @@ Report build_report(const Tables& tables) {
     if (names.size() > 1)
       out.notes.push_back(std::to_string(names.size()) + " studies in missions.csv, reported separately.");
     if (!tables.trials) out.notes.push_back("No trials.csv: no trust-over-sites chart.");
-    if (tables.questionnaires) out.notes.push_back(questionnaire_note(*tables.questionnaires));
+    const auto extra = questionnaire_measures(tables.missions);
+    if (tables.questionnaires) out.notes.push_back(questionnaire_note(*tables.questionnaires, extra));
     if (tables.missions.num_rows() == 0) throw InvalidInput("missions.csv: no finished missions yet");
-    for (const auto& name : names) studies.push_back(study_report(tables, name, out.results));
+    std::vector<MeasureColumn> measures;
+    for (const auto& m : study::table1_measures()) measures.push_back({std::string(m.column), std::string(m.label)});
+    measures.insert(measures.end(), extra.begin(), extra.end());
+    for (const auto& name : names) studies.push_back(study_report(tables, measures, name, out.results));
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
   }
@@ -522,15 +580,27 @@ Report build_report(const Tables& tables) {
     md += stats::to_markdown(t) + "\n";
     tex += stats::to_latex(t) + "\n";
   }
-  out.files = {{"table1.md", md},
-               {"table1.tex", tex},
-               {"table1.csv", table1_csv(studies)},
-               {"report.md", markdown_report(studies, out.notes)},
-               {"results.json", out.results.dump(2) + "\n"},
-               {"report.html", html_page(studies, tables.source, out.notes)}};
+  out.files = {{"table1.md", md}, {"table1.tex", tex}, {"table1.csv", table1_csv(studies)}};
+  if (tables.participants) {
+    std::string pmd, ptex;
+    std::vector<detail::ParticipantsTable> all;
+    for (const auto& s : studies) {
+      const auto t = detail::participants_text_table(*s.participants_table);
+      pmd += stats::to_markdown(t) + "\n";
+      ptex += stats::to_latex(t) + "\n";
+      all.push_back(*s.participants_table);
+    }
+    out.files.insert(
+        out.files.end(),
+        {{"participants.md", pmd}, {"participants.tex", ptex}, {"participants.csv", detail::participants_csv(all)}});
+  }
+  out.files.insert(out.files.end(), {{"report.md", markdown_report(studies, out.notes)},
+                                     {"results.json", out.results.dump(2) + "\n"},
+                                     {"report.html", html_page(studies, tables.source, out.notes)}});
   for (const auto& s : studies) {
     for (const auto& f : s.figures) out.files.push_back({"figures/" + f.path, f.content});
-    StudySummary summary{s.name, s.participants, {}, s.notes};
+    StudySummary summary{s.name, s.participants, {}, s.notes, {}};
+    if (s.participants_table) summary.participants_text = detail::participants_sentence(*s.participants_table);
     for (const auto& m : s.measures) summary.measures.push_back({m.label(), results_sentence(m)});
     out.studies.push_back(std::move(summary));
   }

@@ -17,18 +17,21 @@
 
 namespace tava::report {
 
-// The study data: missions.csv (required; a `study` column splits it into one section per study), trials.csv
-// (trust over sites) and questionnaires.csv (summarised only), each absent when std::nullopt.
+// The study data: missions.csv (required; a `study` column splits it into one section per study; per-mission
+// questionnaire scores after its true_kappa column are analysed like Table 1's measures), trials.csv (trust
+// over sites), questionnaires.csv (summarised only) and participants.csv (the participants table of the
+// participants with a mission), each absent when std::nullopt.
 struct Tables {
   std::string source;  // where the data came from, shown in report.html (`tava report`: the --data folder)
   stats::CsvTable missions;
-  std::optional<stats::CsvTable> trials, questionnaires;
+  std::optional<stats::CsvTable> trials, questionnaires, participants;
 };
 
-// Parses the three CSV texts (named missions.csv, trials.csv, questionnaires.csv in messages); an absent
-// file is std::nullopt. Throws InvalidInput when a text is not CSV.
+// Parses the CSV texts (named missions.csv, trials.csv, questionnaires.csv, participants.csv in messages); an
+// absent file is std::nullopt. Throws InvalidInput when a text is not CSV.
 Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
-                       std::optional<std::string_view> questionnaires_csv);
+                       std::optional<std::string_view> questionnaires_csv,
+                       std::optional<std::string_view> participants_csv = std::nullopt);
 
 // One output file: its path relative to the report folder ("table1.csv", "figures/exp2_agreements.svg").
 struct File {
@@ -43,10 +46,12 @@ struct StudySummary {
   std::size_t participants = 0;
   std::vector<MeasureLine> measures;
   std::vector<std::string> notes;  // measures skipped, participants excluded, charts missing
+  std::string participants_text;  // "N = 24; age 21.38 ± 2.30 (range 18–27); gender: …"; empty without participants.csv
 };
 
 struct Report {
-  // table1.md, table1.tex, table1.csv, report.md, results.json, report.html, then figures/*.svg.
+  // table1.md, table1.tex, table1.csv, (with participants.csv:) participants.md, participants.tex,
+  // participants.csv, then report.md, results.json, report.html, figures/*.svg.
   std::vector<File> files;
   nlohmann::json results;          // the array of results.json: one `stats anova --json` object per study × measure
   std::vector<std::string> notes;  // about the data as a whole
