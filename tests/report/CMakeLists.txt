@@ -1,5 +1,20 @@
-# tava_report_tests: libs/report's build_report against the files `tava report` wrote before the report moved
-# into the library (golden/), its errors, and the server's in-memory path (tables_from_csv).
+# tava_report_tests (ctest: report.<Suite>.<Test>): libs/report's build_report against the files `tava report`
+# wrote before the report moved into the library (golden/), its errors, the server's in-memory path
+# (tables_from_csv), the participants table and the questionnaire scores on hand-made data (data/questionnaires).
 add_executable(tava_report_tests report_test.cpp)
 target_link_libraries(tava_report_tests PRIVATE tava::report GTest::gtest_main tava::warnings)
-gtest_discover_tests(tava_report_tests PROPERTIES LABELS unit ENVIRONMENT "TAVA_REPORT_TESTS=${CMAKE_CURRENT_SOURCE_DIR}")
+gtest_discover_tests(tava_report_tests TEST_PREFIX report. PROPERTIES LABELS unit ENVIRONMENT "TAVA_REPORT_TESTS=${CMAKE_CURRENT_SOURCE_DIR}")
+
+# `tava report` itself: a folder without participants.csv or questionnaire columns gives golden/'s bytes (the
+# report of before); the hand-made questionnaires folder gives the participants line and the TLX rows.
+add_test(NAME cli.report.bytes-of-before
+         COMMAND ${CMAKE_COMMAND} -DTAVA=$<TARGET_FILE:tava> -DWORKDIR=${CMAKE_CURRENT_SOURCE_DIR}/data -DDATA=exp2-missions
+                 -DOUT=${CMAKE_CURRENT_BINARY_DIR}/exp2-missions-report
+                 -DGOLDEN=${CMAKE_CURRENT_SOURCE_DIR}/golden/exp2-missions -P ${CMAKE_CURRENT_SOURCE_DIR}/compare.cmake)
+set_tests_properties(cli.report.bytes-of-before PROPERTIES TIMEOUT 60 LABELS cli)
+tava_cli_check(NAME report.participants
+               ARGS report --data ${CMAKE_CURRENT_SOURCE_DIR}/data/questionnaires
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/questionnaires-report
+               MATCH "\\(16 files\\)" "participants: N = 5; age 24\\.00 ± 3\\.92 \\(range 20–29\\); gender: Female 2, Male 1, Non-binary 1"
+                     "NASA-TLX: effort: F\\(2, 8\\) = 24\\.54, p < \\.001"
+                     "NASA-TLX: physical demand: skipped, column 'tlx_physical' is empty")

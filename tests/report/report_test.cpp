@@ -297,6 +297,12 @@ TEST(ParticipantsTable, FreeTextIsCountedNotListed) {
 TEST(ParticipantsTable, ErrorsNameTheRow) {
   const std::string missions = "participant,strategy,average_trust\np1,non-learner,0.5\n";
   try {
+    (void)report::build_report(report::tables_from_csv(missions, std::nullopt, std::nullopt, "id,age\np1,20\n"));
+    ADD_FAILURE() << "no InvalidInput";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("participants.csv: no column 'participant'"), std::string::npos) << e.what();
+  }
+  try {
     (void)report::build_report(
         report::tables_from_csv(missions, std::nullopt, std::nullopt, "participant,demographics_age\np1,20\np1,21\n"));
     ADD_FAILURE() << "no InvalidInput";
@@ -306,6 +312,36 @@ TEST(ParticipantsTable, ErrorsNameTheRow) {
         std::string::npos)
         << e.what();
   }
+}
+
+// Ids repeat across studies: participants.csv's rows are matched by study and participant; one CSV for all.
+TEST(ParticipantsTable, IsOnePerStudy) {
+  const std::string missions =
+      "study,participant,strategy,average_trust\n"
+      "a,p1,non-learner,0.5\na,p1,adaptive-learner,0.6\na,p2,non-learner,0.4\na,p2,adaptive-learner,0.8\n"
+      "b,p1,non-learner,0.3\nb,p1,adaptive-learner,0.7\n";
+  const std::string participants =
+      "study,participant,viewport_height,demographics_age,flag_fast\n"
+      "a,p1,900,20,0\na,p2,900,30,0\nb,p1,900,41,0\nb,p2,900,99,0\n";
+  const auto r = report::build_report(report::tables_from_csv(missions, std::nullopt, std::nullopt, participants));
+  ASSERT_EQ(r.studies.size(), 2u);
+  EXPECT_EQ(r.studies[0].participants_text, "N = 2; age 25.00 ± 7.07 (range 20–30)");
+  EXPECT_EQ(r.studies[1].participants_text, "N = 1; age 41.00 (range 41–41, n = 1)");
+  EXPECT_EQ(
+      lines(r.file("participants.csv")),
+      (std::vector<std::string>{"study,column,label,kind,n,mean,sd,min,max,value,count", "a,,N,participants,2,,,,,,",
+                                "a,demographics_age,Age,numeric,2,25,7.071067812,20,30,,", "b,,N,participants,1,,,,,,",
+                                "b,demographics_age,Age,numeric,1,41,,41,41,,"}));
+}
+
+// Today's export (no viewport or questionnaire columns): N only.
+TEST(ParticipantsTable, AnExportWithoutQuestionnaireColumnsGivesN) {
+  const auto r = report::build_report(report::tables_from_csv(
+      "participant,strategy,average_trust\np1,non-learner,0.5\n", std::nullopt, std::nullopt,
+      "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n"
+      "s,p1,human,prolific,0,0,2026-03-01T10:00:00Z,,1\n"));
+  EXPECT_EQ(r.studies[0].participants_text, "N = 1");
+  EXPECT_EQ(lines(r.file("participants.csv")).size(), 2u) << r.file("participants.csv");
 }
 
 // missions.csv's columns after true_kappa: each analysed like Table 1's measures; an empty one skipped.
