@@ -1,7 +1,8 @@
 // libs/report: build_report on fixed data sets gives the bytes `tava report` wrote before the report moved out
 // of the command (golden/, written by that binary: `tava report --data report` on tests/stats/data/report, and
 // `--data exp2-missions` on data/exp2-missions, missions.csv of `tava simulate --study exp2 --participants 24
-// --seed 1`), in memory; errors are bad input naming the file; the server's CSV texts give the same report.
+// --seed 1`), in memory; errors are bad input naming the file; the server's CSV texts give the same report. The
+// participants table and the per-mission questionnaire scores on hand-made data (data/questionnaires), by hand.
 #include "tava/report/report.hpp"
 
 #include <gtest/gtest.h>
@@ -255,7 +256,8 @@ report::Tables nationality_tables(const std::vector<std::string>& nationality) {
   std::string missions = "participant,strategy,average_trust\n",
               participants = "participant,viewport_height,demographics_nationality,flag_fast\n";
   for (std::size_t i = 0; i < nationality.size(); ++i) {
-    const std::string id = "p" + std::to_string(i);
+    std::string id = "p";
+    id += std::to_string(i);
     for (const char* s : {"non-learner", "adaptive-learner"})
       missions += id + "," + s + ",0." + std::to_string(i % 7 + 1) + "\n";
     participants += id + ",900," + nationality[i] + ",0\n";
@@ -273,7 +275,11 @@ std::string nationality_cell(const std::vector<std::string>& nationality) {
 
 std::vector<std::string> distinct(std::size_t n, std::size_t each = 1) {
   std::vector<std::string> out;
-  for (std::size_t i = 0; i < n; ++i) out.insert(out.end(), each, "N" + std::to_string(i + 10));
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string value = "N";
+    value += std::to_string(i + 10);
+    out.insert(out.end(), each, value);
+  }
   return out;
 }
 

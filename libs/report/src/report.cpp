@@ -358,9 +358,9 @@ std::vector<MeasureColumn> questionnaire_measures(const stats::CsvTable& mission
   std::vector<MeasureColumn> out;
   const auto last = missions.find_column(kLastKnownColumn);
   if (!last) return out;
+  const auto known = study::table1_measures();
   for (std::size_t c = *last + 1; c < missions.num_columns(); ++c) {
     const std::string& name = missions.header()[c];
-    const auto known = study::table1_measures();
     if (std::any_of(known.begin(), known.end(), [&](const auto& m) { return m.column == name; })) continue;
     out.push_back({name, questionnaire_label(name)});
   }
