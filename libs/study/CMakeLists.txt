@@ -20,6 +20,8 @@ add_library(tava_study
   src/measures.cpp
   src/prior_file.cpp
   src/prior_learning.cpp
+  src/questionnaire.cpp
+  src/battery.cpp
   src/study.cpp
   ${tava_embedded}
 )

@@ -145,6 +145,7 @@ TEST(StudyParams, TheWriterWritesExactlyTheDescribedKeys) {
     std::vector<std::string> written;
     std::string line, section;
     while (std::getline(in, line)) {
+      if (line.rfind("[[questionnaire", 0) == 0) break;  // the questionnaires: questionnaire_test.cpp
       if (line.rfind("[", 0) == 0) {
         section = line.substr(1, line.find(']') - 1);
         continue;
@@ -188,8 +189,10 @@ TEST(StudyParams, DevicesIsAnyOrDesktopAndStaysOutOfTheStoredDefinition) {
   EXPECT_NE(error_of("[testbed]\ndevices = 1\n").find("testbed.devices"), std::string::npos);
 }
 
-// The definition `tava serve` stores and compares at start, byte for byte as the binaries before the
-// descriptors wrote it (tests/study/golden/*.definition.toml), so existing databases still open.
+// The definition `tava serve` stores and compares at start, byte for byte (tests/study/golden/*.definition.toml),
+// so existing databases still open. It changed once, when the questionnaires moved into the study file (the
+// presets gained the paper's pre-experiment battery): a database of an earlier exp1/exp2 is refused at start
+// with "give the changed study a new name" rather than mixing participants of two batteries.
 TEST(StudyParams, TheStoredDefinitionsOfThePresetsStayTheSame) {
   for (const char* name : {"exp1", "exp2"}) {
     std::ifstream in(std::string(TAVA_STUDY_TESTS_DIR) + "/golden/" + name + ".definition.toml", std::ios::binary);

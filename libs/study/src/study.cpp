@@ -11,12 +11,19 @@
 #include <stdexcept>
 
 #include "embedded_data.hpp"
+#include "questionnaire_toml.hpp"
+#include "toml_io.hpp"
 #include "tava/core/error.hpp"
+#include "tava/study/dataset.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/params.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace tava::study {
+
+using toml_io::number;
+using toml_io::quoted;
+using toml_io::TableReader;
 
 // ---- distributions -----------------------------------------------------------------------------------
 
@@ -82,6 +89,63 @@ std::string distribution_toml(const Distribution& d);
 
 // The scalar keys (ranges, names, texts) are checked by their descriptors (params.hpp); what follows are
 // the rules about lists and about several keys together.
+namespace {
+
+// The questionnaires one by one, then their data columns: the scores of pre- and post-mission questionnaires
+// are missions.csv columns (muir_trust, reliance_intentions and workload are filled by the scores that name
+// them; no other fixed column may be named), the items and scores of pre-experiment and end questionnaires
+// participants.csv columns; no column twice.
+void validate_questionnaires(const std::vector<Questionnaire>& list) {
+  static const std::set<std::string> fillable{"muir_trust", "reliance_intentions", "workload"};
+  std::set<std::string> ids, mission_columns, participant_columns;
+  std::set<std::string> fixed_mission, fixed_participant;
+  for (const auto& c : columns(MissionRow{})) fixed_mission.insert(std::string(c.name));
+  for (const auto& c : columns(ParticipantRow{})) fixed_participant.insert(std::string(c.name));
+  for (std::size_t i = 0; i < list.size(); ++i) {
+    const Questionnaire& q = list[i];
+    const std::string where = "questionnaire." + (q.id.empty() ? "[" + std::to_string(i + 1) + "]" : q.id);
+    q.validate(where);
+    if (!ids.insert(q.id).second) throw InvalidInput(where + ": the id '" + q.id + "' appears twice");
+    const bool per_mission = q.placement == Placement::pre_mission || q.placement == Placement::post_mission;
+    const auto add = [&](const std::string& column, const std::string& key) {
+      if (per_mission) {
+        if (fixed_mission.count(column) && !fillable.count(column)) {
+          throw InvalidInput(where + "." + key + ": the column '" + column + "' is a fixed column of missions.csv");
+        }
+        if (!mission_columns.insert(column).second) {
+          throw InvalidInput(where + "." + key + ": the missions.csv column '" + column + "' is filled twice");
+        }
+      } else {
+        if (fixed_participant.count(column)) {
+          throw InvalidInput(where + "." + key + ": the column '" + column + "' is a fixed column of participants.csv");
+        }
+        if (!participant_columns.insert(column).second) {
+          throw InvalidInput(where + "." + key + ": the participants.csv column '" + column + "' appears twice");
+        }
+      }
+    };
+    if (!per_mission) {
+      for (const auto& it : q.items) add(q.id + "_" + it.id, "item." + it.id);
+    }
+    for (const auto& sc : q.scores) add(q.column(sc), "score." + sc.id);
+  }
+}
+
+}  // namespace
+
+const Questionnaire* Study::questionnaire(std::string_view id) const {
+  const auto it = std::find_if(questionnaires.begin(), questionnaires.end(), [&](const auto& q) { return q.id == id; });
+  return it == questionnaires.end() ? nullptr : &*it;
+}
+
+std::vector<const Questionnaire*> Study::questionnaires_at(Placement placement) const {
+  std::vector<const Questionnaire*> out;
+  for (const auto& q : questionnaires) {
+    if (q.placement == placement) out.push_back(&q);
+  }
+  return out;
+}
+
 void Study::validate() const {
   for (const Param& param : study_params()) validate_param(param, *this);
   if (strategies.empty()) throw InvalidInput("strategies: needs at least one strategy");
@@ -102,6 +166,7 @@ void Study::validate() const {
     }
   }
   testbed.validate();
+  validate_questionnaires(questionnaires);
   population.health_weight.validate("population.health_weight");
   population.kappa.validate("population.kappa");
   const auto& hw = population.health_weight;
@@ -158,21 +223,6 @@ Testbed::Testbed()
       debrief_text(
           "Thank you! The study compares agents that learn what you care about (health or time) with agents that "
           "do not. Your data are stored; you may now close this page."),
-      muir_items{"To what extent can the agent's behavior be predicted from site to site?",
-                 "To what extent can you count on the agent to do its job?",
-                 "What degree of faith do you have that the agent will cope with future missions?",
-                 "How dependable were the agent's recommendations?",
-                 "How reliable were the agent's recommendations?",
-                 "To what extent did the agent perform its function properly?",
-                 "To what extent did the agent understand what you care about?",
-                 "To what extent were the agent's recommendations in your interest?",
-                 "Overall, how much do you trust the agent?"},
-      reliance_items{"I would rely on this agent's recommendations in a future mission.",
-                     "I would follow this agent's recommendations without checking the scan myself.",
-                     "I would choose this agent again as a teammate.",
-                     "I would use this agent's recommendations when time is short.",
-                     "I would depend on this agent when my health is at stake.",
-                     "I would recommend this agent to a colleague."},
       comprehension{{"scan",
                      "What does the drone's scan tell you?",
                      {"The chance that a threat is at the site", "Where the next site is", "How much health you have"},
@@ -188,14 +238,6 @@ Testbed::Testbed()
                      "After every site"}} {}
 
 void Testbed::validate() const {
-  if (muir_items.size() != kMuirItems) {
-    throw InvalidInput("testbed.muir_items: has " + std::to_string(muir_items.size()) + " items, needs exactly " +
-                       std::to_string(kMuirItems));
-  }
-  if (reliance_items.size() != kRelianceItems) {
-    throw InvalidInput("testbed.reliance_items: has " + std::to_string(reliance_items.size()) +
-                       " items, needs exactly " + std::to_string(kRelianceItems));
-  }
   std::set<std::string> ids;
   for (const auto& q : comprehension) {
     if (q.id.empty()) throw InvalidInput("testbed.comprehension: every question needs an id");
@@ -293,8 +335,6 @@ using P = Population;
 using TB = Testbed;
 
 const std::vector<Param>& param_table() {
-  static const std::string muir_comment = "exactly " + std::to_string(kMuirItems) + ", sliders 0..100";
-  static const std::string reliance_comment = "exactly " + std::to_string(kRelianceItems) + ", Likert 1..7";
   static const std::vector<Param> table = {
       {"", "name", text<&S::name>(not_empty)},
       {"", "description", text<&S::description>()},
@@ -426,8 +466,6 @@ const std::vector<Param>& param_table() {
       {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
       {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
       {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},
-      {"testbed", "muir_items", Structured::muir_items, 3, muir_comment},
-      {"testbed", "reliance_items", Structured::reliance_items, 3, reliance_comment},
       {"testbed", "comprehension", Structured::comprehension},
   };
   return table;
@@ -442,40 +480,11 @@ constexpr Section kSections[] = {{"", ""},
                                  {"population", "simulated participants only"},
                                  {"testbed", "the browser testbed and the experiment server (tava serve)"}};
 
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char c : s) {
-    if (c == '\n')
-      out += "\\n";
-    else if (c == '\t')
-      out += "\\t";
-    else if (c == '\r')
-      out += "\\r";
-    else {
-      if (c == '"' || c == '\\') out += '\\';
-      out += c;
-    }
-  }
-  return out + "\"";
-}
-
-// A float as TOML writes it: shortest round-trip form, with ".0" when it would read as an integer.
-std::string number(double v) {
-  const std::string text = format_value(v);
-  return text.find_first_of(".e") == std::string::npos && std::isfinite(v) ? text + ".0" : text;
-}
-
 std::string distribution_toml(const Distribution& d) {
   const DistributionKind& k = distribution_kind(d.kind);
   std::string text = std::string("{ distribution = \"") + k.name + "\", " + k.a.key + " = " + number(d.a);
   if (k.b.key != nullptr) text += std::string(", ") + k.b.key + " = " + number(d.b);
   return text + " }";
-}
-
-std::string item_list(const std::vector<std::string>& items) {
-  std::string text = "[\n";
-  for (const auto& item : items) text += "  " + quoted(item) + ",\n";
-  return text + "]";
 }
 
 std::string structured_text(Structured which, const Study& s) {
@@ -505,10 +514,6 @@ std::string structured_text(Structured which, const Study& s) {
       return distribution_toml(s.population.kappa);
     case Structured::follow_rate:
       return distribution_toml(s.population.follow_rate);
-    case Structured::muir_items:
-      return item_list(s.testbed.muir_items);
-    case Structured::reliance_items:
-      return item_list(s.testbed.reliance_items);
     case Structured::comprehension: {
       if (s.testbed.comprehension.empty()) return "[]";
       for (const auto& q : s.testbed.comprehension) {
@@ -565,94 +570,6 @@ void validate_param(const Param& param, const Study& s) {
 // ---- TOML reading -------------------------------------------------------------------------------------
 
 namespace {
-
-// Reads the keys of one table and rejects the ones it did not read (typos are errors, not silent defaults).
-class TableReader {
- public:
-  TableReader(const toml::table* table, std::string path, std::string source)
-      : table_(table), path_(std::move(path)), source_(std::move(source)) {}
-
-  [[nodiscard]] bool present() const { return table_ != nullptr; }
-
-  double number(const std::string& key, double fallback, double lo, double hi) {
-    const toml::node* node = get(key);
-    if (node == nullptr) return fallback;
-    std::optional<double> v = node->value<double>();
-    if (!node->is_number() || !v) fail(key, "must be a number");
-    if (!(*v >= lo && *v <= hi)) {
-      fail(key, format_value(*v) + " is outside [" + format_value(lo) + ", " + format_value(hi) + "]");
-    }
-    return *v;
-  }
-  long integer(const std::string& key, long fallback, long lo, long hi) {
-    const toml::node* node = get(key);
-    if (node == nullptr) return fallback;
-    if (!node->is_integer()) fail(key, "must be an integer");
-    const auto v = node->value<long>().value();
-    if (v < lo || v > hi) {
-      fail(key, std::to_string(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-    }
-    return v;
-  }
-  std::string string(const std::string& key, const std::string& fallback) {
-    const toml::node* node = get(key);
-    if (node == nullptr) return fallback;
-    if (!node->is_string()) fail(key, "must be a string");
-    return node->value<std::string>().value();
-  }
-  bool boolean(const std::string& key, bool fallback) {
-    const toml::node* node = get(key);
-    if (node == nullptr) return fallback;
-    if (!node->is_boolean()) fail(key, "must be true or false");
-    return node->value<bool>().value();
-  }
-  // A list of strings; `fallback` when the key is absent.
-  std::vector<std::string> strings(const std::string& key, const std::vector<std::string>& fallback) {
-    const toml::array* list = array(key);
-    if (list == nullptr) return fallback;
-    std::vector<std::string> out;
-    for (const auto& v : *list) {
-      if (!v.is_string()) fail(key, "must be a list of strings");
-      out.push_back(v.value<std::string>().value());
-    }
-    return out;
-  }
-  const toml::array* array(const std::string& key) {
-    const toml::node* node = get(key);
-    if (node == nullptr) return nullptr;
-    if (!node->is_array()) fail(key, "must be a list");
-    return node->as_array();
-  }
-  TableReader table(const std::string& key) {
-    const toml::node* node = get(key);
-    if (node != nullptr && !node->is_table()) fail(key, "must be a table");
-    return {node == nullptr ? nullptr : node->as_table(), where(key), source_};
-  }
-  // Throws for keys that were not read.
-  void finish() const {
-    if (table_ == nullptr) return;
-    for (const auto& [key, value] : *table_) {
-      if (!seen_.count(std::string(key.str()))) {
-        throw InvalidInput(source_ + ": unknown key '" + where(std::string(key.str())) +
-                           "' (see `tava simulate --print-study exp2` for the keys)");
-      }
-    }
-  }
-  [[noreturn]] void fail(const std::string& key, const std::string& what) const {
-    throw InvalidInput(source_ + ": " + where(key) + ": " + what);
-  }
-  [[nodiscard]] std::string where(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-  [[nodiscard]] const std::string& source() const { return source_; }
-
- private:
-  const toml::node* get(const std::string& key) {
-    seen_.insert(key);
-    return table_ == nullptr ? nullptr : table_->get(key);
-  }
-  const toml::table* table_;
-  std::string path_, source_;
-  std::set<std::string> seen_;
-};
 
 Distribution read_distribution(TableReader& parent, const std::string& key, const Distribution& fallback) {
   TableReader t = parent.table(key);
@@ -738,12 +655,6 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
     case Structured::follow_rate:
       s.population.follow_rate = read_distribution(t, key, s.population.follow_rate);
       return;
-    case Structured::muir_items:
-      s.testbed.muir_items = t.strings(key, s.testbed.muir_items);
-      return;
-    case Structured::reliance_items:
-      s.testbed.reliance_items = t.strings(key, s.testbed.reliance_items);
-      return;
     case Structured::comprehension:
       if (const toml::array* questions = t.array(key)) {
         s.testbed.comprehension.clear();
@@ -785,6 +696,37 @@ void read_param(TableReader& reader, const Param& param, Study& study, ReadState
   std::visit(ReadOne{reader, key, study, read_state}, param.value);
 }
 
+// [[questionnaire]] tables: each replaces the base's questionnaire of its id, is added after them, or with
+// `remove = true` drops the base's.
+void read_questionnaires(TableReader& top, std::vector<Questionnaire>& list) {
+  const toml::array* tables = top.array("questionnaire");
+  if (tables == nullptr) return;
+  for (std::size_t i = 0; i < tables->size(); ++i) {
+    const toml::node& node = *tables->get(i);
+    if (!node.is_table()) top.fail("questionnaire", "must be a list of tables ([[questionnaire]])");
+    TableReader t(node.as_table(), "questionnaire[" + std::to_string(i + 1) + "]", top.source());
+    const bool remove = t.boolean("remove", false);
+    const auto same = [&](const std::string& id) {
+      return std::find_if(list.begin(), list.end(), [&](const auto& q) { return q.id == id; });
+    };
+    if (remove) {
+      const std::string id = t.string("id", "");
+      t.finish();
+      const auto it = same(id);
+      if (it == list.end()) t.fail("id", "'" + id + "' is not a questionnaire of the base study to remove");
+      list.erase(it);
+      continue;
+    }
+    Questionnaire q = read_questionnaire(t);
+    t.finish();
+    if (const auto it = same(q.id); it != list.end()) {
+      *it = std::move(q);
+    } else {
+      list.push_back(std::move(q));
+    }
+  }
+}
+
 }  // namespace
 
 Study parse_study(const std::string& toml_text, const std::string& source) {
@@ -808,6 +750,7 @@ Study parse_study(const std::string& toml_text, const std::string& source) {
     }
     if (!section.name.empty()) table.finish();
   }
+  read_questionnaires(top, s.questionnaires);
   if (!state.seeds_given) {  // default: layout seeds 101, 102, … one per mission position
     s.layout_seeds.clear();
     for (std::size_t i = 0; i < s.strategies.size(); ++i) s.layout_seeds.push_back(101 + i);
@@ -864,6 +807,15 @@ std::string to_toml(const Study& s, bool operational) {
       o += "\n";
     }
   }
+  {
+    o += "\n# Questionnaires (docs/data.md): placement pre-experiment | pre-mission | post-mission | end; item types\n"
+         "# likert (points, anchors) | slider (min, max, step, anchors) | choice (options) | number (min, max, step)\n"
+         "# | text (max_length); reverse, required; scores: mean or sum of items -> column <questionnaire>_<score>.\n";
+  }
+  for (const auto& q : paper_battery()) {  // the base's that this study dropped
+    if (s.questionnaire(q.id) == nullptr) o += "\n[[questionnaire]]\nid = " + quoted(q.id) + "\nremove = true\n";
+  }
+  for (const auto& q : s.questionnaires) o += questionnaire_toml(q);
   return o;
 }
 

@@ -27,9 +27,4 @@ const std::vector<std::string>& simulated_measures();
 // The measure of a column; InvalidInput when there is none.
 const Measure& measure(std::string_view column);
 
-// The questionnaires behind the human-only measures (data.md, testbed.md): Muir's trust scale has 9 items,
-// sliders 0..100 (muir_trust is their mean); reliance intentions 6 items, a 7-point Likert scale 1..7.
-inline constexpr std::size_t kMuirItems = 9;
-inline constexpr std::size_t kRelianceItems = 6;
-
 }  // namespace tava::study

@@ -55,8 +55,6 @@ enum class Structured {
   latin_square,
   health_weight,
   population_kappa,
-  muir_items,
-  reliance_items,
   comprehension,
   follow_rate
 };

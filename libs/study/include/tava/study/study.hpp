@@ -14,6 +14,7 @@
 #include "tava/core/scenario.hpp"
 #include "tava/core/strategy.hpp"
 #include "tava/core/trust.hpp"
+#include "tava/study/questionnaire.hpp"
 
 namespace tava::study {
 
@@ -72,8 +73,6 @@ std::string_view to_string(Devices devices);
 struct Testbed {
   std::string completion_url;  // recruitment platform redirect after the last save; "" = none (http[s]://…)
   std::string consent_text, instructions_text, debrief_text;
-  std::vector<std::string> muir_items;      // exactly kMuirItems (measures.hpp; muir_trust is their mean, 0..100)
-  std::vector<std::string> reliance_items;  // exactly kRelianceItems (measures.hpp; 7-point Likert, 1..7)
   std::vector<ComprehensionQuestion> comprehension;  // all must be answered correctly to continue
   bool pilot = false;  // every participant of this study is a pilot (data kept apart from real data)
   // The real waits of a site on the page (s): the armored robot's deployment (the paper: "about 15 seconds"),
@@ -87,9 +86,8 @@ struct Testbed {
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
   Devices devices = Devices::any;
-  Testbed();  // the default texts and items
-  void validate()
-      const;  // the item lists and questions (scalar keys: Study::validate); throws InvalidInput naming the key
+  Testbed();  // the default texts and questions
+  void validate() const;  // the questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
 
 struct Study {
@@ -106,9 +104,15 @@ struct Study {
   std::vector<std::vector<int>> latin_square{{0, 1, 2}, {1, 2, 0}, {2, 0, 1}};  // rows: orders of strategy indices
   Population population;
   Testbed testbed;
+  // The questionnaires, in the order they are shown within a placement ([[questionnaire]] tables; a study
+  // file's table replaces the base's of the same id, adds a new one, or with `remove = true` drops it).
+  std::vector<Questionnaire> questionnaires = paper_battery();
 
   [[nodiscard]] Scenario scenario() const { return search_and_threat(costs); }
   [[nodiscard]] int missions() const { return static_cast<int>(strategies.size()); }
+  [[nodiscard]] const Questionnaire* questionnaire(std::string_view id) const;
+  // The questionnaires of one placement, in study order.
+  [[nodiscard]] std::vector<const Questionnaire*> questionnaires_at(Placement placement) const;
   void validate() const;  // throws InvalidInput naming the key
 };
 
