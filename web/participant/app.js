@@ -236,42 +236,70 @@
     ],
   };
 
-  // demographics
-  const option = (v) => `<option value="${esc(v)}">${esc(v)}</option>`;
-  const select = (name, label, opts) =>
-    `<div class="form-row"><label for="${name}">${esc(label)}</label>
-      <select id="${name}" name="${name}" required><option value="" selected disabled>Please choose…</option>${opts.map(option).join("")}</select></div>`;
+  // ---------- questionnaires of the study file (GET /api/state: questionnaires, items in this participant's order)
+  // The pages of one placement run one after another; each page's answers are kept in this browser until the
+  // last page, then all are sent in one answer (a reload resumes at the first unanswered page).
+  const questionnaires = (placement) => ((state && state.questionnaires) || []).filter((q) => q.placement === placement);
+  const perMission = (placement) => placement === "pre-mission" || placement === "post-mission";
+  const qStoreKey = (placement, id, mission) =>
+    `q.${placement}.${perMission(placement) ? (mission == null ? state.mission : mission) : 0}.${id}`;
+  const pendingOf = (placement) => questionnaires(placement).find((q) => store.get(qStoreKey(placement, q.id)) == null);
+  const answersOf = (placement) => {
+    const out = {};
+    for (const q of questionnaires(placement)) out[q.id] = store.get(qStoreKey(placement, q.id)) || {};
+    return out;
+  };
+  const forgetAnswers = (placement, mission) => {
+    for (const q of questionnaires(placement)) store.del(qStoreKey(placement, q.id, mission));
+  };
+  /** The pages of `placement` (while `when()`); `header(q, page, pages)` is the HTML above each page's title. */
+  function questionnairePages(placement, header, when) {
+    let current = null;
+    return {
+      conditional_function: () => (!when || when()) && pendingOf(placement) != null,
+      timeline: [
+        {
+          type: jsPsychSurveyHtmlForm,
+          preamble: () => {
+            current = pendingOf(placement);
+            const all = questionnaires(placement);
+            const page = all.findIndex((q) => q.id === current.id);
+            return `${header(current, page, all.length)}${current.title ? `<h2>${esc(current.title)}</h2>` : ""}${current.intro ? `<p>${esc(current.intro)}</p>` : ""}`;
+          },
+          html: () => window.TavaQuestionnaire.form(current),
+          on_load: () => window.TavaQuestionnaire.onLoad(),
+          button_label: "Continue",
+          data: { tava: "questionnaire" },
+          on_finish: (d) => {
+            d.questionnaire = current.id;
+            store.set(qStoreKey(placement, current.id), window.TavaQuestionnaire.collect(current, d.response));
+          },
+        },
+      ],
+      loop_function: () => pendingOf(placement) != null,
+    };
+  }
+  /** Sends the answers of `placement` (with `extra()`'s keys) to `path()` once every page is answered. Accepted or
+   *  refused (a 400 names the item), the kept answers are then forgotten: refused pages are shown again. */
+  function sendAnswers(placement, path, extra) {
+    return {
+      type: jsPsychCallFunction,
+      async: true,
+      func: (done) => {
+        const m = state.mission;
+        send(path(), Object.assign(extra ? extra() : {}, answersOf(placement)))
+          .then(() => forgetAnswers(placement, m))
+          .then(() => done(), () => done());
+      },
+    };
+  }
+
+  // pre-experiment questionnaires (the demographics step)
   const demoNode = {
     conditional_function: screenFor("demographics"),
     timeline: [
-      {
-        type: jsPsychSurveyHtmlForm,
-        preamble: () => `${takeNotice()}<h1>${esc(texts.demographics.heading)}</h1><p>${esc(texts.demographics.intro)}</p>`,
-        html: () =>
-          `<div class="tava-form">
-            <div class="form-row"><label for="age">Age (years)</label>
-              <input id="age" name="age" type="number" min="18" max="99" step="1" required inputmode="numeric"></div>
-            ${select("gender", "Gender", ["Woman", "Man", "Non-binary", "Another gender", "Prefer not to say"])}
-            ${select("department", "Department or field of study", texts.demographics.departments)}
-            ${select("video_game_frequency", "How often do you play video games?", ["Never", "Less than once a month", "A few times a month", "About once a week", "Several times a week", "Every day"])}
-            ${select("video_game_skill", "How skilled are you at video games?", ["Not at all skilled", "Slightly skilled", "Moderately skilled", "Very skilled", "Expert"])}
-            ${select("ai_familiarity", "How familiar are you with artificial intelligence (AI) and machine learning (ML)?", ["Not at all familiar", "Slightly familiar", "Moderately familiar", "Very familiar", "Expert (I work with AI/ML)"])}
-          </div>`,
-        button_label: "Continue",
-        autofocus: "age",
-        data: { tava: "demographics" },
-        on_finish: (d) => {
-          const r = d.response;
-          return send("/api/demographics", {
-            age: parseInt(r.age, 10),
-            gender: r.gender,
-            department: r.department,
-            video_game_frequency: r.video_game_frequency,
-            video_game_skill: r.video_game_skill,
-            ai_familiarity: r.ai_familiarity,
-          });
-        },
-      },
+      questionnairePages("pre-experiment", (q, page) => (page === 0 ? takeNotice() : "")),
+      sendAnswers("pre-experiment", () => "/api/demographics"),
     ],
   };
 
@@ -374,6 +402,7 @@
   const missionStartNode = {
     conditional_function: screenFor("mission_start"),
     timeline: [
+      questionnairePages("pre-mission", (q, page) => (page === 0 ? `<h1>Mission ${state.mission} of ${missionCount()}</h1>` : "")),
       {
         conditional_function: () => store.get(prefKey()) == null,
         timeline: [
@@ -415,8 +444,10 @@
           await send(`/api/missions/${m}/start`, {
             preference_health: Math.round((pref == null ? 0.5 : pref) * 100) / 100,
             initial_trust: d.response / 100,
+            questionnaires: answersOf("pre-mission"),
           });
           store.del(prefKey());
+          forgetAnswers("pre-mission", m);
         },
       },
     ],
@@ -462,111 +493,29 @@
     ],
   };
 
-  // post-mission questionnaires (answers kept locally until the whole questionnaire is sent)
-  const qKey = (k) => `q.${state.mission}.${k}`;
-  // Where the participant is: the mission, the question page, and the whole study's progress (each mission an
-  // equal share: its sites 85 %, each of its question pages 5 %; the pages before the first mission not counted).
-  const Q_PAGES = 3;
-  function progressBox(page) {
+  // post-mission questionnaires. Where the participant is: the mission, the question page, and the whole study's
+  // progress (each mission an equal share: its sites 85 %, its question pages together 15 %; the pages before the
+  // first mission not counted).
+  function progressBox(page, pages) {
     const M = missionCount();
     const m = Math.min(Math.max(+state.mission || 1, 1), M);
-    const pct = Math.round((100 * (m - 1 + 0.85 + (0.15 * page) / Q_PAGES)) / M);
+    const pct = Math.round((100 * (m - 1 + 0.85 + (0.15 * page) / Math.max(pages, 1))) / M);
     return `<div class="tava-progress">
-        <p class="tava-progress-where"><b>Mission ${m} of ${M}</b> · questions about this mission, page ${page + 1} of ${Q_PAGES}</p>
+        <p class="tava-progress-where"><b>Mission ${m} of ${M}</b> · questions about this mission, page ${page + 1} of ${pages}</p>
         <div class="tava-progress-bar" role="progressbar" aria-label="Your progress through the whole study" aria-valuemin="0"
           aria-valuemax="100" aria-valuenow="${pct}" aria-valuetext="about ${pct}% done"><div style="width:${pct}%"></div></div>
         <p class="tava-progress-pct">Whole study: about ${pct}% done</p>
       </div>`;
   }
-  function sliderForm(items, prefix, leftDefault, rightDefault) {
-    return items
-      .map(
-        (it, k) => `
-        <fieldset class="q-slider">
-          <legend id="${prefix}-${k}-l">${k + 1}. ${esc(it.text)}</legend>
-          <input type="range" class="tava-range untouched q-range" name="${esc(it.id)}" min="0" max="100" step="1" value="50"
-            aria-labelledby="${prefix}-${k}-l" aria-valuetext="not answered yet">
-          <div class="range-ends"><span>${esc(it.left || leftDefault)}</span><span>${esc(it.right || rightDefault)}</span></div>
-        </fieldset>`
-      )
-      .join("");
-  }
-  function requireAllMoved() {
-    const form = document.querySelector("#jspsych-survey-html-form");
-    const btn = document.querySelector("#jspsych-survey-html-form-next");
-    const ranges = [...form.querySelectorAll(".q-range")];
-    const status = document.createElement("p");
-    status.className = "range-hint";
-    status.setAttribute("aria-live", "polite");
-    btn.before(status);
-    const update = () => {
-      const left = ranges.filter((r) => r.classList.contains("untouched")).length;
-      btn.disabled = left > 0;
-      status.textContent = left > 0 ? `Please move every slider (${left} still to answer).` : "All answered. You can continue.";
-    };
-    ranges.forEach((r) => {
-      const mark = () => {
-        r.classList.remove("untouched");
-        r.setAttribute("aria-valuetext", r.value);
-        update();
-      };
-      ["input", "change", "pointerdown", "touchstart"].forEach((ev) => r.addEventListener(ev, mark, { passive: true }));
-      r.addEventListener("keydown", (e) => {
-        if (e.key.startsWith("Arrow") || e.key === "Home" || e.key === "End") mark();
-      });
-    });
-    update();
-  }
   const questNode = {
     conditional_function: screenFor("questionnaire"),
     timeline: [
-      {
-        conditional_function: () => store.get(qKey("muir")) == null,
-        timeline: [
-          {
-            type: jsPsychSurveyHtmlForm,
-            preamble: () =>
-              `${progressBox(0)}${takeNotice()}<h1>Mission ${state.mission} of ${missionCount()} complete</h1><h2>${esc(texts.muir.heading)}</h2><p>${esc(texts.muir.intro)}</p>`,
-            html: () => `<div class="tava-form">${sliderForm(texts.muir.items, "muir", texts.muir.left, texts.muir.right)}</div>`,
-            button_label: "Continue",
-            on_load: requireAllMoved,
-            data: { tava: "muir" },
-            on_finish: (d) => store.set(qKey("muir"), texts.muir.items.map((it) => +d.response[it.id])),
-          },
-        ],
-      },
-      {
-        conditional_function: () => store.get(qKey("reliance")) == null,
-        timeline: [
-          {
-            type: jsPsychSurveyLikert,
-            preamble: () => `${progressBox(1)}<h2>${esc(texts.reliance.heading)}</h2><p>${esc(texts.reliance.intro)}</p>`,
-            questions: () => texts.reliance.items.map((it) => ({ prompt: esc(it.text), name: it.id, labels: texts.reliance.scale, required: true })),
-            scale_width: 760,
-            button_label: "Continue",
-            data: { tava: "reliance" },
-            on_finish: (d) => store.set(qKey("reliance"), texts.reliance.items.map((it) => +d.response[it.id] + 1)),
-          },
-        ],
-      },
-      {
-        type: jsPsychSurveyHtmlForm,
-        preamble: () => `${progressBox(2)}<h2>${esc(texts.tlx.heading)}</h2><p>${esc(texts.tlx.intro)}</p>`,
-        html: () => `<div class="tava-form">${sliderForm(texts.tlx.items, "tlx", "Very low", "Very high")}</div>`,
-        button_label: "Continue",
-        on_load: requireAllMoved,
-        data: { tava: "tlx" },
-        on_finish: async (d) => {
-          const tlx = {};
-          for (const it of texts.tlx.items) tlx[it.id] = +d.response[it.id];
-          const m = state.mission;
-          await send(`/api/missions/${m}/questionnaire`, { muir: store.get(`q.${m}.muir`), reliance: store.get(`q.${m}.reliance`), tlx });
-          if (state.mission !== m || !at("questionnaire")) {
-            store.del(`q.${m}.muir`);
-            store.del(`q.${m}.reliance`);
-          }
-        },
-      },
+      questionnairePages(
+        "post-mission",
+        (q, page, pages) =>
+          `${progressBox(page, pages)}${page === 0 ? `${takeNotice()}<h1>Mission ${state.mission} of ${missionCount()} complete</h1>` : ""}`
+      ),
+      sendAnswers("post-mission", () => `/api/missions/${state.mission}/questionnaire`),
     ],
   };
 
@@ -575,12 +524,14 @@
   const endNode = {
     conditional_function: screenFor("debrief", "done"),
     timeline: [
+      questionnairePages("end", () => "", () => at("debrief")),
       {
         type: jsPsychCallFunction,
         async: true,
         func: (done) => {
-          api("POST", "/api/complete")
+          api("POST", "/api/complete", at("debrief") ? answersOf("end") : {})
             .then((r) => {
+              forgetAnswers("end", 0);
               redirectUrl = (r && r.redirect_url) || null;
               return refresh().catch(() => {});
             })

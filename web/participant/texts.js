@@ -1,4 +1,4 @@
-/* tava — default texts and questionnaire items of the participant testbed. The study file may override any
+/* tava — default texts of the participant testbed (the questionnaires' texts are the study file's). The study file may override any
  * of them: /api/state's `config` is merged over these defaults (see TavaTexts.merge). Classic script. */
 (function () {
   "use strict";
@@ -39,21 +39,6 @@
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",
-    demographics: {
-      heading: "About you",
-      intro: "A few questions about you. They help us describe the group of people who took part.",
-      departments: [
-        "Engineering",
-        "Computer science / information",
-        "Natural sciences",
-        "Medicine / health",
-        "Business / economics",
-        "Social sciences",
-        "Arts / humanities",
-        "Other",
-        "Not a student",
-      ],
-    },
     instructions: [
       "<h1>Your mission</h1>" +
         "<p>You are a soldier searching a town for threats (armed gunmen). You move from building to " +
@@ -131,55 +116,6 @@
       right: "Completely",
     },
     trust_question: "How much do you trust the agent's recommendations now?",
-    muir: {
-      heading: "About the agent in this mission",
-      intro: "Please rate each statement about the intelligent agent in the mission you just finished.",
-      left: "Not at all",
-      right: "Completely",
-      items: [
-        { id: "muir_1", text: "To what extent can the agent's recommendations be predicted from one site to the next?" },
-        { id: "muir_2", text: "To what extent can you count on the agent to do its job?" },
-        { id: "muir_3", text: "What degree of faith do you have that the agent will cope with situations it has not met before?" },
-        { id: "muir_4", text: "How dependable is the agent?" },
-        { id: "muir_5", text: "To what extent does the agent give its recommendations reliably?" },
-        { id: "muir_6", text: "To what extent does the agent do its task properly and competently?" },
-        { id: "muir_7", text: "To what extent does the agent act consistently?" },
-        { id: "muir_8", text: "To what extent do you believe the agent's recommendations are in your interest?" },
-        { id: "muir_9", text: "Overall, how much do you trust the agent?" },
-      ],
-    },
-    reliance: {
-      heading: "Relying on the agent",
-      intro: "How much do you agree with each statement?",
-      scale: [
-        "Strongly disagree",
-        "Disagree",
-        "Somewhat disagree",
-        "Neither agree nor disagree",
-        "Somewhat agree",
-        "Agree",
-        "Strongly agree",
-      ],
-      items: [
-        { id: "reliance_1", text: "I would rely on the agent's recommendations without hesitation." },
-        { id: "reliance_2", text: "I think acting on the agent's recommendations leads to good outcomes." },
-        { id: "reliance_3", text: "I would feel comfortable relying on the agent in the future." },
-        { id: "reliance_4", text: "If I had my way, I would NOT let the agent have any influence over decisions that are important to the mission." },
-        { id: "reliance_5", text: "I would feel comfortable acting on the agent's recommendations." },
-        { id: "reliance_6", text: "I would be comfortable letting the agent carry out its search decisions, even if I could not watch it." },
-      ],
-    },
-    tlx: {
-      heading: "Workload",
-      intro: "How did the mission you just finished feel? Move each slider.",
-      items: [
-        { id: "mental", text: "Mental demand: how mentally demanding was the mission?", left: "Very low", right: "Very high" },
-        { id: "temporal", text: "Temporal demand: how hurried or rushed was the pace of the mission?", left: "Very low", right: "Very high" },
-        { id: "performance", text: "Performance: how successful were you in doing what you were asked to do?", left: "Perfect", right: "Failure" },
-        { id: "effort", text: "Effort: how hard did you have to work to reach your level of performance?", left: "Very low", right: "Very high" },
-        { id: "frustration", text: "Frustration: how insecure, discouraged, irritated, stressed or annoyed were you?", left: "Very low", right: "Very high" },
-      ],
-    },
     debrief:
       "<h1>Thank you!</h1><p>You have finished the study. All your answers are stored.</p>" +
       "<p><b>What this study was about.</b> The recommendations came from three different versions of an " +
@@ -205,13 +141,6 @@
     }
     return out;
   }
-  function normItems(items, prefix) {
-    // Accept ["text", …] or [{id, text}, …] from the study file.
-    return (items || []).map((it, i) =>
-      typeof it === "string" ? { id: `${prefix}_${i + 1}`, text: it } : Object.assign({ id: `${prefix}_${i + 1}` }, it)
-    );
-  }
-
   const escHtml = (x) => String(x).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
   /** A plain text of the study file as HTML paragraphs (blank line = new paragraph). */
   function paragraphs(text) {
@@ -223,28 +152,15 @@
 
   /**
    * Defaults merged with the server's config. Understands the study file's [testbed] table as the server sends
-   * it (config.testbed: consent_text, instructions_text, debrief_text, muir_items, reliance_items,
-   * comprehension [{id, question, options, …}]) and, more generally, config.texts / config.items objects shaped
-   * like `defaults`.
+   * it (config.testbed: consent_text, instructions_text, debrief_text,
+   * comprehension [{id, question, options, …}]) and config.texts objects shaped like `defaults`. The
+   * questionnaires are not here: their texts come from the study file only (questionnaire.js).
    */
   function merge(config) {
     config = config || {};
-    // the server sends the [testbed] keys flat in config (consent_text, muir_items, …); config.testbed also works
+    // the server sends the [testbed] keys flat in config (consent_text, …); config.testbed also works
     const tb = Object.assign({}, config, config.testbed || {});
     let t = deepMerge(defaults, config.texts || {});
-    const items = config.items || {};
-    const muir = tb.muir_items || items.muir;
-    const reliance = tb.reliance_items || items.reliance;
-    if (Array.isArray(muir) && muir.length) t = deepMerge(t, { muir: { items: normItems(muir, "muir") } });
-    if (Array.isArray(reliance) && reliance.length) t = deepMerge(t, { reliance: { items: normItems(reliance, "reliance") } });
-    const tlx = items.tlx || tb.tlx_items;
-    if (Array.isArray(tlx) && tlx.length) {
-      // plain ids ("mental", …) keep our wording; objects {id, text, left, right} replace it
-      const known = Object.fromEntries(t.tlx.items.map((it) => [it.id, it]));
-      t.tlx = Object.assign({}, t.tlx, {
-        items: tlx.map((it) => (typeof it === "string" ? known[it] || { id: it, text: it } : Object.assign({}, known[it.id] || {}, it))),
-      });
-    }
     const comp = tb.comprehension || config.comprehension;
     if (Array.isArray(comp) && comp.length) {
       t.comprehension = comp.map((q, k) => ({
@@ -264,8 +180,6 @@
       pages.splice(pages.length - 1, 0, `<h1>In short</h1>${paragraphs(tb.instructions_text)}`);
       t.instructions = pages;
     }
-    t.muir.items = normItems(t.muir.items, "muir");
-    t.reliance.items = normItems(t.reliance.items, "reliance");
     return t;
   }
 
