@@ -2,6 +2,8 @@
 // the headers as data.md has them, and the keys of the JSON the experiment server stores.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <set>
 #include <string>
 #include <type_traits>
@@ -129,18 +131,36 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
       "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
       "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
       "trust_fit_converged\n");
-  EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response\n");
+  EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response,position\n");
   EXPECT_EQ(study::participants_header(),
             "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,flag_fast\n");
 }
 
 TEST(Rows, CsvLineOfAKnownRow) {
-  study::QuestionnaireRow q{"exp2", "p-1", std::nullopt, "", "demographics", "age", "31"};
+  study::QuestionnaireRow q{"exp2", "p-1", std::nullopt, "", "demographics", "age", "31", std::nullopt};
   std::string out;
   study::append_csv(out, q);
   q.mission = 2, q.strategy = "aligned", q.instrument = "muir", q.item = "muir_1", q.response = "say \"yes\", twice";
   study::append_csv(out, q);
-  EXPECT_EQ(out, "exp2,p-1,,,demographics,age,31\nexp2,p-1,2,aligned,muir,muir_1,\"say \"\"yes\"\", twice\"\n");
+  EXPECT_EQ(out, "exp2,p-1,,,demographics,age,31,\nexp2,p-1,2,aligned,muir,muir_1,\"say \"\"yes\"\", twice\",\n");
+}
+
+// A study's own columns: after missions.csv's columns, before participants.csv's data-quality flags.
+TEST(Rows, AStudysOwnColumnsGoWhereDataMdPutsThem) {
+  const std::string m = study::missions_header({"tlx_mental", "mood_calm"});
+  EXPECT_EQ(m.substr(m.size() - 33), ",true_kappa,tlx_mental,mood_calm\n");
+  std::string line;
+  study::append_csv(line, study::MissionRow{}, {"55", ""});
+  EXPECT_EQ(line.substr(line.size() - 6), ",,55,\n");
+  EXPECT_EQ(std::count(line.begin(), line.end(), ','), std::count(m.begin(), m.end(), ','));
+  const std::string p = study::participants_header({"demographics_age", "demographics_nationality"});
+  EXPECT_NE(p.find(",demographics_age,demographics_nationality,flag_fast"), std::string::npos) << p;
+  line.clear();
+  study::ParticipantRow row;
+  row.flag_fast = 1;
+  study::append_csv(line, row, {"31", "Dutch, German"});
+  EXPECT_NE(line.find(",31,\"Dutch, German\",1"), std::string::npos) << line;
+  EXPECT_EQ(study::missions_header({}), study::missions_header());
 }
 
 // The server stores these keys per trial and per mission; databases hold them, so they may not change.

@@ -95,7 +95,7 @@ const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study},       {"participant", &R::participant}, {"mission", &R::mission},
       {"strategy", &R::strategy}, {"instrument", &R::instrument},   {"item", &R::item},
-      {"response", &R::response},
+      {"response", &R::response}, {"position", &R::position},
   };
   return table;
 }
@@ -114,20 +114,50 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
 
 namespace {
 
+// Where a study's own columns go in a row type's file: missions.csv's at the end, participants.csv's before its
+// data-quality flags (data.md: "then one column per pre-experiment item or score, and data-quality flags").
 template <class Row>
-std::string header() {
+std::size_t extra_at() {
+  const auto& cs = columns(Row{});
+  if constexpr (std::is_same_v<Row, ParticipantRow>) {
+    for (std::size_t i = 0; i < cs.size(); ++i) {
+      if (cs[i].name == "flag_fast") return i;
+    }
+  }
+  return cs.size();
+}
+
+template <class Row>
+std::string header(const std::vector<std::string>& extra = {}) {
   std::string out;
-  for (const auto& c : columns(Row{})) {
+  const auto& cs = columns(Row{});
+  const std::size_t at = extra_at<Row>();
+  for (std::size_t i = 0; i <= cs.size(); ++i) {
+    if (i == at) {
+      for (const auto& name : extra) out += (out.empty() ? "" : ",") + name;
+    }
+    if (i == cs.size()) break;
     if (!out.empty()) out += ',';
-    out += c.name;
+    out += cs[i].name;
   }
   return out + '\n';
 }
 
 template <class Row>
-void append_row(std::string& out, const Row& row) {
+void append_row(std::string& out, const Row& row, const std::vector<std::string>& extra = {}) {
   bool first = true;
-  for (const auto& c : columns(row)) {
+  const auto& cs = columns(row);
+  const std::size_t at = extra_at<Row>();
+  for (std::size_t i = 0; i <= cs.size(); ++i) {
+    if (i == at) {
+      for (const auto& cell : extra) {
+        if (!first) out += ',';
+        first = false;
+        append_field(out, cell);
+      }
+    }
+    if (i == cs.size()) break;
+    const auto& c = cs[i];
     if (!first) out += ',';
     first = false;
     std::visit(
@@ -225,6 +255,15 @@ void append_csv(std::string& out, const QuestionnaireRow& row) {
 }
 void append_csv(std::string& out, const ParticipantRow& row) {
   append_row(out, row);
+}
+
+std::string missions_header(const std::vector<std::string>& extra) { return header<MissionRow>(extra); }
+std::string participants_header(const std::vector<std::string>& extra) { return header<ParticipantRow>(extra); }
+void append_csv(std::string& out, const MissionRow& row, const std::vector<std::string>& extra) {
+  append_row(out, row, extra);
+}
+void append_csv(std::string& out, const ParticipantRow& row, const std::vector<std::string>& extra) {
+  append_row(out, row, extra);
 }
 
 nlohmann::json to_json(const MissionRow& row, Fields fields) {

@@ -268,6 +268,19 @@ std::vector<ItemResponse> check_answers(const Questionnaire& q, const nlohmann::
   return out;
 }
 
+std::vector<ItemResponse> stored_answers(const Questionnaire& q, const std::map<std::string, std::string>& stored) {
+  std::vector<ItemResponse> out;
+  for (const auto& it : q.items) {
+    ItemResponse r{it.id, std::nullopt, std::nullopt, 0};
+    if (const auto f = stored.find(it.id); f != stored.end() && !f->second.empty()) {
+      r.response = f->second;
+      if (it.numeric()) r.value = std::stod(f->second);
+    }
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
 std::map<std::string, std::optional<double>> scores(const Questionnaire& q, const std::vector<ItemResponse>& answers) {
   std::map<std::string, std::optional<double>> out;
   for (const auto& s : q.scores) {

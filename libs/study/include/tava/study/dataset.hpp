@@ -58,6 +58,7 @@ struct QuestionnaireRow {
   std::optional<int> mission;  // none for the answers before the missions (demographics)
   std::string strategy;        // the mission's strategy; empty without a mission
   std::string instrument, item, response;
+  std::optional<int> position;  // added column: the 1-based place the item was shown at in its questionnaire
   bool operator==(const QuestionnaireRow&) const = default;
 };
 
@@ -92,6 +93,14 @@ void append_csv(std::string& out, const MissionRow& row);  // one line, with '\n
 void append_csv(std::string& out, const TrialRow& row);
 void append_csv(std::string& out, const QuestionnaireRow& row);
 void append_csv(std::string& out, const ParticipantRow& row);
+
+// With a study's own columns (its questionnaires' items and scores, docs/data.md): their names in the header and
+// one row's cells (same order, "" = empty). missions.csv has them at the end, participants.csv before its
+// data-quality flags (flag_fast, …).
+std::string missions_header(const std::vector<std::string>& extra);
+std::string participants_header(const std::vector<std::string>& extra);
+void append_csv(std::string& out, const MissionRow& row, const std::vector<std::string>& extra);
+void append_csv(std::string& out, const ParticipantRow& row, const std::vector<std::string>& extra);
 
 // Which columns a row's JSON holds: every column, or those marked `record` (the server's stored JSON).
 enum class Fields { all, record };

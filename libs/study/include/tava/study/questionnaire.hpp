@@ -85,6 +85,10 @@ struct ItemResponse {
 std::vector<ItemResponse> check_answers(const Questionnaire& q, const nlohmann::json& answers,
                                         const std::vector<int>& order);
 
+// The answers of `q` as the server stored them (item id → response text, as check_answers wrote it), for
+// scores(); an item missing from `stored` is unanswered.
+std::vector<ItemResponse> stored_answers(const Questionnaire& q, const std::map<std::string, std::string>& stored);
+
 // The scores (by column), from checked answers; a score with an unanswered item is none.
 std::map<std::string, std::optional<double>> scores(const Questionnaire& q, const std::vector<ItemResponse>& answers);
 
