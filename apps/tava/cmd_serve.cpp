@@ -262,8 +262,17 @@ void add_serve_command(CLI::App& app) {
               << http_options.max_header_bytes << " B, bodies " << http_options.max_body_bytes << " B, JSON depth "
               << http_options.max_json_depth << ", a request within "
               << TransportOptions::seconds(http_options.request_timeout) << " s (see --help)\n"
-              << "Ctrl-C stops the server; every answer is already on disk.\n"
-              << std::flush;
+              << "Ctrl-C stops the server; every answer is already on disk.\n";
+    std::string placeholders;
+    for (const auto& q : st.questionnaires) {
+      if (q.placeholder) placeholders += (placeholders.empty() ? "" : ", ") + q.id;
+    }
+    if (!placeholders.empty()) {
+      std::cout << "note: questionnaires with placeholder texts (not the published wording; replace them in the "
+                   "study file before a real study, docs/questionnaires.md): "
+                << placeholders << "\n";
+    }
+    std::cout << std::flush;
     http.run();
     pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter when run() ended for another reason
     waiter.join();
