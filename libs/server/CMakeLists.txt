@@ -9,6 +9,7 @@ find_package(OpenSSL REQUIRED)     # its TLS (tava serve --tls-cert/--tls-key)
 add_library(tava_server
   src/service.cpp
   src/participants.cpp
+  src/questionnaires.cpp
   src/token_index.cpp
   src/admin.cpp
   src/agents.cpp

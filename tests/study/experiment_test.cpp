@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 
 #include "tava/core/error.hpp"
@@ -115,6 +116,28 @@ TEST(Experiment, SessionConfigOfAMission) {
   EXPECT_TRUE(e.session_config(Strategy::non_learner, 0, preference).prior_threats.empty());  // the caller's
   EXPECT_THROW((void)e.layout(4), InvalidInput);
   EXPECT_THROW((void)e.layout(0), InvalidInput);
+}
+
+// Each mission its own town (the paper's text says "a new town"), the same for every participant and restart.
+TEST(Experiment, EachMissionHasItsOwnTownMap) {
+  const study::Experiment e(study::preset("exp2"));
+  const study::Experiment again(study::preset("exp2"));
+  for (int m = 1; m <= 3; ++m) {
+    const auto& route = e.route(m);
+    ASSERT_EQ(route.size(), 40u);
+    EXPECT_EQ(route, again.route(m));
+    for (const auto& [x, y] : route) {
+      EXPECT_TRUE(x > 0 && x < 1 && y > 0 && y < 1) << x << "," << y;
+    }
+    for (std::size_t i = 1; i < route.size(); ++i) {
+      const double d = std::hypot(route[i].first - route[i - 1].first, route[i].second - route[i - 1].second);
+      EXPECT_GT(d, 0.03) << "sites " << i << " and " << i + 1 << " of mission " << m << " overlap";
+      EXPECT_LT(d, 0.45) << "the route jumps between sites " << i << " and " << i + 1;
+    }
+  }
+  EXPECT_NE(e.route(1), e.route(2));
+  EXPECT_NE(e.route(2), e.route(3));
+  EXPECT_THROW((void)e.route(4), InvalidInput);
 }
 
 TEST(Experiment, AnInvalidStudyIsRefused) {

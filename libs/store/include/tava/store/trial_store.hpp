@@ -107,6 +107,7 @@ struct QuestionnaireItem {
   std::string participant;
   int mission = 0;  // 0: not tied to a mission (demographics)
   std::string instrument, item, response;
+  int position = 0;  // the 1-based place the item was shown at (0: not recorded)
 };
 
 struct AgentRecord {

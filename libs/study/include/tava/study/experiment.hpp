@@ -6,6 +6,7 @@
 
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "tava/core/irl.hpp"
@@ -28,6 +29,10 @@ class Experiment {
   [[nodiscard]] const std::string& prior_name() const { return prior_name_; }
   // The layout of mission position `mission` (1-based).
   [[nodiscard]] const MissionLayout& layout(int mission) const;
+  // The town map of mission position `mission` (1-based): the sites' places on the route, in [0, 1]², drawn
+  // from the layout's seed (a serpentine through a grid, turned and jittered: each mission its own town, the
+  // same for every participant). Display only: the model never sees it.
+  [[nodiscard]] const std::vector<std::pair<double, double>>& route(int mission) const;
   // The strategy of mission `mission` (1-based) for Latin-square row `latin_row` (taken modulo the rows).
   [[nodiscard]] Strategy strategy(int latin_row, int mission) const;
   // The agent of a mission: the study's scenario, model and prior, `strategy`, the prior threats of mission
@@ -42,6 +47,7 @@ class Experiment {
   std::shared_ptr<const WeightBelief> prior_;
   std::string prior_name_;
   std::vector<MissionLayout> layouts_;
+  std::vector<std::vector<std::pair<double, double>>> routes_;
 };
 
 }  // namespace tava::study
