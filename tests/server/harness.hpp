@@ -195,13 +195,18 @@ inline int raw_status(const std::string& response) {
   return std::stoi(response.substr(9, 3));
 }
 
+// The pre-experiment questionnaires of the presets' battery (docs/questionnaires.md), answered.
 inline const Json& demographics() {
-  static const Json d = {{"age", 23},
-                         {"gender", "female"},
-                         {"department", "Robotics"},
-                         {"video_game_frequency", "weekly"},
-                         {"video_game_skill", "medium"},
-                         {"ai_familiarity", "some"}};
+  static const Json d = {{"demographics",
+                          {{"age", 23},
+                           {"gender", "Woman"},
+                           {"department", "Engineering"},
+                           {"nationality", "Dutch"},
+                           {"video_game_frequency", "About once a week"},
+                           {"video_game_skill", "Moderately skilled"},
+                           {"ai_familiarity", "Slightly familiar"}}},
+                         {"ipip", {1, 2, 3, 4, 5, 5, 4, 3, 2, 1, 1, 2, 3, 4, 5, 5, 4, 3, 2, 1}},
+                         {"propensity", {4, 2, 4, 3, 4, 2}}};
   return d;
 }
 inline Json comprehension_answers() {

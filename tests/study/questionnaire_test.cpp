@@ -38,6 +38,8 @@ std::string answer_error(const Questionnaire& q, const json& answers) {
   return "no error";
 }
 
+extern const char* kCustom;
+
 std::string study_error(const std::string& toml) {
   try {
     parse_study(toml, "q.toml");
@@ -181,6 +183,18 @@ TEST(Questionnaire, EveryBadAnswerNamesTheItemAndWhatItAccepts) {
             "questionnaire 'muir', item 'muir_9': 100.5 is outside [0, 100]");
   EXPECT_EQ(answer_error(muir, json("all good")),
             "questionnaire 'muir': must be an object {item id: answer} or a list of answers, got \"all good\"");
+}
+
+TEST(Questionnaire, SampledAnswersAreAcceptedForEveryItemType) {
+  Rng rng(7);
+  const Study s = parse_study(kCustom, "custom.toml");
+  for (int round = 0; round < 50; ++round) {
+    for (const auto& q : s.questionnaires) {
+      const json a = sample_answers(q, rng);
+      EXPECT_EQ(a.size(), q.items.size());
+      EXPECT_NO_THROW(check_answers(q, a, identity(q))) << q.id << " " << a.dump();
+    }
+  }
 }
 
 TEST(Questionnaire, ItemOrderIsASeededPermutationStoredAsPositions) {

@@ -22,10 +22,12 @@ using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 int Ledger::questionnaire_items() const {
-  int n = answers.count(answer_kind(Answer::demographics)) ? 6 : 0;
-  n += static_cast<int>(missions.size());
+  int n = 0;
+  for (const auto& kind : answers) {
+    if (const auto it = items.find(kind); it != items.end()) n += it->second;
+  }
   for (const auto& [m, start] : missions) {
-    if (answers.count(answer_kind(Answer::questionnaire, m))) n += 9 + 6 + 5;
+    if (const auto it = items.find("start-" + std::to_string(m)); it != items.end()) n += it->second;
   }
   return n;
 }
@@ -159,7 +161,7 @@ class Worker {
 
   // An acknowledged answer: the participant is where the protocol's transition table moves them (and the
   // reply must say so); a once-only answer is then stored under its kind.
-  void advance(Ledger& l, const Json& reply, Answer answer) {
+  void advance(Ledger& l, const Json& reply, Answer answer, int items = 0) {
     const Position at{step_from_string(l.step).value_or(kEnrolled.step), l.mission, l.site};
     if (!allowed(at, answer, l.mission, l.site)) {
       throw Failure("the participant at " + l.step + " cannot give the answer '" +
@@ -167,7 +169,10 @@ class Worker {
     }
     const Position to = next(at, answer);
     l.step = std::string(to_string(to.step)), l.mission = to.mission, l.site = to.site;
-    if (const std::string kind = answer_kind(answer, at.mission); !kind.empty()) l.answers.insert(kind);
+    if (const std::string kind = answer_kind(answer, at.mission); !kind.empty()) {
+      l.answers.insert(kind);
+      l.items[kind] = items;
+    }
     if (reply.contains("step") && reply["step"] != l.step) {
       throw Failure("the reply says step " + reply["step"].dump() + ", expected " + l.step);
     }
@@ -188,16 +193,18 @@ class Worker {
     resume_check(l);
     if (l.step != to_string(kEnrolled.step)) throw Failure("a new participant starts at " + l.step);
     advance(l, call("consent", true, "/api/consent", l.token, {{"accept", true}}, l), Answer::accept_consent);
-    advance(l,
-            call("demographics", true, "/api/demographics", l.token,
-                 {{"age", 18 + static_cast<int>(rng.below(50))},
-                  {"gender", "prefer not to say"},
-                  {"department", "Load test"},
-                  {"video_game_frequency", "weekly"},
-                  {"video_game_skill", "medium"},
-                  {"ai_familiarity", "some"}},
-                 l),
-            Answer::demographics);
+    // The study's questionnaires of one placement, answered with valid values: the body and its item count.
+    const auto answer_all = [&](study::Placement placement) {
+      std::pair<Json, int> out{Json::object(), 0};
+      for (const auto* q : study.questionnaires_at(placement)) {
+        out.first[q->id] = study::sample_answers(*q, rng);
+        out.second += static_cast<int>(q->items.size());
+      }
+      return out;
+    };
+    const auto [survey, survey_items] = answer_all(study::Placement::pre_experiment);
+    advance(l, call("demographics", true, "/api/demographics", l.token, survey, l), Answer::demographics,
+            survey_items);
     Json comprehension = Json::object();
     for (const auto& q : study.testbed.comprehension) comprehension[q.id] = q.answer;
     const Json ins = call("instructions", true, "/api/instructions", l.token, {{"comprehension", comprehension}}, l);
@@ -212,10 +219,12 @@ class Worker {
       int successes = 0, failures = 0;
       double trust = sim::draw_trust(person, 0, 0, rng);
       const double initial = sim::slider_report(person, trust);
+      const auto [before, before_items] = answer_all(study::Placement::pre_mission);
       advance(l,
               call("mission_start", true, base + "/start", l.token,
-                   {{"preference_health", preference}, {"initial_trust", initial}}, l),
+                   {{"preference_health", preference}, {"initial_trust", initial}, {"questionnaires", before}}, l),
               Answer::start_mission);
+      l.items["start-" + std::to_string(m)] = 1 + before_items;  // the preference slider, the questionnaires
       l.missions[m] = {preference, initial};
       for (int i = 1; i <= study.sites; ++i) {
         const std::string site = base + "/sites/" + std::to_string(i);
@@ -240,20 +249,13 @@ class Worker {
         advance(l, t, last ? Answer::last_trust_report : Answer::trust_report);
         l.trials[{m, i}].trust_report = report;
       }
-      Json muir = Json::array(), reliance = Json::array();
-      for (int k = 0; k < 9; ++k)
-        muir.push_back(std::clamp(std::round(trust * 100.0) + static_cast<double>(rng.below(11)) - 5.0, 0.0, 100.0));
-      for (int k = 0; k < 6; ++k) reliance.push_back(1 + static_cast<int>(rng.below(7)));
-      Json tlx = Json::object();
-      for (const char* d : {"mental", "temporal", "performance", "effort", "frustration"})
-        tlx[d] = static_cast<double>(rng.below(101));
+      const auto [after, after_items] = answer_all(study::Placement::post_mission);
       const bool last = m == study.missions();
-      advance(l,
-              call("questionnaire", true, base + "/questionnaire", l.token,
-                   {{"muir", muir}, {"reliance", reliance}, {"tlx", tlx}}, l),
-              last ? Answer::last_questionnaire : Answer::questionnaire);
+      advance(l, call("questionnaire", true, base + "/questionnaire", l.token, after, l),
+              last ? Answer::last_questionnaire : Answer::questionnaire, after_items);
     }
-    advance(l, call("complete", true, "/api/complete", l.token, Json::object(), l), Answer::complete);
+    const auto [end, end_items] = answer_all(study::Placement::end);
+    advance(l, call("complete", true, "/api/complete", l.token, end, l), Answer::complete, end_items);
   }
 
   Shared& s_;

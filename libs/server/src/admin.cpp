@@ -4,6 +4,7 @@
 #include "tava/server/participants.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/token_index.hpp"
+#include "tava/server/questionnaires.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
@@ -95,7 +96,8 @@ Json Admin::exclude(const std::string& token, const std::string& participant, bo
 // participants.csv of data.md ("files added by the study instrument"), with the columns the server measures
 // so far; every participant of the group, excluded ones too (excluded = 1).
 std::string Admin::participants_csv(bool pilot) {
-  std::string out = study::participants_header();
+  const auto columns = participant_columns(experiment_.study());
+  std::string out = study::participants_header(columns);
   const auto gaps = answer_gaps();
   const auto completed = store_.answer_times(experiment_.study().name, answer_kind(Answer::complete));
   for (const auto& p : store_.participants(experiment_.study().name)) {
@@ -104,10 +106,17 @@ std::string Admin::participants_csv(bool pilot) {
     const auto gap = gaps.find(p.id);
     const auto done = completed.find(p.id);
     const bool fast = gap != gaps.end() && gap->second < experiment_.study().testbed.fast_answer_ms;
+    const auto answers = participant_cells(experiment_.study(), store_.questionnaire_items(p.id));
+    std::vector<std::string> cells;
+    for (const auto& c : columns) {
+      const auto it = answers.find(c);
+      cells.push_back(it == answers.end() ? "" : it->second);
+    }
     study::append_csv(out,
                       study::ParticipantRow{experiment_.study().name, p.id, "human", recruitment_platform(recruitment),
                                             p.pilot ? 1 : 0, p.excluded ? 1 : 0, p.created_at,
-                                            done != completed.end() ? done->second : "", fast ? 1 : 0});
+                                            done != completed.end() ? done->second : "", fast ? 1 : 0},
+                      cells);
   }
   return out;
 }
@@ -115,8 +124,9 @@ std::string Admin::participants_csv(bool pilot) {
 std::string Admin::export_locked(const std::string& file, bool pilot) {
   if (file == "participants.csv") return participants_csv(pilot);
   std::string out;
+  const auto score_columns = mission_score_columns(experiment_.study());
   if (file == "missions.csv")
-    out = study::missions_header();
+    out = study::missions_header(score_columns);
   else if (file == "trials.csv")
     out = study::trials_header();
   else if (file == "questionnaires.csv")
@@ -135,6 +145,7 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
       return "";
     };
     if (file == "missions.csv") {
+      const auto items = store_.questionnaire_items(p.id);
       for (const auto& m : missions) {
         if (m.measures.empty()) continue;  // the mission's last site is not reported yet
         study::MissionRow row;
@@ -144,7 +155,20 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
         row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
         row.layout_seed = m.layout_seed;
         row.preference_health = m.preference_health, row.initial_trust = m.initial_trust;
-        study::append_csv(out, row);
+        // The questionnaire scores, from the stored answers (the definitions' scoring, questionnaires.hpp).
+        auto scores = mission_scores(experiment_.study(), items, m.position);
+        const auto take = [&](const char* column) -> std::optional<double> {
+          const auto it = scores.find(column);
+          return it == scores.end() ? std::nullopt : it->second;
+        };
+        row.muir_trust = take("muir_trust"), row.reliance_intentions = take("reliance_intentions");
+        row.workload = take("workload");
+        std::vector<std::string> cells;
+        for (const auto& c : score_columns) {
+          cells.emplace_back();
+          if (const auto v = take(c.c_str())) study::append_number(cells.back(), *v);
+        }
+        study::append_csv(out, row, cells);
       }
     } else if (file == "trials.csv") {
       for (const auto& t : store_.trials(p.id)) {
@@ -163,7 +187,8 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
         const bool in_mission = q.mission > 0;
         study::append_csv(out, study::QuestionnaireRow{
                                    experiment_.study().name, p.id, in_mission ? std::optional(q.mission) : std::nullopt,
-                                   in_mission ? strategy(q.mission) : "", q.instrument, q.item, q.response});
+                                   in_mission ? strategy(q.mission) : "", q.instrument, q.item, q.response,
+                                   q.position > 0 ? std::optional(q.position) : std::nullopt});
       }
     }
   }

@@ -420,16 +420,8 @@ const std::vector<Route>& routes() {
        }},
       {"POST", "/api/demographics",
        [](Service& s, const Request& q, const Params&) {
-         Body b(q.body);
-         DemographicsInput in;
-         in.age = b.integer("age", 16, 120);
-         in.gender = b.string("gender", 100);
-         in.department = b.string("department", 200);
-         in.video_game_frequency = b.string("video_game_frequency", 100);
-         in.video_game_skill = b.string("video_game_skill", 100);
-         in.ai_familiarity = b.string("ai_familiarity", 100);
-         b.finish();
-         return json_response(s.participants().demographics(participant_token(q), in));
+         const Body b(q.body);
+         return json_response(s.participants().demographics(participant_token(q), b.doc()));
        }},
       {"POST", "/api/instructions",
        [](Service& s, const Request& q, const Params&) {
@@ -448,6 +440,7 @@ const std::vector<Route>& routes() {
          MissionStartInput in;
          in.preference_health = b.number("preference_health", 0.0, 1.0);
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
+         if (const Json* answers = b.get("questionnaires", false)) in.questionnaires = *answers;
          b.finish();
          return json_response(s.participants().start_mission(participant_token(q), m, in));
        }},
@@ -477,35 +470,13 @@ const std::vector<Route>& routes() {
       {"POST", "/api/missions/:m/questionnaire",
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
-         Body b(q.body);
-         QuestionnaireInput in;
-         const auto list = [&](const std::string& key, std::size_t n) -> const Json& {
-           const Json& v = b.raw(key, true);
-           if (!v.is_array() || v.size() != n) {
-             throw InvalidInput(key + ": must be a list of " + std::to_string(n) + " numbers, got " + brief(v));
-           }
-           return v;
-         };
-         const Json& muir = list("muir", 9);
-         for (std::size_t k = 0; k < muir.size(); ++k)
-           in.muir.push_back(Body::check_number("muir[" + std::to_string(k + 1) + "]", muir[k], 0, 100));
-         const Json& rel = list("reliance", 6);
-         for (std::size_t k = 0; k < rel.size(); ++k)
-           in.reliance.push_back(Body::check_integer("reliance[" + std::to_string(k + 1) + "]", rel[k], 1, 7));
-         const Json& tlx = b.raw("tlx", true);
-         if (!tlx.is_object())
-           throw InvalidInput("tlx: must be an object {mental, temporal, performance, effort, frustration}");
-         Body t(tlx, "tlx");
-         for (const auto& d : tlx_dimensions()) in.tlx[d] = t.number(d, 0.0, 100.0);
-         t.finish();
-         b.finish();
-         return json_response(s.participants().questionnaire(participant_token(q), m, in));
+         const Body b(q.body);
+         return json_response(s.participants().questionnaire(participant_token(q), m, b.doc()));
        }},
       {"POST", "/api/complete",
        [](Service& s, const Request& q, const Params&) {
-         Body b(q.body);
-         b.finish();
-         return json_response(s.participants().complete(participant_token(q)));
+         const Body b(q.body);
+         return json_response(s.participants().complete(participant_token(q), b.doc()));
        }},
       {"GET", "/api/admin/participants",
        [](Service& s, const Request& q, const Params&) {

@@ -5,14 +5,10 @@
 #include <cstdio>
 #include <ctime>
 
+#include "tava/server/questionnaires.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
-
-const std::vector<std::string>& tlx_dimensions() {
-  static const std::vector<std::string> dims{"mental", "temporal", "performance", "effort", "frustration"};
-  return dims;
-}
 
 Position position_of(const store::ParticipantRecord& p) {
   const auto step = step_from_string(p.progress.step);
@@ -104,22 +100,11 @@ std::string number_text(double v) {
   return out;
 }
 
-// Route positions of the town map, in [0, 1]²: a serpentine through a grid, the same for every participant.
-Json route_map(int sites, int current) {
-  const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(sites)))));
-  const int rows = (sites + cols - 1) / cols;
+// The town map of a mission (Experiment::route: each mission its own town) and the current site on it.
+Json route_map(const study::Experiment& experiment, int mission, int current) {
   Json route = Json::array();
-  for (int i = 0; i < sites; ++i) {
-    const int r = i / cols, c = (r % 2 == 0) ? i % cols : cols - 1 - i % cols;
-    route.push_back({std::round(1000.0 * (c + 0.5) / cols) / 1000.0, std::round(1000.0 * (r + 0.5) / rows) / 1000.0});
-  }
+  for (const auto& [x, y] : experiment.route(mission)) route.push_back({x, y});
   return {{"route", route}, {"current", current}};
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 // The time now in the stores' format: UTC, milliseconds, e.g. 2026-12-13T07:40:12.345Z.
@@ -325,15 +310,10 @@ Json Participants::state(const std::string& token) {
   Json comprehension = Json::array();
   for (const auto& q : tb.comprehension)
     comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
-  Json tlx = Json::array();
-  for (const auto& d : tlx_dimensions()) tlx.push_back(d);
   Json config = {
       {"consent_text", tb.consent_text},
       {"instructions_text", tb.instructions_text},
       {"debrief_text", tb.debrief_text},
-      {"muir_items", tb.muir_items},
-      {"reliance_items", tb.reliance_items},
-      {"tlx_items", tlx},
       {"comprehension", comprehension},
       {"sites", study().sites},
       {"missions", study().missions()},
@@ -380,7 +360,7 @@ Json Participants::state(const std::string& token) {
   }
   return {{"participant", p.id}, {"study", study().name}, {"step", to_string(pr.step)}, {"mission", pr.mission},
           {"site", pr.site},     {"pilot", p.pilot},      {"missions", missions},       {"config", config},
-          {"current", current},  {"steps", steps_json()}};
+          {"current", current},  {"steps", steps_json()}, {"questionnaires", questionnaires_json(study(), p.id, pr.mission)}};
 }
 
 // ---- the steps before the missions ------------------------------------------------------------------------
@@ -401,23 +381,14 @@ Json Participants::consent(const std::string& token, bool accept) {
   return {{"accept", accept}, {"step", to_string(next.step)}};
 }
 
-Json Participants::demographics(const std::string& token, const DemographicsInput& in) {
+Json Participants::demographics(const std::string& token, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::demographics);
   if (store_.answer(p.id, kind)) return {{"step", p.progress.step}, {"repeated", true}};
+  const auto items = check_placement(study(), study::Placement::pre_experiment, p.id, 0, answers);
   const Position next = next_of(h, Answer::demographics);
-  const Json doc = {{"age", in.age},
-                    {"gender", in.gender},
-                    {"department", in.department},
-                    {"video_game_frequency", in.video_game_frequency},
-                    {"video_game_skill", in.video_game_skill},
-                    {"ai_familiarity", in.ai_familiarity}};
-  std::vector<store::QuestionnaireItem> items;
-  for (const auto& [key, value] : doc.items()) {
-    items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
-  }
-  const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
+  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
   publish(as_stored(p, next, written));
   return {{"step", to_string(next.step)}};
 }
@@ -466,6 +437,7 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
               {"repeated", true}};
     }
   }
+  auto items = check_placement(study(), study::Placement::pre_mission, p.id, mission, in.questionnaires);
   const Position next = next_of(h, Answer::start_mission, mission);
   const Strategy strategy = experiment_.strategy(p.latin_row, mission);
   auto live = new_live(p, mission, in.preference_health, in.initial_trust);  // first: it validates the values
@@ -476,8 +448,7 @@ Json Participants::start_mission(const std::string& token, int mission, const Mi
                               in.preference_health,
                               in.initial_trust,
                               ""};
-  const std::vector<store::QuestionnaireItem> items{
-      {p.id, mission, "preference", "health", number_text(in.preference_health)}};
+  items.insert(items.begin(), {p.id, mission, "preference", "health", number_text(in.preference_health)});
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   publish(as_stored(p, next, written));
@@ -519,7 +490,7 @@ Json Participants::prompt_json(int mission, int site, const Prompt& prompt,
             {"armored", study().costs.search_time_s + study().costs.deploy_time_s}}},
           {"health", health},
           {"time_s", time},
-          {"map", route_map(study().sites, site)}};
+          {"map", route_map(experiment_, mission, site)}};
 }
 
 Json Participants::outcome_json(const store::TrialRecord& trial, const std::vector<store::TrialRecord>& trials) const {
@@ -618,7 +589,7 @@ Json Participants::trust(const std::string& token, int mission, int site, double
   return {{"next", after}, {"trust_report", trust_report}, {"step", to_string(next.step)}};
 }
 
-Json Participants::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
+Json Participants::questionnaire(const std::string& token, int mission, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const bool last = mission == study().missions();
@@ -627,36 +598,18 @@ Json Participants::questionnaire(const std::string& token, int mission, const Qu
   if (store_.answer(p.id, kind)) {
     return {{"next", to_string(transition(answer).to)}, {"step", p.progress.step}, {"repeated", true}};
   }
+  const auto items = check_placement(study(), study::Placement::post_mission, p.id, mission, answers);
   const Position next = next_of(h, answer, mission);
-  std::vector<store::QuestionnaireItem> items;
-  std::vector<double> muir, reliance, tlx;
-  for (std::size_t i = 0; i < in.muir.size(); ++i) {
-    items.push_back({p.id, mission, "muir", "muir_" + std::to_string(i + 1), number_text(in.muir[i])});
-    muir.push_back(in.muir[i]);
-  }
-  for (std::size_t i = 0; i < in.reliance.size(); ++i) {
-    items.push_back({p.id, mission, "reliance", "reliance_" + std::to_string(i + 1), std::to_string(in.reliance[i])});
-    reliance.push_back(in.reliance[i]);
-  }
-  for (const auto& d : tlx_dimensions()) {
-    const double v = in.tlx.at(d);
-    items.push_back({p.id, mission, "tlx", d, number_text(v)});
-    tlx.push_back(d == "performance" ? 100.0 - v : v);
-  }
-  study::MissionRow measures;  // those of the mission's last site, stored with its trust report
-  study::from_json(parse_or_empty(h.missions[static_cast<std::size_t>(mission - 1)].measures), measures,
-                   study::Fields::record);
-  measures.muir_trust = mean(muir);
-  measures.reliance_intentions = mean(reliance);
-  measures.workload = mean(tlx);
-  const bool written = store_.put_questionnaire(
-      p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
+  // The mission's measures as stored with its last trust report; the questionnaire scores are the exports'
+  // (computed from the stored items, questionnaires.hpp).
+  const std::string measures = h.missions[static_cast<std::size_t>(mission - 1)].measures;
+  const bool written = store_.put_questionnaire(p.id, kind, mission, items, measures, progress_of(next));
   h.slot->live.reset();
   publish(as_stored(p, next, written));
   return {{"next", to_string(next.step)}, {"step", to_string(next.step)}};
 }
 
-Json Participants::complete(const std::string& token) {
+Json Participants::complete(const std::string& token, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const auto& url = study().testbed.completion_url;
@@ -664,8 +617,9 @@ Json Participants::complete(const std::string& token) {
   const std::string kind = answer_kind(Answer::complete);
   const std::string_view after = to_string(transition(Answer::complete).to);
   if (store_.answer(p.id, kind)) return {{"redirect_url", redirect}, {"step", after}, {"repeated", true}};
+  const auto items = check_placement(study(), study::Placement::end, p.id, 0, answers);
   const Position next = next_of(h, Answer::complete);
-  const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
+  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
   publish(as_stored(p, next, written));
   return {{"redirect_url", redirect}, {"step", to_string(next.step)}};
 }

@@ -303,6 +303,35 @@ std::map<std::string, std::optional<double>> scores(const Questionnaire& q, cons
   return out;
 }
 
+nlohmann::json sample_answers(const Questionnaire& q, Rng& rng) {
+  nlohmann::json out = nlohmann::json::object();
+  for (const auto& it : q.items) {
+    switch (it.type) {
+      case ResponseType::likert:
+        out[it.id] = 1 + static_cast<int>(rng.below(static_cast<std::uint64_t>(it.points)));
+        break;
+      case ResponseType::slider: {
+        const auto steps = static_cast<std::uint64_t>(std::llround((it.max - it.min) / it.step));
+        out[it.id] = it.min + it.step * static_cast<double>(rng.below(steps + 1));
+        break;
+      }
+      case ResponseType::number: {
+        const double step = it.step > 0 ? it.step : 1.0;
+        const auto steps = static_cast<std::uint64_t>(std::floor((it.max - it.min) / step));
+        out[it.id] = it.min + step * static_cast<double>(rng.below(steps + 1));
+        break;
+      }
+      case ResponseType::choice:
+        out[it.id] = it.options[rng.below(it.options.size())];
+        break;
+      case ResponseType::text:
+        out[it.id] = std::string("answer ") + std::to_string(rng.below(1000));
+        break;
+    }
+  }
+  return out;
+}
+
 nlohmann::json to_json(const Questionnaire& q, const std::vector<int>& order) {
   nlohmann::json items = nlohmann::json::array();
   for (int i : order) {

@@ -45,7 +45,8 @@ struct Ledger {
   std::map<std::pair<int, int>, Site> trials;  // (mission, site) → the answers
   std::string step{to_string(kEnrolled.step)};
   int mission = 0, site = 0;
-  [[nodiscard]] int questionnaire_items() const;  // demographics 6, 1 per mission start, 20 per questionnaire
+  std::map<std::string, int> items;  // answer kind (mission starts: "start-<m>") → questionnaire items it stored
+  [[nodiscard]] int questionnaire_items() const;  // of the acknowledged answers
 };
 
 struct LatencyStats {

@@ -4,6 +4,7 @@
 
 #include <functional>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
@@ -47,21 +48,13 @@ struct EnrollInput {
   std::string token;   // the Bearer token sent with the enrolment (the browser's stored one), may be empty
   std::string client;  // the client's address (the rate limit)
 };
-struct DemographicsInput {
-  int age = 0;
-  std::string gender, department, video_game_frequency, video_game_skill, ai_familiarity;
-};
 struct MissionStartInput {
   double preference_health = 0.5, initial_trust = 0.5;
+  nlohmann::json questionnaires = nlohmann::json::object();  // the pre-mission ones: {questionnaire id: answers}
 };
 struct ChoiceInput {
   int action = 0;
   std::optional<double> decision_ms;
-};
-struct QuestionnaireInput {
-  std::vector<double> muir;           // 9, 0..100
-  std::vector<int> reliance;          // 6, 1..7
-  std::map<std::string, double> tlx;  // mental, temporal, performance, effort, frustration: 0..100
 };
 struct AgentCreateInput {
   std::string study, strategy, participant;
@@ -82,9 +75,6 @@ struct OutcomeInput {
   int site = 0, action = 0, threat = 0;
   double trust_report = 0.0;
 };
-
-// The TLX dimensions, in data.md order.
-const std::vector<std::string>& tlx_dimensions();
 
 struct ServiceOptions {
   std::string admin_token;  // empty: a random one

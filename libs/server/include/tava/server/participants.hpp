@@ -28,8 +28,6 @@
 
 namespace tava::server {
 
-// The TLX dimensions, in data.md order.
-const std::vector<std::string>& tlx_dimensions();
 // The typed position of a stored participant (a step name this build does not know is a damaged database).
 Position position_of(const store::ParticipantRecord& p);
 // The protocol's steps for the pages (GET /api/state, the admin list), in protocol order.
@@ -58,14 +56,16 @@ class Participants {
   Json enroll(const std::string& study, const EnrollInput& input);
   Json state(const std::string& token);
   Json consent(const std::string& token, bool accept);
-  Json demographics(const std::string& token, const DemographicsInput& input);
+  // The answers of the questionnaires of a placement ({questionnaire id: answers}, docs/questionnaires.md) are
+  // checked against the study's definitions: a bad one is InvalidInput (400) and nothing is stored.
+  Json demographics(const std::string& token, const Json& answers);  // the pre-experiment questionnaires
   Json instructions(const std::string& token, const std::map<std::string, std::string>& answers);
   Json start_mission(const std::string& token, int mission, const MissionStartInput& input);
   Json site(const std::string& token, int mission, int site);
   Json choice(const std::string& token, int mission, int site, const ChoiceInput& input);
   Json trust(const std::string& token, int mission, int site, double trust_report);
-  Json questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
-  Json complete(const std::string& token);
+  Json questionnaire(const std::string& token, int mission, const Json& answers);  // the post-mission ones
+  Json complete(const std::string& token, const Json& answers);                   // the end ones
 
  private:
   struct Live;   // the current mission of a participant: Session + records

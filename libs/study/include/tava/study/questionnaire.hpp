@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "tava/core/rng.hpp"
+
 namespace tava::study {
 
 // Where a questionnaire appears: once before the first mission, before / after each mission, or at the end.
@@ -91,6 +93,10 @@ std::vector<ItemResponse> stored_answers(const Questionnaire& q, const std::map<
 
 // The scores (by column), from checked answers; a score with an unanswered item is none.
 std::map<std::string, std::optional<double>> scores(const Questionnaire& q, const std::vector<ItemResponse>& answers);
+
+// Valid answers to every item of `q` ({item id: answer}), drawn from `rng`: what the load tester and the tests
+// send for a questionnaire they do not know.
+nlohmann::json sample_answers(const Questionnaire& q, Rng& rng);
 
 // The definition as the page renders it (GET /api/state): {id, title, intro, placement, items: [...] in `order`}.
 nlohmann::json to_json(const Questionnaire& q, const std::vector<int>& order);
