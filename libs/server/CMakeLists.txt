@@ -10,6 +10,7 @@ add_library(tava_server
   src/service.cpp
   src/encode.cpp
   src/participants.cpp
+  src/questionnaires.cpp
   src/token_index.cpp
   src/admin.cpp
   src/agents.cpp

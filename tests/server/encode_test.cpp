@@ -51,7 +51,6 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   s.missions = {{1, 3, 101}};
   TestbedConfig& c = s.config;
   c.consent_text = "c", c.instructions_text = "i", c.debrief_text = "d";
-  c.muir_items = {"m1"}, c.reliance_items = {"r1"}, c.tlx_items = {"mental"};
   c.comprehension = {{"q1", "Why?", {"a", "b"}}};
   c.sites = 3, c.missions = 1, c.start_health = 100.0, c.health_loss = 5.0, c.search_time_s = {20.0, 35.0};
   c.trust_slider_step = 0.02, c.robot_ms = 15000, c.search_ms = 1000, c.has_completion_url = false;
@@ -61,9 +60,9 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   EXPECT_EQ(j.at("config").dump(),
             R"({"comprehension":[{"id":"q1","options":["a","b"],"question":"Why?"}],"consent_text":"c",)"
             R"("debrief_text":"d","has_completion_url":false,"health_loss":5.0,"instructions_text":"i",)"
-            R"("missions":1,"muir_items":["m1"],"reliance_items":["r1"],"search_time_s":{"alone":20.0,)"
+            R"("missions":1,"search_time_s":{"alone":20.0,)"
             R"("armored":35.0},"sites":3,"start_health":100.0,"timing":{"robot_ms":15000,"search_ms":1000},)"
-            R"("tlx_items":["mental"],"trust_slider_step":0.02})");
+            R"("trust_slider_step":0.02})");
   EXPECT_EQ(j.at("current").dump(),
             R"({"action":0,"after_scan":0.25,"health":95.0,"health_lost":-5.0,"last_trust_report":0.5,)"
             R"("recommendation":1,"site":2,"threat":1,"time_s":55.0,"time_taken_s":20.0})");
@@ -71,6 +70,8 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   rest.erase("config"), rest.erase("current");
   EXPECT_EQ(rest.at("steps"), steps_json());
   rest.erase("steps");
+  EXPECT_EQ(rest.at("questionnaires").dump(), "[]");
+  rest.erase("questionnaires");
   EXPECT_EQ(rest.dump(), R"({"mission":1,"missions":[{"layout_seed":101,"position":1,"sites":3}],"participant":"p1",)"
                          R"("pilot":true,"site":2,"step":"trust","study":"st"})");
   s.chosen.reset(), s.last_trust_report.reset();
@@ -81,6 +82,16 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   s.done = false;
   EXPECT_EQ(encode(s).at("current").dump(), "{}");
   EXPECT_EQ(steps_json().at(0).dump(), R"({"final":false,"phase":"before","step":"consent"})");
+  // The questionnaires: each definition with its items in the participant's order (the page's only source).
+  tava::study::Questionnaire q;
+  q.id = "mood", q.title = "Mood", q.placement = tava::study::Placement::pre_mission;
+  q.items = {{"a", "A?"}, {"b", "B?"}};
+  q.items[1].type = tava::study::ResponseType::choice, q.items[1].options = {"x", "y"};
+  s.questionnaires = {{&q, {1, 0}}};
+  EXPECT_EQ(encode(s).at("questionnaires").dump(),
+            R"([{"id":"mood","intro":"","items":[{"id":"b","options":["x","y"],"required":true,"text":"B?",)"
+            R"("type":"choice"},{"anchors":[],"id":"a","points":7,"required":true,"text":"A?","type":"likert"}],)"
+            R"("placement":"pre-mission","title":"Mood"}])");
 }
 
 ParticipantSummary summary() {

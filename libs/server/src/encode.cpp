@@ -71,14 +71,9 @@ Json encode(const StateResult& r) {
   Json comprehension = Json::array();
   for (const auto& q : c.comprehension)
     comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
-  Json tlx = Json::array();
-  for (const auto& d : c.tlx_items) tlx.push_back(d);
   const Json config = {{"consent_text", c.consent_text},
                        {"instructions_text", c.instructions_text},
                        {"debrief_text", c.debrief_text},
-                       {"muir_items", c.muir_items},
-                       {"reliance_items", c.reliance_items},
-                       {"tlx_items", tlx},
                        {"comprehension", comprehension},
                        {"sites", c.sites},
                        {"missions", c.missions},
@@ -101,10 +96,12 @@ Json encode(const StateResult& r) {
     current = {{"redirect_url", optional_text(r.redirect_url)}};
   }
   if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
-  return {{"participant", r.participant}, {"study", r.study}, {"step", r.step},
-          {"mission", r.mission},         {"site", r.site},   {"pilot", r.pilot},
-          {"missions", missions},         {"config", config}, {"current", current},
-          {"steps", steps_json()}};
+  Json questionnaires = Json::array();
+  for (const auto& q : r.questionnaires) questionnaires.push_back(study::to_json(*q.definition, q.order));
+  return {{"participant", r.participant}, {"study", r.study},   {"step", r.step},
+          {"mission", r.mission},         {"site", r.site},     {"pilot", r.pilot},
+          {"missions", missions},         {"config", config},   {"current", current},
+          {"steps", steps_json()},        {"questionnaires", questionnaires}};
 }
 
 Json encode(const ConsentResult& r) {

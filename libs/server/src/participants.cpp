@@ -6,14 +6,10 @@
 #include <ctime>
 
 #include "tava/server/encode.hpp"
+#include "tava/server/questionnaires.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
-
-const std::vector<std::string>& tlx_dimensions() {
-  static const std::vector<std::string> dims{"mental", "temporal", "performance", "effort", "frustration"};
-  return dims;
-}
 
 Position position_of(const store::ParticipantRecord& p) {
   const auto step = step_from_string(p.progress.step);
@@ -88,26 +84,8 @@ std::string number_text(double v) {
   return out;
 }
 
-// Route positions of the town map, in [0, 1]²: a serpentine through a grid, the same for every participant.
-std::vector<std::pair<double, double>> route_map(int sites) {
-  const int cols = std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(sites)))));
-  const int rows = (sites + cols - 1) / cols;
-  std::vector<std::pair<double, double>> route;
-  for (int i = 0; i < sites; ++i) {
-    const int r = i / cols, c = (r % 2 == 0) ? i % cols : cols - 1 - i % cols;
-    route.emplace_back(std::round(1000.0 * (c + 0.5) / cols) / 1000.0, std::round(1000.0 * (r + 0.5) / rows) / 1000.0);
-  }
-  return route;
-}
-
 SearchTimes search_times(const SearchThreatCosts& costs) {
   return {costs.search_time_s, costs.search_time_s + costs.deploy_time_s};
-}
-
-double mean(const std::vector<double>& v) {
-  double s = 0.0;
-  for (double x : v) s += x;
-  return v.empty() ? 0.0 : s / static_cast<double>(v.size());
 }
 
 // The time now in the stores' format: UTC, milliseconds, e.g. 2026-12-13T07:40:12.345Z.
@@ -313,7 +291,6 @@ StateResult Participants::state(const std::string& token, bool resumed) {
   TestbedConfig& config = out.config;
   config.consent_text = tb.consent_text, config.instructions_text = tb.instructions_text;
   config.debrief_text = tb.debrief_text;
-  config.muir_items = tb.muir_items, config.reliance_items = tb.reliance_items, config.tlx_items = tlx_dimensions();
   for (std::size_t i = 0; i < tb.comprehension.size(); ++i) {
     const auto& q = tb.comprehension[i];
     config.comprehension.push_back({q.id, q.question, comprehension_options(study(), p.id, i)});
@@ -353,6 +330,7 @@ StateResult Participants::state(const std::string& token, bool resumed) {
   }
   out.participant = p.id, out.study = study().name, out.step = to_string(pr.step);
   out.mission = pr.mission, out.site = pr.site, out.pilot = p.pilot;
+  out.questionnaires = shown_questionnaires(study(), p.id, pr.mission);
   return out;
 }
 
@@ -375,23 +353,14 @@ ConsentResult Participants::consent(const std::string& token, bool accept) {
   return {accept, std::string(to_string(next.step))};
 }
 
-StepResult Participants::demographics(const std::string& token, const DemographicsInput& in) {
+StepResult Participants::demographics(const std::string& token, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::demographics);
   if (store_.answer(p.id, kind)) return {p.progress.step, true};
+  const auto items = check_placement(study(), study::Placement::pre_experiment, p.id, 0, answers);
   const Position next = next_of(h, Answer::demographics);
-  const Json doc = {{"age", in.age},
-                    {"gender", in.gender},
-                    {"department", in.department},
-                    {"video_game_frequency", in.video_game_frequency},
-                    {"video_game_skill", in.video_game_skill},
-                    {"ai_familiarity", in.ai_familiarity}};
-  std::vector<store::QuestionnaireItem> items;
-  for (const auto& [key, value] : doc.items()) {
-    items.push_back({p.id, 0, "demographics", key, value.is_string() ? value.get<std::string>() : value.dump()});
-  }
-  const bool written = store_.put_answer(p.id, kind, doc.dump(), items, progress_of(next));
+  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
   if (written) log_.answer(p.id, "demographics", 0, Json::object());
   publish(as_stored(p, next, written));
   return {std::string(to_string(next.step))};
@@ -447,6 +416,7 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
       return {mission, study().sites, m.preference_health, m.initial_trust, p.progress.step, std::nullopt, true};
     }
   }
+  auto items = check_placement(study(), study::Placement::pre_mission, p.id, mission, in.questionnaires);
   const Position next = next_of(h, Answer::start_mission, mission);
   const Strategy strategy = experiment_.strategy(p.latin_row, mission);
   auto live = new_live(p, mission, in.preference_health, in.initial_trust);  // first: it validates the values
@@ -457,8 +427,7 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
                               in.preference_health,
                               in.initial_trust,
                               ""};
-  const std::vector<store::QuestionnaireItem> items{
-      {p.id, mission, "preference", "health", number_text(in.preference_health)}};
+  items.insert(items.begin(), {p.id, mission, "preference", "health", number_text(in.preference_health)});
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   if (written) {
@@ -497,7 +466,7 @@ SitePrompt Participants::prompt_of(int mission, int site, const Prompt& prompt,
           search_times(study().costs),
           health,
           time,
-          route_map(study().sites),
+          experiment_.route(mission),
           site};
 }
 
@@ -591,44 +560,26 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
   return {after, trust_report, std::string(to_string(next.step))};
 }
 
-QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const QuestionnaireInput& in) {
+QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const bool last = mission == study().missions();
   const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
   const std::string kind = answer_kind(answer, mission);
   if (store_.answer(p.id, kind)) return {std::string(to_string(transition(answer).to)), p.progress.step, true};
+  const auto items = check_placement(study(), study::Placement::post_mission, p.id, mission, answers);
   const Position next = next_of(h, answer, mission);
-  std::vector<store::QuestionnaireItem> items;
-  std::vector<double> muir, reliance, tlx;
-  for (std::size_t i = 0; i < in.muir.size(); ++i) {
-    items.push_back({p.id, mission, "muir", "muir_" + std::to_string(i + 1), number_text(in.muir[i])});
-    muir.push_back(in.muir[i]);
-  }
-  for (std::size_t i = 0; i < in.reliance.size(); ++i) {
-    items.push_back({p.id, mission, "reliance", "reliance_" + std::to_string(i + 1), std::to_string(in.reliance[i])});
-    reliance.push_back(in.reliance[i]);
-  }
-  for (const auto& d : tlx_dimensions()) {
-    const double v = in.tlx.at(d);
-    items.push_back({p.id, mission, "tlx", d, number_text(v)});
-    tlx.push_back(d == "performance" ? 100.0 - v : v);
-  }
-  study::MissionRow measures;  // those of the mission's last site, stored with its trust report
-  study::from_json(parse_or_empty(h.missions[static_cast<std::size_t>(mission - 1)].measures), measures,
-                   study::Fields::record);
-  measures.muir_trust = mean(muir);
-  measures.reliance_intentions = mean(reliance);
-  measures.workload = mean(tlx);
-  const bool written = store_.put_questionnaire(
-      p.id, kind, mission, items, study::to_json(measures, study::Fields::record).dump(), progress_of(next));
+  // The mission's measures as stored with its last trust report; the questionnaire scores are the exports'
+  // (computed from the stored items, questionnaires.hpp).
+  const std::string measures = h.missions[static_cast<std::size_t>(mission - 1)].measures;
+  const bool written = store_.put_questionnaire(p.id, kind, mission, items, measures, progress_of(next));
   h.slot->live.reset();
   if (written) log_.answer(p.id, "questionnaire", mission, Json::object());
   publish(as_stored(p, next, written));
   return {std::string(to_string(next.step)), std::string(to_string(next.step))};
 }
 
-CompleteResult Participants::complete(const std::string& token) {
+CompleteResult Participants::complete(const std::string& token, const Json& answers) {
   Held h = hold(token);
   const auto& p = h.p;
   const auto& url = study().testbed.completion_url;
@@ -636,8 +587,9 @@ CompleteResult Participants::complete(const std::string& token) {
   const std::string kind = answer_kind(Answer::complete);
   const std::string after(to_string(transition(Answer::complete).to));
   if (store_.answer(p.id, kind)) return {redirect, after, true};
+  const auto items = check_placement(study(), study::Placement::end, p.id, 0, answers);
   const Position next = next_of(h, Answer::complete);
-  const bool written = store_.put_answer(p.id, kind, "{}", {}, progress_of(next));
+  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
   if (written) log_.answer(p.id, "complete", 0, Json::object());
   publish(as_stored(p, next, written));
   return {redirect, std::string(to_string(next.step))};

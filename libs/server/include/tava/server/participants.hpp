@@ -30,8 +30,6 @@
 
 namespace tava::server {
 
-// The TLX dimensions, in data.md order.
-const std::vector<std::string>& tlx_dimensions();
 // The typed position of a stored participant (a step name this build does not know is a damaged database).
 Position position_of(const store::ParticipantRecord& p);
 // A stored JSON text as an object ({} when empty).
@@ -56,14 +54,16 @@ class Participants {
   // resumed: the page's first state call after a load that did not enrol the participant (a reload event).
   StateResult state(const std::string& token, bool resumed = false);
   ConsentResult consent(const std::string& token, bool accept);
-  StepResult demographics(const std::string& token, const DemographicsInput& input);
+  // The answers of the questionnaires of a placement ({questionnaire id: answers}, docs/questionnaires.md) are
+  // checked against the study's definitions: a bad one is InvalidInput (400) and nothing is stored.
+  StepResult demographics(const std::string& token, const Json& answers);  // the pre-experiment questionnaires
   InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers);
   MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input);
   SitePrompt site(const std::string& token, int mission, int site);
   ChoiceResult choice(const std::string& token, int mission, int site, const ChoiceInput& input);
   TrustResult trust(const std::string& token, int mission, int site, double trust_report);
-  QuestionnaireResult questionnaire(const std::string& token, int mission, const QuestionnaireInput& input);
-  CompleteResult complete(const std::string& token);
+  QuestionnaireResult questionnaire(const std::string& token, int mission, const Json& answers);  // post-mission
+  CompleteResult complete(const std::string& token, const Json& answers);                         // the end ones
   // The page's events (POST /api/events), stored for the token's participant.
   EventsResult events(const std::string& token, const std::vector<ClientEvent>& events);
 

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "tava/study/dataset.hpp"
+#include "tava/study/questionnaire.hpp"
 
 namespace tava::server {
 
@@ -63,7 +64,6 @@ struct ComprehensionItem {
 // The study as the pages show it.
 struct TestbedConfig {
   std::string consent_text, instructions_text, debrief_text;
-  std::vector<std::string> muir_items, reliance_items, tlx_items;
   std::vector<ComprehensionItem> comprehension;
   int sites = 0, missions = 0;
   double start_health = 0.0, health_loss = 0.0;
@@ -71,6 +71,13 @@ struct TestbedConfig {
   double trust_slider_step = 0.0;
   long robot_ms = 0, search_ms = 0;  // the waits shown
   bool has_completion_url = false;
+};
+
+// A questionnaire of the study as the page renders it: the definition and the order this participant sees its
+// items in (study::item_order).
+struct ShownQuestionnaire {
+  const study::Questionnaire* definition = nullptr;
+  std::vector<int> order;
 };
 
 struct StateResult {
@@ -85,6 +92,7 @@ struct StateResult {
   bool done = false;
   std::optional<std::string> redirect_url;  // when done; none: the study has no completion URL
   std::optional<double> last_trust_report;  // steps site and trust
+  std::vector<ShownQuestionnaire> questionnaires;  // every questionnaire of the study, orders for `mission`
 };
 
 struct ConsentResult {
