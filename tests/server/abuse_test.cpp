@@ -6,6 +6,8 @@
 // On both stores (…/SQLite always, …/PostgreSQL when TAVA_TEST_POSTGRES_URL is set).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <chrono>
 #include <thread>
 
@@ -458,9 +460,8 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
     play_mission(s, token, 1, pause);
     const Json p = admin_participant(s, "p00001");
     const std::string csv = s.csv("participants.csv");
-    EXPECT_EQ(csv.substr(0, csv.find('\n')),
-              "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
-              "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden");
+    const std::string header = csv.substr(0, csv.find('\n'));
+    EXPECT_EQ(header.substr(header.size() - 39), ",flag_fast,hidden_s,reloads,flag_hidden") << header;
     EXPECT_NE(csv.find("test-study,p00001,human,prolific,0,0,"), std::string::npos) << csv;
     return std::make_pair(p, csv);
   };
@@ -502,16 +503,37 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
     rows.push_back(cells);
   }
   ASSERT_EQ(rows.size(), 3u) << csv.text;
-  for (const auto& r : rows) ASSERT_EQ(r.size(), 15u) << csv.text;
+  for (const auto& r : rows) ASSERT_EQ(r.size(), rows[0].size()) << csv.text;
+  const auto col = [&](const std::string& name) {
+    const auto it = std::find(rows[0].begin(), rows[0].end(), name);
+    EXPECT_NE(it, rows[0].end()) << name;
+    return static_cast<std::size_t>(it - rows[0].begin());
+  };
   EXPECT_EQ(rows[0][7], "completed_at");
+  // The pre-experiment answers and their scores (docs/questionnaires.md), between the viewport and the flags:
+  // harness::demographics() answers e1..e4 = 1, 5, 1, 5 (e2, e4 reverse-keyed: 6 − x), n1..n4 = 4, 2, 4, 2.
+  EXPECT_EQ(rows[0][11], "demographics_age");
+  EXPECT_EQ(rows[1][col("demographics_age")], "23");
+  EXPECT_EQ(rows[1][col("demographics_gender")], "Woman");
+  EXPECT_EQ(rows[1][col("ipip_e2")], "5");
+  EXPECT_EQ(rows[1][col("ipip_extraversion")], "1");
+  EXPECT_EQ(rows[1][col("ipip_neuroticism")], "4");
+  EXPECT_EQ(rows[1][col("propensity_score")], "3.5");  // (4 + (6 − 2) + 4 + 3 + 4 + 2) / 6, p2 reverse-keyed
   const auto p1 = s.store->participant("p00001");
   EXPECT_EQ((std::vector<std::string>(rows[1].begin(), rows[1].begin() + 7)),
             (std::vector<std::string>{"test-study", "p00001", "human", "mturk", "0", "0", p1->created_at}));
   ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
   EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
-  EXPECT_EQ(rows[0][11], "flag_fast");
-  EXPECT_EQ(rows[1][11], "1") << "a script answered every site at once: flagged under the default 500 ms: " << csv.text;
-  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].end())),
+  const std::size_t flags = col("flag_fast");
+  EXPECT_EQ(flags, rows[0].size() - 4);
+  EXPECT_EQ(rows[1][flags], "1") << "a script answered every site at once: flagged under the default 500 ms: "
+                                 << csv.text;
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].begin() + 11)),
             (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "",
-                                      "", "", "", "0", "0", "0", "0"}));
+                                      "", "", ""}));
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 11, rows[2].begin() + static_cast<long>(flags))),
+            std::vector<std::string>(flags - 11, ""))
+      << "no questionnaire answered";
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + static_cast<long>(flags), rows[2].end())),
+            (std::vector<std::string>{"0", "0", "0", "0"}));
 }

@@ -91,7 +91,12 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   ASSERT_EQ(st.status, 200);
   EXPECT_EQ(st.json["step"], "consent");
   EXPECT_EQ(st.json["missions"].size(), 3u);
-  EXPECT_EQ(st.json["config"]["muir_items"].size(), 9u);
+  // The study's questionnaires (the presets' battery), each with its items: the page's only texts of them.
+  ASSERT_EQ(st.json["questionnaires"].size(), 6u);
+  EXPECT_EQ(st.json["questionnaires"][3]["id"], "muir");
+  EXPECT_EQ(st.json["questionnaires"][3]["items"].size(), 9u);
+  EXPECT_EQ(st.json["questionnaires"][3]["placement"], "post-mission");
+  EXPECT_FALSE(st.json["config"].contains("muir_items"));
   EXPECT_EQ(st.json["config"]["search_time_s"]["armored"], 35.0);
   EXPECT_FALSE(st.text.find("strategy") != std::string::npos) << "the strategy is never shown to the participant";
 
@@ -134,22 +139,28 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_EQ(s.store->participants("test-study").size(), 1u);
   EXPECT_EQ(s.store->missions(participant->id).size(), 3u);
   EXPECT_EQ(s.store->trials(participant->id).size(), 9u);
-  EXPECT_EQ(s.store->questionnaire_items(participant->id).size(), 6u + 3u * (1u + 9u + 6u + 5u));
+  // pre-experiment: demographics 7, Mini-IPIP 20, propensity 6; per mission the preference and 9 + 6 + 5 items
+  EXPECT_EQ(s.store->questionnaire_items(participant->id).size(), 33u + 3u * (1u + 9u + 6u + 5u));
   const std::string missions = s.csv("missions.csv"), trials = s.csv("trials.csv"), q = s.csv("questionnaires.csv");
   EXPECT_EQ(lines(missions), 1u + 3u);
   EXPECT_EQ(lines(trials), 1u + 9u);
-  EXPECT_EQ(lines(q), 1u + 6u + 63u);
+  EXPECT_EQ(lines(q), 1u + 33u + 63u);
   EXPECT_EQ(missions.substr(0, missions.find('\n')),
             "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,average_"
             "trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,workload,"
-            "estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa");
+            "estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa,"
+            "tlx_mental,tlx_temporal,tlx_performance,tlx_effort,tlx_frustration");
   EXPECT_NE(missions.find("test-study,p00001,human,1,non-learner,uniform,101,3,0.7,0.6,"), std::string::npos)
       << missions;
   // Muir mean 50, reliance mean 3.5, workload (40 + 30 + (100 − 80) + 50 + 20) / 5 = 32.
   EXPECT_NE(missions.find(",50,3.5,32,"), std::string::npos) << missions;
+  // The TLX dimensions, performance reverse-coded (100 − 80).
+  EXPECT_NE(missions.find(",40,30,20,50,20\n"), std::string::npos) << missions;
   EXPECT_NE(trials.find("test-study,p00001,human,1,non-learner,1,"), std::string::npos) << trials;
-  EXPECT_NE(q.find("test-study,p00001,,,demographics,age,23"), std::string::npos) << q;
-  EXPECT_NE(q.find("test-study,p00001,2,non-adaptive-learner,tlx,performance,80"), std::string::npos) << q;
+  EXPECT_NE(q.find("test-study,p00001,,,demographics,age,23,1\n"), std::string::npos) << q;
+  EXPECT_NE(q.find("test-study,p00001,,,demographics,nationality,Dutch,4\n"), std::string::npos) << q;
+  EXPECT_NE(q.find("test-study,p00001,2,non-adaptive-learner,tlx,performance,80,3\n"), std::string::npos) << q;
+  EXPECT_NE(q.find("test-study,p00001,1,non-learner,preference,health,0.7,\n"), std::string::npos) << q;
   EXPECT_EQ(lines(s.csv("missions.csv", true)), 1u) << "pilot data are kept apart";
 
   // The admin list shows progress and condition order; the trust curves hold every report.
@@ -212,7 +223,7 @@ TEST_P(ServerApi, RepeatedSendsAreAnsweredWithWhatWasStored) {
   EXPECT_EQ(*trials[0].trust_report, 0.64);
   EXPECT_EQ(s.store->participant(p->id)->progress, (tava::store::Progress{"site", 1, 2}));
   EXPECT_EQ(s.store->missions(p->id).size(), 1u);
-  EXPECT_EQ(s.store->questionnaire_items(p->id).size(), 6u + 1u);
+  EXPECT_EQ(s.store->questionnaire_items(p->id).size(), 33u + 1u);
 
   // Every acknowledged answer is already visible to another connection to the database file.
   auto other = tava::store::open_store(dir.db());

@@ -146,11 +146,15 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
   // participants.csv: the device and viewport of the load, hidden 3 s (above this study's 2.5 s), 1 reload.
   const auto participants = csv_lines(s.csv("participants.csv"));
   ASSERT_EQ(participants.size(), 2u);
-  EXPECT_EQ(
-      participants[0],
-      "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,viewport_width,"
-      "viewport_height,flag_fast,hidden_s,reloads,flag_hidden");
-  EXPECT_NE(participants[1].find(",,tablet,820,1180,0,3,1,1"), std::string::npos) << participants[1];
+  // (the questionnaire columns between viewport_height and the flags: questionnaires_test.cpp)
+  EXPECT_EQ(participants[0].rfind("study,participant,source,recruitment_platform,pilot,excluded,started_at,"
+                                  "completed_at,device,viewport_width,viewport_height,",
+                                  0),
+            0u);
+  const std::string flags = ",flag_fast,hidden_s,reloads,flag_hidden";
+  EXPECT_EQ(participants[0].substr(participants[0].size() - flags.size()), flags);
+  EXPECT_NE(participants[1].find(",,tablet,820,1180,"), std::string::npos) << participants[1];
+  EXPECT_EQ(participants[1].substr(participants[1].size() - 8), ",0,3,1,1") << participants[1];
 
   const Reply list = s.get("/api/admin/participants", kAdmin);
   ASSERT_EQ(list.status, 200);

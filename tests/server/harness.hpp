@@ -195,6 +195,13 @@ inline int raw_status(const std::string& response) {
   return std::stoi(response.substr(9, 3));
 }
 
+// A new participant of test-study; their token.
+inline std::string enroll_token(const Server& s, const Json& recruitment = Json::object()) {
+  const Reply r = s.post("/api/studies/test-study/enroll", "", {{"recruitment", recruitment}});
+  EXPECT_EQ(r.status, 200) << r.text;
+  return r.json.value("token", "");
+}
+
 // The pre-experiment questionnaires of the presets' battery (docs/questionnaires.md), answered.
 inline const Json& demographics() {
   static const Json d = {{"demographics",

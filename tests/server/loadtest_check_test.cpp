@@ -34,6 +34,7 @@ class LoadtestCheck : public ::testing::TestWithParam<Backend> {
     ledger_.pid = "LT-1", ledger_.id = p.id, ledger_.token = "token-1", ledger_.enrolled = true;
     ledger_.answers = {"consent"};
     ledger_.missions[1] = {0.25, 0.5};
+    ledger_.items["start-1"] = 1;  // the preference slider
     ledger_.trials[{1, 1}] = {1, 0.625};
     ledger_.trials[{1, 2}] = {0, std::nullopt};
     ledger_.step = "trust", ledger_.mission = 1, ledger_.site = 2;

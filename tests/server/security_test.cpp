@@ -13,12 +13,6 @@ using namespace harness;
 
 namespace {
 
-std::string enroll_token(const Server& s, const Json& recruitment = Json::object()) {
-  const Reply r = s.post("/api/studies/test-study/enroll", "", {{"recruitment", recruitment}});
-  EXPECT_EQ(r.status, 200) << r.text;
-  return r.json.value("token", "");
-}
-
 std::string header_of(const std::string& raw, const std::string& name) {
   const auto end = raw.find("\r\n\r\n");
   const std::string head = raw.substr(0, end);
@@ -387,9 +381,12 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     ASSERT_EQ(e.status, 200) << x;
     const std::string t = e.json["token"];
     ASSERT_EQ(s.post("/api/consent", t, {{"accept", true}}).status, 200);
+    // A choice item takes only its options (the payload is refused there); a free-text item stores it.
     Json d = demographics();
-    for (const char* key : {"gender", "department", "video_game_frequency", "video_game_skill", "ai_familiarity"})
-      d[key] = x;
+    d["demographics"]["gender"] = x;
+    EXPECT_EQ(s.post("/api/demographics", t, d).status, 400) << x;
+    d = demographics();
+    d["demographics"]["nationality"] = x;
     ASSERT_EQ(s.post("/api/demographics", t, d).status, 200) << x;
     // Comprehension answers and question ids (refused or wrong, never executed).
     Json wrong = comprehension_answers();
@@ -443,7 +440,7 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
   EXPECT_EQ(scalar("SELECT trust_report FROM trials"), "0.42");
   EXPECT_EQ(scalar("SELECT COUNT(*) FROM agents"), std::to_string(payloads.size()));
   EXPECT_EQ(
-      scalar("SELECT COUNT(*) FROM questionnaire_items WHERE instrument = 'demographics' AND item = 'department'"),
+      scalar("SELECT COUNT(*) FROM questionnaire_items WHERE instrument = 'demographics' AND item = 'nationality'"),
       std::to_string(1 + payloads.size()));
   sqlite3_close(db);
   std::size_t verbatim = 0;
@@ -453,13 +450,13 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     ASSERT_TRUE(p);
     EXPECT_EQ(Json::parse(p->recruitment)["hitId"], ascii(payloads[i]) + std::to_string(i + 1));
     for (const auto& q : s.store->questionnaire_items(p->id))
-      verbatim += q.item == "department" && q.response == payloads[i];
+      verbatim += q.item == "nationality" && q.response == payloads[i];
   }
   EXPECT_EQ(verbatim, payloads.size());
   EXPECT_EQ(s.get("/api/admin/export/trials.csv", kAdmin).text, trials_before);
   // The CSV export quotes them (one row per item, the payload as one field).
   const std::string q = s.get("/api/admin/export/questionnaires.csv", kAdmin).text;
-  EXPECT_NE(q.find(",demographics,department,\"\"\" OR 1=1 --\"\n"), std::string::npos) << q.substr(0, 2000);
+  EXPECT_NE(q.find(",demographics,nationality,\"\"\" OR 1=1 --\",4\n"), std::string::npos) << q.substr(0, 2000);
 }
 
 TEST(Security, SecurityHeadersOnEveryKindOfResponse) {

@@ -100,7 +100,7 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 4);
+  EXPECT_EQ(schema_version(), 5);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -324,7 +324,8 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   EXPECT_EQ(store->participant(p.id)->progress, (Progress{"demographics", 0, 0}));
 
   EXPECT_TRUE(store->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""},
-                                   {{p.id, 1, "preference", "health", "0.7"}}, {"site", 1, 1}));
+                                   {{p.id, 1, "preference", "health", "0.7"}, {p.id, 1, "mood", "calm", "4", 2}},
+                                   {"site", 1, 1}));
   EXPECT_FALSE(store->start_mission({p.id, 1, "non-learner", 101, 0.2, 0.2, ""}, {}, {"site", 1, 1}));
   TrialRecord t{p.id, 1, 1, 0.3, 1, 0, 1, 812.0, std::nullopt, ""};
   EXPECT_TRUE(store->put_choice(t, {"trust", 1, 1}));
@@ -342,7 +343,12 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   EXPECT_EQ(*trials[0].decision_ms, 812.0);
   EXPECT_EQ(trials[0].record, R"({"x":1})");
   EXPECT_EQ(other->missions(p.id).at(0).preference_health, 0.7);
-  EXPECT_EQ(other->questionnaire_items(p.id).size(), 1u);
+  const auto items = other->questionnaire_items(p.id);
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[0].position, 0);  // not recorded
+  EXPECT_EQ(items[1].item, "calm");
+  EXPECT_EQ(items[1].response, "4");
+  EXPECT_EQ(items[1].position, 2);  // the place it was shown at
   EXPECT_EQ(other->participant_by_token("tok")->progress, (Progress{"site", 1, 2}));
 }
 

@@ -225,9 +225,9 @@ class PostgresBackend {
       "INSERT INTO",
       " ON CONFLICT DO NOTHING",
       // SQLite's INSERT OR REPLACE: a replaced item moves to the end of the order (a new seq), as its rowid would.
-      "INSERT INTO questionnaire_items (participant, mission, instrument, item, response) VALUES (?, ?, ?, ?, ?) ON "
-      "CONFLICT (participant, mission, instrument, item) DO UPDATE SET response = EXCLUDED.response, seq = "
-      "EXCLUDED.seq",
+      "INSERT INTO questionnaire_items (participant, mission, instrument, item, response, position) VALUES (?, ?, ?, "
+      "?, ?, ?) ON CONFLICT (participant, mission, instrument, item) DO UPDATE SET response = EXCLUDED.response, "
+      "position = EXCLUDED.position, seq = EXCLUDED.seq",
       "seq",
       "study",
       // Creations with one credential wait for each other, in every server process; under READ COMMITTED the

@@ -36,7 +36,7 @@ struct Dialect {
   const char* now;               // the current time as the stores' UTC text with milliseconds
   const char* insert_once;       // "INSERT …" of a row that is never overwritten: a repeat changes no row …
   const char* insert_once_end;   // … and what ends that statement
-  const char* item_upsert;       // a questionnaire item (participant, mission, instrument, item, response): a
+  const char* item_upsert;       // a questionnaire item (participant, mission, instrument, item, response, position): a
                                  // repeated item replaces the stored one and moves to the end of the order
   const char* item_order;        // the column of that order
   const char* study_scan;        // `study` in `WHERE <study_scan> = ? AND seq > ?` (SQLite: not through the
@@ -279,13 +279,13 @@ class SqlStore final : public TrialStore {
     return db_.read([&](Connection& c) {
       static const std::string sql =
           std::string(
-              "SELECT participant, mission, instrument, item, response FROM questionnaire_items WHERE "
+              "SELECT participant, mission, instrument, item, response, position FROM questionnaire_items WHERE "
               "participant = ? ORDER BY mission, ") +
           d.item_order;
       auto q = c.prepare(sql);
       q.bind(participant);
       std::vector<QuestionnaireItem> out;
-      while (q.step()) out.push_back({q.text(0), q.integer(1), q.text(2), q.text(3), q.text(4)});
+      while (q.step()) out.push_back({q.text(0), q.integer(1), q.text(2), q.text(3), q.text(4), q.integer(5)});
       return out;
     });
   }
@@ -542,6 +542,7 @@ class SqlStore final : public TrialStore {
           .bind(item.instrument)
           .bind(item.item)
           .bind(item.response)
+          .bind(item.position)
           .run();
     }
   }

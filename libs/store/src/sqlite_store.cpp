@@ -158,8 +158,8 @@ class SqliteBackend {
       "strftime('%Y-%m-%dT%H:%M:%fZ','now')",
       "INSERT OR IGNORE INTO",
       "",
-      "INSERT OR REPLACE INTO questionnaire_items (participant, mission, instrument, item, response) VALUES (?, ?, ?, "
-      "?, ?)",
+      "INSERT OR REPLACE INTO questionnaire_items (participant, mission, instrument, item, response, position) VALUES "
+      "(?, ?, ?, ?, ?, ?)",
       "rowid",
       "+study",
       "",
