@@ -8,13 +8,24 @@ import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, PHO
 
 const env = serverAndBrowser({ sites: 3 });
 
+// RFC 4180: quoted fields may hold commas, quotes ("") and newlines (free-text answers do).
 function csvRows(text) {
-  const lines = text.trim().split(/\r?\n/);
-  const header = lines.shift().split(",");
-  return lines.filter(Boolean).map((l) => {
-    const cells = l.split(","); // test data hold no quoted commas
-    return Object.fromEntries(header.map((h, k) => [h, cells[k]]));
-  });
+  const records = [];
+  let row = [], cell = "", quoted = false;
+  for (let i = 0; i < text.length; i++) {
+    const c = text[i];
+    if (quoted) {
+      if (c === '"' && text[i + 1] === '"') (cell += '"'), i++;
+      else if (c === '"') quoted = false;
+      else cell += c;
+    } else if (c === '"') quoted = true;
+    else if (c === ",") row.push(cell), (cell = "");
+    else if (c === "\n") row.push(cell), records.push(row), (row = []), (cell = "");
+    else if (c !== "\r") cell += c;
+  }
+  if (cell || row.length) row.push(cell), records.push(row);
+  const header = records.shift();
+  return records.map((cells) => Object.fromEntries(header.map((h, k) => [h, cells[k]])));
 }
 
 async function download(page, name) {
@@ -74,7 +85,7 @@ test("the admin page lists the participant and its downloads hold the expected r
   const pilot = await pilotCtx.newPage();
   await pilot.goto(pilotLink);
   await pilot.getByRole("button", { name: "I agree to take part" }).click();
-  await pilot.waitForSelector("#age");
+  await pilot.waitForSelector(".q-form[data-questionnaire=\"demographics\"]");
   const pilotId = (await participantState(pilot)).participant;
   await admin.waitForFunction(() => window.tavaAdmin.participants().length === 2, null, { timeout: 30000 });
   assert.equal(await admin.locator(`tr[data-id="${pilotId}"]`).count(), 0);

@@ -9,6 +9,7 @@ import { fileURLToPath } from "node:url";
 import net from "node:net";
 import { chromium } from "playwright-core";
 import { before, after } from "node:test";
+import { answerQuestionnaire } from "./questionnaire-driver.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
 export const REPO = resolve(here, "..", "..");
@@ -173,9 +174,7 @@ export async function screen(page) {
     if (q(".site-screen")) return "busy";
     if (q("#jspsych-instructions-next")) return "instructions";
     if (q("#jspsych-survey-multi-choice_form")) return "comprehension";
-    if (q("#jspsych-survey-likert-form")) return "likert";
-    if (q("#jspsych-survey-html-form") && q("#age")) return "demographics";
-    if (q("#jspsych-survey-html-form") && q(".q-range")) return "sliders";
+    if (q(".q-form")) return `q-${q(".q-form").dataset.questionnaire}`; // a questionnaire of the study file
     if (q("#jspsych-html-slider-response-response")) return "slider";
     const card = q("[data-screen]");
     if (card) return card.dataset.screen;
@@ -214,13 +213,6 @@ async function actOnce(page, opts) {
     case "consent":
       await sh("consent");
       await page.getByRole("button", { name: "I agree to take part" }).click();
-      break;
-    case "demographics":
-      await sh("demographics");
-      await page.fill("#age", "24");
-      for (const id of ["gender", "department", "video_game_frequency", "video_game_skill", "ai_familiarity"])
-        await page.selectOption(`#${id}`, { index: 2 });
-      await page.click("#jspsych-survey-html-form-next");
       break;
     case "instructions":
       await sh("instructions");
@@ -266,25 +258,12 @@ async function actOnce(page, opts) {
       await page.click(".trust-next");
       break;
     }
-    case "sliders": {
-      await sh("questionnaire-sliders");
-      const n = await page.locator(".q-range").count();
-      for (let k = 0; k < n; k++) {
-        await page.locator(".q-range").nth(k).focus();
-        await page.keyboard.press(k % 2 ? "ArrowLeft" : "ArrowRight");
-      }
-      await page.click("#jspsych-survey-html-form-next");
-      break;
-    }
-    case "likert": {
-      await sh("questionnaire-likert");
-      const n = await page.locator(".jspsych-survey-likert-opts").count();
-      for (let k = 0; k < n; k++)
-        await page.locator(".jspsych-survey-likert-opts").nth(k).locator("input[type=radio]").nth(4).check();
-      await page.click("#jspsych-survey-likert-next");
-      break;
-    }
     default:
+      if (s.startsWith("q-")) {
+        await sh(s);
+        (opts.answered || []).push(await answerQuestionnaire(page));
+        break;
+      }
       await page.waitForTimeout(100);
       return s;
   }

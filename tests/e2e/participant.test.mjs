@@ -74,7 +74,7 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   assert.ok(hiddenAt, "the tab was hidden once at mission 1, site 2");
   assert.equal(end, "debrief");
   await shot(page, "debrief");
-  for (const s of ["consent", "demographics", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "sliders", "likert"])
+  for (const s of ["consent", "q-demographics", "q-ipip", "q-propensity", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "q-muir", "q-reliance", "q-tlx"])
     assert.ok(seen.has(s), `screen ${s} was shown`);
 
   // the redirect button appears only after POST /api/complete answered

@@ -38,12 +38,12 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
       const { before, after } = await trustContinueBoxes(p);
       assert.deepEqual(after, before, "the trust screen's Continue button stays where it was when the slider is first moved");
     }
-    if (s === "demographics") {
-      // one column: each select spans the form's width, below its label
-      const rows = await p.$$eval(".form-row", (rs) =>
+    if (s === "q-demographics") {
+      // one column: each field spans the form's width, below its label
+      const rows = await p.$$eval(".q-form .form-row", (rs) =>
         rs.map((r) => {
           const l = r.querySelector("label").getBoundingClientRect();
-          const f = r.querySelector("select, input").getBoundingClientRect();
+          const f = r.querySelector("select, input, textarea").getBoundingClientRect();
           return { below: f.top >= l.bottom - 1, left: Math.abs(f.left - l.left), right: f.right };
         })
       );
@@ -52,9 +52,9 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
         assert.ok(r.right <= 360, `the field fits the screen: ${JSON.stringify(r)}`);
       }
     }
-    if (s === "likert") {
+    if (s === "q-reliance") {
       // vertical: the 7 points of each item in one column, each on its own line
-      const items = await p.$$eval(".jspsych-survey-likert-opts", (us) =>
+      const items = await p.$$eval(".q-likert .q-opts", (us) =>
         us.map((u) => [...u.querySelectorAll("input[type=radio]")].map((i) => i.getBoundingClientRect()).map((b) => [b.left, b.top]))
       );
       assert.ok(items.length > 0);
@@ -71,7 +71,7 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
       const heights = await p.$$eval(".site-num", (ts) => ts.map((t) => t.getBoundingClientRect().height));
       assert.ok(heights.length > 0 && Math.min(...heights) >= 11, `map numbers: ${heights}`);
     }
-    if (s === "sliders" || s === "likert") {
+    if (s === "q-muir" || s === "q-reliance" || s === "q-tlx") {
       const text = await p.locator(".tava-progress-where").innerText();
       const pct = +(await p.locator(".tava-progress-bar").getAttribute("aria-valuenow"));
       const st = await p.evaluate(() => window.tavaState());
@@ -82,7 +82,7 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
   });
   assert.equal(end, "debrief");
   assert.ok((await sideOverflow(page)) === 0, "the debrief fits");
-  for (const s of ["consent", "demographics", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "sliders", "likert"])
+  for (const s of ["consent", "q-demographics", "q-ipip", "q-propensity", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "q-muir", "q-reliance", "q-tlx"])
     assert.ok(seen.has(s), `screen ${s} was shown`);
   assert.deepEqual(wide, [], "no screen scrolls sideways");
   assert.ok(trustChecked);

@@ -16,7 +16,9 @@ const SIZES = [
 // What each screen is (the driver's names; where one name covers several screens, one title each, in order).
 const TITLES = {
   consent: ["Consent"],
-  demographics: ["About you (demographics)"],
+  "q-demographics": ["Before the missions: about you (demographics)"],
+  "q-ipip": ["Before the missions: personality (Mini-IPIP, 5-point)"],
+  "q-propensity": ["Before the missions: propensity to trust automation (5-point)"],
   instructions: ["Instructions"],
   practice_intro: ["Practice site: introduction"],
   choice: ["Practice site: the recommendation and the choice", "Site 1 of mission 1: the recommendation and the choice"],
@@ -24,8 +26,9 @@ const TITLES = {
   trust: ["Practice site: the trust report with the recap (clock paused)", "Site 1 of mission 1: the trust report"],
   comprehension: ["Comprehension check"],
   slider: ["Mission start: preference between health and time", "Mission start: trust before the mission"],
-  sliders: ["After the mission: Muir trust (sliders)", "After the mission: NASA-TLX workload (sliders)"],
-  likert: ["After the mission: reliance intentions (7-point Likert)"],
+  "q-muir": ["After the mission: Muir trust (sliders)"],
+  "q-reliance": ["After the mission: reliance intentions (7-point Likert)"],
+  "q-tlx": ["After the mission: NASA-TLX workload (sliders)"],
   debrief: ["Debrief with the completion redirect"],
   declined: ["Declined consent"],
   site40: ["A site of a mission of 40 sites (the map)"],
@@ -36,7 +39,7 @@ const title = (name, k) => {
   const t = TITLES[name] || [name];
   return t[k - 1] || `${t[t.length - 1]} (${k})`;
 };
-const KEEP = { instructions: 8, choice: 2, outcome: 2, trust: 2, slider: 2, sliders: 2 };
+const KEEP = { instructions: 8, choice: 2, outcome: 2, trust: 2, slider: 2 };
 
 function optimise(file) {
   try {
@@ -83,7 +86,7 @@ try {
         const st = await p.evaluate(() => (window.tavaState ? window.tavaState() : null));
         // the sites of the first mission only (and the practice site)
         if (["choice", "outcome", "trust"].includes(s) && st && st.mission > 1) return false;
-        if (s === last && !["instructions", "slider", "sliders"].includes(s)) return false;
+        if (s === last && !["instructions", "slider"].includes(s)) return false;
         last = s;
         seen[s] = (seen[s] || 0) + 1;
         if (seen[s] <= (KEEP[s] || 1)) await snap(p, size, s, seen[s]);

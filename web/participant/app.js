@@ -370,12 +370,12 @@
         {
           type: jsPsychSurveyHtmlForm,
           preamble: () => {
-            current = pendingOf(placement);
+            current = pendingOf(placement); // the same page for every parameter: nothing is answered in between
             const all = questionnaires(placement);
             const page = all.findIndex((q) => q.id === current.id);
             return `${header(current, page, all.length)}${current.title ? `<h2>${esc(current.title)}</h2>` : ""}${current.intro ? `<p>${esc(current.intro)}</p>` : ""}`;
           },
-          html: () => window.TavaQuestionnaire.form(current),
+          html: () => window.TavaQuestionnaire.form((current = pendingOf(placement))),
           on_load: () => window.TavaQuestionnaire.onLoad(),
           button_label: "Continue",
           data: { tava: "questionnaire" },
