@@ -4,29 +4,11 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, PHONE } from "./lib.mjs";
+import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, parseCsv, PHONE } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
-// RFC 4180: quoted fields may hold commas, quotes ("") and newlines (free-text answers do).
-function csvRows(text) {
-  const records = [];
-  let row = [], cell = "", quoted = false;
-  for (let i = 0; i < text.length; i++) {
-    const c = text[i];
-    if (quoted) {
-      if (c === '"' && text[i + 1] === '"') (cell += '"'), i++;
-      else if (c === '"') quoted = false;
-      else cell += c;
-    } else if (c === '"') quoted = true;
-    else if (c === ",") row.push(cell), (cell = "");
-    else if (c === "\n") row.push(cell), records.push(row), (row = []), (cell = "");
-    else if (c !== "\r") cell += c;
-  }
-  if (cell || row.length) row.push(cell), records.push(row);
-  const header = records.shift();
-  return records.map((cells) => Object.fromEntries(header.map((h, k) => [h, cells[k]])));
-}
+const csvRows = parseCsv;
 
 async function download(page, name) {
   const [dl] = await Promise.all([page.waitForEvent("download"), page.click(`[data-csv="${name}"]`)]);

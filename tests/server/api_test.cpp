@@ -174,10 +174,10 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   ASSERT_EQ(curves.status, 200);
   EXPECT_EQ(curves.json["missions"][2]["sites"][1]["trust_report"], report_at(3, 2));
 
-  // The report gets the three exported tables, in memory.
+  // The report gets the four exported tables (participants.csv: its participants table), in memory.
   const Reply report = s.get("/api/admin/report?token=" + kAdmin);
   EXPECT_EQ(report.status, 200);
-  EXPECT_EQ(report.text, "<html>report over 3 files</html>");
+  EXPECT_EQ(report.text, "<html>report over 4 files</html>");
   EXPECT_EQ(s.last_report_header.substr(0, 20), "study,participant,so");
 }
 
@@ -544,13 +544,16 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
   const Reply report = s.get("/api/admin/report?token=" + kAdmin);
   ASSERT_EQ(report.status, 200) << report.text;
   EXPECT_EQ(report.content_type.rfind("text/html", 0), 0u) << report.content_type;
-  auto tables = tava::report::tables_from_csv(s.csv("missions.csv"), s.csv("trials.csv"), s.csv("questionnaires.csv"));
+  auto tables = tava::report::tables_from_csv(s.csv("missions.csv"), s.csv("trials.csv"), s.csv("questionnaires.csv"),
+                                              s.csv("participants.csv"));
   tables.source = "study test-study, exported by tava serve";
   EXPECT_EQ(report.text, tava::report::report_html(tables));
   EXPECT_NE(report.text.find("Table 1. test-study: mean ± SD per measure and strategy (n = 2)"), std::string::npos);
   EXPECT_NE(report.text.find("<b>Muir trust (0–100)</b>"), std::string::npos)
       << "the questionnaire measures are analysed";
   EXPECT_NE(report.text.find("Trust over sites — test-study"), std::string::npos) << "the chart of trials.csv";
+  EXPECT_NE(report.text.find("NASA-TLX: effort"), std::string::npos) << "each TLX dimension is analysed";
+  EXPECT_NE(report.text.find("age 23.00"), std::string::npos) << "the participants table of participants.csv";
 }
 
 // The transition table through the API: at every position of a whole run (3 missions × 3 sites), every answer

@@ -97,7 +97,8 @@ struct Server {
         last_report_header.clear();
         for (const auto& column : tables.missions.header())
           last_report_header += (last_report_header.empty() ? "" : ",") + column;
-        const int files = 1 + tables.trials.has_value() + tables.questionnaires.has_value();
+        const int files =
+            1 + tables.trials.has_value() + tables.questionnaires.has_value() + tables.participants.has_value();
         return "<html>report over " + std::to_string(files) + " files</html>";
       };
     if (configure) configure(options);

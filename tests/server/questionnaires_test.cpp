@@ -211,9 +211,10 @@ TEST(Questionnaires, ACustomSetRunsEndToEndAndTheExportsHoldExactlyWhatWasAnswer
       ASSERT_EQ(s.post(site + "/choice", token, {{"action", 1}}).status, 200);
       ASSERT_EQ(s.post(site + "/trust", token, {{"trust_report", 0.5}}).status, 200);
     }
-    const Json post = {{"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
-                       {"reliance", {1, 2, 3, 4, 5, 6}},
-                       {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
+    const Json post = {
+        {"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
+        {"reliance", {1, 2, 3, 4, 5, 6}},
+        {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
     ASSERT_EQ(s.post(base + "/questionnaire", token, post).status, 200);
   }
   // Each mission's order is the library's draw for this participant and mission (its properties:
@@ -222,11 +223,13 @@ TEST(Questionnaires, ACustomSetRunsEndToEndAndTheExportsHoldExactlyWhatWasAnswer
   const auto& mood = *study.questionnaire("mood");
   for (int m = 1; m <= 3; ++m) {
     std::vector<std::string> expected;
-    for (int i : tava::study::item_order(mood, "p00001", m)) expected.push_back(mood.items[static_cast<std::size_t>(i)].id);
+    for (int i : tava::study::item_order(mood, "p00001", m))
+      expected.push_back(mood.items[static_cast<std::size_t>(i)].id);
     EXPECT_EQ(orders[static_cast<std::size_t>(m - 1)], expected) << m;
   }
-  ASSERT_EQ(s.post("/api/complete", token, {{"feedback", {{"colour", "the third"}, {"comment", "fine, thanks"}}}}).status,
-            200);
+  ASSERT_EQ(
+      s.post("/api/complete", token, {{"feedback", {{"colour", "the third"}, {"comment", "fine, thanks"}}}}).status,
+      200);
   EXPECT_EQ(s.get("/api/state", token).json["step"], "done");
 
   // questionnaires.csv: every answered item with the place it was shown at.
@@ -258,9 +261,7 @@ TEST(Questionnaires, ACustomSetRunsEndToEndAndTheExportsHoldExactlyWhatWasAnswer
   // participants.csv: the pre-experiment and end answers with their scores; nothing of the removed Mini-IPIP.
   const auto participants = lines_of(s.csv("participants.csv"));
   EXPECT_EQ(participants[0].find("ipip"), std::string::npos);
-  EXPECT_NE(participants[0].find(",feedback_colour,feedback_comment,flag_fast,"), std::string::npos)
-      << participants[0];
+  EXPECT_NE(participants[0].find(",feedback_colour,feedback_comment,flag_fast,"), std::string::npos) << participants[0];
   EXPECT_NE(participants[1].find(",23,Woman,Engineering,Dutch,"), std::string::npos) << participants[1];
-  EXPECT_NE(participants[1].find(",4,2,4,3,4,2,3.5,the third,\"fine, thanks\","), std::string::npos)
-      << participants[1];
+  EXPECT_NE(participants[1].find(",4,2,4,3,4,2,3.5,the third,\"fine, thanks\","), std::string::npos) << participants[1];
 }

@@ -26,7 +26,9 @@ const Questionnaire& battery(const std::string& id) {
   return *it;
 }
 
-std::vector<int> identity(const Questionnaire& q) { return item_order(q, "p00001", 1); }
+std::vector<int> identity(const Questionnaire& q) {
+  return item_order(q, "p00001", 1);
+}
 
 std::string answer_error(const Questionnaire& q, const json& answers) {
   try {
@@ -52,9 +54,9 @@ std::string study_error(const std::string& toml) {
 TEST(Questionnaire, ThePaperBatteryHasItsInstrumentsWhereThePaperPutsThem) {
   std::vector<std::string> ids;
   for (const auto& q : paper_battery()) ids.push_back(q.id + "@" + std::string(to_string(q.placement)));
-  EXPECT_EQ(ids, (std::vector<std::string>{"demographics@pre-experiment", "ipip@pre-experiment",
-                                           "propensity@pre-experiment", "muir@post-mission", "reliance@post-mission",
-                                           "tlx@post-mission"}));
+  EXPECT_EQ(ids,
+            (std::vector<std::string>{"demographics@pre-experiment", "ipip@pre-experiment", "propensity@pre-experiment",
+                                      "muir@post-mission", "reliance@post-mission", "tlx@post-mission"}));
   const auto& muir = battery("muir");
   ASSERT_EQ(muir.items.size(), 9u);  // Muir: 9 questions, sliders 0..100
   for (const auto& it : muir.items) EXPECT_TRUE(it.type == ResponseType::slider && it.min == 0 && it.max == 100);
@@ -162,19 +164,23 @@ TEST(Questionnaire, EveryBadAnswerNamesTheItemAndWhatItAccepts) {
   EXPECT_EQ(with("age", 17), "questionnaire 'demographics', item 'age': 17 is outside [18, 99]");
   EXPECT_EQ(with("age", 30.5), "questionnaire 'demographics', item 'age': 30.5 is not on the steps of 1 from 18");
   EXPECT_EQ(with("age", "30"), "questionnaire 'demographics', item 'age': must be a number, got \"30\"");
-  EXPECT_EQ(with("gender", "Robot"), "questionnaire 'demographics', item 'gender': \"Robot\" is not one of its 5 options");
+  EXPECT_EQ(with("gender", "Robot"),
+            "questionnaire 'demographics', item 'gender': \"Robot\" is not one of its 5 options");
   EXPECT_EQ(with("nationality", std::string(101, 'a')),
             "questionnaire 'demographics', item 'nationality': is 101 bytes, at most 100");
   EXPECT_EQ(with("nationality", std::string("a\x01")),
             "questionnaire 'demographics', item 'nationality': holds a control character");
-  EXPECT_EQ(with("nationality", "  "), "questionnaire 'demographics', item 'nationality': is required, the answer is empty");
+  EXPECT_EQ(with("nationality", "  "),
+            "questionnaire 'demographics', item 'nationality': is required, the answer is empty");
   EXPECT_EQ(with("shoe_size", 42),
             "questionnaire 'demographics': unknown item \"shoe_size\" (items: age, gender, department, nationality, "
             "video_game_frequency, video_game_skill, ai_familiarity)");
   json missing = ok;
   missing.erase("gender");
-  EXPECT_EQ(answer_error(demo, missing), "questionnaire 'demographics', item 'gender': is required, no answer was given");
-  EXPECT_EQ(answer_error(reliance, json{1, 2, 3, 4, 5, 8}), "questionnaire 'reliance', item 'reliance_6': 8 is outside [1, 7]");
+  EXPECT_EQ(answer_error(demo, missing),
+            "questionnaire 'demographics', item 'gender': is required, no answer was given");
+  EXPECT_EQ(answer_error(reliance, json{1, 2, 3, 4, 5, 8}),
+            "questionnaire 'reliance', item 'reliance_6': 8 is outside [1, 7]");
   EXPECT_EQ(answer_error(reliance, json{1, 2, 3.5, 4, 5, 6}),
             "questionnaire 'reliance', item 'reliance_3': 3.5 is not one of the points 1..7");
   EXPECT_EQ(answer_error(reliance, json{1, 2, 3}),
@@ -312,8 +318,9 @@ TEST(Questionnaire, StudyFileTablesReplaceAddAndRemoveTheBasesAndRoundTrip) {
 TEST(Questionnaire, BadDefinitionsAreErrorsNamingTheKey) {
   const std::string head = "[[questionnaire]]\nid = \"q\"\n";
   const std::string item = "[[questionnaire.item]]\nid = \"a\"\ntext = \"A\"\n";
-  EXPECT_EQ(study_error(head + "placement = \"during\"\n" + item),
-            "q.toml: questionnaire[1].placement: 'during' is not one of pre-experiment, pre-mission, post-mission, end");
+  EXPECT_EQ(
+      study_error(head + "placement = \"during\"\n" + item),
+      "q.toml: questionnaire[1].placement: 'during' is not one of pre-experiment, pre-mission, post-mission, end");
   EXPECT_EQ(study_error(head + item + "type = \"stars\"\n"),
             "q.toml: questionnaire[1].item[1].type: 'stars' is not one of likert, slider, choice, number, text");
   EXPECT_EQ(study_error(head + item + "points = 5\nanchors = [\"a\", \"b\", \"c\"]\n"),
@@ -325,8 +332,9 @@ TEST(Questionnaire, BadDefinitionsAreErrorsNamingTheKey) {
             "q.toml: questionnaire.q.item.a.step: 3 must be positive and divide max − min");
   EXPECT_EQ(study_error(head + item + "type = \"text\"\n[[questionnaire.score]]\nid = \"s\"\nitems = [\"a\"]\n"),
             "q.toml: questionnaire.q.score.s.items: 'a' is a text item, not numeric");
-  EXPECT_EQ(study_error(head + item + "colour = \"red\"\n"),
-            "q.toml: unknown key 'questionnaire[1].item[1].colour' (see `tava simulate --print-study exp2` for the keys)");
+  EXPECT_EQ(
+      study_error(head + item + "colour = \"red\"\n"),
+      "q.toml: unknown key 'questionnaire[1].item[1].colour' (see `tava simulate --print-study exp2` for the keys)");
   EXPECT_EQ(study_error(head + item + "[[questionnaire.score]]\nid = \"s\"\ncolumn = \"end_trust\"\n"),
             "q.toml: questionnaire.q.score.s: the column 'end_trust' is a fixed column of missions.csv");
   EXPECT_EQ(study_error("[[questionnaire]]\nid = \"nope\"\nremove = true\n"),

@@ -203,8 +203,7 @@ class Worker {
       return out;
     };
     const auto [survey, survey_items] = answer_all(study::Placement::pre_experiment);
-    advance(l, call("demographics", true, "/api/demographics", l.token, survey, l), Answer::demographics,
-            survey_items);
+    advance(l, call("demographics", true, "/api/demographics", l.token, survey, l), Answer::demographics, survey_items);
     Json comprehension = Json::object();
     for (const auto& q : study.testbed.comprehension) comprehension[q.id] = q.answer;
     const Json ins = call("instructions", true, "/api/instructions", l.token, {{"comprehension", comprehension}}, l);

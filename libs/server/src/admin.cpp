@@ -4,8 +4,8 @@
 #include "tava/server/events_log.hpp"
 #include "tava/server/participants.hpp"
 #include "tava/server/protect.hpp"
-#include "tava/server/token_index.hpp"
 #include "tava/server/questionnaires.hpp"
+#include "tava/server/token_index.hpp"
 #include "tava/study/dataset.hpp"
 
 namespace tava::server {
@@ -227,9 +227,9 @@ std::string Admin::report(const std::string& token, bool pilot) {
   require_admin(token);
   if (!options_.report) throw ServiceError(Problem::unavailable, "report: not available in this server");
   const std::string missions = export_locked("missions.csv", pilot), trials = export_locked("trials.csv", pilot),
-                    questionnaires = export_locked("questionnaires.csv", pilot);
+                    questionnaires = export_locked("questionnaires.csv", pilot), participants = participants_csv(pilot);
   try {
-    report::Tables tables = report::tables_from_csv(missions, trials, questionnaires);
+    report::Tables tables = report::tables_from_csv(missions, trials, questionnaires, participants);
     tables.source =
         "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
     return options_.report(tables);

@@ -98,10 +98,17 @@ Json encode(const StateResult& r) {
   if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
   Json questionnaires = Json::array();
   for (const auto& q : r.questionnaires) questionnaires.push_back(study::to_json(*q.definition, q.order));
-  return {{"participant", r.participant}, {"study", r.study},   {"step", r.step},
-          {"mission", r.mission},         {"site", r.site},     {"pilot", r.pilot},
-          {"missions", missions},         {"config", config},   {"current", current},
-          {"steps", steps_json()},        {"questionnaires", questionnaires}};
+  return {{"participant", r.participant},
+          {"study", r.study},
+          {"step", r.step},
+          {"mission", r.mission},
+          {"site", r.site},
+          {"pilot", r.pilot},
+          {"missions", missions},
+          {"config", config},
+          {"current", current},
+          {"steps", steps_json()},
+          {"questionnaires", questionnaires}};
 }
 
 Json encode(const ConsentResult& r) {
@@ -164,7 +171,9 @@ Json encode(const CompleteResult& r) {
 
 // ---- admin --------------------------------------------------------------------------------------------
 
-Json encode(const EventsResult& r) { return {{"stored", r.stored}}; }
+Json encode(const EventsResult& r) {
+  return {{"stored", r.stored}};
+}
 
 Json encode(const ParticipantSummary& r) {
   Json recruitment = Json::object();

@@ -284,8 +284,12 @@ void append_csv(std::string& out, const EventRow& row) {
   append_row(out, row);
 }
 
-std::string missions_header(const std::vector<std::string>& extra) { return header<MissionRow>(extra); }
-std::string participants_header(const std::vector<std::string>& extra) { return header<ParticipantRow>(extra); }
+std::string missions_header(const std::vector<std::string>& extra) {
+  return header<MissionRow>(extra);
+}
+std::string participants_header(const std::vector<std::string>& extra) {
+  return header<ParticipantRow>(extra);
+}
 void append_csv(std::string& out, const MissionRow& row, const std::vector<std::string>& extra) {
   append_row(out, row, extra);
 }

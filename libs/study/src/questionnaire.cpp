@@ -27,7 +27,8 @@ std::string names_text(const std::array<std::string_view, N>& names) {
 
 bool is_identifier(const std::string& id) {
   if (id.empty() || id.size() > 40 || id[0] < 'a' || id[0] > 'z') return false;
-  return std::all_of(id.begin(), id.end(), [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
+  return std::all_of(id.begin(), id.end(),
+                     [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
 }
 
 // A sent value in an error message: at most 40 bytes of its JSON, bytes outside printable ASCII as \xNN.
@@ -75,14 +76,18 @@ bool on_grid(double x, double origin, double step) {
 
 }  // namespace
 
-std::string_view to_string(Placement placement) { return kPlacements[static_cast<std::size_t>(placement)]; }
+std::string_view to_string(Placement placement) {
+  return kPlacements[static_cast<std::size_t>(placement)];
+}
 std::optional<Placement> placement_from_string(std::string_view name) {
   for (std::size_t i = 0; i < kPlacements.size(); ++i) {
     if (kPlacements[i] == name) return static_cast<Placement>(i);
   }
   return std::nullopt;
 }
-std::string_view to_string(ResponseType type) { return kTypes[static_cast<std::size_t>(type)]; }
+std::string_view to_string(ResponseType type) {
+  return kTypes[static_cast<std::size_t>(type)];
+}
 std::optional<ResponseType> response_type_from_string(std::string_view name) {
   for (std::size_t i = 0; i < kTypes.size(); ++i) {
     if (kTypes[i] == name) return static_cast<ResponseType>(i);
@@ -151,7 +156,8 @@ void Questionnaire::validate(const std::string& where) const {
         }
         break;
     }
-    if (it.reverse && !it.numeric()) fail(at + ".reverse", "only numeric items (likert, slider, number) are reverse-coded");
+    if (it.reverse && !it.numeric())
+      fail(at + ".reverse", "only numeric items (likert, slider, number) are reverse-coded");
   }
   std::set<std::string> score_ids;
   for (const auto& s : scores) {
@@ -162,7 +168,8 @@ void Questionnaire::validate(const std::string& where) const {
     for (const auto& name : s.items) {
       const QuestionnaireItem* it = item(name);
       if (it == nullptr) fail(at + ".items", "'" + name + "' is not an item of the questionnaire");
-      if (!it->numeric()) fail(at + ".items", "'" + name + "' is a " + std::string(to_string(it->type)) + " item, not numeric");
+      if (!it->numeric())
+        fail(at + ".items", "'" + name + "' is a " + std::string(to_string(it->type)) + " item, not numeric");
     }
     if (s.items.empty() && std::none_of(items.begin(), items.end(), [](const auto& i) { return i.numeric(); })) {
       fail(at + ".items", "the questionnaire has no numeric item to score");
@@ -449,8 +456,8 @@ std::string questionnaire_toml(const Questionnaire& q) {
   if (!q.source.empty()) o += "source = " + quoted(q.source) + "\n";
   if (q.placeholder) o += "placeholder = true         # not the published wording: replace before a real study\n";
   for (const auto& it : q.items) {
-    o += "[[questionnaire.item]]\nid = " + quoted(it.id) + "\ntext = " + quoted(it.text) + "\ntype = " +
-         quoted(std::string(to_string(it.type))) + "\n";
+    o += "[[questionnaire.item]]\nid = " + quoted(it.id) + "\ntext = " + quoted(it.text) +
+         "\ntype = " + quoted(std::string(to_string(it.type))) + "\n";
     switch (it.type) {
       case ResponseType::likert:
         o += "points = " + std::to_string(it.points) + "\n";

@@ -12,12 +12,12 @@
 
 #include "embedded_data.hpp"
 #include "questionnaire_toml.hpp"
-#include "toml_io.hpp"
 #include "tava/core/error.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/params.hpp"
 #include "tava/study/prior_file.hpp"
+#include "toml_io.hpp"
 
 namespace tava::study {
 

@@ -90,8 +90,8 @@ struct StateResult {
   std::optional<SitePrompt> prompt;
   std::optional<ChosenSite> chosen;
   bool done = false;
-  std::optional<std::string> redirect_url;  // when done; none: the study has no completion URL
-  std::optional<double> last_trust_report;  // steps site and trust
+  std::optional<std::string> redirect_url;         // when done; none: the study has no completion URL
+  std::optional<double> last_trust_report;         // steps site and trust
   std::vector<ShownQuestionnaire> questionnaires;  // every questionnaire of the study, orders for `mission`
 };
 

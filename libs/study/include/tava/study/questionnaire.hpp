@@ -55,8 +55,8 @@ struct Questionnaire {
   std::string id;  // [a-z][a-z0-9_]*, unique in the study
   std::string title, intro;
   Placement placement = Placement::post_mission;
-  bool randomize = false;  // items in an order drawn per participant (seeded, reproducible, stored)
-  std::string source;      // the citation of the wording
+  bool randomize = false;    // items in an order drawn per participant (seeded, reproducible, stored)
+  std::string source;        // the citation of the wording
   bool placeholder = false;  // the wording is not the published one: `tava serve` names it at start
   std::vector<QuestionnaireItem> items;
   std::vector<QuestionnaireScore> scores;

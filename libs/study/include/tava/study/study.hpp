@@ -88,7 +88,7 @@ struct Testbed {
   double flag_hidden_s = 60.0;  // flag_hidden: the page was hidden (another tab, another window) for longer than
                                 // this many seconds in all (docs/data.md); 0: never flagged
   Devices devices = Devices::any;
-  Testbed();  // the default texts and questions
+  Testbed();              // the default texts and questions
   void validate() const;  // the questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
 
