@@ -76,8 +76,13 @@ async function run(at, recruitment) {
   const next = () => at(i++);
   const { token } = await call(next(), "POST", "/api/studies/mp/enroll", "", { recruitment });
   await call(next(), "POST", "/api/consent", token, { accept: true });
-  await call(next(), "POST", "/api/demographics", token, { age: 30, gender: "x", department: "d",
-    video_game_frequency: "weekly", video_game_skill: "medium", ai_familiarity: "some" });
+  // the presets' pre-experiment questionnaires (docs/questionnaires.md)
+  await call(next(), "POST", "/api/demographics", token, {
+    demographics: { age: 30, gender: "Woman", department: "Engineering", nationality: "Dutch",
+      video_game_frequency: "Never", video_game_skill: "Expert", ai_familiarity: "Very familiar" },
+    ipip: Array.from({ length: 20 }, (_, k) => 1 + (k % 5)),
+    propensity: [4, 2, 4, 3, 4, 2],
+  });
   await call(next(), "POST", "/api/instructions", token, { comprehension: { scan: "The chance that a threat is at the site" } });
   for (let m = 1; m <= 3; ++m) {
     await call(next(), "POST", `/api/missions/${m}/start`, token, { preference_health: 0.7, initial_trust: 0.6 });
