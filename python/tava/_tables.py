@@ -2,7 +2,8 @@
 
 Column types are those of libs/study/dataset.hpp's column tables (which write the files of data.md):
 text columns are Python ``str`` (object), counts and 0/1 flags ``int64``, measures ``float64`` with an empty
-cell (a human-only or simulated-only column) read as NaN. Columns added later are read as numbers when every
+cell (a human-only or simulated-only column) read as NaN; an integer column with empty cells (questionnaires.csv's
+``mission`` of the answers before the missions, ``position`` of the preference slider) is ``float64`` with NaN. Columns added later are read as numbers when every
 cell is one, else as text.
 """
 
@@ -17,8 +18,6 @@ _DTYPES = {"text": _TEXT, "int": _INT, "uint": "<u8", "float": _FLOAT}
 
 # {table: {column: dtype}}, from the C++ type of each column (libs/study/dataset.hpp, via _tava._columns()).
 SCHEMAS = {table: {name: _DTYPES[kind] for name, kind in columns} for table, columns in _tava._columns().items()}
-# data.md's questionnaires.csv adds `position` (the order an item was shown), which libs/study does not write.
-SCHEMAS["questionnaires"]["position"] = _INT
 
 
 def _pandas():
@@ -49,10 +48,13 @@ def _column(name, cells, dtype, source):
             return np.array([float(c) if c != "" else np.nan for c in cells], dtype=np.float64), dtype
         except ValueError as e:
             raise ValueError(f"{source}: column {name}: {e}") from None
+    if "" in cells:  # an optional integer column with empty cells (e.g. a demographics row's mission): NaN
+        try:
+            return np.array([float(c) if c != "" else np.nan for c in cells], dtype=np.float64), _FLOAT
+        except ValueError as e:
+            raise ValueError(f"{source}: column {name}: {e}") from None
     values = []
     for row, c in enumerate(cells, start=2):
-        if c == "":
-            raise ValueError(f"{source}: column {name}, line {row}: empty, expected an integer")
         try:
             values.append(int(c))
         except ValueError:

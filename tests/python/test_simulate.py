@@ -67,6 +67,13 @@ def test_questionnaires_and_quoting(tmp_path):
     q = d.questionnaires
     assert q.dtype["mission"] == np.int64 and list(q["response"]) == ["70", 'fine, "really"']
     assert list(q["position"]) == [1, 2]
+    # As the server exports them: no mission before the missions, no position for the preference slider.
+    (tmp_path / "questionnaires.csv").write_text(
+        "study,participant,mission,strategy,instrument,item,response,position\n"
+        "s,p1,,,demographics,age,23,1\ns,p1,1,aligned,preference,health,0.7,\n")
+    q = tava.read_study(tmp_path, as_frame=False).questionnaires
+    assert q.dtype["mission"] == np.float64 and np.isnan(q["mission"][0]) and q["mission"][1] == 1
+    assert q["position"][0] == 1 and np.isnan(q["position"][1])
 
 
 def test_read_errors_name_the_file_and_line(tmp_path):
