@@ -343,12 +343,13 @@ std::string table1_csv(const std::vector<StudyReport>& studies) {
 constexpr std::string_view kLastKnownColumn = "true_kappa";
 
 std::string questionnaire_label(const std::string& column) {
-  static const std::map<std::string, std::string, std::less<>> tlx = {{"tlx_mental", "NASA-TLX: mental demand"},
-                                                                      {"tlx_physical", "NASA-TLX: physical demand"},
-                                                                      {"tlx_temporal", "NASA-TLX: temporal demand"},
-                                                                      {"tlx_performance", "NASA-TLX: performance (reverse-coded: high = poor)"},
-                                                                      {"tlx_effort", "NASA-TLX: effort"},
-                                                                      {"tlx_frustration", "NASA-TLX: frustration"}};
+  static const std::map<std::string, std::string, std::less<>> tlx = {
+      {"tlx_mental", "NASA-TLX: mental demand"},
+      {"tlx_physical", "NASA-TLX: physical demand"},
+      {"tlx_temporal", "NASA-TLX: temporal demand"},
+      {"tlx_performance", "NASA-TLX: performance (reverse-coded: high = poor)"},
+      {"tlx_effort", "NASA-TLX: effort"},
+      {"tlx_frustration", "NASA-TLX: frustration"}};
   const auto it = tlx.find(column);
   return it != tlx.end() ? it->second : column;
 }
