@@ -85,7 +85,9 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   // The questionnaires: each definition with its items in the participant's order (the page's only source).
   tava::study::Questionnaire q;
   q.id = "mood", q.title = "Mood", q.placement = tava::study::Placement::pre_mission;
-  q.items = {{"a", "A?"}, {"b", "B?"}};
+  q.items.resize(2);
+  q.items[0].id = "a", q.items[0].text = "A?";
+  q.items[1].id = "b", q.items[1].text = "B?";
   q.items[1].type = tava::study::ResponseType::choice, q.items[1].options = {"x", "y"};
   s.questionnaires = {{&q, {1, 0}}};
   EXPECT_EQ(encode(s).at("questionnaires").dump(),
@@ -108,7 +110,11 @@ TEST(Encode, AdminReplies) {
             R"({"participant":)" + s +
                 R"(,"trial":{"mission":1,"site":2,"strategy":"aligned","trust_estimate":0.25,"trust_report":0.5}})");
   const ParticipantList list{
-      "st", 3, 500, 60.0, {{summary(), 250.5, true, "phone", 12.5, 2, false}, {summary(), std::nullopt, false}}};
+      "st",
+      3,
+      500,
+      60.0,
+      {{summary(), 250.5, true, "phone", 12.5, 2, false}, {summary(), std::nullopt, false, "", 0.0, 0, false}}};
   const Json l = encode(list);
   EXPECT_EQ(l.at("steps"), steps_json());
   EXPECT_EQ(l.at("participants").at(0).at("median_answer_gap_ms").dump(), "250.5");
