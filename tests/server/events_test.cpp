@@ -129,7 +129,9 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
                            events[k].event == "visible" || events[k].event == "too_small" ||
                            events[k].event == "resize";
     EXPECT_EQ(events[k].client_ms.has_value(), from_page) << k;
-    if (k > 0) EXPECT_GE(events[k].at, events[k - 1].at) << "the server clock, in order";
+    if (k > 0) {
+      EXPECT_GE(events[k].at, events[k - 1].at) << "the server clock, in order";
+    }
   }
   EXPECT_EQ(events[0].client_ms, 1500);
 
