@@ -12,18 +12,13 @@
 
 namespace tava::study {
 
+using toml_io::names_text;
+
 namespace {
 
 constexpr std::array<std::string_view, 4> kPlacements{"pre-experiment", "pre-mission", "post-mission", "end"};
 constexpr std::array<std::string_view, 5> kTypes{"likert", "slider", "choice", "number", "text"};
 constexpr std::array<std::string_view, 2> kMethods{"mean", "sum"};
-
-template <std::size_t N>
-std::string names_text(const std::array<std::string_view, N>& names) {
-  std::string text;
-  for (std::size_t i = 0; i < N; ++i) text += (i ? ", " : "") + std::string(names[i]);
-  return text;
-}
 
 bool is_identifier(const std::string& id) {
   if (id.empty() || id.size() > 40 || id[0] < 'a' || id[0] > 'z') return false;

@@ -21,6 +21,7 @@
 
 namespace tava::study {
 
+using toml_io::names_text;
 using toml_io::number;
 using toml_io::quoted;
 using toml_io::TableReader;
@@ -590,11 +591,6 @@ Distribution read_distribution(TableReader& parent, const std::string& key, cons
   return d;
 }
 
-std::string names_text(std::span<const std::string_view> names) {
-  std::string text;
-  for (std::size_t i = 0; i < names.size(); ++i) text += (i ? ", " : "") + std::string(names[i]);
-  return text;
-}
 
 struct ReadState {
   bool seeds_given = false;

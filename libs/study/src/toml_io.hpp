@@ -7,7 +7,9 @@
 #include <cmath>
 #include <optional>
 #include <set>
+#include <span>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tava/core/error.hpp"
@@ -101,6 +103,13 @@ class TableReader {
   std::string path_, source_;
   std::set<std::string> seen_;
 };
+
+// The accepted names of a choice key, for its error message: "a, b, c".
+inline std::string names_text(std::span<const std::string_view> names) {
+  std::string text;
+  for (std::size_t i = 0; i < names.size(); ++i) text += (i ? ", " : "") + std::string(names[i]);
+  return text;
+}
 
 inline std::string quoted(const std::string& s) {
   std::string out = "\"";
