@@ -591,7 +591,6 @@ Distribution read_distribution(TableReader& parent, const std::string& key, cons
   return d;
 }
 
-
 struct ReadState {
   bool seeds_given = false;
 };
