@@ -56,17 +56,17 @@ void add_demo_command(CLI::App& app) {
       Rng rng = Rng::derive(seed, {1});  // the same participant draws for every strategy
       const sim::MissionRun run = sim::run_mission(human, config, layout, rng);
       study::MissionRow m;
-      m.preference_health = run.preference_health;
+      m.preference = run.preference;
       study::fill_measures(m, *scenario, run.records);
       missions.push_back({{"strategy", std::string(to_string(strategy))},
                           {"initial_trust", run.initial_trust},
                           {"average_trust", m.average_trust},
                           {"end_trust", m.end_trust},
                           {"agreements", m.agreements},
-                          {"end_health", m.end_health},
-                          {"time_used_s", m.time_used_s},
+                          {"end_health", m.end_amounts[0]},
+                          {"time_used_s", m.end_amounts[1]},
                           {"performance", m.performance},
-                          {"estimated_health_weight", m.estimated_health_weight}});
+                          {"estimated_health_weight", m.estimated_weights[0]}});
       if (opt->json) continue;
       std::string r, h, threat;
       for (const auto& rec : run.records) {
@@ -79,8 +79,8 @@ void add_demo_command(CLI::App& app) {
                     "%-21s trust %.2f -> %.2f (mean %.2f)  agreements %2d/%d  health %3.0f  time %4.0f s  "
                     "performance %.1f  estimated w_health %.2f\n",
                     std::string(to_string(strategy)).c_str(), run.initial_trust, m.end_trust, m.average_trust,
-                    m.agreements, layout.sites(), m.end_health, m.time_used_s, m.performance,
-                    m.estimated_health_weight);
+                    m.agreements, layout.sites(), m.end_amounts[0], m.end_amounts[1], m.performance,
+                    m.estimated_weights[0]);
       std::cout << line << "  R " << r << "\n  H " << h << "\n    " << threat << "\n";
     }
     if (opt->json) {

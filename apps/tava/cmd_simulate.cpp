@@ -107,8 +107,9 @@ void add_simulate_command(CLI::App& app) {
     study::create_folder(dir);
 
     study::AtomicFile missions(dir / "missions.csv"), trials(dir / "trials.csv");
-    missions.write(study::missions_header());
-    trials.write(study::trials_header());
+    const study::Schema schema(st.scenario());
+    missions.write(study::missions_header(schema));
+    trials.write(study::trials_header(schema));
     sim::MeasureSummary summary;
     sim::RunOptions run;
     run.seed = seed;

@@ -23,6 +23,7 @@ add_library(tava_study
   src/questionnaire.cpp
   src/battery.cpp
   src/study.cpp
+  src/task.cpp
   ${tava_embedded}
 )
 add_library(tava::study ALIAS tava_study)

@@ -200,9 +200,15 @@ template <class Row>
 std::vector<std::pair<std::string, std::string>> column_kinds() {
   std::vector<std::pair<std::string, std::string>> out;
   for (const auto& c : study::columns(Row{})) {
-    static constexpr const char* kinds[] = {"text", "int", "uint", "float", "float", "int"};  // Column::Member order
+    // Column::Member order; a per-objective column is floats, under the paper's names here (_tables.py reads the
+    // columns of other tasks' objectives as floats).
+    static constexpr const char* kinds[] = {"text", "int", "uint", "float", "float", "int", "float"};
     static_assert(std::variant_size_v<typename study::Column<Row>::Member> == std::size(kinds));
-    out.emplace_back(std::string(c.name), kinds[c.member.index()]);
+    if (c.per != study::PerObjective::none) {
+      for (const auto& name : study::column_names(c.per, study::Schema{})) out.emplace_back(name, "float");
+    } else {
+      out.emplace_back(std::string(c.name), kinds[c.member.index()]);
+    }
   }
   return out;
 }
@@ -222,10 +228,12 @@ py::tuple simulate_csv(const std::variant<std::string, study::Study>& spec, long
   const int t = threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
   if (t < 1 || t > 256) throw InvalidInput("threads: " + std::to_string(t) + " is outside [1, 256]");
   study::Study st = study_of(spec);
-  std::string missions = study::missions_header(), trials = study::trials_header(), toml;
+  std::string missions, trials, toml;
   {
     py::gil_scoped_release release;
     const sim::StudyRunner runner(st);
+    const study::Schema schema(st.scenario());
+    missions = study::missions_header(schema), trials = study::trials_header(schema);
     sim::RunOptions run;
     run.seed = static_cast<std::uint64_t>(seed);
     run.first = 0;

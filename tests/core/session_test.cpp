@@ -424,7 +424,9 @@ TEST(Summary, OfASimulatedMission) {
   Rng rng(8);
   const sim::MissionRun run = sim::run_mission(human, config, layout, rng);
   ASSERT_EQ(run.records.size(), 10u);
-  const Weights pref{run.preference_health, 1 - run.preference_health};
+  const Weights& pref = run.preference;
+  ASSERT_EQ(pref.size(), 2u);
+  EXPECT_NEAR(pref[0] + pref[1], 1.0, 1e-12);
   const MissionSummary m = summarize(*config.scenario, run.records, pref);
   double sum = 0, lost = 0, time = 0;
   int agree = 0;
@@ -441,7 +443,7 @@ TEST(Summary, OfASimulatedMission) {
   EXPECT_NEAR(m.world_spent[1], time, 1e-9);
   const double health_pct = 100.0 * (100.0 - lost) / 100.0, time_pct = 100.0 * time / 1500.0;
   EXPECT_NEAR(m.performance, pref[0] * health_pct + pref[1] * (100.0 - time_pct), 1e-9);
-  EXPECT_NEAR(run.preference_health, 0.8, 1e-12);  // no slider noise by default
+  EXPECT_NEAR(run.preference[0], 0.8, 1e-12);  // no slider noise by default
 }
 
 TEST(Summary, HealthIsFlooredAtZeroTimeIsNot) {

@@ -167,7 +167,7 @@ TEST(Encode, AgentRepliesAndTheStoredSiteReadBack) {
   EXPECT_EQ(encode(p).dump(),
             R"({"after_scan":0.25,"q":[-1.5,2.0],"recommendation":1,"site":2,"sites":3,"trust_estimate":0.5})");
   AgentOutcome o;
-  o.record.trust_estimate = 0.5, o.record.health_weight_estimate = 0.25;
+  o.record.trust_estimate = 0.5, o.record.weight_estimates = {0.25, 0.75}, o.record.amounts = {95.0, 140.0};
   o.belief_updated = true, o.site = 2, o.after_scan = 0.25, o.recommendation = 1, o.action = 0, o.threat = 1;
   o.trust_report = 0.75, o.finished = false;
   const Json j = encode(o);
@@ -183,8 +183,9 @@ TEST(Encode, AgentRepliesAndTheStoredSiteReadBack) {
   EXPECT_FALSE(j.contains("prompt"));
   // Every other key is a record column of trials.csv.
   for (const auto& [key, value] : j.items()) {
-    const auto& cols = tava::study::columns(tava::study::TrialRow{});
-    const bool column = std::any_of(cols.begin(), cols.end(), [&](const auto& c) { return c.record && c.name == key; });
+    const auto cols = tava::study::trial_column_names(tava::study::Schema{});
+    const Json record = tava::study::to_json(tava::study::TrialRow{o.record}, tava::study::Fields::record);
+    const bool column = std::find(cols.begin(), cols.end(), key) != cols.end() && record.contains(key);
     EXPECT_TRUE(column || key == "belief_updated" || key == "site" || key == "after_scan" || key == "recommendation" ||
                 key == "action" || key == "threat" || key == "trust_report" || key == "finished")
         << key;

@@ -102,8 +102,8 @@ TEST(Design, CommonRandomNumbersGiveTheSameInitialTrustAndPreferenceInEveryMissi
   for (const auto& p : run_all(runner, 5, 1)) {
     for (const auto& m : p.missions) {
       EXPECT_EQ(m.initial_trust, p.missions[0].initial_trust);
-      EXPECT_EQ(m.preference_health, p.missions[0].preference_health);
-      EXPECT_EQ(m.true_health_weight, p.missions[0].true_health_weight);
+      EXPECT_EQ(m.preference, p.missions[0].preference);
+      EXPECT_EQ(m.true_weights, p.missions[0].true_weights);
     }
   }
 }
@@ -175,7 +175,7 @@ TEST(TruthApart, OnlyTheAlignedBaselineIsGivenTheTrueWeights) {
     for (const auto& m : p.missions) {
       if (m.strategy == "aligned") {
         EXPECT_EQ(m.prior, "true-weights");
-        EXPECT_NEAR(m.estimated_health_weight, 0.5, 1e-12);  // it does not learn: the belief stays the prior
+        EXPECT_NEAR(m.estimated_weights[0], 0.5, 1e-12);  // it does not learn: the belief stays the prior
       } else {
         EXPECT_EQ(m.prior, "uniform");
       }

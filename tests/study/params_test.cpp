@@ -137,7 +137,9 @@ TEST(StudyParams, OutOfRangeIsAnExit2ErrorNamingTheKeyTheValueAndTheRange) {
 // The keys to_toml writes are exactly the described ones, in the table's order.
 TEST(StudyParams, TheWriterWritesExactlyTheDescribedKeys) {
   std::vector<std::string> expected;
-  for (const Param& p : study_params()) expected.push_back(p.path());
+  for (const Param& p : study_params()) {
+    if (p.path() != "population.weights") expected.push_back(p.path());  // written only when given (below)
+  }
   for (const char* name : {"exp1", "exp2"}) {
     Study s = preset(name);
     s.testbed.comprehension.clear();  // so that comprehension is written as a key (`comprehension = []`)
@@ -158,6 +160,10 @@ TEST(StudyParams, TheWriterWritesExactlyTheDescribedKeys) {
     }
     EXPECT_EQ(written, expected) << name;
   }
+  Study s = preset("exp2");
+  s.population.weights = WeightsDistribution{{0.5, 0.5}, 4.0};
+  EXPECT_NE(to_toml(s).find("\nweights = { distribution = \"dirichlet\", mean = [0.5, 0.5], concentration = 4.0 }"),
+            std::string::npos);
 }
 
 // max_evaluations can be set; the definition `tava serve` stores holds it only when it is not the default, so

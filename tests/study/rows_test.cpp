@@ -15,8 +15,9 @@ namespace {
 using namespace tava;
 
 // A row whose every column holds a value of its own (strings with a comma and a quote, for the quoting).
+// A per-objective column holds one value per objective; weights sum to 1 (the paper's files name only the first).
 template <class Row>
-Row distinct_row() {
+Row distinct_row(const study::Schema& schema = {}) {
   Row row;
   int k = 0;
   for (const auto& c : study::columns(row)) {
@@ -25,7 +26,14 @@ Row distinct_row() {
         [&](auto member) {
           auto& v = row.*member;
           using V = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<V, std::string>)
+          if constexpr (std::is_same_v<V, std::vector<double>>) {
+            const int m = static_cast<int>(schema.objectives().size());
+            const bool weights = c.per != study::PerObjective::end && c.per != study::PerObjective::amount;
+            v.clear();
+            double rest = 1.0;
+            for (int j = 0; j + 1 < m; ++j) rest -= v.emplace_back(weights ? (k + j) / 64.0 : k + j + 0.5);
+            v.push_back(weights ? rest : k + m + 0.5);
+          } else if constexpr (std::is_same_v<V, std::string>)
             v = "v" + std::to_string(k) + ",\"" + std::string(c.name) + "\"";
           else if constexpr (std::is_same_v<V, int> || std::is_same_v<V, std::optional<int>>)
             v = 100 + k;
@@ -60,21 +68,55 @@ void expect_json_round_trip(const Row& row) {
   EXPECT_TRUE(back == row) << study::to_json(row).dump();
 }
 
+template <class Row>
+void expect_json_round_trip(const Row& row, const study::Schema& schema) {
+  Row back;
+  study::from_json(study::to_json(row, study::Fields::all, schema), back, study::Fields::all, schema);
+  EXPECT_TRUE(back == row) << study::to_json(row, study::Fields::all, schema).dump();
+}
+
+template <class Row>
+std::size_t column_count(const study::Schema& schema) {
+  std::size_t n = 0;
+  for (const auto& c : study::columns(Row{}))
+    n += c.per == study::PerObjective::none ? 1 : column_names(c.per, schema).size();
+  return n;
+}
+
+template <class Row>
+void append_line(std::string& text, const Row& row, const study::Schema& schema) {
+  if constexpr (std::is_same_v<Row, study::MissionRow> || std::is_same_v<Row, study::TrialRow>)
+    study::append_csv(text, row, schema);
+  else
+    study::append_csv(text, row);
+}
+
 // The CSV line read back with the report's reader: every column's field, by header name, is its value.
 template <class Row>
-void expect_csv_round_trip(const Row& row, const std::string& header) {
+void expect_csv_round_trip(const Row& row, const std::string& header, const study::Schema& schema = {}) {
   std::string text = header;
-  study::append_csv(text, row);
+  append_line(text, row, schema);
   const stats::CsvTable table = stats::parse_csv(text, "rows");
   ASSERT_EQ(table.num_rows(), 1u);
-  ASSERT_EQ(table.num_columns(), study::columns(row).size());
+  ASSERT_EQ(table.num_columns(), column_count<Row>(schema));
   for (const auto& c : study::columns(row)) {
-    const std::size_t col = table.column(c.name);
     std::visit(
         [&](auto member) {
           const auto& v = row.*member;
           using V = std::decay_t<decltype(v)>;
-          if constexpr (std::is_same_v<V, std::string>)
+          if constexpr (std::is_same_v<V, std::vector<double>>) {
+            const auto names = study::column_names(c.per, schema);
+            for (std::size_t j = 0; j < names.size(); ++j) {
+              if (j < v.size())
+                EXPECT_EQ(table.number(0, table.column(names[j])), v[j]) << names[j];
+              else
+                EXPECT_TRUE(table.is_missing(0, table.column(names[j]))) << names[j];
+            }
+            return;
+          }
+          const std::size_t col = table.column(c.name);
+          if constexpr (std::is_same_v<V, std::vector<double>>) {
+          } else if constexpr (std::is_same_v<V, std::string>)
             EXPECT_EQ(table.at(0, col), v) << c.name;
           else if constexpr (std::is_same_v<V, std::optional<double>> || std::is_same_v<V, std::optional<int>>) {
             if (v)
@@ -124,6 +166,37 @@ TEST(Rows, EveryColumnThroughCsvAndBack) {
   expect_csv_round_trip(without_optionals(distinct_row<study::QuestionnaireRow>()), study::questionnaires_header());
 }
 
+// data.md, "Scenarios beyond the paper": one column per objective, named after its id, in the task's order.
+TEST(Rows, ATasksObjectivesGetAColumnEach) {
+  const study::Schema three({"health", "time", "battery"});
+  EXPECT_FALSE(three.paper());
+  EXPECT_TRUE(study::Schema().paper());
+  EXPECT_EQ(study::missions_header(three),
+            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,preference_time,"
+            "preference_battery,initial_trust,average_trust,end_trust,agreements,end_health,end_time,end_battery,"
+            "performance,muir_trust,reliance_intentions,workload,estimated_health_weight,estimated_time_weight,"
+            "estimated_battery_weight,true_health_weight,true_time_weight,true_battery_weight,true_alpha0,true_beta0,"
+            "true_v_s,true_v_f,true_kappa\n");
+  EXPECT_EQ(
+      study::trials_header(three),
+      "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
+      "success,trust_report,trust_estimate,health_weight_estimate,time_weight_estimate,battery_weight_estimate,"
+      "alpha0,beta0,v_s,v_f,health,time,battery,decision_ms,trust_fit_converged\n");
+  expect_json_round_trip(distinct_row<study::MissionRow>(three), three);
+  expect_json_round_trip(distinct_row<study::TrialRow>(three), three);
+  expect_csv_round_trip(distinct_row<study::MissionRow>(three), study::missions_header(three), three);
+  expect_csv_round_trip(distinct_row<study::TrialRow>(three), study::trials_header(three), three);
+  // Two objectives other than the paper's: both weights are columns.
+  const study::Schema two({"health", "wear"});
+  EXPECT_NE(study::missions_header(two).find(",preference_health,preference_wear,"), std::string::npos);
+  EXPECT_NE(study::missions_header(two).find(",end_health,end_wear,"), std::string::npos);
+  // A human's row has no true weights: empty cells, no JSON keys, and read back as none.
+  study::MissionRow human = distinct_row<study::MissionRow>(three);
+  human.true_weights.clear();
+  expect_json_round_trip(human, three);
+  EXPECT_FALSE(study::to_json(human, study::Fields::all, three).contains("true_time_weight"));
+}
+
 TEST(Rows, HeadersAreThoseOfDataMd) {
   EXPECT_EQ(
       study::missions_header(),
@@ -153,10 +226,10 @@ TEST(Rows, CsvLineOfAKnownRow) {
 
 // A study's own columns: after missions.csv's columns, before participants.csv's data-quality flags.
 TEST(Rows, AStudysOwnColumnsGoWhereDataMdPutsThem) {
-  const std::string m = study::missions_header({"tlx_mental", "mood_calm"});
+  const std::string m = study::missions_header(study::Schema{}, {"tlx_mental", "mood_calm"});
   EXPECT_EQ(m.substr(m.size() - 33), ",true_kappa,tlx_mental,mood_calm\n");
   std::string line;
-  study::append_csv(line, study::MissionRow{}, {"55", ""});
+  study::append_csv(line, study::MissionRow{}, study::Schema{}, {"55", ""});
   EXPECT_EQ(line.substr(line.size() - 6), ",,55,\n");
   EXPECT_EQ(std::count(line.begin(), line.end(), ','), std::count(m.begin(), m.end(), ','));
   const std::string p = study::participants_header({"demographics_age", "demographics_nationality"});
@@ -166,7 +239,7 @@ TEST(Rows, AStudysOwnColumnsGoWhereDataMdPutsThem) {
   row.flag_fast = 1;
   study::append_csv(line, row, {"31", "Dutch, German"});
   EXPECT_NE(line.find(",31,\"Dutch, German\",1"), std::string::npos) << line;
-  EXPECT_EQ(study::missions_header({}), study::missions_header());
+  EXPECT_EQ(study::missions_header(study::Schema{}), study::missions_header());
 }
 
 // The server stores these keys per trial and per mission; databases hold them, so they may not change.

@@ -71,8 +71,8 @@ TrustHistory Admin::trust(const std::string& token, const std::string& participa
     for (const auto& t : trials) {
       if (t.mission != m.position || !t.trust_report) continue;
       study::TrialRow row;
-      study::from_json(Json::parse(t.record), row, study::Fields::record);
-      mission.sites.push_back({t.site, *t.trust_report, row.trust_estimate, row.health_weight_estimate});
+      study::from_json(Json::parse(t.record), row, study::Fields::record, study::Schema(*experiment_.scenario()));
+      mission.sites.push_back({t.site, *t.trust_report, row.trust_estimate, row.weight_estimates.at(0)});
     }
   }
   return out;
@@ -148,10 +148,11 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
   if (file == "events.csv") return events_csv(pilot);
   std::string out;
   const auto score_columns = mission_score_columns(experiment_.study());
+  const study::Schema schema(*experiment_.scenario());
   if (file == "missions.csv")
-    out = study::missions_header(score_columns);
+    out = study::missions_header(schema, score_columns);
   else if (file == "trials.csv")
-    out = study::trials_header();
+    out = study::trials_header(schema);
   else if (file == "questionnaires.csv")
     out = study::questionnaires_header();
   else
@@ -172,12 +173,12 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
       for (const auto& m : missions) {
         if (m.measures.empty()) continue;  // the mission's last site is not reported yet
         study::MissionRow row;
-        study::from_json(Json::parse(m.measures), row, study::Fields::record);
+        study::from_json(Json::parse(m.measures), row, study::Fields::record, schema);
         row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = m.position;
         row.strategy = m.strategy;
         row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
         row.layout_seed = m.layout_seed;
-        row.preference_health = m.preference_health, row.initial_trust = m.initial_trust;
+        row.preference = {m.preference_health, 1.0 - m.preference_health}, row.initial_trust = m.initial_trust;
         // The questionnaire scores, from the stored answers (the definitions' scoring, questionnaires.hpp).
         auto scores = mission_scores(experiment_.study(), items, m.position);
         const auto take = [&](const char* column) -> std::optional<double> {
@@ -191,19 +192,19 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
           cells.emplace_back();
           if (const auto v = take(c.c_str())) study::append_number(cells.back(), *v);
         }
-        study::append_csv(out, row, cells);
+        study::append_csv(out, row, schema, cells);
       }
     } else if (file == "trials.csv") {
       for (const auto& t : store_.trials(p.id)) {
         if (!t.trust_report) continue;
         study::TrialRow row;
-        study::from_json(Json::parse(t.record), row, study::Fields::record);
+        study::from_json(Json::parse(t.record), row, study::Fields::record, schema);
         row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = t.mission;
         row.strategy = strategy(t.mission), row.site = t.site;
         row.after_scan = t.after_scan, row.threat = t.threat;
         row.recommendation = t.recommendation, row.action = t.action, row.trust_report = *t.trust_report;
         row.decision_ms = t.decision_ms;
-        study::append_csv(out, row);
+        study::append_csv(out, row, schema);
       }
     } else {
       for (const auto& q : store_.questionnaire_items(p.id)) {

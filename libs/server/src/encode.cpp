@@ -22,8 +22,8 @@ Json outcome_json(const SiteOutcome& o) {
           {"time_taken_s", o.time_taken_s}};
 }
 
-Json record_json(const study::TrialRow& row, bool belief_updated) {
-  Json out = study::to_json(row, study::Fields::record);
+Json record_json(const study::TrialRow& row, bool belief_updated, const study::Schema& schema = {}) {
+  Json out = study::to_json(row, study::Fields::record, schema);
   out["belief_updated"] = belief_updated;
   return out;
 }
@@ -319,7 +319,8 @@ Json encode(const AgentState& r) {
 }
 
 Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
-  return record_json(study::trial_row(study::MissionRow{}, scenario, record), record.belief_updated);
+  return record_json(study::trial_row(study::MissionRow{}, scenario, record), record.belief_updated,
+                     study::Schema(scenario));
 }
 
 AgentSite decode_agent_site(const Json& stored) {

@@ -540,9 +540,10 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
     auto records = live.records;
     records.push_back(record);
     study::MissionRow row;
-    row.preference_health = h.missions[static_cast<std::size_t>(mission - 1)].preference_health;
+    const double health = h.missions[static_cast<std::size_t>(mission - 1)].preference_health;
+    row.preference = {health, 1.0 - health};
     study::fill_measures(row, *experiment_.scenario(), records);
-    measures = study::to_json(row, study::Fields::record).dump();
+    measures = study::to_json(row, study::Fields::record, study::Schema(*experiment_.scenario())).dump();
   }
   const Json rec = site_record_json(*experiment_.scenario(), record);
   bool written = false;

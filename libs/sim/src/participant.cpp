@@ -41,12 +41,41 @@ int choose_action(const Scenario& scenario, const Participant& p, int recommende
   return n - 1;
 }
 
+Weights stated_preference(const Participant& participant, Rng& rng) {
+  const Weights& w = participant.weights;
+  if (w.size() == 2) {  // the paper's slider over the first weight, in steps of 0.01
+    const double slider = w[0] + participant.preference_noise_sd * rng.normal();
+    const double first = std::clamp(std::round(slider * 100.0) / 100.0, 0.0, 1.0);
+    return {first, 1.0 - first};
+  }
+  // 100 points allocated: each weight with its noise (at least 0), normalised, then rounded to whole points by the
+  // largest remainders so that they sum to 100.
+  std::vector<double> raw(w.size());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < w.size(); ++k)
+    sum += raw[k] = std::max(0.0, w[k] + participant.preference_noise_sd * rng.normal());
+  if (!(sum > 0.0)) raw.assign(w.size(), 1.0), sum = static_cast<double>(w.size());
+  std::vector<int> points(w.size());
+  std::vector<std::pair<double, std::size_t>> remainders;
+  int given = 0;
+  for (std::size_t k = 0; k < w.size(); ++k) {
+    const double exact = 100.0 * raw[k] / sum;
+    points[k] = static_cast<int>(std::floor(exact));
+    given += points[k];
+    remainders.emplace_back(exact - points[k], k);
+  }
+  std::stable_sort(remainders.begin(), remainders.end(),
+                   [](const auto& a, const auto& b) { return a.first > b.first; });
+  for (int i = 0; given < 100; ++i, ++given) ++points[remainders[static_cast<std::size_t>(i)].second];
+  Weights out;
+  for (int p : points) out.push_back(p / 100.0);
+  return out;
+}
+
 MissionRun run_mission(const Participant& participant, SessionConfig config, const MissionLayout& layout, Rng& rng) {
   MissionRun run;
   const Scenario& scenario = *config.scenario;
-  const int health = std::max(0, scenario.objective_index("health"));
-  const double slider = participant.weights[health] + participant.preference_noise_sd * rng.normal();
-  run.preference_health = std::clamp(std::round(slider * 100.0) / 100.0, 0.0, 1.0);
+  run.preference = stated_preference(participant, rng);
 
   // The participant's own view of the robot's record: successes judged with its true weights.
   int successes = 0, failures = 0;

@@ -18,8 +18,12 @@ PopulationSampler::PopulationSampler(const study::Study& study)
 Participant PopulationSampler::sample(Rng& rng) const {
   Participant p;
   p.theta = trust_.members[rng.below(trust_.members.size())];
-  const double w = std::clamp(spec_.health_weight.sample(rng), 0.0, 1.0);
-  p.weights = {w, 1.0 - w};
+  if (spec_.weights) {
+    p.weights = spec_.weights->sample(rng);
+  } else {
+    const double w = std::clamp(spec_.health_weight.sample(rng), 0.0, 1.0);
+    p.weights = {w, 1.0 - w};
+  }
   p.kappa = std::max(0.0, spec_.kappa.sample(rng));
   p.behaviour = spec_.behaviour;
   p.slider_step = spec_.slider_step;
@@ -47,7 +51,7 @@ ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bo
   const Participant person = sampler_.sample(person_rng);
   const study::Study& study = experiment_.study();
   const Scenario& scenario = *experiment_.scenario();
-  const int health = std::max(0, scenario.objective_index("health"));
+  const study::Schema schema(scenario);
 
   for (int position = 0; position < study.missions(); ++position) {
     const Strategy strategy = experiment_.strategy(index, position + 1);
@@ -65,16 +69,16 @@ ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bo
     row.strategy = std::string(to_string(strategy));
     row.prior = strategy == Strategy::aligned ? "true-weights" : experiment_.prior_name();
     row.layout_seed = layout.seed;
-    row.preference_health = run.preference_health;
+    row.preference = run.preference;
     row.initial_trust = run.initial_trust;
     study::fill_measures(row, scenario, run.records);
-    row.true_health_weight = person.weights[health];
+    row.true_weights = person.weights;
     row.true_alpha0 = person.theta.alpha0, row.true_beta0 = person.theta.beta0;
     row.true_v_s = person.theta.v_s, row.true_v_f = person.theta.v_f, row.true_kappa = person.kappa;
     if (format_csv) {
-      study::append_csv(result.missions_csv, row);
+      study::append_csv(result.missions_csv, row, schema);
       for (const auto& record : run.records) {
-        study::append_csv(result.trials_csv, study::trial_row(row, scenario, record));
+        study::append_csv(result.trials_csv, study::trial_row(row, scenario, record), schema);
       }
     }
     result.missions.push_back(std::move(row));

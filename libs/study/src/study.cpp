@@ -12,6 +12,7 @@
 
 #include "embedded_data.hpp"
 #include "questionnaire_toml.hpp"
+#include "task_toml.hpp"
 #include "tava/core/error.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/measures.hpp"
@@ -46,6 +47,18 @@ double Distribution::sample(Rng& rng) const {
 
 double Distribution::mean() const {
   return kind == Kind::uniform ? 0.5 * (a + b) : a;
+}
+
+Weights WeightsDistribution::sample(Rng& rng) const {
+  if (mean.size() == 2) {  // the Beta of the first weight
+    const double w = rng.beta(mean[0] * concentration, mean[1] * concentration);
+    return {w, 1.0 - w};
+  }
+  Weights w(mean.size());
+  double sum = 0.0;
+  for (std::size_t k = 0; k < mean.size(); ++k) sum += w[k] = rng.gamma(mean[k] * concentration);
+  for (double& x : w) x /= sum;
+  return w;
 }
 
 // Each kind's name and its two parameters (a, b): TOML sub-key, accepted range, default. The one source for
@@ -96,11 +109,11 @@ namespace {
 // are missions.csv columns (muir_trust, reliance_intentions and workload are filled by the scores that name
 // them; no other fixed column may be named), the items and scores of pre-experiment and end questionnaires
 // participants.csv columns; no column twice.
-void validate_questionnaires(const std::vector<Questionnaire>& list) {
+void validate_questionnaires(const std::vector<Questionnaire>& list, const Schema& schema) {
   static const std::set<std::string> fillable{"muir_trust", "reliance_intentions", "workload"};
   std::set<std::string> ids, mission_columns, participant_columns;
   std::set<std::string> fixed_mission, fixed_participant;
-  for (const auto& c : columns(MissionRow{})) fixed_mission.insert(std::string(c.name));
+  for (const auto& name : mission_column_names(schema)) fixed_mission.insert(name);
   for (const auto& c : columns(ParticipantRow{})) fixed_participant.insert(std::string(c.name));
   for (std::size_t i = 0; i < list.size(); ++i) {
     const Questionnaire& q = list[i];
@@ -167,7 +180,57 @@ void Study::validate() const {
     }
   }
   testbed.validate();
-  validate_questionnaires(questionnaires);
+  if (task_tables) task_tables->validate();
+  const int m = task_tables ? task_tables->num_objectives() : 2;
+  {
+    // The IRL belief holds one number per grid point and updates all of them at every site.
+    constexpr double kMaxGridPoints = 20000;
+    const long divisions = std::lround(1.0 / model.grid_step);
+    const auto points = [&](long div) {
+      double count = 1.0;  // C(div + m − 1, m − 1)
+      for (int j = 1; j < m; ++j) count = count * static_cast<double>(div + j) / j;
+      return count;
+    };
+    if (points(divisions) > kMaxGridPoints) {
+      long fits = divisions;
+      while (fits > 1 && points(fits) > kMaxGridPoints) --fits;
+      throw InvalidInput("model.grid_step: " + format_value(model.grid_step) + " gives " +
+                         format_value(std::round(points(divisions))) + " weight points for " + std::to_string(m) +
+                         " objectives (at most 20000); use a coarser step, e.g. " +
+                         format_value(1.0 / static_cast<double>(fits)));
+    }
+  }
+  if (const auto& w = population.weights) {
+    if (static_cast<int>(w->mean.size()) != m) {
+      throw InvalidInput("population.weights.mean: has " + std::to_string(w->mean.size()) +
+                         " entries, needs one per objective (" + std::to_string(m) + ")");
+    }
+    double sum = 0.0;
+    for (double x : w->mean) {
+      require_in_range("population.weights.mean", x, 1e-6, 1.0);
+      sum += x;
+    }
+    if (std::abs(sum - 1.0) > 1e-9) {
+      throw InvalidInput("population.weights.mean: sums to " + format_value(sum) + ", must sum to 1");
+    }
+    require_in_range("population.weights.concentration", w->concentration, 1e-3, 1e6);
+  } else if (task_tables) {
+    throw InvalidInput(
+        "population.weights: a study with [[objective]] tables needs the population's weights, e.g. "
+        "weights = { distribution = \"dirichlet\", mean = [...], concentration = 10 } (one mean per "
+        "objective)");
+  }
+  const Schema schema(scenario());
+  for (const auto& names : {mission_column_names(schema), trial_column_names(schema)}) {
+    std::set<std::string> seen;
+    for (const auto& column : names) {
+      if (!seen.insert(column).second) {
+        throw InvalidInput("objective: an objective's column '" + column +
+                           "' is also another column of the data files; give the objective another id");
+      }
+    }
+  }
+  validate_questionnaires(questionnaires, schema);
   population.health_weight.validate("population.health_weight");
   population.kappa.validate("population.kappa");
   const auto& hw = population.health_weight;
@@ -203,6 +266,10 @@ void Study::validate() const {
         "population.behaviour: '" + std::string(to_string(population.behaviour)) +
         "' does not apply to population.model = \"own-judgement\" (its own judgement is softmax(kappa * E R), brd)");
   }
+}
+
+Task Study::task() const {
+  return task_tables ? *task_tables : paper_task(costs, testbed.search_wait_s, testbed.deploy_wait_s);
 }
 
 // ---- testbed ------------------------------------------------------------------------------------------
@@ -415,6 +482,8 @@ const std::vector<Param>& param_table() {
       {"population", "out_of_bounds", text<&S::population, &P::out_of_bounds>(out_of_bounds_problem), 5,
        "clamp | reject members outside the bounds"},
       {"population", "health_weight", Structured::health_weight},
+      {"population", "weights", Structured::population_weights, 9,
+       "m objectives: Dirichlet(concentration * mean) (m = 2: its Beta)", Stored::unless_default},
       {"population", "kappa", Structured::population_kappa},
       {"population", "behaviour", behaviour<&S::population, &P::behaviour>()},
       {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0})},
@@ -513,6 +582,13 @@ std::string structured_text(Structured which, const Study& s) {
       return o + "]";
     case Structured::health_weight:
       return distribution_toml(s.population.health_weight);
+    case Structured::population_weights: {
+      if (!s.population.weights) return "";
+      o = "{ distribution = \"dirichlet\", mean = [";
+      for (std::size_t k = 0; k < s.population.weights->mean.size(); ++k)
+        o += (k ? ", " : "") + number(s.population.weights->mean[k]);
+      return o + "], concentration = " + number(s.population.weights->concentration) + " }";
+    }
     case Structured::population_kappa:
       return distribution_toml(s.population.kappa);
     case Structured::follow_rate:
@@ -548,6 +624,12 @@ std::span<const Section> study_sections() {
 }
 std::span<const Param> study_params() {
   return param_table();
+}
+
+bool paper_task_key(const Param& param) {
+  static const std::set<std::string> keys{"model.health_cost", "model.time_cost", "testbed.deploy_wait_s",
+                                          "testbed.search_wait_s", "population.health_weight"};
+  return param.section == "world" || keys.count(param.path()) > 0;
 }
 
 std::string param_text(const Param& param, const Study& study) {
@@ -646,6 +728,23 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
     case Structured::health_weight:
       s.population.health_weight = read_distribution(t, key, s.population.health_weight);
       return;
+    case Structured::population_weights: {
+      TableReader w = t.table(key);
+      if (!w.present()) return;
+      const std::string kind = w.string("distribution", "");
+      if (kind != "dirichlet") w.fail("distribution", "'" + kind + "' is not 'dirichlet'");
+      WeightsDistribution d;
+      const toml::array* mean = w.array("mean");
+      if (mean == nullptr) w.fail("mean", "is required: one mean weight per objective");
+      for (const auto& v : *mean) {
+        if (!v.is_number()) w.fail("mean", "must be a list of numbers");
+        d.mean.push_back(v.value<double>().value());
+      }
+      d.concentration = w.number("concentration", d.concentration, 1e-3, 1e6);
+      w.finish();
+      s.population.weights = std::move(d);
+      return;
+    }
     case Structured::population_kappa:
       s.population.kappa = read_distribution(t, key, s.population.kappa);
       return;
@@ -748,6 +847,16 @@ Study parse_study(const std::string& toml_text, const std::string& source) {
     if (!section.name.empty()) table.finish();
   }
   read_questionnaires(top, s.questionnaires);
+  s.task_tables = read_task(top);
+  if (s.task_tables) {
+    for (const Param& param : study_params()) {
+      if (paper_task_key(param) && root.at_path(param.path())) {
+        throw InvalidInput(source + ": " + param.path() +
+                           ": belongs to the paper's task; this study's [[objective]] and [[action]] tables define "
+                           "its costs and waits");
+      }
+    }
+  }
   if (!state.seeds_given) {  // default: layout seeds 101, 102, … one per mission position
     s.layout_seeds.clear();
     for (std::size_t i = 0; i < s.strategies.size(); ++i) s.layout_seeds.push_back(101 + i);
@@ -782,6 +891,7 @@ std::string to_toml(const Study& s, bool operational) {
   std::string o = "# tava study file. Every key is optional: a missing key keeps the value of `base`.\n";
   o += "base = " + quoted(s.prior == "informed" ? "exp1" : "exp2") + "\n";
   for (const Section& section : study_sections()) {
+    if (s.task_tables && section.name == "world") continue;  // paper_task_key
     if (!section.name.empty()) {
       o += "\n[" + std::string(section.name) + "]";
       if (!section.comment.empty()) {
@@ -792,7 +902,9 @@ std::string to_toml(const Study& s, bool operational) {
     for (const Param& param : study_params()) {
       if (param.section != section.name) continue;
       if (!operational && param.stored == Stored::never) continue;
+      if (s.task_tables && paper_task_key(param)) continue;
       const std::string value = param_text(param, s);
+      if (value.empty()) continue;  // an optional structured key not given (population.weights)
       if (!operational && param.stored == Stored::unless_default && value == param_text(param, defaults)) continue;
       const auto* structured = std::get_if<Structured>(&param.value);
       if (structured != nullptr && *structured == Structured::comprehension && !s.testbed.comprehension.empty()) {
@@ -804,6 +916,7 @@ std::string to_toml(const Study& s, bool operational) {
       o += "\n";
     }
   }
+  if (s.task_tables) o += task_toml(*s.task_tables);
   {
     o += "\n# Questionnaires (docs/data.md): placement pre-experiment | pre-mission | post-mission | end; item types\n"
          "# likert (points, anchors) | slider (min, max, step, anchors) | choice (options) | number (min, max, step)\n"

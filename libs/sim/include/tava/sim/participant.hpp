@@ -21,7 +21,7 @@ struct Participant {
   double kappa = 1.0;  // rationality when not following
   BehaviourModel behaviour = BehaviourModel::bounded_rationality_disuse;
   double slider_step = 0.02;         // reports are rounded to this step (0..100 in steps of 2)
-  double preference_noise_sd = 0.0;  // SD of the preference slider around the true health weight
+  double preference_noise_sd = 0.0;  // SD of the stated preference around each true weight
   study::ParticipantModel model = study::ParticipantModel::disuse;
   double follow_rate = 1.0;  // ρ of own_judgement: follows with probability ρ·t
   study::TrustReport trust_report = study::TrustReport::model;
@@ -41,10 +41,15 @@ void choice_probabilities(const Scenario& scenario, const Participant& p, int re
 int choose_action(const Scenario& scenario, const Participant& p, int recommended, double trust, double after_scan,
                   Rng& rng);
 
+// The pre-mission preference a participant states: two objectives, the paper's slider over the first weight
+// (true weight + N(0, sd), rounded to 0.01, in [0, 1]); more, 100 points allocated (each weight + N(0, sd), at
+// least 0, normalised, rounded to whole points by the largest remainders).
+Weights stated_preference(const Participant& participant, Rng& rng);
+
 // The participant's successes: its own p_j, judged with its true weights on the realized outcome.
 struct MissionRun {
   double initial_trust = 0.0;
-  double preference_health = 0.0;  // the pre-mission preference slider
+  Weights preference;  // the pre-mission preference (stated_preference)
   std::vector<SiteRecord> records;
 };
 

@@ -19,18 +19,46 @@
 
 namespace tava::study {
 
+// The objective columns of a study's files (data.md, "Scenarios beyond the paper"). The paper's objectives
+// (health, time) keep data.md's names (preference_health, end_health, time_used_s, …); any other task has one
+// column per objective, named after its id (preference_<id>, end_<id>, …).
+class Schema {
+ public:
+  Schema() = default;  // the paper's
+  explicit Schema(const Scenario& scenario);
+  explicit Schema(std::vector<std::string> objectives);
+  [[nodiscard]] const std::vector<std::string>& objectives() const { return objectives_; }
+  [[nodiscard]] bool paper() const;
+
+ private:
+  std::vector<std::string> objectives_{"health", "time"};
+};
+
+// Which per-objective values a column holds; each expands to one column per objective (the paper's: data.md's).
+enum class PerObjective {
+  none,
+  preference,        // preference_<id>: the stated weights (paper: preference_health only)
+  end,               // end_<id>: the amount left after the mission (paper: end_health, time_used_s = time used)
+  estimated_weight,  // estimated_<id>_weight: the robot's posterior mean (paper: estimated_health_weight)
+  true_weight,       // true_<id>_weight: the simulated participant's (paper: true_health_weight)
+  weight_estimate,   // trials: <id>_weight_estimate (paper: health_weight_estimate)
+  amount,            // trials: <id>, the amount left after the site (paper: health, time_s = time used)
+};
+
 struct MissionRow {
   std::string study, participant, source;  // source: "simulated" or "human"
   int mission = 0;                         // position in the participant's order, 1-based
   std::string strategy, prior;
   unsigned long long layout_seed = 0;
   int sites = 0;
-  double preference_health = 0.0, initial_trust = 0.0, average_trust = 0.0, end_trust = 0.0;
+  Weights preference;  // the pre-mission preference, one weight per objective
+  double initial_trust = 0.0, average_trust = 0.0, end_trust = 0.0;
   int agreements = 0;
-  double end_health = 0.0, time_used_s = 0.0, performance = 0.0;
+  std::vector<double> end_amounts;  // per objective, PerObjective::end
+  double performance = 0.0;
   std::optional<double> muir_trust, reliance_intentions, workload;  // humans only
-  double estimated_health_weight = 0.0;
-  std::optional<double> true_health_weight;  // simulated only
+  Weights estimated_weights;
+  Weights true_weights;  // simulated only; empty for humans
   // Added columns (after data.md's): the simulated participant's true trust parameters and rationality.
   std::optional<double> true_alpha0, true_beta0, true_v_s, true_v_f, true_kappa;
   bool operator==(const MissionRow&) const = default;
@@ -43,9 +71,10 @@ struct TrialRow {
   int site = 0;  // 1-based
   double prior_threat = 0.0, after_scan = 0.0;
   int threat = 0, recommendation = 0, action = 0, agreed = 0, success = 0;
-  double trust_report = 0.0, trust_estimate = 0.0, health_weight_estimate = 0.0;
+  double trust_report = 0.0, trust_estimate = 0.0;
+  Weights weight_estimates;  // posterior mean after the site
   double alpha0 = 0.0, beta0 = 0.0, v_s = 0.0, v_f = 0.0;
-  double health = 0.0, time_s = 0.0;
+  std::vector<double> amounts;        // per objective, PerObjective::amount
   std::optional<double> decision_ms;  // humans only
   // Added column: whether the trust refit after this site reached the bounded maximum.
   int trust_fit_converged = 1;
@@ -87,28 +116,38 @@ struct EventRow {
   bool operator==(const EventRow&) const = default;
 };
 
-// A column of a row type: its name (CSV header, JSON key) and member.
+// A column of a row type: its name (CSV header, JSON key) and member. A per-objective column (a vector member)
+// is one column per objective, named by column_names.
 template <class Row>
 struct Column {
   using Member = std::variant<std::string Row::*, int Row::*, unsigned long long Row::*, double Row::*,
-                              std::optional<double> Row::*, std::optional<int> Row::*>;
-  std::string_view name;
+                              std::optional<double> Row::*, std::optional<int> Row::*, std::vector<double> Row::*>;
+  std::string_view name;  // per-objective: the general pattern, e.g. "preference_<objective>"
   Member member;
   bool record = false;  // stored by the experiment server in its per-trial / per-mission JSON
+  PerObjective per = PerObjective::none;
 };
+// The names of a per-objective column's columns (the paper's may be fewer than the objectives: the weights of
+// the paper's files name only health's, time's being 1 − it).
+std::vector<std::string> column_names(PerObjective per, const Schema& schema);
+// Every column name of a row type's file under a schema, in order (without a study's questionnaire columns).
+std::vector<std::string> mission_column_names(const Schema& schema);
+std::vector<std::string> trial_column_names(const Schema& schema);
 const std::vector<Column<MissionRow>>& columns(const MissionRow&);
 const std::vector<Column<TrialRow>>& columns(const TrialRow&);
 const std::vector<Column<QuestionnaireRow>>& columns(const QuestionnaireRow&);
 const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&);
 const std::vector<Column<EventRow>>& columns(const EventRow&);
 
-const std::string& missions_header();  // one line, with '\n'
+const std::string& missions_header();  // the paper's; one line, with '\n'
 const std::string& trials_header();
 const std::string& questionnaires_header();
 const std::string& participants_header();
 const std::string& events_header();
-void append_csv(std::string& out, const MissionRow& row);  // one line, with '\n'
+void append_csv(std::string& out, const MissionRow& row);  // the paper's schema; one line, with '\n'
 void append_csv(std::string& out, const TrialRow& row);
+std::string trials_header(const Schema& schema);
+void append_csv(std::string& out, const TrialRow& row, const Schema& schema);
 void append_csv(std::string& out, const QuestionnaireRow& row);
 void append_csv(std::string& out, const ParticipantRow& row);
 void append_csv(std::string& out, const EventRow& row);
@@ -116,31 +155,33 @@ void append_csv(std::string& out, const EventRow& row);
 // With a study's own columns (its questionnaires' items and scores, docs/data.md): their names in the header and
 // one row's cells (same order, "" = empty). missions.csv has them at the end, participants.csv before its
 // data-quality flags (flag_fast, …).
-std::string missions_header(const std::vector<std::string>& extra);
+std::string missions_header(const Schema& schema, const std::vector<std::string>& extra = {});
 std::string participants_header(const std::vector<std::string>& extra);
-void append_csv(std::string& out, const MissionRow& row, const std::vector<std::string>& extra);
+void append_csv(std::string& out, const MissionRow& row, const Schema& schema,
+                const std::vector<std::string>& extra = {});
 void append_csv(std::string& out, const ParticipantRow& row, const std::vector<std::string>& extra);
 
 // Which columns a row's JSON holds: every column, or those marked `record` (the server's stored JSON).
 enum class Fields { all, record };
 // The row as a JSON object keyed by column name; an absent optional is left out.
-nlohmann::json to_json(const MissionRow& row, Fields fields = Fields::all);
-nlohmann::json to_json(const TrialRow& row, Fields fields = Fields::all);
+nlohmann::json to_json(const MissionRow& row, Fields fields = Fields::all, const Schema& schema = {});
+nlohmann::json to_json(const TrialRow& row, Fields fields = Fields::all, const Schema& schema = {});
 nlohmann::json to_json(const QuestionnaireRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const ParticipantRow& row, Fields fields = Fields::all);
 nlohmann::json to_json(const EventRow& row, Fields fields = Fields::all);
 // Reads those columns of `json` into `row`: a non-optional one is required (nlohmann::json::out_of_range
 // when missing), an absent optional is reset; other keys and columns are left alone.
-void from_json(const nlohmann::json& json, MissionRow& row, Fields fields = Fields::all);
-void from_json(const nlohmann::json& json, TrialRow& row, Fields fields = Fields::all);
+void from_json(const nlohmann::json& json, MissionRow& row, Fields fields = Fields::all, const Schema& schema = {});
+void from_json(const nlohmann::json& json, TrialRow& row, Fields fields = Fields::all, const Schema& schema = {});
 void from_json(const nlohmann::json& json, QuestionnaireRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, ParticipantRow& row, Fields fields = Fields::all);
 void from_json(const nlohmann::json& json, EventRow& row, Fields fields = Fields::all);
 
-// Builds the rows of one mission from a Session's records (search-and-threat scenario: objectives health
-// and time). The identification fields (study, participant, …) come from `identity`.
+// Builds the rows of one mission from a Session's records, with the per-objective values of Schema(scenario).
+// The identification fields (study, participant, …) come from `identity`.
 TrialRow trial_row(const MissionRow& identity, const Scenario& scenario, const SiteRecord& record);
-// Fills the measures of `row` (average trust … estimated weight) from the records (model.md §7).
+// Fills the measures of `row` (average trust … estimated weight) from the records (model.md §7); the
+// performance is weighted by row.preference (m weights).
 void fill_measures(MissionRow& row, const Scenario& scenario, const std::vector<SiteRecord>& records);
 
 // Number formatting of the CSVs: up to 10 significant digits, '.' decimal, no exponent for ordinary values.

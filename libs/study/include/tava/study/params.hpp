@@ -54,6 +54,7 @@ enum class Structured {
   strategies,
   latin_square,
   health_weight,
+  population_weights,
   population_kappa,
   comprehension,
   follow_rate
@@ -88,6 +89,9 @@ struct Section {
 std::span<const Section> study_sections();
 // Every key of a study file, in file order (except `base`, the preset the file starts from).
 std::span<const Param> study_params();
+// Keys of the paper's task only ([model] health_cost, time_cost, [world], the [testbed] waits,
+// population.health_weight): a study with [[objective]] tables may not give them, and its file leaves them out.
+bool paper_task_key(const Param& param);
 
 // The value as the study file writes it (e.g. `0.05`, `40`, `"brd"`, `[101, 102, 103]`).
 std::string param_text(const Param& param, const Study& study);

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -15,6 +16,7 @@
 #include "tava/core/strategy.hpp"
 #include "tava/core/trust.hpp"
 #include "tava/study/questionnaire.hpp"
+#include "tava/study/task.hpp"
 
 namespace tava::study {
 
@@ -43,11 +45,21 @@ enum class ParticipantModel { disuse, own_judgement };
 //   authors: the authors' simulator: the choice uses the mean α_i / (α_i + β_i), the report is a separate draw.
 enum class TrustReport { model, authors };
 
+// The population's weights over m objectives: Dirichlet(concentration · mean), the m-objective form of the Beta of
+// `health_weight` (which serves the paper's two objectives when this is not given).
+struct WeightsDistribution {
+  std::vector<double> mean;     // m entries > 0 summing to 1, in the task's objective order
+  double concentration = 10.0;  // Σ of the Dirichlet's parameters
+  [[nodiscard]] Weights sample(Rng& rng) const;
+  bool operator==(const WeightsDistribution&) const = default;
+};
+
 struct Population {
   std::string trust_params = "bhat2022";  // "bhat2022" (embedded, 45 members) or a JSON file {Alpha, Beta, ws, wf}
   std::string out_of_bounds = "clamp";    // members outside the estimator bounds: "clamp" or "reject"
   Distribution health_weight = Distribution::beta(0.8, 10.0);  // true health weight, skewed towards health
-  Distribution kappa = Distribution::constant(1.0);            // rationality when not following
+  std::optional<WeightsDistribution> weights;        // true weights over m objectives; none: health_weight (m = 2)
+  Distribution kappa = Distribution::constant(1.0);  // rationality when not following
   BehaviourModel behaviour = BehaviourModel::bounded_rationality_disuse;
   double preference_noise_sd = 0.05;  // preference slider = true weight + N(0, sd), rounded to 0.01
   double slider_step = 0.02;          // trust slider 0..100 in steps of 2
@@ -96,7 +108,9 @@ struct Study {
   std::string name = "exp2-uninformed";
   std::string description;
   int sites = 40;
-  SearchThreatCosts costs;                 // model costs H, C and the world's consequences
+  SearchThreatCosts costs;  // the paper's task: model costs H, C and the world's consequences
+  // The task of the study file's [[objective]] and [[action]] tables; none: the paper's (costs, [testbed] waits).
+  std::optional<Task> task_tables;
   ModelConfig model;                       // the robot's model (model.md)
   std::string trust_prior = "population";  // for trust_estimation = "map": "population" (fitted to the population)
   LayoutOptions layout;                    // layout.sites is kept equal to `sites`
@@ -110,7 +124,9 @@ struct Study {
   // file's table replaces the base's of the same id, adds a new one, or with `remove = true` drops it).
   std::vector<Questionnaire> questionnaires = paper_battery();
 
-  [[nodiscard]] Scenario scenario() const { return search_and_threat(costs); }
+  // The task the participants do: task_tables, or the paper's.
+  [[nodiscard]] Task task() const;
+  [[nodiscard]] Scenario scenario() const { return task_tables ? task_tables->scenario() : search_and_threat(costs); }
   [[nodiscard]] int missions() const { return static_cast<int>(strategies.size()); }
   [[nodiscard]] const Questionnaire* questionnaire(std::string_view id) const;
   // The questionnaires of one placement, in study order.
