@@ -9,6 +9,7 @@ add_executable(tava_core_tests
   rng_layout_test.cpp
   session_test.cpp
   queries_test.cpp
+  multi_objective_test.cpp
 )
 target_link_libraries(tava_core_tests PRIVATE tava::core tava::sim GTest::gtest_main tava::warnings)
 gtest_discover_tests(tava_core_tests DISCOVERY_TIMEOUT 30 PROPERTIES LABELS unit)
