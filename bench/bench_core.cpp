@@ -15,37 +15,54 @@ namespace {
 
 using namespace tava;
 
+// The paper's task generalised (model.md §8): objectives health / time / battery, actions alone / drone /
+// armored; costs [outcome][action] in model units, world costs in points, s and %.
+Scenario three_objectives() {
+  Objective health{"health", "points", 100.0, {{0, 0, 0}, {10, 4, 0}}, {{0, 0, 0}, {5, 2, 0}}, /*floored*/ true};
+  Objective time{"time", "s", 1500.0, {{0, 4, 10}, {0, 4, 10}}, {{20, 26, 35}, {20, 26, 35}}};
+  Objective battery{"battery", "%", 100.0, {{0, 5, 2}, {0, 5, 2}}, {{0, 10, 4}, {0, 10, 4}}};
+  return Scenario("alone-drone-armored", {"alone", "drone", "armored"}, {health, time, battery});
+}
+
 // One K-site solve of the trust-aware MDP (model.md §5).
-void BM_Solve(benchmark::State& state) {
-  const Scenario scenario = search_and_threat();
-  const int k = static_cast<int>(state.range(0));
+void solve_benchmark(benchmark::State& state, int k, const Scenario& scenario, const Weights& robot,
+                     const Weights& model) {
   std::vector<double> threats(k, 0.575);
   threats[0] = 0.7;
-  const Weights robot{0.8, 0.2}, model{0.7, 0.3};
   MdpSolver solver(scenario);
   MdpProblem problem{threats, {60, 30, 15, 35}, 3, 2, robot, model};
   for (auto _ : state) {
     benchmark::DoNotOptimize(solver.solve(problem));
   }
 }
+
+void BM_Solve(benchmark::State& state) {
+  solve_benchmark(state, static_cast<int>(state.range(0)), search_and_threat(), {0.8, 0.2}, {0.7, 0.3});
+}
 BENCHMARK(BM_Solve)->Arg(40)->Arg(100)->Unit(benchmark::kMicrosecond);
 
-SessionConfig make_config(Strategy strategy, const std::string& prior_name) {
-  auto scenario = std::make_shared<const Scenario>(search_and_threat());
-  auto grid = std::make_shared<const WeightGrid>(2, 0.05);
+void BM_Solve_m3n3_K40(benchmark::State& state) {
+  solve_benchmark(state, 40, three_objectives(), {0.6, 0.25, 0.15}, {0.5, 0.3, 0.2});
+}
+BENCHMARK(BM_Solve_m3n3_K40)->Unit(benchmark::kMicrosecond);
+
+SessionConfig make_config(Strategy strategy, const std::string& prior_name,
+                          const Scenario& scenario = search_and_threat(), double step = 0.05) {
+  auto grid = std::make_shared<const WeightGrid>(scenario.num_objectives(), step);
   SessionConfig config;
-  config.scenario = scenario;
+  config.scenario = std::make_shared<const Scenario>(scenario);
   config.strategy = strategy;
+  config.model.grid_step = step;
   config.prior = std::make_shared<const WeightBelief>(prior_name == "uniform"
                                                           ? WeightBelief::uniform(grid)
                                                           : WeightBelief::dirichlet(grid, kInformedPriorConcentration));
   return config;
 }
 
-sim::Participant make_participant() {
+sim::Participant make_participant(Weights weights = {0.8, 0.2}) {
   sim::Participant human;
   human.theta = {60.0, 30.0, 15.0, 35.0};
-  human.weights = {0.8, 0.2};
+  human.weights = std::move(weights);
   return human;
 }
 
@@ -67,9 +84,7 @@ BENCHMARK(BM_Mission)->DenseRange(0, 2)->Unit(benchmark::kMillisecond);
 
 // One full per-site decision of the adaptive learner: submit (IRL update + p_j + trust refit) and the
 // next prompt (MDP solve). Each site is timed on its own; the median over all sites is reported.
-void BM_SiteDecision(benchmark::State& state) {
-  const SessionConfig base = make_config(Strategy::adaptive_learner, "uniform");
-  const sim::Participant human = make_participant();
+void site_decision_benchmark(benchmark::State& state, const SessionConfig& base, const sim::Participant& human) {
   std::vector<double> site_us;
   std::uint64_t seed = 0;
   for (auto _ : state) {
@@ -95,8 +110,20 @@ void BM_SiteDecision(benchmark::State& state) {
   state.counters["site_median_us"] = site_us[site_us.size() / 2];
   state.counters["site_p95_us"] = site_us[site_us.size() * 95 / 100];
   state.counters["site_max_us"] = site_us.back();
+  state.counters["grid_points"] = static_cast<double>(base.prior->grid().size());
+}
+
+void BM_SiteDecision(benchmark::State& state) {
+  site_decision_benchmark(state, make_config(Strategy::adaptive_learner, "uniform"), make_participant());
 }
 BENCHMARK(BM_SiteDecision)->Unit(benchmark::kMillisecond);
+
+// The same with m = 3 objectives, n = 3 actions and the IRL grid at step 0.05 over the 3-simplex (231 points).
+void BM_SiteDecision_m3n3_grid005(benchmark::State& state) {
+  site_decision_benchmark(state, make_config(Strategy::adaptive_learner, "uniform", three_objectives(), 0.05),
+                          make_participant({0.5, 0.3, 0.2}));
+}
+BENCHMARK(BM_SiteDecision_m3n3_grid005)->Unit(benchmark::kMillisecond);
 
 // One trust refit with 21 reports, warm-started from the previous estimate (as in a Session).
 void BM_TrustRefit(benchmark::State& state) {
