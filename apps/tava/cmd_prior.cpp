@@ -1,4 +1,5 @@
 // `tava prior learn` and `tava prior show`: informed priors over the human's weights.
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 #include <map>
@@ -18,10 +19,24 @@ namespace tava::cli {
 
 namespace {
 
-int binary_field(const stats::CsvTable& t, std::size_t row, std::size_t col) {
+// An action index of the study's task: an integer in [0, n − 1].
+int action_field(const stats::CsvTable& t, std::size_t row, std::size_t col, int actions) {
   const double v = t.number(row, col);
-  if (v != 0.0 && v != 1.0) throw InvalidInput(t.where(row, col) + ": " + t.at(row, col) + " must be 0 or 1");
+  if (v != std::floor(v) || v < 0.0 || v > actions - 1) {
+    throw InvalidInput(t.where(row, col) + ": " + t.at(row, col) + " is not an action of the study (0.." +
+                       std::to_string(actions - 1) + ")");
+  }
   return static_cast<int>(v);
+}
+
+// "health 0.8, time 0.2": a belief's mean weight per objective.
+std::string mean_text(const WeightBelief& belief, const Scenario& scenario) {
+  std::string text;
+  const Weights mean = belief.mean();
+  for (int k = 0; k < scenario.num_objectives(); ++k) {
+    text += (k ? ", " : "") + scenario.objectives()[k].name + " " + format_value(mean[k]);
+  }
+  return text;
 }
 
 double unit_field(const stats::CsvTable& t, std::size_t row, std::size_t col) {
@@ -57,7 +72,8 @@ void add_prior_command(CLI::App& app) {
                   "missions.csv with the pre-mission trust (default: beside trials.csv)");
   cmd->add_option("--out", learn->out, "the prior file to write (JSON; - for standard output)")->capture_default_str();
   cmd->add_option("--study", learn->study,
-                  "the model constants to use (kappa, grid step, behaviour): exp1, exp2 or a study file")
+                  "the study whose task and model constants (kappa, grid step, behaviour) to use: exp1, exp2 or a "
+                  "study file")
       ->capture_default_str();
   cmd->callback([learn] {
     const study::Study st = study::load_study(learn->study);
@@ -99,8 +115,9 @@ void add_prior_command(CLI::App& app) {
         last_key = key;
       }
       if (!by_participant.count(participant)) order.push_back(participant);
-      by_participant[participant].push_back(
-          {binary_field(trials, r, cr), binary_field(trials, r, ca), last_report, unit_field(trials, r, cscan)});
+      by_participant[participant].push_back({action_field(trials, r, cr, scenario.num_actions()),
+                                             action_field(trials, r, ca, scenario.num_actions()), last_report,
+                                             unit_field(trials, r, cscan)});
       last_report = unit_field(trials, r, ct);
     }
     std::vector<std::vector<study::ChoiceObservation>> participants;
@@ -113,23 +130,27 @@ void add_prior_command(CLI::App& app) {
     write_prior(learn->out, study::prior_to_json(learned, scenario, description));
     if (learn->out != "-") {
       std::cerr << "learned a prior from " << participants.size() << " participants (" << trials.num_rows()
-                << " trials); mean health weight " << learned.mean()[0] << "; wrote " << learn->out << '\n';
+                << " trials); mean weights " << mean_text(learned, scenario) << "; wrote " << learn->out << '\n';
     }
   });
 
   struct ShowOptions {
-    std::string name = "informed", step = "0.05", out = "-";
+    std::string name = "informed", step = "0.05", out = "-", study = "exp2";
   };
   auto show = std::make_shared<ShowOptions>();
   auto* show_cmd =
       prior->add_subcommand("show", "print a named prior (uniform, informed) or a prior file as a prior file");
   show_cmd->add_option("name", show->name, "uniform, informed or a prior file")->capture_default_str();
-  show_cmd->add_option("--step", show->step, "grid step over the health weight")->capture_default_str();
+  show_cmd->add_option("--step", show->step, "grid step over the weight simplex")->capture_default_str();
+  show_cmd
+      ->add_option("--study", show->study, "the study whose objectives the prior is over: exp1, exp2 or a study file")
+      ->capture_default_str();
   show_cmd->add_option("--out", show->out, "file to write (- for standard output)")->capture_default_str();
   show_cmd->callback([show] {
-    const Scenario scenario = search_and_threat();
+    const Scenario scenario = study::load_study(show->study).scenario();
     auto grid = std::make_shared<const WeightGrid>(
-        2, parse_number("--step", show->step, model_range::grid_step.lo, model_range::grid_step.hi));
+        scenario.num_objectives(),
+        parse_number("--step", show->step, model_range::grid_step.lo, model_range::grid_step.hi));
     const WeightBelief belief = study::make_prior(show->name, scenario, grid);
     const std::string description =
         show->name == "informed"

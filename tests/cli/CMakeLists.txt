@@ -165,3 +165,70 @@ tava_cli_check(NAME calibrate.tiny-fit-and-validate
                     --participants 3 --max-evaluations 2 --no-se --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-tiny --json
                MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":" "\"inside\":(true|false)")
+
+# ---- tasks beyond the paper (docs/scenarios.md): the example studies, and bad task tables (exit 2 naming the key)
+set(EXAMPLES ${PROJECT_SOURCE_DIR}/examples/studies)
+foreach(example drone battery balanced drone-battery)
+  tava_cli_check(NAME task.simulate-${example}
+                 ARGS simulate --study ${EXAMPLES}/${example}.toml --participants 6 --seed 1 --threads 2
+                      --out ${CMAKE_CURRENT_BINARY_DIR}/task-${example}
+                 MATCH "adaptive-learner" "wrote .*missions.csv")
+endforeach()
+set_tests_properties(cli.task.simulate-drone-battery PROPERTIES FIXTURES_SETUP task_drone_battery)
+# `tava prior learn` over the 3-simplex of a 3-action study's trials: a prior file of the study's objectives.
+tava_cli_check(NAME task.prior-learn
+               ARGS prior learn --study ${EXAMPLES}/drone-battery.toml
+                    --trials ${CMAKE_CURRENT_BINARY_DIR}/task-drone-battery/trials.csv
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/task-drone-battery-prior.json
+               MATCH "learned a prior from 6 participants \\(720 trials\\)" "mean weights health 0\\.[0-9]+, time 0\\.[0-9]+, battery 0\\.[0-9]+")
+set_tests_properties(cli.task.prior-learn PROPERTIES FIXTURES_REQUIRED task_drone_battery)
+tava_cli_check(NAME task.prior-show ARGS prior show uniform --step 0.5 --study ${EXAMPLES}/drone-battery.toml
+               MATCH "\"battery\"" "0\\.1666666")
+# The paper's trials.csv read with the 3-action study: action 2 of exp2 is fine, an action beyond the task is not.
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/task-bad-action/missions.csv
+     "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust\ns,p,human,1,non-learner,uniform,1,1,0.5,0.5\n")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/task-bad-action/trials.csv
+     "study,participant,mission,site,after_scan,recommendation,action,trust_report\ns,p,1,1,0.5,0,3,0.5\n")
+tava_cli_check(NAME task.prior-learn-bad-action RC 2
+               ARGS prior learn --study ${EXAMPLES}/drone-battery.toml
+                    --trials ${CMAKE_CURRENT_BINARY_DIR}/task-bad-action/trials.csv
+               MATCH "trials.csv.*3 is not an action of the study \\(0\\.\\.2\\)")
+
+set(TASK_ACTIONS "[[action]]\nid = \"alone\"\n[[action]]\nid = \"robot\"\n")
+set(TASK_HEALTH "[[objective]]\nid = \"health\"\nmodel_cost = [[0, 0], [10, 0]]\nworld_cost = [[0, 0], [5, 0]]\n")
+set(TASK_TIME "[[objective]]\nid = \"time\"\nmodel_cost = [[0, 10], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n")
+set(TASK_WEIGHTS "[population]\nweights = { distribution = \"dirichlet\", mean = [0.5, 0.5] }\n")
+function(bad_task name text)
+  file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/task-bad-${name}.toml "${text}")
+  tava_cli_check(NAME task.bad-${name} RC 2 ARGS simulate --study ${CMAKE_CURRENT_BINARY_DIR}/task-bad-${name}.toml
+                 --participants 1 --out ${CMAKE_CURRENT_BINARY_DIR}/task-bad-out MATCH ${ARGN})
+endfunction()
+bad_task(shape "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\nmodel_cost = [[0, 10, 3], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "objective\\.time\\.model_cost: row 1 has 3 costs, needs one per action \\(2\\)")
+bad_task(rows "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\nmodel_cost = [[0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "objective\\.time\\.model_cost: needs 2 rows \\(no threat, threat\\), has 1")
+bad_task(nan "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\nmodel_cost = [[0, nan], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "objective\\.time\\.model_cost: nan is not a cost in \\[0, 1e9\\]")
+bad_task(infinite "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\nmodel_cost = [[0, 10], [0, 10]]\nworld_cost = [[20, inf], [20, 35]]\n"
+         "objective\\.time\\.world_cost: inf is not a cost in \\[0, 1e9\\]")
+bad_task(dominating "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\nmodel_cost = [[0, 0], [0, 0]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "the action 'robot' costs no more than every other action on every objective and outcome")
+bad_task(one-action "${TASK_WEIGHTS}[[action]]\nid = \"alone\"\n[[objective]]\nid = \"health\"\nmodel_cost = [[0], [10]]\nworld_cost = [[0], [5]]\n[[objective]]\nid = \"time\"\nmodel_cost = [[1], [1]]\nworld_cost = [[1], [1]]\n"
+         "action: needs at least 2 \\[\\[action\\]\\] tables, has 1")
+bad_task(no-actions "${TASK_WEIGHTS}${TASK_HEALTH}${TASK_TIME}" "action: a study with \\[\\[objective\\]\\] tables needs \\[\\[action\\]\\] tables too")
+bad_task(id "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"Time\"\nmodel_cost = [[0, 10], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "objective\\[2\\]\\.id: 'Time' must be 1 to 40 of a-z, 0-9, _ starting with a letter")
+bad_task(twice "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}${TASK_HEALTH}" "objective\\[2\\]\\.id: 'health' appears twice")
+bad_task(column "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"site\"\nmodel_cost = [[0, 10], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "an objective's column 'site' is also another column of the data files")
+bad_task(no-weights "${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}" "population\\.weights: a study with \\[\\[objective\\]\\] tables needs the population's weights")
+bad_task(weights-size "[population]\nweights = { distribution = \"dirichlet\", mean = [0.5, 0.3, 0.2] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}"
+         "population\\.weights\\.mean: has 3 entries, needs one per objective \\(2\\)")
+bad_task(paper-key "[model]\nhealth_cost = 5.0\n${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}"
+         "model\\.health_cost: belongs to the paper's task")
+bad_task(unknown-key "${TASK_WEIGHTS}${TASK_ACTIONS}${TASK_HEALTH}[[objective]]\nid = \"time\"\ncolour = \"red\"\nmodel_cost = [[0, 10], [0, 10]]\nworld_cost = [[20, 35], [20, 35]]\n"
+         "unknown key 'objective\\[2\\]\\.colour'")
+bad_task(grid "[model]\ngrid_step = 0.01\n[population]\nweights = { distribution = \"dirichlet\", mean = [0.25, 0.25, 0.25, 0.25] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}[[objective]]\nid = \"wear\"\nmodel_cost = [[0, 1], [0, 1]]\nworld_cost = [[0, 1], [0, 1]]\n[[objective]]\nid = \"fuel\"\nmodel_cost = [[1, 0], [1, 0]]\nworld_cost = [[1, 0], [1, 0]]\n"
+         "model\\.grid_step: 0\\.01 gives 176851 weight points for 4 objectives \\(at most 20000\\); use a coarser step, e\\.g\\. 0\\.025")
+bad_task(informed "base = \"exp1\"\n[population]\nweights = { distribution = \"dirichlet\", mean = [0.4, 0.3, 0.3] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}[[objective]]\nid = \"wear\"\nmodel_cost = [[0, 1], [0, 1]]\nworld_cost = [[0, 1], [0, 1]]\n"
+         "prior 'informed': defined for two objectives; give a prior file for 3")

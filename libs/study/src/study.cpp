@@ -192,12 +192,16 @@ void Study::validate() const {
       return count;
     };
     if (points(divisions) > kMaxGridPoints) {
-      long fits = divisions;
-      while (fits > 1 && points(fits) > kMaxGridPoints) --fits;
+      std::string coarser = "0.5";
+      for (const long div : {100L, 50L, 40L, 20L, 10L, 8L, 5L, 4L}) {
+        if (points(div) <= kMaxGridPoints) {
+          coarser = format_value(1.0 / static_cast<double>(div));
+          break;
+        }
+      }
       throw InvalidInput("model.grid_step: " + format_value(model.grid_step) + " gives " +
                          format_value(std::round(points(divisions))) + " weight points for " + std::to_string(m) +
-                         " objectives (at most 20000); use a coarser step, e.g. " +
-                         format_value(1.0 / static_cast<double>(fits)));
+                         " objectives (at most 20000); use a coarser step, e.g. " + coarser);
     }
   }
   if (const auto& w = population.weights) {

@@ -109,8 +109,8 @@ Task paper_task(const SearchThreatCosts& c, double search_wait_s, double deploy_
   const char* labels[] = {"Health", "Time"};
   for (int k = 0; k < 2; ++k) {
     const Objective& o = s.objectives()[k];
-    t.objectives.push_back({o.name, labels[k], o.unit, o.budget, o.floored, k == 0 ? "bar" : "clock", o.model_cost,
-                            o.world_cost});
+    t.objectives.push_back(
+        {o.name, labels[k], o.unit, o.budget, o.floored, k == 0 ? "bar" : "clock", o.model_cost, o.world_cost});
   }
   t.actions = {{"alone", "Go in alone", "Searching the site", search_wait_s},
                {"armored_robot", "Use the armored robot", "The armored robot deploys, then the search",
@@ -201,8 +201,8 @@ std::string task_toml(const Task& task) {
       "\n# The task (docs/scenarios.md): actions in order (ids 0..n-1 in the data); each objective's costs are\n"
       "# [[no threat, per action], [threat, per action]]: model_cost in the agent's units, world_cost in `unit`.\n";
   for (const auto& a : task.actions) {
-    o += "\n[[action]]\nid = " + quoted(a.id) + "\nlabel = " + quoted(a.label) + "\ndescription = " +
-         quoted(a.description) + "\nwait_s = " + number(a.wait_s) + "\n";
+    o += "\n[[action]]\nid = " + quoted(a.id) + "\nlabel = " + quoted(a.label) +
+         "\ndescription = " + quoted(a.description) + "\nwait_s = " + number(a.wait_s) + "\n";
   }
   for (const auto& ob : task.objectives) {
     o += "\n[[objective]]\nid = " + quoted(ob.id) + "\nlabel = " + quoted(ob.label) + "\nunit = " + quoted(ob.unit) +

@@ -16,8 +16,8 @@ struct ObjectiveSpec {
   std::string id;     // [a-z][a-z0-9_]*: the objective's columns in the data (data.md, "Scenarios beyond the paper")
   std::string label;  // as the page and the report show it, e.g. "Health"
   std::string unit;   // of the world's amounts, e.g. "points", "s"
-  double budget = 100.0;  // world: the start amount of a floored objective, else the allowance (model.md §7)
-  bool floored = false;   // a resource that runs out: the amount left never below 0 (health)
+  double budget = 100.0;        // world: the start amount of a floored objective, else the allowance (model.md §7)
+  bool floored = false;         // a resource that runs out: the amount left never below 0 (health)
   std::string display = "bar";  // the page: "bar" (the amount left of the budget) or "clock" (the amount used)
   std::vector<std::vector<double>> model_cost;  // [outcome][action], the agent's units (model.md §2)
   std::vector<std::vector<double>> world_cost;  // [outcome][action], what the participant sees, in `unit`
