@@ -353,3 +353,32 @@ TEST(Power, SummaryCountsTheSignificantReplications) {
 }
 
 }  // namespace
+
+namespace {
+
+// Three objectives: the stated preference is 100 whole points (largest remainders), without noise the true weights
+// rounded; with noise every allocation still sums to exactly 100 points.
+TEST(Preference, MoreThanTwoObjectivesAreOneHundredPointsAllocated) {
+  sim::Participant p;
+  p.weights = {0.456, 0.321, 0.223};  // 45.6, 32.1, 22.3 points: floors 45 + 32 + 22 = 99, the largest remainder 0.6
+  tava::Rng rng(1);
+  EXPECT_EQ(sim::stated_preference(p, rng), (tava::Weights{0.46, 0.32, 0.22}));
+  p.preference_noise_sd = 0.2;
+  for (int i = 0; i < 2000; ++i) {
+    const tava::Weights w = sim::stated_preference(p, rng);
+    ASSERT_EQ(w.size(), 3u);
+    long points = 0;
+    for (double x : w) {
+      ASSERT_GE(x, 0.0);
+      ASSERT_NEAR(x * 100.0, std::round(x * 100.0), 1e-9);  // whole points
+      points += std::lround(x * 100.0);
+    }
+    ASSERT_EQ(points, 100);
+  }
+  // Two objectives: the paper's slider over the first weight (one draw), the second 1 − it.
+  p.weights = {0.8, 0.2};
+  p.preference_noise_sd = 0.0;
+  EXPECT_EQ(sim::stated_preference(p, rng), (tava::Weights{0.8, 1.0 - 0.8}));
+}
+
+}  // namespace
