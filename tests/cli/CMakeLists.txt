@@ -232,3 +232,7 @@ bad_task(grid "[model]\ngrid_step = 0.01\n[population]\nweights = { distribution
          "model\\.grid_step: 0\\.01 gives 176851 weight points for 4 objectives \\(at most 20000\\); use a coarser step, e\\.g\\. 0\\.025")
 bad_task(informed "base = \"exp1\"\n[population]\nweights = { distribution = \"dirichlet\", mean = [0.4, 0.3, 0.3] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}[[objective]]\nid = \"wear\"\nmodel_cost = [[0, 1], [0, 1]]\nworld_cost = [[0, 1], [0, 1]]\n"
          "prior 'informed': defined for two objectives; give a prior file for 3")
+tava_cli_check(NAME task.calibrate-health-weight RC 2
+               ARGS calibrate --study ${EXAMPLES}/drone.toml --target ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
+                    --fit health_weight --out ${CMAKE_CURRENT_BINARY_DIR}/task-calibrate
+               MATCH "--fit: 'health_weight' is the paper's task's population\\.health_weight")

@@ -214,8 +214,24 @@ Range parameter_range(const std::string& name) {
   return info(name).range;
 }
 
+namespace {
+// health_weight and health_loss are keys of the paper's task (docs/scenarios.md): a study with its own
+// [[objective]] tables or population.weights has no such value to fit.
+void check_applies(const study::Study& s, const std::string& name) {
+  if (name == "health_weight" && (s.task_tables || s.population.weights)) {
+    throw InvalidInput("--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
+                       "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
+  }
+  if (name == "health_loss" && s.task_tables) {
+    throw InvalidInput("--fit: 'health_loss' is the paper's task's [world] health_loss; this study's world costs are "
+                       "its [[objective]] tables");
+  }
+}
+}  // namespace
+
 double get_parameter(const study::Study& s, const std::string& name) {
   info(name);
+  check_applies(s, name);
   if (name == "follow_rate") return s.population.follow_rate.mean();
   if (name == "kappa") return s.population.kappa.mean();
   if (name == "health_weight") return s.population.health_weight.mean();
@@ -228,6 +244,7 @@ double get_parameter(const study::Study& s, const std::string& name) {
 
 void set_parameter(study::Study& s, const std::string& name, double v) {
   info(name);
+  check_applies(s, name);
   if (name == "follow_rate")
     s.population.follow_rate = study::Distribution::constant(v);
   else if (name == "kappa")
