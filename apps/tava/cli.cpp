@@ -7,6 +7,7 @@
 
 #include "tava/core/error.hpp"
 #include "tava/core/queries.hpp"
+#include "tava/study/study.hpp"
 
 namespace tava::cli {
 
@@ -63,8 +64,13 @@ int parse_threads(const std::string& text) {
 void ModelOptions::add_to(CLI::App& app, bool with_gamma) {
   app.add_option("--kappa", kappa, "rationality in the robot's behaviour model")->capture_default_str();
   if (with_gamma) app.add_option("--gamma", gamma, "MDP discount factor, [0, 1]")->capture_default_str();
-  app.add_option("--health-cost", health_cost, "model cost H of an unprotected threat")->capture_default_str();
-  app.add_option("--time-cost", time_cost, "model cost C of using the armored robot")->capture_default_str();
+  cost_options[0] =
+      app.add_option("--health-cost", health_cost, "model cost H of an unprotected threat")->capture_default_str();
+  cost_options[1] =
+      app.add_option("--time-cost", time_cost, "model cost C of using the armored robot")->capture_default_str();
+  app.add_option("--study", study,
+                 "a study file whose task (objectives, actions, costs; docs/scenarios.md) replaces the paper's "
+                 "scenario and --health-cost/--time-cost");
   app.add_option("--behaviour", behaviour, "behaviour model: brd, reverse-psychology or disuse")->capture_default_str();
 }
 
@@ -81,6 +87,14 @@ ModelConfig ModelOptions::config() const {
 }
 
 Scenario ModelOptions::scenario() const {
+  if (!study.empty()) {
+    for (const CLI::Option* o : cost_options) {
+      if (o != nullptr && o->count() > 0) {
+        throw InvalidInput(o->get_name() + ": the costs are the task's of --study " + study);
+      }
+    }
+    return study::load_study(study).scenario();
+  }
   const Range cost = query_range::cost;
   return search_and_threat_with_costs(parse_number("--health-cost", health_cost, cost.lo, cost.hi),
                                       parse_number("--time-cost", time_cost, cost.lo, cost.hi));
@@ -89,6 +103,10 @@ Scenario ModelOptions::scenario() const {
 nlohmann::json ModelOptions::echo() const {
   const ModelConfig c = config();
   const Scenario s = scenario();
+  if (!study.empty()) {
+    return {
+        {"kappa", c.kappa}, {"gamma", c.gamma}, {"study", study}, {"behaviour", std::string(to_string(c.behaviour))}};
+  }
   return {{"kappa", c.kappa},
           {"gamma", c.gamma},
           {"health_cost", s.model_cost(0, 1, 0)},

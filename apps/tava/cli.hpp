@@ -32,9 +32,11 @@ int parse_threads(const std::string& text);
 // Options every model-level command shares, with model.md's defaults.
 struct ModelOptions {
   std::string kappa = "0.2", gamma = "0.9", health_cost = "10", time_cost = "10", behaviour = "brd";
+  std::string study;  // a study whose task replaces the search-and-threat scenario (docs/scenarios.md)
+  CLI::Option* cost_options[2] = {nullptr, nullptr};
   void add_to(CLI::App& app, bool with_gamma);
   ModelConfig config() const;   // parsed and validated
-  Scenario scenario() const;    // the search-and-threat scenario with these costs
+  Scenario scenario() const;    // the study's task, else the search-and-threat scenario with these costs
   nlohmann::json echo() const;  // the parameters used, for the JSON output
 };
 

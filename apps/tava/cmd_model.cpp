@@ -35,6 +35,13 @@ TrustParams parse_theta(const std::string& text) {
           parse_number("--theta v_f", parts[3], rate.lo, rate.hi)};
 }
 
+// "0.5,0.3,0.2": weights in the scenario's objective order (checked on its simplex by the query).
+Weights parse_weights(const std::string& option, const std::string& text) {
+  Weights w;
+  for (const auto& part : split(text, ',')) w.push_back(parse_number(option, part, 0.0, 1.0));
+  return w;
+}
+
 nlohmann::json theta_json(const TrustParams& t) {
   return {{"alpha0", t.alpha0}, {"beta0", t.beta0}, {"v_s", t.v_s}, {"v_f", t.v_f}};
 }
@@ -44,6 +51,7 @@ nlohmann::json theta_json(const TrustParams& t) {
 void add_solve_command(CLI::App& app) {
   struct Options {
     std::string sites_left = "40", after_scan, prior_threat = "0.575", robot_weight = "0.5", model_weight, theta;
+    std::string robot_weights, model_weights;
     std::string successes = "0", failures = "0";
     ModelOptions model;
     bool json = false;
@@ -59,6 +67,11 @@ void add_solve_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--model-health-weight", opt->model_weight,
                   "the human's health weight in the behaviour model (default: the robot's)");
+  cmd->add_option("--robot-weights", opt->robot_weights,
+                  "W1,W2,...: the robot's weights over the task's objectives (summing to 1), instead of "
+                  "--robot-health-weight; required with a --study of more than 2 objectives");
+  cmd->add_option("--model-weights", opt->model_weights,
+                  "W1,W2,...: the human's weights in the behaviour model (default: the robot's)");
   cmd->add_option("--theta", opt->theta, "trust parameters A0,B0,VS,VF (alpha0, beta0, v_s, v_f)")->required();
   cmd->add_option("--successes", opt->successes, "the robot's successes so far")->capture_default_str();
   cmd->add_option("--failures", opt->failures, "the robot's failures so far")->capture_default_str();
@@ -74,31 +87,41 @@ void add_solve_command(CLI::App& app) {
     if (!opt->model_weight.empty()) {
       q.model_health_weight = parse_number("--model-health-weight", opt->model_weight, r::unit.lo, r::unit.hi);
     }
+    if (!opt->robot_weights.empty()) q.robot_weights = parse_weights("--robot-weights", opt->robot_weights);
+    if (!opt->model_weights.empty()) q.model_weights = parse_weights("--model-weights", opt->model_weights);
     q.theta = parse_theta(opt->theta);
     q.successes = static_cast<int>(parse_integer("--successes", opt->successes, r::count_lo, r::count_hi));
     q.failures = static_cast<int>(parse_integer("--failures", opt->failures, r::count_lo, r::count_hi));
     const ModelConfig config = opt->model.config();
     const Scenario scenario = opt->model.scenario();
+    if (!q.robot_weights && scenario.num_objectives() != 2) {
+      throw InvalidInput("--robot-weights: required for the " + std::to_string(scenario.num_objectives()) +
+                         " objectives of --study " + opt->model.study);
+    }
     const MdpSolution sol = solve_site(scenario, config, q);
     const auto k = q.sites_left;
     const double s = q.after_scan, d = q.prior_threat, wr = q.robot_health_weight;
     const double wm = q.model_health_weight.value_or(wr);
     const TrustParams& theta = q.theta;
     const auto successes = q.successes, failures = q.failures;
-    nlohmann::json doc = {{"recommendation", sol.recommendation},
-                          {"action", scenario.actions()[sol.recommendation]},
-                          {"q", sol.q},
-                          {"trust", sol.trust},
-                          {"parameters",
-                           {{"sites_left", k},
-                            {"after_scan", s},
-                            {"prior_threat", d},
-                            {"robot_health_weight", wr},
-                            {"model_health_weight", wm},
-                            {"theta", theta_json(theta)},
-                            {"successes", successes},
-                            {"failures", failures},
-                            {"model", opt->model.echo()}}}};
+    nlohmann::json doc = {
+        {"recommendation", sol.recommendation},
+        {"action", scenario.actions()[sol.recommendation]},
+        {"q", sol.q},
+        {"trust", sol.trust},
+        {"parameters",
+         {{"sites_left", k},
+          {"after_scan", s},
+          {"prior_threat", d},
+          {"robot_health_weight", wr},
+          {"model_health_weight", wm},
+          {"robot_weights", q.robot_weights.value_or(Weights{wr, 1.0 - wr})},
+          {"model_weights", q.model_weights.value_or(
+                                q.robot_weights && !q.model_health_weight ? *q.robot_weights : Weights{wm, 1.0 - wm})},
+          {"theta", theta_json(theta)},
+          {"successes", successes},
+          {"failures", failures},
+          {"model", opt->model.echo()}}}};
     emit(opt->json, doc, [&] {
       std::cout << "recommendation: " << sol.recommendation << " (" << scenario.actions()[sol.recommendation] << ")\n";
       for (int a = 0; a < scenario.num_actions(); ++a) {
@@ -120,10 +143,11 @@ void add_irl_command(CLI::App& app) {
   auto opt = std::make_shared<Options>();
   auto* cmd =
       app.add_subcommand("irl", "Bayesian IRL: the posterior over the human's health weight after observed choices");
-  cmd->add_option("--step", opt->step, "grid step over the health weight; must divide 1")->capture_default_str();
+  cmd->add_option("--step", opt->step, "grid step over the weight simplex; must divide 1")->capture_default_str();
   cmd->add_option("--prior", opt->prior, "uniform, informed, or a prior file (JSON)")->capture_default_str();
   cmd->add_option("--observe", opt->observations,
-                  "REC,ACT,TRUST,AFTER_SCAN: recommendation and action (0/1), trust [0, 1] and after-scan "
+                  "REC,ACT,TRUST,AFTER_SCAN: recommendation and action (0/1; 0..n-1 of a --study's actions), trust "
+                  "[0, 1] and after-scan "
                   "level [0, 1]; repeat in order")
       ->take_all();
   opt->model.add_to(*cmd, false);
@@ -134,7 +158,7 @@ void add_irl_command(CLI::App& app) {
     const Scenario scenario = opt->model.scenario();
     std::shared_ptr<const WeightGrid> grid;
     try {
-      grid = std::make_shared<const WeightGrid>(2, step);
+      grid = std::make_shared<const WeightGrid>(scenario.num_objectives(), step);
     } catch (const InvalidInput& e) {
       throw InvalidInput("--step: " + std::string(e.what()));
     }
@@ -148,12 +172,17 @@ void add_irl_command(CLI::App& app) {
         throw InvalidInput(name + ": '" + text + "' has " + std::to_string(parts.size()) +
                            " values, expected 4: REC,ACT,TRUST,AFTER_SCAN");
       }
-      const auto binary = [&](const std::string& what, const std::string& value) {
+      const auto action = [&](const std::string& what, const std::string& value) {
         const long x = parse_integer(name + " " + what, value, -1000000, 1000000);
-        if (x != 0 && x != 1) throw InvalidInput(name + " " + what + ": " + value + " must be 0 or 1");
-        return static_cast<double>(x);
+        if (x < 0 || x >= scenario.num_actions()) {
+          throw InvalidInput(name + " " + what + ": " + value +
+                             (scenario.num_actions() == 2
+                                  ? " must be 0 or 1"
+                                  : " is not an action (0.." + std::to_string(scenario.num_actions() - 1) + ")"));
+        }
+        return static_cast<int>(x);
       };
-      const ChoiceObservation o{static_cast<int>(binary("REC", parts[0])), static_cast<int>(binary("ACT", parts[1])),
+      const ChoiceObservation o{action("REC", parts[0]), action("ACT", parts[1]),
                                 parse_number(name + " TRUST", parts[2], 0.0, 1.0),
                                 parse_number(name + " AFTER_SCAN", parts[3], 0.0, 1.0)};
       const bool updated = observe_choice(belief, scenario, config, o, name);
@@ -164,15 +193,21 @@ void add_irl_command(CLI::App& app) {
                           {"updated", updated}});
     }
     std::vector<double> health;
-    for (std::size_t i = 0; i < grid->size(); ++i) health.push_back(grid->point(i)[0]);
+    std::vector<Weights> points;
+    for (std::size_t i = 0; i < grid->size(); ++i) {
+      health.push_back(grid->point(i)[0]);
+      points.emplace_back(grid->point(i).begin(), grid->point(i).end());
+    }
+    std::vector<std::string> objectives;
+    for (const auto& o : scenario.objectives()) objectives.push_back(o.name);
     const Weights mean = belief.mean();
     auto params = opt->model.echo();
     params.erase("gamma");
     const TrustFitOptions clip;
     nlohmann::json doc = {
-        {"posterior_mean", mean[0]},
         {"posterior_mean_weights", mean},
-        {"grid", health},
+        {"objectives", objectives},
+        {"grid_weights", points},
         {"posterior", std::vector<double>(belief.probabilities().begin(), belief.probabilities().end())},
         {"observations", observed},
         {"parameters",
@@ -180,7 +215,18 @@ void add_irl_command(CLI::App& app) {
           {"prior", opt->prior},
           {"model", params},
           {"trust_clip", {clip.report_floor, clip.report_ceiling}}}}};
+    if (scenario.num_objectives() == 2) {  // the paper's keys: over the first (health) weight
+      doc["posterior_mean"] = mean[0];
+      doc["grid"] = health;
+    }
     emit(opt->json, doc, [&] {
+      if (scenario.num_objectives() != 2) {
+        std::cout << "posterior mean weights:";
+        for (std::size_t k = 0; k < objectives.size(); ++k) std::cout << ' ' << objectives[k] << ' ' << fixed(mean[k]);
+        std::cout << "\nafter " << opt->observations.size() << " observation(s), prior " << opt->prior << ", step "
+                  << step << ", " << grid->size() << " grid points\n";
+        return;
+      }
       std::cout << "posterior mean health weight: " << fixed(mean[0]) << " (time " << fixed(mean[1]) << ")\n"
                 << "after " << opt->observations.size() << " observation(s), prior " << opt->prior << ", step " << step
                 << "\n";

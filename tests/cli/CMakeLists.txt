@@ -236,3 +236,21 @@ tava_cli_check(NAME task.calibrate-health-weight RC 2
                ARGS calibrate --study ${EXAMPLES}/drone.toml --target ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
                     --fit health_weight --out ${CMAKE_CURRENT_BINARY_DIR}/task-calibrate
                MATCH "--fit: 'health_weight' is the paper's task's population\\.health_weight")
+# `tava solve` and `tava irl` on a study's task: weights over its objectives, actions 0..n-1.
+tava_cli_check(NAME task.solve ARGS solve --study ${EXAMPLES}/drone-battery.toml --after-scan 0.6 --theta 60,30,15,35
+                    --robot-weights 0.6,0.2,0.2 --json
+               MATCH "\"action\":\"drone\"" "\"q\":\\[-?[0-9.]+,-?[0-9.]+,-?[0-9.]+\\]" "\"robot_weights\":\\[0\\.6,0\\.2,0\\.2\\]")
+tava_cli_check(NAME task.solve-needs-weights RC 2 ARGS solve --study ${EXAMPLES}/drone-battery.toml --after-scan 0.6
+                    --theta 60,30,15,35
+               MATCH "--robot-weights: required for the 3 objectives of --study")
+tava_cli_check(NAME task.solve-bad-weights RC 2 ARGS solve --study ${EXAMPLES}/drone-battery.toml --after-scan 0.6
+                    --theta 60,30,15,35 --robot-weights 0.6,0.6,0.2
+               MATCH "robot_weights: weights sum to 1\\.4, must sum to 1")
+tava_cli_check(NAME task.solve-costs-of-the-study RC 2 ARGS solve --study ${EXAMPLES}/drone-battery.toml --after-scan 0.6
+                    --theta 60,30,15,35 --robot-weights 0.6,0.2,0.2 --health-cost 3
+               MATCH "--health-cost: the costs are the task's of --study")
+tava_cli_check(NAME task.irl ARGS irl --study ${EXAMPLES}/drone-battery.toml --step 0.5 --observe 0,2,0.4,0.8 --json
+               STDOUT_NOT "\"posterior_mean\":"
+               MATCH "\"objectives\":\\[\"health\",\"time\",\"battery\"\\]" "\"grid_weights\":\\[\\[0\\.0,0\\.0,1\\.0\\]")
+tava_cli_check(NAME task.irl-bad-action RC 2 ARGS irl --study ${EXAMPLES}/drone-battery.toml --observe 0,3,0.4,0.8
+               MATCH "--observe #1 ACT: 3 is not an action \\(0\\.\\.2\\)")

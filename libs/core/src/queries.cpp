@@ -14,10 +14,6 @@ void require_count(const std::string& what, long value, long lo, long hi) {
   }
 }
 
-void require_binary(const std::string& what, int value) {
-  if (value != 0 && value != 1) throw InvalidInput(what + ": " + std::to_string(value) + " must be 0 or 1");
-}
-
 }  // namespace
 
 Scenario search_and_threat_with_costs(double health_cost, double time_cost) {
@@ -46,15 +42,18 @@ void SiteQuery::validate() const {
 MdpSolution solve_site(const Scenario& scenario, const ModelConfig& model, const SiteQuery& query) {
   query.validate();
   model.validate();
-  if (scenario.num_objectives() != 2 || scenario.num_actions() != 2) {
-    throw InvalidInput("scenario: " + scenario.name() + " has " + std::to_string(scenario.num_objectives()) +
-                       " objectives and " + std::to_string(scenario.num_actions()) +
-                       " actions; a health-weight query needs 2 and 2");
+  if (!query.robot_weights && scenario.num_objectives() != 2) {
+    throw InvalidInput("robot_weights: required for a scenario of " + std::to_string(scenario.num_objectives()) +
+                       " objectives (a health weight serves 2)");
   }
   std::vector<double> threats(static_cast<std::size_t>(query.sites_left), query.prior_threat);
   threats[0] = query.after_scan;
   const double wr = query.robot_health_weight, wm = query.model_health_weight.value_or(wr);
-  const Weights robot{wr, 1.0 - wr}, modelled{wm, 1.0 - wm};
+  const Weights robot = query.robot_weights.value_or(Weights{wr, 1.0 - wr});
+  const Weights modelled =
+      query.model_weights.value_or(query.robot_weights && !query.model_health_weight ? robot : Weights{wm, 1.0 - wm});
+  scenario.validate_weights("robot_weights", robot);
+  scenario.validate_weights("model_weights", modelled);
   MdpSolver solver(scenario);
   return solver.solve({threats, query.theta, query.successes, query.failures, robot, modelled, model.behaviour,
                        model.kappa, model.gamma});
@@ -62,8 +61,8 @@ MdpSolution solve_site(const Scenario& scenario, const ModelConfig& model, const
 
 bool observe_choice(WeightBelief& belief, const Scenario& scenario, const ModelConfig& model,
                     const ChoiceObservation& o, const std::string& what) {
-  require_binary(what + " recommendation", o.recommendation);
-  require_binary(what + " action", o.action);
+  scenario.validate_action(what + " recommendation", o.recommendation);
+  scenario.validate_action(what + " action", o.action);
   require_in_range(what + " trust", o.trust, query_range::unit);
   require_in_range(what + " after_scan", o.after_scan, query_range::unit);
   const double trust = std::clamp(o.trust, model.trust.report_floor, model.trust.report_ceiling);

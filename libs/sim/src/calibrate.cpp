@@ -219,12 +219,14 @@ namespace {
 // [[objective]] tables or population.weights has no such value to fit.
 void check_applies(const study::Study& s, const std::string& name) {
   if (name == "health_weight" && (s.task_tables || s.population.weights)) {
-    throw InvalidInput("--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
-                       "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
+    throw InvalidInput(
+        "--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
+        "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
   }
   if (name == "health_loss" && s.task_tables) {
-    throw InvalidInput("--fit: 'health_loss' is the paper's task's [world] health_loss; this study's world costs are "
-                       "its [[objective]] tables");
+    throw InvalidInput(
+        "--fit: 'health_loss' is the paper's task's [world] health_loss; this study's world costs are "
+        "its [[objective]] tables");
   }
 }
 }  // namespace

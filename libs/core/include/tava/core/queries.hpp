@@ -37,16 +37,20 @@ struct SiteQuery {
   double prior_threat = 0.575;                // d at the later sites
   double robot_health_weight = 0.5;           // w^r_health, the weight the MDP optimizes
   std::optional<double> model_health_weight;  // the human's health weight in the behaviour model; default w^r
+  // Any task (m objectives): the weights themselves, in the scenario's objective order; they replace the two
+  // health weights above (robot_weights is required unless the scenario has 2 objectives).
+  std::optional<Weights> robot_weights, model_weights;
   TrustParams theta;
   int successes = 0, failures = 0;
   void validate() const;  // InvalidInput naming the field (sites_left, after_scan, theta.alpha0, …)
 };
 // The trust-aware MDP of model.md §5 over the K sites [s, d, …, d]; `model` supplies κ, γ and the behaviour.
+// InvalidInput for weights that are not on the scenario's simplex.
 MdpSolution solve_site(const Scenario& scenario, const ModelConfig& model, const SiteQuery& query);
 
 struct ChoiceObservation {
-  int recommendation = 0;   // 0 or 1
-  int action = 0;           // 0 or 1
+  int recommendation = 0;   // an action of the scenario, 0..n−1
+  int action = 0;           // 0..n−1
   double trust = 0.0;       // [0, 1]; clipped like a trust report (model.md §3) before the update, as in a Session
   double after_scan = 0.0;  // [0, 1]
 };
