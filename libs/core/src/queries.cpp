@@ -14,6 +14,14 @@ void require_count(const std::string& what, long value, long lo, long hi) {
   }
 }
 
+// An action of the scenario: "must be 0 or 1" for two actions, as the paper's queries always said.
+void require_action(const Scenario& scenario, const std::string& what, int value) {
+  if (scenario.num_actions() == 2 && value != 0 && value != 1) {
+    throw InvalidInput(what + ": " + std::to_string(value) + " must be 0 or 1");
+  }
+  scenario.validate_action(what, value);
+}
+
 }  // namespace
 
 Scenario search_and_threat_with_costs(double health_cost, double time_cost) {
@@ -61,8 +69,8 @@ MdpSolution solve_site(const Scenario& scenario, const ModelConfig& model, const
 
 bool observe_choice(WeightBelief& belief, const Scenario& scenario, const ModelConfig& model,
                     const ChoiceObservation& o, const std::string& what) {
-  scenario.validate_action(what + " recommendation", o.recommendation);
-  scenario.validate_action(what + " action", o.action);
+  require_action(scenario, what + " recommendation", o.recommendation);
+  require_action(scenario, what + " action", o.action);
   require_in_range(what + " trust", o.trust, query_range::unit);
   require_in_range(what + " after_scan", o.after_scan, query_range::unit);
   const double trust = std::clamp(o.trust, model.trust.report_floor, model.trust.report_ceiling);
