@@ -1,6 +1,7 @@
 // `tava report`: the paper's analysis of a study directory (data.md schema), by libs/report: reads the CSVs,
 // builds the report in memory, writes its files (Table 1 in Markdown, LaTeX and CSV, report.md, results.json,
-// SVG charts, one offline HTML page; with participants.csv the participants table) and prints a summary.
+// SVG charts, one offline HTML page; with participants.csv the participants table; the Objectives section, its
+// objectives named by the folder's study.toml when there is one) and prints a summary.
 #include <filesystem>
 #include <iostream>
 
@@ -10,6 +11,7 @@
 #include "tava/stats/csv.hpp"
 #include "tava/stats/error.hpp"
 #include "tava/study/files.hpp"
+#include "tava/study/study.hpp"
 
 namespace tava::cli {
 
@@ -17,8 +19,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// missions.csv, and trials.csv / questionnaires.csv / participants.csv when present, from the data folder.
-report::Tables read_tables(const fs::path& data_dir) {
+// missions.csv, and trials.csv / questionnaires.csv / participants.csv when present, from the data folder; the
+// objectives of its study.toml (`tava simulate` writes one; an unreadable one is a note: the objectives are then
+// named by missions.csv's columns).
+report::Tables read_tables(const fs::path& data_dir, std::vector<std::string>& notes) {
   report::Tables tables;
   tables.source = data_dir.string();
   try {
@@ -29,6 +33,13 @@ report::Tables read_tables(const fs::path& data_dir) {
     if (fs::exists(data_dir / "participants.csv")) tables.participants = stats::read_csv(data_dir / "participants.csv");
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
+  }
+  if (fs::exists(data_dir / "study.toml")) {
+    try {
+      tables.objectives = report::objectives_of(study::load_study((data_dir / "study.toml").string()).task());
+    } catch (const InvalidInput& e) {
+      notes.push_back(std::string("study.toml not used (objectives named by missions.csv's columns): ") + e.what());
+    }
   }
   return tables;
 }
@@ -56,7 +67,8 @@ void add_report_command(CLI::App& app) {
     if (!fs::exists(data_dir / "missions.csv")) {
       throw InvalidInput("--data: no missions.csv in '" + opt->data + "' (see data.md for the schema)");
     }
-    const report::Report rep = report::build_report(read_tables(data_dir));
+    std::vector<std::string> notes;
+    const report::Report rep = report::build_report(read_tables(data_dir, notes));
 
     study::create_folder(out_dir / "figures");
     nlohmann::json files = nlohmann::json::array();
@@ -64,15 +76,23 @@ void add_report_command(CLI::App& app) {
       study::write_file_atomic(out_dir / f.path, f.content);
       files.push_back(f.path);
     }
-    nlohmann::json doc = {{"out", out_dir.string()}, {"files", files}, {"results", rep.results}};
+    nlohmann::json doc = {{"out", out_dir.string()},
+                          {"files", files},
+                          {"results", rep.results},
+                          {"objectives", rep.objectives}};
+    if (!notes.empty()) doc["notes"] = notes;
     emit(opt->json, doc, [&] {
       std::cout << "report written to " << out_dir.string() << "/report.html (" << files.size() << " files)\n";
+      for (const auto& n : notes) std::cout << "note: " << n << "\n";
       for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
       for (const auto& s : rep.studies) {
         std::cout << "\n" << s.name << " (" << s.participants << " participants)\n";
         if (!s.participants_text.empty()) std::cout << "  participants: " << s.participants_text << "\n";
         for (const auto& m : s.measures) std::cout << "  " << m.label << ": " << m.text << "\n";
         for (const auto& n : s.notes) std::cout << "  note: " << n << "\n";
+        if (!s.objectives.empty() || !s.objective_notes.empty()) std::cout << "  objectives:\n";
+        for (const auto& m : s.objectives) std::cout << "    " << m.label << ": " << m.text << "\n";
+        for (const auto& n : s.objective_notes) std::cout << "    note: " << n << "\n";
       }
     });
   });

@@ -15,6 +15,6 @@ set_tests_properties(cli.report.bytes-of-before PROPERTIES TIMEOUT 60 LABELS cli
 tava_cli_check(NAME report.participants
                ARGS report --data ${CMAKE_CURRENT_SOURCE_DIR}/data/questionnaires
                     --out ${CMAKE_CURRENT_BINARY_DIR}/questionnaires-report
-               MATCH "\\(16 files\\)" "participants: N = 5; age 24\\.00 ± 3\\.92 \\(range 20–29\\); gender: Female 2, Male 1, Non-binary 1"
+               MATCH "\\(20 files\\)" "participants: N = 5; age 24\\.00 ± 3\\.92 \\(range 20–29\\); gender: Female 2, Male 1, Non-binary 1"
                      "NASA-TLX: effort: F\\(2, 8\\) = 24\\.54, p < \\.001"
                      "NASA-TLX: physical demand: skipped, column 'tlx_physical' is empty")

@@ -1,7 +1,8 @@
 // libs/report: build_report on fixed data sets gives the bytes `tava report` wrote before the report moved out
 // of the command (golden/, written by that binary: `tava report --data report` on tests/stats/data/report, and
 // `--data exp2-missions` on data/exp2-missions, missions.csv of `tava simulate --study exp2 --participants 24
-// --seed 1`), in memory; errors are bad input naming the file; the server's CSV texts give the same report. The
+// --seed 1`; since issue 13 with the Objectives section added: objectives.* and its part of report.md and
+// report.html, nothing else changed), in memory; errors are bad input naming the file; the server's CSV texts give the same report. The
 // participants table and the per-mission questionnaire scores on hand-made data (data/questionnaires), by hand.
 #include "tava/report/report.hpp"
 
@@ -58,7 +59,8 @@ std::vector<std::string> paths(const report::Report& r) {
 }
 
 void expect_golden(const report::Report& r, const std::string& name) {
-  for (const char* file : {"table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html"}) {
+  for (const char* file : {"table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html",
+                           "objectives.md", "objectives.tex", "objectives.csv", "objectives.json"}) {
     const std::string golden = read(test_dir() / "golden" / name / file);
     EXPECT_EQ(r.file(file), golden) << name << "/" << file << " differs from the report of before";
   }
@@ -74,7 +76,7 @@ TEST(BuildReport, TwoStudiesGiveTheBytesOfBefore) {
   EXPECT_EQ(paths(r),
             (std::vector<std::string>{
                 "table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html",
-                "figures/exp-sim_average_trust.svg", "figures/exp-sim_end_trust.svg", "figures/exp-sim_agreements.svg",
+                "objectives.md", "objectives.tex", "objectives.csv", "objectives.json", "figures/exp-sim_average_trust.svg", "figures/exp-sim_end_trust.svg", "figures/exp-sim_agreements.svg",
                 "figures/exp-sim_performance.svg", "figures/exp-sim_trust_over_sites.svg",
                 "figures/exp__human___pilot_average_trust.svg", "figures/exp__human___pilot_end_trust.svg",
                 "figures/exp__human___pilot_muir_trust.svg", "figures/exp__human___pilot_agreements.svg",

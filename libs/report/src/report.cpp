@@ -4,6 +4,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -18,7 +19,9 @@
 #include "tava/stats/format.hpp"
 #include "tava/stats/svg.hpp"
 #include "tava/stats/table.hpp"
+#include "tava/study/dataset.hpp"
 #include "tava/study/measures.hpp"
+#include "tava/study/task.hpp"
 
 namespace tava::report {
 
@@ -69,6 +72,8 @@ struct MeasureResult {
   std::vector<std::string> dropped;
   stats::ReportedTest test;  // GG corrected when Mauchly's test rejected sphericity
   std::string untested;      // why there is no ANOVA (fewer than 2 participants or strategies); empty: tested
+  bool undefined_f = false;  // untested because F is 0/0 (no variance within participants): no chart
+  bool descriptive = false;  // an Objectives row that is never tested (an estimated weight, its error)
   [[nodiscard]] const std::string& label() const { return measure.label; }
   [[nodiscard]] const std::string& column() const { return measure.column; }
 };
@@ -88,6 +93,11 @@ struct StudyReport {
   std::vector<TrustCurve> trust;
   std::vector<File> figures;                                    // paths relative to figures/
   std::optional<detail::ParticipantsTable> participants_table;  // when there is a participants.csv
+  // The Objectives section: each objective's outcome (tested), estimated weight and its error (descriptives).
+  std::vector<MeasureResult> objectives;
+  std::vector<std::string> objective_notes;
+  std::vector<File> objective_figures;  // paths relative to figures/
+  bool objectives_section = false;      // missions.csv names objectives (even when their columns are absent)
 };
 
 std::string slug(const std::string& s) {
@@ -115,6 +125,14 @@ std::string results_sentence(const MeasureResult& m) {
   return s;
 }
 
+// An Objectives row: an outcome's results sentence, or a weight's descriptives ("non-learner 0.50 ± 0.00, …").
+std::string objective_sentence(const MeasureResult& m) {
+  if (!m.descriptive) return results_sentence(m);
+  std::string s;
+  for (const auto& c : m.result.conditions) s += (s.empty() ? "" : ", ") + c.name + " " + mean_sd(c);
+  return s;
+}
+
 std::string pairwise_sentence(const stats::PairwiseComparison& c) {
   return c.a + " vs " + c.b + ": M_diff = " + stats::fixed(c.mean_difference, 2) + ", t(" + stats::format_df(c.df) +
          ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) +
@@ -130,14 +148,15 @@ std::vector<std::string> strategies_of(const StudyReport& s) {
   return {};
 }
 
-stats::TextTable table1(const StudyReport& s) {
+// Table 1's layout: a row per measure (mean ± SD per strategy, the reported test), then the notes.
+stats::TextTable measures_table(std::string caption, const std::vector<std::string>& strategies,
+                                const std::vector<MeasureResult>& measures, const std::vector<std::string>& notes) {
   stats::TextTable t;
-  t.caption =
-      "Table 1. " + s.name + ": mean ± SD per measure and strategy (n = " + std::to_string(s.participants) + ")";
+  t.caption = std::move(caption);
   t.header = {"Measure"};
-  for (const auto& name : strategies_of(s)) t.header.push_back(name);
+  for (const auto& name : strategies) t.header.push_back(name);
   for (const char* h : {"F", "p", "ηp²"}) t.header.push_back(h);
-  for (const auto& m : s.measures) {
+  for (const auto& m : measures) {
     std::vector<std::string> row = {m.label() + stats::significance_mark(m.test.p)};
     for (const auto& c : m.result.conditions) row.push_back(mean_sd(c));
     if (!m.untested.empty()) {
@@ -154,12 +173,40 @@ stats::TextTable table1(const StudyReport& s) {
     t.rows.push_back(row);
   }
   t.notes = {"* p < .05, ** p < .01, *** p < .001 (one-way repeated-measures ANOVA over strategies)."};
-  if (std::any_of(s.measures.begin(), s.measures.end(), [](const auto& m) { return m.test.greenhouse_geisser; })) {
+  if (std::any_of(measures.begin(), measures.end(), [](const auto& m) { return m.test.greenhouse_geisser; })) {
     t.notes.emplace_back(
         "† Greenhouse-Geisser corrected degrees of freedom and p: Mauchly's test rejected sphericity (p < .05).");
   }
-  for (const auto& n : s.notes) t.notes.push_back(n);
+  for (const auto& n : notes) t.notes.push_back(n);
   return t;
+}
+
+stats::TextTable table1(const StudyReport& s) {
+  return measures_table(
+      "Table 1. " + s.name + ": mean ± SD per measure and strategy (n = " + std::to_string(s.participants) + ")",
+      strategies_of(s), s.measures, s.notes);
+}
+
+// The strategies of the Objectives table: Table 1's, else those of its first measure.
+std::vector<std::string> objective_strategies(const StudyReport& s) {
+  auto names = strategies_of(s);
+  if (names.empty() && !s.objectives.empty()) {
+    for (const auto& c : s.objectives.front().result.conditions) names.push_back(c.name);
+  }
+  return names;
+}
+
+stats::TextTable objectives_table(const StudyReport& s) {
+  std::vector<std::string> notes = {
+      "End <objective>: the amount left at the end of the mission (the paper's time: the time used); estimated "
+      "weight: the robot's posterior mean after the mission, and its absolute error |estimated − true| against the "
+      "simulated participant's weight (per-strategy descriptives, not tested).",
+      "Performance (Table 1): each objective's percentage remaining, weighted by the participant's pre-mission "
+      "preference (model.md §7)."};
+  notes.insert(notes.end(), s.objective_notes.begin(), s.objective_notes.end());
+  return measures_table("Objectives. " + s.name + ": mean ± SD per objective measure and strategy (n = " +
+                            std::to_string(s.participants) + ")",
+                        objective_strategies(s), s.objectives, notes);
 }
 
 std::string figure_bar(const MeasureResult& m) {
@@ -276,7 +323,21 @@ std::string html_page(const std::vector<StudyReport>& studies, const std::string
       for (const auto& c : m.result.pairwise) pw += (pw.empty() ? "" : "; ") + pairwise_sentence(c);
       h += "<span class=\"note\">" + stats::html_escape(pw) + "</span></li>\n";
     }
-    h += "</ul>\n<h3>Figures</h3>\n<div class=\"figs\">\n";
+    h += "</ul>\n";
+    if (s.objectives_section) {
+      h += "<h3>Objectives</h3>\n" + stats::to_html(objectives_table(s)) + "<ul class=\"results\">\n";
+      for (const auto& m : s.objectives) {
+        h += "<li><b>" + stats::html_escape(m.label()) + "</b>: " + stats::html_escape(objective_sentence(m));
+        std::string pw;
+        for (const auto& c : m.result.pairwise) pw += (pw.empty() ? "" : "; ") + pairwise_sentence(c);
+        if (!pw.empty()) h += "<br><span class=\"note\">" + stats::html_escape(pw) + "</span>";
+        h += "</li>\n";
+      }
+      h += "</ul>\n<div class=\"figs\">\n";
+      for (const auto& f : s.objective_figures) h += f.content;
+      h += "</div>\n";
+    }
+    h += "<h3>Figures</h3>\n<div class=\"figs\">\n";
     for (const auto& f : s.figures) h += f.content;
     h += "</div>\n";
   }
@@ -296,26 +357,36 @@ std::string markdown_report(const std::vector<StudyReport>& studies, const std::
       md += "- **" + m.label() + "**: " + results_sentence(m) + "\n";
       for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
     }
+    if (s.objectives_section) {
+      md += "\n### Objectives\n\n" + stats::to_markdown(objectives_table(s)) + "\n";
+      for (const auto& m : s.objectives) {
+        md += "- **" + m.label() + "**: " + objective_sentence(m) + "\n";
+        for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
+      }
+      if (!s.objective_figures.empty()) md += "\n";
+      for (const auto& f : s.objective_figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
+    }
     md += "\n### Figures\n\n";
     for (const auto& f : s.figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
   }
   return md;
 }
 
-// Table 1 as CSV: one file for every study (a study column), means and SDs per strategy, the reported test.
-std::string table1_csv(const std::vector<StudyReport>& studies) {
+// Table 1 (or the Objectives table) as CSV: one file for every study (a study column), means and SDs per
+// strategy, the reported test.
+std::string measures_csv(const std::vector<StudyReport>& studies, bool objectives) {
   stats::TextTable csv;
   for (const auto& s : studies) {
     if (csv.header.empty()) {
       csv.header = {"study", "measure"};
-      for (const auto& name : strategies_of(s)) {
+      for (const auto& name : objectives ? objective_strategies(s) : strategies_of(s)) {
         csv.header.push_back(name + " mean");
         csv.header.push_back(name + " sd");
       }
       for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared", "mark"})
         csv.header.push_back(h);
     }
-    for (const auto& m : s.measures) {
+    for (const auto& m : objectives ? s.objectives : s.measures) {
       std::vector<std::string> row = {s.name, m.column()};
       for (const auto& c : m.result.conditions) {
         row.push_back(plain(c.mean));
@@ -447,9 +518,201 @@ nlohmann::json descriptives_json(const stats::RmAnovaResult& r) {
   return doc;
 }
 
+// One measure's column of `sub` analysed like Table 1's: the ANOVA, or descriptives with the reason; std::nullopt
+// with a note when the column is absent or empty. Its results.json object is appended to `results`. An
+// `objective` with F undefined (0/0, e.g. a constant column) is reported as descriptives with that reason.
+std::optional<MeasureResult> analyse(const stats::CsvTable& sub, const MeasureColumn& measure, const std::string& name,
+                                     bool objective, std::vector<std::string>& notes, nlohmann::json& results) {
+  const std::string &column = measure.column, &label = measure.label;
+  const auto col = sub.find_column(column);
+  if (!col) {
+    notes.push_back(label + ": skipped, no column '" + column + "'.");
+    return std::nullopt;
+  }
+  bool any = false;
+  for (std::size_t r = 0; r < sub.num_rows() && !any; ++r) any = !sub.is_missing(r, *col);
+  if (!any) {
+    notes.push_back(label + ": skipped, column '" + column +
+                           "' is empty for every participant (e.g. simulated data).");
+    return std::nullopt;
+  }
+  std::optional<MeasureResult> descriptive = descriptives_only(sub, measure, *col);
+  if (descriptive) {
+    notes.push_back(label + ": " + descriptive->untested + ".");
+    auto j = descriptives_json(descriptive->result);
+    j["study"] = name;
+    j["measure"] = column;
+    j["reported"] = nullptr;
+    j["note"] = descriptive->untested;
+    results.push_back(j);
+    return descriptive;
+  }
+  auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
+  MeasureResult m{measure, stats::rm_anova(data.data), data.dropped, {}, {}};
+  m.test = stats::reported_test(m.result);
+  if (!m.dropped.empty()) {
+    notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
+                           " participant(s) without a value for every strategy excluded (listwise).");
+  }
+  auto j = anova_json(m.result);
+  j["study"] = name;
+  j["measure"] = column;
+  j["reported"] = {{"correction", m.test.greenhouse_geisser ? "greenhouse-geisser" : "none"},
+                   {"df1", m.test.df1},
+                   {"df2", m.test.df2},
+                   {"text", results_sentence(m)}};
+  j["dropped_participants"] = m.dropped;
+  if (objective && !m.result.anova.F) {
+    m.untested = "no variance within participants (F undefined)";
+    m.undefined_f = true;
+    m.test = {};
+    m.result.pairwise.clear();
+    j["reported"] = nullptr;
+    j["note"] = m.untested;
+  }
+  results.push_back(j);
+  return m;
+}
+
+// "Battery" → "battery" in a phrase ("End battery"); an acronym ("CO2") stays.
+std::string in_phrase(const std::string& label) {
+  std::string s = label;
+  if (s.size() >= 2 && std::isupper(static_cast<unsigned char>(s[0])) &&
+      !std::isupper(static_cast<unsigned char>(s[1])))
+    s[0] = static_cast<char>(std::tolower(static_cast<unsigned char>(s[0])));
+  return s;
+}
+
+std::string with_unit(const std::string& text, const std::string& unit) {
+  return unit.empty() ? text : text + " (" + unit + ")";
+}
+
+// The objectives missions.csv's columns name (data.md, "Scenarios beyond the paper"): the ids of its
+// preference_<id> columns, else of its end_<id> columns (end_trust is a Table 1 measure); the paper's files
+// (preference_health only, or end_health / time_used_s) are the paper's task. Labelled by the paper's task or,
+// for other ids, by the id ("state_of_charge" → "State of charge"), without a unit.
+std::vector<Objective> objectives_in(const stats::CsvTable& missions) {
+  std::vector<std::string> ids;
+  for (const auto& c : missions.header()) {
+    if (c.rfind("preference_", 0) == 0) ids.push_back(c.substr(11));
+  }
+  if (ids.empty()) {
+    for (const auto& c : missions.header()) {
+      if (c.rfind("end_", 0) == 0 && c != "end_trust") ids.push_back(c.substr(4));
+    }
+  }
+  if (ids == std::vector<std::string>{"health"} || (ids.empty() && missions.find_column("time_used_s")))
+    return objectives_of(study::paper_task({}, 1.0, 15.0));
+  std::vector<Objective> out;
+  for (const auto& id : ids) {
+    std::string label = id;
+    std::replace(label.begin(), label.end(), '_', ' ');
+    label[0] = static_cast<char>(std::toupper(static_cast<unsigned char>(label[0])));
+    out.push_back({id, label, ""});
+  }
+  return out;
+}
+
+// Per-strategy descriptives (Table 1's order) of value(row) over the rows where it is defined: an Objectives row
+// that is not tested.
+MeasureResult strategy_descriptives(const stats::CsvTable& sub, const MeasureColumn& measure,
+                                    const std::function<std::optional<double>(std::size_t row)>& value) {
+  const std::size_t cp = sub.column("participant"), cs = sub.column("strategy");
+  std::map<std::string, std::vector<double>> values;
+  std::set<std::string> people;
+  std::vector<std::string> seen;
+  for (std::size_t r = 0; r < sub.num_rows(); ++r) {
+    const auto v = value(r);
+    if (!v) continue;
+    if (!values.count(sub.at(r, cs))) seen.push_back(sub.at(r, cs));
+    values[sub.at(r, cs)].push_back(*v);
+    people.insert(sub.at(r, cp));
+  }
+  MeasureResult m{measure, {}, {}, {}, {}};
+  m.descriptive = true;
+  m.untested = "per-strategy descriptives (not tested)";
+  m.result.n_participants = people.size();
+  m.result.k_levels = values.size();
+  for (const auto& name : ordered_strategies(seen)) {
+    const stats::Summary d = stats::summarize(values[name]);
+    const double undefined = std::numeric_limits<double>::quiet_NaN();
+    m.result.conditions.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
+  }
+  return m;
+}
+
+// A column of `sub` with a value in some row; else std::nullopt and a note naming it.
+std::optional<std::size_t> filled_column(const stats::CsvTable& sub, const std::string& column,
+                                         const std::string& label, std::vector<std::string>& notes) {
+  const auto col = sub.find_column(column);
+  if (!col) {
+    notes.push_back(label + ": skipped, no column '" + column + "'.");
+    return std::nullopt;
+  }
+  for (std::size_t r = 0; r < sub.num_rows(); ++r) {
+    if (!sub.is_missing(r, *col)) return col;
+  }
+  notes.push_back(label + ": skipped, column '" + column + "' is empty for every participant.");
+  return std::nullopt;
+}
+
+// The Objectives section of one study: per objective its outcome (end_<id>; the paper's end_health, time_used_s)
+// analysed like Table 1's measures, then per objective its estimated weight and, with true weights, the estimate's
+// absolute error, as per-strategy descriptives. Every object is appended to `results` (objectives.json).
+void add_objectives(const stats::CsvTable& sub, const std::vector<Objective>& objectives, StudyReport& report,
+                    nlohmann::json& results) {
+  std::vector<std::string> ids;
+  for (const auto& o : objectives) ids.push_back(o.id);
+  const study::Schema schema(ids);
+  report.objectives_section = true;
+  const auto ends = study::column_names(study::PerObjective::end, schema);
+  for (std::size_t k = 0; k < ends.size() && k < objectives.size(); ++k) {
+    const Objective& o = objectives[k];
+    const bool used = schema.paper() && ends[k] == "time_used_s";
+    const MeasureColumn measure{ends[k], with_unit(used ? o.label + " used" : "End " + in_phrase(o.label), o.unit)};
+    auto m = analyse(sub, measure, report.name, true, report.objective_notes, results);
+    if (!m) continue;
+    results.back()["objective"] = o.id;
+    results.back()["kind"] = "outcome";
+    report.objectives.push_back(std::move(*m));
+  }
+  const auto estimated = study::column_names(study::PerObjective::estimated_weight, schema);
+  const auto truth = study::column_names(study::PerObjective::true_weight, schema);
+  const auto add = [&](MeasureResult m, const Objective& o, const char* kind) {
+    auto j = descriptives_json(m.result);
+    j["study"] = report.name;
+    j["measure"] = m.column();
+    j["objective"] = o.id;
+    j["kind"] = kind;
+    j["reported"] = nullptr;
+    j["note"] = m.untested;
+    results.push_back(j);
+    report.objectives.push_back(std::move(m));
+  };
+  for (std::size_t k = 0; k < estimated.size() && k < objectives.size(); ++k) {
+    const Objective& o = objectives[k];
+    const std::string label = "Estimated " + in_phrase(o.label) + " weight";
+    const auto est = filled_column(sub, estimated[k], label, report.objective_notes);
+    if (!est) continue;
+    add(strategy_descriptives(sub, {estimated[k], label}, [&](std::size_t r) { return sub.optional_number(r, *est); }),
+        o, "estimated_weight");
+    const std::string error_label = label + ", absolute error";
+    const auto tru = filled_column(sub, truth[k], error_label, report.objective_notes);
+    if (!tru) continue;
+    add(strategy_descriptives(sub, {estimated[k] + "_abs_error", error_label},
+                              [&](std::size_t r) -> std::optional<double> {
+                                const auto e = sub.optional_number(r, *est), t = sub.optional_number(r, *tru);
+                                if (!e || !t) return std::nullopt;
+                                return std::abs(*e - *t);
+                              }),
+        o, "weight_error");
+  }
+}
+
 // One study's section: an ANOVA per measure with data, its bar chart, the trust curves.
-StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>& measures, const std::string& name,
-                         nlohmann::json& results) {
+StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>& measures,
+                         const std::vector<Objective>& objectives, const std::string& name, nlohmann::json& results,
+                         nlohmann::json& objective_results) {
   const auto& missions = tables.missions;
   const auto study_col = missions.find_column("study");
   StudyReport report;
@@ -468,51 +731,14 @@ StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>&
     report.sources.assign(sources.begin(), sources.end());
   }
   for (const auto& measure : measures) {
-    const std::string &column = measure.column, &label = measure.label;
-    const auto col = sub.find_column(column);
-    if (!col) {
-      report.notes.push_back(label + ": skipped, no column '" + column + "'.");
-      continue;
-    }
-    bool any = false;
-    for (std::size_t r = 0; r < sub.num_rows() && !any; ++r) any = !sub.is_missing(r, *col);
-    if (!any) {
-      report.notes.push_back(label + ": skipped, column '" + column +
-                             "' is empty for every participant (e.g. simulated data).");
-      continue;
-    }
-    std::optional<MeasureResult> descriptive = descriptives_only(sub, measure, *col);
-    if (descriptive) {
-      report.notes.push_back(label + ": " + descriptive->untested + ".");
-      auto j = descriptives_json(descriptive->result);
-      j["study"] = name;
-      j["measure"] = column;
-      j["reported"] = nullptr;
-      j["note"] = descriptive->untested;
-      results.push_back(j);
-      report.measures.push_back(std::move(*descriptive));
-      continue;
-    }
-    auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
-    MeasureResult m{measure, stats::rm_anova(data.data), data.dropped, {}, {}};
-    m.test = stats::reported_test(m.result);
-    if (!m.dropped.empty()) {
-      report.notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
-                             " participant(s) without a value for every strategy excluded (listwise).");
-    }
-    auto j = anova_json(m.result);
-    j["study"] = name;
-    j["measure"] = column;
-    j["reported"] = {{"correction", m.test.greenhouse_geisser ? "greenhouse-geisser" : "none"},
-                     {"df1", m.test.df1},
-                     {"df2", m.test.df2},
-                     {"text", results_sentence(m)}};
-    j["dropped_participants"] = m.dropped;
-    results.push_back(j);
-    report.measures.push_back(std::move(m));
+    if (auto m = analyse(sub, measure, name, false, report.notes, results)) report.measures.push_back(std::move(*m));
   }
+  if (!objectives.empty()) add_objectives(sub, objectives, report, objective_results);
   for (const auto& m : report.measures)
     report.figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
+  for (const auto& m : report.objectives) {
+    if (!m.descriptive && !m.undefined_f) report.objective_figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
+  }
   if (tables.trials) {
     if (!tables.trials->find_column("trust_report")) {
       report.notes.push_back("trials.csv has no trust_report column: no trust-over-sites chart.");
@@ -529,6 +755,12 @@ StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>&
 }
 
 }  // namespace
+
+std::vector<Objective> objectives_of(const study::Task& task) {
+  std::vector<Objective> out;
+  for (const auto& o : task.objectives) out.push_back({o.id, o.label, o.unit});
+  return out;
+}
 
 Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
                        std::optional<std::string_view> questionnaires_csv,
@@ -569,7 +801,10 @@ Report build_report(const Tables& tables) {
     std::vector<MeasureColumn> measures;
     for (const auto& m : study::table1_measures()) measures.push_back({std::string(m.column), std::string(m.label)});
     measures.insert(measures.end(), extra.begin(), extra.end());
-    for (const auto& name : names) studies.push_back(study_report(tables, measures, name, out.results));
+    out.objectives = nlohmann::json::array();
+    const auto objectives = tables.objectives.empty() ? objectives_in(tables.missions) : tables.objectives;
+    for (const auto& name : names)
+      studies.push_back(study_report(tables, measures, objectives, name, out.results, out.objectives));
   } catch (const stats::DataError& e) {
     throw InvalidInput(e.what());
   }
@@ -581,7 +816,7 @@ Report build_report(const Tables& tables) {
     md += stats::to_markdown(t) + "\n";
     tex += stats::to_latex(t) + "\n";
   }
-  out.files = {{"table1.md", md}, {"table1.tex", tex}, {"table1.csv", table1_csv(studies)}};
+  out.files = {{"table1.md", md}, {"table1.tex", tex}, {"table1.csv", measures_csv(studies, false)}};
   if (tables.participants) {
     std::string pmd, ptex;
     std::vector<detail::ParticipantsTable> all;
@@ -598,11 +833,26 @@ Report build_report(const Tables& tables) {
   out.files.insert(out.files.end(), {{"report.md", markdown_report(studies, out.notes)},
                                      {"results.json", out.results.dump(2) + "\n"},
                                      {"report.html", html_page(studies, tables.source, out.notes)}});
+  if (std::any_of(studies.begin(), studies.end(), [](const auto& s) { return s.objectives_section; })) {
+    std::string omd, otex;
+    for (const auto& s : studies) {
+      if (!s.objectives_section) continue;
+      const auto t = objectives_table(s);
+      omd += stats::to_markdown(t) + "\n";
+      otex += stats::to_latex(t) + "\n";
+    }
+    out.files.insert(out.files.end(), {{"objectives.md", omd},
+                                       {"objectives.tex", otex},
+                                       {"objectives.csv", measures_csv(studies, true)},
+                                       {"objectives.json", out.objectives.dump(2) + "\n"}});
+  }
   for (const auto& s : studies) {
     for (const auto& f : s.figures) out.files.push_back({"figures/" + f.path, f.content});
-    StudySummary summary{s.name, s.participants, {}, s.notes, {}};
+    for (const auto& f : s.objective_figures) out.files.push_back({"figures/" + f.path, f.content});
+    StudySummary summary{s.name, s.participants, {}, s.notes, {}, {}, s.objective_notes};
     if (s.participants_table) summary.participants_text = detail::participants_sentence(*s.participants_table);
     for (const auto& m : s.measures) summary.measures.push_back({m.label(), results_sentence(m)});
+    for (const auto& m : s.objectives) summary.objectives.push_back({m.label(), objective_sentence(m)});
     out.studies.push_back(std::move(summary));
   }
   return out;

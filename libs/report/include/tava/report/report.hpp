@@ -15,16 +15,32 @@
 #include "tava/stats/csv.hpp"
 #include "tava/stats/rm_anova.hpp"
 
+namespace tava::study {
+struct Task;
+}
+
 namespace tava::report {
+
+// An objective of the study's task (study::ObjectiveSpec's id, label, unit): names its rows in the Objectives
+// section ("End battery (%)").
+struct Objective {
+  std::string id, label, unit;
+};
+// The objectives of a task (`study.task()`), for Tables::objectives.
+std::vector<Objective> objectives_of(const study::Task& task);
 
 // The study data: missions.csv (required; a `study` column splits it into one section per study; per-mission
 // questionnaire scores after its true_kappa column are analysed like Table 1's measures), trials.csv (trust
 // over sites), questionnaires.csv (summarised only) and participants.csv (the participants table of the
-// participants with a mission), each absent when std::nullopt.
+// participants with a mission), each absent when std::nullopt. The Objectives section analyses missions.csv's
+// per-objective columns (data.md, "Scenarios beyond the paper") of `objectives`; empty: the objectives its
+// preference_<id> (else end_<id>) columns name, labelled by their ids (the paper's health and time by the paper's
+// task).
 struct Tables {
   std::string source;  // where the data came from, shown in report.html (`tava report`: the --data folder)
   stats::CsvTable missions;
   std::optional<stats::CsvTable> trials, questionnaires, participants;
+  std::vector<Objective> objectives;  // `tava report`: from the data folder's study.toml when there is one
 };
 
 // Parses the CSV texts (named missions.csv, trials.csv, questionnaires.csv, participants.csv in messages); an
@@ -47,13 +63,19 @@ struct StudySummary {
   std::vector<MeasureLine> measures;
   std::vector<std::string> notes;  // measures skipped, participants excluded, charts missing
   std::string participants_text;  // "N = 24; age 21.38 ± 2.30 (range 18–27); gender: …"; empty without participants.csv
+  // The Objectives section: per objective its outcome's test ("End health (points)", "F(2, 46) = …") and its
+  // estimated weight per strategy ("Estimated health weight", "non-learner 0.50 ± 0.00, …"), and its notes.
+  std::vector<MeasureLine> objectives;
+  std::vector<std::string> objective_notes;
 };
 
 struct Report {
   // table1.md, table1.tex, table1.csv, (with participants.csv:) participants.md, participants.tex,
-  // participants.csv, then report.md, results.json, report.html, figures/*.svg.
+  // participants.csv, then report.md, results.json, report.html, (with objective columns:) objectives.md,
+  // objectives.tex, objectives.csv, objectives.json, then figures/*.svg.
   std::vector<File> files;
   nlohmann::json results;          // the array of results.json: one `stats anova --json` object per study × measure
+  nlohmann::json objectives;       // the array of objectives.json: the same per study × objective measure
   std::vector<std::string> notes;  // about the data as a whole
   std::vector<StudySummary> studies;
 
