@@ -445,4 +445,174 @@ TEST(AnovaJson, UndefinedIsNullInfinityAString) {
   EXPECT_EQ(report::value_json(0.25), 0.25);
 }
 
+// The hand-made three-objective study of data/three-objectives (health, time, battery; 4 participants × 3
+// strategies; end_<id> the amount left, estimated and true weights per objective).
+report::Tables three_objectives(bool with_task) {
+  auto t = tables_of(test_dir() / "data" / "three-objectives", "three-objectives");
+  if (with_task) t.objectives = {{"health", "Health", "points"}, {"time", "Time", "s"}, {"battery", "Battery", "%"}};
+  return t;
+}
+
+const nlohmann::json& objective(const report::Report& r, const std::string& measure) {
+  for (const auto& j : r.objectives) {
+    if (j["measure"] == measure) return j;
+  }
+  static const nlohmann::json none;
+  ADD_FAILURE() << "no objective measure " << measure;
+  return none;
+}
+
+// Every per-objective measure's descriptives by hand (mean; SD² as a fraction): end_health 50 (350/3), 60
+// (50/3), 87.5 (125/3); end_time 690 (2600/3), 670 (2000/3), 510 (2000/3); end_battery 91 (20/3), 86 (6), 73
+// (20/3); the estimated weights and their absolute errors against the true weights from the file's 0.05 steps.
+TEST(Objectives, DescriptivesOfEveryObjectiveMeasureByHand) {
+  const auto r = report::build_report(three_objectives(true));
+  std::vector<std::string> measures;
+  for (const auto& j : r.objectives) measures.push_back(j["measure"]);
+  EXPECT_EQ(measures, (std::vector<std::string>{
+                          "end_health", "end_time", "end_battery", "estimated_health_weight",
+                          "estimated_health_weight_abs_error", "estimated_time_weight", "estimated_time_weight_abs_error",
+                          "estimated_battery_weight", "estimated_battery_weight_abs_error"}));
+  struct Expected {
+    const char* measure;
+    double mean[3], variance[3];  // non-learner, non-adaptive-learner, adaptive-learner
+  };
+  const Expected expected[] = {
+      {"end_health", {50, 60, 87.5}, {350.0 / 3, 50.0 / 3, 125.0 / 3}},
+      {"end_time", {690, 670, 510}, {2600.0 / 3, 2000.0 / 3, 2000.0 / 3}},
+      {"end_battery", {91, 86, 73}, {20.0 / 3, 6, 20.0 / 3}},
+      // 0.34 each; (.5 .45 .6 .45); (.55 .5 .65 .4)
+      {"estimated_health_weight", {0.34, 0.5, 0.525}, {0, 1.0 / 200, 13.0 / 1200}},
+      // |est − true|: (.26 .16 .36 .06); (.1 .05 .1 .05); (.05 0 .05 0)
+      {"estimated_health_weight_abs_error", {0.21, 0.075, 0.025}, {1.0 / 60, 1.0 / 1200, 1.0 / 1200}},
+      {"estimated_time_weight", {0.33, 0.2875, 0.25}, {0, 19.0 / 4800, 1.0 / 150}},
+      // (.13 .03 .23 .07); (.1 .05 .1 .1); (.05 .05 .05 .05)
+      {"estimated_time_weight_abs_error", {0.115, 0.0875, 0.05}, {227.0 / 30000, 1.0 / 1600, 0}},
+      {"estimated_battery_weight", {0.33, 0.2125, 0.225}, {0, 1.0 / 1600, 1.0 / 1200}},
+      // (.13 .13 .13 .13); (0 0 0 .05); (0 .05 0 .05)
+      {"estimated_battery_weight_abs_error", {0.13, 0.0125, 0.025}, {0, 1.0 / 1600, 1.0 / 1200}},
+  };
+  const char* strategies[] = {"non-learner", "non-adaptive-learner", "adaptive-learner"};
+  for (const auto& e : expected) {
+    const auto& j = objective(r, e.measure);
+    ASSERT_EQ(j["conditions"].size(), 3u) << e.measure;
+    for (int s = 0; s < 3; ++s) {
+      const auto& c = j["conditions"][s];
+      EXPECT_EQ(c["name"], strategies[s]) << e.measure;
+      EXPECT_EQ(c["n"], 4) << e.measure;
+      EXPECT_NEAR(c["mean"].get<double>(), e.mean[s], 1e-12) << e.measure << " " << strategies[s];
+      EXPECT_NEAR(c["sd"].get<double>(), std::sqrt(e.variance[s]), 1e-9) << e.measure << " " << strategies[s];
+    }
+  }
+  EXPECT_EQ(objective(r, "end_battery")["objective"], "battery");
+  EXPECT_EQ(objective(r, "end_battery")["kind"], "outcome");
+  EXPECT_EQ(objective(r, "estimated_time_weight")["kind"], "estimated_weight");
+  EXPECT_TRUE(objective(r, "estimated_time_weight")["reported"].is_null());
+  EXPECT_EQ(objective(r, "estimated_time_weight_abs_error")["kind"], "weight_error");
+}
+
+// end_health's ANOVA by hand (rm_anova.hpp's formulas): grand mean 395/6, SS_effect = 4 Σ (m_j − m)² = 9050/3,
+// SS_subjects = 725/3, SS_error = 850/3, F = (9050/3 / 2) / (850/3 / 6) = 543/17, and for df1 = 2 the F tail is
+// (1 + 2F/df2)^(−df2/2) = (17/198)³; ηp² = 9050 / (9050 + 850) = 181/198. Sphericity: S = the covariance of the
+// orthonormal contrasts (1, −1, 0)/√2, (1, 1, −2)/√6, W = det S / (tr S / 2)² = 0.9342561, χ² = −2 ln W and for
+// df 2 its tail e^(−χ²/2) = W: not rejected, so the uncorrected test is reported; ε_GG = tr² S / (2 tr S²).
+// Pairwise non-learner vs adaptive-learner: d = (−35, −50, −30, −35), t(3) = −37.5 / (√75 / 2) = −5√3, its
+// two-sided p = 1 − (2/π)(atan(x) + x / (1 + x²)) with x = |t| / √3 = 5, Bonferroni × 3.
+TEST(Objectives, TheAnovaOfEndHealthByHand) {
+  const auto r = report::build_report(three_objectives(true));
+  const auto& j = objective(r, "end_health");
+  EXPECT_EQ(j["study"], "drone-battery");
+  EXPECT_NEAR(j["anova"]["ss_effect"].get<double>(), 9050.0 / 3, 1e-9);
+  EXPECT_NEAR(j["anova"]["ss_subjects"].get<double>(), 725.0 / 3, 1e-9);
+  EXPECT_NEAR(j["anova"]["ss_error"].get<double>(), 850.0 / 3, 1e-9);
+  EXPECT_EQ(j["anova"]["df1"], 2.0);
+  EXPECT_EQ(j["anova"]["df2"], 6.0);
+  EXPECT_NEAR(j["anova"]["F"].get<double>(), 543.0 / 17, 1e-9);
+  EXPECT_NEAR(j["anova"]["p"].get<double>(), std::pow(17.0 / 198, 3), 1e-12);
+  EXPECT_NEAR(j["anova"]["partial_eta_squared"].get<double>(), 181.0 / 198, 1e-12);
+  EXPECT_NEAR(j["mauchly"]["w"].get<double>(), 0.9342560553633218, 1e-9);
+  EXPECT_NEAR(j["mauchly"]["p"].get<double>(), 0.9342560553633218, 1e-9);
+  EXPECT_NEAR(j["greenhouse_geisser"]["epsilon"].get<double>(), 0.9383116883116884, 1e-9);
+  EXPECT_EQ(j["reported"]["correction"], "none");
+  ASSERT_EQ(j["pairwise"].size(), 3u);
+  const auto& nl_al = j["pairwise"][1];
+  EXPECT_EQ(nl_al["a"], "non-learner");
+  EXPECT_EQ(nl_al["b"], "adaptive-learner");
+  EXPECT_NEAR(nl_al["t"].get<double>(), -5 * std::sqrt(3.0), 1e-9);
+  const double pi = std::acos(-1.0);
+  EXPECT_NEAR(nl_al["p_bonferroni"].get<double>(), 3 * (1 - 2 / pi * (std::atan(5.0) + 5.0 / 26)), 1e-9);
+  EXPECT_EQ(r.studies[0].objectives[0].label, "End health (points)");
+  EXPECT_EQ(r.studies[0].objectives[0].text, "F(2, 6) = 31.94, p < .001, ηp² = .91");
+  EXPECT_NO_THROW((void)r.file("figures/drone-battery_end_health.svg"));
+  EXPECT_THROW((void)r.file("figures/drone-battery_estimated_health_weight.svg"), std::out_of_range);
+}
+
+// The section's rows carry the task's labels and units; Table 1 stays the paper's (no objective row); without
+// the task the ids name them and the numbers are the same.
+TEST(Objectives, AreASectionOfTheirOwnLabelledByTheTask) {
+  const auto r = report::build_report(three_objectives(true));
+  std::vector<std::string> labels;
+  for (const auto& m : r.studies[0].objectives) labels.push_back(m.label);
+  EXPECT_EQ(labels, (std::vector<std::string>{"End health (points)", "End time (s)", "End battery (%)",
+                                              "Estimated health weight", "Estimated health weight, absolute error",
+                                              "Estimated time weight", "Estimated time weight, absolute error",
+                                              "Estimated battery weight", "Estimated battery weight, absolute error"}));
+  EXPECT_EQ(r.studies[0].objectives[3].text, "non-learner 0.34 ± 0.00, non-adaptive-learner 0.50 ± 0.07, "
+                                             "adaptive-learner 0.53 ± 0.10");
+  const std::string& md = r.file("objectives.md");
+  EXPECT_NE(md.find("Objectives. drone-battery: mean ± SD per objective measure and strategy (n = 4)"),
+            std::string::npos)
+      << md;
+  EXPECT_NE(md.find("| End battery (%)*** | 91.00 ± 2.58 | 86.00 ± 2.45 | 73.00 ± 2.58 |"), std::string::npos) << md;
+  EXPECT_EQ(r.file("table1.md").find("End health"), std::string::npos);
+  EXPECT_NE(r.file("report.md").find("### Objectives"), std::string::npos);
+  EXPECT_NE(r.html().find("<h3>Objectives</h3>"), std::string::npos);
+  EXPECT_NE(r.file("objectives.csv").find("\ndrone-battery,end_time,690,"), std::string::npos)
+      << r.file("objectives.csv");
+  const auto by_id = report::build_report(three_objectives(false));
+  EXPECT_EQ(by_id.studies[0].objectives[0].label, "End health");
+  EXPECT_EQ(by_id.studies[0].objectives[2].label, "End battery");
+  EXPECT_EQ(by_id.objectives, r.objectives);
+}
+
+// A folder of an older tava (no end_battery, no true weights): the rest is reported, what is absent named.
+TEST(Objectives, AbsentColumnsAreSkippedWithANote) {
+  const std::string base = read(test_dir() / "data" / "three-objectives" / "missions.csv");
+  const auto header = split(lines(base)[0]);
+  std::vector<bool> keep;
+  for (const auto& name : header) keep.push_back(name != "end_battery" && name.rfind("true_", 0) != 0);
+  const std::string older = edit_csv(base, [&](std::vector<std::string>& f, bool) {
+    std::vector<std::string> kept;
+    for (std::size_t i = 0; i < f.size(); ++i) {
+      if (keep[i]) kept.push_back(f[i]);
+    }
+    f = kept;
+  });
+  auto t = report::tables_from_csv(older, std::nullopt, std::nullopt);
+  t.objectives = three_objectives(true).objectives;
+  const auto r = report::build_report(t);
+  std::vector<std::string> measures;
+  for (const auto& j : r.objectives) measures.push_back(j["measure"]);
+  EXPECT_EQ(measures, (std::vector<std::string>{"end_health", "end_time", "estimated_health_weight",
+                                                "estimated_time_weight", "estimated_battery_weight"}));
+  const auto& notes = r.studies[0].objective_notes;
+  EXPECT_NE(std::find(notes.begin(), notes.end(), "End battery (%): skipped, no column 'end_battery'."), notes.end());
+  EXPECT_NE(std::find(notes.begin(), notes.end(),
+                      "Estimated time weight, absolute error: skipped, no column 'true_time_weight'."),
+            notes.end());
+  EXPECT_NE(r.file("objectives.md").find("End battery (%): skipped, no column 'end_battery'."), std::string::npos);
+  EXPECT_NEAR(objective(r, "end_health")["anova"]["F"].get<double>(), 543.0 / 17, 1e-9);
+}
+
+// A missions.csv without any per-objective column (e.g. a hand-made one): no Objectives section, no files.
+TEST(Objectives, NoObjectiveColumnsNoSection) {
+  const auto r = report::build_report(report::tables_from_csv(
+      "participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
+      "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
+      std::nullopt, std::nullopt));
+  EXPECT_TRUE(r.objectives.empty());
+  EXPECT_THROW((void)r.file("objectives.md"), std::out_of_range);
+  EXPECT_EQ(r.file("report.md").find("### Objectives"), std::string::npos);
+}
+
 }  // namespace
