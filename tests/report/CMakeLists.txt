@@ -18,3 +18,21 @@ tava_cli_check(NAME report.participants
                MATCH "\\(20 files\\)" "participants: N = 5; age 24\\.00 ± 3\\.92 \\(range 20–29\\); gender: Female 2, Male 1, Non-binary 1"
                      "NASA-TLX: effort: F\\(2, 8\\) = 24\\.54, p < \\.001"
                      "NASA-TLX: physical demand: skipped, column 'tlx_physical' is empty")
+
+# simulate → report on the three-objective, three-action example: the report finds the three objectives (the
+# labels and units of the folder's study.toml) in its text, its Objectives table and its HTML page.
+set(DRONE_BATTERY ${CMAKE_CURRENT_BINARY_DIR}/drone-battery)
+tava_cli_check(NAME report.drone-battery.simulate
+               ARGS simulate --study ${PROJECT_SOURCE_DIR}/examples/studies/drone-battery.toml --participants 12
+                    --seed 1 --out ${DRONE_BATTERY}
+               MATCH "wrote .*missions\\.csv")
+set_tests_properties(cli.report.drone-battery.simulate PROPERTIES FIXTURES_SETUP drone-battery-data)
+tava_cli_check(NAME report.drone-battery
+               ARGS report --data ${DRONE_BATTERY}
+               MATCH "drone-battery \\(12 participants\\)" "objectives:" "End health \\(points\\): F\\(" "End time \\(s\\): F\\("
+                     "End battery \\(%\\): F\\(" "Estimated battery weight, absolute error: non-learner ")
+set_tests_properties(cli.report.drone-battery PROPERTIES FIXTURES_REQUIRED drone-battery-data
+                                                         FIXTURES_SETUP drone-battery-report)
+add_test(NAME cli.report.drone-battery.files
+         COMMAND ${CMAKE_COMMAND} -DREPORT=${DRONE_BATTERY}/report -P ${CMAKE_CURRENT_SOURCE_DIR}/objectives.cmake)
+set_tests_properties(cli.report.drone-battery.files PROPERTIES FIXTURES_REQUIRED drone-battery-report LABELS cli)
