@@ -55,8 +55,8 @@ void add_report_command(CLI::App& app) {
   auto* cmd = app.add_subcommand(
       "report",
       "the paper's analysis of a study directory (missions.csv; optional trials.csv, questionnaires.csv, "
-      "participants.csv): Table 1 and the participants table (Markdown, LaTeX, CSV), results text, SVG charts and "
-      "an offline HTML report");
+      "participants.csv; study.toml names the objectives): Table 1, each objective's outcome and estimated weight, "
+      "the participants table (Markdown, LaTeX, CSV), results text, SVG charts and an offline HTML report");
   cmd->add_option("--data", opt->data, "directory holding missions.csv (data.md schema)")->required();
   cmd->add_option("--out", opt->out, "output directory (default: DATA/report)");
   cmd->add_flag("--json", opt->json, "print a JSON summary (files written and every ANOVA) instead of text");
@@ -76,10 +76,8 @@ void add_report_command(CLI::App& app) {
       study::write_file_atomic(out_dir / f.path, f.content);
       files.push_back(f.path);
     }
-    nlohmann::json doc = {{"out", out_dir.string()},
-                          {"files", files},
-                          {"results", rep.results},
-                          {"objectives", rep.objectives}};
+    nlohmann::json doc = {
+        {"out", out_dir.string()}, {"files", files}, {"results", rep.results}, {"objectives", rep.objectives}};
     if (!notes.empty()) doc["notes"] = notes;
     emit(opt->json, doc, [&] {
       std::cout << "report written to " << out_dir.string() << "/report.html (" << files.size() << " files)\n";

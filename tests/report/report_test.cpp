@@ -2,8 +2,9 @@
 // of the command (golden/, written by that binary: `tava report --data report` on tests/stats/data/report, and
 // `--data exp2-missions` on data/exp2-missions, missions.csv of `tava simulate --study exp2 --participants 24
 // --seed 1`; since issue 13 with the Objectives section added: objectives.* and its part of report.md and
-// report.html, nothing else changed), in memory; errors are bad input naming the file; the server's CSV texts give the same report. The
-// participants table and the per-mission questionnaire scores on hand-made data (data/questionnaires), by hand.
+// report.html, nothing else changed), in memory; errors are bad input naming the file; the server's CSV texts give the
+// same report. The participants table and the per-mission questionnaire scores on hand-made data (data/questionnaires),
+// by hand.
 #include "tava/report/report.hpp"
 
 #include <gtest/gtest.h>
@@ -73,15 +74,29 @@ void expect_golden(const report::Report& r, const std::string& name) {
 
 TEST(BuildReport, TwoStudiesGiveTheBytesOfBefore) {
   const auto r = report::build_report(tables_of(test_dir() / ".." / "stats" / "data" / "report", "report"));
-  EXPECT_EQ(paths(r),
-            (std::vector<std::string>{
-                "table1.md", "table1.tex", "table1.csv", "report.md", "results.json", "report.html",
-                "objectives.md", "objectives.tex", "objectives.csv", "objectives.json", "figures/exp-sim_average_trust.svg", "figures/exp-sim_end_trust.svg", "figures/exp-sim_agreements.svg",
-                "figures/exp-sim_performance.svg", "figures/exp-sim_trust_over_sites.svg",
-                "figures/exp__human___pilot_average_trust.svg", "figures/exp__human___pilot_end_trust.svg",
-                "figures/exp__human___pilot_muir_trust.svg", "figures/exp__human___pilot_agreements.svg",
-                "figures/exp__human___pilot_reliance_intentions.svg", "figures/exp__human___pilot_workload.svg",
-                "figures/exp__human___pilot_performance.svg", "figures/exp__human___pilot_trust_over_sites.svg"}));
+  EXPECT_EQ(paths(r), (std::vector<std::string>{"table1.md",
+                                                "table1.tex",
+                                                "table1.csv",
+                                                "report.md",
+                                                "results.json",
+                                                "report.html",
+                                                "objectives.md",
+                                                "objectives.tex",
+                                                "objectives.csv",
+                                                "objectives.json",
+                                                "figures/exp-sim_average_trust.svg",
+                                                "figures/exp-sim_end_trust.svg",
+                                                "figures/exp-sim_agreements.svg",
+                                                "figures/exp-sim_performance.svg",
+                                                "figures/exp-sim_trust_over_sites.svg",
+                                                "figures/exp__human___pilot_average_trust.svg",
+                                                "figures/exp__human___pilot_end_trust.svg",
+                                                "figures/exp__human___pilot_muir_trust.svg",
+                                                "figures/exp__human___pilot_agreements.svg",
+                                                "figures/exp__human___pilot_reliance_intentions.svg",
+                                                "figures/exp__human___pilot_workload.svg",
+                                                "figures/exp__human___pilot_performance.svg",
+                                                "figures/exp__human___pilot_trust_over_sites.svg"}));
   expect_golden(r, "report");
   ASSERT_EQ(r.studies.size(), 2u);
   EXPECT_EQ(r.studies[0].name, "exp-sim");
@@ -469,10 +484,10 @@ TEST(Objectives, DescriptivesOfEveryObjectiveMeasureByHand) {
   const auto r = report::build_report(three_objectives(true));
   std::vector<std::string> measures;
   for (const auto& j : r.objectives) measures.push_back(j["measure"]);
-  EXPECT_EQ(measures, (std::vector<std::string>{
-                          "end_health", "end_time", "end_battery", "estimated_health_weight",
-                          "estimated_health_weight_abs_error", "estimated_time_weight", "estimated_time_weight_abs_error",
-                          "estimated_battery_weight", "estimated_battery_weight_abs_error"}));
+  EXPECT_EQ(measures, (std::vector<std::string>{"end_health", "end_time", "end_battery", "estimated_health_weight",
+                                                "estimated_health_weight_abs_error", "estimated_time_weight",
+                                                "estimated_time_weight_abs_error", "estimated_battery_weight",
+                                                "estimated_battery_weight_abs_error"}));
   struct Expected {
     const char* measure;
     double mean[3], variance[3];  // non-learner, non-adaptive-learner, adaptive-learner
@@ -557,8 +572,9 @@ TEST(Objectives, AreASectionOfTheirOwnLabelledByTheTask) {
                                               "Estimated health weight", "Estimated health weight, absolute error",
                                               "Estimated time weight", "Estimated time weight, absolute error",
                                               "Estimated battery weight", "Estimated battery weight, absolute error"}));
-  EXPECT_EQ(r.studies[0].objectives[3].text, "non-learner 0.34 ± 0.00, non-adaptive-learner 0.50 ± 0.07, "
-                                             "adaptive-learner 0.53 ± 0.10");
+  EXPECT_EQ(r.studies[0].objectives[3].text,
+            "non-learner 0.34 ± 0.00, non-adaptive-learner 0.50 ± 0.07, "
+            "adaptive-learner 0.53 ± 0.10");
   const std::string& md = r.file("objectives.md");
   EXPECT_NE(md.find("Objectives. drone-battery: mean ± SD per objective measure and strategy (n = 4)"),
             std::string::npos)
@@ -606,10 +622,10 @@ TEST(Objectives, AbsentColumnsAreSkippedWithANote) {
 
 // A missions.csv without any per-objective column (e.g. a hand-made one): no Objectives section, no files.
 TEST(Objectives, NoObjectiveColumnsNoSection) {
-  const auto r = report::build_report(report::tables_from_csv(
-      "participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
-      "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
-      std::nullopt, std::nullopt));
+  const auto r = report::build_report(
+      report::tables_from_csv("participant,strategy,average_trust\np1,non-learner,0.5\np1,adaptive-learner,0.6\n"
+                              "p2,non-learner,0.4\np2,adaptive-learner,0.8\n",
+                              std::nullopt, std::nullopt));
   EXPECT_TRUE(r.objectives.empty());
   EXPECT_THROW((void)r.file("objectives.md"), std::out_of_range);
   EXPECT_EQ(r.file("report.md").find("### Objectives"), std::string::npos);

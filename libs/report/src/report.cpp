@@ -532,8 +532,7 @@ std::optional<MeasureResult> analyse(const stats::CsvTable& sub, const MeasureCo
   bool any = false;
   for (std::size_t r = 0; r < sub.num_rows() && !any; ++r) any = !sub.is_missing(r, *col);
   if (!any) {
-    notes.push_back(label + ": skipped, column '" + column +
-                           "' is empty for every participant (e.g. simulated data).");
+    notes.push_back(label + ": skipped, column '" + column + "' is empty for every participant (e.g. simulated data).");
     return std::nullopt;
   }
   std::optional<MeasureResult> descriptive = descriptives_only(sub, measure, *col);
@@ -552,7 +551,7 @@ std::optional<MeasureResult> analyse(const stats::CsvTable& sub, const MeasureCo
   m.test = stats::reported_test(m.result);
   if (!m.dropped.empty()) {
     notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
-                           " participant(s) without a value for every strategy excluded (listwise).");
+                    " participant(s) without a value for every strategy excluded (listwise).");
   }
   auto j = anova_json(m.result);
   j["study"] = name;
@@ -737,7 +736,8 @@ StudyReport study_report(const Tables& tables, const std::vector<MeasureColumn>&
   for (const auto& m : report.measures)
     report.figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
   for (const auto& m : report.objectives) {
-    if (!m.descriptive && !m.undefined_f) report.objective_figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
+    if (!m.descriptive && !m.undefined_f)
+      report.objective_figures.push_back({report.slug + "_" + m.column() + ".svg", figure_bar(m)});
   }
   if (tables.trials) {
     if (!tables.trials->find_column("trust_report")) {

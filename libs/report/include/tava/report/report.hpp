@@ -1,6 +1,7 @@
 // The paper's analysis of study data (data.md), in memory: Table 1 (mean ± SD per measure × strategy with
 // significance marks) in Markdown, LaTeX and CSV, the results as the paper writes them, SVG charts (a bar chart
-// per measure, trust over sites) and one offline HTML page embedding everything. No files, no std::cout: the
+// per measure, trust over sites), the Objectives section (each objective's outcome tested like Table 1's measures,
+// its estimated weight per strategy) and one offline HTML page embedding everything. No files, no std::cout: the
 // caller reads the tables and writes the files (`tava report`) or serves the page (`/api/admin/report`).
 // The statistics are libs/stats'; the measures are study::table1_measures().
 #pragma once
