@@ -36,3 +36,11 @@ set_tests_properties(cli.report.drone-battery PROPERTIES FIXTURES_REQUIRED drone
 add_test(NAME cli.report.drone-battery.files
          COMMAND ${CMAKE_COMMAND} -DREPORT=${DRONE_BATTERY}/report -P ${CMAKE_CURRENT_SOURCE_DIR}/objectives.cmake)
 set_tests_properties(cli.report.drone-battery.files PROPERTIES FIXTURES_REQUIRED drone-battery-report LABELS cli)
+
+# A study.toml this tava cannot read (here an unknown key): a note, and the objectives named by missions.csv's
+# columns (data/unreadable-study: data/three-objectives' missions.csv).
+tava_cli_check(NAME report.unreadable-study
+               ARGS report --data ${CMAKE_CURRENT_SOURCE_DIR}/data/unreadable-study
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/unreadable-study-report
+               MATCH "note: study\\.toml not used \\(objectives named by missions\\.csv's columns\\): .*no_such_key"
+                     "End health: F\\(2, 6\\) = 31\\.94, p < \\.001" "End battery: F\\(")
