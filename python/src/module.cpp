@@ -163,12 +163,14 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
                                         const std::string& strategy_name, double initial_trust,
                                         std::optional<int> mission, std::optional<int> sites,
                                         std::optional<std::vector<double>> prior_threats,
-                                        std::optional<double> robot_health_weight) {
+                                        std::optional<double> robot_health_weight,
+                                        std::optional<std::vector<double>> robot_weights) {
   auto s = std::make_unique<PySession>();
   s->experiment = std::make_unique<const study::Experiment>(study_of(spec));
   const study::Study& st = s->experiment->study();
   const Strategy strategy = strategy_named(strategy_name);
-  study::agent_robot_weights(strategy, robot_health_weight);  // checked first: InvalidInput
+  study::agent_robot_weights(s->experiment->scenario()->num_objectives(), strategy, robot_health_weight,
+                             robot_weights);  // checked first: InvalidInput
   std::vector<double> prior;
   const int given = (mission ? 1 : 0) + (sites ? 1 : 0) + (prior_threats ? 1 : 0);
   if (given > 1) throw InvalidInput("mission, sites, prior_threats: give at most one of them");
@@ -189,7 +191,8 @@ std::unique_ptr<PySession> make_session(const std::variant<std::string, study::S
     prior = study::agent_prior_threats(st, n);
   }
   s->session = std::make_unique<Session>(
-      study::agent_session_config(*s->experiment, strategy, robot_health_weight, std::move(prior)), initial_trust);
+      study::agent_session_config(*s->experiment, strategy, robot_health_weight, std::move(prior), robot_weights),
+      initial_trust);
   return s;
 }
 
@@ -420,7 +423,8 @@ PYBIND11_MODULE(_tava, m) {
   py::class_<PySession>(m, "Session", "the robot's per-site state machine for one mission (model.md §6)")
       .def(py::init(&make_session), py::arg("study") = "exp2", py::arg("strategy") = "adaptive-learner", py::kw_only(),
            py::arg("initial_trust"), py::arg("mission") = py::none(), py::arg("sites") = py::none(),
-           py::arg("prior_threats") = py::none(), py::arg("robot_health_weight") = py::none())
+           py::arg("prior_threats") = py::none(), py::arg("robot_health_weight") = py::none(),
+           py::arg("robot_weights") = py::none())
       .def(
           "prompt", [](PySession& s, double after_scan) { return s.session->prompt(after_scan); },
           py::arg("after_scan"), "the recommendation for the current site, given the drone's after-scan threat level")

@@ -66,13 +66,16 @@ TrustHistory Admin::trust(const std::string& token, const std::string& participa
     throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
   const auto trials = store_.trials(p->id);
   TrustHistory out{p->id, {}};
+  const study::Schema schema(*experiment_.scenario());
   for (const auto& m : store_.missions(p->id)) {
     TrustMission& mission = out.missions.emplace_back(TrustMission{m.position, m.strategy, m.initial_trust, {}});
     for (const auto& t : trials) {
       if (t.mission != m.position || !t.trust_report) continue;
       study::TrialRow row;
-      study::from_json(Json::parse(t.record), row, study::Fields::record, study::Schema(*experiment_.scenario()));
-      mission.sites.push_back({t.site, *t.trust_report, row.trust_estimate, row.weight_estimates.at(0)});
+      study::from_json(Json::parse(t.record), row, study::Fields::record, schema);
+      TrustSite site{t.site, *t.trust_report, row.trust_estimate, std::nullopt, row.weight_estimates};
+      if (schema.paper()) site.health_weight_estimate = row.weight_estimates.at(0);
+      mission.sites.push_back(std::move(site));
     }
   }
   return out;
@@ -178,7 +181,7 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
         row.strategy = m.strategy;
         row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
         row.layout_seed = m.layout_seed;
-        row.preference = {m.preference_health, 1.0 - m.preference_health}, row.initial_trust = m.initial_trust;
+        row.preference = m.preference_weights, row.initial_trust = m.initial_trust;
         // The questionnaire scores, from the stored answers (the definitions' scoring, questionnaires.hpp).
         auto scores = mission_scores(experiment_.study(), items, m.position);
         const auto take = [&](const char* column) -> std::optional<double> {

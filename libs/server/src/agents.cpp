@@ -43,14 +43,17 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   Json config = {{"sites", sites},
                  {"prior_threats", in.prior_threats.value_or(study::agent_prior_threats(study, sites))}};
   if (in.robot_health_weight) config["robot_health_weight"] = *in.robot_health_weight;
-  study::agent_robot_weights(*strategy, in.robot_health_weight);  // InvalidInput for aligned without one
+  if (in.robot_weights) config["robot_weights"] = *in.robot_weights;
+  study::agent_robot_weights(experiment_.scenario()->num_objectives(), *strategy, in.robot_health_weight,
+                             in.robot_weights);  // InvalidInput naming the key (aligned without one)
   store::AgentRecord record{"a-" + random_token().substr(0, 16), random_token(),   study.name,    in.participant,
                             std::string(to_string(*strategy)),   in.initial_trust, config.dump(), key.id};
   auto live = std::make_unique<Live>();
   // Validates everything (and fits θ) before anything is stored.
   live->session =
       std::make_unique<Session>(study::agent_session_config(experiment_, *strategy, in.robot_health_weight,
-                                                            config["prior_threats"].get<std::vector<double>>()),
+                                                            config["prior_threats"].get<std::vector<double>>(),
+                                                            in.robot_weights),
                                 in.initial_trust);
   switch (store_.create_agent(record, key.max_agents)) {
     case store::AgentCreation::created:
@@ -96,10 +99,13 @@ Agents::Live& Agents::live(Held& h) {
   const Strategy strategy = *strategy_from_string(a.strategy);
   std::optional<double> weight;
   if (config.contains("robot_health_weight")) weight = config["robot_health_weight"].get<double>();
+  std::optional<Weights> weights;
+  if (config.contains("robot_weights")) weights = config["robot_weights"].get<Weights>();
   auto live = std::make_unique<Live>();
-  live->session = std::make_unique<Session>(
-      study::agent_session_config(experiment_, strategy, weight, config["prior_threats"].get<std::vector<double>>()),
-      a.initial_trust);
+  live->session = std::make_unique<Session>(study::agent_session_config(experiment_, strategy, weight,
+                                                                        config["prior_threats"].get<std::vector<double>>(),
+                                                                        weights),
+                                            a.initial_trust);
   for (const auto& site : sites) {
     live->session->prompt(site.after_scan);
     if (!site.record.empty())
@@ -109,11 +115,28 @@ Agents::Live& Agents::live(Held& h) {
   return *slot;
 }
 
-namespace {
-AgentPrompt agent_prompt(const Prompt& p, int sites) {
-  return {p.site + 1, sites, p.after_scan, p.recommendation, p.q, p.trust_estimate};
+AgentPrompt Agents::agent_prompt(const Session& s, const Prompt& p) const {
+  return {p.site + 1,
+          s.sites(),
+          p.after_scan,
+          p.recommendation,
+          p.q,
+          p.trust_estimate,
+          false,
+          action_id(p.recommendation),
+          s.belief().mean()};
 }
-}  // namespace
+
+const std::string& Agents::action_id(int action) const {
+  return experiment_.scenario()->actions().at(static_cast<std::size_t>(action));
+}
+
+AgentSite Agents::stored_site(const std::string& record) const {
+  AgentSite site = decode_agent_site(Json::parse(record), study::Schema(*experiment_.scenario()));
+  site.prompt.recommendation_id = action_id(site.prompt.recommendation);
+  site.outcome.recommendation_id = action_id(site.outcome.recommendation);
+  return site;
+}
 
 AgentPrompt Agents::recommend(const std::string& agent, const std::string& token, const RecommendInput& in) {
   Held h = hold(agent, token);
@@ -129,7 +152,7 @@ AgentPrompt Agents::recommend(const std::string& agent, const std::string& token
                                                       ": already recommended for after_scan " +
                                                       format_value(stored.after_scan) + "; the site is complete");
       }
-      AgentPrompt out = decode_agent_site(Json::parse(stored.record)).prompt;
+      AgentPrompt out = stored_site(stored.record).prompt;
       out.repeated = true;
       return out;
     }
@@ -151,7 +174,7 @@ AgentPrompt Agents::recommend(const std::string& agent, const std::string& token
   }
   const Prompt& p = s.prompt(in.after_scan);
   store_.put_agent_scan(a.id, in.site, in.after_scan);
-  return agent_prompt(p, s.sites());
+  return agent_prompt(s, p);
 }
 
 AgentOutcome Agents::outcome(const std::string& agent, const std::string& token, const OutcomeInput& in) {
@@ -161,7 +184,7 @@ AgentOutcome Agents::outcome(const std::string& agent, const std::string& token,
   Session& s = *live.session;
   for (const auto& stored : h.sites) {
     if (stored.site == in.site && !stored.record.empty()) {
-      AgentOutcome out = decode_agent_site(Json::parse(stored.record)).outcome;
+      AgentOutcome out = stored_site(stored.record).outcome;
       out.repeated = true;
       return out;
     }
@@ -175,9 +198,10 @@ AgentOutcome Agents::outcome(const std::string& agent, const std::string& token,
   for (const auto& stored : h.sites) {
     if (stored.site == in.site) scan = stored.after_scan;
   }
-  const AgentPrompt prompt = agent_prompt(s.prompt(scan), s.sites());
+  const AgentPrompt prompt = agent_prompt(s, s.prompt(scan));
   const SiteRecord record = s.submit({in.action, in.threat, in.trust_report});
-  const AgentOutcome out{study::trial_row(study::MissionRow{}, *live.session->config().scenario, record),
+  const Scenario& scenario = *live.session->config().scenario;
+  const AgentOutcome out{study::trial_row(study::MissionRow{}, scenario, record),
                          record.belief_updated,
                          in.site,
                          record.after_scan,
@@ -185,7 +209,11 @@ AgentOutcome Agents::outcome(const std::string& agent, const std::string& token,
                          record.action,
                          record.threat,
                          record.trust_report,
-                         s.finished()};
+                         s.finished(),
+                         false,
+                         action_id(record.recommendation),
+                         record.weight_estimate,
+                         study::Schema(scenario)};
   try {
     store_.put_agent_outcome(a.id, in.site, in.action, in.threat, in.trust_report,
                              encode(AgentSite{out, prompt}).dump());
@@ -211,7 +239,7 @@ AgentState Agents::state(const std::string& agent, const std::string& token) {
                  live.session->finished(),
                  {}};
   for (const auto& stored : h.sites) {
-    if (!stored.record.empty()) out.records.push_back(decode_agent_site(Json::parse(stored.record)));
+    if (!stored.record.empty()) out.records.push_back(stored_site(stored.record));
   }
   return out;
 }

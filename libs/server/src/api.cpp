@@ -228,6 +228,62 @@ bool resume_query(const Request& r) {
   throw InvalidInput("resume: '" + brief(it->second) + "' is not 1");
 }
 
+// The stated weights of a mission start: "preference" {objective id: weight} with every objective of the task
+// once, each in [0, 1], summing to 1 (±1e-6); or, for a task of 2 objectives only, "preference_health" (the first
+// objective's weight w, the second's 1 − w). In the task's objective order.
+std::vector<double> preference_of(Body& b, const study::Task& task) {
+  const int m = task.num_objectives();
+  const Json* given = b.get("preference", false);
+  const auto first = m == 2 ? b.optional_number("preference_health", 0.0, 1.0) : std::nullopt;
+  if (m != 2 && b.has("preference_health")) {
+    b.get("preference_health", false);
+    throw InvalidInput("preference_health: only for a task of 2 objectives; this study has " + std::to_string(m) +
+                       ": send \"preference\": {objective id: weight} instead");
+  }
+  if (given != nullptr && first) throw InvalidInput("preference_health: give either it or preference, not both");
+  if (first) return {*first, 1.0 - *first};
+  std::string ids;
+  for (const auto& o : task.objectives) ids += (ids.empty() ? "" : ", ") + o.id;
+  if (given == nullptr) {
+    throw InvalidInput("preference: required, an object {objective id: weight} with every objective (" + ids +
+                       ") once, weights in [0, 1] summing to 1");
+  }
+  if (!given->is_object()) {
+    throw InvalidInput("preference: " + brief(*given) + " is not an object {objective id: weight} of " + ids);
+  }
+  for (const auto& [key, v] : given->items()) {
+    if (std::none_of(task.objectives.begin(), task.objectives.end(), [&k = key](const auto& o) { return o.id == k; }))
+      throw InvalidInput("preference." + brief(key) + ": not an objective of this study (" + ids + ")");
+  }
+  std::vector<double> w;
+  double sum = 0.0;
+  for (const auto& o : task.objectives) {
+    if (!given->contains(o.id)) throw InvalidInput("preference." + o.id + ": required (every objective: " + ids + ")");
+    w.push_back(Body::check_number("preference." + o.id, given->at(o.id), 0.0, 1.0));
+    sum += w.back();
+  }
+  if (std::abs(sum - 1.0) > 1e-6) {
+    throw InvalidInput("preference: the weights sum to " + format_value(sum) + ", must sum to 1 (±1e-6)");
+  }
+  return w;
+}
+
+// An agent outcome's "action": the action's index 0..n−1 or its id (a string).
+int action_of(Body& b, const Scenario& scenario) {
+  const int n = scenario.num_actions();
+  const Json& v = b.raw("action", true);
+  if (!v.is_string()) return Body::check_integer("action", v, 0, n - 1);
+  const auto& ids = scenario.actions();
+  const std::string id = v.get<std::string>();
+  for (int a = 0; a < n; ++a) {
+    if (ids[static_cast<std::size_t>(a)] == id) return a;
+  }
+  std::string names;
+  for (const auto& x : ids) names += (names.empty() ? "" : ", ") + x;
+  throw InvalidInput("action: '" + brief(id) + "' is not an action of this study (" + names + ", or 0 to " +
+                     std::to_string(n - 1) + ")");
+}
+
 const std::vector<std::string> kRecruitmentKeys{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
                                                 "workerId",     "assignmentId", "hitId"};
 
@@ -461,7 +517,7 @@ const std::vector<Route>& routes() {
          const int m = path_integer("mission", p[0], 1, missions);
          Body b(q.body);
          MissionStartInput in;
-         in.preference_health = b.number("preference_health", 0.0, 1.0);
+         in.preference = preference_of(b, s.experiment().study().task());
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
          if (const Json* answers = b.get("questionnaires", false)) in.questionnaires = *answers;
          b.finish();
@@ -477,7 +533,7 @@ const std::vector<Route>& routes() {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
          Body b(q.body);
          ChoiceInput in;
-         in.action = b.integer("action", 0, 1);
+         in.action = b.integer("action", 0, s.experiment().scenario()->num_actions() - 1);
          in.decision_ms = b.optional_number("decision_ms", 0.0, 1e9);
          b.finish();
          return json_response(s.participants().choice(participant_token(q), m, i, in));
@@ -601,6 +657,18 @@ const std::vector<Route>& routes() {
            in.prior_threats = d;
          }
          in.robot_health_weight = b.optional_number("robot_health_weight", 0.0, 1.0);
+         const Json& weights = b.raw("robot_weights", false);
+         if (!weights.is_null()) {
+           const int m = s.experiment().scenario()->num_objectives();
+           if (!weights.is_array() || static_cast<int>(weights.size()) != m) {
+             throw InvalidInput("robot_weights: must be a list of " + std::to_string(m) +
+                                " numbers in [0, 1] summing to 1 (one per objective, in the task's order)");
+           }
+           std::vector<double> w;
+           for (std::size_t k = 0; k < weights.size(); ++k)
+             w.push_back(Body::check_number("robot_weights[" + std::to_string(k + 1) + "]", weights[k], 0.0, 1.0));
+           in.robot_weights = w;
+         }
          b.finish();
          return json_response(s.agents().create(key, in), 201);
        }},
@@ -618,7 +686,7 @@ const std::vector<Route>& routes() {
          Body b(q.body);
          OutcomeInput in;
          in.site = b.integer("site", 1, sites);
-         in.action = b.integer("action", 0, 1);
+         in.action = action_of(b, *s.experiment().scenario());
          in.threat = b.integer("threat", 0, 1);
          in.trust_report = b.number("trust_report", 0.0, 1.0);
          b.finish();

@@ -1,5 +1,7 @@
 #include "tava/server/encode.hpp"
 
+#include <cmath>
+
 #include "tava/server/protocol.hpp"
 
 namespace tava::server {
@@ -14,18 +16,54 @@ Json optional_text(const std::optional<std::string>& text) {
   return text ? Json(*text) : Json(nullptr);
 }
 
+// Sets out[key] when the value is there.
+void put(Json& out, const char* key, const std::optional<double>& v) {
+  if (v) out[key] = *v;
+}
+
+// {objective id: amount}; left out when there are none.
+void put(Json& out, const char* key, const Amounts& amounts) {
+  if (amounts.empty()) return;
+  Json o = Json::object();
+  for (const auto& [id, v] : amounts) o[id] = v;
+  out[key] = o;
+}
+
 Json outcome_json(const SiteOutcome& o) {
-  return {{"threat", o.threat},
-          {"health", o.health},
-          {"time_s", o.time_s},
-          {"health_lost", o.health_lost},
-          {"time_taken_s", o.time_taken_s}};
+  Json out = {{"threat", o.threat}};
+  put(out, "health", o.health);
+  put(out, "time_s", o.time_s);
+  put(out, "health_lost", o.health_lost);
+  put(out, "time_taken_s", o.time_taken_s);
+  put(out, "world", o.world);
+  put(out, "cost", o.cost);
+  return out;
 }
 
 Json record_json(const study::TrialRow& row, bool belief_updated, const study::Schema& schema = {}) {
   Json out = study::to_json(row, study::Fields::record, schema);
   out["belief_updated"] = belief_updated;
   return out;
+}
+
+// The task as the page shows it (docs/api.md, GET /api/state): wait_ms = round(1000 · wait_s).
+Json task_json(const study::Task& task) {
+  Json objectives = Json::array(), actions = Json::array();
+  for (const auto& o : task.objectives) {
+    objectives.push_back({{"id", o.id},
+                          {"label", o.label},
+                          {"unit", o.unit},
+                          {"budget", o.budget},
+                          {"floored", o.floored},
+                          {"display", o.display}});
+  }
+  for (const auto& a : task.actions) {
+    actions.push_back({{"id", a.id},
+                       {"label", a.label},
+                       {"description", a.description},
+                       {"wait_ms", std::lround(1000.0 * a.wait_s)}});
+  }
+  return {{"objectives", objectives}, {"actions", actions}};
 }
 
 void mark_repeated(Json& out, bool repeated) {
@@ -52,15 +90,17 @@ Json encode(const EnrollResult& r) {
 Json encode(const SitePrompt& r) {
   Json route = Json::array();
   for (const auto& [x, y] : r.route) route.push_back({x, y});
-  return {{"mission", r.mission},
-          {"site", r.site},
-          {"sites", r.sites},
-          {"after_scan", r.after_scan},
-          {"recommendation", r.recommendation},
-          {"search_time_s", search_times(r.search_time_s)},
-          {"health", r.health},
-          {"time_s", r.time_s},
-          {"map", {{"route", route}, {"current", r.current}}}};
+  Json out = {{"mission", r.mission},
+              {"site", r.site},
+              {"sites", r.sites},
+              {"after_scan", r.after_scan},
+              {"recommendation", r.recommendation},
+              {"search_time_s", search_times(r.search_time_s)},
+              {"map", {{"route", route}, {"current", r.current}}}};
+  put(out, "health", r.health);
+  put(out, "time_s", r.time_s);
+  put(out, "world", r.world);
+  return out;
 }
 
 Json encode(const StateResult& r) {
@@ -71,7 +111,7 @@ Json encode(const StateResult& r) {
   Json comprehension = Json::array();
   for (const auto& q : c.comprehension)
     comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
-  const Json config = {{"consent_text", c.consent_text},
+  Json config = {{"consent_text", c.consent_text},
                        {"instructions_text", c.instructions_text},
                        {"debrief_text", c.debrief_text},
                        {"comprehension", comprehension},
@@ -83,6 +123,7 @@ Json encode(const StateResult& r) {
                        {"trust_slider_step", c.trust_slider_step},
                        {"timing", {{"robot_ms", c.robot_ms}, {"search_ms", c.search_ms}}},
                        {"has_completion_url", c.has_completion_url}};
+  if (!c.task.objectives.empty()) config["task"] = task_json(c.task);
   Json current = Json::object();
   if (r.prompt) {
     current = encode(*r.prompt);
@@ -96,6 +137,8 @@ Json encode(const StateResult& r) {
     current = {{"redirect_url", optional_text(r.redirect_url)}};
   }
   if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
+  put(current, "preference", r.preference);
+  put(current, "preference_health", r.preference_health);
   Json questionnaires = Json::array();
   for (const auto& q : r.questionnaires) questionnaires.push_back(study::to_json(*q.definition, q.order));
   return {{"participant", r.participant},
@@ -133,11 +176,9 @@ Json encode(const InstructionsResult& r) {
 }
 
 Json encode(const MissionStartResult& r) {
-  Json out = {{"mission", r.mission},
-              {"sites", r.sites},
-              {"preference_health", r.preference_health},
-              {"initial_trust", r.initial_trust},
-              {"step", r.step}};
+  Json out = {{"mission", r.mission}, {"sites", r.sites}, {"initial_trust", r.initial_trust}, {"step", r.step}};
+  put(out, "preference_health", r.preference_health);
+  put(out, "preference", r.preference);
   if (r.site) out["site"] = *r.site;
   mark_repeated(out, r.repeated);
   return out;
@@ -230,10 +271,10 @@ Json encode(const TrustHistory& r) {
   for (const auto& m : r.missions) {
     Json sites = Json::array();
     for (const auto& s : m.sites) {
-      sites.push_back({{"site", s.site},
-                       {"trust_report", s.trust_report},
-                       {"trust_estimate", s.trust_estimate},
-                       {"health_weight_estimate", s.health_weight_estimate}});
+      Json site = {{"site", s.site}, {"trust_report", s.trust_report}, {"trust_estimate", s.trust_estimate}};
+      put(site, "health_weight_estimate", s.health_weight_estimate);
+      if (!s.weight_estimates.empty()) site["weight_estimates"] = s.weight_estimates;
+      sites.push_back(std::move(site));
     }
     missions.push_back(
         {{"mission", m.mission}, {"strategy", m.strategy}, {"initial_trust", m.initial_trust}, {"sites", sites}});
@@ -281,12 +322,16 @@ Json encode(const AgentPrompt& r) {
               {"recommendation", r.recommendation},
               {"q", r.q},
               {"trust_estimate", r.trust_estimate}};
+  if (!r.recommendation_id.empty()) out["recommendation_id"] = r.recommendation_id;
+  if (!r.weight_estimates.empty()) out["weight_estimates"] = r.weight_estimates;
   mark_repeated(out, r.repeated);
   return out;
 }
 
 Json encode(const AgentOutcome& r) {
-  Json out = record_json(r.record, r.belief_updated);
+  Json out = record_json(r.record, r.belief_updated, r.schema);
+  if (!r.recommendation_id.empty()) out["recommendation_id"] = r.recommendation_id;
+  if (!r.weight_estimates.empty()) out["weight_estimates"] = r.weight_estimates;
   out["site"] = r.site;
   out["after_scan"] = r.after_scan;
   out["recommendation"] = r.recommendation;
@@ -323,10 +368,14 @@ Json site_record_json(const Scenario& scenario, const SiteRecord& record) {
                      study::Schema(scenario));
 }
 
-AgentSite decode_agent_site(const Json& stored) {
+AgentSite decode_agent_site(const Json& stored, const study::Schema& schema) {
   AgentSite s;
   AgentOutcome& o = s.outcome;
-  study::from_json(stored, o.record, study::Fields::record);
+  o.schema = schema;
+  study::from_json(stored, o.record, study::Fields::record, schema);
+  // Sites stored before these keys existed have neither (the agent fills the id in).
+  o.recommendation_id = stored.value("recommendation_id", "");
+  o.weight_estimates = stored.value("weight_estimates", std::vector<double>{});
   o.belief_updated = stored.at("belief_updated").get<bool>();
   o.site = stored.at("site").get<int>();
   o.after_scan = stored.at("after_scan").get<double>();
@@ -342,6 +391,8 @@ AgentSite decode_agent_site(const Json& stored) {
   s.prompt.recommendation = p.at("recommendation").get<int>();
   s.prompt.q = p.at("q").get<std::vector<double>>();
   s.prompt.trust_estimate = p.at("trust_estimate").get<double>();
+  s.prompt.recommendation_id = p.value("recommendation_id", "");
+  s.prompt.weight_estimates = p.value("weight_estimates", std::vector<double>{});
   return s;
 }
 

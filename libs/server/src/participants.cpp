@@ -116,6 +116,7 @@ Participants::Participants(const study::Experiment& experiment, store::TrialStor
       options_(options),
       events_(events),
       credentials_(credentials),
+      task_(experiment.study().task()),
       tokens_(store, experiment.study().name),
       log_(store) {
   if (options_.enroll_per_minute > 0) {
@@ -174,7 +175,7 @@ Participants::Live& Participants::live_mission(Held& h, int mission) {
   const auto it = std::find_if(missions.begin(), missions.end(), [&](const auto& m) { return m.position == mission; });
   if (it == missions.end())
     throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": not started");
-  auto live = new_live(p, mission, it->preference_health, it->initial_trust);
+  auto live = new_live(p, mission, it->preference_weights, it->initial_trust);
   for (const auto& t : trials) {
     if (t.mission != mission) continue;
     live->session->prompt(t.after_scan);
@@ -202,15 +203,34 @@ store::ParticipantRecord Participants::as_stored(const store::ParticipantRecord&
 
 // The agent of mission `mission` at its start; its construction validates the values (θ fit to the initial report).
 std::unique_ptr<Participants::Live> Participants::new_live(const store::ParticipantRecord& p, int mission,
-                                                           double preference_health, double initial_trust) const {
+                                                           const Weights& preference, double initial_trust) const {
   auto live = std::make_unique<Live>();
   live->mission = mission;
   // Humans: the aligned baseline aligns the robot with the participant's stated preference.
-  live->session =
-      std::make_unique<Session>(experiment_.session_config(experiment_.strategy(p.latin_row, mission), mission,
-                                                           Weights{preference_health, 1.0 - preference_health}),
-                                initial_trust);
+  live->session = std::make_unique<Session>(
+      experiment_.session_config(experiment_.strategy(p.latin_row, mission), mission, preference), initial_trust);
   return live;
+}
+
+Amounts Participants::by_objective(const Weights& weights) const {
+  Amounts out;
+  for (std::size_t k = 0; k < task_.objectives.size() && k < weights.size(); ++k)
+    out.emplace_back(task_.objectives[k].id, weights[k]);
+  return out;
+}
+
+std::optional<double> Participants::first_of_two(const Weights& weights) const {
+  if (task_.num_objectives() != 2 || weights.empty()) return std::nullopt;
+  return weights[0];
+}
+
+Amounts Participants::world_of(const std::vector<double>& spent) const {
+  Amounts out;
+  for (std::size_t k = 0; k < task_.objectives.size(); ++k) {
+    const auto& o = task_.objectives[k];
+    out.emplace_back(o.id, o.display == "clock" ? spent[k] : o.budget - spent[k]);
+  }
+  return out;
 }
 
 // ---- enrolment and state --------------------------------------------------------------------------------
@@ -301,6 +321,7 @@ StateResult Participants::state(const std::string& token, bool resumed) {
   config.trust_slider_step = study().population.slider_step;
   config.robot_ms = std::lround(1000.0 * tb.deploy_wait_s), config.search_ms = std::lround(1000.0 * tb.search_wait_s);
   config.has_completion_url = !tb.completion_url.empty();
+  config.task = task_;
   const Position& pr = h.at;
   if (pr.step == Step::site) {
     Live& live = live_mission(h, pr.mission);
@@ -327,6 +348,12 @@ StateResult Participants::state(const std::string& token, bool resumed) {
       if (t.mission == pr.mission && t.trust_report) last = *t.trust_report;
     }
     out.last_trust_report = last;
+    for (const auto& m : h.missions) {
+      if (m.position == pr.mission) {
+        out.preference = by_objective(m.preference_weights);
+        out.preference_health = first_of_two(m.preference_weights);
+      }
+    }
   }
   out.participant = p.id, out.study = study().name, out.step = to_string(pr.step);
   out.mission = pr.mission, out.site = pr.site, out.pilot = p.pilot;
@@ -413,29 +440,45 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
   }
   for (const auto& m : h.missions) {
     if (m.position == mission) {
-      return {mission, study().sites, m.preference_health, m.initial_trust, p.progress.step, std::nullopt, true};
+      return {mission,        study().sites,          first_of_two(m.preference_weights),
+              m.initial_trust, p.progress.step,        std::nullopt,
+              true,            by_objective(m.preference_weights)};
     }
   }
   auto items = check_placement(study(), study::Placement::pre_mission, p.id, mission, in.questionnaires);
   const Position next = next_of(h, Answer::start_mission, mission);
   const Strategy strategy = experiment_.strategy(p.latin_row, mission);
-  auto live = new_live(p, mission, in.preference_health, in.initial_trust);  // first: it validates the values
-  store::MissionRecord record{p.id,
-                              mission,
-                              std::string(to_string(strategy)),
-                              study().layout_seeds[mission - 1],
-                              in.preference_health,
-                              in.initial_trust,
-                              ""};
-  items.insert(items.begin(), {p.id, mission, "preference", "health", number_text(in.preference_health)});
+  const Weights& w = in.preference;
+  auto live = new_live(p, mission, w, in.initial_trust);  // first: it validates the values
+  store::MissionRecord record{
+      p.id, mission, std::string(to_string(strategy)), study().layout_seeds[mission - 1], w.at(0), in.initial_trust,
+      "",   w};
+  // questionnaires.csv's "preference" answers: the first objective's weight for 2 objectives (the paper's item
+  // "health"), else one item per objective.
+  const int m = task_.num_objectives();
+  for (int k = m == 2 ? 0 : m - 1; k >= 0; --k) {
+    items.insert(items.begin(), {p.id, mission, "preference", task_.objectives[static_cast<std::size_t>(k)].id,
+                                 number_text(w[static_cast<std::size_t>(k)])});
+  }
   const bool written = store_.start_mission(record, items, progress_of(next));
   h.slot->live = std::move(live);
   if (written) {
-    log_.answer(p.id, "mission_start", mission,
-                {{"preference_health", in.preference_health}, {"initial_trust", in.initial_trust}});
+    Json detail = {{"initial_trust", in.initial_trust}};
+    if (m == 2)
+      detail["preference_health"] = w[0];
+    else
+      detail["preference"] = w;
+    log_.answer(p.id, "mission_start", mission, detail);
   }
   publish(as_stored(p, next, written));
-  return {mission, study().sites, in.preference_health, in.initial_trust, std::string(to_string(next.step)), next.site};
+  return {mission,
+          study().sites,
+          first_of_two(w),
+          in.initial_trust,
+          std::string(to_string(next.step)),
+          next.site,
+          false,
+          by_objective(w)};
 }
 
 // What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
@@ -457,17 +500,11 @@ SitePrompt Participants::prompt_of(int mission, int site, const Prompt& prompt,
   const Scenario& scenario = *experiment_.scenario();
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
   const std::vector<double> spent = world_spent(mission, site - 1, trials);
-  const double health = scenario.objectives()[h].budget - spent[h], time = spent[t];
-  return {mission,
-          site,
-          study().sites,
-          prompt.after_scan,
-          prompt.recommendation,
-          search_times(study().costs),
-          health,
-          time,
-          experiment_.route(mission),
-          site};
+  SitePrompt out{mission,      site, study().sites, prompt.after_scan, prompt.recommendation, search_times(study().costs),
+                 std::nullopt, std::nullopt, experiment_.route(mission), site, world_of(spent)};
+  if (h >= 0) out.health = scenario.objectives()[h].budget - spent[h];
+  if (t >= 0) out.time_s = spent[t];
+  return out;
 }
 
 SiteOutcome Participants::outcome_of(const store::TrialRecord& trial,
@@ -477,8 +514,12 @@ SiteOutcome Participants::outcome_of(const store::TrialRecord& trial,
   const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials);
   std::vector<double> after = before;
   scenario.spend(after, trial.threat, trial.action);
-  return {trial.threat, scenario.objectives()[h].budget - after[h], after[t], after[h] - before[h],
-          after[t] - before[t]};
+  SiteOutcome out{trial.threat};
+  if (h >= 0) out.health = scenario.objectives()[h].budget - after[h], out.health_lost = after[h] - before[h];
+  if (t >= 0) out.time_s = after[t], out.time_taken_s = after[t] - before[t];
+  out.world = world_of(after);
+  for (std::size_t k = 0; k < after.size(); ++k) out.cost.emplace_back(task_.objectives[k].id, after[k] - before[k]);
+  return out;
 }
 
 SitePrompt Participants::site(const std::string& token, int mission, int site) {
@@ -540,8 +581,7 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
     auto records = live.records;
     records.push_back(record);
     study::MissionRow row;
-    const double health = h.missions[static_cast<std::size_t>(mission - 1)].preference_health;
-    row.preference = {health, 1.0 - health};
+    row.preference = h.missions[static_cast<std::size_t>(mission - 1)].preference_weights;
     study::fill_measures(row, *experiment_.scenario(), records);
     measures = study::to_json(row, study::Fields::record, study::Schema(*experiment_.scenario())).dump();
   }

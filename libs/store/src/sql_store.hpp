@@ -194,8 +194,9 @@ class SqlStore final : public TrialStore {
     return db_.write([&](Connection& c) {
       static const std::string sql = std::string(d.insert_once) +
                                      " missions (participant, position, strategy, layout_seed, preference_health, "
-                                     "initial_trust, measures, started_at) VALUES (?, ?, ?, ?, ?, ?, NULL, " +
-                                     d.now + ")" + d.insert_once_end;
+                                     "initial_trust, measures, started_at, preference_weights) VALUES (?, ?, ?, ?, ?, "
+                                     "?, NULL, " +
+                                     d.now + ", ?)" + d.insert_once_end;
       const auto n = c.prepare(sql)
                          .bind(m.participant)
                          .bind(m.position)
@@ -203,6 +204,7 @@ class SqlStore final : public TrialStore {
                          .bind(static_cast<std::int64_t>(m.layout_seed))
                          .bind(m.preference_health)
                          .bind(m.initial_trust)
+                         .bind(weights_text(m))
                          .run();
       if (n == 0) return false;
       insert_items(c, items);
@@ -560,15 +562,42 @@ class SqlStore final : public TrialStore {
     c.prepare(sql).bind(next.step).bind(next.mission).bind(next.site).bind(participant).run();
   }
 
+  // missions.preference_weights: NULL for [preference_health, 1 − preference_health], else a JSON list.
+  static std::optional<std::string> weights_text(const MissionRecord& m) {
+    const auto& w = m.preference_weights;
+    if (w.empty() || (w.size() == 2 && w[0] == m.preference_health && w[1] == 1.0 - m.preference_health))
+      return std::nullopt;
+    std::string out = "[";
+    for (std::size_t k = 0; k < w.size(); ++k) {
+      char text[32];
+      std::snprintf(text, sizeof text, "%.17g", w[k]);
+      out += (k > 0 ? "," : "") + std::string(text);
+    }
+    return out + "]";
+  }
+  static std::vector<double> weights_of(const std::string& text, double preference_health, const std::string& where) {
+    if (text.empty()) return {preference_health, 1.0 - preference_health};
+    std::vector<double> out;
+    const char* p = text.c_str();
+    if (*p++ != '[') throw StoreError(where + ": preference_weights '" + text + "' is not a list of numbers");
+    while (*p != ']') {
+      char* end = nullptr;
+      out.push_back(std::strtod(p, &end));
+      if (end == p || (*end != ',' && *end != ']'))
+        throw StoreError(where + ": preference_weights '" + text + "' is not a list of numbers");
+      p = *end == ',' ? end + 1 : end;
+    }
+    return out;
+  }
   static std::vector<MissionRecord> read_missions(Connection& c, const std::string& participant) {
     auto q = c.prepare(
-        "SELECT participant, position, strategy, layout_seed, preference_health, initial_trust, measures "
-        "FROM missions WHERE participant = ? ORDER BY position");
+        "SELECT participant, position, strategy, layout_seed, preference_health, initial_trust, measures, "
+        "preference_weights FROM missions WHERE participant = ? ORDER BY position");
     q.bind(participant);
     std::vector<MissionRecord> out;
     while (q.step()) {
       out.push_back({q.text(0), q.integer(1), q.text(2), static_cast<std::uint64_t>(q.int64(3)), q.real(4), q.real(5),
-                     q.text(6)});
+                     q.text(6), weights_of(q.text(7), q.real(4), "participant " + q.text(0))});
     }
     return out;
   }

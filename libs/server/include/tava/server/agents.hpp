@@ -45,6 +45,10 @@ class Agents {
   };
   Held hold(const std::string& agent, const std::string& token);
   Live& live(Held& h);
+  [[nodiscard]] AgentPrompt agent_prompt(const Session& s, const Prompt& p) const;
+  [[nodiscard]] const std::string& action_id(int action) const;
+  // A site as stored (encode(AgentSite)), with the action ids filled in.
+  [[nodiscard]] AgentSite stored_site(const std::string& record) const;
 
   const study::Experiment& experiment_;
   store::TrialStore& store_;

@@ -45,6 +45,6 @@ Json encode(const AgentState& r);
 // belief_updated. Participants' trials and the agent API's outcomes keep it.
 Json site_record_json(const Scenario& scenario, const SiteRecord& record);
 // An agent's site as encode(AgentSite) stored it (nlohmann::json exceptions when it is not).
-AgentSite decode_agent_site(const Json& stored);
+AgentSite decode_agent_site(const Json& stored, const study::Schema& schema = {});
 
 }  // namespace tava::server

@@ -50,7 +50,8 @@ struct EnrollInput {
   std::string client;  // the client's address (the rate limit)
 };
 struct MissionStartInput {
-  double preference_health = 0.5, initial_trust = 0.5;
+  std::vector<double> preference;  // the stated weights, one per objective in the task's order, summing to 1
+  double initial_trust = 0.5;
   nlohmann::json questionnaires = nlohmann::json::object();  // the pre-mission ones: {questionnaire id: answers}
 };
 struct ChoiceInput {
@@ -62,7 +63,8 @@ struct AgentCreateInput {
   double initial_trust = 0.5;
   std::optional<int> sites;                          // default: the study's N
   std::optional<std::vector<double>> prior_threats;  // default: the study's prior threat at every site
-  std::optional<double> robot_health_weight;         // w^r health; required for "aligned"
+  std::optional<double> robot_health_weight;         // w^r health (2 objectives); it or robot_weights for "aligned"
+  std::optional<std::vector<double>> robot_weights;  // w^r, one per objective
 };
 struct CredentialInput {  // a new agent key or pilot link of the admin page
   std::string label;

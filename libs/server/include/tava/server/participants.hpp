@@ -85,8 +85,13 @@ class Participants {
   [[nodiscard]] const study::Study& study() const { return experiment_.study(); }
   Held hold(const std::string& token);
   Live& live_mission(Held& h, int mission);
-  std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, double preference_health,
+  std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, const Weights& preference,
                                  double initial_trust) const;
+  // The weights by objective id; the first weight when the task has 2 objectives (preference_health).
+  [[nodiscard]] Amounts by_objective(const Weights& weights) const;
+  [[nodiscard]] std::optional<double> first_of_two(const Weights& weights) const;
+  // The world's amounts as the page shows them after `spent`: left of the budget ("bar"), used ("clock").
+  [[nodiscard]] Amounts world_of(const std::vector<double>& spent) const;
   std::vector<double> world_spent(int mission, int last, const std::vector<store::TrialRecord>& trials) const;
   SitePrompt prompt_of(int mission, int site, const Prompt& prompt,
                        const std::vector<store::TrialRecord>& trials) const;
@@ -105,6 +110,7 @@ class Participants {
   const ServiceOptions& options_;
   EventHub& events_;
   Credentials& credentials_;
+  const study::Task task_;  // the study's, once
   TokenIndex tokens_;
   std::unique_ptr<RateLimiter> enroll_limiter_;
   Slots<Slot> slots_;  // by participant id

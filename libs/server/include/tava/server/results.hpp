@@ -12,6 +12,7 @@
 
 #include "tava/study/dataset.hpp"
 #include "tava/study/questionnaire.hpp"
+#include "tava/study/task.hpp"
 
 namespace tava::server {
 
@@ -21,6 +22,9 @@ struct EnrollResult {
   std::string token, participant, state;
   bool resumed = false;
 };
+
+// Objective id → an amount in its unit, in the task's order.
+using Amounts = std::vector<std::pair<std::string, double>>;
 
 struct SearchTimes {  // s per search: alone, with the armored robot
   double alone = 0.0, armored = 0.0;
@@ -32,15 +36,20 @@ struct SitePrompt {
   double after_scan = 0.0;
   int recommendation = 0;
   SearchTimes search_time_s;
-  double health = 0.0, time_s = 0.0;             // the world's health left and time spent before the site
+  // The world's health left and time spent before the site (tasks with a health / time objective).
+  std::optional<double> health, time_s;
   std::vector<std::pair<double, double>> route;  // the town map's route, in [0, 1]²
   int current = 0;                               // the site on the route
+  // Per objective in the task's order, before the site: the amount left ("bar"), the amount used ("clock").
+  Amounts world;
 };
 
 // What a site's choice cost in the world.
 struct SiteOutcome {
   int threat = 0;
-  double health = 0.0, time_s = 0.0, health_lost = 0.0, time_taken_s = 0.0;
+  std::optional<double> health, time_s, health_lost, time_taken_s;  // as in SitePrompt
+  Amounts world;  // after the site, as SitePrompt::world
+  Amounts cost;   // what the site cost each objective in the world (its unit)
 };
 
 // A site chosen but not yet reported (GET /api/state at the trust step).
@@ -71,6 +80,7 @@ struct TestbedConfig {
   double trust_slider_step = 0.0;
   long robot_ms = 0, search_ms = 0;  // the waits shown
   bool has_completion_url = false;
+  study::Task task;  // the study's objectives and actions, in its order (action index = position)
 };
 
 // A questionnaire of the study as the page renders it: the definition and the order this participant sees its
@@ -92,6 +102,8 @@ struct StateResult {
   bool done = false;
   std::optional<std::string> redirect_url;         // when done; none: the study has no completion URL
   std::optional<double> last_trust_report;         // steps site and trust
+  Amounts preference;                              // steps site and trust: the mission's stated weights
+  std::optional<double> preference_health;         // with it, for tasks of 2 objectives
   std::vector<ShownQuestionnaire> questionnaires;  // every questionnaire of the study, orders for `mission`
 };
 
@@ -116,10 +128,12 @@ struct InstructionsResult {
 
 struct MissionStartResult {
   int mission = 0, sites = 0;
-  double preference_health = 0.0, initial_trust = 0.0;
+  std::optional<double> preference_health;  // tasks of 2 objectives: the first one's weight
+  double initial_trust = 0.0;
   std::string step;
   std::optional<int> site;  // when started now
   bool repeated = false;
+  Amounts preference;  // the stated weights by objective id
 };
 
 struct ChoiceResult {
@@ -196,7 +210,9 @@ struct ParticipantList {
 
 struct TrustSite {
   int site = 0;
-  double trust_report = 0.0, trust_estimate = 0.0, health_weight_estimate = 0.0;
+  double trust_report = 0.0, trust_estimate = 0.0;
+  std::optional<double> health_weight_estimate;  // the paper's task
+  std::vector<double> weight_estimates;          // in the task's objective order
 };
 struct TrustMission {
   int mission = 0;
@@ -241,6 +257,8 @@ struct AgentPrompt {
   std::vector<double> q;
   double trust_estimate = 0.0;
   bool repeated = false;
+  std::string recommendation_id;          // the recommended action's id
+  std::vector<double> weight_estimates;  // the posterior mean before the site, in the task's objective order
 };
 
 // A site's outcome: the `record` columns of its trials.csv row (study/dataset.hpp) and the reported values.
@@ -253,6 +271,9 @@ struct AgentOutcome {
   double trust_report = 0.0;
   bool finished = false;
   bool repeated = false;
+  std::string recommendation_id;          // the recommended action's id
+  std::vector<double> weight_estimates;  // the posterior mean after the site, in the task's objective order
+  study::Schema schema;                   // the study's: the record's column names
 };
 
 // A site's outcome as the store keeps it, with the recommendation made for it.

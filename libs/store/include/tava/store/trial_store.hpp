@@ -76,6 +76,9 @@ struct MissionRecord {
   std::uint64_t layout_seed = 0;
   double preference_health = 0.0, initial_trust = 0.0;
   std::string measures;  // JSON, empty until the mission's last site was reported
+  // The stated weights, one per objective (migration 006); stored as NULL when they are
+  // [preference_health, 1 − preference_health], and read back as that.
+  std::vector<double> preference_weights;
 };
 
 struct TrialRecord {
