@@ -9,7 +9,7 @@ namespace {
 using namespace tava::server;
 
 SitePrompt prompt() {
-  return {1, 2, 3, 0.25, 1, {20.0, 35.0}, 95.0, 40.0, {{0.25, 0.5}, {0.75, 0.5}}, 2};
+  return {1, 2, 3, 0.25, 1, {20.0, 35.0}, 95.0, 40.0, {{0.25, 0.5}, {0.75, 0.5}}, 2, {}};
 }
 
 TEST(Encode, ParticipantFlowReplies) {
@@ -26,14 +26,14 @@ TEST(Encode, ParticipantFlowReplies) {
             R"({"correct":false,"step":"instructions","wrong":["q1","q2"]})");
   EXPECT_EQ(encode(InstructionsResult{true, {}, "mission_start", 1}).dump(),
             R"({"correct":true,"mission":1,"step":"mission_start","wrong":[]})");
-  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "site", 1}).dump(),
+  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "site", 1, false, {}}).dump(),
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"site":1,"sites":3,"step":"site"})");
-  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "trust", std::nullopt, true}).dump(),
+  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "trust", std::nullopt, true, {}}).dump(),
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"repeated":true,"sites":3,"step":"trust"})");
-  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0}, 0, "trust"}).dump(),
+  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 0, "trust"}).dump(),
             R"({"action":0,"health":95.0,"health_lost":-5.0,"step":"trust","threat":1,"time_s":55.0,)"
             R"("time_taken_s":20.0})");
-  EXPECT_EQ(encode(ChoiceResult{{0, 100.0, 35.0, 0.0, 35.0}, 1, std::nullopt, true}).dump(),
+  EXPECT_EQ(encode(ChoiceResult{{0, 100.0, 35.0, 0.0, 35.0, {}, {}}, 1, std::nullopt, true}).dump(),
             R"({"action":1,"health":100.0,"health_lost":0.0,"repeated":true,"threat":0,"time_s":35.0,)"
             R"("time_taken_s":35.0})");
   EXPECT_EQ(encode(TrustResult{"site", 0.5, "site", true}).dump(),
@@ -54,7 +54,7 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   c.comprehension = {{"q1", "Why?", {"a", "b"}}};
   c.sites = 3, c.missions = 1, c.start_health = 100.0, c.health_loss = 5.0, c.search_time_s = {20.0, 35.0};
   c.trust_slider_step = 0.02, c.robot_ms = 15000, c.search_ms = 1000, c.has_completion_url = false;
-  s.chosen = ChosenSite{{1, 95.0, 55.0, -5.0, 20.0}, 2, 0.25, 1, 0};
+  s.chosen = ChosenSite{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 2, 0.25, 1, 0};
   s.last_trust_report = 0.5;
   const Json j = encode(s);
   EXPECT_EQ(j.at("config").dump(),
@@ -135,7 +135,7 @@ TEST(Encode, AdminReplies) {
   EXPECT_EQ(l.at("fast_answer_ms").dump(), "500");
   EXPECT_EQ(l.size(), 6u);
   EXPECT_EQ(encode(EventsResult{3}).dump(), R"({"stored":3})");
-  EXPECT_EQ(encode(TrustHistory{"p1", {{1, "aligned", 0.5, {{1, 0.75, 0.5, 0.25}}}}}).dump(),
+  EXPECT_EQ(encode(TrustHistory{"p1", {{1, "aligned", 0.5, {{1, 0.75, 0.5, 0.25, {}}}}}}).dump(),
             R"({"missions":[{"initial_trust":0.5,"mission":1,"sites":[{"health_weight_estimate":0.25,"site":1,)"
             R"("trust_estimate":0.5,"trust_report":0.75}],"strategy":"aligned"}],"participant":"p1"})");
 }
@@ -163,7 +163,7 @@ TEST(Encode, CredentialReplies) {
 TEST(Encode, AgentRepliesAndTheStoredSiteReadBack) {
   EXPECT_EQ(encode(AgentCreated{"a-1", "t", 3, "aligned", "st"}).dump(),
             R"({"agent_id":"a-1","sites":3,"strategy":"aligned","study":"st","token":"t"})");
-  const AgentPrompt p{2, 3, 0.25, 1, {-1.5, 2.0}, 0.5};
+  const AgentPrompt p{2, 3, 0.25, 1, {-1.5, 2.0}, 0.5, false, "", {}};
   EXPECT_EQ(encode(p).dump(),
             R"({"after_scan":0.25,"q":[-1.5,2.0],"recommendation":1,"site":2,"sites":3,"trust_estimate":0.5})");
   AgentOutcome o;

@@ -25,7 +25,7 @@ class LoadtestCheck : public ::testing::TestWithParam<Backend> {
     np.study = study_.name, np.token = "token-1", np.recruitment_key = "lt-1", np.progress = {"consent", 0, 0};
     const auto p = store->enroll(np, 2, [](const std::vector<int>&) { return 0; }).participant;
     ASSERT_TRUE(store->put_answer(p.id, "consent", "{}", {}, {"demographics", 0, 0}));
-    ASSERT_TRUE(store->start_mission({p.id, 1, "trust-seeking", 7, 0.25, 0.5, ""},
+    ASSERT_TRUE(store->start_mission({p.id, 1, "trust-seeking", 7, 0.25, 0.5, "", {}},
                                      {{p.id, 1, "preference", "health", "0.25"}}, {"site", 1, 1}));
     ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.3, 1, 1, 0, 800.0, std::nullopt, ""}, {"trust", 1, 1}));
     ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, 0.625, "{}", std::nullopt, {"site", 1, 2}));

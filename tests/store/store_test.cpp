@@ -296,7 +296,7 @@ TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
 
   // snapshot: the participant with their missions and trials, as the three single reads give them
   const auto p = all[0];
-  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 9, 0.7, 0.4, ""}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 9, 0.7, 0.4, "", {}}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.3, 1, 0, 1, 500.0, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, 0.66, "{}", std::nullopt, {"site", 1, 2}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 2, 0.8, 0, 1, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 2}));
@@ -323,10 +323,10 @@ TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   EXPECT_EQ(*store->answer(p.id, "consent"), R"({"accept":true})");
   EXPECT_EQ(store->participant(p.id)->progress, (Progress{"demographics", 0, 0}));
 
-  EXPECT_TRUE(store->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""},
+  EXPECT_TRUE(store->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, "", {}},
                                    {{p.id, 1, "preference", "health", "0.7"}, {p.id, 1, "mood", "calm", "4", 2}},
                                    {"site", 1, 1}));
-  EXPECT_FALSE(store->start_mission({p.id, 1, "non-learner", 101, 0.2, 0.2, ""}, {}, {"site", 1, 1}));
+  EXPECT_FALSE(store->start_mission({p.id, 1, "non-learner", 101, 0.2, 0.2, "", {}}, {}, {"site", 1, 1}));
   TrialRecord t{p.id, 1, 1, 0.3, 1, 0, 1, 812.0, std::nullopt, ""};
   EXPECT_TRUE(store->put_choice(t, {"trust", 1, 1}));
   t.action = 1;
@@ -423,7 +423,7 @@ TEST_P(Store, ReadsTheTimesOfAnswersAndCompletions) {
   auto store = open();
   store->register_study("s", "d");
   const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
-  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 7, 0.5, 0.5, ""}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 7, 0.5, 0.5, "", {}}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.2, 0, 0, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, 0.5, "{}", std::nullopt, {"site", 1, 2}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 2, 0.2, 0, 0, 0, std::nullopt, std::nullopt, ""}, {"trust", 1, 2}));
@@ -587,7 +587,7 @@ TEST_P(PostgresStore, DoublesComeBackBitIdentical) {
   const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   const double scan = 0.1 + 0.2, report = 1.0 / 3.0, ms = 1e-300;
   ASSERT_TRUE(
-      store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, ""}, {}, {"site", 1, 1}));
+      store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, "", {}}, {}, {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, scan, 1, 0, 1, ms, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, report, "{}", std::nullopt, {"site", 1, 2}));
   const auto t = open()->trials(p.id).at(0);
@@ -658,7 +658,7 @@ TEST_P(PostgresStore, ConcurrentRepeatsOfOneAnswerStoreItOnce) {
   auto a = open(), b = open();
   a->register_study("s", "d");
   const auto p = a->enroll(person("tok"), 3, least_filled_row).participant;
-  ASSERT_TRUE(a->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, ""}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(a->start_mission({p.id, 1, "non-learner", 101, 0.7, 0.6, "", {}}, {}, {"site", 1, 1}));
   for (int site = 1; site <= 20; ++site) {
     std::atomic<int> inserted{0}, reported{0};
     std::thread ta([&] {
