@@ -152,8 +152,23 @@ void expect_refused(const Reply& r, const std::string& key) {
 
 }  // namespace
 
-TEST(ServerTask, ThreeObjectivesAndThreeActionsFromStartToExport) {
-  TempDir dir;
+// On both stores; the PostgreSQL variant skips without TAVA_TEST_POSTGRES_URL.
+class ServerTaskStores : public ::testing::TestWithParam<Backend> {
+ protected:
+  void SetUp() override {
+    if (GetParam() == Backend::postgres && !tava::test::postgres_test_url()) {
+      GTEST_SKIP() << "TAVA_TEST_POSTGRES_URL is not set (.ci/run starts a PostgreSQL and sets it)";
+    }
+  }
+};
+
+INSTANTIATE_TEST_SUITE_P(Backends, ServerTaskStores, ::testing::Values(Backend::sqlite, Backend::postgres),
+                         [](const ::testing::TestParamInfo<Backend>& param) {
+                           return tava::test::backend_name(param.param);
+                         });
+
+TEST_P(ServerTaskStores, ThreeObjectivesAndThreeActionsFromStartToExport) {
+  TempDir dir(GetParam());
   const auto study = drone_battery();
   std::string token, missions, trials, questionnaires;
   std::vector<int> threats;
