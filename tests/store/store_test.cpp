@@ -314,6 +314,27 @@ TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
   EXPECT_FALSE(store->snapshot("p09999").has_value());
 }
 
+// Migration 006: the m stated weights of a mission (NULL for the paper's [w, 1 − w]) and actions beyond 0/1.
+TEST_P(Store, KeepsTheStatedWeightsAndActionsOfAnyTask) {
+  auto store = open();
+  store->register_study("s", "d");
+  const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
+  ASSERT_TRUE(store->start_mission({p.id, 1, "aligned", 7, 0.5, 0.6, "", {0.5, 0.3, 0.2}}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(store->put_choice({p.id, 1, 1, 0.3, 2, 2, 1, 500.0, std::nullopt, ""}, {"trust", 1, 1}));
+  ASSERT_TRUE(store->start_mission({p.id, 2, "aligned", 8, 0.7, 0.6, "", {0.7, 1.0 - 0.7}}, {}, {"site", 2, 1}));
+  ASSERT_TRUE(store->start_mission({p.id, 3, "aligned", 9, 0.1, 0.6, "", {}}, {}, {"site", 3, 1}));
+  const auto missions = store->missions(p.id);
+  ASSERT_EQ(missions.size(), 3u);
+  EXPECT_EQ(missions[0].preference_weights, (std::vector<double>{0.5, 0.3, 0.2}));
+  EXPECT_EQ(missions[1].preference_weights, (std::vector<double>{0.7, 1.0 - 0.7}));
+  EXPECT_EQ(missions[2].preference_weights, (std::vector<double>{0.1, 1.0 - 0.1})) << "none given: the paper's";
+  const auto trials = store->trials(p.id);
+  ASSERT_EQ(trials.size(), 1u);
+  EXPECT_EQ(trials[0].action, 2);
+  EXPECT_EQ(trials[0].recommendation, 2);
+  EXPECT_EQ(store->snapshot(p.id)->missions[0].preference_weights, missions[0].preference_weights);
+}
+
 TEST_P(Store, WritesOnceAndIsVisibleToAnotherConnection) {
   auto store = open();
   store->register_study("s", "d");
