@@ -1,5 +1,6 @@
 """The agent: solve, IRL, trust fit and Session — known answers of the C++ tests, and the CLI's answers."""
 import math
+import os
 
 import pytest
 
@@ -190,3 +191,24 @@ def test_session_records_agree_with_the_library_twice():
 def test_session_prior_threats_and_aligned():
     s = tava.Session("exp2", "aligned", initial_trust=0.5, prior_threats=[0.1, 0.9], robot_health_weight=0.9)
     assert s.sites == 2 and s.prior_threats == [0.1, 0.9] and s.robot_weights == pytest.approx([0.9, 0.1])
+
+
+def test_session_of_a_three_action_three_objective_study_file(source_dir):
+    study = os.path.join(source_dir, "examples", "studies", "drone-battery.toml")
+    s = tava.Session(study, "aligned", initial_trust=0.5, sites=3, robot_weights=[0.2, 0.3, 0.5])
+    assert s.robot_weights == pytest.approx([0.2, 0.3, 0.5])
+    p = s.prompt(0.6)
+    assert len(p.q) == 3 and p.recommendation in (0, 1, 2)
+    r = s.submit(2, 1, 0.7)
+    assert r.action == 2 and len(r.weight_estimate) == 3
+    with pytest.raises(ValueError, match="robot_health_weight"):
+        tava.Session(study, "aligned", initial_trust=0.5, robot_health_weight=0.5)
+    with pytest.raises(ValueError, match="robot_weights"):
+        tava.Session(study, "aligned", initial_trust=0.5, robot_weights=[0.5, 0.5])
+    with pytest.raises(ValueError, match="robot_weights"):
+        tava.Session(study, "aligned", initial_trust=0.5)
+    # The paper's task keeps robot_health_weight; robot_weights gives the same weights.
+    a = tava.Session("exp2", "aligned", initial_trust=0.5, sites=2, robot_health_weight=0.8)
+    b = tava.Session("exp2", "aligned", initial_trust=0.5, sites=2, robot_weights=[0.8, 0.2])
+    assert a.robot_weights == pytest.approx(b.robot_weights)
+    assert a.prompt(0.4).q == pytest.approx(b.prompt(0.4).q)
