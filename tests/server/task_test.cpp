@@ -36,12 +36,18 @@ TEST(ServerTask, StateNamesTheStudysObjectivesAndActionsInItsOrder) {
   ASSERT_EQ(st.status, 200) << st.text;
   const Json& task = st.json["config"]["task"];
   ASSERT_EQ(task["objectives"].size(), 3u);
-  EXPECT_EQ(task["objectives"][0],
-            Json({{"id", "health"}, {"label", "Health"}, {"unit", "points"}, {"budget", 100.0}, {"floored", true},
-                  {"display", "bar"}}));
-  EXPECT_EQ(task["objectives"][1],
-            Json({{"id", "time"}, {"label", "Time"}, {"unit", "s"}, {"budget", 1500.0}, {"floored", false},
-                  {"display", "clock"}}));
+  EXPECT_EQ(task["objectives"][0], Json({{"id", "health"},
+                                         {"label", "Health"},
+                                         {"unit", "points"},
+                                         {"budget", 100.0},
+                                         {"floored", true},
+                                         {"display", "bar"}}));
+  EXPECT_EQ(task["objectives"][1], Json({{"id", "time"},
+                                         {"label", "Time"},
+                                         {"unit", "s"},
+                                         {"budget", 1500.0},
+                                         {"floored", false},
+                                         {"display", "clock"}}));
   EXPECT_EQ(task["objectives"][2]["id"], "battery");
   EXPECT_EQ(task["objectives"][2]["unit"], "%");
   ASSERT_EQ(task["actions"].size(), 3u);
@@ -227,8 +233,8 @@ TEST_P(ServerTaskStores, ThreeObjectivesAndThreeActionsFromStartToExport) {
         const double dh = std::min(health, health_cost(threat, action));
         health -= dh, time += time_cost(action), battery -= battery_cost(action);
         EXPECT_EQ(chose.json["world"], Json({{"health", health}, {"time", time}, {"battery", battery}}));
-        EXPECT_EQ(chose.json["cost"], Json({{"health", dh}, {"time", time_cost(action)}, {"battery",
-                                                                                         battery_cost(action)}}));
+        EXPECT_EQ(chose.json["cost"],
+                  Json({{"health", dh}, {"time", time_cost(action)}, {"battery", battery_cost(action)}}));
         EXPECT_EQ(chose.json["health"], health);
         EXPECT_EQ(chose.json["time_taken_s"], time_cost(action));
         EXPECT_EQ(chose.json["action"], action);
@@ -295,10 +301,10 @@ TEST(ServerTask, ThePapersPreferenceStaysOneWeightAndIsReturnedOnResume) {
   Server s(dir);
   const std::string token = enroll_token(s);
   pass_intro(s, token);
-  expect_refused(s.post("/api/missions/1/start", token,
-                        {{"preference", {{"health", 0.7}, {"time", 0.3}}}, {"preference_health", 0.7},
-                         {"initial_trust", 0.6}}),
-                 "preference_health");
+  expect_refused(
+      s.post("/api/missions/1/start", token,
+             {{"preference", {{"health", 0.7}, {"time", 0.3}}}, {"preference_health", 0.7}, {"initial_trust", 0.6}}),
+      "preference_health");
   const Reply started = s.post("/api/missions/1/start", token,
                                {{"preference", {{"health", 0.7}, {"time", 0.3}}}, {"initial_trust", 0.6}});
   ASSERT_EQ(started.status, 200) << started.text;
@@ -333,8 +339,9 @@ TEST(ServerTask, AgentsActOnTheStudysTask) {
   EXPECT_EQ(prompt.json["q"].size(), 3u);
   EXPECT_EQ(prompt.json["recommendation_id"], ids.at(prompt.json["recommendation"].get<std::size_t>()));
   EXPECT_EQ(prompt.json["weight_estimates"].size(), 3u);
-  expect_refused(s.post(base + "/outcome", token, {{"site", 1}, {"action", "tank"}, {"threat", 1}, {"trust_report", 0.7}}),
-                 "action");
+  expect_refused(
+      s.post(base + "/outcome", token, {{"site", 1}, {"action", "tank"}, {"threat", 1}, {"trust_report", 0.7}}),
+      "action");
   expect_refused(s.post(base + "/outcome", token, {{"site", 1}, {"action", 3}, {"threat", 1}, {"trust_report", 0.7}}),
                  "action");
   const Reply out =
@@ -345,7 +352,8 @@ TEST(ServerTask, AgentsActOnTheStudysTask) {
   ASSERT_EQ(out.json["weight_estimates"].size(), 3u);
   EXPECT_EQ(out.json["battery_weight_estimate"], out.json["weight_estimates"][2]);
   // The stored site reads back the same (repeated), and after a restart.
-  const Reply again = s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 1}, {"trust_report", 0.7}});
+  const Reply again =
+      s.post(base + "/outcome", token, {{"site", 1}, {"action", 1}, {"threat", 1}, {"trust_report", 0.7}});
   EXPECT_EQ(again.json["repeated"], true);
   Json first = out.json, repeated = again.json;
   repeated.erase("repeated");

@@ -607,8 +607,8 @@ TEST_P(PostgresStore, DoublesComeBackBitIdentical) {
   store->register_study("s", "d");
   const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
   const double scan = 0.1 + 0.2, report = 1.0 / 3.0, ms = 1e-300;
-  ASSERT_TRUE(
-      store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, "", {}}, {}, {"site", 1, 1}));
+  ASSERT_TRUE(store->start_mission({p.id, 1, "non-learner", 0xFFFFFFFFFFFFFFF1ull, 2.0 / 7.0, 0.6, "", {}}, {},
+                                   {"site", 1, 1}));
   ASSERT_TRUE(store->put_choice({p.id, 1, 1, scan, 1, 0, 1, ms, std::nullopt, ""}, {"trust", 1, 1}));
   ASSERT_TRUE(store->put_trust_report(p.id, 1, 1, report, "{}", std::nullopt, {"site", 1, 2}));
   const auto t = open()->trials(p.id).at(0);

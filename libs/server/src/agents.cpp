@@ -50,11 +50,10 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
                             std::string(to_string(*strategy)),   in.initial_trust, config.dump(), key.id};
   auto live = std::make_unique<Live>();
   // Validates everything (and fits θ) before anything is stored.
-  live->session =
-      std::make_unique<Session>(study::agent_session_config(experiment_, *strategy, in.robot_health_weight,
-                                                            config["prior_threats"].get<std::vector<double>>(),
-                                                            in.robot_weights),
-                                in.initial_trust);
+  live->session = std::make_unique<Session>(
+      study::agent_session_config(experiment_, *strategy, in.robot_health_weight,
+                                  config["prior_threats"].get<std::vector<double>>(), in.robot_weights),
+      in.initial_trust);
   switch (store_.create_agent(record, key.max_agents)) {
     case store::AgentCreation::created:
       break;
@@ -102,10 +101,10 @@ Agents::Live& Agents::live(Held& h) {
   std::optional<Weights> weights;
   if (config.contains("robot_weights")) weights = config["robot_weights"].get<Weights>();
   auto live = std::make_unique<Live>();
-  live->session = std::make_unique<Session>(study::agent_session_config(experiment_, strategy, weight,
-                                                                        config["prior_threats"].get<std::vector<double>>(),
-                                                                        weights),
-                                            a.initial_trust);
+  live->session = std::make_unique<Session>(
+      study::agent_session_config(experiment_, strategy, weight, config["prior_threats"].get<std::vector<double>>(),
+                                  weights),
+      a.initial_trust);
   for (const auto& site : sites) {
     live->session->prompt(site.after_scan);
     if (!site.record.empty())

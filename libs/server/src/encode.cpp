@@ -112,17 +112,17 @@ Json encode(const StateResult& r) {
   for (const auto& q : c.comprehension)
     comprehension.push_back({{"id", q.id}, {"question", q.question}, {"options", q.options}});
   Json config = {{"consent_text", c.consent_text},
-                       {"instructions_text", c.instructions_text},
-                       {"debrief_text", c.debrief_text},
-                       {"comprehension", comprehension},
-                       {"sites", c.sites},
-                       {"missions", c.missions},
-                       {"start_health", c.start_health},
-                       {"health_loss", c.health_loss},
-                       {"search_time_s", search_times(c.search_time_s)},
-                       {"trust_slider_step", c.trust_slider_step},
-                       {"timing", {{"robot_ms", c.robot_ms}, {"search_ms", c.search_ms}}},
-                       {"has_completion_url", c.has_completion_url}};
+                 {"instructions_text", c.instructions_text},
+                 {"debrief_text", c.debrief_text},
+                 {"comprehension", comprehension},
+                 {"sites", c.sites},
+                 {"missions", c.missions},
+                 {"start_health", c.start_health},
+                 {"health_loss", c.health_loss},
+                 {"search_time_s", search_times(c.search_time_s)},
+                 {"trust_slider_step", c.trust_slider_step},
+                 {"timing", {{"robot_ms", c.robot_ms}, {"search_ms", c.search_ms}}},
+                 {"has_completion_url", c.has_completion_url}};
   if (!c.task.objectives.empty()) config["task"] = task_json(c.task);
   Json current = Json::object();
   if (r.prompt) {

@@ -440,9 +440,8 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
   }
   for (const auto& m : h.missions) {
     if (m.position == mission) {
-      return {mission,        study().sites,          first_of_two(m.preference_weights),
-              m.initial_trust, p.progress.step,        std::nullopt,
-              true,            by_objective(m.preference_weights)};
+      return {mission,      study().sites, first_of_two(m.preference_weights), m.initial_trust, p.progress.step,
+              std::nullopt, true,          by_objective(m.preference_weights)};
     }
   }
   auto items = check_placement(study(), study::Placement::pre_mission, p.id, mission, in.questionnaires);
@@ -471,14 +470,8 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
     log_.answer(p.id, "mission_start", mission, detail);
   }
   publish(as_stored(p, next, written));
-  return {mission,
-          study().sites,
-          first_of_two(w),
-          in.initial_trust,
-          std::string(to_string(next.step)),
-          next.site,
-          false,
-          by_objective(w)};
+  return {mission,   study().sites, first_of_two(w), in.initial_trust, std::string(to_string(next.step)),
+          next.site, false,         by_objective(w)};
 }
 
 // What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
@@ -500,8 +493,17 @@ SitePrompt Participants::prompt_of(int mission, int site, const Prompt& prompt,
   const Scenario& scenario = *experiment_.scenario();
   const int h = scenario.objective_index("health"), t = scenario.objective_index("time");
   const std::vector<double> spent = world_spent(mission, site - 1, trials);
-  SitePrompt out{mission,      site, study().sites, prompt.after_scan, prompt.recommendation, search_times(study().costs),
-                 std::nullopt, std::nullopt, experiment_.route(mission), site, world_of(spent)};
+  SitePrompt out{mission,
+                 site,
+                 study().sites,
+                 prompt.after_scan,
+                 prompt.recommendation,
+                 search_times(study().costs),
+                 std::nullopt,
+                 std::nullopt,
+                 experiment_.route(mission),
+                 site,
+                 world_of(spent)};
   if (h >= 0) out.health = scenario.objectives()[h].budget - spent[h];
   if (t >= 0) out.time_s = spent[t];
   return out;

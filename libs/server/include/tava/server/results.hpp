@@ -48,8 +48,8 @@ struct SitePrompt {
 struct SiteOutcome {
   int threat = 0;
   std::optional<double> health, time_s, health_lost, time_taken_s;  // as in SitePrompt
-  Amounts world;  // after the site, as SitePrompt::world
-  Amounts cost;   // what the site cost each objective in the world (its unit)
+  Amounts world;                                                    // after the site, as SitePrompt::world
+  Amounts cost;  // what the site cost each objective in the world (its unit)
 };
 
 // A site chosen but not yet reported (GET /api/state at the trust step).
@@ -257,7 +257,7 @@ struct AgentPrompt {
   std::vector<double> q;
   double trust_estimate = 0.0;
   bool repeated = false;
-  std::string recommendation_id;          // the recommended action's id
+  std::string recommendation_id;         // the recommended action's id
   std::vector<double> weight_estimates;  // the posterior mean before the site, in the task's objective order
 };
 
@@ -271,9 +271,9 @@ struct AgentOutcome {
   double trust_report = 0.0;
   bool finished = false;
   bool repeated = false;
-  std::string recommendation_id;          // the recommended action's id
+  std::string recommendation_id;         // the recommended action's id
   std::vector<double> weight_estimates;  // the posterior mean after the site, in the task's objective order
-  study::Schema schema;                   // the study's: the record's column names
+  study::Schema schema;                  // the study's: the record's column names
 };
 
 // A site's outcome as the store keeps it, with the recommendation made for it.

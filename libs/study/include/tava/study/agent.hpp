@@ -68,12 +68,11 @@ inline std::optional<Weights> agent_robot_weights(int objectives, Strategy strat
 
 // The agent's session: the study's model, prior and strategy, the robot's weights above, the prior threats.
 inline SessionConfig agent_session_config(const Experiment& experiment, Strategy strategy,
-                                          std::optional<double> robot_health_weight,
-                                          std::vector<double> prior_threats,
+                                          std::optional<double> robot_health_weight, std::vector<double> prior_threats,
                                           const std::optional<Weights>& robot_weights = std::nullopt) {
   SessionConfig config = experiment.session_config(strategy, 0, {});
-  if (const auto weights = agent_robot_weights(experiment.scenario()->num_objectives(), strategy,
-                                               robot_health_weight, robot_weights))
+  if (const auto weights =
+          agent_robot_weights(experiment.scenario()->num_objectives(), strategy, robot_health_weight, robot_weights))
     config.robot_weights = *weights;
   config.prior_threats = std::move(prior_threats);
   return config;
