@@ -516,7 +516,8 @@ SiteOutcome Participants::outcome_of(const store::TrialRecord& trial,
   const std::vector<double> before = world_spent(trial.mission, trial.site - 1, trials);
   std::vector<double> after = before;
   scenario.spend(after, trial.threat, trial.action);
-  SiteOutcome out{trial.threat};
+  SiteOutcome out;
+  out.threat = trial.threat;
   if (h >= 0) out.health = scenario.objectives()[h].budget - after[h], out.health_lost = after[h] - before[h];
   if (t >= 0) out.time_s = after[t], out.time_taken_s = after[t] - before[t];
   out.world = world_of(after);
