@@ -33,7 +33,7 @@ class LoadtestCheck : public ::testing::TestWithParam<Backend> {
     // What the server acknowledged for those rows.
     ledger_.pid = "LT-1", ledger_.id = p.id, ledger_.token = "token-1", ledger_.enrolled = true;
     ledger_.answers = {"consent"};
-    ledger_.missions[1] = {0.25, 0.5};
+    ledger_.missions[1] = {{0.25, 0.75}, 0.5};
     ledger_.items["start-1"] = 1;  // the preference slider
     ledger_.trials[{1, 1}] = {1, 0.625};
     ledger_.trials[{1, 2}] = {0, std::nullopt};

@@ -210,20 +210,22 @@ class Worker {
     if (!ins.value("correct", false)) throw Failure("the comprehension answers were not accepted");
     advance(l, ins, Answer::instructions);
 
-    const int health = std::max(0, s_.scenario.objective_index("health"));
+    const int objectives = s_.scenario.num_objectives();
     for (int m = 1; m <= study.missions(); ++m) {
       const std::string base = "/api/missions/" + std::to_string(m);
-      const double slider = person.weights[health] + person.preference_noise_sd * rng.normal();
-      const double preference = std::clamp(std::round(slider * 100.0) / 100.0, 0.0, 1.0);
+      const Weights preference = sim::stated_preference(person, rng);
+      Json stated = Json::object();  // {objective id: weight} (docs/api.md)
+      for (int k = 0; k < objectives; ++k) stated[s_.scenario.objectives()[k].name] = preference[k];
       int successes = 0, failures = 0;
       double trust = sim::draw_trust(person, 0, 0, rng);
       const double initial = sim::slider_report(person, trust);
       const auto [before, before_items] = answer_all(study::Placement::pre_mission);
       advance(l,
               call("mission_start", true, base + "/start", l.token,
-                   {{"preference_health", preference}, {"initial_trust", initial}, {"questionnaires", before}}, l),
+                   {{"preference", stated}, {"initial_trust", initial}, {"questionnaires", before}}, l),
               Answer::start_mission);
-      l.items["start-" + std::to_string(m)] = 1 + before_items;  // the preference slider, the questionnaires
+      // the preference (one item for two objectives, else one per objective), the questionnaires
+      l.items["start-" + std::to_string(m)] = (objectives == 2 ? 1 : objectives) + before_items;
       l.missions[m] = {preference, initial};
       for (int i = 1; i <= study.sites; ++i) {
         const std::string site = base + "/sites/" + std::to_string(i);
@@ -386,6 +388,13 @@ namespace {
 bool same(double a, double b) {
   return std::abs(a - b) <= 1e-9;
 }
+bool same(const std::vector<double>& a, const std::vector<double>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    if (!same(a[k], b[k])) return false;
+  }
+  return true;
+}
 
 // Minimal RFC 4180 reader: rows of fields.
 std::vector<std::vector<std::string>> read_csv(const std::string& text) {
@@ -488,8 +497,8 @@ Check check_database(const std::string& db, const study::Study& study, const std
         check.problems.push_back(who + " mission " + std::to_string(key.first) + " site " + std::to_string(key.second) +
                                  ": acknowledged but LOST");
     }
-    std::map<int, std::pair<double, double>> missions;
-    for (const auto& m : snapshot->missions) missions[m.position] = {m.preference_health, m.initial_trust};
+    std::map<int, std::pair<Weights, double>> missions;
+    for (const auto& m : snapshot->missions) missions[m.position] = {m.preference_weights, m.initial_trust};
     check.missions += static_cast<long>(missions.size());
     if (missions.size() != l.missions.size())
       check.problems.push_back(who + ": " + std::to_string(missions.size()) + " missions stored, " +

@@ -234,6 +234,7 @@ std::string Admin::report(const std::string& token, bool pilot) {
                     questionnaires = export_locked("questionnaires.csv", pilot), participants = participants_csv(pilot);
   try {
     report::Tables tables = report::tables_from_csv(missions, trials, questionnaires, participants);
+    tables.objectives = report::objectives_of(experiment_.study().task());  // the labels and units of the task
     tables.source =
         "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
     return options_.report(tables);

@@ -571,7 +571,8 @@ class SqlStore final : public TrialStore {
     for (std::size_t k = 0; k < w.size(); ++k) {
       char text[32];
       std::snprintf(text, sizeof text, "%.17g", w[k]);
-      out += (k > 0 ? "," : "") + std::string(text);
+      if (k > 0) out += ',';
+      out += text;
     }
     return out + "]";
   }

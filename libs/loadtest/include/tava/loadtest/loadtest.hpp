@@ -36,8 +36,8 @@ struct Options {
 struct Ledger {
   std::string pid, id, token;
   bool enrolled = false;
-  std::set<std::string> answers;                      // the kinds of the once-only answers (protocol.hpp answer_kind)
-  std::map<int, std::pair<double, double>> missions;  // position → (preference_health, initial_trust)
+  std::set<std::string> answers;  // the kinds of the once-only answers (protocol.hpp answer_kind)
+  std::map<int, std::pair<std::vector<double>, double>> missions;  // position → (preference weights, initial_trust)
   struct Site {
     int action = 0;
     std::optional<double> trust_report;
