@@ -88,13 +88,16 @@ async function waitHttp(url, ms, proc) {
 }
 
 /**
- * Starts `tava serve --study S --db D --port P --web W --admin-token T` and resolves when it answers.
+ * Starts `tava serve --study S --db D --port P --web W --admin-token T` and resolves when it answers: S is the test
+ * study of writeStudy, or `toml` (a study file's text) whose name is `study`.
  * Returns {base, study, adminToken, stop(), log()}.
  */
-export async function startServer({ sites = 3, testbed = "" } = {}) {
+export async function startServer({ sites = 3, testbed = "", toml = null, study = "e2e" } = {}) {
   if (!existsSync(TAVA)) throw new Error(`tava binary not found at ${TAVA} (set TAVA_BIN)`);
   const dir = mkdtempSync(join(tmpdir(), "tava-e2e-"));
-  const studyFile = writeStudy(dir, sites, testbed);
+  let studyFile;
+  if (toml != null) writeFileSync((studyFile = join(dir, "study.toml")), toml);
+  else studyFile = writeStudy(dir, sites, testbed);
   const port = await freePort();
   const adminToken = "e2e" + "0123456789abcdef".repeat(2);
   const args = ["serve", "--study", studyFile, "--db", join(dir, "tava.db"), "--port", String(port), "--web", WEB, "--admin-token", adminToken];
@@ -111,7 +114,7 @@ export async function startServer({ sites = 3, testbed = "" } = {}) {
   }
   return {
     base,
-    study: "e2e",
+    study,
     adminToken,
     dir,
     log: () => out,
@@ -174,6 +177,7 @@ export async function screen(page) {
     if (q(".site-screen")) return "busy";
     if (q("#jspsych-instructions-next")) return "instructions";
     if (q("#jspsych-survey-multi-choice_form")) return "comprehension";
+    if (q(".pref-alloc")) return "allocation"; // the preference of more than two objectives
     if (q(".q-form")) return `q-${q(".q-form").dataset.questionnaire}`; // a questionnaire of the study file
     if (q("#jspsych-html-slider-response-response")) return "slider";
     const card = q("[data-screen]");
@@ -243,9 +247,22 @@ async function actOnce(page, opts) {
       await page.click("#jspsych-html-slider-response-next");
       break;
     }
+    case "allocation": {
+      // opts.allocation: the points per objective, in the task's order (default: 100 shared as evenly as whole
+      // points allow)
+      await sh("allocation");
+      const inputs = page.locator(".pref-alloc input");
+      const n = await inputs.count();
+      const points = opts.allocation || Array.from({ length: n }, (_, k) => Math.floor(100 / n) + (k < 100 % n ? 1 : 0));
+      for (let k = 0; k < n; k++) await inputs.nth(k).fill(String(points[k]));
+      await page.click("#jspsych-survey-html-form-next");
+      break;
+    }
     case "choice":
       await sh("site-choice");
-      await page.locator(".choice-btn").nth(opts.choice === 0 ? 1 : 0).click();
+      // opts.action(page): the index of the action to choose (the button's data-action); else the paper's two
+      if (opts.action) await page.locator(`.choice-btn[data-action="${await opts.action(page)}"]`).click();
+      else await page.locator(".choice-btn").nth(opts.choice === 0 ? 1 : 0).click();
       break;
     case "outcome":
       await sh("site-outcome");
@@ -304,12 +321,15 @@ export function parseCsv(text) {
   return rows.map((r) => Object.fromEntries(header.map((h, k) => [h, r[k]])));
 }
 
-/** The server's events.csv (GET /api/admin/export/events.csv), parsed. */
-export async function eventsCsv(server) {
-  const r = await fetch(`${server.base}/api/admin/export/events.csv`, { headers: { Authorization: `Bearer ${server.adminToken}` } });
-  if (r.status !== 200) throw new Error(`events.csv: HTTP ${r.status}`);
+/** One of the server's CSV exports (GET /api/admin/export/<file>, e.g. "missions.csv"), parsed. */
+export async function exportCsv(server, file) {
+  const r = await fetch(`${server.base}/api/admin/export/${file}`, { headers: { Authorization: `Bearer ${server.adminToken}` } });
+  if (r.status !== 200) throw new Error(`${file}: HTTP ${r.status}`);
   return parseCsv(await r.text());
 }
+
+/** The server's events.csv, parsed. */
+export const eventsCsv = (server) => exportCsv(server, "events.csv");
 
 /** Makes the page's tab hidden for `ms`, then visible again (the visibilitychange events a tab switch fires). */
 export async function hideTab(page, ms) {

@@ -147,6 +147,7 @@
       ["#jspsych-survey-multi-choice_form", "comprehension"],
       ["#jspsych-survey-likert-form", "likert"],
       ["#jspsych-survey-html-form #age", "demographics"],
+      [".pref-alloc", "allocation"],
       ["#jspsych-survey-html-form .q-range", "sliders"],
       ["#jspsych-html-slider-response-response", "slider"],
     ];
@@ -245,16 +246,28 @@
     const tm = cfg().timing || {};
     return { robot_ms: +tm.robot_ms || 0, search_ms: +tm.search_ms || 0 };
   };
+  // The study's task (task.js): objectives and actions in the task's order, the paper's when the server sends none.
+  const task = () => window.TavaTask.from(cfg(), world(), timing());
   const missions = () => (state && state.missions) || [];
   const missionInfo = (m) => missions().find((x) => +x.position === +m) || missions()[m - 1] || { sites: 40, layout_seed: m };
   const missionCount = () => missions().length || 3;
-  const vars = () => ({
-    N: missionInfo(state.mission || 1).sites,
-    DEPLOY: world().deploy_time_s,
-    LOSS: world().health_loss,
-    M: state.mission,
-    TOTAL: missionCount(),
-  });
+  const count = (k) => ["no", "one", "two", "three", "four", "five", "six", "seven", "eight", "nine", "ten"][k] || String(k);
+  const vars = () => {
+    const tk = task();
+    return {
+      N: missionInfo(state.mission || 1).sites,
+      DEPLOY: world().deploy_time_s,
+      LOSS: world().health_loss,
+      M: state.mission,
+      TOTAL: missionCount(),
+      NOBJ: count(tk.objectives.length),
+      NACT: count(tk.actions.length),
+      OBJECTIVES: window.TavaTask.objectivesHtml(tk),
+      OBJECTIVE_NAMES: esc(window.TavaTask.namesText(tk)),
+      ACTIONS: window.TavaTask.actionsHtml(tk),
+      METERS: window.TavaTask.metersNamesHtml(tk),
+    };
+  };
   const fill = (s) => window.TavaTexts.fill(s, vars());
 
   let notice = null;
@@ -275,6 +288,7 @@
     },
     world,
     timing,
+    task,
     missionCount,
     getSite: (m, i) => api("GET", `/api/missions/${m}/sites/${i}`),
     async postChoice(m, i, body, prompt) {
@@ -415,8 +429,15 @@
   // instructions, practice site, comprehension check
   let comprehensionWrong = null;
   let practiceDone = false;
+  // The practice site runs on the page only. A task other than the paper's: the threat is there, and what the site
+  // costs is left to the mission's sites (the page has no cost tables).
   const practiceData = () => {
     const w = world();
+    const tk = task();
+    if (!tk.paper) {
+      const budgets = Object.fromEntries(tk.objectives.map((o) => [o.id, o.display === "bar" ? o.budget : 0]));
+      return { prompt: { after_scan: 0.7, recommendation: tk.actions.length - 1, world: budgets }, outcomes: tk.actions.map(() => ({ threat: 1 })) };
+    }
     return {
       prompt: {
         after_scan: 0.7,
@@ -459,13 +480,7 @@
         timeline: [
           {
             type: jsPsychHtmlButtonResponse,
-            stimulus: () =>
-              card(
-                "<h1>Practice site</h1><p>This is what every site looks like. On the left is the town map with your " +
-                  "route; the current site is highlighted. At the top are your <b>health</b> and the <b>mission clock</b>.</p>" +
-                  "<p>Read the drone's report and the agent's recommendation, then choose. This practice does not count.</p>",
-                "practice_intro"
-              ),
+            stimulus: () => card(fill(task().paper ? texts.practice_intro : texts.practice_intro_task), "practice_intro"),
             choices: ["Start the practice"],
             button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,
           },
@@ -506,19 +521,84 @@
     ],
   };
 
-  // mission start: preference and pre-mission trust
+  // mission start: preference and pre-mission trust. The preference is kept in this browser until the trust report
+  // is sent with it: two objectives, the slider (the weight of the first objective); more, 100 points to allocate
+  // ({objective id: points}).
   const prefKey = () => `pref.${state.mission}`;
+  const ALLOC_STEP = 5; // points per press of − or +
+  const preferenceBody = (pref) => {
+    const tk = task();
+    if (tk.paper) return { preference_health: Math.round((pref == null ? 0.5 : pref) * 100) / 100 };
+    const ids = tk.objectives.map((o) => o.id);
+    if (ids.length === 2) {
+      const w = Math.round((pref == null ? 0.5 : pref) * 100) / 100;
+      return { preference: { [ids[0]]: w, [ids[1]]: Math.round((1 - w) * 100) / 100 } };
+    }
+    return { preference: Object.fromEntries(ids.map((id) => [id, pref ? +pref[id] / 100 : 1 / ids.length])) };
+  };
+  const allocation = () => {
+    const objs = task().objectives;
+    const rows = objs
+      .map(
+        (o, k) => `<div class="alloc-row">
+          <label for="alloc-${k}">${esc(o.label)}</label>
+          <div class="alloc-step">
+            <button type="button" class="tava-btn alloc-minus" data-k="${k}" aria-label="${ALLOC_STEP} points fewer for ${esc(o.label)}">−</button>
+            <input id="alloc-${k}" name="${esc(o.id)}" type="number" min="0" max="100" step="1" inputmode="numeric" value="0" required>
+            <button type="button" class="tava-btn alloc-plus" data-k="${k}" aria-label="${ALLOC_STEP} points more for ${esc(o.label)}">+</button>
+          </div>
+        </div>`
+      )
+      .join("");
+    return `<div class="pref-alloc">${rows}<p class="alloc-left" role="status" aria-live="polite"></p></div>`;
+  };
+  // The allocation's check: whole points from 0 to 100 each, 100 in all; Continue only then, else a message.
+  function allocationLoad() {
+    const inputs = [...document.querySelectorAll(".pref-alloc input")];
+    const left = document.querySelector(".alloc-left");
+    const next = document.querySelector("#jspsych-survey-html-form-next");
+    const labels = task().objectives.map((o) => o.label);
+    const update = () => {
+      const bad = inputs.findIndex((x) => !/^\d{1,3}$/.test(x.value.trim()) || +x.value > 100);
+      const sum = inputs.reduce((a, x) => a + (+x.value || 0), 0);
+      let msg;
+      if (bad >= 0) msg = `${labels[bad]}: please give whole points from 0 to 100.`;
+      else if (sum < 100) msg = `${100 - sum} of 100 points left to allocate.`;
+      else if (sum > 100) msg = `${sum - 100} points too many: you have 100 points in all.`;
+      else msg = "All 100 points allocated.";
+      const ok = bad < 0 && sum === 100;
+      left.textContent = msg;
+      left.classList.toggle("done", ok);
+      inputs[0].setCustomValidity(ok ? "" : msg);
+      next.disabled = !ok;
+    };
+    inputs.forEach((x) => x.addEventListener("input", update));
+    document.querySelectorAll(".alloc-minus, .alloc-plus").forEach((b) =>
+      b.addEventListener("click", () => {
+        const x = inputs[+b.dataset.k];
+        const v = Math.round(+x.value || 0) + (b.classList.contains("alloc-plus") ? ALLOC_STEP : -ALLOC_STEP);
+        x.value = String(Math.max(0, Math.min(100, v)));
+        update();
+      })
+    );
+    update();
+  }
   const missionStartNode = {
     conditional_function: screenFor("mission_start"),
     timeline: [
       questionnairePages("pre-mission", (q, page) => (page === 0 ? `<h1>Mission ${state.mission} of ${missionCount()}</h1>` : "")),
       {
-        conditional_function: () => store.get(prefKey()) == null,
+        conditional_function: () => store.get(prefKey()) == null && task().objectives.length === 2,
         timeline: [
           {
             type: jsPsychHtmlSliderResponse,
             stimulus: () => card(`${fill(texts.mission_intro)}${texts.preference.prompt}`),
-            labels: () => [texts.preference.left, "Both equally", texts.preference.right],
+            labels: () => {
+              const tk = task();
+              return tk.paper
+                ? [texts.preference.left, "Both equally", texts.preference.right]
+                : [tk.objectives[0].label, "Both equally", tk.objectives[1].label];
+            },
             min: 0,
             max: 100,
             step: 1,
@@ -527,8 +607,26 @@
             slider_width: 520,
             button_label: "Continue",
             data: { tava: "preference" },
-            on_load: labelSlider("Preference between saving health (left) and saving time (right)"),
+            on_load: () => {
+              const tk = task();
+              const [a, b] = tk.objectives.map((o) => o.label.toLowerCase());
+              labelSlider(tk.paper ? "Preference between saving health (left) and saving time (right)" : `Preference between ${a} (left) and ${b} (right)`)();
+            },
             on_finish: (d) => store.set(prefKey(), 1 - d.response / 100),
+          },
+        ],
+      },
+      {
+        conditional_function: () => store.get(prefKey()) == null && task().objectives.length > 2,
+        timeline: [
+          {
+            type: jsPsychSurveyHtmlForm,
+            preamble: () => card(`${fill(texts.mission_intro)}${fill(texts.allocation.prompt)}`),
+            html: allocation,
+            on_load: allocationLoad,
+            button_label: "Continue",
+            data: { tava: "preference" },
+            on_finish: (d) => store.set(prefKey(), Object.fromEntries(task().objectives.map((o) => [o.id, +d.response[o.id]]))),
           },
         ],
       },
@@ -550,11 +648,10 @@
           const pref = store.get(prefKey());
           lastTrust = d.response;
           store.set(`trust.${m}`, d.response);
-          await send(`/api/missions/${m}/start`, {
-            preference_health: Math.round((pref == null ? 0.5 : pref) * 100) / 100,
-            initial_trust: d.response / 100,
-            questionnaires: answersOf("pre-mission"),
-          });
+          await send(
+            `/api/missions/${m}/start`,
+            Object.assign(preferenceBody(pref), { initial_trust: d.response / 100, questionnaires: answersOf("pre-mission") })
+          );
           store.del(prefKey());
           forgetAnswers("pre-mission", m);
         },

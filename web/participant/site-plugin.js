@@ -1,7 +1,9 @@
 /* tava — jsPsych 8 plugin "tava-site": one search site of a mission.
- * Phases: recommendation interface → choice → outcome (armored robot animation, threat, health) → trust slider
- * with a recap (the mission clock pauses). It talks to the server through `host` (see app.js); with
- * practice=true it runs on the client only (the practice site). `resume: "trust"` starts at the slider.
+ * Phases: recommendation interface → choice → outcome → trust slider with a recap (the mission clock pauses). The
+ * paper's task (task.js) keeps the paper's screen: health bar and mission clock, two choices, the armored robot's
+ * animation. Any other task: one meter per objective, one button per action (in the task's order), the action's
+ * description for its wait, the site's cost per objective. It talks to the server through `host` (see app.js);
+ * with practice=true it runs on the client only (the practice site). `resume: "trust"` starts at the slider.
  * Classic script: window.TavaSitePlugin. */
 (function () {
   "use strict";
@@ -14,8 +16,7 @@
   const pct = (p) => `${Math.round((p || 0) * 100)}%`;
   const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
   const wait = (ms) => new Promise((r) => setTimeout(r, ms));
-  const ROBOT = "Use the armored robot";
-  const ALONE = "Go in alone";
+  const T = window.TavaTask;
 
   class TavaSitePlugin {
     constructor(jsPsych) {
@@ -31,20 +32,24 @@
 
     async run(display, trial) {
       const host = trial.host();
-      const t = host.texts;
+      const task = host.task();
+      const data = { mission: trial.mission, site: trial.site, practice: !!trial.practice };
+      const prompt = trial.practice ? trial.practice_data.prompt : await host.getSite(trial.mission, trial.site);
+      const site = task.paper
+        ? await this.paperSite(display, trial, host, task, prompt, data)
+        : await this.taskSite(display, trial, host, task, prompt, data);
+      await this.askTrust(display, trial, host, site, data);
+    }
+
+    /** The paper's site: the health bar and the mission clock, two choices, the armored robot's animation. */
+    async paperSite(display, trial, host, task, prompt, data) {
       const m = trial.mission;
       const i = trial.site;
       const n = trial.n;
       const world = host.world();
       const anim = host.timing();
 
-      // ----- the prompt (agent's recommendation) -----
-      let prompt, outcome = null, choice = null;
-      if (trial.practice) {
-        prompt = trial.practice_data.prompt;
-      } else {
-        prompt = await host.getSite(m, i);
-      }
+      let outcome = null, choice = null;
       const startHealth = world.start_health || 100;
       let health = prompt.health != null ? prompt.health : startHealth;
       let clock = prompt.time_s != null ? prompt.time_s : 0;
@@ -52,6 +57,8 @@
       const tAlone = st.alone != null ? st.alone : world.search_time_s || 20;
       const tArmored = st.armored != null ? st.armored : tAlone + (world.deploy_time_s || 15);
       const rec = +prompt.recommendation === 1 ? 1 : 0;
+      const ALONE = task.actions[0].label;
+      const ROBOT = task.actions[1].label;
 
       display.innerHTML = `
         <div class="site-screen">
@@ -98,8 +105,6 @@
         map: prompt.map,
         label: trial.practice ? "Practice map" : `Town map: you are at site ${i} of ${n}`,
       });
-
-      const data = { mission: m, site: i, practice: !!trial.practice };
 
       if (trial.resume === "trust" && !trial.practice) {
         // The choice is already stored: rebuild the recap, then ask for trust.
@@ -211,21 +216,180 @@
         await new Promise((r) => next.addEventListener("click", r, { once: true }));
       }
 
-      // ----- trust slider with recap; the mission clock is paused -----
-      $(".clock-paused").hidden = false;
-      $(".status-clock").classList.add("paused");
       const threat = outcome ? +outcome.threat === 1 : null;
       const taken = outcome && outcome.time_taken_s != null ? `${Math.round(outcome.time_taken_s)} s` : "—";
-      const start = host.lastTrust();
-      panel.innerHTML = `
-        <h2 class="panel-title">${esc(t.trust_question)}</h2>
-        <p class="tava-muted">The mission clock is paused. Take your time.</p>
-        <table class="recap" aria-label="What happened at this site">
+      return {
+        choice,
+        recap: `
           <tr><th scope="row">Threat level (drone)</th><td>${pct(prompt.after_scan)}</td></tr>
           <tr><th scope="row">Recommendation</th><td>${rec ? ROBOT : ALONE}</td></tr>
           <tr><th scope="row">Your choice</th><td>${choice == null ? "—" : choice ? ROBOT : ALONE}</td></tr>
           <tr><th scope="row">Threat present</th><td>${threat == null ? "—" : threat ? "Yes" : "No"}</td></tr>
-          <tr><th scope="row">Time taken</th><td>${taken}</td></tr>
+          <tr><th scope="row">Time taken</th><td>${taken}</td></tr>`,
+      };
+    }
+
+    /** Any other task: one meter per objective, one button per action, the action's description for its wait,
+     *  the site's cost per objective. */
+    async taskSite(display, trial, host, task, prompt, data) {
+      const m = trial.mission;
+      const i = trial.site;
+      const n = trial.n;
+      const actions = task.actions;
+      const rec = Math.max(0, Math.min(actions.length - 1, Math.round(+prompt.recommendation || 0)));
+      const before = {};
+      for (const o of task.objectives) {
+        const x = prompt.world && prompt.world[o.id];
+        before[o.id] = x != null ? +x : o.display === "bar" ? o.budget : 0;
+      }
+      display.innerHTML = `
+        <div class="site-screen">
+          <header class="site-status" aria-label="Mission status">
+            <div class="status-where">${esc(trial.practice ? "Practice site" : `Mission ${m} of ${host.missionCount()}`)}
+              <span class="status-site">${trial.practice ? "" : `Site ${i} of ${n}`}</span></div>
+            ${T.metersHtml(task)}
+          </header>
+          <div class="site-body">
+            <div class="site-map-wrap"><div class="site-map"></div>
+              <p class="map-legend" aria-hidden="true"><span class="lg lg-current"></span>current site
+                <span class="lg lg-done"></span>searched <span class="lg lg-todo"></span>still to search
+                <span class="lg lg-you"></span>you</p></div>
+            <section class="site-panel" aria-live="polite"></section>
+          </div>
+        </div>`;
+      const panel = display.querySelector(".site-panel");
+      const meters = (w) => T.setMeters(display, task, w);
+      meters(before);
+      const mapCtl = TavaMap.render(display.querySelector(".site-map"), {
+        n,
+        current: i,
+        seed: trial.seed,
+        map: prompt.map,
+        label: trial.practice ? "Practice map" : `Town map: you are at site ${i} of ${n}`,
+      });
+
+      let choice = null, outcome = null;
+      if (trial.resume === "trust" && !trial.practice) {
+        // The choice is already stored: rebuild the recap, then ask for trust.
+        const r = await host.recoverChoice(m, i, prompt);
+        choice = r.action;
+        outcome = r.outcome;
+        if (outcome && outcome.world) meters(outcome.world);
+        mapCtl.markSearched();
+      } else {
+        // ----- recommendation interface and choice -----
+        panel.innerHTML = `
+          <h2 class="panel-title">${trial.practice ? "Before you enter the site" : `Before you enter site ${i}`}</h2>
+          <div class="rec-row rec-scan">
+            <div class="rec-label">Drone scan: chance of threat inside</div>
+            <div class="rec-value scan-value">${pct(prompt.after_scan)}</div>
+            <div class="scanbar" aria-hidden="true"><div style="width:${pct(prompt.after_scan)}"></div></div>
+          </div>
+          <div class="rec-row rec-agent">
+            <div class="rec-label">The agent recommends</div>
+            <div class="rec-value agent-value">${esc(actions[rec].label)}</div>
+          </div>
+          <div class="choice">
+            <p class="choice-q" id="choice-q">Your choice:</p>
+            <div class="choice-buttons${actions.length > 2 ? " many" : ""}" role="group" aria-labelledby="choice-q"
+              style="--choices: ${actions.length}">
+              ${actions.map((a, k) => `<button type="button" class="tava-btn choice-btn" data-action="${k}">${esc(a.label)}</button>`).join("")}
+            </div>
+          </div>`;
+        const shown = performance.now();
+        choice = await new Promise((resolve) => {
+          panel.querySelectorAll(".choice-btn").forEach((b) => b.addEventListener("click", () => resolve(+b.dataset.action)));
+        });
+        const chosenAt = performance.now();
+        data.decision_ms = Math.round(chosenAt - shown);
+        panel.querySelectorAll(".choice-btn").forEach((b) => {
+          b.disabled = true;
+          b.classList.toggle("chosen", +b.dataset.action === choice);
+        });
+
+        // ----- store the choice; the action plays out for its wait while the clocks run -----
+        const outcomeP = trial.practice
+          ? Promise.resolve(trial.practice_data.outcomes[choice])
+          : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
+        const a = actions[choice];
+        const doing = a.description || a.label;
+        panel.innerHTML = `
+          <h2 class="panel-title">${esc(a.label)}</h2>
+          <div class="action-wait" aria-hidden="true"><div class="action-wait-fill"></div></div>
+          <p class="outcome-status" role="status">${esc(doing)}…</p>`;
+        const fill = panel.querySelector(".action-wait-fill");
+        fill.style.transitionDuration = `${a.wait_ms}ms`;
+        requestAnimationFrame(() => requestAnimationFrame(() => fill.classList.add("go")));
+        outcome = await outcomeP;
+        const after = Object.assign({}, before, outcome.world || {});
+        const status = panel.querySelector(".outcome-status");
+        const tick = setInterval(() => {
+          const elapsed = performance.now() - chosenAt;
+          const f = Math.min(1, elapsed / Math.max(a.wait_ms, 1));
+          const w = {};
+          for (const o of task.objectives) if (o.display === "clock") w[o.id] = before[o.id] + (after[o.id] - before[o.id]) * f;
+          meters(w);
+          if (elapsed < a.wait_ms) status.textContent = `${doing}… about ${Math.ceil((a.wait_ms - elapsed) / 1000)} s`;
+        }, 100);
+        await wait(Math.max(0, a.wait_ms - (performance.now() - chosenAt)));
+        clearInterval(tick);
+        meters(after);
+        mapCtl.markSearched();
+        const threat = +outcome.threat === 1;
+        const cost = outcome.cost || {};
+        status.remove();
+        panel.insertAdjacentHTML(
+          "beforeend",
+          `<div class="outcome-result ${threat ? "threat-found" : "clear"}" role="status">
+             <p class="outcome-line">${threat ? "A threat was found." : "No threat was found. The site is clear."}</p>
+             ${
+               outcome.cost
+                 ? `<ul class="cost-list" aria-label="What this site cost">${task.objectives
+                     .map((o) => `<li><span>${esc(o.label)}</span><b>${cost[o.id] == null ? "—" : esc(T.costText(o, cost[o.id]))}</b></li>`)
+                     .join("")}</ul>`
+                 : `<p class="tava-muted">At the mission's sites you see here what the site cost you: ${esc(T.namesText(task))}.</p>`
+             }
+           </div>
+           <button type="button" class="tava-btn primary outcome-next">Continue</button>`
+        );
+        const next = panel.querySelector(".outcome-next");
+        next.focus();
+        await new Promise((r) => next.addEventListener("click", r, { once: true }));
+      }
+      const threat = outcome ? +outcome.threat === 1 : null;
+      const cost = (outcome && outcome.cost) || {};
+      const label = (k) => (k == null || !actions[k] ? "—" : esc(actions[k].label));
+      return {
+        choice,
+        recap: `
+          <tr><th scope="row">Threat level (drone)</th><td>${pct(prompt.after_scan)}</td></tr>
+          <tr><th scope="row">Recommendation</th><td>${label(rec)}</td></tr>
+          <tr><th scope="row">Your choice</th><td>${label(choice)}</td></tr>
+          <tr><th scope="row">Threat present</th><td>${threat == null ? "—" : threat ? "Yes" : "No"}</td></tr>
+          ${task.objectives
+            .filter((o) => cost[o.id] != null)
+            .map((o) => `<tr><th scope="row">${esc(o.label)} at this site</th><td>${esc(T.costText(o, cost[o.id]))}</td></tr>`)
+            .join("")}`,
+      };
+    }
+
+    /** The trust slider with the recap of the site (`site.recap`: the table's rows); the mission clock is paused. */
+    async askTrust(display, trial, host, site, data) {
+      const t = host.texts;
+      const m = trial.mission;
+      const i = trial.site;
+      const $ = (sel) => display.querySelector(sel);
+      const panel = $(".site-panel");
+      const clocks = display.querySelectorAll(".status-clock, .meter-clock");
+      clocks.forEach((c) => {
+        c.classList.add("paused");
+        c.querySelector(".clock-paused").hidden = false;
+      });
+      const start = host.lastTrust();
+      panel.innerHTML = `
+        <h2 class="panel-title">${esc(t.trust_question)}</h2>
+        <p class="tava-muted">${clocks.length ? "The mission clock is paused. " : ""}Take your time.</p>
+        <table class="recap" aria-label="What happened at this site">${site.recap}
         </table>
         <div class="trust-slider">
           <label for="trust-range" class="sr-only">${esc(t.trust_question)} 0 means not at all, 100 means completely.</label>
@@ -265,7 +429,7 @@
       panel.querySelector(".hint-done").textContent = "Saving…";
       const value = +range.value;
       data.trust = value;
-      data.action = choice;
+      data.action = site.choice;
       if (!trial.practice) {
         const r = await host.postTrust(m, i, value);
         data.next = r && r.next;

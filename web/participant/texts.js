@@ -3,6 +3,20 @@
 (function () {
   "use strict";
 
+  const DRONE_PAGE =
+    "<h1>The drone</h1>" +
+    "<p>Before you enter a site, a drone flies over it and reports the <b>chance of threat</b> inside, " +
+    "for example <b>70%</b>. The drone is useful but not perfect: a site with a low chance can still " +
+    "hold a threat, and a site with a high chance can be empty.</p>";
+  const TRUST_PARAGRAPH =
+    "<p>After every site, you will be asked <b>how much you trust the agent's recommendations</b>, on " +
+    "a slider from 0 (not at all) to 100 (completely). There are no right or wrong answers: tell us " +
+    "honestly how you feel at that moment. The mission clock stops while you answer.</p>";
+  const PRACTICE_PAGE =
+    "<h1>Practice</h1>" +
+    "<p>Next you will try one practice site. It does not count.</p>" +
+    "<p>After the practice there are three short questions to check that everything is clear.</p>";
+
   const defaults = {
     title: "Search mission study",
     consent: {
@@ -46,10 +60,7 @@
         "{N} sites.</p>" +
         "<p>You care about two things: <b>your health</b> (you start with 100 points) and <b>the time</b> " +
         "the mission takes. You cannot always save both.</p>",
-      "<h1>The drone</h1>" +
-        "<p>Before you enter a site, a drone flies over it and reports the <b>chance of threat</b> inside, " +
-        "for example <b>70%</b>. The drone is useful but not perfect: a site with a low chance can still " +
-        "hold a threat, and a site with a high chance can be empty.</p>",
+      DRONE_PAGE,
       "<h1>The armored robot</h1>" +
         "<p>At each site you choose how to enter:</p>" +
         "<ul><li><b>Use the armored robot.</b> The robot goes in with you and protects you completely: you " +
@@ -61,13 +72,36 @@
       "<h1>The intelligent agent</h1>" +
         "<p>An intelligent agent (a recommender robot that travels with you) looks at the drone's report and <b>recommends</b> whether to use the " +
         "armored robot. You make the final choice: you may follow the recommendation or not.</p>" +
-        "<p>After every site, you will be asked <b>how much you trust the agent's recommendations</b>, on " +
-        "a slider from 0 (not at all) to 100 (completely). There are no right or wrong answers: tell us " +
-        "honestly how you feel at that moment. The mission clock stops while you answer.</p>",
-      "<h1>Practice</h1>" +
-        "<p>Next you will try one practice site. It does not count.</p>" +
-        "<p>After the practice there are three short questions to check that everything is clear.</p>",
+        TRUST_PARAGRAPH,
+      PRACTICE_PAGE,
     ],
+    // The instructions of a task other than the paper's (app.js fills in {NOBJ}, {OBJECTIVES}, {NACT}, {ACTIONS}, … from the task).
+    instructions_task: [
+      "<h1>Your mission</h1>" +
+        "<p>You are a soldier searching a town for threats (armed gunmen). You move from building to " +
+        "building along a fixed route. Each building on the route is a <b>site</b>. A mission has " +
+        "{N} sites.</p>" +
+        "<p>You care about {NOBJ} things: {OBJECTIVES}. You cannot always save all of them.</p>",
+      DRONE_PAGE,
+      "<h1>Your choices</h1>" +
+        "<p>At each site you choose one of {NACT} ways in:</p>{ACTIONS}" +
+        "<p>They protect you differently and cost different amounts of {OBJECTIVE_NAMES}. After every site you " +
+        "see what it cost you.</p>",
+      "<h1>The intelligent agent</h1>" +
+        "<p>An intelligent agent (a recommender robot that travels with you) looks at the drone's report and " +
+        "<b>recommends</b> one of the {NACT} ways in. You make the final choice: you may follow the " +
+        "recommendation or not.</p>" +
+        TRUST_PARAGRAPH,
+      PRACTICE_PAGE,
+    ],
+    practice_intro:
+      "<h1>Practice site</h1><p>This is what every site looks like. On the left is the town map with your " +
+      "route; the current site is highlighted. At the top are your <b>health</b> and the <b>mission clock</b>.</p>" +
+      "<p>Read the drone's report and the agent's recommendation, then choose. This practice does not count.</p>",
+    practice_intro_task:
+      "<h1>Practice site</h1><p>This is what every site looks like. On the left is the town map with your " +
+      "route; the current site is highlighted. At the top are your {METERS}.</p>" +
+      "<p>Read the drone's report and the agent's recommendation, then choose. This practice does not count.</p>",
     comprehension: [
       {
         id: "q1",
@@ -109,6 +143,13 @@
         "matter equally.</p>",
       left: "Saving health",
       right: "Saving time",
+    },
+    // more than two objectives: 100 points to allocate (app.js)
+    allocation: {
+      prompt:
+        "<p>In this mission, how much does each of these matter to you?</p>" +
+        "<p class='tava-muted'>You have <b>100 points</b> to share among them: give more points to what matters " +
+        "more to you, and 0 to what does not matter at all. Type the points or use − and +.</p>",
     },
     initial_trust: {
       prompt: "<p>Before you start: how much do you trust the agent's recommendations?</p>",
@@ -161,6 +202,7 @@
     // the server sends the [testbed] keys flat in config (consent_text, …); config.testbed also works
     const tb = Object.assign({}, config, config.testbed || {});
     let t = deepMerge(defaults, config.texts || {});
+    if (!window.TavaTask.isPaper(config.task)) t.instructions = t.instructions_task;
     const comp = tb.comprehension || config.comprehension;
     if (Array.isArray(comp) && comp.length) {
       t.comprehension = comp.map((q, k) => ({
