@@ -2,7 +2,7 @@
 // small test study, launch Debian's headless Chromium through playwright-core, and drive the participant
 // testbed screen by screen (the driver recognises the screen it is on, so it also works after a reload).
 import { spawn } from "node:child_process";
-import { mkdtempSync, writeFileSync, rmSync, existsSync } from "node:fs";
+import { mkdtempSync, writeFileSync, readFileSync, rmSync, existsSync } from "node:fs";
 import { tmpdir } from "node:os";
 import { join, resolve, dirname } from "node:path";
 import { fileURLToPath } from "node:url";
@@ -70,6 +70,16 @@ answer = "I do"
 `
   );
   return f;
+}
+
+/**
+ * examples/studies/drone-battery.toml (three objectives, three actions) as it is, with `sites` sites per mission and
+ * each action's wait_s divided by `slower` (the tests' runs take seconds, not minutes).
+ */
+export function droneBatteryStudy({ sites = 3, slower = 10 } = {}) {
+  return readFileSync(join(REPO, "examples", "studies", "drone-battery.toml"), "utf8")
+    .replace(/^description = .*$/m, (line) => `${line}\nsites = ${sites}`)
+    .replace(/^wait_s = ([0-9.]+)$/gm, (_, s) => `wait_s = ${+s / slower}`);
 }
 
 async function waitHttp(url, ms, proc) {
@@ -194,6 +204,8 @@ const COMPREHENSION = {
   "What does the drone's scan tell you?": "The chance that a threat is at the site",
   "What does the armored robot do?": "It protects you from a threat but takes extra time",
   "When do you report your trust in the agent?": "After every site",
+  // examples/studies/drone-battery.toml
+  "Which ways into a site use the battery?": "The drone and the armored robot",
 };
 
 /** Does one action on the current screen; returns the screen name it acted on. */

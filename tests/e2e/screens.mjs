@@ -6,7 +6,7 @@
 import { mkdirSync, writeFileSync, readdirSync, rmSync, statSync } from "node:fs";
 import { join, resolve } from "node:path";
 import { execFileSync } from "node:child_process";
-import { REPO, startServer, launch, driveUntil, screen, sideOverflow, DESKTOP, PHONE } from "./lib.mjs";
+import { REPO, startServer, launch, driveUntil, screen, sideOverflow, droneBatteryStudy, DESKTOP, PHONE } from "./lib.mjs";
 
 const OUT = resolve(process.argv[2] || join(REPO, "docs", "screens"));
 const SIZES = [
@@ -34,6 +34,9 @@ const TITLES = {
   site40: ["A site of a mission of 40 sites (the map)"],
   desktop_only: ['A desktop-only study on a phone: "please use a computer"'],
   admin: ["Admin dashboard"],
+  "task-allocation": ["Three objectives (drone-battery.toml): the preference as 100 points to allocate"],
+  "task-site": ["Three objectives and three actions (drone-battery.toml): the recommendation and the choice"],
+  "task-outcome": ["Three objectives and three actions (drone-battery.toml): the outcome with the site's costs"],
 };
 const title = (name, k) => {
   const t = TITLES[name] || [name];
@@ -67,6 +70,7 @@ for (const f of readdirSync(OUT)) if (f.endsWith(".png")) rmSync(join(OUT, f));
 const server = await startServer({ sites: 3 });
 const desktopOnly = await startServer({ sites: 3, testbed: 'devices = "desktop"' });
 const big = await startServer({ sites: 40 });
+const task = await startServer({ toml: droneBatteryStudy({ sites: 3, slower: 10 }), study: "drone-battery" });
 const browser = await launch();
 try {
   for (const [size, device] of SIZES) {
@@ -125,6 +129,22 @@ try {
       await dctx.close();
     }
 
+    // a task other than the paper's: the allocation, the site with three actions and its outcome
+    const tctx = await browser.newContext(device);
+    const tp = await tctx.newPage();
+    await tp.goto(`${task.base}/s/${task.study}?PROLIFIC_PID=screens-task-${size}&STUDY_ID=s&SESSION_ID=x`);
+    await driveUntil(tp, async (s) => s === "allocation", { shots: false });
+    const inputs = tp.locator(".pref-alloc input");
+    for (const [k, v] of [50, 30].entries()) await inputs.nth(k).fill(String(v));
+    await snap(tp, size, "task-allocation", 1); // 20 points still to allocate
+    await inputs.nth(2).fill("20");
+    await driveUntil(tp, async (s, p) => s === "choice" && (await p.evaluate(() => window.tavaState().step)) === "site", { shots: false });
+    await snap(tp, size, "task-site", 1);
+    await tp.locator('.choice-btn[data-action="1"]').click();
+    await tp.waitForSelector(".outcome-next");
+    await snap(tp, size, "task-outcome", 1);
+    await tctx.close();
+
     const actx = await browser.newContext(device);
     const apage = await actx.newPage();
     await apage.goto(`${server.base}/admin?token=${server.adminToken}`);
@@ -138,6 +158,7 @@ try {
   await server.stop();
   await desktopOnly.stop();
   await big.stop();
+  await task.stop();
 }
 
 let md = `# Screens of the participant testbed and the admin page

@@ -9,16 +9,9 @@
 // actions and outcomes.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { readFileSync } from "node:fs";
-import { join } from "node:path";
-import { REPO, startServer, launch, driveUntil, screen, sideOverflow, exportCsv, shot, DESKTOP, PHONE } from "./lib.mjs";
+import { droneBatteryStudy, startServer, launch, driveUntil, screen, sideOverflow, exportCsv, shot, DESKTOP, PHONE } from "./lib.mjs";
 
-const SOURCE = readFileSync(join(REPO, "examples", "studies", "drone-battery.toml"), "utf8");
-// The example as it is, with 3 sites per mission and each action's wait_s a tenth.
-const TOML = SOURCE.replace(/^description = .*$/m, (line) => `${line}\nsites = 3`).replace(
-  /^wait_s = ([0-9.]+)$/gm,
-  (_, s) => `wait_s = ${+s / 10}`
-);
+const TOML = droneBatteryStudy({ sites: 3, slower: 10 });
 
 // The task's tables from the study file: [[objective]] id, budget, display, world_cost[outcome][action]; [[action]]
 // id, label, description.

@@ -123,16 +123,12 @@
     const parts = task.objectives.map((o) =>
       o.display === "bar"
         ? `<b>${esc(o.label)}</b> (you start with ${esc(withUnit(o, o.budget))})`
-        : `<b>${esc(o.label)}</b> (the mission clock counts what you use${o.unit ? `, in ${esc(o.unit)}` : ""})`
+        : `<b>${esc(o.label)}</b> (the mission clock shows how much of it you use)`
     );
     return list(parts);
   }
   /** The actions as a list of the instructions. */
-  function actionsHtml(task) {
-    return `<ul>${task.actions
-      .map((a) => `<li><b>${esc(a.label)}.</b>${a.description ? ` ${esc(a.description)}.` : ""}</li>`)
-      .join("")}</ul>`;
-  }
+  const actionsHtml = (task) => `<ul>${task.actions.map((a) => `<li><b>${esc(a.label)}</b></li>`).join("")}</ul>`;
   /** The objectives' labels as plain text: "health, time and battery". */
   function namesText(task) {
     return list(task.objectives.map((o) => o.label.toLowerCase()));

@@ -149,7 +149,7 @@
       prompt:
         "<p>In this mission, how much does each of these matter to you?</p>" +
         "<p class='tava-muted'>You have <b>100 points</b> to share among them: give more points to what matters " +
-        "more to you, and 0 to what does not matter at all. Type the points or use − and +.</p>",
+        "more to you, and 0 to what does not matter at all. Type the points, or use the − and + buttons.</p>",
     },
     initial_trust: {
       prompt: "<p>Before you start: how much do you trust the agent's recommendations?</p>",
