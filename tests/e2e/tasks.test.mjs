@@ -3,10 +3,10 @@
 // participant at 1280×800 and one at 390×844 (touch) go through every mission to the debrief, choosing all three
 // actions and allocating 50/30/20 points: the site screen shows one button per action, one meter per objective,
 // the action's description while it plays out and the site's cost per objective from the study's world costs;
-// Continue on the allocation only at exactly 100 points; a reload after the allocation does not ask it again; no
-// screen scrolls sideways. Then the exports: missions.csv's preference_<id> = 0.5/0.3/0.2, trials' `action` the
-// buttons clicked, each trial's amounts and the missions' end_<id> the budgets less the world costs of the chosen
-// actions and outcomes.
+// Continue on the allocation only at exactly 100 points; a reload after the allocation does not ask it again, one on
+// a trust screen shows the same recap and meters; no screen scrolls sideways. Then the exports: missions.csv's
+// preference_<id> = 0.5/0.3/0.2, trials' `action` the buttons clicked, each trial's amounts and the missions'
+// end_<id> the budgets less the world costs of the chosen actions and outcomes.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
 import { droneBatteryStudy, startServer, launch, driveUntil, screen, sideOverflow, exportCsv, shot, DESKTOP, PHONE } from "./lib.mjs";
@@ -58,7 +58,7 @@ function costTexts(threat, action) {
 }
 
 /** One participant through the whole study; returns the choices made at the missions' sites. */
-async function run(device, pid, { tap, reloadAfterAllocation }) {
+async function run(device, pid, { tap, reload }) {
   const ctx = await browser.newContext(device);
   const page = await ctx.newPage();
   const errors = [];
@@ -69,6 +69,7 @@ async function run(device, pid, { tap, reloadAfterAllocation }) {
   const seen = new Set();
   let practiceSeen = false;
   let reloaded = false;
+  let reloadedAtTrust = false;
   const press = (loc) => (tap ? loc.tap() : loc.click());
   const end = await driveUntil(
     page,
@@ -100,7 +101,7 @@ async function run(device, pid, { tap, reloadAfterAllocation }) {
         assert.equal(await p.locator(".alloc-left").innerText(), "All 100 points allocated.");
         assert.ok(!(await next.isDisabled()), "Continue at exactly 100 points");
         await press(next);
-        if (reloadAfterAllocation && !reloaded) {
+        if (reload && !reloaded) {
           // the allocation is kept in this browser until the trust report sends it: a reload does not ask again
           await p.waitForSelector("#jspsych-html-slider-response-response");
           reloaded = true;
@@ -109,6 +110,20 @@ async function run(device, pid, { tap, reloadAfterAllocation }) {
           await p.waitForSelector("#jspsych-html-slider-response-response, .pref-alloc");
           assert.equal(await screen(p), "slider", "after a reload the allocation is not asked again");
         }
+        return false;
+      }
+      if (s === "trust" && reload && !reloadedAtTrust) {
+        const st = await p.evaluate(() => window.tavaState());
+        if (st.mission !== 2 || !["site", "trust"].includes(st.step)) return false; // "site" until the trust is sent
+        // a reload on the trust screen shows the same recap (the site's costs from /api/state) and meters
+        const look = () =>
+          p.evaluate(() => [document.querySelector(".recap").innerText, document.querySelector(".site-status").innerText]);
+        const shown = await look();
+        assert.match(shown[0], /Battery at this site/);
+        reloadedAtTrust = true;
+        await p.reload();
+        await p.waitForSelector(".trust-next");
+        assert.deepEqual(await look(), shown);
         return false;
       }
       if (s === "choice") {
@@ -146,6 +161,7 @@ async function run(device, pid, { tap, reloadAfterAllocation }) {
   for (const s of ["instructions", "practice_intro", "comprehension", "allocation", "slider", "choice", "outcome", "trust"])
     assert.ok(seen.has(s), `screen ${s} seen`);
   assert.deepEqual(wide, [], "no screen scrolls sideways");
+  assert.equal(reloadedAtTrust, !!reload);
   assert.deepEqual(errors, []);
   const participant = (await page.evaluate(() => window.tavaState())).participant;
   await ctx.close();
@@ -178,12 +194,12 @@ async function checkExports(who) {
   assert.deepEqual([...new Set(trials.map((t) => +t.action))].sort(), [0, 1, 2]);
 }
 
-test("drone-battery: a whole run at 1280×800 with a reload after the allocation", { timeout: 500000 }, async () => {
-  const who = await run(DESKTOP, "e2e-task-desktop", { tap: false, reloadAfterAllocation: true });
+test("drone-battery: a whole run at 1280×800 with reloads after the allocation and on a trust screen", { timeout: 500000 }, async () => {
+  const who = await run(DESKTOP, "e2e-task-desktop", { tap: false, reload: true });
   await checkExports(who);
 });
 
 test("drone-battery: a whole run at 390×844 (touch)", { timeout: 500000 }, async () => {
-  const who = await run(PHONE, "e2e-task-phone", { tap: true, reloadAfterAllocation: false });
+  const who = await run(PHONE, "e2e-task-phone", { tap: true, reload: false });
   await checkExports(who);
 });
