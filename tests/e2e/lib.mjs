@@ -204,8 +204,9 @@ const COMPREHENSION = {
   "What does the drone's scan tell you?": "The chance that a threat is at the site",
   "What does the armored robot do?": "It protects you from a threat but takes extra time",
   "When do you report your trust in the agent?": "After every site",
-  // examples/studies/drone-battery.toml
+  // examples/studies/drone-battery.toml, drone.toml
   "Which ways into a site use the battery?": "The drone and the armored robot",
+  "What does sending the drone in first do?": "It takes a little time and lessens the harm of a threat",
 };
 
 /** Does one action on the current screen; returns the screen name it acted on. */
