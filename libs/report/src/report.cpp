@@ -468,6 +468,18 @@ std::string questionnaire_note(const stats::CsvTable& q, const std::vector<Measu
   return s + ").";
 }
 
+// Per strategy (in the report's order): n, mean, and SD and SE where n > 1 (NaN: undefined).
+std::vector<stats::ConditionSummary> condition_summaries(std::map<std::string, std::vector<double>>& values,
+                                                         const std::vector<std::string>& seen) {
+  std::vector<stats::ConditionSummary> out;
+  for (const auto& name : ordered_strategies(seen)) {
+    const stats::Summary d = stats::summarize(values[name]);
+    const double undefined = std::numeric_limits<double>::quiet_NaN();
+    out.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
+  }
+  return out;
+}
+
 // A measure of data that do not allow a repeated-measures ANOVA yet — fewer than 2 participants with a value
 // for every strategy, or fewer than 2 strategies (e.g. a pilot of one): per-strategy descriptives over the
 // values there are (SD undefined for one value) and the reason. std::nullopt when the ANOVA can run.
@@ -491,11 +503,7 @@ std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const
   MeasureResult m{measure, {}, {}, {}, {}};
   m.result.n_participants = strategies_of_participant.size();
   m.result.k_levels = values.size();
-  for (const auto& name : ordered_strategies(seen)) {
-    const stats::Summary d = stats::summarize(values[name]);
-    const double undefined = std::numeric_limits<double>::quiet_NaN();
-    m.result.conditions.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
-  }
+  m.result.conditions = condition_summaries(values, seen);
   m.untested =
       values.size() < 2
           ? "a repeated-measures ANOVA needs at least 2 strategies; the data have " + std::to_string(values.size())
@@ -632,11 +640,7 @@ MeasureResult strategy_descriptives(const stats::CsvTable& sub, const MeasureCol
   m.untested = "per-strategy descriptives (not tested)";
   m.result.n_participants = people.size();
   m.result.k_levels = values.size();
-  for (const auto& name : ordered_strategies(seen)) {
-    const stats::Summary d = stats::summarize(values[name]);
-    const double undefined = std::numeric_limits<double>::quiet_NaN();
-    m.result.conditions.push_back({name, d.n, d.mean, d.n > 1 ? d.sd : undefined, d.n > 1 ? d.se : undefined});
-  }
+  m.result.conditions = condition_summaries(values, seen);
   return m;
 }
 
