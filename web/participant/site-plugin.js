@@ -16,6 +16,16 @@
   const pct = (p) => `${Math.round((p || 0) * 100)}%`;
   const esc = (s) => String(s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
   const wait = (ms) => new Promise((r) => setTimeout(r, ms));
+  // The site screen's rows that every task shares: the drone's scan and the agent's recommendation (HTML).
+  const scanRow = (afterScan) => `<div class="rec-row rec-scan">
+            <div class="rec-label">Drone scan: chance of threat inside</div>
+            <div class="rec-value scan-value">${pct(afterScan)}</div>
+            <div class="scanbar" aria-hidden="true"><div style="width:${pct(afterScan)}"></div></div>
+          </div>`;
+  const agentRow = (labelHtml) => `<div class="rec-row rec-agent">
+            <div class="rec-label">The agent recommends</div>
+            <div class="rec-value agent-value">${labelHtml}</div>
+          </div>`;
   const T = window.TavaTask;
 
   class TavaSitePlugin {
@@ -118,21 +128,14 @@
         // ----- recommendation interface and choice -----
         panel.innerHTML = `
           <h2 class="panel-title">${trial.practice ? "Before you enter the site" : `Before you enter site ${i}`}</h2>
-          <div class="rec-row rec-scan">
-            <div class="rec-label">Drone scan: chance of threat inside</div>
-            <div class="rec-value scan-value">${pct(prompt.after_scan)}</div>
-            <div class="scanbar" aria-hidden="true"><div style="width:${pct(prompt.after_scan)}"></div></div>
-          </div>
+          ${scanRow(prompt.after_scan)}
           <div class="rec-row rec-times">
             <div class="rec-label">Typical time to search this site</div>
             <div class="times"><div><span class="times-k">with the armored robot</span><span class="times-v">about ${Math.round(tArmored)} s</span></div>
               <div><span class="times-k">alone</span><span class="times-v">about ${Math.round(tAlone)} s</span></div></div>
             <div class="rec-note">Alone, a threat costs you ${world.health_loss || 5} health points. With the robot you lose none.</div>
           </div>
-          <div class="rec-row rec-agent">
-            <div class="rec-label">The agent recommends</div>
-            <div class="rec-value agent-value">${rec ? ROBOT : ALONE}</div>
-          </div>
+          ${agentRow(rec ? ROBOT : ALONE)}
           <div class="choice">
             <p class="choice-q" id="choice-q">Your choice:</p>
             <div class="choice-buttons" role="group" aria-labelledby="choice-q">
@@ -280,15 +283,8 @@
         // ----- recommendation interface and choice -----
         panel.innerHTML = `
           <h2 class="panel-title">${trial.practice ? "Before you enter the site" : `Before you enter site ${i}`}</h2>
-          <div class="rec-row rec-scan">
-            <div class="rec-label">Drone scan: chance of threat inside</div>
-            <div class="rec-value scan-value">${pct(prompt.after_scan)}</div>
-            <div class="scanbar" aria-hidden="true"><div style="width:${pct(prompt.after_scan)}"></div></div>
-          </div>
-          <div class="rec-row rec-agent">
-            <div class="rec-label">The agent recommends</div>
-            <div class="rec-value agent-value">${esc(actions[rec].label)}</div>
-          </div>
+          ${scanRow(prompt.after_scan)}
+          ${agentRow(esc(actions[rec].label))}
           <div class="choice">
             <p class="choice-q" id="choice-q">Your choice:</p>
             <div class="choice-buttons${actions.length > 2 ? " many" : ""}" role="group" aria-labelledby="choice-q"
