@@ -89,7 +89,8 @@ void print_validation(const std::vector<sim::ValidationBlock>& blocks, const std
   for (const auto& b : blocks) {
     long inside = 0;
     for (const auto& r : b.rows) inside += r.inside;
-    std::cout << b.population << ": " << inside << " of " << b.rows.size() << " rows inside\n";
+    std::cout << b.population << ": " << inside << " of " << b.rows.size() << " rows inside, distance " << b.distance
+              << "\n";
   }
 }
 
@@ -98,7 +99,8 @@ void print_validation(const std::vector<sim::ValidationBlock>& blocks, const std
 void add_calibrate_command(CLI::App& app) {
   struct Options {
     std::string study = "exp1", target, fit, participants = "300", seed = "1", threads, max_evaluations = "150", out,
-                model, trust_report, validate, study_validate = "exp2";
+                model, trust_report, validate, study_validate = "exp2", early_participants = "0", bootstrap = "0",
+                bootstrap_evaluations = "40", profile = "0";
     std::vector<std::string> bounds;
     bool json = false, no_se = false;
   };
@@ -123,12 +125,25 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--threads", opt->threads, "worker threads (default: all cores); does not change the output");
   cmd->add_option("--max-evaluations", opt->max_evaluations, "evaluations of the optimiser")->capture_default_str();
+  cmd->add_option("--early-participants", opt->early_participants,
+                  "simulate only this many (the first of the same) in the first 2/3 of the evaluations; 0: off")
+      ->capture_default_str();
   cmd->add_flag("--no-se", opt->no_se, "skip the standard errors (the curvature costs 2k² + 1 evaluations)");
+  cmd->add_option("--bootstrap", opt->bootstrap,
+                  "SE from this many parametric-bootstrap refits (redrawn targets, another seed) instead of the "
+                  "curvature; 0: the curvature")
+      ->capture_default_str();
+  cmd->add_option("--bootstrap-evaluations", opt->bootstrap_evaluations, "evaluations per bootstrap refit")
+      ->capture_default_str();
+  cmd->add_option("--profile", opt->profile,
+                  "the distance along each parameter's bounds at this many points (fit.html, profiles.csv); 0: off")
+      ->capture_default_str();
   cmd->add_option("--validate", opt->validate, "target table to check the (fitted) population against out of sample");
   cmd->add_option("--study-validate", opt->study_validate, "the design of the out-of-sample check (its prior)")
       ->capture_default_str();
   cmd->add_option("--out", opt->out,
-                  "output folder: fitted_study.toml, fit.csv, parameters.csv, fit.html, validation.csv");
+                  "output folder: fitted_study.toml, fit.csv, parameters.csv, fit.html, validation.csv, "
+                  "validation_study.toml");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (opt->out.empty()) throw InvalidInput("--out: required (the folder for fitted_study.toml and the fit report)");
@@ -145,6 +160,15 @@ void add_calibrate_command(CLI::App& app) {
     o.threads = parse_threads(opt->threads);
     o.max_evaluations = static_cast<int>(parse_integer("--max-evaluations", opt->max_evaluations, 1, 1000000));
     o.standard_errors = !opt->no_se;
+    o.early_participants =
+        static_cast<int>(parse_integer("--early-participants", opt->early_participants, 0, 10000000));
+    o.bootstrap = static_cast<int>(parse_integer("--bootstrap", opt->bootstrap, 0, 10000));
+    o.bootstrap_evaluations =
+        static_cast<int>(parse_integer("--bootstrap-evaluations", opt->bootstrap_evaluations, 1, 1000000));
+    o.profile_points = static_cast<int>(parse_integer("--profile", opt->profile, 0, 101));
+    if (o.profile_points == 1 || o.profile_points == 2) {
+      throw InvalidInput("--profile: " + opt->profile + " must be 0 (off) or in [3, 101]");
+    }
     if (!opt->fit.empty()) {
       for (const auto& name : split(opt->fit, ',')) {
         const Range b = sim::default_bounds(name);
@@ -185,7 +209,10 @@ void add_calibrate_command(CLI::App& app) {
       const long k = static_cast<long>(o.parameters.size());
       Progress progress("evaluations");
       o.progress = [&](int evaluation, double) {
-        progress.update(evaluation, o.max_evaluations + (o.standard_errors ? 2 * k * k + 2 : 1));
+        const long se = !o.standard_errors ? 1
+                        : o.bootstrap > 0  ? 1L * o.bootstrap * o.bootstrap_evaluations + 1
+                                           : 2 * k * k + 2;
+        progress.update(evaluation, o.max_evaluations + se + k * o.profile_points);
       };
       g_stop.store(false);
       o.stop = &g_stop;
@@ -205,6 +232,7 @@ void add_calibrate_command(CLI::App& app) {
       study::write_file_atomic(dir / "fitted_study.toml", study::to_toml(fitted));
       study::write_file_atomic(dir / "fit.csv", sim::fit_csv(result.rows));
       study::write_file_atomic(dir / "parameters.csv", sim::parameters_csv(result));
+      if (!result.profiles.empty()) study::write_file_atomic(dir / "profiles.csv", sim::profiles_csv(result));
       nlohmann::json params = nlohmann::json::array();
       for (std::size_t i = 0; i < result.parameters.size(); ++i) {
         const auto& p = result.parameters[i];
@@ -216,6 +244,13 @@ void add_calibrate_command(CLI::App& app) {
       doc["target"] = opt->target;
       doc["parameters"] = params;
       doc["se_method"] = result.se_method;
+      if (!result.profiles.empty()) {
+        nlohmann::json profiles = nlohmann::json::array();
+        for (const auto& p : result.profiles) {
+          profiles.push_back({{"parameter", p.parameter}, {"values", p.values}, {"distances", p.distances}});
+        }
+        doc["profiles"] = profiles;
+      }
       doc["distance"] = result.distance;
       doc["start_distance"] = result.start_distance;
       doc["evaluations"] = result.evaluations;
@@ -229,15 +264,25 @@ void add_calibrate_command(CLI::App& app) {
     if (!opt->validate.empty()) {
       const auto targets = sim::parse_targets(study::read_text_file(opt->validate), opt->validate);
       const study::Study design = study::load_study(opt->study_validate);
+      std::vector<double> distances;
       const auto check = [&](const study::Study& population, const std::string& label) {
         const study::Study st = with_design(population, design);
-        blocks.push_back({label, sim::ci_check(targets, sim::simulate_moments(st, o.participants, o.seed, o.threads))});
+        const auto moments = sim::simulate_moments(st, o.participants, o.seed, o.threads);
+        blocks.push_back({label, sim::ci_check(targets, moments)});
+        distances.push_back(sim::distance(sim::compare(targets, moments)));
       };
       check(base, "default");
       check(fitted, fitting ? "fitted" : "study");
       study::write_file_atomic(dir / "validation.csv", sim::validation_csv(blocks));
+      // The population as validated, for `tava power` and `tava simulate` (the design of --study-validate).
+      study::Study validated = with_design(fitted, design);
+      study::write_file_atomic(dir / "validation_study.toml", study::to_toml(validated));
       doc["validate"] = {{"target", opt->validate}, {"design", design.name}};
-      for (const auto& b : blocks) doc["validate"][b.population] = ci_json(b.rows);
+      for (std::size_t i = 0; i < blocks.size(); ++i) {
+        doc["validate"][blocks[i].population] = ci_json(blocks[i].rows);
+        doc["validate"][blocks[i].population + "_distance"] = distances[i];
+        blocks[i].distance = distances[i];
+      }
     }
     if (fitting || !blocks.empty()) {
       study::write_file_atomic(dir / "fit.html",
@@ -252,6 +297,9 @@ void add_calibrate_command(CLI::App& app) {
                                                               {"seed", o.seed},
                                                               {"participants", o.participants},
                                                               {"max_evaluations", o.max_evaluations},
+                                                              {"early_participants", o.early_participants},
+                                                              {"bootstrap", o.bootstrap},
+                                                              {"profile", o.profile_points},
                                                               {"validate", opt->validate},
                                                               {"study_validate", opt->study_validate}}
                                                        .dump(2) +
@@ -285,8 +333,8 @@ void add_calibrate_command(CLI::App& app) {
       }
       if (!blocks.empty()) print_validation(blocks, opt->validate + " with the design of " + opt->study_validate);
       std::cout << "\nwrote " << dir.string() << "/{" << (fitting ? "fitted_study.toml,fit.csv,parameters.csv," : "")
-                << (fitting || !blocks.empty() ? "fit.html," : "") << (blocks.empty() ? "" : "validation.csv,")
-                << "run.json}\n";
+                << (fitting || !blocks.empty() ? "fit.html," : "")
+                << (blocks.empty() ? "" : "validation.csv,validation_study.toml,") << "run.json}\n";
     });
     if (result.interrupted) std::cerr << "tava calibrate: interrupted; the best values so far are written\n";
   });

@@ -166,6 +166,28 @@ tava_cli_check(NAME calibrate.tiny-fit-and-validate
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-tiny --json
                MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":" "\"inside\":(true|false)")
 
+# The model family's keys fit (docs/population.md §1.1), coarse to fine, with bootstrap SEs, profiles and the
+# out-of-sample distance; bad values of the new options are exit 2 naming the option and the range.
+tava_cli_check(NAME calibrate.family-bootstrap-profile
+               ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv
+                    --fit discount_slope,scan_noise_sd,choice_weight_shift --participants 4 --early-participants 2
+                    --max-evaluations 4 --bootstrap 2 --bootstrap-evaluations 2 --profile 3
+                    --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv --out ${CMAKE_CURRENT_BINARY_DIR}/calib-family --json
+               MATCH "\"se_method\":\"parametric bootstrap \\(2 refits" "\"name\":\"discount_slope\""
+                     "\"fitted_distance\":[0-9]" "\"profiles\":\\[\\{\"distances\":\\[[0-9.e+-]+,[0-9.e+-]+,[0-9.e+-]+\\]")
+tava_cli_check(NAME bad.calibrate-profile RC 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a --profile 2
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-profile
+               MATCH "--profile: 2 must be 0 \\(off\\) or in \\[3, 101\\]")
+tava_cli_check(NAME bad.calibrate-early RC 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a --participants 10
+                    --early-participants 20 --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-early
+               MATCH "--early-participants: 20 must be 0 \\(off\\) or in \\[2, --participants = 10\\]")
+tava_cli_check(NAME bad.calibrate-unknown-parameter RC 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit charisma
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-name
+               MATCH "--fit: 'charisma' is not a calibratable parameter \\(.*discount_slope.*scan_noise_sd")
+
 # ---- tasks beyond the paper (docs/scenarios.md): the example studies, and bad task tables (exit 2 naming the key)
 set(EXAMPLES ${PROJECT_SOURCE_DIR}/examples/studies)
 foreach(example drone battery balanced drone-battery)

@@ -5,6 +5,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -61,6 +62,102 @@ TEST(OwnJudgement, RateZeroIgnoresTheRecommendationAndRateOneIsTheDisuseModel) {
     choice_probabilities(scenario, disuse, rec, 0.65, 0.6, b);
     EXPECT_DOUBLE_EQ(a[0], b[0]);
     EXPECT_DOUBLE_EQ(a[1], b[1]);
+  }
+}
+
+// Conflict discount (docs/population.md §1.1), by hand. Choosing weight 0.8, s = 0.3, H = C = 10: E R(alone) = −2.4,
+// E R(robot) = −2. Recommending "alone" the own judgement prefers the robot by Δ = 0.4: with λ = 1,
+// g = 2/(1 + e^0.4) = 0.802625, the disuse participant (t = 0.5) follows with f = 0.401312 and otherwise picks by
+// brd (q_alone = 1/(1 + e^0.4) = 0.401312): P(alone) = f + (1 − f)·q = 0.641573. Recommending the robot there is no
+// conflict (g = 1): P(robot) = 0.5 + 0.5·(1 − q) = 0.799344. The stated weight (0.2 here) plays no part.
+TEST(ModelFamily, ConflictDiscountedRelianceByHand) {
+  const Scenario scenario = search_and_threat({});
+  Participant p = person(0.2, 1.0);
+  p.choice_weights = {0.8, 0.2};
+  p.discount_slope = 1.0;
+  std::vector<double> e{-2.4, -2.0};
+  EXPECT_NEAR(conflict_discount(e, 0, 1.0), 0.802625, 1e-6);
+  EXPECT_DOUBLE_EQ(conflict_discount(e, 1, 1.0), 1.0);
+  EXPECT_DOUBLE_EQ(conflict_discount(e, 0, 0.0), 1.0);
+  std::vector<double> probs(2);
+  choice_probabilities(scenario, p, 0, 0.5, 0.3, probs);
+  EXPECT_NEAR(probs[0], 0.641573, 1e-6);
+  EXPECT_NEAR(probs[1], 0.358427, 1e-6);
+  choice_probabilities(scenario, p, 1, 0.5, 0.3, probs);
+  EXPECT_NEAR(probs[0], 0.200656, 1e-6);
+  EXPECT_NEAR(probs[1], 0.799344, 1e-6);
+  // Own judgement, ρ = 0.9, λ = 2, κ = 1, w = 0.8, s = 0.6, t = 0.5: E R = (−4.8, −2), Δ = 2.8 against "alone",
+  // g = 2/(1 + e^5.6) = 0.00736848, f = 0.45·g, q_alone = 1/(1 + e^2.8) = 0.0573242: P(alone) = 0.0604499.
+  Participant own = person(0.8, 1.0);
+  own.model = study::ParticipantModel::own_judgement;
+  own.follow_rate = 0.9;
+  own.discount_slope = 2.0;
+  choice_probabilities(scenario, own, 0, 0.5, 0.6, probs);
+  EXPECT_NEAR(probs[0], 0.0604499, 1e-7);
+  // λ = 0 is the model without the discount, exactly.
+  own.discount_slope = 0.0;
+  Participant plain = person(0.8, 1.0);
+  plain.model = study::ParticipantModel::own_judgement;
+  plain.follow_rate = 0.9;
+  std::vector<double> other(2);
+  choice_probabilities(scenario, own, 0, 0.5, 0.6, probs);
+  choice_probabilities(scenario, plain, 0, 0.5, 0.6, other);
+  EXPECT_EQ(probs, other);
+}
+
+// logit(0.3) + 0.5·1 = −0.347298: the participant reads 1/(1 + e^0.347298) = 0.414038.
+TEST(ModelFamily, PerceivedScanByHand) {
+  EXPECT_NEAR(perceived_scan(0.3, 0.5, 1.0), 0.414038, 1e-6);
+  EXPECT_DOUBLE_EQ(perceived_scan(0.3, 0.0, 5.0), 0.3);
+  EXPECT_NEAR(perceived_scan(0.3, 2.0, 0.0), 0.3, 1e-12);
+  EXPECT_LT(perceived_scan(0.3, 0.5, -1.0), 0.3);
+}
+
+// The judging weight decides success (hence trust) and the choosing weight the choices; the stated weight (the
+// slider) is what the score uses. A population with every family key at its default draws exactly as before.
+TEST(ModelFamily, ThreeWeightsAreDrawnAroundTheStatedOneAndDefaultsChangeNothing) {
+  study::Study st = study::preset("exp2");
+  const StudyRunner plain(st);
+  study::Study shifted = st;
+  shifted.population.choice_weight_shift = -0.3;
+  shifted.population.judge_weight_shift = 0.1;
+  shifted.population.judge_weight_sd = 0.05;
+  const StudyRunner family(shifted);
+  int judged_differently = 0;
+  for (int i = 0; i < 8; ++i) {
+    Rng a = Rng::derive(7, {static_cast<std::uint64_t>(i), 1}), b = a;
+    const Participant p = plain.sampler().sample(a), q = family.sampler().sample(b);
+    EXPECT_EQ(p.weights, q.weights) << i;  // the stated (true) weight is the same draw
+    EXPECT_EQ(p.kappa, q.kappa);
+    EXPECT_TRUE(p.choice_weights.empty());
+    EXPECT_EQ(&p.choosing(), &p.weights);
+    ASSERT_EQ(q.choice_weights.size(), 2u);
+    EXPECT_NEAR(q.choice_weights[0], std::clamp(q.weights[0] - 0.3, 0.0, 1.0), 1e-12);
+    EXPECT_NEAR(q.choice_weights[0] + q.choice_weights[1], 1.0, 1e-12);
+    judged_differently += std::abs(q.judge_weights[0] - std::clamp(q.weights[0] + 0.1, 0.0, 1.0)) > 1e-9;
+  }
+  EXPECT_GT(judged_differently, 0);  // the judging weight has its own noise
+  // Choosing with a weight shifted towards time, the participants go in alone more and lose health the slider
+  // values: the score falls.
+  double plain_perf = 0.0, shifted_perf = 0.0;
+  for (int i = 0; i < 6; ++i) {
+    plain_perf += plain.run_participant(i, 3, false).missions[0].performance;
+    shifted_perf += family.run_participant(i, 3, false).missions[0].performance;
+  }
+  EXPECT_LT(shifted_perf, plain_perf);
+  // Defaults: the stored text and the written study file do not mention the family's keys.
+  for (const bool operational : {true, false}) {
+    EXPECT_EQ(study::to_toml(st, operational).find("weight_shift"), std::string::npos);
+    EXPECT_EQ(study::to_toml(st, operational).find("discount_slope"), std::string::npos);
+  }
+  const study::Study back = study::parse_study(study::to_toml(shifted), "x.toml");
+  EXPECT_DOUBLE_EQ(back.population.choice_weight_shift, -0.3);
+  EXPECT_DOUBLE_EQ(back.population.judge_weight_sd, 0.05);
+  try {
+    study::parse_study("[population]\nscan_noise_sd = -1\n", "f.toml");
+    ADD_FAILURE() << "a negative scan noise passed";
+  } catch (const InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("population.scan_noise_sd"), std::string::npos) << e.what();
   }
 }
 
@@ -146,6 +243,38 @@ TEST(Calibrate, RecoversKnownParametersFromATableItSimulated) {
   EXPECT_DOUBLE_EQ(r.fitted.population.follow_rate.a, r.values[0]);
 }
 
+// Recovery of the model family's parameters from a table simulated by other participants (another seed): the
+// estimate differs from the truth by the sampling error, which its SE must cover.
+TEST(Calibrate, RecoversTheFamilysParametersWithinTheirStandardErrors) {
+  study::Study base = study::preset("exp2");  // the uniform prior: the robot and the participants disagree
+  base.sites = 10;
+  base.layout.sites = 10;
+  base.population.kappa = study::Distribution::constant(3.0);
+  study::Study truth = base;
+  set_parameter(truth, "discount_slope", 1.2);
+  set_parameter(truth, "choice_weight_shift", -0.2);
+  const auto targets = as_targets(simulate_moments(truth, 60, 11, 1), 60);
+
+  // D is steep and not convex in the shift (a local minimum near shift 0, slope 0): start inside the basin.
+  set_parameter(base, "discount_slope", 0.8);
+  set_parameter(base, "choice_weight_shift", -0.1);
+  CalibrateOptions o;
+  o.parameters = {{"discount_slope", 0.0, 3.0}, {"choice_weight_shift", -0.5, 0.3}};
+  o.participants = 60;
+  o.seed = 4;  // other participants than the target's: the estimate is off by the sampling error
+  o.max_evaluations = 50;
+  const CalibrationResult r = calibrate(base, targets, o);
+  ASSERT_EQ(r.se.size(), 2u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const double truth_value = i == 0 ? 1.2 : -0.2;
+    ASSERT_TRUE(std::isfinite(r.se[i])) << r.parameters[i].name;
+    EXPECT_LT(r.se[i], 0.25 * (r.parameters[i].hi - r.parameters[i].lo)) << r.parameters[i].name;
+    EXPECT_LT(std::abs(r.values[i] - truth_value), 2.0 * r.se[i])
+        << r.parameters[i].name << " " << r.values[i] << " se " << r.se[i];
+  }
+  EXPECT_DOUBLE_EQ(r.fitted.population.discount_slope, r.values[0]);
+}
+
 TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
   study::Study truth = small_study();
   set_parameter(truth, "follow_rate", 0.5);
@@ -227,8 +356,9 @@ TEST(Validation, ConfidenceIntervalByHand) {
   EXPECT_FALSE(ci_check(targets, {{"agreements", "non-learner", 10.83, 1.0, 100}})[0].inside);
   const auto fit = compare(targets, moments);
   ASSERT_EQ(fit.size(), 1u);
-  EXPECT_NEAR(fit[0].z_mean, 0.8 / 0.4, 1e-12);
-  EXPECT_NEAR(fit[0].z_sd, -1.0 / (2.0 / std::sqrt(48.0)), 1e-12);
+  // With the simulation's own error (n_sim = 100, sd_sim = 1): √(4/25 + 1/100) = √0.17; √(4/48 + 1/198).
+  EXPECT_NEAR(fit[0].z_mean, 0.8 / std::sqrt(0.17), 1e-12);
+  EXPECT_NEAR(fit[0].z_sd, -1.0 / std::sqrt(4.0 / 48.0 + 1.0 / 198.0), 1e-12);
   EXPECT_NEAR(distance(fit), fit[0].z_mean * fit[0].z_mean + fit[0].z_sd * fit[0].z_sd, 1e-12);
 }
 

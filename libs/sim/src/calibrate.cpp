@@ -10,11 +10,13 @@
 #include <map>
 
 #include "tava/core/error.hpp"
+#include "tava/core/rng.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/sim/summary.hpp"
 #include "tava/stats/distributions.hpp"
 #include "tava/stats/table.hpp"
 #include "tava/study/measures.hpp"
+#include "tava/study/params.hpp"
 
 namespace tava::sim {
 
@@ -59,29 +61,41 @@ double t_critical(double df) {
   return 0.5 * (lo + hi);
 }
 
-struct ParamInfo {
-  std::string_view name;
-  Range bounds;  // default search bounds
-  Range range;   // accepted by the study file
+// The calibratable keys: the study file's descriptors with search bounds (params.hpp).
+struct Calibratable {
+  std::string name;  // the key (unique among the calibratable ones)
+  const study::Param* param;
 };
-// Default search bounds (docs/population.md): plausible participant pools and worlds, inside the key's range.
-constexpr ParamInfo kParams[] = {
-    {"follow_rate", {0.0, 1.0}, {0.0, 1.0}},
-    {"kappa", {0.0, 3.0}, {0.0, 1e9}},
-    {"health_weight", {0.3, 0.95}, {1e-6, 1.0 - 1e-6}},
-    {"preference_noise_sd", {0.0, 0.3}, {0.0, 1.0}},
-    {"scan_a", {1.0, 30.0}, layout_range::scan},
-    {"scan_b", {1.0, 60.0}, layout_range::scan},
-    {"threat_fraction", {0.3, 0.8}, layout_range::threat_fraction},
-    {"health_loss", {1.0, 15.0}, {0.0, 1e6}},
-};
+const std::vector<Calibratable>& calibratables() {
+  static const std::vector<Calibratable> list = [] {
+    std::vector<Calibratable> v;
+    for (const auto& param : study::study_params())
+      if (param.search) v.push_back({std::string(param.key), &param});
+    return v;
+  }();
+  return list;
+}
 
-const ParamInfo& info(const std::string& name) {
-  for (const auto& p : kParams)
-    if (p.name == name) return p;
+const Calibratable& info(const std::string& name) {
+  for (const auto& c : calibratables())
+    if (c.name == name || c.param->path() == name) return c;
   std::string names;
-  for (const auto& p : kParams) names += (names.empty() ? "" : ", ") + std::string(p.name);
+  for (const auto& c : calibratables()) names += (names.empty() ? "" : ", ") + c.name;
   throw InvalidInput("--fit: '" + name + "' is not a calibratable parameter (" + names + ")");
+}
+
+// The distribution a Structured calibratable key holds.
+study::Distribution& distribution(study::Study& s, study::Structured key) {
+  switch (key) {
+    case study::Structured::health_weight:
+      return s.population.health_weight;
+    case study::Structured::population_kappa:
+      return s.population.kappa;
+    case study::Structured::follow_rate:
+      return s.population.follow_rate;
+    default:
+      throw Error("calibrate: a structured key without a distribution is marked calibratable", ExitCode::software);
+  }
 }
 
 }  // namespace
@@ -185,8 +199,11 @@ std::vector<FitRow> compare(const std::vector<TargetRow>& targets, const std::ve
     if (!t.simulated) continue;
     const Moment& m = find_moment(moments, t);
     FitRow r{t, m.mean, m.sd};
-    r.z_mean = (m.mean - t.mean) / (t.sd / std::sqrt(static_cast<double>(t.n)));
-    r.z_sd = (m.sd - t.sd) / (t.sd / std::sqrt(2.0 * (t.n - 1)));
+    // The target's sampling error and the simulation's own Monte-Carlo error (independent): a difference of
+    // two means, of two SDs (normal approximation).
+    const double n = t.n, n_sim = static_cast<double>(std::max(2L, m.n));
+    r.z_mean = (m.mean - t.mean) / std::sqrt(t.sd * t.sd / n + m.sd * m.sd / n_sim);
+    r.z_sd = (m.sd - t.sd) / std::sqrt(t.sd * t.sd / (2.0 * (n - 1)) + m.sd * m.sd / (2.0 * (n_sim - 1)));
     rows.push_back(r);
   }
   return rows;
@@ -201,80 +218,74 @@ double distance(const std::vector<FitRow>& rows) {
 const std::vector<std::string>& calibration_parameters() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& p : kParams) v.emplace_back(p.name);
+    for (const auto& c : calibratables()) v.push_back(c.name);
     return v;
   }();
   return names;
 }
 
 Range default_bounds(const std::string& name) {
-  return info(name).bounds;
+  return *info(name).param->search;
 }
 Range parameter_range(const std::string& name) {
-  return info(name).range;
+  const auto& value = info(name).param->value;
+  if (const auto* n = std::get_if<study::NumberParam>(&value)) return n->range;
+  switch (std::get<study::Structured>(value)) {
+    case study::Structured::health_weight:
+      return {1e-6, 1.0 - 1e-6};
+    case study::Structured::follow_rate:
+      return {0.0, 1.0};
+    default:
+      return {0.0, 1e9};
+  }
 }
 
 namespace {
-// health_weight and health_loss are keys of the paper's task (docs/scenarios.md): a study with its own
-// [[objective]] tables or population.weights has no such value to fit.
-void check_applies(const study::Study& s, const std::string& name) {
-  if (name == "health_weight" && (s.task_tables || s.population.weights)) {
+// Keys of the paper's task (health_weight, the [world] costs) fit nothing in a study with its own [[objective]]
+// tables or population.weights.
+void check_applies(const study::Study& s, const Calibratable& c) {
+  if (c.name == "health_weight" && (s.task_tables || s.population.weights)) {
     throw InvalidInput(
         "--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
         "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
   }
-  if (name == "health_loss" && s.task_tables) {
-    throw InvalidInput(
-        "--fit: 'health_loss' is the paper's task's [world] health_loss; this study's world costs are "
-        "its [[objective]] tables");
+  if (s.task_tables && study::paper_task_key(*c.param)) {
+    throw InvalidInput("--fit: '" + c.name + "' is the paper's task's " + c.param->path() +
+                       "; this study's world costs are its [[objective]] tables");
   }
 }
 }  // namespace
 
 double get_parameter(const study::Study& s, const std::string& name) {
-  info(name);
-  check_applies(s, name);
-  if (name == "follow_rate") return s.population.follow_rate.mean();
-  if (name == "kappa") return s.population.kappa.mean();
-  if (name == "health_weight") return s.population.health_weight.mean();
-  if (name == "preference_noise_sd") return s.population.preference_noise_sd;
-  if (name == "scan_a") return s.layout.scan_a;
-  if (name == "scan_b") return s.layout.scan_b;
-  if (name == "threat_fraction") return s.layout.threat_fraction;
-  return s.costs.health_loss;
+  const Calibratable& c = info(name);
+  check_applies(s, c);
+  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) return n->cref(s);
+  study::Study copy = s;
+  return distribution(copy, std::get<study::Structured>(c.param->value)).mean();
 }
 
 void set_parameter(study::Study& s, const std::string& name, double v) {
-  info(name);
-  check_applies(s, name);
-  if (name == "follow_rate")
-    s.population.follow_rate = study::Distribution::constant(v);
-  else if (name == "kappa")
-    s.population.kappa = study::Distribution::constant(v);
-  else if (name == "health_weight") {
-    // Keeps the beta's concentration (a constant or uniform weight becomes a constant at v).
-    auto& hw = s.population.health_weight;
-    hw = hw.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, hw.b)
-                                                    : study::Distribution::constant(v);
-  } else if (name == "preference_noise_sd")
-    s.population.preference_noise_sd = v;
-  else if (name == "scan_a")
-    s.layout.scan_a = v;
-  else if (name == "scan_b")
-    s.layout.scan_b = v;
-  else if (name == "threat_fraction")
-    s.layout.threat_fraction = v;
-  else
-    s.costs.health_loss = v;
+  const Calibratable& c = info(name);
+  check_applies(s, c);
+  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) {
+    n->ref(s) = v;
+    return;
+  }
+  // A distribution is fitted by its mean: a beta keeps its concentration, anything else becomes a constant.
+  auto& d = distribution(s, std::get<study::Structured>(c.param->value));
+  d = d.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, d.b) : study::Distribution::constant(v);
 }
 
 namespace {
 
+// D as a function of the bound-normalised parameters, for one target table, participant count and seed.
 struct Objective {
   const study::Study& base;
-  const std::vector<TargetRow>& targets;
+  std::vector<TargetRow> targets;
   const CalibrateOptions& options;
-  int evaluations = 0;
+  int participants = 0;
+  std::uint64_t seed = 0;
+  int* evaluations = nullptr;  // shared by every stage of one calibration (the progress count)
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;  // normalised
   nlopt_opt opt = nullptr;
@@ -289,11 +300,10 @@ struct Objective {
   }
   double value(const double* x) {
     const study::Study s = at(x);
-    const double d =
-        distance(compare(targets, simulate_moments(s, options.participants, options.seed, options.threads)));
-    ++evaluations;
+    const double d = distance(compare(targets, simulate_moments(s, participants, seed, options.threads)));
+    ++*evaluations;
     if (d < best) best = d, best_x.assign(x, x + options.parameters.size());
-    if (options.progress) options.progress(evaluations, best);
+    if (options.progress) options.progress(*evaluations, best);
     return d;
   }
   static double call(unsigned n, const double* x, double* grad, void* data) {
@@ -305,7 +315,85 @@ struct Objective {
     }
     return self->value(x);
   }
+  // Nelder–Mead from x (normalised) with an initial simplex of `step` of the bounds; the best point is best_x.
+  void minimise(std::vector<double> x, double step, int max_evaluations) {
+    const auto k = static_cast<unsigned>(x.size());
+    std::vector<double> lo(k, 0.0), hi(k, 1.0), steps(k, step);
+    for (unsigned i = 0; i < k; ++i)
+      if (x[i] + steps[i] > 1.0) steps[i] = -steps[i];  // the first simplex stays inside the bounds
+    opt = nlopt_create(NLOPT_LN_NELDERMEAD, k);
+    nlopt_set_lower_bounds(opt, lo.data());
+    nlopt_set_upper_bounds(opt, hi.data());
+    nlopt_set_initial_step(opt, steps.data());
+    nlopt_set_min_objective(opt, &Objective::call, this);
+    nlopt_set_xtol_rel(opt, options.tolerance);
+    nlopt_set_ftol_abs(opt, 1e-6);
+    nlopt_set_maxeval(opt, std::max(1, max_evaluations));
+    double minimum = 0.0;
+    const nlopt_result status = nlopt_optimize(opt, x.data(), &minimum);
+    nlopt_destroy(opt);
+    opt = nullptr;
+    if (status < 0 && status != NLOPT_FORCED_STOP && status != NLOPT_ROUNDOFF_LIMITED) {
+      throw Error("calibrate: NLopt failed (" + std::to_string(static_cast<int>(status)) + ")", ExitCode::software);
+    }
+  }
 };
+
+// 2·H⁻¹ of the curvature at `centre` (normalised), the parameters' own units; NaN where not identified.
+void curvature_se(Objective& objective, const std::vector<double>& best, CalibrationResult& result) {
+  const auto k = static_cast<unsigned>(best.size());
+  const auto& parameters = result.parameters;
+  // Hessian of D by central differences around the optimum (clamped into the bounds: a one-sided step there).
+  std::vector<double> h(k), centre(best);
+  for (unsigned i = 0; i < k; ++i) {
+    h[i] = 0.05;
+    centre[i] = std::clamp(centre[i], h[i], 1.0 - h[i]);
+  }
+  const auto f = [&](std::vector<double> y) { return objective.value(y.data()); };
+  const double f0 = f(centre);
+  std::vector<double> H(k * k, 0.0), plus(k), minus(k);
+  for (unsigned i = 0; i < k; ++i) {
+    auto y = centre;
+    y[i] += h[i], plus[i] = f(y);
+    y[i] -= 2 * h[i], minus[i] = f(y);
+    H[i * k + i] = (plus[i] - 2 * f0 + minus[i]) / (h[i] * h[i]);
+  }
+  for (unsigned i = 0; i < k; ++i) {
+    for (unsigned j = i + 1; j < k; ++j) {
+      auto y = centre;
+      double s = 0.0;
+      for (int a : {1, -1})
+        for (int b : {1, -1}) {
+          y[i] = centre[i] + a * h[i], y[j] = centre[j] + b * h[j];
+          s += a * b * f(y);
+        }
+      H[i * k + j] = H[j * k + i] = s / (4 * h[i] * h[j]);
+    }
+  }
+  // Cov (normalised) = 2·H⁻¹ by Gauss–Jordan; a non-positive pivot leaves every se NaN, then the diagonal alone.
+  std::vector<double> A(H), inv(k * k, 0.0);
+  for (unsigned i = 0; i < k; ++i) inv[i * k + i] = 1.0;
+  bool definite = true;
+  for (unsigned c = 0; c < k && definite; ++c) {
+    const double pivot = A[c * k + c];
+    if (!(pivot > 1e-12)) {
+      definite = false;
+      break;
+    }
+    for (unsigned j = 0; j < k; ++j) A[c * k + j] /= pivot, inv[c * k + j] /= pivot;
+    for (unsigned r = 0; r < k; ++r) {
+      if (r == c) continue;
+      const double factor = A[r * k + c];
+      for (unsigned j = 0; j < k; ++j) A[r * k + j] -= factor * A[c * k + j], inv[r * k + j] -= factor * inv[c * k + j];
+    }
+  }
+  for (unsigned i = 0; i < k; ++i) {
+    const double width = parameters[i].hi - parameters[i].lo;
+    const double var = definite ? 2.0 * inv[i * k + i] : (H[i * k + i] > 0 ? 2.0 / H[i * k + i] : -1.0);
+    if (var > 0) result.se[i] = std::sqrt(var) * width;
+  }
+  result.se_method = definite ? "curvature" : "curvature (diagonal: the Hessian is not positive definite)";
+}
 
 }  // namespace
 
@@ -321,9 +409,22 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
                          " must be lo < hi inside [" + format_value(r.lo) + ", " + format_value(r.hi) + "]");
     }
     for (std::size_t j = 0; j < i; ++j)
-      if (options.parameters[j].name == p.name) throw InvalidInput("--fit: '" + p.name + "' appears twice");
+      if (info(options.parameters[j].name).param == info(p.name).param) {
+        throw InvalidInput("--fit: '" + p.name + "' appears twice");
+      }
   }
   if (options.participants < 2) throw InvalidInput("--participants: needs at least 2");
+  if (options.early_participants != 0 &&
+      (options.early_participants < 2 || options.early_participants > options.participants)) {
+    throw InvalidInput("--early-participants: " + std::to_string(options.early_participants) +
+                       " must be 0 (off) or in [2, --participants = " + std::to_string(options.participants) + "]");
+  }
+  if (options.bootstrap < 0 || options.bootstrap > 10000) {
+    throw InvalidInput("--bootstrap: " + std::to_string(options.bootstrap) + " must be in [0, 10000]");
+  }
+  if (options.profile_points != 0 && (options.profile_points < 3 || options.profile_points > 101)) {
+    throw InvalidInput("--profile: " + std::to_string(options.profile_points) + " must be 0 (off) or in [3, 101]");
+  }
   {
     study::Study probe = base;  // a parameter the study cannot take (e.g. follow_rate of a disuse population) fails now
     for (const auto& p : options.parameters) set_parameter(probe, p.name, 0.5 * (p.lo + p.hi));
@@ -332,33 +433,38 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
 
   CalibrationResult result;
   result.parameters = options.parameters;
-  Objective objective{base, targets, options, 0, std::numeric_limits<double>::infinity(), {}, nullptr};
-  std::vector<double> x(k), lo(k, 0.0), hi(k, 1.0), step(k, 0.2);
+  int evaluations = 0;
+  const auto objective_for = [&](std::vector<TargetRow> rows, int participants, std::uint64_t seed) {
+    return Objective{
+        base, std::move(rows), options, participants, seed, &evaluations, std::numeric_limits<double>::infinity(),
+        {},   nullptr};
+  };
+  Objective objective = objective_for(targets, options.participants, options.seed);
+  std::vector<double> x(k);
   for (unsigned i = 0; i < k; ++i) {
     const auto& p = options.parameters[i];
     const double v = std::clamp(get_parameter(base, p.name), p.lo, p.hi);
     result.start.push_back(v);
     x[i] = (v - p.lo) / (p.hi - p.lo);
-    if (x[i] + step[i] > 1.0) step[i] = -step[i];  // the first simplex stays inside the bounds
   }
   result.start_distance = objective.value(x.data());
 
-  nlopt_opt opt = nlopt_create(NLOPT_LN_NELDERMEAD, k);
-  objective.opt = opt;
-  nlopt_set_lower_bounds(opt, lo.data());
-  nlopt_set_upper_bounds(opt, hi.data());
-  nlopt_set_initial_step(opt, step.data());
-  nlopt_set_min_objective(opt, &Objective::call, &objective);
-  nlopt_set_xtol_rel(opt, options.tolerance);
-  nlopt_set_ftol_abs(opt, 1e-6);
-  nlopt_set_maxeval(opt, std::max(1, options.max_evaluations - 1));
-  double minimum = 0.0;
-  const nlopt_result status = nlopt_optimize(opt, x.data(), &minimum);
-  nlopt_destroy(opt);
-  if (status < 0 && status != NLOPT_FORCED_STOP && status != NLOPT_ROUNDOFF_LIMITED) {
-    throw Error("calibrate: NLopt failed (" + std::to_string(static_cast<int>(status)) + ")", ExitCode::software);
+  const auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
+  if (options.early_participants != 0 && options.early_participants < options.participants) {
+    // Coarse to fine: the first search on fewer participants (the first of the same common random numbers), then
+    // the rest of the evaluations on all of them from its optimum with a smaller simplex.
+    Objective early = objective_for(targets, options.early_participants, options.seed);
+    const int early_budget = std::max(1, (options.max_evaluations - 1) * 2 / 3);
+    early.minimise(x, 0.2, early_budget);
+    if (!stopped()) {
+      objective.minimise(early.best_x.empty() ? x : early.best_x, 0.05,
+                         std::max(1, options.max_evaluations - evaluations));
+    }
+    if (objective.best_x.empty()) objective.best_x = x;
+  } else {
+    objective.minimise(x, 0.2, options.max_evaluations - 1);
   }
-  result.interrupted = options.stop != nullptr && options.stop->load();
+  result.interrupted = stopped();
 
   const std::vector<double> best = objective.best_x;
   result.fitted = objective.at(best.data());
@@ -369,60 +475,61 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   result.se.assign(k, std::numeric_limits<double>::quiet_NaN());
   result.se_method = "none";
   if (options.standard_errors && !result.interrupted) {
-    // Hessian of D in the parameters' own units by central differences around the optimum (clamped into the
-    // bounds: a one-sided step there).
-    std::vector<double> h(k), centre(best);
-    for (unsigned i = 0; i < k; ++i) {
-      h[i] = 0.05;
-      centre[i] = std::clamp(centre[i], h[i], 1.0 - h[i]);
-    }
-    const auto f = [&](std::vector<double> y) { return objective.value(y.data()); };
-    const double f0 = f(centre);
-    std::vector<double> H(k * k, 0.0), plus(k), minus(k);
-    for (unsigned i = 0; i < k; ++i) {
-      auto y = centre;
-      y[i] += h[i], plus[i] = f(y);
-      y[i] -= 2 * h[i], minus[i] = f(y);
-      H[i * k + i] = (plus[i] - 2 * f0 + minus[i]) / (h[i] * h[i]);
-    }
-    for (unsigned i = 0; i < k; ++i) {
-      for (unsigned j = i + 1; j < k; ++j) {
-        auto y = centre;
-        double s = 0.0;
-        for (int a : {1, -1})
-          for (int b : {1, -1}) {
-            y[i] = centre[i] + a * h[i], y[j] = centre[j] + b * h[j];
-            s += a * b * f(y);
-          }
-        H[i * k + j] = H[j * k + i] = s / (4 * h[i] * h[j]);
+    if (options.bootstrap > 0) {
+      // Parametric bootstrap: every replicate redraws the target table from its sampling distribution and
+      // simulates with another seed, then refits from the optimum; the SE is the replicates' SD.
+      std::vector<std::vector<double>> draws;
+      for (int b = 0; b < options.bootstrap && !stopped(); ++b) {
+        Rng rng = Rng::derive(options.seed, {0xB0075, static_cast<std::uint64_t>(b)});
+        std::vector<TargetRow> redrawn = targets;
+        for (auto& t : redrawn) {
+          const double se_mean = t.sd / std::sqrt(static_cast<double>(t.n));
+          const double se_sd = t.sd / std::sqrt(2.0 * (t.n - 1));
+          t.mean += se_mean * rng.normal();
+          t.sd = std::max(1e-6 * t.sd, t.sd + se_sd * rng.normal());
+        }
+        Objective replicate = objective_for(std::move(redrawn), options.participants, rng.next());
+        replicate.minimise(best, 0.1, options.bootstrap_evaluations);
+        std::vector<double> values(k);
+        for (unsigned i = 0; i < k; ++i) {
+          const auto& p = options.parameters[i];
+          values[i] = p.lo + std::clamp(replicate.best_x[i], 0.0, 1.0) * (p.hi - p.lo);
+        }
+        draws.push_back(values);
       }
-    }
-    // Cov (normalised) = 2·H⁻¹ by Gauss–Jordan; a non-positive pivot leaves every se NaN, then the diagonal alone.
-    std::vector<double> A(H), inv(k * k, 0.0);
-    for (unsigned i = 0; i < k; ++i) inv[i * k + i] = 1.0;
-    bool definite = true;
-    for (unsigned c = 0; c < k && definite; ++c) {
-      const double pivot = A[c * k + c];
-      if (!(pivot > 1e-12)) {
-        definite = false;
-        break;
+      result.interrupted = stopped();
+      if (draws.size() >= 2) {
+        for (unsigned i = 0; i < k; ++i) {
+          double mean = 0.0, ss = 0.0;
+          for (const auto& d : draws) mean += d[i];
+          mean /= static_cast<double>(draws.size());
+          for (const auto& d : draws) ss += (d[i] - mean) * (d[i] - mean);
+          result.se[i] = std::sqrt(ss / static_cast<double>(draws.size() - 1));
+        }
+        result.bootstrap = draws;
+        result.se_method = "parametric bootstrap (" + std::to_string(draws.size()) +
+                           " refits, each on a redrawn target table and another seed)";
       }
-      for (unsigned j = 0; j < k; ++j) A[c * k + j] /= pivot, inv[c * k + j] /= pivot;
-      for (unsigned r = 0; r < k; ++r) {
-        if (r == c) continue;
-        const double factor = A[r * k + c];
-        for (unsigned j = 0; j < k; ++j)
-          A[r * k + j] -= factor * A[c * k + j], inv[r * k + j] -= factor * inv[c * k + j];
-      }
+    } else {
+      curvature_se(objective, best, result);
     }
-    for (unsigned i = 0; i < k; ++i) {
-      const double width = options.parameters[i].hi - options.parameters[i].lo;
-      const double var = definite ? 2.0 * inv[i * k + i] : (H[i * k + i] > 0 ? 2.0 / H[i * k + i] : -1.0);
-      if (var > 0) result.se[i] = std::sqrt(var) * width;
-    }
-    result.se_method = definite ? "curvature" : "curvature (diagonal: the Hessian is not positive definite)";
   }
-  result.evaluations = objective.evaluations;
+  if (options.profile_points > 0 && !stopped()) {
+    // Identifiability view: D along each parameter's bounds, the others at the optimum (a slice through it).
+    for (unsigned i = 0; i < k && !stopped(); ++i) {
+      Profile profile;
+      profile.parameter = options.parameters[i].name;
+      for (int j = 0; j < options.profile_points; ++j) {
+        auto y = best;
+        y[i] = static_cast<double>(j) / (options.profile_points - 1);
+        const auto& p = options.parameters[i];
+        profile.values.push_back(p.lo + y[i] * (p.hi - p.lo));
+        profile.distances.push_back(objective.value(y.data()));
+      }
+      result.profiles.push_back(std::move(profile));
+    }
+  }
+  result.evaluations = evaluations;
   return result;
 }
 
@@ -454,6 +561,14 @@ std::string parameters_csv(const CalibrationResult& result) {
     o += p.name + "," + num(result.values[i]) + "," + num(p.lo) + "," + num(p.hi) + "," + num(result.se[i], 4) + "," +
          num(result.start[i]) + "\n";
   }
+  return o;
+}
+
+std::string profiles_csv(const CalibrationResult& result) {
+  std::string o = "parameter,value,distance\n";
+  for (const auto& p : result.profiles)
+    for (std::size_t j = 0; j < p.values.size(); ++j)
+      o += p.parameter + "," + num(p.values[j]) + "," + num(p.distances[j]) + "\n";
   return o;
 }
 
@@ -495,8 +610,40 @@ std::string fit_html(const CalibrationResult& result, const std::string& target_
          "</td><td class=\"r\">" + num(result.se[i], 3) + "</td><td class=\"r\">" + num(p.lo, 4) + " – " +
          num(p.hi, 4) + "</td><td class=\"r\">" + num(result.start[i], 4) + "</td></tr>\n";
   }
-  h += "</tbody>\n</table>\n<p class=\"note\">SE: " + html_escape(result.se_method) +
-       " of the distance at the optimum (Cov ≈ 2·H⁻¹).</p>\n";
+  h += "</tbody>\n</table>\n<p class=\"note\">SE: " + html_escape(result.se_method) + ".</p>\n";
+  if (!result.profiles.empty()) {
+    h += "<h2>Identifiability: the distance along each parameter</h2>\n<p class=\"note\">D over the parameter's "
+         "search bounds with the others held at the optimum (a slice through it; the dot is the fit). A flat "
+         "curve: the target table does not identify the parameter.</p>\n";
+    for (std::size_t i = 0; i < result.profiles.size(); ++i) {
+      const auto& p = result.profiles[i];
+      double lo = p.distances.front(), hi = lo;
+      for (double d : p.distances) lo = std::min(lo, d), hi = std::max(hi, d);
+      lo = std::min(lo, result.distance);
+      const double span = hi > lo ? hi - lo : 1.0;
+      const double x0 = p.values.front(), x1 = p.values.back();
+      const auto px = [&](double v) { return 40.0 + 240.0 * (v - x0) / (x1 - x0); };
+      const auto py = [&](double d) { return 130.0 - 110.0 * (d - lo) / span; };
+      std::string points;
+      for (std::size_t j = 0; j < p.values.size(); ++j)
+        points += num(px(p.values[j]), 5) + "," + num(py(p.distances[j]), 5) + " ";
+      std::size_t index = i;
+      for (std::size_t q = 0; q < result.parameters.size(); ++q)
+        if (result.parameters[q].name == p.parameter) index = q;
+      h += "<svg width=\"300\" height=\"165\" role=\"img\" aria-label=\"distance along " + html_escape(p.parameter) +
+           "\" style=\"margin:4px 8px\"><rect x=\"40\" y=\"15\" width=\"240\" height=\"120\" fill=\"#fafafa\" "
+           "stroke=\"#ccc\"/><polyline fill=\"none\" stroke=\"#0072B2\" stroke-width=\"2\" points=\"" +
+           points + "\"/><circle cx=\"" + num(px(result.values[index]), 5) + "\" cy=\"" + num(py(result.distance), 5) +
+           "\" r=\"4\" fill=\"#D55E00\"/><text x=\"160\" y=\"158\" text-anchor=\"middle\" font-size=\"12\">" +
+           html_escape(p.parameter) + " (" + num(x0, 3) + " – " + num(x1, 3) +
+           ")</text><text x=\"36\" y=\"22\" "
+           "text-anchor=\"end\" font-size=\"10\">" +
+           num(hi, 4) +
+           "</text><text x=\"36\" y=\"134\" "
+           "text-anchor=\"end\" font-size=\"10\">" +
+           num(lo, 4) + "</text></svg>\n";
+    }
+  }
   h += "<h2>Target and simulation</h2>\n<table>\n<thead><tr><th>measure</th><th>strategy</th><th class=\"r\">target "
        "mean ± SD</th><th class=\"r\">n</th><th class=\"r\">simulated mean ± SD</th><th class=\"r\">z (mean)</th>"
        "<th class=\"r\">z (SD)</th></tr></thead>\n<tbody>\n";
@@ -506,8 +653,9 @@ std::string fit_html(const CalibrationResult& result, const std::string& target_
          std::to_string(r.target.n) + "</td><td class=\"r\">" + num(r.sim_mean, 4) + " ± " + num(r.sim_sd, 3) +
          "</td><td class=\"r\">" + num(r.z_mean, 3) + "</td><td class=\"r\">" + num(r.z_sd, 3) + "</td></tr>\n";
   }
-  h += "</tbody>\n</table>\n<p class=\"note\">z (mean) = (simulated − target) / (SD/√n); z (SD) = (simulated SD − "
-       "target SD) / (SD/√(2(n−1))). Distance = Σ z².</p>\n";
+  h += "</tbody>\n</table>\n<p class=\"note\">z (mean) = (simulated − target) / √(SD²/n + SD_sim²/n_sim); z (SD) = "
+       "(simulated SD − target SD) / √(SD²/(2(n−1)) + SD_sim²/(2(n_sim−1))): the target's sampling error and the "
+       "simulation's. Distance = Σ z².</p>\n";
   if (!validation.empty()) {
     h += "<h2>Out of sample: <code>" + html_escape(validation_source) +
          "</code></h2>\n<table>\n<thead><tr><th>measure"
@@ -526,7 +674,14 @@ std::string fit_html(const CalibrationResult& result, const std::string& target_
       }
       h += "</tr>\n";
     }
-    h += "</tbody>\n</table>\n";
+    h += "</tbody>\n</table>\n<p class=\"note\">";
+    for (const auto& b : validation) {
+      long inside = 0;
+      for (const auto& r : b.rows) inside += r.inside;
+      h += html_escape(b.population) + ": " + std::to_string(inside) + " of " + std::to_string(b.rows.size()) +
+           " rows inside, distance " + num(b.distance, 5) + ". ";
+    }
+    h += "</p>\n";
   }
   return h + "</body>\n</html>\n";
 }

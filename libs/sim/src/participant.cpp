@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "tava/core/mdp.hpp"
 
@@ -16,15 +17,31 @@ double slider_report(const Participant& p, double trust) {
   return std::clamp(std::round(trust / p.slider_step) * p.slider_step, 0.0, 1.0);
 }
 
+double conflict_discount(std::span<const double> expected, int recommended, double slope) {
+  if (slope == 0.0) return 1.0;
+  double best_other = -std::numeric_limits<double>::infinity();
+  for (std::size_t b = 0; b < expected.size(); ++b)
+    if (static_cast<int>(b) != recommended) best_other = std::max(best_other, expected[b]);
+  const double conflict = std::max(0.0, best_other - expected[static_cast<std::size_t>(recommended)]);
+  return 2.0 / (1.0 + std::exp(slope * conflict));
+}
+
+double perceived_scan(double after_scan, double sd, double z) {
+  if (sd == 0.0) return after_scan;
+  const double s = std::clamp(after_scan, 1e-9, 1.0 - 1e-9);
+  return 1.0 / (1.0 + std::exp(-(std::log(s / (1.0 - s)) + sd * z)));
+}
+
 void choice_probabilities(const Scenario& scenario, const Participant& p, int recommended, double trust,
                           double after_scan, std::span<double> out) {
   std::vector<double> expected(static_cast<std::size_t>(scenario.num_actions()));
-  scenario.expected_rewards(p.weights, after_scan, expected);
+  scenario.expected_rewards(p.choosing(), after_scan, expected);
+  const double follow = trust * conflict_discount(expected, recommended, p.discount_slope);
   if (p.model == study::ParticipantModel::own_judgement) {
     action_probabilities(BehaviourModel::bounded_rationality_disuse, expected, p.kappa, recommended,
-                         p.follow_rate * trust, out);
+                         p.follow_rate * follow, out);
   } else {
-    action_probabilities(p.behaviour, expected, p.kappa, recommended, trust, out);
+    action_probabilities(p.behaviour, expected, p.kappa, recommended, follow, out);
   }
 }
 
@@ -90,10 +107,16 @@ MissionRun run_mission(const Participant& participant, SessionConfig config, con
   config.prior_threats = layout.prior_threat;
   Session session(std::move(config), run.initial_trust);
   run.records.reserve(layout.sites());
+  // The perceived-scan noise has its own stream, so that the other draws do not depend on scan_noise_sd.
+  Rng perception(participant.perception_seed);
   for (int i = 0; i < layout.sites(); ++i) {
     const Prompt& prompt = session.prompt(layout.after_scan[i]);
-    const int action = choose_action(scenario, participant, prompt.recommendation, trust, layout.after_scan[i], rng);
-    const bool good = recommendation_succeeded(scenario, participant.weights, layout.threat[i], prompt.recommendation);
+    const double seen = participant.scan_noise_sd == 0.0
+                            ? layout.after_scan[i]
+                            : perceived_scan(layout.after_scan[i], participant.scan_noise_sd, perception.normal());
+    const int action = choose_action(scenario, participant, prompt.recommendation, trust, seen, rng);
+    const bool good =
+        recommendation_succeeded(scenario, participant.judging(), layout.threat[i], prompt.recommendation);
     (good ? successes : failures) += 1;
     trust = draw_trust(participant, successes, failures, rng);
     const double report = slider_report(participant, trust);

@@ -33,6 +33,26 @@ Participant PopulationSampler::sample(Rng& rng) const {
   if (p.model == study::ParticipantModel::own_judgement) {  // drawn last: the disuse population's draws stay the same
     p.follow_rate = std::clamp(spec_.follow_rate.sample(rng), 0.0, 1.0);
   }
+  // The model family (docs/population.md §1.1): its draws come after everything else, always the same three
+  // whenever one of its keys is set (so a fit's common random numbers hold across their values).
+  const study::Population& s = spec_;
+  const bool shifted = s.choice_weight_shift != 0.0 || s.choice_weight_sd != 0.0 || s.judge_weight_shift != 0.0 ||
+                       s.judge_weight_sd != 0.0;
+  if (shifted || s.scan_noise_sd != 0.0) {
+    const double z_choice = rng.normal(), z_judge = rng.normal();
+    p.perception_seed = rng.next();
+    if (shifted) {
+      if (p.weights.size() != 2) throw InvalidInput("population.choice_weight_*, judge_weight_*: need two objectives");
+      const auto shift = [&](double mean, double sd, double z) {
+        const double w = std::clamp(p.weights[0] + mean + sd * z, 0.0, 1.0);
+        return Weights{w, 1.0 - w};
+      };
+      p.choice_weights = shift(s.choice_weight_shift, s.choice_weight_sd, z_choice);
+      p.judge_weights = shift(s.judge_weight_shift, s.judge_weight_sd, z_judge);
+    }
+  }
+  p.discount_slope = s.discount_slope;
+  p.scan_noise_sd = s.scan_noise_sd;
   return p;
 }
 

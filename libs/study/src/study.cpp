@@ -9,6 +9,7 @@
 #include <set>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
 
 #include "embedded_data.hpp"
 #include "questionnaire_toml.hpp"
@@ -270,6 +271,18 @@ void Study::validate() const {
         "population.behaviour: '" + std::string(to_string(population.behaviour)) +
         "' does not apply to population.model = \"own-judgement\" (its own judgement is softmax(kappa * E R), brd)");
   }
+  if (m != 2) {
+    for (const auto& [key, value] : {std::pair{"choice_weight_shift", population.choice_weight_shift},
+                                     {"choice_weight_sd", population.choice_weight_sd},
+                                     {"judge_weight_shift", population.judge_weight_shift},
+                                     {"judge_weight_sd", population.judge_weight_sd}}) {
+      if (value != 0.0) {
+        throw InvalidInput(std::string("population.") + key + ": " + format_value(value) +
+                           " shifts a health weight, which only a task of two objectives has (this one has " +
+                           std::to_string(m) + "); leave it 0");
+      }
+    }
+  }
 }
 
 Task Study::task() const {
@@ -459,19 +472,22 @@ const std::vector<Param>& param_table() {
                                                           static_cast<long>(model_range::max_evaluations.hi)),
        3, "cap on objective evaluations per trust fit", Stored::unless_default},
 
-      {"world", "health_loss", num<&S::costs, &C::health_loss>({0.0, 1e6}), 10, "points lost to an unprotected threat"},
+      {"world", "health_loss", num<&S::costs, &C::health_loss>({0.0, 1e6}), 10, "points lost to an unprotected threat",
+       Stored::always, Range{1.0, 15.0}},
       {"world", "start_health", num<&S::costs, &C::start_health>({1e-9, 1e9})},
-      {"world", "search_time_s", num<&S::costs, &C::search_time_s>({0.0, 1e6})},
-      {"world", "deploy_time_s", num<&S::costs, &C::deploy_time_s>({0.0, 1e6}), 8, "extra time of the armored robot"},
+      {"world", "search_time_s", num<&S::costs, &C::search_time_s>({0.0, 1e6}), 0, "", Stored::always,
+       Range{5.0, 60.0}},
+      {"world", "deploy_time_s", num<&S::costs, &C::deploy_time_s>({0.0, 1e6}), 8, "extra time of the armored robot",
+       Stored::always, Range{0.0, 60.0}},
       {"world", "time_budget_s", num<&S::costs, &C::time_budget_s>({1e-9, 1e9}), 6, "for the performance score"},
 
       {"layout", "threat_fraction", num<&S::layout, &L::threat_fraction>(layout_range::threat_fraction), 4,
-       "exactly round(fraction * N) threats"},
+       "exactly round(fraction * N) threats", Stored::always, Range{0.3, 0.8}},
       {"layout", "prior_threat", num<&S::layout, &L::prior_threat>(layout_range::prior_threat), 7,
        "the robot's prior threat level at every site"},
       {"layout", "scan_a", num<&S::layout, &L::scan_a>(layout_range::scan), 16,
-       "after-scan ~ Beta(a, b), mirrored at threats"},
-      {"layout", "scan_b", num<&S::layout, &L::scan_b>(layout_range::scan)},
+       "after-scan ~ Beta(a, b), mirrored at threats", Stored::always, Range{1.0, 30.0}},
+      {"layout", "scan_b", num<&S::layout, &L::scan_b>(layout_range::scan), 0, "", Stored::always, Range{1.0, 60.0}},
       {"layout", "seeds", Structured::layout_seeds, 7,
        "one layout per mission position, the same for every participant"},
 
@@ -485,12 +501,13 @@ const std::vector<Param>& param_table() {
        "bhat2022 (45 fitted participants) or a JSON file"},
       {"population", "out_of_bounds", text<&S::population, &P::out_of_bounds>(out_of_bounds_problem), 5,
        "clamp | reject members outside the bounds"},
-      {"population", "health_weight", Structured::health_weight},
+      {"population", "health_weight", Structured::health_weight, 0, "", Stored::always, Range{0.3, 0.95}},
       {"population", "weights", Structured::population_weights, 9,
        "m objectives: Dirichlet(concentration * mean) (m = 2: its Beta)", Stored::unless_default},
-      {"population", "kappa", Structured::population_kappa},
+      {"population", "kappa", Structured::population_kappa, 0, "", Stored::always, Range{0.0, 3.0}},
       {"population", "behaviour", behaviour<&S::population, &P::behaviour>()},
-      {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0})},
+      {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0}), 0, "",
+       Stored::always, Range{0.0, 0.3}},
       {"population", "slider_step", num<&S::population, &P::slider_step>({1e-6, 1.0})},
       {"population", "model",
        ChoiceParam{[](const Study& s) {
@@ -505,7 +522,7 @@ const std::vector<Param>& param_table() {
                    kParticipantModels},
        17, "disuse | own-judgement (docs/population.md)", Stored::unless_default},
       {"population", "follow_rate", Structured::follow_rate, 3,
-       "rho of own-judgement: follows with probability rho * t", Stored::unless_default},
+       "rho of own-judgement: follows with probability rho * t", Stored::unless_default, Range{0.0, 1.0}},
       {"population", "trust_report",
        ChoiceParam{
            [](const Study& s) { return std::string(kTrustReports[s.population.trust_report == TrustReport::authors]); },
@@ -516,6 +533,21 @@ const std::vector<Param>& param_table() {
            },
            kTrustReports},
        8, "model | authors: which trust is reported and which governs the choice", Stored::unless_default},
+
+      // The participant model family (docs/population.md §1.1): three weights, conflict-discounted reliance,
+      // perceived-scan noise. Written only when set, so a population without them keeps its files' bytes.
+      {"population", "choice_weight_shift", num<&S::population, &P::choice_weight_shift>({-1.0, 1.0}), 1,
+       "choosing health weight = stated + shift + N(0, sd)", Stored::if_set, Range{-0.5, 0.3}},
+      {"population", "choice_weight_sd", num<&S::population, &P::choice_weight_sd>({0.0, 1.0}), 4, "", Stored::if_set,
+       Range{0.0, 0.3}},
+      {"population", "judge_weight_shift", num<&S::population, &P::judge_weight_shift>({-1.0, 1.0}), 2,
+       "judging health weight (success, trust) likewise", Stored::if_set, Range{-0.5, 0.3}},
+      {"population", "judge_weight_sd", num<&S::population, &P::judge_weight_sd>({0.0, 1.0}), 5, "", Stored::if_set,
+       Range{0.0, 0.3}},
+      {"population", "discount_slope", num<&S::population, &P::discount_slope>({0.0, 1e3}), 6,
+       "follow probability x 2/(1 + exp(slope * conflict))", Stored::if_set, Range{0.0, 3.0}},
+      {"population", "scan_noise_sd", num<&S::population, &P::scan_noise_sd>({0.0, 10.0}), 7,
+       "perceived scan: logit + N(0, sd)", Stored::if_set, Range{0.0, 3.0}},
 
       {"testbed", "completion_url", text<&S::testbed, &TB::completion_url>(url_problem), 3,
        "recruitment redirect after the last save; empty: none"},
@@ -910,6 +942,7 @@ std::string to_toml(const Study& s, bool operational) {
       const std::string value = param_text(param, s);
       if (value.empty()) continue;  // an optional structured key not given (population.weights)
       if (!operational && param.stored == Stored::unless_default && value == param_text(param, defaults)) continue;
+      if (param.stored == Stored::if_set && value == param_text(param, defaults)) continue;
       const auto* structured = std::get_if<Structured>(&param.value);
       if (structured != nullptr && *structured == Structured::comprehension && !s.testbed.comprehension.empty()) {
         o += value;  // [[testbed.comprehension]] tables, after every other key of [testbed]

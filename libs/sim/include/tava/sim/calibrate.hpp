@@ -37,7 +37,8 @@ struct Moment {
 };
 std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads);
 
-// A target row next to its simulation. z_mean = (sim_mean − mean) / (sd/√n); z_sd = (sim_sd − sd) / (sd/√(2(n−1))).
+// A target row next to its simulation. z_mean = (sim_mean − mean) / √(sd²/n + sim_sd²/n_sim); z_sd = (sim_sd − sd) /
+// √(sd²/(2(n−1)) + sim_sd²/(2(n_sim−1))): the target's sampling error and the simulation's Monte-Carlo error.
 struct FitRow {
   TargetRow target;
   double sim_mean = 0.0, sim_sd = 0.0;
@@ -48,10 +49,8 @@ std::vector<FitRow> compare(const std::vector<TargetRow>& targets, const std::ve
 // Σ (z_mean² + z_sd²) over the rows.
 double distance(const std::vector<FitRow>& rows);
 
-// The parameters `tava calibrate --fit` accepts, each a scalar of the study file:
-//   follow_rate (population.follow_rate, constant), kappa (population.kappa, constant),
-//   health_weight (population.health_weight's beta mean), preference_noise_sd, scan_a, scan_b,
-//   threat_fraction (layout), health_loss (world).
+// The parameters `tava calibrate --fit` accepts: the study file's keys whose descriptor has search bounds
+// (study::Param::search), by key (or full path); a distribution key by its mean (a beta keeps its concentration).
 const std::vector<std::string>& calibration_parameters();
 // The default search bounds: the descriptor's range, narrowed to the values a participant pool can plausibly
 // have (docs/population.md lists them). InvalidInput for an unknown name.
@@ -71,21 +70,33 @@ struct CalibrateOptions {
   int participants = 300;  // simulated per evaluation
   std::uint64_t seed = 1;  // the same in every evaluation (common random numbers)
   int threads = 1;
-  int max_evaluations = 150;  // of the optimiser (the curvature for the standard errors comes on top)
-  double tolerance = 1e-3;    // relative change of the normalised parameters at which the optimiser stops
+  int max_evaluations = 150;   // of the optimiser (the curvature for the standard errors comes on top)
+  double tolerance = 1e-3;     // relative change of the normalised parameters at which the optimiser stops
+  int early_participants = 0;  // > 0: the first 2/3 of the evaluations simulate only this many (coarse to fine)
   bool standard_errors = true;
+  int bootstrap = 0;               // > 0: the SE from this many parametric-bootstrap refits instead of the curvature
+  int bootstrap_evaluations = 40;  // per refit
+  int profile_points = 0;          // > 0: D along each parameter's bounds at this many points (fit.html)
   const std::atomic<bool>* stop = nullptr;  // set (e.g. by SIGINT): stop and return the best so far
   std::function<void(int evaluation, double best)> progress;
+};
+
+// D along one parameter's bounds with the others at the optimum.
+struct Profile {
+  std::string parameter;
+  std::vector<double> values, distances;
 };
 
 struct CalibrationResult {
   study::Study fitted;  // the base study with the best values set
   std::vector<FitParameter> parameters;
-  std::vector<double> values;  // best, per parameter
-  std::vector<double> start;   // where the optimiser started (the base study's values, clamped)
-  std::vector<double> se;      // standard error (NaN when the curvature does not identify it)
-  std::string se_method;       // "curvature" or "none"
-  std::vector<FitRow> rows;    // at the best values
+  std::vector<double> values;                  // best, per parameter
+  std::vector<double> start;                   // where the optimiser started (the base study's values, clamped)
+  std::vector<double> se;                      // standard error (NaN when the curvature does not identify it)
+  std::string se_method;                       // "curvature" or "none"
+  std::vector<std::vector<double>> bootstrap;  // the refits' values, per replicate
+  std::vector<Profile> profiles;
+  std::vector<FitRow> rows;  // at the best values
   double distance = 0.0, start_distance = 0.0;
   int evaluations = 0;
   bool interrupted = false;
@@ -111,9 +122,12 @@ std::vector<CiRow> ci_check(const std::vector<TargetRow>& targets, const std::ve
 // target_mean, ci_lo, ci_hi, sim_mean, inside; one block per population label).
 std::string fit_csv(const std::vector<FitRow>& rows);
 std::string parameters_csv(const CalibrationResult& result);
+// profiles.csv: parameter, value, distance (CalibrationResult::profiles).
+std::string profiles_csv(const CalibrationResult& result);
 struct ValidationBlock {
   std::string population;  // e.g. "default", "fitted"
   std::vector<CiRow> rows;
+  double distance = 0.0;  // D of the rows (the fit's distance, out of sample)
 };
 std::string validation_csv(const std::vector<ValidationBlock>& blocks);
 // The offline page of a fit (self-contained HTML, no scripts): parameters, the fit table, the validation.

@@ -6,6 +6,7 @@
 // `Study{}` holds; a descriptor does not restate them.
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -66,6 +67,8 @@ enum class Stored {
   unless_default,  // keys added after definitions were first stored: written there only when not the default,
                    // so the stored text of every earlier study stays the same
   never,           // operational keys: they change no participant's agent
+  if_set,          // written (in every output) only when not the default: the participant model family's keys,
+                   // so that the files of a population without them keep their bytes
 };
 
 struct Param {
@@ -75,6 +78,9 @@ struct Param {
   int pad = 0;                    // spaces between the value and "# comment" (as study files have always been written)
   std::string_view comment = "";  // "" = none
   Stored stored = Stored::always;
+  // Calibratable by `tava calibrate --fit <key>` within these default search bounds (docs/population.md §4);
+  // a Structured distribution key is fitted by its mean (a beta keeps its concentration, else a constant).
+  std::optional<Range> search = std::nullopt;
 
   [[nodiscard]] std::string path() const {
     return section.empty() ? std::string(key) : std::string(section) + "." + std::string(key);

@@ -66,6 +66,14 @@ struct Population {
   ParticipantModel model = ParticipantModel::disuse;
   Distribution follow_rate = Distribution::constant(1.0);  // ρ of own_judgement, in [0, 1]; 1 for disuse
   TrustReport trust_report = TrustReport::model;
+  // The participant model family (docs/population.md §1.1); every default keeps the weights one value and the
+  // scan as shown, so a population without these keys draws and chooses exactly as before.
+  double choice_weight_shift = 0.0;  // choosing health weight = stated + shift + N(0, sd), in [0, 1]
+  double choice_weight_sd = 0.0;
+  double judge_weight_shift = 0.0;  // judging health weight (success, hence trust) likewise
+  double judge_weight_sd = 0.0;
+  double discount_slope = 0.0;  // λ: follow probability × 2/(1 + exp(λ·Δ⁺)), Δ the conflict in model units
+  double scan_noise_sd = 0.0;   // perceived scan: logit(s') = logit(s) + N(0, sd)
 };
 
 // A comprehension question of the instructions: the participant must pick `answer` among `options`.

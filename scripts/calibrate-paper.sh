@@ -1,0 +1,62 @@
+#!/usr/bin/env bash
+# The README's calibration ("A participant model calibrated on one experiment, predicting the other"):
+# every participant-model family fitted on Experiment 1 and checked against Experiment 2, and fitted on
+# Experiment 2 and checked against Experiment 1; the chosen family's forward fit in OUT (validation.csv,
+# fit.html with its profiles), its reverse fit in OUT/reverse, every family under OUT/families/, the power of
+# the forward prediction's performance ANOVA with 24 participants in OUT/power, and the README's tables in
+# OUT/summary.md. Usage: scripts/calibrate-paper.sh OUT   (TAVA=path/to/tava, THREADS=2 by default)
+set -euo pipefail
+out=${1:?usage: scripts/calibrate-paper.sh OUT}
+here=$(cd "$(dirname "$0")/.." && pwd)
+tava=${TAVA:-$here/build/apps/tava/tava}
+threads=${THREADS:-2}
+exp1=$here/data/table1_exp1.csv
+exp2=$here/data/table1_exp2.csv
+mkdir -p "$out/families"
+
+# The families (docs/population.md §1, §1.1), each with the parameters the paper leaves open: the after-scan
+# Beta and the number of threats (threat_fraction) for all, then the family's own.
+declare -A model fit
+model[disuse]=disuse
+fit[disuse]=kappa,threat_fraction,scan_a,scan_b
+model[own-judgement]=own-judgement
+fit[own-judgement]=follow_rate,kappa,threat_fraction,scan_a,scan_b
+model[three-weights]=disuse
+fit[three-weights]=choice_weight_shift,judge_weight_shift,discount_slope,scan_noise_sd,threat_fraction,kappa
+families=(disuse own-judgement three-weights)
+chosen=three-weights  # chosen by argument and by the fitting experiment (README), never by the predicted rows
+common=(--participants 300 --early-participants 100 --max-evaluations 90 --seed 1 --threads "$threads")
+
+calibrate() {  # family direction dir
+  local family=$1 direction=$2 dir=$3 study target validate design
+  if [ "$direction" = forward ]; then
+    study=exp1 target=$exp1 validate=$exp2 design=exp2
+  else
+    study=exp2 target=$exp2 validate=$exp1 design=exp1
+  fi
+  local start=$SECONDS
+  "$tava" calibrate --study "$study" --model "${model[$family]}" --target "$target" --fit "${fit[$family]}" \
+    "${common[@]}" --profile 7 --validate "$validate" --study-validate "$design" --out "$dir" --json \
+    >"$dir.json"
+  echo "$family $direction: $((SECONDS - start)) s (load $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/times.txt"
+}
+
+: >"$out/times.txt"
+for family in "${families[@]}"; do
+  for direction in forward reverse; do
+    calibrate "$family" "$direction" "$out/families/$family-$direction"
+  done
+done
+rm -rf "$out/reverse"
+cp -r "$out/families/$chosen-forward/." "$out/"
+cp -r "$out/families/$chosen-reverse" "$out/reverse"
+cp "$out/families/$chosen-forward.json" "$out/calibrate.json"
+cp "$out/families/$chosen-reverse.json" "$out/reverse/calibrate.json"
+
+# The paper's "no significant performance difference" in Experiment 2: how often a simulated 24-participant
+# replication of the forward prediction finds none (RM-ANOVA at .05, the paper's test; tava power).
+"$tava" power --study "$out/validation_study.toml" --participants 24 --replications 200 --seed 1 \
+  --threads "$threads" --out "$out/power" --json >"$out/power.json"
+
+python3 "$here/scripts/calibrate-summary.py" "$out" "$chosen" "${families[@]}" >"$out/summary.md"
+cat "$out/summary.md"
