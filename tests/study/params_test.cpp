@@ -138,7 +138,9 @@ TEST(StudyParams, OutOfRangeIsAnExit2ErrorNamingTheKeyTheValueAndTheRange) {
 TEST(StudyParams, TheWriterWritesExactlyTheDescribedKeys) {
   std::vector<std::string> expected;
   for (const Param& p : study_params()) {
-    if (p.path() != "population.weights") expected.push_back(p.path());  // written only when given (below)
+    // population.weights: written only when given (below); Stored::if_set keys only when not the default
+    // (tests/sim calibrate_test.cpp, ModelFamily).
+    if (p.path() != "population.weights" && p.stored != Stored::if_set) expected.push_back(p.path());
   }
   for (const char* name : {"exp1", "exp2"}) {
     Study s = preset(name);
