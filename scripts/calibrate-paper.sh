@@ -23,22 +23,31 @@ model[own-judgement]=own-judgement
 fit[own-judgement]=follow_rate,kappa,threat_fraction,scan_a,scan_b
 model[three-weights]=disuse
 fit[three-weights]=choice_weight_shift,judge_weight_shift,discount_slope,scan_noise_sd,threat_fraction,kappa
-families=(disuse own-judgement three-weights)
-chosen=three-weights  # chosen by argument and by the fitting experiment (README), never by the predicted rows
-common=(--participants 300 --early-participants 100 --max-evaluations 90 --seed 1 --threads "$threads")
+model[discounting]=disuse
+fit[discounting]=choice_weight_shift,discount_slope,scan_noise_sd,threat_fraction,kappa
+families=(disuse own-judgement three-weights discounting)
+# Chosen by argument and by the fitting experiment (README): the judging weight stays the stated one, because
+# Experiment 1's robot (weight 0.8, the population's mean) gives almost no recommendation that the two would
+# judge differently, so Experiment 1 cannot identify it. Never by the predicted experiment's rows.
+chosen=discounting
+common=(--participants 200 --early-participants 60 --max-evaluations 90 --seed 1 --threads "$threads")
 
 calibrate() {  # family direction dir
-  local family=$1 direction=$2 dir=$3 study target validate design
+  local family=$1 direction=$2 dir=$3 study target validate design extra=(--no-se)
   if [ "$direction" = forward ]; then
     study=exp1 target=$exp1 validate=$exp2 design=exp2
   else
     study=exp2 target=$exp2 validate=$exp1 design=exp1
   fi
-  local start=$SECONDS
-  "$tava" calibrate --study "$study" --model "${model[$family]}" --target "$target" --fit "${fit[$family]}" \
-    "${common[@]}" --profile 7 --validate "$validate" --study-validate "$design" --out "$dir" --json \
-    >"$dir.json"
-  echo "$family $direction: $((SECONDS - start)) s (load $(cut -d' ' -f1-3 /proc/loadavg))" | tee -a "$out/times.txt"
+  [ "$family" = "$chosen" ] && extra=(--profile 5)  # curvature SEs and the profiles for the chosen family
+  local load
+  load=$(cut -d' ' -f1-3 /proc/loadavg)
+  /usr/bin/time -f "%e %U %S" -o "$dir.time" "$tava" calibrate --study "$study" --model "${model[$family]}" \
+    --target "$target" --fit "${fit[$family]}" "${common[@]}" "${extra[@]}" --validate "$validate" \
+    --study-validate "$design" --out "$dir" --json >"$dir.json"
+  read -r wall user sys <"$dir.time"
+  echo "$family $direction: ${wall} s wall, ${user} s user + ${sys} s sys CPU (load before: $load)" |
+    tee -a "$out/times.txt"
 }
 
 : >"$out/times.txt"

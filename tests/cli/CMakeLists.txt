@@ -254,6 +254,9 @@ bad_task(grid "[model]\ngrid_step = 0.01\n[population]\nweights = { distribution
          "model\\.grid_step: 0\\.01 gives 176851 weight points for 4 objectives \\(at most 20000\\); use a coarser step, e\\.g\\. 0\\.025")
 bad_task(informed "base = \"exp1\"\n[population]\nweights = { distribution = \"dirichlet\", mean = [0.4, 0.3, 0.3] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}[[objective]]\nid = \"wear\"\nmodel_cost = [[0, 1], [0, 1]]\nworld_cost = [[0, 1], [0, 1]]\n"
          "prior 'informed': defined for two objectives; give a prior file for 3")
+# The model family's weight shifts need the paper's two objectives (docs/population.md §1.1).
+bad_task(weight-shift "[population]\nchoice_weight_shift = -0.1\nweights = { distribution = \"dirichlet\", mean = [0.4, 0.3, 0.3] }\n${TASK_ACTIONS}${TASK_HEALTH}${TASK_TIME}[[objective]]\nid = \"wear\"\nmodel_cost = [[0, 1], [0, 1]]\nworld_cost = [[0, 1], [0, 1]]\n"
+         "population\\.choice_weight_shift: -0\\.1 shifts a health weight, which only a task of two objectives has \\(this one has 3\\)")
 tava_cli_check(NAME task.calibrate-health-weight RC 2
                ARGS calibrate --study ${EXAMPLES}/drone.toml --target ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
                     --fit health_weight --out ${CMAKE_CURRENT_BINARY_DIR}/task-calibrate
