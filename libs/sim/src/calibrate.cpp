@@ -448,6 +448,8 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
     x[i] = (v - p.lo) / (p.hi - p.lo);
   }
   result.start_distance = objective.value(x.data());
+  // A start on a bound moves 10 % of the bounds inside: a simplex with a vertex on the bound collapses there.
+  for (auto& xi : x) xi = std::clamp(xi, 0.1, 0.9);
 
   const auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
   if (options.early_participants != 0 && options.early_participants < options.participants) {
@@ -463,6 +465,14 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
     if (objective.best_x.empty()) objective.best_x = x;
   } else {
     objective.minimise(x, 0.2, options.max_evaluations - 1);
+  }
+  // Nelder–Mead converges early on a rough surface: restart from the best point with a fresh simplex while the
+  // evaluations last and a restart still improves the distance.
+  for (double before = std::numeric_limits<double>::infinity();
+       !stopped() && options.max_evaluations - evaluations > 2 * static_cast<int>(k) + 2 &&
+       objective.best < before - 1e-3 * std::abs(before);) {
+    before = objective.best;
+    objective.minimise(objective.best_x, 0.1, options.max_evaluations - evaluations);
   }
   result.interrupted = stopped();
 
