@@ -299,6 +299,43 @@ TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
   EXPECT_EQ(fit_csv(one.rows), fit_csv(two.rows));
 }
 
+// A profile point is the distance of the fitted study with that one value changed; the bootstrap's SE is the SD of
+// its refits, the same for a seed whatever the thread count.
+TEST(Calibrate, ProfilesAndBootstrap) {
+  study::Study truth = small_study();
+  set_parameter(truth, "follow_rate", 0.5);
+  const auto targets = as_targets(simulate_moments(truth, 12, 9, 1), 30);
+  CalibrateOptions o;
+  o.parameters = {{"follow_rate", 0.0, 1.0}, {"scan_a", 1.0, 30.0}};
+  o.participants = 12;
+  o.seed = 2;
+  o.max_evaluations = 6;
+  o.profile_points = 3;
+  o.bootstrap = 3;
+  o.bootstrap_evaluations = 4;
+  const CalibrationResult r = calibrate(small_study(), targets, o);
+  ASSERT_EQ(r.profiles.size(), 2u);
+  EXPECT_EQ(r.profiles[1].parameter, "scan_a");
+  EXPECT_EQ(r.profiles[1].values, (std::vector<double>{1.0, 15.5, 30.0}));
+  for (std::size_t j = 0; j < 3; ++j) {
+    study::Study at = r.fitted;
+    set_parameter(at, "scan_a", r.profiles[1].values[j]);
+    EXPECT_DOUBLE_EQ(r.profiles[1].distances[j], distance(compare(targets, simulate_moments(at, 12, 2, 1)))) << j;
+  }
+  ASSERT_EQ(r.bootstrap.size(), 3u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    double mean = 0.0, ss = 0.0;
+    for (const auto& b : r.bootstrap) mean += b[i] / 3.0;
+    for (const auto& b : r.bootstrap) ss += (b[i] - mean) * (b[i] - mean);
+    EXPECT_NEAR(r.se[i], std::sqrt(ss / 2.0), 1e-12);
+  }
+  EXPECT_NE(r.se_method.find("parametric bootstrap (3 refits"), std::string::npos) << r.se_method;
+  o.threads = 2;
+  const CalibrationResult two = calibrate(small_study(), targets, o);
+  EXPECT_EQ(two.bootstrap, r.bootstrap);
+  EXPECT_EQ(profiles_csv(two), profiles_csv(r));
+}
+
 TEST(Calibrate, AParameterTheStudyCannotTakeIsAnError) {
   CalibrateOptions o;
   o.parameters = {{"follow_rate", 0.0, 1.0}};
