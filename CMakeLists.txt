@@ -23,28 +23,48 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
 endif()
 
-option(TAVA_BUILD_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
+# What is built, each part with its own dependencies only (docs/architecture.md, Building parts): the libraries
+# core, stats, study, sim and report always (Boost, NLopt, nlohmann_json, toml++); TAVA_SERVER the store, server,
+# load tester and the `tava` program (SQLite, OpenSSL, cpp-httplib, CLI11); TAVA_POSTGRES its PostgreSQL
+# backend (libpqxx); TAVA_PYTHON the Python module (pybind11, Python headers).
+option(TAVA_SERVER "Build the store, the server, the load tester and the tava program" ON)
+option(TAVA_POSTGRES "Build the store's PostgreSQL backend (libpqxx; needs TAVA_SERVER)" ON)
+option(TAVA_PYTHON "Build the Python module tava (pybind11)" ON)
+option(TAVA_TESTS "Build the test suite" ${PROJECT_IS_TOP_LEVEL})
 option(TAVA_BUILD_BENCH "Build the benchmarks" ${PROJECT_IS_TOP_LEVEL})
 option(TAVA_FUZZ "Build the libFuzzer targets of fuzz/ (clang; sanitizers on those targets only)" OFF)
+if(TAVA_POSTGRES AND NOT TAVA_SERVER)
+  set(TAVA_POSTGRES OFF)
+endif()
 
 add_subdirectory(libs/core)
 add_subdirectory(libs/stats)
 add_subdirectory(libs/study)
 add_subdirectory(libs/sim)
 add_subdirectory(libs/report)
-add_subdirectory(libs/store)
-add_subdirectory(libs/server)
-add_subdirectory(libs/loadtest)
-add_subdirectory(apps/tava)
-add_subdirectory(python)  # the Python module `tava` (docs/python.md)
+if(TAVA_SERVER)
+  add_subdirectory(libs/store)
+  add_subdirectory(libs/server)
+  add_subdirectory(libs/loadtest)
+  add_subdirectory(apps/tava)
+endif()
+if(TAVA_PYTHON)
+  add_subdirectory(python)  # the Python module `tava` (docs/python.md)
+endif()
 if(TAVA_FUZZ)
   add_subdirectory(fuzz)
 endif()
 
-if(TAVA_BUILD_TESTS)
+if(TAVA_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
 if(TAVA_BUILD_BENCH)
   add_subdirectory(bench)
 endif()
+
+# cmake --install: the libraries as the CMake package `tava` (find_package(tava COMPONENTS core …)) and tava.pc,
+# the program, the web pages and the service files (cmake/install.cmake); cpack -G DEB: the Debian packages
+# tava and tava-dev (packaging/).
+include(cmake/install.cmake)
+include(packaging/cpack.cmake)

@@ -15,8 +15,8 @@ DB ?= out/tava.db
 
 run: deps-run compile
 	@mkdir -p $(dir $(DB))
-	@echo "make run: starting the experiment server; open the participant link below in a browser (admin: the admin link)"
-	$(TAVA) serve --study $(STUDY) --db $(DB) --port $(PORT) --web web
+	@echo "make run: starting the experiment server; open the participant link below in a browser (admin: the admin page, with the token in $(dir $(DB))admin-token)"
+	$(TAVA) serve --study $(STUDY) --db $(DB) --port $(PORT) --web web --admin-token-file $(dir $(DB))admin-token
 
 test: deps-all compile
 	ctest --test-dir $(BUILD_DIR) --output-on-failure -j $(JOBS)

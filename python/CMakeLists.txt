@@ -16,6 +16,8 @@ set_target_properties(_tava PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${TAVA_PYTHON_DI
 # The libraries are static; a Python extension is a shared object.
 set_target_properties(tava_study tava_sim PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
-foreach(file __init__.py _tables.py)
+foreach(file __init__.py _tables.py __init__.pyi _tava.pyi py.typed)
   configure_file(tava/${file} ${TAVA_PYTHON_DIR}/tava/${file} COPYONLY)
 endforeach()
+# The interpreter the extension is built for: tava/__init__.py names it when another one imports the module.
+configure_file(tava/_build.py.in ${TAVA_PYTHON_DIR}/tava/_build.py @ONLY)

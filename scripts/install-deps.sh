@@ -32,6 +32,8 @@ build_packages=(
   libsqlite3-dev        # experiment server: the embedded database (WAL)
   libpqxx-dev           # experiment server: the PostgreSQL store (several tava serve on one database)
   pybind11-dev python3-dev python3-numpy  # the Python bindings
+  python3-pip python3-setuptools python3-wheel python3-venv  # pip install . --no-build-isolation (pyproject.toml)
+  dpkg-dev file         # cpack -G DEB: dpkg-shlibdeps computes the package's dependencies
 )
 test_packages=(
   postgresql            # PostgreSQL 15 server: .ci/run starts one for the PostgreSQL store and server tests

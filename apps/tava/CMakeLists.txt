@@ -14,6 +14,7 @@ add_executable(tava
   cmd_serve.cpp
   cmd_migrate.cpp
   cmd_backup.cpp
+  cmd_restore.cpp
   cmd_loadtest.cpp
   progress.cpp
 )

@@ -58,6 +58,7 @@ void add_serve_command(CLI::App& app);      // cmd_serve.cpp
 void add_migrate_command(CLI::App& app);    // cmd_migrate.cpp
 void add_loadtest_command(CLI::App& app);   // cmd_loadtest.cpp
 void add_backup_command(CLI::App& app);     // cmd_backup.cpp
+void add_restore_command(CLI::App& app);    // cmd_restore.cpp
 
 }  // namespace tava::cli
 

@@ -1,9 +1,13 @@
 // `tava serve`: the experiment server (libs/server) on a study, with its database (libs/store): a SQLite file,
 // or a PostgreSQL URL shared by several `tava serve` processes.
+#include <fcntl.h>
 #include <pthread.h>
+#include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <csignal>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -129,11 +133,46 @@ struct TransportOptions {
   }
 };
 
+// The admin token of --admin-token-file: the file's first line; a missing file is created (mode 600, never
+// replaced) holding 32 random hex digits.
+std::string read_or_make_token(const std::string& path) {
+  if (!fs::exists(path)) {
+    std::ifstream urandom("/dev/urandom", std::ios::binary);
+    unsigned char bytes[16];
+    if (!urandom.read(reinterpret_cast<char*>(bytes), sizeof bytes)) {
+      throw IoError("--admin-token-file: cannot read /dev/urandom");
+    }
+    std::string token;
+    for (const unsigned char b : bytes) {
+      token += "0123456789abcdef"[b >> 4];
+      token += "0123456789abcdef"[b & 15];
+    }
+    const int fd = ::open(path.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0600);
+    const std::string line = token + "\n";
+    const bool ok =
+        fd >= 0 && ::write(fd, line.data(), line.size()) == static_cast<ssize_t>(line.size()) && ::fsync(fd) == 0;
+    if (fd >= 0) ::close(fd);
+    if (!ok) throw IoError("--admin-token-file: cannot create '" + path + "' (" + std::strerror(errno) + ")");
+    return token;
+  }
+  std::ifstream in(path);
+  std::string token;
+  if (!in || !std::getline(in, token)) {
+    throw IoError("--admin-token-file: '" + path + "' cannot be read (" + std::strerror(errno) + ")");
+  }
+  while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
+  if (token.size() < 16) {
+    throw InvalidInput("--admin-token-file: the token in '" + path + "' has " + std::to_string(token.size()) +
+                       " characters, needs at least 16 (e.g. openssl rand -hex 16)");
+  }
+  return token;
+}
+
 }  // namespace
 
 void add_serve_command(CLI::App& app) {
   struct Options {
-    std::string study, db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token;
+    std::string study, db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token, admin_token_file;
     std::vector<std::string> agent_keys;
     std::string agent_max_agents = "1000", agent_max_sites, enroll_rate = "30", enroll_burst = "30";
   };
@@ -149,7 +188,11 @@ void add_serve_command(CLI::App& app) {
   cmd->add_option("--port", opt->port, "TCP port (0: any free port)")->capture_default_str();
   cmd->add_option("--web", opt->web, "folder of the browser testbed (participant/, admin/)")->capture_default_str();
   cmd->add_option("--admin-token", opt->admin_token,
-                  "admin token (default: $TAVA_ADMIN_TOKEN, else a new random one at every start)");
+                  "admin token (default: --admin-token-file, else $TAVA_ADMIN_TOKEN, else a new random one at every "
+                  "start); never printed");
+  cmd->add_option("--admin-token-file", opt->admin_token_file,
+                  "file holding the admin token (16+ characters; a missing file is created with a new random token, "
+                  "mode 600): the start-up lines name the file, never the token");
   cmd->add_option("--agent-key", opt->agent_keys,
                   "a key the agent API accepts for creating agents (repeatable; 16+ printable characters, e.g. openssl "
                   "rand -hex 16; also $TAVA_AGENT_KEYS, comma-separated; more keys on the admin page)");
@@ -178,10 +221,17 @@ void add_serve_command(CLI::App& app) {
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
     const server::HttpOptions http_options = transport->parse(opt->host, port, opt->web);
     (void)transport->base_url(opt->host, port);  // --public-url checked before anything starts
-    std::string admin = opt->admin_token;
+    std::string admin = opt->admin_token, admin_source = "the one of --admin-token";
+    if (admin.empty() && !opt->admin_token_file.empty()) {
+      admin = read_or_make_token(opt->admin_token_file);
+      admin_source = "in " + opt->admin_token_file;
+    }
     if (admin.empty()) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
+      admin_source = "the one of $TAVA_ADMIN_TOKEN";
     }
+    if (admin.empty())
+      admin_source = "made at random for this run, not printed (keep one with --admin-token-file FILE)";
     if (!admin.empty() && admin.size() < 16) throw InvalidInput("--admin-token: needs at least 16 characters");
     server::ServiceOptions options;
     options.admin_token = admin;
@@ -250,7 +300,7 @@ void add_serve_command(CLI::App& app) {
               << "?PROLIFIC_PID={{%PROLIFIC_PID%}}&STUDY_ID={{%STUDY_ID%}}&SESSION_ID={{%SESSION_ID%}}\n"
               << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
               << "?pilot=<code>\n"
-              << "admin link:       " << base << "/admin?token=" << service.admin_token() << "\n"
+              << "admin page:       " << base << "/admin with the admin token " << admin_source << "\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
               << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more"
                                  : std::string("none given,"))

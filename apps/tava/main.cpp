@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   tava::cli::add_migrate_command(app);
   tava::cli::add_loadtest_command(app);
   tava::cli::add_backup_command(app);
+  tava::cli::add_restore_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,6 @@ add_library(tava_report
   src/report.cpp
 )
 add_library(tava::report ALIAS tava_report)
-target_include_directories(tava_report PUBLIC include)
+target_include_directories(tava_report PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(tava_report PUBLIC tava::stats tava::core nlohmann_json::nlohmann_json
-                                  PRIVATE tava::study tava::warnings)
+                                  PRIVATE tava::study $<BUILD_INTERFACE:tava::warnings>)

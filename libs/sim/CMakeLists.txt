@@ -10,5 +10,5 @@ add_library(tava_sim
   src/summary.cpp
 )
 add_library(tava::sim ALIAS tava_sim)
-target_include_directories(tava_sim PUBLIC include)
-target_link_libraries(tava_sim PUBLIC tava::core tava::study tava::stats PRIVATE tava::warnings Threads::Threads PkgConfig::NLOPT)
+target_include_directories(tava_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(tava_sim PUBLIC tava::core tava::study tava::stats PRIVATE $<BUILD_INTERFACE:tava::warnings> Threads::Threads PkgConfig::NLOPT)

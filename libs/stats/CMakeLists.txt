@@ -13,7 +13,7 @@ add_library(tava_stats
   src/table.cpp
 )
 add_library(tava::stats ALIAS tava_stats)
-target_include_directories(tava_stats PUBLIC include)
+target_include_directories(tava_stats PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_compile_features(tava_stats PUBLIC cxx_std_20)
-target_link_libraries(tava_stats PRIVATE tava::warnings Boost::headers)
+target_link_libraries(tava_stats PRIVATE $<BUILD_INTERFACE:tava::warnings> Boost::headers)
 set_target_properties(tava_stats PROPERTIES POSITION_INDEPENDENT_CODE ON)

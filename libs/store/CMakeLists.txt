@@ -1,6 +1,8 @@
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)  # Debian libpqxx-dev (6.4 in bookworm)
+if(TAVA_POSTGRES)
+  pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)  # Debian libpqxx-dev (6.4 in bookworm)
+endif()
 
 # The numbered migrations, applied in order at open (add new files at the end of these lists). Every number has
 # one file per dialect: sql/NNN_*.sql (SQLite) and sql/postgres/NNN_*.sql (PostgreSQL).
@@ -34,12 +36,15 @@ tava_store_embed(${tava_store_postgres_embedded} postgres_migrations ${tava_stor
 
 add_library(tava_store
   src/sqlite_store.cpp
-  src/postgres_store.cpp
   src/open_store.cpp
   src/backup.cpp
   ${tava_store_embedded}
-  ${tava_store_postgres_embedded}
 )
 add_library(tava::store ALIAS tava_store)
 target_include_directories(tava_store PUBLIC include PRIVATE src)
-target_link_libraries(tava_store PUBLIC tava::core PRIVATE tava::warnings PkgConfig::SQLITE3 PkgConfig::PQXX)
+target_link_libraries(tava_store PUBLIC tava::core PRIVATE tava::warnings PkgConfig::SQLITE3)
+if(TAVA_POSTGRES)  # without it, a postgresql:// --db is refused with a message naming the option
+  target_sources(tava_store PRIVATE src/postgres_store.cpp ${tava_store_postgres_embedded})
+  target_compile_definitions(tava_store PRIVATE TAVA_WITH_POSTGRES)
+  target_link_libraries(tava_store PRIVATE PkgConfig::PQXX)
+endif()

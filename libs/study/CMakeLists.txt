@@ -27,5 +27,5 @@ add_library(tava_study
   ${tava_embedded}
 )
 add_library(tava::study ALIAS tava_study)
-target_include_directories(tava_study PUBLIC include PRIVATE src)
-target_link_libraries(tava_study PUBLIC tava::core nlohmann_json::nlohmann_json PRIVATE tava::warnings PkgConfig::TOMLPLUSPLUS)
+target_include_directories(tava_study PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> PRIVATE src)
+target_link_libraries(tava_study PUBLIC tava::core nlohmann_json::nlohmann_json PRIVATE $<BUILD_INTERFACE:tava::warnings> PkgConfig::TOMLPLUSPLUS)

@@ -10,8 +10,17 @@ The C++ core through pybind11 (the extension ``tava._tava``); see docs/python.md
 """
 
 import os
+import sys
 
-from . import _tables, _tava
+from . import _build
+
+if sys.version_info[:2] != _build.PYTHON_VERSION:
+    raise ImportError(
+        "tava: this module was built for Python %d.%d (%s), and this is Python %d.%d (%s); import it with that "
+        "interpreter, or rebuild it for this one (docs/python.md: pip install . --no-build-isolation)"
+        % (*_build.PYTHON_VERSION, _build.PYTHON_EXECUTABLE, *sys.version_info[:2], sys.executable))
+
+from . import _tables, _tava  # noqa: E402
 from ._tava import (
     Error,
     Prompt,

@@ -254,3 +254,9 @@ tava_cli_check(NAME task.irl ARGS irl --study ${EXAMPLES}/drone-battery.toml --s
                MATCH "\"objectives\":\\[\"health\",\"time\",\"battery\"\\]" "\"grid_weights\":\\[\\[0\\.0,0\\.0,1\\.0\\]")
 tava_cli_check(NAME task.irl-bad-action RC 2 ARGS irl --study ${EXAMPLES}/drone-battery.toml --observe 0,3,0.4,0.8
                MATCH "--observe #1 ACT: 3 is not an action \\(0\\.\\.2\\)")
+
+# ---- tava restore: bad input named (the restore itself: tests/deploy/restore_test.sh) ------------------------
+tava_cli_check(NAME restore.missing-backup ARGS restore --from no-such-backup.db --db restored.db RC 2
+               MATCH "--from: 'no-such-backup.db' does not exist or is not a file")
+tava_cli_check(NAME restore.missing-folder ARGS restore --from ${PROJECT_SOURCE_DIR}/README.md --db /no/such/folder/tava.db RC 2
+               MATCH "--db: the folder '/no/such/folder' does not exist")

@@ -97,16 +97,6 @@ double pg_real(const pqxx::field& f) {
 
 }  // namespace
 
-std::string redacted(const std::string& db) {
-  if (!is_postgres_url(db)) return db;
-  const auto scheme = db.find("://") + 3;
-  const auto at = db.find('@', scheme);
-  if (at == std::string::npos) return db;
-  const auto colon = db.find(':', scheme);
-  if (colon == std::string::npos || colon > at) return db;
-  return db.substr(0, colon + 1) + "***" + db.substr(at);
-}
-
 namespace {
 
 std::string trim(std::string s) {

@@ -1,0 +1,57 @@
+"""tava: trust-aware value alignment (Bhat et al., HRI 2024) — the agent, the simulator and the data.
+
+Type stubs of the package (python/tava/__init__.py); the extension's are in _tava.pyi."""
+
+import os
+from typing import Any, Iterable, List, Optional, Tuple, Union
+
+from ._tava import (
+    Error as Error,
+    Prompt as Prompt,
+    Scenario as Scenario,
+    Session as Session,
+    SiteRecord as SiteRecord,
+    Solution as Solution,
+    StateError as StateError,
+    Study as Study,
+    TrustFit as TrustFit,
+    TrustParams as TrustParams,
+    WeightBelief as WeightBelief,
+    __version__ as __version__,
+    fit_trust as fit_trust,
+    solve as solve,
+)
+
+__all__: List[str]
+
+class StudyData:
+    """The tables of a study (data.md): ``missions``, ``trials`` and ``questionnaires`` (None when the folder
+    has none), each a pandas DataFrame when pandas is installed, else a NumPy structured array; ``study_toml``
+    is the study as run (None when absent)."""
+
+    missions: Any
+    trials: Any
+    questionnaires: Optional[Any]
+    study_toml: Optional[str]
+    def __init__(self, missions: Any, trials: Any, questionnaires: Optional[Any] = None,
+                 study_toml: Optional[str] = None) -> None: ...
+    def to_dict(self) -> dict: ...
+
+def simulate(study: Union[str, Study] = "exp2", participants: int = 24, seed: int = 1, threads: Optional[int] = None,
+             as_frame: Optional[bool] = None) -> StudyData:
+    """`tava simulate`: the study (a preset name, a study file or a Study) with simulated participants.
+
+    Returns StudyData whose tables hold exactly the values of the CSVs `tava simulate --seed SEED` writes
+    (whatever `threads`). as_frame: None = DataFrames when pandas is installed, True/False to force. The GIL is
+    released while the participants run; Ctrl-C stops the run between blocks of participants."""
+
+def read_study(folder: Union[str, os.PathLike], as_frame: Optional[bool] = None) -> StudyData:
+    """missions.csv, trials.csv and (if present) questionnaires.csv of a study folder (`tava simulate --out`,
+    or the server's exports), with data.md's column types."""
+
+def irl(observations: Iterable[Tuple[int, int, float, float]], step: float = 0.05, prior: str = "uniform",
+        kappa: float = 0.2, health_cost: float = 10.0, time_cost: float = 10.0,
+        behaviour: str = "brd") -> Tuple[WeightBelief, List[bool]]:
+    """`tava irl`: the posterior over the health weight after (recommendation, action, trust, after_scan)
+    observations, in order. Returns the WeightBelief; its ``updated`` lists per observation whether it changed
+    the belief."""
