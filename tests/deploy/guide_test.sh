@@ -13,7 +13,8 @@
 # backup's rows. At the end it purges the package and removes what the guide made.
 #
 #   tests/deploy/guide_test.sh BUILD_DIR      (exit 77, skipped: not root, or neither CI=true nor
-#                                              TAVA_SYSTEM_TESTS=1, or tava already installed here)
+#                                              TAVA_SYSTEM_TESTS=1; outside CI also when tava is installed
+#                                              here or a port of 80, 443, 8080 is taken — in CI that fails)
 set -euo pipefail
 BUILD=$(realpath "$1")
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
@@ -21,12 +22,19 @@ GUIDE=$ROOT/docs/deploy.md
 skip() { echo "guide_test: skipped: $*"; exit 77; }
 [ "$(id -u)" -eq 0 ] || skip "needs root (it installs the package)"
 [ "${CI:-}" = true ] || [ "${TAVA_SYSTEM_TESTS:-}" = 1 ] || skip "changes this machine: runs in CI, or with TAVA_SYSTEM_TESTS=1"
-dpkg-query -W -f='${Status}' tava 2>/dev/null | grep -q "install ok" && skip "the package tava is installed on this machine"
-[ -e /var/lib/tava ] && skip "/var/lib/tava exists on this machine"
+# In CI the machine must allow the test (a skip there would hide it): a precondition that fails, fails it.
+unmet() { [ "${CI:-}" = true ] && { echo "guide_test: FAIL: $*" >&2; exit 1; }; skip "$@"; }
+dpkg-query -W -f='${Status}' tava 2>/dev/null | grep -q "install ok" && unmet "the package tava is installed on this machine"
+[ -e /var/lib/tava ] && unmet "/var/lib/tava exists on this machine"
+command -v nginx >/dev/null || unmet "nginx not installed (scripts/install-deps.sh test)"
+# Debian's nginx package starts nginx where it can (sysvinit): the guide's own configuration of it follows.
+if [ -f /run/nginx.pid ] && kill -0 "$(cat /run/nginx.pid)" 2>/dev/null; then
+  nginx -s quit
+  for _ in $(seq 1 50); do [ -f /run/nginx.pid ] || break; sleep 0.1; done
+fi
 for port in 80 443 8080; do
-  (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && skip "port $port is in use"
+  (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null && unmet "port $port is in use"
 done
-command -v nginx >/dev/null || skip "nginx not installed (scripts/install-deps.sh test)"
 
 W=$(mktemp -d /tmp/tava-guide.XXXXXX)
 export GUIDE_W=$W

@@ -2,7 +2,9 @@
 # deploy.restore: `tava backup` while participants play, more answers after it, a `kill -9` of the server (its
 # -wal and -shm left behind), then `tava restore`: refused while the server runs (exit 3, naming its pid);
 # afterwards the database passes PRAGMA integrity_check and holds every row of the backup, byte for byte, and
-# the server starts on it. Also: the admin token of --admin-token-file is never printed.
+# the server starts on it. Also: the admin token of --admin-token-file is never printed. With
+# TAVA_TEST_POSTGRES_URL, the same on a PostgreSQL database of its own (pg_dump, pg_restore): refused while a
+# server is connected, afterwards exactly the backup's participants and trial rows.
 #
 #   tests/deploy/restore_test.sh TAVA_BINARY PYTHON
 set -euo pipefail
@@ -11,9 +13,12 @@ PY=${2:-python3}
 ROOT=$(cd "$(dirname "$0")/../.." && pwd)
 W=$(mktemp -d /tmp/tava-restore.XXXXXX)
 pid=
+pg_db=
+DB=$W/tava.db
 cleanup() {
   local rc=$?
   [ -n "$pid" ] && kill -9 "$pid" 2>/dev/null || true
+  [ -n "$pg_db" ] && psql "$TAVA_TEST_POSTGRES_URL" -qc "DROP DATABASE IF EXISTS $pg_db WITH (FORCE)" >/dev/null 2>&1 || true
   if [ "$rc" -ne 0 ]; then
     echo "restore_test: FAILED; logs:" >&2
     tail -n 20 "$W"/*.txt >&2 2>/dev/null || true
@@ -27,7 +32,7 @@ port=19180
 while (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; do port=$((port + 1)); done
 
 start() {
-  "$TAVA" serve --study exp2 --db "$W/tava.db" --port "$port" --web "$ROOT/web" --admin-token-file "$W/admin-token" \
+  "$TAVA" serve --study exp2 --db "$DB" --port "$port" --web "$ROOT/web" --admin-token-file "$W/admin-token" \
     >"$W/serve.txt" 2>&1 &
   pid=$!
   for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/api/health" && return 0; sleep 0.1; done
@@ -35,7 +40,7 @@ start() {
 }
 play() {  # play N: N simulated participants through the API, every acknowledged row checked in the database
   "$TAVA" loadtest --url "http://127.0.0.1:$port" --participants "$1" --study exp2 --seed "$2" \
-    --admin-token "$(cat "$W/admin-token")" --db "$W/tava.db" >"$W/loadtest.txt" 2>&1 ||
+    --admin-token "$(cat "$W/admin-token")" --db "$DB" >"$W/loadtest.txt" 2>&1 ||
     { cat "$W/loadtest.txt"; fail "loadtest"; }
 }
 
@@ -91,4 +96,34 @@ start  # the server on the restored database: the participants of the backup, no
 n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv" | tail -n +2 | wc -l)
 [ "$n" = 3 ] || fail "the server on the restored database lists $n participants, expected 3"
 kill "$pid"; wait "$pid" 2>/dev/null || true; pid=
+
+if [ -n "${TAVA_TEST_POSTGRES_URL:-}" ]; then
+  pg_db=tava_restore_$$
+  psql "$TAVA_TEST_POSTGRES_URL" -qc "CREATE DATABASE $pg_db" >/dev/null
+  DB=${TAVA_TEST_POSTGRES_URL%/*}/$pg_db
+  count() { psql "$DB" -Atc "SELECT (SELECT COUNT(*) FROM participants) || ' ' || (SELECT COUNT(*) FROM trials)"; }
+  start
+  play 2 3
+  "$TAVA" backup --db "$DB" --out "$W/pg.dump" >/dev/null
+  play 1 4
+  [ "$(count)" = "3 360" ] || fail "PostgreSQL before the restore: $(count)"
+  set +e
+  "$TAVA" restore --from "$W/pg.dump" --db "$DB" >"$W/refused.txt" 2>&1
+  rc=$?
+  set -e
+  [ "$rc" = 3 ] && grep -q "other client(s) are connected" "$W/refused.txt" ||
+    fail "PostgreSQL restore while the server runs: exit $rc, $(cat "$W/refused.txt")"
+  kill "$pid"; wait "$pid" 2>/dev/null || true; pid=
+  "$TAVA" restore --from "$W/pg.dump" --db "$DB" --json >"$W/pg-restore.json" 2>"$W/pg-restore.txt" ||
+    { cat "$W/pg-restore.txt"; fail "PostgreSQL restore"; }
+  grep -q '"integrity_after":"pg_restore exit 0"' "$W/pg-restore.json" || fail "PostgreSQL restore: $(cat "$W/pg-restore.json")"
+  [ "$(count)" = "2 240" ] || fail "PostgreSQL after the restore: $(count), expected the backup's 2 participants, 240 trial rows"
+  start
+  n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv" | tail -n +2 | wc -l)
+  [ "$n" = 2 ] || fail "the server on the restored PostgreSQL database lists $n participants, expected 2"
+  kill "$pid"; wait "$pid" 2>/dev/null || true; pid=
+  echo "restore_test: PostgreSQL: restored the backup's 2 participants and 240 trial rows"
+else
+  echo "restore_test: PostgreSQL part skipped (TAVA_TEST_POSTGRES_URL unset)"
+fi
 echo "restore_test: 1 passed, 0 failed"
