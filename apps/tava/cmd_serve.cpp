@@ -168,6 +168,14 @@ std::string read_or_make_token(const std::string& path) {
   return token;
 }
 
+// Where the admin token came from, for the start-up lines (which never print the token itself).
+std::string admin_token_source(const std::string& token, const std::string& file) {
+  if (!token.empty()) return "of --admin-token";
+  if (!file.empty()) return "in " + file;
+  if (std::getenv("TAVA_ADMIN_TOKEN") != nullptr) return "of $TAVA_ADMIN_TOKEN";
+  return "made at random for this run, not printed (keep one with --admin-token-file FILE)";
+}
+
 }  // namespace
 
 void add_serve_command(CLI::App& app) {
@@ -221,17 +229,12 @@ void add_serve_command(CLI::App& app) {
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
     const server::HttpOptions http_options = transport->parse(opt->host, port, opt->web);
     (void)transport->base_url(opt->host, port);  // --public-url checked before anything starts
-    std::string admin = opt->admin_token, admin_source = "the one of --admin-token";
-    if (admin.empty() && !opt->admin_token_file.empty()) {
-      admin = read_or_make_token(opt->admin_token_file);
-      admin_source = "in " + opt->admin_token_file;
-    }
+    std::string admin = opt->admin_token.empty() && !opt->admin_token_file.empty()
+                            ? read_or_make_token(opt->admin_token_file)
+                            : opt->admin_token;
     if (admin.empty()) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
-      admin_source = "the one of $TAVA_ADMIN_TOKEN";
     }
-    if (admin.empty())
-      admin_source = "made at random for this run, not printed (keep one with --admin-token-file FILE)";
     if (!admin.empty() && admin.size() < 16) throw InvalidInput("--admin-token: needs at least 16 characters");
     server::ServiceOptions options;
     options.admin_token = admin;
@@ -300,7 +303,8 @@ void add_serve_command(CLI::App& app) {
               << "?PROLIFIC_PID={{%PROLIFIC_PID%}}&STUDY_ID={{%STUDY_ID%}}&SESSION_ID={{%SESSION_ID%}}\n"
               << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
               << "?pilot=<code>\n"
-              << "admin page:       " << base << "/admin with the admin token " << admin_source << "\n"
+              << "admin page:       " << base << "/admin with the admin token "
+              << admin_token_source(opt->admin_token, opt->admin_token_file) << "\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
               << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more"
                                  : std::string("none given,"))
