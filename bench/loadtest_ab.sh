@@ -10,11 +10,11 @@ LBIN=${LOAD_BIN:-$(dirname "$0")/../build/apps/tava/tava}
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 W=$(mktemp -d /tmp/tava-ab.XXXXXX)
 PORT=${PORT:-18804}
-"$SBIN" serve --study exp2 --db "$W/tava.db" --port "$PORT" --web "$ROOT/web" --admin-token bench-admin-token-0123 "$@" >"$W/serve.log" 2>&1 &
+"$SBIN" serve --study exp2 --db "$W/tava.db" --port "$PORT" --web "$ROOT/web" --admin-token bench-admin-token-0123456789abcdef "$@" >"$W/serve.log" 2>&1 &
 SP=$!
 sleep 1
 "$LBIN" loadtest --url "http://127.0.0.1:$PORT" --participants 200 --study exp2 --think-ms "$THINK" --duration "$DUR" \
-  --admin-token bench-admin-token-0123 >"$W/loadtest.log" 2>&1 || true
+  --admin-token bench-admin-token-0123456789abcdef >"$W/loadtest.log" 2>&1 || true
 TICKS=$(awk '{print $14 + $15}' "/proc/$SP/stat")
 kill "$SP"; wait "$SP" 2>/dev/null || true
 REQ=$(grep -o '[0-9]* requests (' "$W/loadtest.log" | grep -o '^[0-9]*')

@@ -32,7 +32,9 @@ struct TransportOptions {
   std::string threads = std::to_string(d.threads), max_connections = std::to_string(d.max_connections),
               per_client = std::to_string(d.max_connections_per_client), header = std::to_string(d.max_header_bytes),
               body = std::to_string(d.max_body_bytes), depth = std::to_string(d.max_json_depth),
-              request = seconds(d.request_timeout), idle = seconds(d.idle_timeout), write = seconds(d.write_timeout);
+              request = seconds(d.request_timeout), idle = seconds(d.idle_timeout), write = seconds(d.write_timeout),
+              per_64 = std::to_string(d.max_connections_per_64), per_24 = std::to_string(d.max_connections_per_24),
+              handshake = seconds(d.tls_handshake_timeout), proxy_header = d.proxy_header;
   std::string tls_cert, tls_key, access_log, public_url;
   std::vector<std::string> trusted_proxies;
 
@@ -49,10 +51,14 @@ struct TransportOptions {
     const auto online = "Online (HTTPS, reverse proxy; docs/deploy.md)";
     cmd->add_option("--tls-cert", tls_cert, "HTTPS: the certificate chain (PEM file); with --tls-key")->group(online);
     cmd->add_option("--tls-key", tls_key, "HTTPS: the certificate's private key (PEM file)")->group(online);
-    cmd->add_option(
-           "--trusted-proxy", trusted_proxies,
-           "ADDR[,ADDR]: reverse proxies whose Forwarded / X-Forwarded-For names the client (ignored from anyone else)")
+    cmd->add_option("--trusted-proxy", trusted_proxies,
+                    "ADDR[,ADDR]: reverse proxies whose --proxy-header names the client (ignored from anyone else)")
         ->delimiter(',')
+        ->group(online);
+    cmd->add_option("--proxy-header", proxy_header,
+                    "x-forwarded-for or forwarded: the one header believed from a --trusted-proxy (the other is "
+                    "ignored)")
+        ->capture_default_str()
         ->group(online);
     cmd->add_option("--public-url", public_url,
                     "the address participants use (e.g. https://study.example.org): the printed links")
@@ -69,6 +75,17 @@ struct TransportOptions {
         ->group(group);
     cmd->add_option("--max-connections-per-client", per_client,
                     "open connections from one client address; more are refused at once with 503")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-connections-per-64", per_64,
+                    "open connections from one IPv6 /64; more are refused at once with 503 (0: no such cap)")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--max-connections-per-24", per_24,
+                    "open connections from one IPv4 /24; more are refused at once with 503 (0: no such cap)")
+        ->capture_default_str()
+        ->group(group);
+    cmd->add_option("--tls-handshake-timeout", handshake, "seconds a TLS handshake may take; slower: closed")
         ->capture_default_str()
         ->group(group);
     cmd->add_option("--max-header-bytes", header, "request line + headers; larger: 431")
@@ -107,6 +124,15 @@ struct TransportOptions {
     o.request_timeout = parse_seconds("--request-timeout", request);
     o.idle_timeout = parse_seconds("--idle-timeout", idle);
     o.write_timeout = parse_seconds("--write-timeout", write);
+    o.max_connections_per_64 =
+        static_cast<std::size_t>(parse_integer("--max-connections-per-64", per_64, 0, 1'000'000));
+    o.max_connections_per_24 =
+        static_cast<std::size_t>(parse_integer("--max-connections-per-24", per_24, 0, 1'000'000));
+    o.tls_handshake_timeout = parse_seconds("--tls-handshake-timeout", handshake);
+    if (proxy_header != "x-forwarded-for" && proxy_header != "forwarded") {
+      throw InvalidInput("--proxy-header: '" + proxy_header + "' is neither x-forwarded-for nor forwarded");
+    }
+    o.proxy_header = proxy_header;
     o.tls_cert = tls_cert;
     o.tls_key = tls_key;
     o.trusted_proxies = trusted_proxies;
@@ -182,7 +208,6 @@ void add_serve_command(CLI::App& app) {
     if (admin.empty()) {
       if (const char* env = std::getenv("TAVA_ADMIN_TOKEN")) admin = env;
     }
-    if (!admin.empty() && admin.size() < 16) throw InvalidInput("--admin-token: needs at least 16 characters");
     server::ServiceOptions options;
     options.admin_token = admin;
     options.agent_keys = opt->agent_keys;

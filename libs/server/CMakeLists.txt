@@ -19,6 +19,7 @@ add_library(tava_server
   src/events_log.cpp
   src/api.cpp
   src/http_server.cpp
+  src/connection_limits.cpp
 )
 add_library(tava::server ALIAS tava_server)
 target_include_directories(tava_server PUBLIC include)

@@ -28,4 +28,4 @@ add_library(tava_study
 )
 add_library(tava::study ALIAS tava_study)
 target_include_directories(tava_study PUBLIC include PRIVATE src)
-target_link_libraries(tava_study PUBLIC tava::core nlohmann_json::nlohmann_json PRIVATE tava::warnings PkgConfig::TOMLPLUSPLUS)
+target_link_libraries(tava_study PUBLIC tava::core nlohmann_json::nlohmann_json PRIVATE tava::stats tava::warnings PkgConfig::TOMLPLUSPLUS)

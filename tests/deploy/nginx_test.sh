@@ -3,7 +3,9 @@
 # (a self-signed certificate made here) in front of `tava serve`. Checks: simulated participants play the whole
 # study through the proxy and every acknowledged row is stored (tava loadtest, over HTTPS); the admin event
 # stream passes unbuffered; the client address the server records (its access log) is the forwarded one only
-# when the proxy is trusted, and a client's forged X-Forwarded-For changes nothing; tava serve's own HTTPS.
+# when the proxy is trusted, and a client's forged X-Forwarded-For or Forwarded changes neither it nor the
+# enrolment rate limit; the admin link becomes an HttpOnly cookie and no log holds its token; tava serve's own
+# HTTPS.
 #
 #   tests/deploy/nginx_test.sh TAVA_BINARY       (exit 77: nginx or openssl missing, reported as skipped)
 set -euo pipefail
@@ -47,8 +49,9 @@ sed -e "s|server 127.0.0.1:8080;|server 127.0.0.1:$TAVA_PORT;|" \
     -e "s|listen 80;|listen 127.0.0.1:$HTTP_PORT;|" \
     -e "s|/etc/letsencrypt/live/study.example.org/fullchain.pem|$W/cert.pem|" \
     -e "s|/etc/letsencrypt/live/study.example.org/privkey.pem|$W/key.pem|" \
+    -e "s|/var/log/nginx/tava.access.log|$W/site-access.log|" \
     "$ROOT/docs/deploy/nginx.conf" > "$W/site.conf"
-grep -q "127.0.0.1:$TAVA_PORT" "$W/site.conf" && grep -q "$W/cert.pem" "$W/site.conf" || fail "docs/deploy/nginx.conf changed: the substitutions no longer apply"
+grep -q "127.0.0.1:$TAVA_PORT" "$W/site.conf" && grep -q "$W/cert.pem" "$W/site.conf" && grep -q "$W/site-access.log" "$W/site.conf" || fail "docs/deploy/nginx.conf changed: the substitutions no longer apply"
 mkdir -p "$W/tmp"
 cat > "$W/nginx.conf" <<CONF
 $( [ "$(id -u)" -eq 0 ] && echo "user root;" )
@@ -121,6 +124,36 @@ wait "$events_pid" 2>/dev/null || true
 grep -q "4 finished the study" "$W/loadtest.log" || { cat "$W/loadtest.log"; fail "not every participant finished"; }
 [ "$(grep -c 'OK, exactly the acknowledged rows' "$W/loadtest.log")" = 2 ] || { cat "$W/loadtest.log"; fail "stored rows"; }
 stop_tava
+
+# Forged Forwarded and X-Forwarded-For through the proxy: with bursts of 3 enrolments per address, the 4th of
+# 127.0.0.3 is refused whatever it claims, another client still enrols, and every recorded address is a real one.
+start_tava forged.log --trusted-proxy 127.0.0.1 --enroll-rate 1 --enroll-burst 3
+codes=""
+for i in 1 2 3 4 5 6; do
+  codes+="$(via_proxy -o /dev/null -w '%{http_code}' -X POST -H 'Content-Type: application/json' \
+    -H "Forwarded: for=10.0.1.$i" -H "X-Forwarded-For: 10.0.2.$i" -d '{}' \
+    "https://127.0.0.1:$HTTPS_PORT/api/studies/exp2-uninformed/enroll") "
+done
+[ "$codes" = "200 200 200 429 429 429 " ] || fail "forged proxy headers escaped the enrolment limit: $codes"
+other=$(curl -s -o /dev/null -w '%{http_code}' --cacert "$W/cert.pem" --interface 127.0.0.4 -X POST \
+  -H 'Content-Type: application/json' -d '{}' "https://127.0.0.1:$HTTPS_PORT/api/studies/exp2-uninformed/enroll")
+[ "$other" = 200 ] || fail "another participant could not enrol: $other"
+
+# The admin link through the proxy: 303 to /admin with an HttpOnly, Secure session cookie that then authorises.
+curl -s -o /dev/null -D "$W/link-headers" --cacert "$W/cert.pem" --interface 127.0.0.4 "https://127.0.0.1:$HTTPS_PORT/admin?token=$ADMIN"
+grep -qi "^location: /admin\s*$" "$W/link-headers" || fail "the admin link does not lose its token: $(cat "$W/link-headers")"
+grep -qi "^set-cookie: tava_admin=[0-9a-f]*; Path=/; HttpOnly; SameSite=Strict; Secure" "$W/link-headers" ||
+  fail "no HttpOnly Secure session cookie: $(cat "$W/link-headers")"
+cookie=$(grep -i "^set-cookie:" "$W/link-headers" | sed -E 's/^[^:]*: *([^;]*);.*/\1/')
+admin=$(curl -s -o /dev/null -w '%{http_code}' --cacert "$W/cert.pem" -H "Cookie: $cookie" "https://127.0.0.1:$HTTPS_PORT/api/admin/participants")
+[ "$admin" = 200 ] || fail "the session cookie is not accepted: $admin"
+stop_tava
+if grep -v '"client":"127.0.0.[134]"' "$W/forged.log"; then fail "a forged address was recorded"; fi
+[ "$(grep -c '"status":429' "$W/forged.log")" = 3 ] || fail "the access log does not show the 3 refusals"
+grep -q '"GET /admin HTTP/[0-9.]*" 303' "$W/site-access.log" || fail "nginx's access log misses the admin link: $(cat "$W/site-access.log")"
+for log in site-access.log nginx-access.log nginx-error.log forged.log; do
+  if grep -q "$ADMIN" "$W/$log"; then fail "$log holds the admin token"; fi
+done
 
 # 2. The same proxy, not trusted: the recorded address is the proxy's.
 start_tava untrusted.log

@@ -26,7 +26,8 @@ test("the admin page lists the participant and its downloads hold the expected r
   admin.on("pageerror", (e) => errors.push(e.message));
   await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
   assert.ok(!admin.url().includes("token="), "the token leaves the address bar");
-  assert.equal(await admin.evaluate(() => sessionStorage.getItem("tava.admin.token")), env.server.adminToken);
+  assert.equal(await admin.evaluate(() => sessionStorage.getItem("tava.admin.token")), null, "no script-readable copy of the token");
+  assert.ok(!(await admin.evaluate(() => document.cookie)).includes("tava_admin"), "the session cookie is HttpOnly");
 
   // live: the admin page follows the participant while they go through mission 1
   await driveUntil(p, async (s, pg) => {

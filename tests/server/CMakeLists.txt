@@ -3,14 +3,16 @@
 # reliability tests (SQLite); abuse tests (agent keys, enrolment limits, pilot links, the fast flag) on both.
 # One GoogleTest executable; its main() is also the server child of the crash test.
 find_package(PkgConfig REQUIRED)
+find_package(OpenSSL REQUIRED)  # hardening_test.cpp: TLS clients that offer chosen cipher suites
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
 add_executable(tava_server_tests main.cpp api_test.cpp protocol_test.cpp security_test.cpp reliability_test.cpp abuse_test.cpp
                                  transport_test.cpp backup_test.cpp encode_test.cpp loadtest_check_test.cpp siphash_test.cpp world_test.cpp
-                                 events_test.cpp questionnaires_test.cpp task_test.cpp)
+                                 events_test.cpp questionnaires_test.cpp task_test.cpp hardening_test.cpp)
 target_link_libraries(tava_server_tests PRIVATE tava::server tava::loadtest tava::store tava::study GTest::gtest
-                                                PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings)
+                                                PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings
+                                                tava::stats OpenSSL::SSL)
 target_compile_definitions(tava_server_tests PRIVATE TAVA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
 target_link_libraries(tava_server_tests PRIVATE tava::test_support)  # tests/support: temp_dir.hpp, test_database.hpp
 gtest_discover_tests(tava_server_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)

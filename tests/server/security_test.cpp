@@ -200,7 +200,8 @@ TEST(Security, AParticipantsTokenReachesOnlyThatParticipant) {
 
 TEST(Security, AdminEndpointsNeedTheAdminToken) {
   TempDir dir;
-  Server s(dir);
+  // The answer to each wrong token, the per-address lock-out aside (Hardening.WrongAdminTokensAreLimitedPerAddress).
+  Server s(dir, short_study(), {}, {.threads = 8, .admin_free_tries = 1000});
   const std::string participant = enroll_token(s);
   std::string upper = kAdmin;
   for (auto& c : upper) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -391,7 +392,7 @@ TEST(Security, SqlInjectionInEveryTextFieldIsStoredAsText) {
     // Comprehension answers and question ids (refused or wrong, never executed).
     Json wrong = comprehension_answers();
     wrong[wrong.begin().key()] = x;
-    EXPECT_EQ(s.post("/api/instructions", t, {{"comprehension", wrong}}).json.value("correct", true), false);
+    EXPECT_EQ(s.post("/api/instructions", t, {{"comprehension", wrong}}).status, 400) << "not one of the options";
     EXPECT_EQ(s.post("/api/instructions", t, {{"comprehension", {{x, "a"}}}}).status, 400);
     // Path parameters, query parameters, tokens, agent fields.
     EXPECT_EQ(s.post("/api/studies/" + x + "/enroll", "", Json::object()).status, 404);

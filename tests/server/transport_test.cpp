@@ -385,14 +385,33 @@ TEST(Transport, ConnectionsBeyondThePerClientCapAreRefusedAtOnce) {
   EXPECT_EQ(raw_status(r), 503) << r.substr(0, 200);
   EXPECT_NE(body_of(r).find("too many open connections"), std::string::npos);
   EXPECT_TRUE(alive(s)) << "another client is served";
-  // In all: 5 + 5 + 5 + 5 = 20 fill the server; the next, from a fresh address, is refused too.
+  // In all: 5 + 5 + 5 + 5 = 20 fill the server. Idle ones make room for a new client (issue 22: the longest
+  // waiting of the address holding the most is closed) ...
   for (int i = 0; i < 15; ++i) held.emplace_back(s.http->port(), "127.0.0." + std::to_string(4 + i / 5));
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  Raw over(s.http->port(), "127.0.0.9");
-  EXPECT_EQ(raw_status(over.response(std::chrono::milliseconds(2000))), 503);
+  {
+    Raw fresh(s.http->port(), "127.0.0.9");
+    fresh.send("GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(raw_status(fresh.response()), 200);
+    EXPECT_LE(s.http->connections(), 20u);
+  }
   held.clear();
+  s.client.reset();  // its keep-alive connection is idle too
+  // ... connections answering a request (admin event streams) do not: then the next is refused too.
+  ASSERT_TRUE(eventually([&] { return s.http->connections() == 0; }));
+  std::vector<Raw> streams;
+  for (int i = 0; i < 20; ++i) {
+    streams.emplace_back(s.http->port(), "127.0.0." + std::to_string(10 + i / 5));
+    streams.back().send("GET /api/admin/events HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " + kAdmin + "\r\n\r\n");
+    EXPECT_EQ(raw_status(streams.back().response(std::chrono::milliseconds(2000))), 200);
+  }
+  Raw over(s.http->port(), "127.0.0.20");
+  EXPECT_EQ(raw_status(over.response(std::chrono::milliseconds(2000))), 503);
+  streams.clear();
   std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  EXPECT_TRUE(alive(s)) << "the slots are free again";
+  EXPECT_EQ(raw_status(raw_http(s.http->port(), "GET /api/health HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")),
+            200)
+      << "the slots are free again";
 }
 
 // Row 13: framing per RFC 9112: one Content-Length of digits, or chunked alone.
@@ -576,7 +595,7 @@ TEST(Transport, ServesHttpsWithHstsAndRefusesABadKey) {
   EXPECT_NE(construct(c.cert.string(), "").find("give both"), std::string::npos);
 }
 
-// Behind a reverse proxy: Forwarded / X-Forwarded-For name the client only when the peer is a trusted proxy;
+// Behind a reverse proxy: X-Forwarded-For names the client only when the peer is a trusted proxy;
 // the recorded address (access log) is then the forwarded one, else the peer's; spoofed hops before the
 // nearest untrusted one are ignored; a trusted proxy's connections are not held to the per-client cap.
 TEST(Transport, ForwardedClientAddressesAreBelievedOnlyFromTrustedProxies) {
@@ -607,8 +626,9 @@ TEST(Transport, ForwardedClientAddressesAreBelievedOnlyFromTrustedProxies) {
   }
   const auto lines = log_lines(log);
   ASSERT_EQ(lines.size(), 11u);
-  const std::vector<std::string> expected{"203.0.113.7", "127.0.0.2",  "198.51.100.2", "198.51.100.3",
-                                          "2001:db8::1", "192.0.2.61", "127.0.0.1",    "127.0.0.1"};
+  // Forwarded is not the header believed by default (--proxy-header x-forwarded-for): the proxy's own address.
+  const std::vector<std::string> expected{"203.0.113.7", "127.0.0.2", "198.51.100.2", "198.51.100.3",
+                                          "127.0.0.1",   "127.0.0.1", "127.0.0.1",    "127.0.0.1"};
   for (std::size_t i = 0; i < expected.size(); ++i) EXPECT_EQ(lines[i]["client"], expected[i]) << i;
   EXPECT_EQ(lines[0]["path"], "/api/health") << "the query (it may hold the admin token) is never logged";
   EXPECT_EQ(lines[0]["status"], 200);

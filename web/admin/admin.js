@@ -1,7 +1,8 @@
 /* tava — admin dashboard: participants, progress, condition order, live trust curves, exclude/include, the
- * pilot/real filter, CSV downloads and the report, the fast-answer flag, pilot links and agent keys. The admin token comes once as ?token=… and is kept in
- * sessionStorage; every call sends it as a Bearer header (downloads, the report and the event stream too,
- * through fetch), so it never stays in the address bar. */
+ * pilot/real filter, CSV downloads and the report, the fast-answer flag, pilot links and agent keys. The admin
+ * link's ?token=… is exchanged by the server for an HttpOnly session cookie (303 to /admin), and the sign-in form
+ * does the same (POST /api/admin/session): no script here ever holds the token, and every call (downloads, the
+ * report and the event stream too, through fetch) is authorised by the cookie. */
 (function () {
   "use strict";
   const { request, HttpError } = window.TavaNet;
@@ -9,16 +10,17 @@
   const $ = (s) => document.querySelector(s);
   const esc = (s) => String(s == null ? "" : s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
 
-  let token = null;
   const q = new URLSearchParams(location.search);
-  if (q.get("token")) {
-    token = q.get("token");
-    sessionStorage.setItem(KEY, token);
+  if (q.has("token")) {
     q.delete("token");
     history.replaceState(null, "", location.pathname + (q.toString() ? `?${q}` : "") + location.hash);
-  } else token = sessionStorage.getItem(KEY);
+  }
+  sessionStorage.removeItem(KEY); // where earlier versions kept the token
+  const refused = location.hash === "#refused" ? "That token was not accepted." : location.hash === "#locked" ? "Too many wrong tokens from your address: wait a moment, then try again." : "";
+  if (refused) history.replaceState(null, "", location.pathname + location.search);
 
-  const api = (method, path, body) => request(method, path, { body, token, reconnectText: "Reconnecting to the server…" });
+  // Writes carry a JSON body (Content-Type: application/json): the server takes the cookie for them only then.
+  const api = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, reconnectText: "Reconnecting to the server…" });
 
   let participants = [];
   let selected = null;
@@ -309,9 +311,9 @@
     await loadAccess();
   });
 
-  // ---------- downloads and report (fetched with the token, handed over as a blob) ----------
+  // ---------- downloads and report (fetched with the session cookie, handed over as a blob) ----------
   async function fetchBlob(path) {
-    const res = await fetch(path, { headers: { Authorization: `Bearer ${token}` }, cache: "no-store" });
+    const res = await fetch(path, { cache: "no-store" });
     if (!res.ok) throw new Error(`${res.status} ${(await res.text()).slice(0, 400)}`);
     return res.blob();
   }
@@ -365,7 +367,7 @@
     renderTable();
   });
 
-  // ---------- live updates: the SSE stream read through fetch (so the token stays in a header) ----------
+  // ---------- live updates: the SSE stream read through fetch (the session cookie authorises it) ----------
   let refreshTimer = null;
   function scheduleRefresh(id) {
     clearTimeout(refreshTimer);
@@ -386,7 +388,7 @@
     let delay = 1000;
     for (;;) {
       try {
-        const res = await fetch("/api/admin/events", { headers: { Authorization: `Bearer ${token}`, Accept: "text/event-stream" }, cache: "no-store" });
+        const res = await fetch("/api/admin/events", { headers: { Accept: "text/event-stream" }, cache: "no-store" });
         if (!res.ok || !res.body) throw new Error(`events: ${res.status}`);
         setLive(true, "live");
         delay = 1000;
@@ -425,20 +427,13 @@
   }
 
   // ---------- start ----------
-  async function start() {
-    if (!token) {
-      $("#login").hidden = false;
-      setLive(false, "not signed in");
-      return;
-    }
+  async function start(message) {
     try {
       await loadParticipants();
     } catch (e) {
       if (e instanceof HttpError && (e.status === 401 || e.status === 403)) {
-        sessionStorage.removeItem(KEY);
-        token = null;
         $("#login").hidden = false;
-        $("#login-error").textContent = "That token was not accepted.";
+        $("#login-error").textContent = message || "";
         setLive(false, "not signed in");
         return;
       }
@@ -457,13 +452,18 @@
     stream();
     setInterval(() => scheduleRefresh(null), 30000); // a slow safety net besides the stream
   }
-  $("#login-form").addEventListener("submit", (e) => {
+  $("#login-form").addEventListener("submit", async (e) => {
     e.preventDefault();
-    token = $("#token-input").value.trim();
-    sessionStorage.setItem(KEY, token);
+    const token = $("#token-input").value.trim();
+    $("#token-input").value = "";
     $("#login-error").textContent = "";
+    const res = await fetch("/api/admin/session", { method: "POST", headers: { Authorization: `Bearer ${token}`, "Content-Type": "application/json" }, body: "{}", cache: "no-store" }).catch(() => null);
+    if (!res || !res.ok) {
+      $("#login-error").textContent = res && res.status === 429 ? "Too many wrong tokens from your address: wait a moment, then try again." : "That token was not accepted.";
+      return;
+    }
     start();
   });
   window.tavaAdmin = { participants: () => participants };
-  start();
+  start(refused);
 })();

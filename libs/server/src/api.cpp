@@ -4,6 +4,7 @@
 #include <charconv>
 #include <cmath>
 #include <functional>
+#include <iostream>
 #include <set>
 #include <vector>
 
@@ -298,6 +299,52 @@ std::string bearer_token(const Request& request, bool query_allowed) {
   return "";
 }
 
+namespace {
+
+constexpr const char* kAdminCookie = "tava_admin";
+
+// The session cookie holds the admin token as hex (a token may hold bytes a cookie value cannot).
+std::string session_cookie(const std::string& token, bool secure) {
+  static const char* hex = "0123456789abcdef";
+  std::string value;
+  for (const unsigned char c : token) value += {hex[c >> 4], hex[c & 15]};
+  return std::string(kAdminCookie) + "=" + value + "; Path=/; HttpOnly; SameSite=Strict" + (secure ? "; Secure" : "");
+}
+
+std::string cookie_token(std::string_view header) {
+  while (!header.empty()) {
+    const auto semi = header.find(';');
+    std::string_view pair = header.substr(0, semi);
+    while (!pair.empty() && pair.front() == ' ') pair.remove_prefix(1);
+    const auto eq = pair.find('=');
+    if (eq != std::string_view::npos && pair.substr(0, eq) == kAdminCookie) {
+      const std::string_view v = pair.substr(eq + 1);
+      std::string out;
+      const auto digit = [](char c) {
+        return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
+      };
+      if (v.size() % 2 != 0 || v.size() > 400) return "";
+      for (std::size_t i = 0; i < v.size(); i += 2) {
+        if (digit(v[i]) < 0 || digit(v[i + 1]) < 0) return "";
+        out += static_cast<char>(digit(v[i]) * 16 + digit(v[i + 1]));
+      }
+      return out;
+    }
+    if (semi == std::string_view::npos) break;
+    header.remove_prefix(semi + 1);
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string admin_credential(const Request& request) {
+  const bool read = request.method == "GET" || request.method == "HEAD";
+  if (std::string t = bearer_token(request, read); !t.empty()) return t;
+  if (!read && !is_json_media_type(request.content_type)) return "";
+  return cookie_token(request.cookie);
+}
+
 std::string brief(const std::string& text, std::size_t max) {
   std::string out;
   for (const unsigned char c : text) {
@@ -423,13 +470,49 @@ Response Api::status_response(int status) {
   }
 }
 
-std::optional<Response> Api::authorize_admin(const Request& request) const {
-  try {
-    service_.admin().require_admin(bearer_token(request, true));
-    return std::nullopt;
-  } catch (...) {
-    return error_response(std::current_exception());
+Api::Api(Service& service, ApiLimits limits)
+    : service_(service), limits_(limits), admin_guard_(limits.admin_free_tries) {
+  admin_guard_.log = [](const std::string& line) { std::cerr << "tava serve: " + line + "\n" << std::flush; };
+}
+
+Response Api::guarded(const Request& request, const std::function<Response()>& call) const {
+  if (const int wait = admin_guard_.locked_for(request.client)) {
+    Response out =
+        error(429, "rate_limited",
+              "admin: too many wrong admin credentials from your address; try again in " + std::to_string(wait) + " s");
+    out.headers["Retry-After"] = std::to_string(wait);
+    return out;
   }
+  Response out = call();
+  if (out.status == 401 && !admin_credential(request).empty()) admin_guard_.failed(request.client);
+  if (out.status < 400) admin_guard_.succeeded(request.client);
+  return out;
+}
+
+std::optional<Response> Api::authorize_admin(const Request& request) const {
+  Response r = guarded(request, [&] {
+    try {
+      service_.admin().require_admin(admin_credential(request));
+      return Response{};
+    } catch (...) {
+      return error_response(std::current_exception());
+    }
+  });
+  if (r.status < 400) return std::nullopt;
+  return r;
+}
+
+Response Api::admin_link(const Request& request) const {
+  Request link = request;
+  link.authorization = "Bearer " + bearer_token(request, true);
+  Response out;
+  out.status = 303;
+  out.content_type = "text/plain; charset=utf-8";
+  out.headers["Cache-Control"] = "no-store";
+  const auto denied = authorize_admin(link);
+  out.headers["Location"] = !denied ? "/admin" : denied->status == 429 ? "/admin#locked" : "/admin#refused";
+  if (!denied) out.headers["Set-Cookie"] = session_cookie(bearer_token(request, true), request.secure);
+  return out;
 }
 
 namespace {
@@ -440,9 +523,8 @@ constexpr int missions = 1000, sites = 10000;
 std::string participant_token(const Request& q) {
   return bearer_token(q, false);
 }
-// ?token= only for GETs (links and event streams cannot set headers); admin writes need the header.
 std::string admin_token(const Request& q) {
-  return bearer_token(q, q.method == "GET");
+  return admin_credential(q);
 }
 
 // The routes: built once; a call gets the service, the request and the path's parameters.
@@ -556,6 +638,16 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params&) {
          const Body b(q.body);
          return json_response(s.participants().complete(participant_token(q), b.doc()));
+       }},
+      // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
+      {"POST", "/api/admin/session",
+       [](Service& s, const Request& q, const Params&) {
+         const std::string token = bearer_token(q, false);
+         s.admin().require_admin(token);
+         Response out = json_response({{"ok", true}});
+         out.headers["Set-Cookie"] = session_cookie(token, q.secure);
+         out.headers["Cache-Control"] = "no-store";
+         return out;
        }},
       {"GET", "/api/admin/participants",
        [](Service& s, const Request& q, const Params&) {
@@ -703,6 +795,11 @@ const std::vector<Route>& routes() {
 }  // namespace
 
 Response Api::handle(const Request& r) const {
+  if (r.path.rfind("/api/admin/", 0) == 0) return guarded(r, [&] { return dispatch(r); });
+  return dispatch(r);
+}
+
+Response Api::dispatch(const Request& r) const {
   try {
     if (!r.body.empty() && !is_json_media_type(r.content_type)) {
       return error(415, "unsupported_media_type",

@@ -230,13 +230,13 @@ void EventsLog::attempt(const std::string& participant, const std::string& answe
   detail["answer"] = answer;
   store::EventRecord e;
   e.participant = participant, e.event = "answer", e.detail = detail.dump();
-  store_.append_events(participant, {e}, kMaxEventsPerParticipant);
+  store_.append_events(participant, {e}, kMaxEventsPerParticipant, kMaxEventBytesPerParticipant);
 }
 
 void EventsLog::reload(const std::string& participant, int mission, int site, Json detail) {
   store::EventRecord e;
   e.participant = participant, e.event = "reload", e.mission = mission, e.site = site, e.detail = detail.dump();
-  store_.append_events(participant, {e}, kMaxEventsPerParticipant);
+  store_.append_events(participant, {e}, kMaxEventsPerParticipant, kMaxEventBytesPerParticipant);
 }
 
 EventsResult EventsLog::client(const std::string& participant, const std::vector<ClientEvent>& events) {
@@ -247,10 +247,12 @@ EventsResult EventsLog::client(const std::string& participant, const std::vector
     e.mission = ce.mission, e.site = ce.site, e.detail = ce.detail.dump();
     records.push_back(std::move(e));
   }
-  if (!store_.append_events(participant, records, kMaxEventsPerParticipant)) {
+  if (!store_.append_events(participant, records, kMaxEventsPerParticipant, kMaxEventBytesPerParticipant)) {
     throw ServiceError(Problem::too_large, "events: this participant has stored the most events the server keeps (" +
-                                               std::to_string(kMaxEventsPerParticipant) + "); none of these " +
-                                               std::to_string(events.size()) + " were stored");
+                                               std::to_string(kMaxEventsPerParticipant) + " events, " +
+                                               std::to_string(kMaxEventBytesPerParticipant) +
+                                               " bytes of details); none of these " + std::to_string(events.size()) +
+                                               " were stored");
   }
   return {events.size()};
 }

@@ -26,6 +26,7 @@
 #include <unordered_map>
 
 #include "tava/server/api.hpp"
+#include "tava/server/connection_limits.hpp"
 
 namespace tava::server {
 
@@ -141,39 +142,6 @@ std::string canned(int status) {
   return out + "\r\n" + r.body;
 }
 
-// Open connections in all and per client address (a trusted proxy's connections count in all only: they
-// carry many clients).
-class ConnectionLimits {
- public:
-  ConnectionLimits(std::size_t total, std::size_t per_client) : max_total_(total), max_per_client_(per_client) {}
-  bool acquire(const std::string& client, bool proxy) {
-    std::lock_guard lock(mutex_);
-    if (total_ >= max_total_) return false;
-    if (!proxy) {
-      auto& n = per_client_[client];
-      if (n >= max_per_client_) return false;
-      ++n;
-    }
-    ++total_;
-    return true;
-  }
-  void release(const std::string& client, bool proxy) {
-    std::lock_guard lock(mutex_);
-    --total_;
-    if (!proxy && --per_client_[client] == 0) per_client_.erase(client);
-  }
-  std::size_t total() const {
-    std::lock_guard lock(mutex_);
-    return total_;
-  }
-
- private:
-  std::size_t max_total_, max_per_client_;
-  mutable std::mutex mutex_;
-  std::size_t total_ = 0;
-  std::unordered_map<std::string, std::size_t> per_client_;
-};
-
 // An IP address in its canonical text form ("::ffff:1.2.3.4" as "1.2.3.4"), or empty when `text` is none.
 std::string canonical_address(std::string_view text) {
   beast::error_code ec;
@@ -189,10 +157,11 @@ std::string_view trim(std::string_view v) {
   return v;
 }
 
-// The addresses a proxy chain says a request came through, nearest last: `Forwarded: for=…` (RFC 7239; quoted,
-// [IPv6]:port and v4:port forms) if present, else `X-Forwarded-For`. Entries that are no address ("unknown",
-// obfuscated ids) are kept as empty strings so that they stop the walk in forwarded_client().
-std::vector<std::string> forwarded_chain(std::string_view forwarded, std::string_view x_forwarded_for) {
+// The addresses a proxy chain says a request came through, nearest last, from the one header believed
+// (`forwarded`: `Forwarded: for=…`, RFC 7239, with the quoted, [IPv6]:port and v4:port forms; else
+// `X-Forwarded-For`). Entries that are no address ("unknown", obfuscated ids) are kept as empty strings so that
+// they stop the walk in forwarded_client().
+std::vector<std::string> forwarded_chain(std::string_view header, bool forwarded) {
   std::vector<std::string> chain;
   const auto each = [](std::string_view list, char sep, const auto& f) {
     while (!list.empty()) {
@@ -202,29 +171,29 @@ std::vector<std::string> forwarded_chain(std::string_view forwarded, std::string
       list.remove_prefix(at + 1);
     }
   };
-  if (!forwarded.empty()) {
-    each(forwarded, ',', [&](std::string_view element) {
-      std::string value;
-      bool found = false;
-      each(element, ';', [&](std::string_view pair) {
-        const auto eq = pair.find('=');
-        if (eq == std::string_view::npos || !beast::iequals(trim(pair.substr(0, eq)), "for")) return;
-        std::string_view v = trim(pair.substr(eq + 1));
-        if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
-        if (!v.empty() && v.front() == '[') {
-          const auto close = v.find(']');
-          v = close == std::string_view::npos ? std::string_view() : v.substr(1, close - 1);
-        } else if (std::count(v.begin(), v.end(), ':') == 1) {
-          v = v.substr(0, v.find(':'));  // v4:port
-        }
-        value = canonical_address(v);
-        found = true;
-      });
-      if (found) chain.push_back(value);
-    });
+  if (!forwarded) {
+    each(header, ',', [&](std::string_view v) { chain.push_back(canonical_address(v)); });
     return chain;
   }
-  each(x_forwarded_for, ',', [&](std::string_view v) { chain.push_back(canonical_address(v)); });
+  each(header, ',', [&](std::string_view element) {
+    std::string value;
+    bool found = false;
+    each(element, ';', [&](std::string_view pair) {
+      const auto eq = pair.find('=');
+      if (eq == std::string_view::npos || !beast::iequals(trim(pair.substr(0, eq)), "for")) return;
+      std::string_view v = trim(pair.substr(eq + 1));
+      if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
+      if (!v.empty() && v.front() == '[') {
+        const auto close = v.find(']');
+        v = close == std::string_view::npos ? std::string_view() : v.substr(1, close - 1);
+      } else if (std::count(v.begin(), v.end(), ':') == 1) {
+        v = v.substr(0, v.find(':'));  // v4:port
+      }
+      value = canonical_address(v);
+      found = true;
+    });
+    if (found) chain.push_back(value);
+  });
   return chain;
 }
 
@@ -310,8 +279,9 @@ struct HttpServer::Impl {
   Impl(Service& s, HttpOptions o)
       : service(s),
         options(std::move(o)),
-        api(s, ApiLimits{options.max_json_depth}),
-        limits(std::min(options.max_connections, connection_limit()), options.max_connections_per_client),
+        api(s, ApiLimits{options.max_json_depth, options.admin_free_tries}),
+        limits(ConnectionCaps{std::min(options.max_connections, connection_limit()), options.max_connections_per_client,
+                              options.max_connections_per_64, options.max_connections_per_24}),
         access_log(options.access_log),
         ioc(io_thread_count()),
         acceptor(ioc),
@@ -323,6 +293,11 @@ struct HttpServer::Impl {
       if (c.empty()) throw InvalidInput("--trusted-proxy: '" + brief(a) + "' is not an IP address");
       trusted.insert(c);
     }
+    if (options.proxy_header != "x-forwarded-for" && options.proxy_header != "forwarded") {
+      throw InvalidInput("--proxy-header: '" + brief(options.proxy_header) +
+                         "' is neither x-forwarded-for nor forwarded");
+    }
+    forwarded_header = options.proxy_header == "forwarded";
     if (!options.tls_cert.empty() || !options.tls_key.empty()) setup_tls();
   }
 
@@ -348,6 +323,13 @@ struct HttpServer::Impl {
     if (ec || SSL_CTX_check_private_key(tls->native_handle()) != 1) {
       throw InvalidInput("--tls-key: '" + o.tls_key + "' is not the key of the certificate '" + o.tls_cert + "'");
     }
+    // TLS 1.2: forward-secret AEAD suites only (Mozilla's "intermediate"); TLS 1.3's suites all are. The
+    // buffers of an idle connection are given back between records.
+    SSL_CTX_set_cipher_list(tls->native_handle(),
+                            "ECDHE-ECDSA-AES128-GCM-SHA256:ECDHE-RSA-AES128-GCM-SHA256:ECDHE-ECDSA-AES256-GCM-SHA384:"
+                            "ECDHE-RSA-AES256-GCM-SHA384:ECDHE-ECDSA-CHACHA20-POLY1305:ECDHE-RSA-CHACHA20-POLY1305");
+    SSL_CTX_set_options(tls->native_handle(), SSL_OP_NO_RENEGOTIATION);
+    SSL_CTX_set_mode(tls->native_handle(), SSL_MODE_RELEASE_BUFFERS);
   }
 
   int io_thread_count() const {
@@ -361,7 +343,8 @@ struct HttpServer::Impl {
   HttpOptions options;
   Api api;
   ConnectionLimits limits;
-  std::set<std::string> trusted;  // proxies whose Forwarded / X-Forwarded-For is believed
+  std::set<std::string> trusted;  // proxies whose proxy header is believed
+  bool forwarded_header = false;  // that header: Forwarded (else X-Forwarded-For)
   std::optional<asio::ssl::context> tls;
   AccessLog access_log;
   std::atomic<std::size_t> event_streams{0};
@@ -419,7 +402,10 @@ struct HttpServer::Impl {
       if (study != service.study_id()) return unknown_study_page();
       return file("participant/index.html");
     }
-    if (r.path == "/admin" || r.path == "/admin/") return file("admin/index.html");
+    if (r.path == "/admin" || r.path == "/admin/") {
+      if (r.query.count("token")) return api.admin_link(r);
+      return file("admin/index.html");
+    }
     if (r.path.rfind("/static/", 0) == 0) return file(r.path.substr(8));
     return Api::status_response(404);
   }
@@ -427,31 +413,40 @@ struct HttpServer::Impl {
 
 namespace {
 
+// The read buffer holds at most the header limit and this much more: a chunk line (size and extensions) or
+// the trailers that do not fit are refused (400), never buffered.
+constexpr std::size_t kChunkLineBytes = 4096;
+
 // `Stream`: beast::tcp_stream (plain HTTP) or beast::ssl_stream<beast::tcp_stream> (TLS).
 template <class Stream>
 class Connection : public std::enable_shared_from_this<Connection<Stream>> {
   static constexpr bool tls = !std::is_same_v<Stream, beast::tcp_stream>;
 
  public:
-  Connection(HttpServer::Impl& server, Stream stream, std::string peer, bool proxy)
+  Connection(HttpServer::Impl& server, Stream stream, std::string peer, bool proxy, ConnectionLimits::Id id)
       : server_(server),
         stream_(std::move(stream)),
         deadline_(stream_.get_executor()),
         peer_(std::move(peer)),
-        proxy_(proxy) {}
+        proxy_(proxy),
+        id_(id),
+        buffer_(server.options.max_header_bytes + kChunkLineBytes) {}
   ~Connection() {
     if (subscription_ != 0) server_.service.events().unsubscribe(subscription_);
     if (streaming_) --server_.event_streams;
-    server_.limits.release(peer_, proxy_);
+    server_.limits.release(id_);
   }
   Connection(const Connection&) = delete;
   Connection& operator=(const Connection&) = delete;
 
   void start() {
+    std::weak_ptr<Connection> weak = this->shared_from_this();
+    server_.limits.attach(id_, [weak] {
+      if (auto self = weak.lock()) asio::post(self->stream_.get_executor(), [self] { self->close(); });
+    });
     asio::dispatch(stream_.get_executor(), [self = this->shared_from_this()] {
       if constexpr (tls) {
-        // The handshake is part of the first request: it has the request deadline.
-        self->socket_layer().expires_after(self->options().request_timeout);
+        self->socket_layer().expires_after(self->options().tls_handshake_timeout);
         self->stream_.async_handshake(asio::ssl::stream_base::server, [self](beast::error_code ec) {
           if (ec) return self->close();
           self->wait_for_request();
@@ -470,6 +465,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
 
   // Keep-alive: wait (idle_timeout) for the next request's first byte, unless it is already buffered.
   void wait_for_request() {
+    server_.limits.idle(id_);
     if (buffer_.size() > 0) return read_header();
     socket_layer().expires_after(options().idle_timeout);
     stream_.async_read_some(buffer_.prepare(4096), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
@@ -517,6 +513,9 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       }
     }
     if (req.version() != 11 && req.version() != 10) return refuse(400);
+    // RFC 9112: chunked is HTTP/1.1 only (§6.1); an HTTP/1.1 request has exactly one Host (§3.2).
+    if (req.version() == 10 && req.count(http::field::transfer_encoding) > 0) return refuse(400);
+    if (req.version() == 11 && req.count(http::field::host) != 1) return refuse(400);
     if (const auto length = parser_->content_length(); length && *length > options().max_body_bytes) return refuse(413);
     if (parser_->is_done()) return on_request();
     if (beast::iequals(req[http::field::expect], "100-continue")) {
@@ -547,6 +546,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     }
     if (ec == http::error::header_limit) return refuse(431);
     if (ec == http::error::body_limit) return refuse(413);
+    // The buffer holds a header, a chunk line or the trailers: one of them is longer than the limits.
+    if (ec == http::error::buffer_overflow) return refuse(parser_->is_header_done() ? 400 : 431);
     return refuse(400);
   }
 
@@ -557,6 +558,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
 
   void on_request() {
     end_reading();
+    server_.limits.busy(id_);
     if (timed_out_) return refuse(408);
     auto& in = parser_->get();
     auto request = std::make_shared<Request>();
@@ -580,10 +582,14 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     }
     request->authorization = std::string(in[http::field::authorization]);
     request->content_type = std::string(in[http::field::content_type]);
-    request->client = proxy_
-                          ? forwarded_client(peer_, forwarded_chain(in[http::field::forwarded], in["X-Forwarded-For"]),
-                                             server_.trusted)
-                          : peer_;
+    request->cookie = std::string(in[http::field::cookie]);
+    request->secure = tls || (proxy_ && beast::iequals(in["X-Forwarded-Proto"], "https"));
+    request->client = proxy_ ? forwarded_client(peer_,
+                                                forwarded_chain(server_.forwarded_header ? in[http::field::forwarded]
+                                                                                         : in["X-Forwarded-For"],
+                                                                server_.forwarded_header),
+                                                server_.trusted)
+                             : peer_;
     client_ = request->client;
     method_ = request->method;
     path_ = request->path;
@@ -652,7 +658,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     }
   }
   void drain() {
-    stream_.async_read_some(asio::buffer(scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
+    if (!scratch_) scratch_ = std::make_unique<std::array<char, 8192>>();
+    stream_.async_read_some(asio::buffer(*scratch_), [self = shared_from_this()](beast::error_code ec, std::size_t n) {
       self->drained_ += n;
       if (ec || self->drained_ > (std::size_t{256} << 10)) return self->close();
       self->drain();
@@ -696,6 +703,26 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     keep_alive_timer_.emplace(stream_.get_executor());
     tick();
     flush();
+    watch_close();
+  }
+
+  // The client closing its stream (a reload, a closed tab) ends it at once, and frees its slot. Plain HTTP:
+  // bytes the client sends meanwhile are dropped; TLS: any record from the client ends the stream.
+  void watch_close() {
+    socket_layer().socket().async_wait(tcp::socket::wait_read, [self = shared_from_this()](beast::error_code ec) {
+      if (self->ended_) return;
+      if (!ec && !tls) {
+        auto& socket = self->socket_layer().socket();
+        std::array<char, 512> dropped{};
+        beast::error_code e;
+        socket.non_blocking(true, e);
+        const std::size_t n = socket.read_some(asio::buffer(dropped), e);
+        if (e == asio::error::would_block || (!e && n > 0)) return self->watch_close();
+      }
+      self->ended_ = true;
+      if (self->keep_alive_timer_) self->keep_alive_timer_->cancel();
+      self->close();
+    });
   }
 
   static std::string chunk(const std::string& data) {
@@ -755,14 +782,15 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
   Stream stream_;
   asio::steady_timer deadline_;  // of the request being read
   bool reading_ = false, timed_out_ = false;
-  std::string peer_;                    // the TCP peer's address
-  bool proxy_;                          // the peer is a trusted proxy: the client is the one it forwards for
+  std::string peer_;  // the TCP peer's address
+  bool proxy_;        // the peer is a trusted proxy: the client is the one it forwards for
+  ConnectionLimits::Id id_;
   std::string client_, method_, path_;  // of the request being answered (the access log)
   Clock::time_point started_;
   beast::flat_buffer buffer_;
   std::optional<Parser> parser_;
   bool keep_alive_ = false, head_ = false;
-  std::array<char, 8192> scratch_{};
+  std::unique_ptr<std::array<char, 8192>> scratch_;  // only while draining (an idle connection holds none)
   std::size_t drained_ = 0;
   // event stream
   bool streaming_ = false, writing_ = false, ended_ = false;
@@ -788,13 +816,14 @@ void HttpServer::Impl::accept() {
     const auto remote = socket.remote_endpoint(e);
     const std::string peer = e ? std::string("?") : canonical_address(remote.address().to_string());
     const bool proxy = trusted.count(peer) > 0;
-    if (limits.acquire(peer, proxy)) {
+    if (const auto id = limits.acquire(peer, proxy)) {
       socket.set_option(tcp::no_delay(true), e);
       if (tls) {
         using Tls = beast::ssl_stream<beast::tcp_stream>;
-        std::make_shared<Connection<Tls>>(*this, Tls(beast::tcp_stream(std::move(socket)), *tls), peer, proxy)->start();
+        std::make_shared<Connection<Tls>>(*this, Tls(beast::tcp_stream(std::move(socket)), *tls), peer, proxy, id)
+            ->start();
       } else {
-        std::make_shared<Connection<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)), peer, proxy)
+        std::make_shared<Connection<beast::tcp_stream>>(*this, beast::tcp_stream(std::move(socket)), peer, proxy, id)
             ->start();
       }
     } else {

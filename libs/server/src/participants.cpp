@@ -101,6 +101,19 @@ std::string utc_now() {
   return text;
 }
 
+// Wrong comprehension attempts stored per participant; later ones are answered but not stored.
+constexpr int kMaxStoredAttempts = 20;
+
+// Each comprehension answer is one of its question's options (400 otherwise): nothing else is stored.
+void check_comprehension_options(const study::Study& study, const std::map<std::string, std::string>& answers) {
+  for (const auto& q : study.testbed.comprehension) {
+    const auto it = answers.find(q.id);
+    if (it == answers.end() || std::find(q.options.begin(), q.options.end(), it->second) != q.options.end()) continue;
+    throw InvalidInput("comprehension." + q.id + ": '" + it->second.substr(0, 40) + "' is not one of the question's " +
+                       std::to_string(q.options.size()) + " options");
+  }
+}
+
 }  // namespace
 
 struct Participants::Live {
@@ -406,6 +419,7 @@ InstructionsResult Participants::instructions(const std::string& token,
       throw InvalidInput("comprehension." + id + ": not a question of this study");
     }
   }
+  check_comprehension_options(study(), answers);
   std::vector<std::string> wrong;
   for (const auto& q : study().testbed.comprehension) {
     const auto it = answers.find(q.id);
@@ -414,6 +428,7 @@ InstructionsResult Participants::instructions(const std::string& token,
   const int attempt = log_.comprehension_attempts(p.id) + 1;
   const Json order = comprehension_orders(study(), p.id);
   if (!wrong.empty()) {
+    if (attempt > kMaxStoredAttempts) return {false, wrong, p.progress.step, std::nullopt};
     log_.attempt(p.id, "instructions",
                  {{"attempt", attempt}, {"correct", false}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
     return {false, wrong, p.progress.step, std::nullopt};

@@ -217,6 +217,66 @@ int RateLimiter::take(const std::string& client, std::chrono::steady_clock::time
   return std::max(1, static_cast<int>(std::ceil((1.0 - b.tokens) * 60.0 / per_minute_)));
 }
 
+// ---- wrong admin credentials ------------------------------------------------------------------------------
+
+AdminGuard::AdminGuard(int free_tries, std::chrono::seconds max_lock, std::size_t max_clients)
+    : free_tries_(std::max(0, free_tries)), max_lock_(max_lock), max_clients_(std::max<std::size_t>(1, max_clients)) {}
+
+namespace {
+int seconds_left(AdminGuard::Clock::time_point until, AdminGuard::Clock::time_point now) {
+  if (until <= now) return 0;
+  return static_cast<int>(std::ceil(std::chrono::duration<double>(until - now).count()));
+}
+}  // namespace
+
+int AdminGuard::locked_for(const std::string& client, Clock::time_point now) {
+  const std::string key = RateLimiter::client_key(client);
+  std::lock_guard lock(mutex_);
+  auto it = records_.find(key);
+  if (it == records_.end()) it = records_.find("(overflow)");
+  return it == records_.end() ? 0 : seconds_left(it->second.until, now);
+}
+
+int AdminGuard::failed(const std::string& client, Clock::time_point now) {
+  std::string key = RateLimiter::client_key(client);
+  int locked = 0, failures = 0;
+  {
+    std::lock_guard lock(mutex_);
+    if (!records_.count(key) && records_.size() >= max_clients_) {
+      // Records of addresses that are not locked and last failed an hour ago go first; past the bound, new
+      // addresses share one record.
+      for (auto it = records_.begin(); it != records_.end();) {
+        if (it->second.until <= now && now - it->second.last > std::chrono::hours(1))
+          it = records_.erase(it);
+        else
+          ++it;
+      }
+      if (records_.size() >= max_clients_) key = "(overflow)";
+    }
+    Record& r = records_[key];
+    r.last = now;
+    failures = ++r.failures;
+    if (r.failures > free_tries_) {
+      const int doublings = std::min(r.failures - free_tries_ - 1, 30);
+      const auto lock_for =
+          std::min<std::chrono::seconds>(std::chrono::seconds(std::int64_t{1} << doublings), max_lock_);
+      r.until = now + lock_for;
+      locked = static_cast<int>(lock_for.count());
+    }
+  }
+  if (locked > 0 && log) {
+    log("admin credentials: " + std::to_string(failures) + " wrong in a row from " + key + "; locked out for " +
+        std::to_string(locked) + " s");
+  }
+  return locked;
+}
+
+void AdminGuard::succeeded(const std::string& client) {
+  const std::string key = RateLimiter::client_key(client);
+  std::lock_guard lock(mutex_);
+  records_.erase(key);
+}
+
 // ---- data quality ----------------------------------------------------------------------------------------
 
 std::optional<std::int64_t> timestamp_ms(const std::string& text) {

@@ -9,6 +9,14 @@ int least_filled_row(const std::vector<int>& counts) {
 }
 
 void ServiceOptions::validate() const {
+  // At least 128 bits when it is random hex (openssl rand -hex 16): 32 characters.
+  if (!admin_token.empty() && (admin_token.size() < 32 || admin_token.size() > 200)) {
+    throw InvalidInput("--admin-token: has " + std::to_string(admin_token.size()) +
+                       " characters, needs 32 to 200 (at least 128 bits, e.g. openssl rand -hex 16)");
+  }
+  for (unsigned char c : admin_token) {
+    if (c <= 0x20 || c >= 0x7f) throw InvalidInput("--admin-token: must be printable ASCII without spaces");
+  }
   if (enroll_per_minute < 0 || enroll_per_minute > 1e6) {
     throw InvalidInput("enrolment rate: " + format_value(enroll_per_minute) +
                        " per minute is outside [0, 1000000] (0: no limit)");

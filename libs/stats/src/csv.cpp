@@ -106,6 +106,12 @@ void CsvTable::add_row(std::vector<std::string> fields, std::size_t row_number, 
   lines_.push_back(line);
 }
 
+namespace {
+bool formula_start(char c) {
+  return c == '=' || c == '+' || c == '-' || c == '@' || c == '\t' || c == '\r';
+}
+}  // namespace
+
 CsvTable parse_csv(std::string_view text, const std::string& source) {
   std::size_t i = 0;
   if (text.substr(0, 3) == "\xEF\xBB\xBF") i = 3;  // byte-order mark
@@ -174,6 +180,8 @@ CsvTable parse_csv(std::string_view text, const std::string& source) {
           i += len;
         }
       }
+      // csv_field's formula guard comes off: a leading ' before ', = + - @ TAB or CR.
+      if (field.size() > 1 && field[0] == '\'' && (field[1] == '\'' || formula_start(field[1]))) field.erase(0, 1);
       fields.push_back(field);
       if (i >= text.size()) {
         end_of_record = true;
@@ -219,9 +227,15 @@ CsvTable read_csv(const std::filesystem::path& path) {
   return parse_csv(buffer.str(), path.string());
 }
 
+bool formula_guarded(std::string_view text) {
+  if (text.empty()) return false;
+  return text.front() == '\'' || (formula_start(text.front()) && !parse_double(text));
+}
+
 std::string csv_field(std::string_view text) {
-  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return std::string(text);
-  std::string out = "\"";
+  const std::string guard = formula_guarded(text) ? "'" : "";
+  if (text.find_first_of(",\"\r\n") == std::string_view::npos) return guard + std::string(text);
+  std::string out = "\"" + guard;
   for (char c : text) {
     if (c == '"') out += '"';
     out += c;

@@ -234,6 +234,7 @@ class PostgresBackend {
       // count that follows then sees every agent committed before the lock was granted.
       " FOR UPDATE",
       "postgres/",
+      "OCTET_LENGTH(detail)",
   };
   using Connection = PgConnection;
 

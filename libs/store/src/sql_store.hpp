@@ -43,6 +43,7 @@ struct Dialect {
                                  // (study, pilot, latin_row) index, so seq is a range of the primary key)
   const char* for_update;        // appended to the SELECT of a credential whose agents are counted next
   const char* migration_folder;  // where the dialect's migrations are, for messages ("" or "postgres/")
+  const char* detail_bytes;      // the bytes (not characters) of events.detail
 };
 
 inline int migration_version(const Migration& m) {
@@ -320,10 +321,20 @@ class SqlStore final : public TrialStore {
   }
 
   bool append_events(const std::string& participant, const std::vector<EventRecord>& events,
-                     std::optional<std::int64_t> cap) override {
+                     std::optional<std::int64_t> cap, std::optional<std::int64_t> max_bytes) override {
     return db_.write([&](Connection& c) {
       std::int64_t seq = lock_events(c, participant);
       if (cap && seq + static_cast<std::int64_t>(events.size()) > *cap) return false;
+      if (max_bytes) {
+        std::int64_t bytes = 0;
+        for (const auto& e : events) bytes += static_cast<std::int64_t>(e.detail.size());
+        static const std::string sql =
+            std::string("SELECT COALESCE(SUM(") + d.detail_bytes + "), 0) FROM events WHERE participant = ?";
+        auto q = c.prepare(sql);
+        q.bind(participant);
+        if (q.step()) bytes += q.int64(0);
+        if (bytes > *max_bytes) return false;
+      }
       for (const auto& e : events) insert_event(c, participant, ++seq, e);
       return true;
     });

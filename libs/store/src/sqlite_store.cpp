@@ -164,6 +164,7 @@ class SqliteBackend {
       "+study",
       "",
       "",
+      "LENGTH(CAST(detail AS BLOB))",
   };
   using Connection = SqliteConnection;
 

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <type_traits>
 
+#include "tava/stats/csv.hpp"
+
 namespace tava::study {
 
 void append_number(std::string& out, double value) {
@@ -14,16 +16,7 @@ void append_number(std::string& out, double value) {
 }
 
 void append_field(std::string& out, const std::string& text) {
-  if (text.find_first_of(",\"\r\n") == std::string::npos) {
-    out += text;
-    return;
-  }
-  out += '"';
-  for (char c : text) {
-    if (c == '"') out += '"';
-    out += c;
-  }
-  out += '"';
+  out += stats::csv_field(text);  // quoted, and formulas neutralised, as every CSV of tava
 }
 
 Schema::Schema(const Scenario& scenario) {

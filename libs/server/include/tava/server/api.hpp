@@ -7,9 +7,11 @@
 #pragma once
 
 #include <exception>
+#include <functional>
 #include <map>
 #include <string>
 
+#include "tava/server/protect.hpp"
 #include "tava/server/service.hpp"
 
 namespace tava::server {
@@ -20,6 +22,8 @@ struct Request {
   std::map<std::string, std::string> query;
   std::string authorization;  // the Authorization header, as sent
   std::string content_type;   // the Content-Type header, as sent
+  std::string cookie;         // the Cookie header, as sent (the admin session: tava_admin=…)
+  bool secure = false;        // reached over HTTPS (tava serve's own, or a trusted proxy's X-Forwarded-Proto)
   std::string client;         // the client's address (IP, as text): per-client limits, recorded addresses
   std::string body;
 };
@@ -32,16 +36,20 @@ struct Response {
 };
 
 struct ApiLimits {
-  int max_json_depth = 32;  // nesting of arrays and objects in a body (400 beyond, checked before parsing)
+  int max_json_depth = 32;   // nesting of arrays and objects in a body (400 beyond, checked before parsing)
+  int admin_free_tries = 5;  // AdminGuard: wrong admin credentials from one address before the lock-outs
 };
 
 class Api {
  public:
-  explicit Api(Service& service, ApiLimits limits = {}) : service_(service), limits_(limits) {}
+  explicit Api(Service& service, ApiLimits limits = {});
   // Any /api/... request (except the event stream). Never throws.
   [[nodiscard]] Response handle(const Request& request) const;
   // The event stream's authorization: an error response, or none when the admin token is right.
   [[nodiscard]] std::optional<Response> authorize_admin(const Request& request) const;
+  // GET /admin?token=T, the admin link: a right T becomes the session cookie and the address bar loses it
+  // (303 to /admin); a wrong one is counted as any wrong admin credential (303 to /admin#refused).
+  [[nodiscard]] Response admin_link(const Request& request) const;
   // The error of the current exception as a response (the one place errors map to HTTP status).
   [[nodiscard]] static Response error_response(std::exception_ptr error);
   // The error response for a status the transport decided on its own (413 body too large, 400 malformed
@@ -49,8 +57,12 @@ class Api {
   [[nodiscard]] static Response status_response(int status);
 
  private:
+  [[nodiscard]] Response dispatch(const Request& request) const;
+  // The admin routes' answer, through the wrong-credential guard: 429 while the client is locked out.
+  [[nodiscard]] Response guarded(const Request& request, const std::function<Response()>& call) const;
   Service& service_;
   ApiLimits limits_;
+  mutable AdminGuard admin_guard_;
 };
 
 // A request body as a JSON object, strictly: at most `max_depth` levels of nesting (checked on the bytes,
@@ -66,5 +78,8 @@ std::string brief(const std::string& text, std::size_t max = 40);
 // The token of "Authorization: Bearer <token>", or of ?token= when `query_allowed` (admin GETs: EventSource and
 // download links cannot set headers). Empty when there is none.
 std::string bearer_token(const Request& request, bool query_allowed);
+// The admin credential of a request: the Bearer token, else ?token= (GETs), else the session cookie
+// (tava_admin; for other methods only with Content-Type: application/json, which no cross-site form can send).
+std::string admin_credential(const Request& request);
 
 }  // namespace tava::server

@@ -26,6 +26,9 @@ using Json = nlohmann::json;
 inline constexpr std::size_t kMaxEventsPerRequest = 50;
 inline constexpr std::size_t kMaxEventDetailBytes = 1024;       // the detail object as JSON text
 inline constexpr std::int64_t kMaxEventsPerParticipant = 5000;  // stored events of all sources; beyond: 413
+// The details of a participant's stored events, in bytes: the page's events, reloads and comprehension attempts
+// are not stored beyond (the page's: 413).
+inline constexpr std::int64_t kMaxEventBytesPerParticipant = 256 * 1024;
 
 // One event of the page, decoded and validated (decode_client_events).
 struct ClientEvent {

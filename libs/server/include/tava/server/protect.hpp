@@ -6,6 +6,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <mutex>
 #include <optional>
@@ -77,6 +78,35 @@ class RateLimiter {
   std::size_t prune_at_ = 1024;
   std::mutex mutex_;
   std::unordered_map<std::string, Bucket> buckets_;
+};
+
+// Wrong admin credentials per client address (counted as RateLimiter::client_key): the first `free_tries` in a
+// row are free (typos), then each one locks the address out for 1 s, 2 s, 4 s, … at most `max_lock`; while
+// locked, every admin request of the address is refused (429 with Retry-After), right token or not, and not
+// counted. A right token clears the address. Each lock is reported through `log` (one line). Memory stays
+// bounded as RateLimiter's. Thread-safe.
+class AdminGuard {
+ public:
+  using Clock = std::chrono::steady_clock;
+  explicit AdminGuard(int free_tries = 5, std::chrono::seconds max_lock = std::chrono::seconds(900),
+                      std::size_t max_clients = 100000);
+  // Whole seconds the address is still locked out for (0: not locked).
+  int locked_for(const std::string& client, Clock::time_point now = Clock::now());
+  // A wrong credential from `client`: the seconds it is now locked out for (0: still free).
+  int failed(const std::string& client, Clock::time_point now = Clock::now());
+  void succeeded(const std::string& client);
+  std::function<void(const std::string& line)> log;
+
+ private:
+  struct Record {
+    int failures = 0;
+    Clock::time_point until, last;
+  };
+  int free_tries_;
+  std::chrono::seconds max_lock_;
+  std::size_t max_clients_;
+  std::mutex mutex_;
+  std::unordered_map<std::string, Record> records_;
 };
 
 // ---- data quality ----------------------------------------------------------------------------------------

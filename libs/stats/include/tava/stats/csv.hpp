@@ -69,8 +69,13 @@ CsvTable parse_csv(std::string_view text, const std::string& source);
 // Reads and parses a file. Throws DataError when it cannot be read or is malformed.
 CsvTable read_csv(const std::filesystem::path& path);
 
-// A field quoted for writing when it holds a comma, quote, CR or LF (RFC 4180).
+// A field as every CSV of tava writes it: quoted when it holds a comma, quote, CR or LF (RFC 4180), and with a
+// leading ' when formula_guarded (OWASP "CSV injection": a spreadsheet would run it as a formula). parse_csv
+// takes that ' off again (a leading ' before ', = + - @ TAB or CR).
 std::string csv_field(std::string_view text);
+// A text that starts with = + - @ TAB or CR and is not a number (parse_double), or that starts with ' (so that
+// stripping one leading ' always gives the text back).
+bool formula_guarded(std::string_view text);
 // Parses a finite number ('.' decimals, optional leading '+', surrounding spaces); nullopt otherwise.
 std::optional<double> parse_double(std::string_view text);
 

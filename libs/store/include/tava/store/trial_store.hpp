@@ -213,11 +213,13 @@ class TrialStore {
   virtual std::map<std::string, std::string> answer_times(const std::string& study, const std::string& kind) = 0;
 
   // The events stream. append_events stores `events` (all of one participant, in order) in one transaction;
-  // with a cap, nothing is stored when the participant would then hold more than `cap` events (returns
-  // false). append_event_once stores `event` unless the participant holds an event of the same name, mission
-  // and site (returns false then). Appends of one participant run one after another, in every server process.
+  // with a cap, nothing is stored when the participant would then hold more than `cap` events, or events whose
+  // details add up to more than `max_bytes` bytes (returns false). append_event_once stores `event` unless the
+  // participant holds an event of the same name, mission and site (returns false then). Appends of one participant run
+  // one after another, in every server process.
   virtual bool append_events(const std::string& participant, const std::vector<EventRecord>& events,
-                             std::optional<std::int64_t> cap = std::nullopt) = 0;
+                             std::optional<std::int64_t> cap = std::nullopt,
+                             std::optional<std::int64_t> max_bytes = std::nullopt) = 0;
   virtual bool append_event_once(const EventRecord& event) = 0;
   virtual std::vector<EventRecord> events(const std::string& participant) = 0;  // by seq
   // Every event of the study's participants, by participant (enrolment order), then seq.

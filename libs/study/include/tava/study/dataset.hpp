@@ -186,7 +186,7 @@ void fill_measures(MissionRow& row, const Scenario& scenario, const std::vector<
 
 // Number formatting of the CSVs: up to 10 significant digits, '.' decimal, no exponent for ordinary values.
 void append_number(std::string& out, double value);
-// RFC 4180 quoting where needed.
+// A text cell: stats::csv_field (RFC 4180 quoting where needed, formulas neutralised).
 void append_field(std::string& out, const std::string& text);
 
 }  // namespace tava::study
