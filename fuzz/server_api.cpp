@@ -37,7 +37,7 @@ void replace_all(std::string& s, std::string_view from, const std::string& to) {
 
 tava::server::Request decode(std::string text, const std::string& token, const std::string& id,
                              const std::string& code) {
-  replace_all(text, "$ADMIN", "fuzz-admin-token");
+  replace_all(text, "$ADMIN", "fuzz-admin-token-0123456789abcdef");
   replace_all(text, "$AGENT_KEY", "fuzz-agent-key-0123456789");
   replace_all(text, "$TOKEN", token);
   replace_all(text, "$ID", id);
@@ -99,7 +99,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(path + suffix);
   auto store = tava::store::open_sqlite_store(path);
   tava::server::ServiceOptions options;
-  options.admin_token = "fuzz-admin-token";
+  options.admin_token = "fuzz-admin-token-0123456789abcdef";
   options.agent_keys = {"fuzz-agent-key-0123456789"};
   tava::server::Service service(study, *store, options);
   const tava::server::Api api(service);
