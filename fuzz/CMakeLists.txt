@@ -71,7 +71,7 @@ tava_fuzz_sources(study_sources tava_study)
 add_library(tava_fuzz_study STATIC ${study_sources} ${tava_fuzz_embedded})
 target_include_directories(tava_fuzz_study PUBLIC ${PROJECT_SOURCE_DIR}/libs/study/include
                                            PRIVATE ${PROJECT_SOURCE_DIR}/libs/study/src)
-target_link_libraries(tava_fuzz_study PUBLIC tava_fuzz_core nlohmann_json::nlohmann_json)
+target_link_libraries(tava_fuzz_study PUBLIC tava_fuzz_core nlohmann_json::nlohmann_json PRIVATE tava_fuzz_stats)
 if(TAVA_FUZZ_TOML_HEADER_ONLY)
   target_compile_definitions(tava_fuzz_study PRIVATE TOML_HEADER_ONLY=1)
 else()
