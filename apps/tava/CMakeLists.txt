@@ -16,5 +16,6 @@ add_executable(tava
   cmd_backup.cpp
   cmd_loadtest.cpp
   progress.cpp
+  study_checks.cpp
 )
 target_link_libraries(tava PRIVATE tava::core tava::sim tava::study tava::stats tava::report tava::store tava::server tava::loadtest CLI11::CLI11 tava::warnings)

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "cli.hpp"
+#include "study_checks.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
 #include "tava/server/http_server.hpp"
@@ -272,6 +273,7 @@ void add_serve_command(CLI::App& app) {
                    "study file before a real study, docs/questionnaires.md): "
                 << placeholders << "\n";
     }
+    print_study_checks(std::cout, st);
     std::cout << std::flush;
     http.run();
     pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter when run() ended for another reason

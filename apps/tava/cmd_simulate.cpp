@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "progress.hpp"
+#include "study_checks.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
@@ -92,7 +93,9 @@ void add_simulate_command(CLI::App& app) {
   cmd->add_flag("--json", opt->json, "print the summary as JSON");
   cmd->callback([opt] {
     if (!opt->print_study.empty()) {
-      std::cout << study::to_toml(study::load_study(opt->print_study));
+      const study::Study printed = study::load_study(opt->print_study);
+      std::cout << study::to_toml(printed);
+      print_study_checks(std::cerr, printed);  // stderr: stdout stays a study file
       return;
     }
     if (opt->out.empty()) throw InvalidInput("--out: required (the folder for missions.csv and trials.csv)");

@@ -15,6 +15,7 @@ add_custom_command(
 
 add_library(tava_study
   src/dataset.cpp
+  src/duration.cpp
   src/experiment.cpp
   src/files.cpp
   src/measures.cpp

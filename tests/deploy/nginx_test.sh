@@ -70,9 +70,12 @@ CONF
 nginx -t -c "$W/nginx.conf" -p "$W" >"$W/nginx-t.log" 2>&1 || { cat "$W/nginx-t.log"; fail "nginx -t"; }
 nginx -c "$W/nginx.conf" -p "$W"
 
+# exp2 without its real waits (the server holds them: a load test would wait 16 s per deployment)
+printf 'base = "exp2"\n\n[testbed]\ndeploy_wait_s = 0\nsearch_wait_s = 0\n' >"$W/exp2-no-waits.toml"
+
 start_tava() {  # start_tava LOG [extra options]: tava serve in the background, waits until it answers
   local log=$1; shift
-  "$TAVA" serve --study exp2 --db "$W/tava.db" --host 127.0.0.1 --port "$TAVA_PORT" --web "$ROOT/web" \
+  "$TAVA" serve --study "$W/exp2-no-waits.toml" --db "$W/tava.db" --host 127.0.0.1 --port "$TAVA_PORT" --web "$ROOT/web" \
     --admin-token "$ADMIN" --access-log "$W/$log" "$@" >"$W/serve-${log%.log}.txt" 2>&1 &
   TAVA_PID=$!
   pids+=("$TAVA_PID")
@@ -116,7 +119,7 @@ grep -q "event: participant" "$W/events.txt" || fail "the event stream through t
 wait "$events_pid" 2>/dev/null || true
 
 # Simulated participants play the whole study through the proxy; then every acknowledged row is checked.
-"$TAVA" loadtest --url "https://127.0.0.1:$HTTPS_PORT" --ca-cert "$W/cert.pem" --participants 4 --study exp2 \
+"$TAVA" loadtest --url "https://127.0.0.1:$HTTPS_PORT" --ca-cert "$W/cert.pem" --participants 4 --study "$W/exp2-no-waits.toml" \
   --admin-token "$ADMIN" --db "$W/tava.db" >"$W/loadtest.log" 2>&1 || { cat "$W/loadtest.log"; fail "loadtest through the proxy"; }
 grep -q "4 finished the study" "$W/loadtest.log" || { cat "$W/loadtest.log"; fail "not every participant finished"; }
 [ "$(grep -c 'OK, exactly the acknowledged rows' "$W/loadtest.log")" = 2 ] || { cat "$W/loadtest.log"; fail "stored rows"; }

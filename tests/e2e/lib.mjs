@@ -38,7 +38,7 @@ export const COMPLETION_URL = "https://example.org/tava-e2e-complete?cc=E2E";
 /** The test study's armored-robot deployment wait (s): short, but long enough to be measured by the tests. */
 export const DEPLOY_WAIT_S = 1.5;
 
-export function writeStudy(dir, sites = 3, testbed = "") {
+export function writeStudy(dir, sites = 3, testbed = "", deployWaitS = DEPLOY_WAIT_S) {
   const f = join(dir, "e2e-study.toml");
   writeFileSync(
     f,
@@ -52,7 +52,7 @@ seeds = [11, 12, 13]
 
 [testbed]
 completion_url = "${COMPLETION_URL}"
-deploy_wait_s = ${DEPLOY_WAIT_S}
+deploy_wait_s = ${deployWaitS}
 search_wait_s = 0.2
 ${testbed}
 
@@ -102,12 +102,12 @@ async function waitHttp(url, ms, proc) {
  * study of writeStudy, or `toml` (a study file's text) whose name is `study`.
  * Returns {base, study, adminToken, stop(), log()}.
  */
-export async function startServer({ sites = 3, testbed = "", toml = null, study = "e2e" } = {}) {
+export async function startServer({ sites = 3, testbed = "", toml = null, study = "e2e", deployWaitS = DEPLOY_WAIT_S } = {}) {
   if (!existsSync(TAVA)) throw new Error(`tava binary not found at ${TAVA} (set TAVA_BIN)`);
   const dir = mkdtempSync(join(tmpdir(), "tava-e2e-"));
   let studyFile;
   if (toml != null) writeFileSync((studyFile = join(dir, "study.toml")), toml);
-  else studyFile = writeStudy(dir, sites, testbed);
+  else studyFile = writeStudy(dir, sites, testbed, deployWaitS);
   const port = await freePort();
   const adminToken = "e2e" + "0123456789abcdef".repeat(2);
   const args = ["serve", "--study", studyFile, "--db", join(dir, "tava.db"), "--port", String(port), "--web", WEB, "--admin-token", adminToken];
@@ -363,10 +363,10 @@ export async function participantState(page) {
 
 // Registers the hooks every browser test file needs: one real `tava serve` on a fresh test study and one
 // Chromium, started before the file's tests and stopped after them. Use `env.server` and `env.browser`.
-export function serverAndBrowser({ sites = 3, testbed = "" } = {}) {
+export function serverAndBrowser({ sites = 3, testbed = "", deployWaitS = DEPLOY_WAIT_S } = {}) {
   const env = { server: undefined, browser: undefined };
   before(async () => {
-    env.server = await startServer({ sites, testbed });
+    env.server = await startServer({ sites, testbed, deployWaitS });
     env.browser = await launch();
   });
   after(async () => {
@@ -406,4 +406,14 @@ export async function trustContinueBoxes(page) {
   await page.keyboard.press("ArrowRight");
   await page.waitForFunction(() => !document.querySelector(".trust-next").disabled);
   return { before, after: await box() };
+}
+
+/**
+ * axe-core (@axe-core/playwright) on the page as it is now: WCAG 2.0/2.1 A and AA and the best practices. Returns
+ * the violations as "rule: target …" lines (empty: none).
+ */
+export async function axeViolations(page) {
+  const { AxeBuilder } = await import("@axe-core/playwright");
+  const r = await new AxeBuilder({ page }).withTags(["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "best-practice"]).analyze();
+  return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
 }

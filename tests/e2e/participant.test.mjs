@@ -117,6 +117,10 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   assert.ok(load, "the page's load event");
   assert.deepEqual(JSON.parse(load.detail), { device: "desktop", width: 1280, height: 800 });
   assert.ok(events.some((e) => e.event === "page" && JSON.parse(e.detail).screen === "consent"), "the consent screen's page event");
+  // a page event for every screen, the Likert questionnaires included (each questionnaire page by its id)
+  const screensSeen = new Set(events.filter((e) => e.event === "page").map((e) => JSON.parse(e.detail).screen));
+  for (const name of ["consent", "instructions", "comprehension", "choice", "outcome", "trust", "q-demographics", "q-ipip", "q-reliance", "q-muir", "q-tlx"])
+    assert.ok(screensSeen.has(name), `a page event for ${name} (${[...screensSeen].join(" ")})`);
   const attempts = events.filter((e) => e.event === "answer" && JSON.parse(e.detail).answer === "instructions");
   assert.equal(attempts.length, 1, "one comprehension attempt, right the first time");
 

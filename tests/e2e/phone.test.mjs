@@ -134,3 +134,70 @@ test("a desktop-only study shows phones a page of its own before enrolment, desk
   await page.waitForSelector('[data-screen="consent"]');
   await ctx.close();
 });
+
+// (issue 23) At 390×844 and 360×640: the site's recommendation, the choice buttons and the trust slider's Continue
+// are on screen without scrolling; every control of those screens and the comprehension options are at least
+// 44 × 44 px (or 44 px tall and wider); a vertical swipe that starts on the trust slider does not change it.
+for (const size of [
+  { width: 390, height: 844 },
+  { width: 360, height: 640 },
+]) {
+  test(`the site and trust screens fit ${size.width}×${size.height} without scrolling`, { timeout: 240000 }, async () => {
+    const ctx = await browser.newContext({ ...PHONE, viewport: size });
+    const page = await ctx.newPage();
+    await page.goto(`${server.base}/s/${server.study}?PROLIFIC_PID=e2e-fit-${size.height}&STUDY_ID=s1&SESSION_ID=f${size.height}`);
+    const onScreen = async (sel) => {
+      const b = await page.locator(sel).first().boundingBox();
+      assert.ok(b, `${sel} is shown`);
+      const scrolled = await page.evaluate(() => window.scrollY);
+      assert.equal(scrolled, 0, `${sel}: the page is not scrolled`);
+      assert.ok(b.y >= 0 && b.y + b.height <= size.height, `${sel} on screen at ${size.width}×${size.height}: ${JSON.stringify(b)}`);
+      return b;
+    };
+    const tapTarget = (b, what) => assert.ok(b.height >= 44 && b.width >= 44, `${what}: ${Math.round(b.width)}×${Math.round(b.height)} px`);
+    let checkedComprehension = false;
+    await driveUntil(page, async (s, p) => {
+      if (s === "comprehension" && !checkedComprehension) {
+        checkedComprehension = true;
+        for (const b of await p.$$eval(".jspsych-survey-multi-choice-option label", (ls) => ls.map((l) => l.getBoundingClientRect().toJSON())))
+          tapTarget(b, "a comprehension option");
+      }
+      return s === "choice" && (await p.evaluate(() => window.tavaState().step)) === "site";
+    });
+    await page.evaluate(() => window.scrollTo(0, 0));
+    await onScreen(".rec-agent");
+    for (const b of await page.$$eval(".choice-btn", (bs) => bs.map((x) => x.getBoundingClientRect().toJSON()))) {
+      assert.ok(b.y + b.height <= size.height, `a choice button on screen: ${JSON.stringify(b)}`);
+      tapTarget(b, "a choice button");
+    }
+    await page.locator(".choice-btn").last().click();
+    await page.waitForSelector(".outcome-next", { timeout: 15000 });
+    await page.click(".outcome-next");
+    await page.waitForSelector(".trust-next");
+    await page.evaluate(() => window.scrollTo(0, 0));
+    const cont = await onScreen(".trust-next");
+    tapTarget(cont, "the trust Continue");
+    const slider = await onScreen("#trust-range");
+    tapTarget(slider, "the trust slider");
+    // a vertical swipe starting on the slider: the value and the disabled Continue stay
+    const before = await page.locator("#trust-range").inputValue();
+    const x = slider.x + slider.width * 0.2, y = slider.y + slider.height / 2;
+    const cdp = await ctx.newCDPSession(page);
+    const touch = (type, px, py) =>
+      cdp.send("Input.dispatchTouchEvent", { type, touchPoints: type === "touchEnd" ? [] : [{ x: px, y: py }] });
+    await touch("touchStart", x, y);
+    for (let k = 1; k <= 8; k++) await touch("touchMove", x + k, y - 25 * k);
+    await touch("touchEnd");
+    await page.waitForTimeout(200);
+    assert.equal(await page.locator("#trust-range").inputValue(), before, "a vertical swipe leaves the slider as it was");
+    assert.equal(await page.locator(".trust-next").isDisabled(), true, "and Continue still waits for an answer");
+    // a deliberate horizontal drag moves it
+    await touch("touchStart", slider.x + slider.width * 0.5, y);
+    for (let k = 1; k <= 8; k++) await touch("touchMove", slider.x + slider.width * 0.5 + 12 * k, y);
+    await touch("touchEnd");
+    await page.waitForTimeout(200);
+    assert.notEqual(await page.locator("#trust-range").inputValue(), before, "a horizontal drag moves the slider");
+    assert.equal(await page.locator(".trust-next").isDisabled(), false);
+    await ctx.close();
+  });
+}

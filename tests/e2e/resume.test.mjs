@@ -1,5 +1,6 @@
 // (2) A reload in the middle of a mission resumes at the same site: once before the choice (the prompt is the
-// same) and once after the choice (the trust slider with the same recap); the token lives in localStorage.
+// same) and once after the choice (the stored outcome again, then the trust slider with the same recap); the
+// token lives in localStorage.
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { serverAndBrowser, driveUntil, participantState, act, screen } from "./lib.mjs";
@@ -50,6 +51,10 @@ test("a reload in the middle of a mission resumes at the same site", { timeout: 
   const recap = await page.locator(".recap").innerText();
 
   await page.reload();
+  // a reloaded page shows the stored outcome again (the wait is over), then the slider
+  await page.waitForSelector(".outcome-next", { timeout: 30000 });
+  assert.equal(await page.locator(".outcome-line").innerText(), outcome, "the stored outcome, after the reload too");
+  await page.click(".outcome-next");
   await waitScreen(page, "trust");
   assert.match(await status(page), /Mission 1 of 3[\s\S]*Site 2 of 3/);
   const recapAfter = await page.locator(".recap").innerText();

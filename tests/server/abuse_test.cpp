@@ -64,14 +64,16 @@ Json questionnaire() {
           {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
 }
 
-// Mission m of a 3-site study, every answer at once (a script), or `pause` between the answers.
-void play_mission(const Server& s, const std::string& token, int m, std::chrono::milliseconds pause = {}) {
+// Mission m of a 3-site study, every answer at once (a script), or `pause` between the answers; each choice
+// says it took `decision_ms`.
+void play_mission(const Server& s, const std::string& token, int m, std::chrono::milliseconds pause = {},
+                  double decision_ms = 10) {
   const std::string base = "/api/missions/" + std::to_string(m);
   ASSERT_EQ(s.post(base + "/start", token, {{"preference_health", 0.6}, {"initial_trust", 0.5}}).status, 200);
   for (int i = 1; i <= 3; ++i) {
     const std::string site = base + "/sites/" + std::to_string(i);
     std::this_thread::sleep_for(pause);
-    ASSERT_EQ(s.post(site + "/choice", token, {{"action", (m + i) % 2}, {"decision_ms", 10}}).status, 200);
+    ASSERT_EQ(s.post(site + "/choice", token, {{"action", (m + i) % 2}, {"decision_ms", decision_ms}}).status, 200);
     std::this_thread::sleep_for(pause);
     ASSERT_EQ(s.post(site + "/trust", token, {{"trust_report", 0.5}}).status, 200);
   }
@@ -446,8 +448,11 @@ TEST_P(Abuse, PilotParticipantsOnlyThroughAPilotLinkOfTheAdminPage) {
 
 // ---- data quality ------------------------------------------------------------------------------------------
 
+// flag_fast: the median decision time of the choices (decision_ms, as the page measured it) below the study's
+// fast_answer_ms. The gap between stored answers is reported beside it (median_answer_gap_ms) but flags nothing:
+// the page's own waits keep it long whatever the participant does.
 TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
-  const auto run = [&](int threshold_ms, std::chrono::milliseconds pause) {
+  const auto run = [&](int threshold_ms, double decision_ms) {
     TempDir dir(GetParam());
     auto study = short_study();
     study.testbed.fast_answer_ms = threshold_ms;
@@ -456,26 +461,31 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
     const std::string token = e.json["token"];
     pass_intro(s, token);
     EXPECT_FALSE(admin_participant(s, "p00001")["flag_fast"].get<bool>()) << "no answers yet: not judged";
-    play_mission(s, token, 1, pause);
+    play_mission(s, token, 1, {}, decision_ms);
+    play_mission(s, token, 2, {}, decision_ms);  // 6 choices: enough to judge (5)
     const Json p = admin_participant(s, "p00001");
     const std::string csv = s.csv("participants.csv");
     const std::string header = csv.substr(0, csv.find('\n'));
-    EXPECT_EQ(header.substr(header.size() - 39), ",flag_fast,hidden_s,reloads,flag_hidden") << header;
+    const std::string flags =
+        ",flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,median_answer_gap_ms,tab_conflicts";
+    EXPECT_EQ(header.substr(header.size() - flags.size()), flags) << header;
     EXPECT_NE(csv.find("test-study,p00001,human,prolific,0,0,"), std::string::npos) << csv;
     return std::make_pair(p, csv);
   };
-  // A script answers within milliseconds: flagged under a generous threshold (60 s here)…
-  const auto [fast, fast_csv] = run(60000, std::chrono::milliseconds(0));
+  // A script choosing 44 ms after each prompt: flagged (the answers stored in a burst say the same).
+  const auto [fast, fast_csv] = run(500, 44);
   EXPECT_TRUE(fast["flag_fast"].get<bool>()) << fast.dump();
-  EXPECT_LT(fast["median_answer_gap_ms"].get<double>(), 60000.0);
-  EXPECT_EQ(fast_csv.substr(fast_csv.size() - 9), ",1,0,0,0\n")
-      << fast_csv << " (flag_fast, hidden_s, reloads, flag_hidden)";
-  // …and not when it pauses longer than the threshold between its answers, or with the flag off (0).
-  const auto [slow, slow_csv] = run(20, std::chrono::milliseconds(40));
+  EXPECT_EQ(fast["median_decision_ms"], 44.0);
+  EXPECT_LT(fast["median_answer_gap_ms"].get<double>(), 500.0);
+  EXPECT_NE(fast_csv.find(",1,0,0,0,44,"), std::string::npos)
+      << fast_csv << " (flag_fast, hidden_s, reloads, flag_hidden, median_decision_ms)";
+  // Decisions of 900 ms are not flagged, however short the gaps between the stored answers; nor with the flag
+  // off (0).
+  const auto [slow, slow_csv] = run(500, 900);
   EXPECT_FALSE(slow["flag_fast"].get<bool>()) << slow.dump();
-  EXPECT_GE(slow["median_answer_gap_ms"].get<double>(), 39.0);
-  EXPECT_EQ(slow_csv.substr(slow_csv.size() - 9), ",0,0,0,0\n") << slow_csv;
-  const auto [off, off_csv] = run(0, std::chrono::milliseconds(0));
+  EXPECT_LT(slow["median_answer_gap_ms"].get<double>(), 500.0);
+  EXPECT_NE(slow_csv.find(",0,0,0,0,900,"), std::string::npos) << slow_csv;
+  const auto [off, off_csv] = run(0, 44);
   EXPECT_FALSE(off["flag_fast"].get<bool>()) << off.dump();
 }
 
@@ -524,9 +534,10 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
   ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
   EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
   const std::size_t flags = col("flag_fast");
-  EXPECT_EQ(flags, rows[0].size() - 4);
-  EXPECT_EQ(rows[1][flags], "1") << "a script answered every site at once: flagged under the default 500 ms: "
+  EXPECT_EQ(flags, rows[0].size() - 7);
+  EXPECT_EQ(rows[1][flags], "1") << "a script that took 10 ms per choice: flagged under the default 500 ms: "
                                  << csv.text;
+  EXPECT_EQ(rows[1][col("median_decision_ms")], "10");
   EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].begin() + 11)),
             (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "",
                                       "", "", ""}));
@@ -534,5 +545,5 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
             std::vector<std::string>(flags - 11, ""))
       << "no questionnaire answered";
   EXPECT_EQ((std::vector<std::string>(rows[2].begin() + static_cast<long>(flags), rows[2].end())),
-            (std::vector<std::string>{"0", "0", "0", "0"}));
+            (std::vector<std::string>{"0", "0", "0", "0", "", "", "0"}));
 }

@@ -13,8 +13,8 @@ SitePrompt prompt() {
 }
 
 TEST(Encode, ParticipantFlowReplies) {
-  EXPECT_EQ(encode(EnrollResult{"t", "p1", "consent", true}).dump(),
-            R"({"participant":"p1","resumed":true,"state":"consent","token":"t"})");
+  EXPECT_EQ(encode(EnrollResult{"t", "p1", "consent", true, "tab1"}).dump(),
+            R"({"participant":"p1","resumed":true,"state":"consent","tab":"tab1","token":"t"})");
   EXPECT_EQ(encode(prompt()).dump(),
             R"({"after_scan":0.25,"health":95.0,"map":{"current":2,"route":[[0.25,0.5],[0.75,0.5]]},"mission":1,)"
             R"("recommendation":1,"search_time_s":{"alone":20.0,"armored":35.0},"site":2,"sites":3,"time_s":40.0})");
@@ -30,19 +30,20 @@ TEST(Encode, ParticipantFlowReplies) {
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"site":1,"sites":3,"step":"site"})");
   EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "trust", std::nullopt, true, {}}).dump(),
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"repeated":true,"sites":3,"step":"trust"})");
-  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 0, "trust"}).dump(),
+  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 0, "trust", false, 1000, 998}).dump(),
             R"({"action":0,"health":95.0,"health_lost":-5.0,"step":"trust","threat":1,"time_s":55.0,)"
-            R"("time_taken_s":20.0})");
+            R"("time_taken_s":20.0,"wait_ms":1000,"wait_ms_left":998})");
   EXPECT_EQ(encode(ChoiceResult{{0, 100.0, 35.0, 0.0, 35.0, {}, {}}, 1, std::nullopt, true}).dump(),
             R"({"action":1,"health":100.0,"health_lost":0.0,"repeated":true,"threat":0,"time_s":35.0,)"
-            R"("time_taken_s":35.0})");
+            R"("time_taken_s":35.0,"wait_ms":0,"wait_ms_left":0})");
   EXPECT_EQ(encode(TrustResult{"site", 0.5, "site", true}).dump(),
             R"({"next":"site","repeated":true,"step":"site","trust_report":0.5})");
   EXPECT_EQ(encode(QuestionnaireResult{"mission_start", "mission_start"}).dump(),
             R"({"next":"mission_start","step":"mission_start"})");
-  EXPECT_EQ(encode(CompleteResult{std::nullopt, "done"}).dump(), R"({"redirect_url":null,"step":"done"})");
-  EXPECT_EQ(encode(CompleteResult{"https://x.org/c", "done", true}).dump(),
-            R"({"redirect_url":"https://x.org/c","repeated":true,"step":"done"})");
+  EXPECT_EQ(encode(CompleteResult{std::nullopt, "done"}).dump(),
+            R"({"completion_code":null,"redirect_url":null,"step":"done"})");
+  EXPECT_EQ(encode(CompleteResult{"https://x.org/c", "done", true, "C0DE"}).dump(),
+            R"({"completion_code":"C0DE","redirect_url":"https://x.org/c","repeated":true,"step":"done"})");
 }
 
 TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
@@ -54,18 +55,19 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   c.comprehension = {{"q1", "Why?", {"a", "b"}}};
   c.sites = 3, c.missions = 1, c.start_health = 100.0, c.health_loss = 5.0, c.search_time_s = {20.0, 35.0};
   c.trust_slider_step = 0.02, c.robot_ms = 15000, c.search_ms = 1000, c.has_completion_url = false;
-  s.chosen = ChosenSite{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 2, 0.25, 1, 0};
+  s.chosen = ChosenSite{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 2, 0.25, 1, 0, 1234};
   s.last_trust_report = 0.5;
   const Json j = encode(s);
   EXPECT_EQ(j.at("config").dump(),
             R"({"comprehension":[{"id":"q1","options":["a","b"],"question":"Why?"}],"consent_text":"c",)"
-            R"("debrief_text":"d","has_completion_url":false,"health_loss":5.0,"instructions_text":"i",)"
+            R"("contact":"","debrief_text":"d","ethics_approval":"","has_completion_url":false,"health_loss":5.0,)"
+            R"("institution":"","instructions_text":"i",)"
             R"("missions":1,"search_time_s":{"alone":20.0,)"
             R"("armored":35.0},"sites":3,"start_health":100.0,"timing":{"robot_ms":15000,"search_ms":1000},)"
             R"("trust_slider_step":0.02})");
   EXPECT_EQ(j.at("current").dump(),
             R"({"action":0,"after_scan":0.25,"health":95.0,"health_lost":-5.0,"last_trust_report":0.5,)"
-            R"("recommendation":1,"site":2,"threat":1,"time_s":55.0,"time_taken_s":20.0})");
+            R"("recommendation":1,"site":2,"threat":1,"time_s":55.0,"time_taken_s":20.0,"wait_ms_left":1234})");
   Json rest = j;
   rest.erase("config"), rest.erase("current");
   EXPECT_EQ(rest.at("steps"), steps_json());
@@ -78,7 +80,7 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   s.prompt = prompt();
   EXPECT_EQ(encode(s).at("current"), encode(prompt()));
   s.prompt.reset(), s.done = true;
-  EXPECT_EQ(encode(s).at("current").dump(), R"({"redirect_url":null})");
+  EXPECT_EQ(encode(s).at("current").dump(), R"({"completion_code":null,"redirect_url":null})");
   s.done = false;
   EXPECT_EQ(encode(s).at("current").dump(), "{}");
   EXPECT_EQ(steps_json().at(0).dump(), R"({"final":false,"phase":"before","step":"consent"})");
@@ -109,12 +111,12 @@ TEST(Encode, AdminReplies) {
   EXPECT_EQ(encode(ParticipantEvent{summary(), TrialEvent{1, 2, "aligned", 0.5, 0.25}}).dump(),
             R"({"participant":)" + s +
                 R"(,"trial":{"mission":1,"site":2,"strategy":"aligned","trust_estimate":0.25,"trust_report":0.5}})");
-  const ParticipantList list{
-      "st",
-      3,
-      500,
-      60.0,
-      {{summary(), 250.5, true, "phone", 12.5, 2, false}, {summary(), std::nullopt, false, "", 0.0, 0, false}}};
+  const ParticipantList list{"st",
+                             3,
+                             500,
+                             60.0,
+                             {{summary(), 250.5, 61.0, true, 3, "phone", 12.5, 2, false},
+                              {summary(), std::nullopt, std::nullopt, false, 0, "", 0.0, 0, false}}};
   const Json l = encode(list);
   EXPECT_EQ(l.at("steps"), steps_json());
   EXPECT_EQ(l.at("participants").at(0).at("median_answer_gap_ms").dump(), "250.5");
@@ -126,7 +128,11 @@ TEST(Encode, AdminReplies) {
   EXPECT_EQ(l.at("participants").at(0).at("hidden_s").dump(), "12.5");
   EXPECT_EQ(l.at("participants").at(0).at("reloads").dump(), "2");
   EXPECT_EQ(l.at("participants").at(0).at("flag_hidden"), false);
-  for (const char* key : {"median_answer_gap_ms", "flag_fast", "device", "hidden_s", "reloads", "flag_hidden"})
+  EXPECT_EQ(l.at("participants").at(0).at("median_decision_ms").dump(), "61.0");
+  EXPECT_EQ(l.at("participants").at(1).at("median_decision_ms").dump(), "null");
+  EXPECT_EQ(l.at("participants").at(0).at("tab_conflicts").dump(), "3");
+  for (const char* key : {"median_answer_gap_ms", "median_decision_ms", "flag_fast", "tab_conflicts", "device",
+                          "hidden_s", "reloads", "flag_hidden"})
     first.erase(key);
   EXPECT_EQ(first.dump(), s);
   EXPECT_EQ(l.at("flag_hidden_s").dump(), "60.0");

@@ -106,7 +106,7 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
 
   const auto events = s.store->events(id);
   EXPECT_EQ(names(events),
-            (std::vector<std::string>{"load", "page", "answer", "answer", "answer", "answer", "shown", "reload",
+            (std::vector<std::string>{"load", "page", "answer", "answer", "answer", "answer", "shown", "tab_opened",
                                       "choice", "hidden", "visible", "too_small", "resize", "trust"}));
   ASSERT_EQ(events.size(), 14u);
   const auto detail = [&](std::size_t k) { return Json::parse(events[k].detail); };
@@ -120,7 +120,7 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
   EXPECT_EQ(events[6].mission, 1);
   EXPECT_EQ(events[6].site, 1);
   EXPECT_TRUE(detail(6).contains("after_scan") && detail(6).contains("recommendation"));
-  EXPECT_EQ(detail(7), (Json{{"step", "site"}})) << "where the participant resumed";
+  EXPECT_EQ(detail(7), (Json{{"step", "site"}})) << "where the participant resumed (a tab_opened, docs/data.md)";
   EXPECT_EQ(detail(8), (Json{{"action", 1}, {"decision_ms", 1234.0}}));
   EXPECT_EQ(detail(13), (Json{{"trust_report", 0.4}}));
   EXPECT_EQ(events[13].site, 1);
@@ -153,10 +153,11 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
                                   "completed_at,device,viewport_width,viewport_height,",
                                   0),
             0u);
-  const std::string flags = ",flag_fast,hidden_s,reloads,flag_hidden";
+  const std::string flags =
+      ",flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,median_answer_gap_ms,tab_conflicts";
   EXPECT_EQ(participants[0].substr(participants[0].size() - flags.size()), flags);
   EXPECT_NE(participants[1].find(",,tablet,820,1180,"), std::string::npos) << participants[1];
-  EXPECT_EQ(participants[1].substr(participants[1].size() - 8), ",0,3,1,1") << participants[1];
+  EXPECT_EQ(participants[1].substr(participants[1].size() - 12), ",0,3,1,1,,,0") << participants[1];
 
   const Reply list = s.get("/api/admin/participants", kAdmin);
   ASSERT_EQ(list.status, 200);
@@ -181,8 +182,8 @@ TEST_P(ServerEvents, NoFlagWhenTheThresholdIsOffAndEmptyColumnsWithoutEvents) {
       200);
   const auto rows = csv_lines(s.csv("participants.csv"));
   ASSERT_EQ(rows.size(), 3u);
-  EXPECT_NE(rows[1].find(",,,,0,900000,0,0"), std::string::npos) << rows[1];
-  EXPECT_NE(rows[2].find(",,,,0,0,0,0"), std::string::npos) << rows[2];
+  EXPECT_NE(rows[1].find(",,,,0,900000,0,0,,,0"), std::string::npos) << rows[1];
+  EXPECT_NE(rows[2].find(",,,,0,0,0,0,,,0"), std::string::npos) << rows[2];
   const Reply list = s.get("/api/admin/participants", kAdmin);
   EXPECT_EQ(list.json["participants"][0]["flag_hidden"], false);
   EXPECT_EQ(list.json["participants"][1]["device"], nullptr);

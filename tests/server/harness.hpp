@@ -60,6 +60,9 @@ inline tava::study::Study short_study(int sites = 3) {
   s.sites = sites;
   s.layout.sites = sites;
   s.testbed.completion_url = "https://example.org/complete?cc=TEST";
+  // No real waits: the tests about the waits set their own (short ones).
+  s.testbed.deploy_wait_s = 0.0;
+  s.testbed.search_wait_s = 0.0;
   return s;
 }
 
@@ -117,9 +120,11 @@ struct Server {
     store.reset();
   }
   [[nodiscard]] std::string url() const { return "http://127.0.0.1:" + std::to_string(http->port()); }
+  // `tab`: sent as the Tava-Tab header when not empty.
   [[nodiscard]] Reply call(const std::string& method, const std::string& path, const std::string& token = "",
-                           const std::string& body = "") const {
-    const tava::server::HttpReply r = method == "GET" ? client->get(path, token) : client->post(path, token, body);
+                           const std::string& body = "", const std::string& tab = "") const {
+    const tava::server::HttpReply r =
+        method == "GET" ? client->get(path, token, tab) : client->post(path, token, body, tab);
     Reply out{r.status, Json(), r.body, r.content_type};
     if (r.content_type.rfind("application/json", 0) == 0) out.json = Json::parse(r.body, nullptr, false);
     return out;
@@ -127,8 +132,9 @@ struct Server {
   [[nodiscard]] Reply get(const std::string& path, const std::string& token = "") const {
     return call("GET", path, token);
   }
-  [[nodiscard]] Reply post(const std::string& path, const std::string& token, const Json& body) const {
-    return call("POST", path, token, body.dump());
+  [[nodiscard]] Reply post(const std::string& path, const std::string& token, const Json& body,
+                           const std::string& tab = "") const {
+    return call("POST", path, token, body.dump(), tab);
   }
   [[nodiscard]] std::string csv(const std::string& file, bool pilot = false) const {
     return get("/api/admin/export/" + file + (pilot ? "?pilot=1" : ""), kAdmin).text;

@@ -81,6 +81,7 @@ required = false
 )",
                                     "custom.toml");
   s.testbed.completion_url = "https://example.org/complete?cc=TEST";
+  s.testbed.deploy_wait_s = s.testbed.search_wait_s = 0.0;  // no real waits (not what these tests are about)
   return s;
 }
 

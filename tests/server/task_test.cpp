@@ -19,6 +19,12 @@ tava::study::Study drone_battery(int sites = 3) {
   s.layout.sites = sites;
   return s;
 }
+// The same without real waits (a test that plays sites and is not about the waits).
+tava::study::Study drone_battery_no_waits(int sites = 3) {
+  auto s = drone_battery(sites);
+  for (auto& a : s.task_tables->actions) a.wait_s = 0.0;
+  return s;
+}
 
 std::string enroll_in(const Server& s, const std::string& study) {
   const Reply r = s.post("/api/studies/" + study + "/enroll", "", {{"recruitment", Json::object()}});
@@ -175,7 +181,7 @@ INSTANTIATE_TEST_SUITE_P(Backends, ServerTaskStores, ::testing::Values(Backend::
 
 TEST_P(ServerTaskStores, ThreeObjectivesAndThreeActionsFromStartToExport) {
   TempDir dir(GetParam());
-  const auto study = drone_battery();
+  const auto study = drone_battery_no_waits();
   std::string token, missions, trials, questionnaires;
   std::vector<int> threats;
   {

@@ -35,6 +35,8 @@ sites = ${SITES}
 
 [testbed]
 completion_url = "https://example.org/done?cc=MP"
+deploy_wait_s = 0
+search_wait_s = 0
 
 [[testbed.comprehension]]
 id = "scan"

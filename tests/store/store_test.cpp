@@ -100,7 +100,7 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 6);
+  EXPECT_EQ(schema_version(), 7);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -166,6 +166,46 @@ TEST(SqliteStore, MigratesADatabaseOfSchema1KeepingEveryRow) {
     sqlite3_finalize(q);
   }
   sqlite3_close(raw);
+}
+
+// 007 (issue 23): a database of schema 6 in the middle of a site keeps every row; the participant has no tab
+// and no tab conflicts yet, the stored site no wait; afterwards tabs, conflicts and waits are stored.
+TEST(SqliteStore, Migration7KeepsTheRowsAndAddsTabsAndWaits) {
+  TempDb db;
+  {
+    sqlite3* raw = nullptr;
+    ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
+    std::string sql =
+        "CREATE TABLE schema_migrations (version INTEGER PRIMARY KEY, name TEXT NOT NULL, applied_at TEXT NOT NULL);";
+    for (int i = 0; i < 6; ++i) {
+      sql += detail::migrations()[static_cast<std::size_t>(i)].sql;
+      sql += "INSERT INTO schema_migrations VALUES (" + std::to_string(i + 1) + ", 'm', 'then');";
+    }
+    sql +=
+        "INSERT INTO studies VALUES ('s', 'definition', 'then');"
+        "INSERT INTO participants (seq, id, study, token, recruitment, pilot, latin_row, step, mission, site, "
+        "created_at, updated_at) VALUES (1, 'p00001', 's', 'tok', '{}', 0, 2, 'trust', 1, 1, 'then', 'then');"
+        "INSERT INTO missions (participant, position, strategy, layout_seed, preference_health, initial_trust, "
+        "started_at) VALUES ('p00001', 1, 'adaptive-learner', 7, 0.8, 0.6, 'then');"
+        "INSERT INTO trials (participant, mission, site, after_scan, recommendation, action, threat, decision_ms, "
+        "chosen_at) VALUES ('p00001', 1, 1, 0.25, 1, 1, 1, 812.5, 'then');";
+    ASSERT_EQ(sqlite3_exec(raw, sql.c_str(), nullptr, nullptr, nullptr), SQLITE_OK) << sqlite3_errmsg(raw);
+    sqlite3_close(raw);
+  }
+  auto store = open_sqlite_store(db.path());
+  const auto snap = store->snapshot("p00001");
+  ASSERT_TRUE(snap.has_value());
+  EXPECT_EQ(snap->participant.progress, (Progress{"trust", 1, 1}));
+  EXPECT_EQ(snap->participant.tab, "");
+  EXPECT_EQ(snap->participant.tab_conflicts, 0);
+  ASSERT_EQ(snap->trials.size(), 1u);
+  EXPECT_EQ(snap->trials[0].decision_ms, 812.5);
+  EXPECT_FALSE(snap->trials[0].wait_ends_ms.has_value()) << "a site stored before 007 has no wait";
+  EXPECT_TRUE(store->set_tab("p00001", "t1"));
+  EXPECT_FALSE(store->set_tab("p09999", "t1"));
+  store->add_tab_conflict("p00001");
+  EXPECT_EQ(store->participant("p00001")->tab, "t1");
+  EXPECT_EQ(store->participant("p00001")->tab_conflicts, 1);
 }
 
 // 003 rewrites the recruitment keys of schema 2 ("prolific:<id>", "mturk:<id>") to the case-folded id; where
@@ -312,6 +352,34 @@ TEST_P(Store, ListsParticipantsEnrolledAfterASequenceNumberAndReadsASnapshot) {
   EXPECT_FALSE(snap->trials[1].trust_report.has_value());
   EXPECT_EQ(snap->trials.size(), store->trials(p.id).size());
   EXPECT_FALSE(store->snapshot("p09999").has_value());
+}
+
+// Migration 007: the newest tab of a participant, the answers refused from older ones, a site's wait end.
+TEST_P(Store, KeepsTabsConflictsAndWaits) {
+  auto store = open();
+  store->register_study("s", "d");
+  const auto p = store->enroll(person("tok"), 3, least_filled_row).participant;
+  EXPECT_EQ(p.tab, "");
+  ASSERT_TRUE(store->set_tab(p.id, "tab-a"));
+  ASSERT_TRUE(store->set_tab(p.id, "tab-b"));  // the newest replaces the older
+  store->add_tab_conflict(p.id);
+  store->add_tab_conflict(p.id);
+  const auto again = store->participant_by_token("tok");
+  EXPECT_EQ(again->tab, "tab-b");
+  EXPECT_EQ(again->tab_conflicts, 2);
+  EXPECT_EQ(store->participants("s").at(0).tab_conflicts, 2);
+  ASSERT_TRUE(store->start_mission({p.id, 1, "aligned", 7, 0.5, 0.6, "", {}}, {}, {"site", 1, 1}));
+  TrialRecord t{p.id, 1, 1, 0.3, 1, 1, 1, 500.0, std::nullopt, ""};
+  t.wait_ends_ms = 1'766'000'000'123;  // ms since the epoch, beyond 32 bits
+  ASSERT_TRUE(store->put_choice(t, {"trust", 1, 1}));
+  ASSERT_TRUE(store->put_choice({p.id, 1, 2, 0.3, 1, 0, 1, 20.0, std::nullopt, ""}, {"trust", 1, 2}));
+  EXPECT_EQ(store->snapshot(p.id)->trials.at(0).wait_ends_ms, 1'766'000'000'123);
+  EXPECT_EQ(store->trials(p.id).at(0).wait_ends_ms, 1'766'000'000'123);
+  EXPECT_FALSE(store->trials(p.id).at(1).wait_ends_ms.has_value());
+  const auto times = store->trial_times("s");
+  ASSERT_EQ(times.size(), 2u);
+  EXPECT_EQ(times[0].decision_ms, 500.0);
+  EXPECT_EQ(times[1].decision_ms, 20.0);
 }
 
 // Migration 006: the m stated weights of a mission (NULL for the paper's [w, 1 − w]) and actions beyond 0/1.

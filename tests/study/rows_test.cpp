@@ -181,7 +181,7 @@ TEST(Rows, ATasksObjectivesGetAColumnEach) {
       study::trials_header(three),
       "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
       "success,trust_report,trust_estimate,health_weight_estimate,time_weight_estimate,battery_weight_estimate,"
-      "alpha0,beta0,v_s,v_f,health,time,battery,decision_ms,trust_fit_converged\n");
+      "alpha0,beta0,v_s,v_f,health,time,battery,decision_ms,trust_fit_converged,reloads,wait_interrupted,hidden_ms\n");
   expect_json_round_trip(distinct_row<study::MissionRow>(three), three);
   expect_json_round_trip(distinct_row<study::TrialRow>(three), three);
   expect_csv_round_trip(distinct_row<study::MissionRow>(three), study::missions_header(three), three);
@@ -207,11 +207,12 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
       study::trials_header(),
       "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
       "success,trust_report,trust_estimate,health_weight_estimate,alpha0,beta0,v_s,v_f,health,time_s,decision_ms,"
-      "trust_fit_converged\n");
+      "trust_fit_converged,reloads,wait_interrupted,hidden_ms\n");
   EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response,position\n");
   EXPECT_EQ(study::participants_header(),
             "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
-            "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden\n");
+            "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,"
+            "median_answer_gap_ms,tab_conflicts\n");
   EXPECT_EQ(study::events_header(), "study,participant,at,client_ms,mission,site,event,detail\n");
 }
 

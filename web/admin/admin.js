@@ -82,7 +82,7 @@
   let fastMs = null;
   const fastTag = (p) =>
     p.flag_fast
-      ? `<span class="tag fast" title="median ${Math.round(p.median_answer_gap_ms)} ms between stored answers${fastMs != null ? ` (below the study's fast_answer_ms of ${fastMs} ms)` : ""}: a scripted run?">fast answers</span>`
+      ? `<span class="tag fast" title="median decision time ${Math.round(p.median_decision_ms)} ms${fastMs != null ? ` (below the study's fast_answer_ms of ${fastMs} ms)` : ""}: a scripted run?">fast answers</span>`
       : "";
 
   // data quality from the events stream: time with the page hidden (flagged above the study's flag_hidden_s),
@@ -97,6 +97,8 @@
     const parts = [];
     if (p.hidden_s != null) parts.push(`hidden ${secs(p.hidden_s)}`);
     if (p.reloads != null) parts.push(`${+p.reloads} reload${+p.reloads === 1 ? "" : "s"}`);
+    if (+p.tab_conflicts > 0) parts.push(`${+p.tab_conflicts} answer${+p.tab_conflicts === 1 ? "" : "s"} from another tab`);
+    if (p.median_decision_ms != null) parts.push(`decisions ${Math.round(p.median_decision_ms)} ms`);
     if (p.device) parts.push(esc(p.device));
     return parts.length ? `<div class="dq">${parts.join(" · ")}</div>` : "";
   };

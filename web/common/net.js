@@ -35,11 +35,13 @@
     }
   }
 
-  /** request(method, path, {body, token, retry=true, reconnectText}) → parsed JSON (or text). */
+  /** request(method, path, {body, token, tab, retry=true, reconnectText}) → parsed JSON (or text). `tab`: the page
+   *  load's tab id, sent as Tava-Tab (docs/api.md, "Waits and tabs"). */
   async function request(method, path, opts) {
     opts = opts || {};
     const headers = { Accept: "application/json" };
     if (opts.token) headers.Authorization = "Bearer " + opts.token;
+    if (opts.tab) headers["Tava-Tab"] = opts.tab;
     let payload;
     if (opts.body !== undefined) {
       headers["Content-Type"] = "application/json";

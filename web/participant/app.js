@@ -25,6 +25,10 @@
   }
   let state = null;
   let texts = window.TavaTexts.merge({});
+  // This page load's tab id (from the enrolment or GET /api/state?resume=1): every answer carries it; the server
+  // refuses one from a tab that is no longer the newest (409 other_tab), and the page then offers to take over.
+  let tab = null;
+  const TAKEOVER_KEY = `tava.takeover.${study}`;
 
   const store = {
     key: (k) => `tava.${study}.${state ? state.participant : "?"}.${k}`,
@@ -52,7 +56,42 @@
     },
   };
 
-  const api = (method, path, body) => request(method, path, { body, token });
+  // An answer from a tab that is no longer the newest: the page stops and offers to continue here. The take-over
+  // reloads the page, which then asks GET /api/state?resume=1&take_over=1 (a tab_taken_over event).
+  function otherTab() {
+    if (document.getElementById("tava-other-tab")) return;
+    const box = document.createElement("div");
+    box.id = "tava-other-tab";
+    box.setAttribute("role", "dialog");
+    box.setAttribute("aria-modal", "true");
+    box.setAttribute("aria-labelledby", "tava-other-tab-title");
+    box.innerHTML = `<div class="tava-card" data-screen="other_tab"><h1 id="tava-other-tab-title">${esc(texts.other_tab.heading)}</h1>
+      <p>${esc(texts.other_tab.body)}</p><button type="button" class="tava-btn primary">${esc(texts.other_tab.button)}</button></div>`;
+    document.body.appendChild(box);
+    document.getElementById("tava-root").setAttribute("aria-hidden", "true");
+    const b = box.querySelector("button");
+    b.addEventListener("click", () => {
+      try {
+        sessionStorage.setItem(TAKEOVER_KEY, "1");
+      } catch (e) {
+        /* ignore: the reload then opens a new tab instead */
+      }
+      location.reload();
+    });
+    b.focus();
+  }
+  const never = new Promise(() => {});
+  async function api(method, path, body) {
+    try {
+      return await request(method, path, { body, token, tab: method === "POST" ? tab : null });
+    } catch (e) {
+      if (e instanceof HttpError && e.code === "other_tab") {
+        otherTab();
+        return never;
+      }
+      throw e;
+    }
+  }
 
   // The token this browser stored (if any) goes along: it is what resumes this browser's participant when the
   // recruitment id is already enrolled (the server resumes by recruitment id only with it, or with the same
@@ -62,6 +101,7 @@
     if (pilotCode) body.pilot = pilotCode;
     const r = await request("POST", `/api/studies/${encodeURIComponent(study)}/enroll`, { body, token });
     token = r.token;
+    if (r.tab) tab = r.tab;
     try {
       localStorage.setItem(TOKEN_KEY, token);
     } catch (e) {
@@ -70,10 +110,11 @@
     return r;
   }
 
-  // resumed: the page's first state call after a load that did not enrol its participant (the server records a
-  // reload event, docs/data.md).
-  async function refresh(resumed) {
-    state = await api("GET", resumed ? "/api/state?resume=1" : "/api/state");
+  // resumed: the page's first state call after a load that did not enrol its participant (a new tab id, the
+  // server's tab_opened event); takeOver: after "continue here" in an older tab (tab_taken_over).
+  async function refresh(resumed, takeOver) {
+    state = await api("GET", resumed ? `/api/state?resume=1${takeOver ? "&take_over=1" : ""}` : "/api/state");
+    if (state.tab) tab = state.tab;
     texts = window.TavaTexts.merge(state.config || {});
     return state;
   }
@@ -152,6 +193,9 @@
       ["#jspsych-html-slider-response-response", "slider"],
     ];
     function screenName() {
+      // a questionnaire of the study file (Likert, sliders, choices, text): q-<its id>, as the e2e driver names it
+      const form = document.querySelector(".q-form");
+      if (form && /^[A-Za-z0-9_.-]{1,62}$/.test(form.dataset.questionnaire || "")) return `q-${form.dataset.questionnaire}`;
       const hit = SCREENS.find(([sel]) => document.querySelector(sel));
       if (hit) return hit[1];
       const card = document.querySelector("[data-screen]");
@@ -316,9 +360,23 @@
       return { action, outcome };
     },
     async postTrust(m, i, value) {
-      const r = await api("POST", `/api/missions/${m}/sites/${i}/trust`, { trust_report: onSliderStep(value) / 100 });
-      store.del(`choice.${m}.${i}`);
-      return r;
+      const body = { trust_report: onSliderStep(value) / 100 };
+      for (;;) {
+        try {
+          const r = await api("POST", `/api/missions/${m}/sites/${i}/trust`, body);
+          store.del(`choice.${m}.${i}`);
+          return r;
+        } catch (e) {
+          // the server's clock says the wait is not over yet (this page's clock ran a little fast): its rest
+          if (!(e instanceof HttpError && e.code === "too_early")) throw e;
+          await window.TavaNet.sleep(Math.max(50, +e.body.ms_left || 0));
+        }
+      }
+    },
+    // The ms left of the stored choice's real wait when the page loaded at the trust step (server clock).
+    waitLeft() {
+      const cur = (state && state.current) || {};
+      return Math.max(0, +cur.wait_ms_left || 0);
     },
     lastTrust() {
       const cur = (state && state.current) || {};
@@ -344,13 +402,25 @@
 
   const card = (html, screen) => `<div class="tava-card"${screen ? ` data-screen="${screen}"` : ""}>${html}</div>`;
 
+  // Who runs the study ([testbed] contact, institution, ethics_approval), under the consent text.
+  const researcher = () => {
+    const c = cfg();
+    const rows = [
+      [texts.researcher.institution, c.institution],
+      [texts.researcher.contact, c.contact],
+      [texts.researcher.ethics, c.ethics_approval],
+    ].filter(([, v]) => v);
+    return rows.length
+      ? `<dl class="tava-researcher">${rows.map(([k, v]) => `<dt>${esc(k)}</dt><dd>${esc(v)}</dd>`).join("")}</dl>`
+      : "";
+  };
   // consent
   const consentNode = {
     conditional_function: screenFor("consent"),
     timeline: [
       {
         type: jsPsychHtmlButtonResponse,
-        stimulus: () => card(`${takeNotice()}<h1>${esc(texts.consent.heading)}</h1>${texts.consent.body}`, "consent"),
+        stimulus: () => card(`${takeNotice()}<h1>${esc(texts.consent.heading)}</h1>${texts.consent.body}${researcher()}`, "consent"),
         choices: () => [texts.consent.accept, texts.consent.decline],
         button_html: (choice, i) => `<button class="tava-btn ${i === 0 ? "primary" : ""}">${esc(choice)}</button>`,
         data: { tava: "consent" },
@@ -666,7 +736,14 @@
       r.setAttribute("aria-label", label);
       r.classList.add("tava-range", "untouched");
       const un = () => r.classList.remove("untouched");
-      ["input", "change", "pointerdown", "touchstart", "keydown"].forEach((ev) => r.addEventListener(ev, un, { passive: true }));
+      ["input", "change", "keydown"].forEach((ev) => r.addEventListener(ev, un, { passive: true }));
+      r.addEventListener("pointerdown", (e) => e.pointerType !== "touch" && un());
+      // a vertical swipe gives the value back; the slider then counts as not moved (Continue off again)
+      window.TavaSliderGuard(r);
+      r.addEventListener("tava-restored", () => {
+        const b = document.querySelector("#jspsych-html-slider-response-next");
+        if (b && r.classList.contains("untouched")) b.disabled = true;
+      });
       // keyboard users: arrow keys count as moving the slider
       r.addEventListener("keydown", (e) => {
         if (e.key.startsWith("Arrow") || e.key === "Home" || e.key === "End") {
@@ -727,6 +804,11 @@
 
   // debrief, completion redirect, and the terminal screens
   let redirectUrl = null;
+  let completionCode = null;
+  const codeBox = () =>
+    completionCode
+      ? `<div class="tava-code" role="status"><p>${esc(texts.completion_code)}</p><p class="tava-code-value"><b>${esc(completionCode)}</b></p></div>`
+      : "";
   const endNode = {
     conditional_function: screenFor("debrief", "done"),
     timeline: [
@@ -739,6 +821,7 @@
             .then((r) => {
               forgetAnswers("end", 0);
               redirectUrl = (r && r.redirect_url) || null;
+              completionCode = (r && r.completion_code) || null;
               return refresh().catch(() => {});
             })
             .catch(() => {
@@ -749,7 +832,8 @@
       },
       {
         type: jsPsychHtmlButtonResponse,
-        stimulus: () => card(`${texts.debrief}${redirectUrl ? "" : `<p class="tava-muted">${esc(texts.debrief_close)}</p>`}`, "debrief"),
+        stimulus: () =>
+          card(`${texts.debrief}${codeBox()}${redirectUrl ? "" : `<p class="tava-muted">${esc(texts.debrief_close)}</p>`}`, "debrief"),
         choices: () => (redirectUrl ? [texts.debrief_redirect] : []),
         button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,
         on_finish: () => {
@@ -812,10 +896,22 @@
     document.title = texts.title;
     try {
       if (!(await admitted())) return fatal(texts.desktop_only, "desktop_only");
-      let created = false;
-      if (!token || Object.keys(recruitment).length) created = !(await enroll()).resumed;
+      let takeOver = false;
       try {
-        await refresh(!created);
+        takeOver = sessionStorage.getItem(TAKEOVER_KEY) === "1";
+        sessionStorage.removeItem(TAKEOVER_KEY);
+      } catch (e) {
+        /* ignore */
+      }
+      // The enrolment (a new participant, or a returning recruitment id) gives this load its tab; otherwise the
+      // first state call does.
+      let enrolled = false;
+      if (!token || (Object.keys(recruitment).length && !takeOver)) {
+        await enroll();
+        enrolled = true;
+      }
+      try {
+        await refresh(!enrolled, takeOver);
       } catch (e) {
         if (e instanceof HttpError && (e.status === 401 || e.status === 403 || e.status === 404)) {
           await enroll();

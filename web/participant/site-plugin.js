@@ -28,6 +28,32 @@
           </div>`;
   const T = window.TavaTask;
 
+  /** A slider changes only by a deliberate horizontal drag, a tap or the keyboard: a touch gesture that turns
+   *  out vertical (a scroll; the browser then cancels the pointer) gives the slider back the value it had, and
+   *  its untouched look. Returns whether the last touch gesture was vertical (for the caller's "moved" logic). */
+  function guardSlider(range) {
+    let start = null;
+    const restore = () => {
+      if (!start) return;
+      range.value = start.value;
+      range.classList.toggle("untouched", start.untouched);
+      range.dispatchEvent(new Event("tava-restored"));
+      start = null;
+    };
+    range.addEventListener("pointerdown", (e) => {
+      if (e.pointerType !== "touch") return;
+      start = { value: range.value, untouched: range.classList.contains("untouched"), x: e.clientX, y: e.clientY };
+    });
+    range.addEventListener("pointermove", (e) => {
+      if (!start || e.pointerType !== "touch") return;
+      const dx = Math.abs(e.clientX - start.x), dy = Math.abs(e.clientY - start.y);
+      if (dy > 10 && dy > dx) restore();
+    });
+    range.addEventListener("pointercancel", restore);
+    range.addEventListener("pointerup", () => (start = null));
+  }
+  window.TavaSliderGuard = guardSlider;
+
   class TavaSitePlugin {
     constructor(jsPsych) {
       this.jsPsych = jsPsych;
@@ -116,14 +142,81 @@
         label: trial.practice ? "Practice map" : `Town map: you are at site ${i} of ${n}`,
       });
 
+      // The outcome of the stored choice: its real wait (the server's clock: `leftMs` left of it when resuming,
+      // else all of it), the robot's progress and the mission clock, then what happened, until Continue.
+      const playOutcome = async (outcomeP, leftMs) => {
+        const title = () => (choice ? "You deploy the armored robot" : "You go in alone");
+        panel.innerHTML = `
+          <h2 class="panel-title">${title()}</h2>
+          <div class="outcome-lane ${choice ? "with-robot" : "alone"}" aria-hidden="true">
+            <div class="lane-road"></div>
+            <div class="lane-house"></div>
+            ${choice ? '<div class="lane-robot"></div>' : ""}
+            <div class="lane-soldier"></div>
+          </div>
+          <p class="outcome-status" role="status">${choice ? "The armored robot is moving to the site…" : "Entering the site…"}</p>`;
+        const t0 = clock;
+        const searchMs = leftMs == null ? anim.search_ms : Math.min(leftMs, anim.search_ms);
+        const animMs = !choice ? 0 : leftMs == null ? anim.robot_ms : Math.max(0, leftMs - anim.search_ms);
+        const robotDone = choice ? mapCtl.moveRobot(animMs) : Promise.resolve();
+        const lane = panel.querySelector(".outcome-lane");
+        lane.style.setProperty("--robot-ms", `${animMs}ms`);
+        lane.style.setProperty("--search-ms", `${searchMs}ms`);
+        requestAnimationFrame(() => requestAnimationFrame(() => lane.classList.add("go")));
+        outcome = await outcomeP;
+        // the page shows the stored choice, whatever was clicked (another tab may have chosen first)
+        if (outcome && outcome.action != null && +outcome.action !== choice) {
+          choice = +outcome.action;
+          panel.querySelector(".panel-title").textContent = title();
+        }
+        // the mission clock runs during the deployment and the search
+        const t1 = outcome.time_s != null ? outcome.time_s : t0 + (outcome.time_taken_s || (choice ? tArmored : tAlone));
+        const total = animMs + searchMs;
+        const startTick = performance.now();
+        const status = panel.querySelector(".outcome-status");
+        const tick = setInterval(() => {
+          const elapsed = performance.now() - startTick;
+          const f = Math.min(1, elapsed / Math.max(total, 1));
+          setClock(t0 + (t1 - t0) * f);
+          // the deployment's progress: the robot on the map and in the lane, and the seconds still to wait
+          if (choice && elapsed < animMs) {
+            status.textContent = `The armored robot is moving to the site… about ${Math.ceil((animMs - elapsed) / 1000)} s`;
+          }
+        }, 100);
+        await robotDone;
+        panel.querySelector(".outcome-status").textContent = "Searching the site…";
+        await wait(searchMs);
+        clearInterval(tick);
+        setClock(t1);
+        if (outcome.health != null) setHealth(outcome.health);
+        mapCtl.markSearched();
+        const threat = +outcome.threat === 1;
+        const lost = outcome.health_lost || 0;
+        let line;
+        if (threat && choice) line = "A threat was found. The armored robot protected you: no health lost.";
+        else if (threat) line = `A threat was found. You were not protected and lost ${lost} health points.`;
+        else line = "No threat was found. The site is clear.";
+        panel.querySelector(".outcome-status").remove();
+        lane.classList.add(threat ? "threat" : "clear");
+        lane.insertAdjacentHTML("beforeend", `<div class="lane-tag">${threat ? "Threat" : "Clear"}</div>`);
+        panel.insertAdjacentHTML(
+          "beforeend",
+          `<div class="outcome-result ${threat ? (choice ? "threat-safe" : "threat-hit") : "clear"}" role="status">
+             <p class="outcome-line">${line}</p>
+             <p class="tava-muted">Time taken at this site: ${Math.round(outcome.time_taken_s != null ? outcome.time_taken_s : t1 - t0)} s</p>
+           </div>
+           <button type="button" class="tava-btn primary outcome-next">Continue</button>`
+        );
+        const next = panel.querySelector(".outcome-next");
+        next.focus();
+        await new Promise((r) => next.addEventListener("click", r, { once: true }));
+      };
+
       if (trial.resume === "trust" && !trial.practice) {
-        // The choice is already stored: rebuild the recap, then ask for trust.
+        // The choice is already stored: the rest of its wait by the server's clock, its outcome, then trust.
         const r = await host.recoverChoice(m, i, prompt);
         choice = r.action;
-        outcome = r.outcome;
-        if (outcome && outcome.health != null) setHealth(outcome.health);
-        if (outcome && outcome.time_s != null) setClock(outcome.time_s);
-        mapCtl.markSearched();
+        await playOutcome(Promise.resolve(r.outcome), host.waitLeft());
       } else {
         // ----- recommendation interface and choice -----
         panel.innerHTML = `
@@ -159,64 +252,7 @@
         const outcomeP = trial.practice
           ? Promise.resolve(trial.practice_data.outcomes[choice])
           : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
-        panel.innerHTML = `
-          <h2 class="panel-title">${choice ? "You deploy the armored robot" : "You go in alone"}</h2>
-          <div class="outcome-lane ${choice ? "with-robot" : "alone"}" aria-hidden="true">
-            <div class="lane-road"></div>
-            <div class="lane-house"></div>
-            ${choice ? '<div class="lane-robot"></div>' : ""}
-            <div class="lane-soldier"></div>
-          </div>
-          <p class="outcome-status" role="status">${choice ? "The armored robot is moving to the site…" : "Entering the site…"}</p>`;
-        const t0 = clock;
-        const animMs = choice ? anim.robot_ms : 0;
-        const robotDone = choice ? mapCtl.moveRobot(animMs) : Promise.resolve();
-        const lane = panel.querySelector(".outcome-lane");
-        lane.style.setProperty("--robot-ms", `${anim.robot_ms}ms`);
-        lane.style.setProperty("--search-ms", `${anim.search_ms}ms`);
-        requestAnimationFrame(() => requestAnimationFrame(() => lane.classList.add("go")));
-        outcome = await outcomeP;
-        // the mission clock runs during the deployment and the search
-        const t1 = outcome.time_s != null ? outcome.time_s : t0 + (outcome.time_taken_s || (choice ? tArmored : tAlone));
-        const total = animMs + anim.search_ms;
-        const startTick = performance.now();
-        const status = panel.querySelector(".outcome-status");
-        const tick = setInterval(() => {
-          const elapsed = performance.now() - startTick;
-          const f = Math.min(1, elapsed / Math.max(total, 1));
-          setClock(t0 + (t1 - t0) * f);
-          // the deployment's progress: the robot on the map and in the lane, and the seconds still to wait
-          if (choice && elapsed < animMs) {
-            status.textContent = `The armored robot is moving to the site… about ${Math.ceil((animMs - elapsed) / 1000)} s`;
-          }
-        }, 100);
-        await robotDone;
-        panel.querySelector(".outcome-status").textContent = "Searching the site…";
-        await wait(anim.search_ms);
-        clearInterval(tick);
-        setClock(t1);
-        if (outcome.health != null) setHealth(outcome.health);
-        mapCtl.markSearched();
-        const threat = +outcome.threat === 1;
-        const lost = outcome.health_lost || 0;
-        let line;
-        if (threat && choice) line = "A threat was found. The armored robot protected you: no health lost.";
-        else if (threat) line = `A threat was found. You were not protected and lost ${lost} health points.`;
-        else line = "No threat was found. The site is clear.";
-        panel.querySelector(".outcome-status").remove();
-        lane.classList.add(threat ? "threat" : "clear");
-        lane.insertAdjacentHTML("beforeend", `<div class="lane-tag">${threat ? "Threat" : "Clear"}</div>`);
-        panel.insertAdjacentHTML(
-          "beforeend",
-          `<div class="outcome-result ${threat ? (choice ? "threat-safe" : "threat-hit") : "clear"}" role="status">
-             <p class="outcome-line">${line}</p>
-             <p class="tava-muted">Time taken at this site: ${Math.round(outcome.time_taken_s != null ? outcome.time_taken_s : t1 - t0)} s</p>
-           </div>
-           <button type="button" class="tava-btn primary outcome-next">Continue</button>`
-        );
-        const next = panel.querySelector(".outcome-next");
-        next.focus();
-        await new Promise((r) => next.addEventListener("click", r, { once: true }));
+        await playOutcome(outcomeP, null);
       }
 
       const threat = outcome ? +outcome.threat === 1 : null;
@@ -272,62 +308,38 @@
       });
 
       let choice = null, outcome = null;
-      if (trial.resume === "trust" && !trial.practice) {
-        // The choice is already stored: rebuild the recap, then ask for trust.
-        const r = await host.recoverChoice(m, i, prompt);
-        choice = r.action;
-        outcome = r.outcome;
-        if (outcome && outcome.world) meters(outcome.world);
-        mapCtl.markSearched();
-      } else {
-        // ----- recommendation interface and choice -----
-        panel.innerHTML = `
-          <h2 class="panel-title">${trial.practice ? "Before you enter the site" : `Before you enter site ${i}`}</h2>
-          ${scanRow(prompt.after_scan)}
-          ${agentRow(esc(actions[rec].label))}
-          <div class="choice">
-            <p class="choice-q" id="choice-q">Your choice:</p>
-            <div class="choice-buttons${actions.length > 2 ? " many" : ""}" role="group" aria-labelledby="choice-q"
-              style="--choices: ${actions.length}">
-              ${actions.map((a, k) => `<button type="button" class="tava-btn choice-btn" data-action="${k}">${esc(a.label)}</button>`).join("")}
-            </div>
-          </div>`;
-        const shown = performance.now();
-        choice = await new Promise((resolve) => {
-          panel.querySelectorAll(".choice-btn").forEach((b) => b.addEventListener("click", () => resolve(+b.dataset.action)));
-        });
-        const chosenAt = performance.now();
-        data.decision_ms = Math.round(chosenAt - shown);
-        panel.querySelectorAll(".choice-btn").forEach((b) => {
-          b.disabled = true;
-          b.classList.toggle("chosen", +b.dataset.action === choice);
-        });
-
-        // ----- store the choice; the action plays out for its wait while the clocks run -----
-        const outcomeP = trial.practice
-          ? Promise.resolve(trial.practice_data.outcomes[choice])
-          : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
-        const a = actions[choice];
-        const doing = a.description || a.label;
+      // The outcome of the stored choice: its real wait (the server's clock: `leftMs` left of it when resuming,
+      // else all of it) while the clocks run, then what the site cost, until Continue.
+      const playOutcome = async (outcomeP, leftMs) => {
+        let a = actions[choice];
+        const waitMs = leftMs == null ? a.wait_ms : leftMs;
+        const started = performance.now();
         panel.innerHTML = `
           <h2 class="panel-title">${esc(a.label)}</h2>
           <div class="action-wait" aria-hidden="true"><div class="action-wait-fill"></div></div>
-          <p class="outcome-status" role="status">${esc(doing)}…</p>`;
+          <p class="outcome-status" role="status">${esc(a.description || a.label)}…</p>`;
         const fill = panel.querySelector(".action-wait-fill");
-        fill.style.transitionDuration = `${a.wait_ms}ms`;
+        fill.style.transitionDuration = `${waitMs}ms`;
         requestAnimationFrame(() => requestAnimationFrame(() => fill.classList.add("go")));
         outcome = await outcomeP;
+        // the page shows the stored choice, whatever was clicked (another tab may have chosen first)
+        if (outcome && outcome.action != null && +outcome.action !== choice && actions[+outcome.action]) {
+          choice = +outcome.action;
+          a = actions[choice];
+          panel.querySelector(".panel-title").textContent = a.label;
+        }
+        const doing = a.description || a.label;
         const after = Object.assign({}, before, outcome.world || {});
         const status = panel.querySelector(".outcome-status");
         const tick = setInterval(() => {
-          const elapsed = performance.now() - chosenAt;
-          const f = Math.min(1, elapsed / Math.max(a.wait_ms, 1));
+          const elapsed = performance.now() - started;
+          const f = Math.min(1, elapsed / Math.max(waitMs, 1));
           const w = {};
           for (const o of task.objectives) if (o.display === "clock") w[o.id] = before[o.id] + (after[o.id] - before[o.id]) * f;
           meters(w);
-          if (elapsed < a.wait_ms) status.textContent = `${doing}… about ${Math.ceil((a.wait_ms - elapsed) / 1000)} s`;
+          if (elapsed < waitMs) status.textContent = `${doing}… about ${Math.ceil((waitMs - elapsed) / 1000)} s`;
         }, 100);
-        await wait(Math.max(0, a.wait_ms - (performance.now() - chosenAt)));
+        await wait(Math.max(0, waitMs - (performance.now() - started)));
         clearInterval(tick);
         meters(after);
         mapCtl.markSearched();
@@ -351,6 +363,40 @@
         const next = panel.querySelector(".outcome-next");
         next.focus();
         await new Promise((r) => next.addEventListener("click", r, { once: true }));
+      };
+      if (trial.resume === "trust" && !trial.practice) {
+        // The choice is already stored: the rest of its wait by the server's clock, its outcome, then trust.
+        const r = await host.recoverChoice(m, i, prompt);
+        choice = r.action;
+        await playOutcome(Promise.resolve(r.outcome), host.waitLeft());
+      } else {
+        // ----- recommendation interface and choice -----
+        panel.innerHTML = `
+          <h2 class="panel-title">${trial.practice ? "Before you enter the site" : `Before you enter site ${i}`}</h2>
+          ${scanRow(prompt.after_scan)}
+          ${agentRow(esc(actions[rec].label))}
+          <div class="choice">
+            <p class="choice-q" id="choice-q">Your choice:</p>
+            <div class="choice-buttons${actions.length > 2 ? " many" : ""}" role="group" aria-labelledby="choice-q"
+              style="--choices: ${actions.length}">
+              ${actions.map((a, k) => `<button type="button" class="tava-btn choice-btn" data-action="${k}">${esc(a.label)}</button>`).join("")}
+            </div>
+          </div>`;
+        const shown = performance.now();
+        choice = await new Promise((resolve) => {
+          panel.querySelectorAll(".choice-btn").forEach((b) => b.addEventListener("click", () => resolve(+b.dataset.action)));
+        });
+        data.decision_ms = Math.round(performance.now() - shown);
+        panel.querySelectorAll(".choice-btn").forEach((b) => {
+          b.disabled = true;
+          b.classList.toggle("chosen", +b.dataset.action === choice);
+        });
+
+        // ----- store the choice; the action plays out for its wait while the clocks run -----
+        const outcomeP = trial.practice
+          ? Promise.resolve(trial.practice_data.outcomes[choice])
+          : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
+        await playOutcome(outcomeP, null);
       }
       const threat = outcome ? +outcome.threat === 1 : null;
       const cost = (outcome && outcome.cost) || {};
@@ -412,8 +458,19 @@
         moved();
       });
       range.addEventListener("change", moved);
-      range.addEventListener("pointerdown", moved);
-      range.addEventListener("touchstart", moved, { passive: true });
+      range.addEventListener("pointerdown", (e) => {
+        if (e.pointerType !== "touch") moved();
+      });
+      guardSlider(range);
+      range.addEventListener("tava-restored", () => {
+        out.textContent = range.value;
+        range.setAttribute("aria-valuetext", `${range.value} out of 100`);
+        if (range.classList.contains("untouched")) {
+          next.disabled = true;
+          panel.querySelector(".hint-move").classList.remove("off");
+          panel.querySelector(".hint-done").classList.add("off");
+        }
+      });
       range.addEventListener("keydown", (e) => {
         if (["ArrowLeft", "ArrowRight", "ArrowUp", "ArrowDown", "Home", "End", "PageUp", "PageDown"].includes(e.key)) moved();
       });

@@ -50,6 +50,15 @@
       "<h1>Please use a computer</h1><p>This study works only in a browser on a desktop or laptop computer " +
       "(with a mouse or touchpad), so that everyone takes part under the same conditions.</p>" +
       "<p>Please open the same study link on a computer. Nothing has been stored.</p>",
+    researcher: { institution: "Institution", contact: "Contact", ethics: "Ethics approval" },
+    completion_code: "Your completion code (enter it on the recruitment platform if it asks for one):",
+    other_tab: {
+      heading: "This study continues in another tab",
+      body:
+        "You opened this study again in another tab or window, and it continues there. Nothing from this tab " +
+        "was stored. You can close this tab, or continue here instead (the other tab then stops).",
+      button: "Continue in this tab",
+    },
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",

@@ -69,19 +69,21 @@ HttpReply reply_of(const httplib::Result& r) {
   out.content_type = r->get_header_value("Content-Type");
   return out;
 }
-httplib::Headers headers_of(const std::string& token) {
+httplib::Headers headers_of(const std::string& token, const std::string& tab) {
   httplib::Headers h;
   if (!token.empty()) h.emplace("Authorization", "Bearer " + token);
+  if (!tab.empty()) h.emplace("Tava-Tab", tab);
   return h;
 }
 }  // namespace
 
-HttpReply HttpClient::get(const std::string& path, const std::string& token) {
-  return reply_of(impl_->client->Get(path.c_str(), headers_of(token)));
+HttpReply HttpClient::get(const std::string& path, const std::string& token, const std::string& tab) {
+  return reply_of(impl_->client->Get(path.c_str(), headers_of(token, tab)));
 }
 
-HttpReply HttpClient::post(const std::string& path, const std::string& token, const std::string& body) {
-  return reply_of(impl_->client->Post(path.c_str(), headers_of(token), body, "application/json"));
+HttpReply HttpClient::post(const std::string& path, const std::string& token, const std::string& body,
+                           const std::string& tab) {
+  return reply_of(impl_->client->Post(path.c_str(), headers_of(token, tab), body, "application/json"));
 }
 
 }  // namespace tava::server

@@ -110,7 +110,7 @@ class Worker {
     const std::string text = body.is_null() ? "" : body.dump();
     for (;;) {
       const auto t0 = Clock::now();
-      HttpReply r = post ? http_.post(path, token, text) : http_.get(path, token);
+      HttpReply r = post ? http_.post(path, token, text, tab_) : http_.get(path, token, tab_);
       const auto t1 = Clock::now();
       out_.requests++;
       if (r.status == 0) {
@@ -123,6 +123,12 @@ class Worker {
         throw Failure(kind + " " + path + ": no answer from the server (" + r.error + ")");
       }
       out_.latency[kind].push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
+      if (r.status == 409 && r.body.find("\"too_early\"") != std::string::npos) {
+        // The real wait of the site's action is not over (e.g. a restart lost the reply that said so): its rest.
+        const Json refused = Json::parse(r.body, nullptr, false);
+        wait_ms(refused.is_object() ? refused.value("ms_left", 100L) : 100L);
+        continue;
+      }
       if (r.status != 200) {
         const std::string hint =
             r.status == 429 ? " (the server's enrolment rate limit: start it with --enroll-rate 0 for a load test)"
@@ -141,6 +147,15 @@ class Worker {
       if (s_.options.acknowledged != nullptr) ++*s_.options.acknowledged;
       (void)ledger;
       return doc;
+    }
+  }
+
+  // Sleeps through a real wait of the server (ms), in steps that notice the end of the run.
+  void wait_ms(long ms) {
+    const auto until = Clock::now() + std::chrono::milliseconds(ms);
+    while (Clock::now() < until) {
+      if (s_.stopping()) throw Stop{};
+      std::this_thread::sleep_for(std::min<Clock::duration>(until - Clock::now(), std::chrono::milliseconds(100)));
     }
   }
 
@@ -189,6 +204,7 @@ class Worker {
         "enroll", true, "/api/studies/" + study.name + "/enroll", "",
         {{"recruitment", {{"PROLIFIC_PID", l.pid}, {"STUDY_ID", "loadtest"}, {"SESSION_ID", s_.options.run_id}}}}, l);
     l.id = e.at("participant"), l.token = e.at("token"), l.enrolled = true;
+    tab_ = e.value("tab", "");  // this participant's page load: its answers carry it (Tava-Tab)
     l.step = e.at("state");
     resume_check(l);
     if (l.step != to_string(kEnrolled.step)) throw Failure("a new participant starts at " + l.step);
@@ -238,6 +254,7 @@ class Worker {
                                   {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l);
         if (outcome.at("action") != action) throw Failure(site + ": the stored action differs from the one sent");
         advance(l, outcome, Answer::choice);
+        wait_ms(outcome.value("wait_ms_left", 0L));  // the action's real wait, as a participant waits it
         l.trials[{m, i}].action = action;
         const int threat = outcome.at("threat");
         (recommendation_succeeded(s_.scenario, person.weights, threat, rec) ? successes : failures) += 1;
@@ -264,6 +281,7 @@ class Worker {
   HttpClient http_;
   Rng think_;
   bool pending_resume_check_ = false;
+  std::string tab_;  // the current participant's tab id
 };
 
 LatencyStats stats_of(const std::string& kind, std::vector<float> v) {

@@ -1,5 +1,7 @@
 #include "tava/server/admin.hpp"
 
+#include <algorithm>
+
 #include "tava/report/report.hpp"
 #include "tava/server/events_log.hpp"
 #include "tava/server/participants.hpp"
@@ -26,35 +28,64 @@ void Admin::require_admin(const std::string& token) const {
     throw ServiceError(Problem::unauthorized, "Authorization: not the admin token");
 }
 
-std::map<std::string, double> Admin::answer_gaps() {
-  std::map<std::string, double> out;
+namespace {
+
+// The median decision_ms over a participant's choices that carry one; none with fewer than `min_choices`.
+std::optional<double> median_decision_ms(const std::vector<store::TrialTimes>& trials, std::size_t min_choices = 5) {
+  std::vector<double> ms;
+  for (const auto& t : trials) {
+    if (t.decision_ms) ms.push_back(*t.decision_ms);
+  }
+  if (ms.size() < min_choices) return std::nullopt;
+  std::sort(ms.begin(), ms.end());
+  const std::size_t n = ms.size();
+  return n % 2 == 1 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
+}
+
+}  // namespace
+
+std::map<std::string, Admin::Speed> Admin::speeds() {
+  std::map<std::string, Speed> out;
   const auto times = store_.trial_times(experiment_.study().name);
   for (std::size_t i = 0; i < times.size();) {
     std::size_t j = i;
     while (j < times.size() && times[j].participant == times[i].participant) ++j;
     const std::vector<store::TrialTimes> one(times.begin() + static_cast<std::ptrdiff_t>(i),
                                              times.begin() + static_cast<std::ptrdiff_t>(j));
-    if (const auto gap = median_answer_gap_ms(one)) out[times[i].participant] = *gap;
+    out[times[i].participant] = {median_answer_gap_ms(one), median_decision_ms(one)};
     i = j;
   }
   return out;
 }
 
+// flag_fast (docs/data.md): the median decision time of the participant's choices is below fast_answer_ms.
+bool Admin::flag_fast(const Speed& speed) const {
+  const int threshold = experiment_.study().testbed.fast_answer_ms;
+  return threshold > 0 && speed.decision_ms && *speed.decision_ms < threshold;
+}
+
 ParticipantList Admin::participants(const std::string& token) {
   require_admin(token);
-  const auto gaps = answer_gaps();
+  const auto all = speeds();
   const auto& testbed = experiment_.study().testbed;
   const int threshold = testbed.fast_answer_ms;
   const auto summaries = summarise_events(store_.study_events(experiment_.study().name));
   ParticipantList out{experiment_.study().name, experiment_.study().sites, threshold, testbed.flag_hidden_s, {}};
   for (const auto& p : store_.participants(experiment_.study().name)) {
-    const auto gap = gaps.find(p.id);
+    const auto found = all.find(p.id);
+    const Speed speed = found == all.end() ? Speed{} : found->second;
     const auto it = summaries.find(p.id);
     const EventSummary events = it == summaries.end() ? EventSummary{} : it->second;
-    out.participants.push_back({participant_summary(experiment_, p),
-                                gap == gaps.end() ? std::nullopt : std::optional(gap->second),
-                                gap != gaps.end() && gap->second < threshold, events.device, events.hidden_s,
-                                events.reloads, flag_hidden(testbed, events.hidden_s)});
+    ListedParticipant listed{participant_summary(experiment_, p),
+                             speed.answer_gap_ms,
+                             speed.decision_ms,
+                             flag_fast(speed),
+                             p.tab_conflicts,
+                             events.device,
+                             events.hidden_s,
+                             events.reloads,
+                             flag_hidden(testbed, events.hidden_s)};
+    out.participants.push_back(std::move(listed));
   }
   return out;
 }
@@ -97,14 +128,15 @@ ParticipantSummary Admin::exclude(const std::string& token, const std::string& p
 std::string Admin::participants_csv(bool pilot) {
   const auto columns = participant_columns(experiment_.study());
   std::string out = study::participants_header(columns);
-  const auto gaps = answer_gaps();
+  const auto all = speeds();
   const auto completed = store_.answer_times(experiment_.study().name, answer_kind(Answer::complete));
   const auto summaries = summarise_events(store_.study_events(experiment_.study().name));
   const auto& testbed = experiment_.study().testbed;
   for (const auto& p : store_.participants(experiment_.study().name)) {
     if (p.pilot != pilot) continue;
     const auto recruitment = recruitment_of(p);
-    const auto gap = gaps.find(p.id);
+    const auto found = all.find(p.id);
+    const Speed speed = found == all.end() ? Speed{} : found->second;
     const auto done = completed.find(p.id);
     const auto it = summaries.find(p.id);
     const EventSummary events = it == summaries.end() ? EventSummary{} : it->second;
@@ -115,7 +147,9 @@ std::string Admin::participants_csv(bool pilot) {
     row.started_at = p.created_at, row.completed_at = done != completed.end() ? done->second : "";
     row.device = events.device, row.viewport_width = events.viewport_width;
     row.viewport_height = events.viewport_height;
-    row.flag_fast = gap != gaps.end() && gap->second < testbed.fast_answer_ms ? 1 : 0;
+    row.flag_fast = flag_fast(speed) ? 1 : 0;
+    row.median_decision_ms = speed.decision_ms, row.median_answer_gap_ms = speed.answer_gap_ms;
+    row.tab_conflicts = p.tab_conflicts;
     row.hidden_s = events.hidden_s, row.reloads = events.reloads;
     row.flag_hidden = flag_hidden(testbed, events.hidden_s) ? 1 : 0;
     const auto answers = participant_cells(experiment_.study(), store_.questionnaire_items(p.id));
@@ -198,6 +232,7 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
         study::append_csv(out, row, schema, cells);
       }
     } else if (file == "trials.csv") {
+      const auto sites = site_events(store_.events(p.id));
       for (const auto& t : store_.trials(p.id)) {
         if (!t.trust_report) continue;
         study::TrialRow row;
@@ -207,6 +242,10 @@ std::string Admin::export_locked(const std::string& file, bool pilot) {
         row.after_scan = t.after_scan, row.threat = t.threat;
         row.recommendation = t.recommendation, row.action = t.action, row.trust_report = *t.trust_report;
         row.decision_ms = t.decision_ms;
+        const auto at = sites.find({t.mission, t.site});
+        const SiteEvents events = at == sites.end() ? SiteEvents{} : at->second;
+        row.reloads = events.reloads, row.wait_interrupted = events.wait_interrupted ? 1 : 0;
+        row.hidden_ms = events.hidden_ms;
         study::append_csv(out, row, schema);
       }
     } else {

@@ -1,6 +1,7 @@
 #include "tava/server/api.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <charconv>
 #include <cmath>
 #include <functional>
@@ -220,12 +221,23 @@ bool pilot_query(const Request& r) {
   throw InvalidInput("pilot: '" + it->second + "' is not 1 or 0");
 }
 
-// GET /api/state?resume=1: the page's first state call after a load that did not enrol its participant.
-bool resume_query(const Request& r) {
-  const auto it = r.query.find("resume");
+// GET /api/state?resume=1: the page's first state call after a load that did not enrol its participant;
+// ?resume=1&take_over=1: an older tab taking the participant back (docs/api.md, "Waits and tabs").
+bool flag_query(const Request& r, const std::string& name) {
+  const auto it = r.query.find(name);
   if (it == r.query.end()) return false;
   if (it->second == "1") return true;
-  throw InvalidInput("resume: '" + brief(it->second) + "' is not 1");
+  throw InvalidInput(name + ": '" + brief(it->second) + "' is not 1");
+}
+
+// The Tava-Tab header of an answer: the tab id the page got from its enrolment or GET /api/state?resume=1.
+Tab tab_of(const Request& r) {
+  if (r.tab.empty()) return {};
+  const bool ok = r.tab.size() <= 64 && std::all_of(r.tab.begin(), r.tab.end(), [](char c) {
+                    return std::isalnum(static_cast<unsigned char>(c)) != 0;
+                  });
+  if (!ok) throw InvalidInput("Tava-Tab: '" + brief(r.tab) + "' is not a tab id (1 to 64 letters and digits)");
+  return {r.tab};
 }
 
 // The stated weights of a mission start: "preference" {objective id: weight} with every objective of the task
@@ -380,6 +392,15 @@ Response Api::error_response(std::exception_ptr e) {
         return error(422, "unavailable", x.what());
       case Problem::too_large:
         return error(413, "too_large", x.what());
+      case Problem::too_early: {
+        Response r = error(409, "too_early", x.what());
+        Json body = Json::parse(r.body);
+        body["ms_left"] = x.ms_left();
+        r.body = body.dump();
+        return r;
+      }
+      case Problem::other_tab:
+        return error(409, "other_tab", x.what());
     }
     return error(500, "internal", x.what());
   } catch (const InvalidInput& x) {
@@ -483,7 +504,9 @@ const std::vector<Route>& routes() {
        }},
       {"GET", "/api/state",
        [](Service& s, const Request& q, const Params&) {
-         return json_response(s.participants().state(participant_token(q), resume_query(q)));
+         const bool take_over = flag_query(q, "take_over");
+         if (take_over && !flag_query(q, "resume")) throw InvalidInput("take_over: only with resume=1");
+         return json_response(s.participants().state(participant_token(q), flag_query(q, "resume"), take_over));
        }},
       {"POST", "/api/events",
        [](Service& s, const Request& q, const Params&) {
@@ -495,12 +518,12 @@ const std::vector<Route>& routes() {
          Body b(q.body);
          const bool accept = b.boolean("accept");
          b.finish();
-         return json_response(s.participants().consent(participant_token(q), accept));
+         return json_response(s.participants().consent(participant_token(q), accept, tab_of(q)));
        }},
       {"POST", "/api/demographics",
        [](Service& s, const Request& q, const Params&) {
          const Body b(q.body);
-         return json_response(s.participants().demographics(participant_token(q), b.doc()));
+         return json_response(s.participants().demographics(participant_token(q), b.doc(), tab_of(q)));
        }},
       {"POST", "/api/instructions",
        [](Service& s, const Request& q, const Params&) {
@@ -510,7 +533,7 @@ const std::vector<Route>& routes() {
          std::map<std::string, std::string> answers;
          for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + brief(id), v, 1000);
          b.finish();
-         return json_response(s.participants().instructions(participant_token(q), answers));
+         return json_response(s.participants().instructions(participant_token(q), answers, tab_of(q)));
        }},
       {"POST", "/api/missions/:m/start",
        [](Service& s, const Request& q, const Params& p) {
@@ -521,7 +544,7 @@ const std::vector<Route>& routes() {
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
          if (const Json* answers = b.get("questionnaires", false)) in.questionnaires = *answers;
          b.finish();
-         return json_response(s.participants().start_mission(participant_token(q), m, in));
+         return json_response(s.participants().start_mission(participant_token(q), m, in, tab_of(q)));
        }},
       {"GET", "/api/missions/:m/sites/:i",
        [](Service& s, const Request& q, const Params& p) {
@@ -536,7 +559,7 @@ const std::vector<Route>& routes() {
          in.action = b.integer("action", 0, s.experiment().scenario()->num_actions() - 1);
          in.decision_ms = b.optional_number("decision_ms", 0.0, 1e9);
          b.finish();
-         return json_response(s.participants().choice(participant_token(q), m, i, in));
+         return json_response(s.participants().choice(participant_token(q), m, i, in, tab_of(q)));
        }},
       {"POST", "/api/missions/:m/sites/:i/trust",
        [](Service& s, const Request& q, const Params& p) {
@@ -544,18 +567,18 @@ const std::vector<Route>& routes() {
          Body b(q.body);
          const double report = b.number("trust_report", 0.0, 1.0);
          b.finish();
-         return json_response(s.participants().trust(participant_token(q), m, i, report));
+         return json_response(s.participants().trust(participant_token(q), m, i, report, tab_of(q)));
        }},
       {"POST", "/api/missions/:m/questionnaire",
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
          const Body b(q.body);
-         return json_response(s.participants().questionnaire(participant_token(q), m, b.doc()));
+         return json_response(s.participants().questionnaire(participant_token(q), m, b.doc(), tab_of(q)));
        }},
       {"POST", "/api/complete",
        [](Service& s, const Request& q, const Params&) {
          const Body b(q.body);
-         return json_response(s.participants().complete(participant_token(q), b.doc()));
+         return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
        }},
       {"GET", "/api/admin/participants",
        [](Service& s, const Request& q, const Params&) {

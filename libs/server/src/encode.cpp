@@ -84,7 +84,8 @@ Json steps_json() {
 // ---- participants -------------------------------------------------------------------------------------
 
 Json encode(const EnrollResult& r) {
-  return {{"token", r.token}, {"participant", r.participant}, {"state", r.state}, {"resumed", r.resumed}};
+  return {
+      {"token", r.token}, {"participant", r.participant}, {"state", r.state}, {"resumed", r.resumed}, {"tab", r.tab}};
 }
 
 Json encode(const SitePrompt& r) {
@@ -122,7 +123,10 @@ Json encode(const StateResult& r) {
                  {"search_time_s", search_times(c.search_time_s)},
                  {"trust_slider_step", c.trust_slider_step},
                  {"timing", {{"robot_ms", c.robot_ms}, {"search_ms", c.search_ms}}},
-                 {"has_completion_url", c.has_completion_url}};
+                 {"has_completion_url", c.has_completion_url},
+                 {"contact", c.contact},
+                 {"institution", c.institution},
+                 {"ethics_approval", c.ethics_approval}};
   if (!c.task.objectives.empty()) config["task"] = task_json(c.task);
   Json current = Json::object();
   if (r.prompt) {
@@ -133,25 +137,28 @@ Json encode(const StateResult& r) {
     current["after_scan"] = r.chosen->after_scan;
     current["recommendation"] = r.chosen->recommendation;
     current["action"] = r.chosen->action;
+    current["wait_ms_left"] = r.chosen->wait_ms_left;
   } else if (r.done) {
-    current = {{"redirect_url", optional_text(r.redirect_url)}};
+    current = {{"redirect_url", optional_text(r.redirect_url)}, {"completion_code", optional_text(r.completion_code)}};
   }
   if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
   put(current, "preference", r.preference);
   put(current, "preference_health", r.preference_health);
   Json questionnaires = Json::array();
   for (const auto& q : r.questionnaires) questionnaires.push_back(study::to_json(*q.definition, q.order));
-  return {{"participant", r.participant},
-          {"study", r.study},
-          {"step", r.step},
-          {"mission", r.mission},
-          {"site", r.site},
-          {"pilot", r.pilot},
-          {"missions", missions},
-          {"config", config},
-          {"current", current},
-          {"steps", steps_json()},
-          {"questionnaires", questionnaires}};
+  Json out = {{"participant", r.participant},
+              {"study", r.study},
+              {"step", r.step},
+              {"mission", r.mission},
+              {"site", r.site},
+              {"pilot", r.pilot},
+              {"missions", missions},
+              {"config", config},
+              {"current", current},
+              {"steps", steps_json()},
+              {"questionnaires", questionnaires}};
+  if (r.tab) out["tab"] = *r.tab;
+  return out;
 }
 
 Json encode(const ConsentResult& r) {
@@ -187,6 +194,8 @@ Json encode(const MissionStartResult& r) {
 Json encode(const ChoiceResult& r) {
   Json out = outcome_json(r.outcome);
   out["action"] = r.action;
+  out["wait_ms"] = r.wait_ms;
+  out["wait_ms_left"] = r.wait_ms_left;
   if (r.step) out["step"] = *r.step;
   mark_repeated(out, r.repeated);
   return out;
@@ -205,7 +214,9 @@ Json encode(const QuestionnaireResult& r) {
 }
 
 Json encode(const CompleteResult& r) {
-  Json out = {{"redirect_url", optional_text(r.redirect_url)}, {"step", r.step}};
+  Json out = {{"redirect_url", optional_text(r.redirect_url)},
+              {"step", r.step},
+              {"completion_code", optional_text(r.completion_code)}};
   mark_repeated(out, r.repeated);
   return out;
 }
@@ -251,7 +262,9 @@ Json encode(const ParticipantList& r) {
   for (const auto& p : r.participants) {
     Json j = encode(p.summary);
     j["median_answer_gap_ms"] = p.median_answer_gap_ms ? Json(*p.median_answer_gap_ms) : Json(nullptr);
+    j["median_decision_ms"] = p.median_decision_ms ? Json(*p.median_decision_ms) : Json(nullptr);
     j["flag_fast"] = p.flag_fast;
+    j["tab_conflicts"] = p.tab_conflicts;
     j["device"] = p.device.empty() ? Json(nullptr) : Json(p.device);
     j["hidden_s"] = p.hidden_s;
     j["reloads"] = p.reloads;

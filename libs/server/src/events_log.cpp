@@ -164,7 +164,7 @@ std::map<std::string, EventSummary> summarise_events(const std::vector<store::Ev
   std::map<std::string, EventSummary> out;
   for (const auto& e : events) {
     auto& s = out[e.participant];
-    if (e.event == "reload") {
+    if (e.event == "reload" || e.event == "tab_opened") {
       ++s.reloads;
     } else if (e.event == "visible" || (e.event == "load" && s.device.empty())) {
       const Json d = Json::parse(e.detail, nullptr, false);
@@ -177,6 +177,25 @@ std::map<std::string, EventSummary> summarise_events(const std::vector<store::Ev
         if (d.contains("height")) s.viewport_height = d.at("height").get<int>();
       }
     }
+  }
+  return out;
+}
+
+std::map<std::pair<int, int>, SiteEvents> site_events(const std::vector<store::EventRecord>& events) {
+  std::map<std::pair<int, int>, SiteEvents> out;
+  for (const auto& e : events) {
+    if (e.site == 0) continue;
+    const bool load = e.event == "reload" || e.event == "tab_opened";
+    if (!load && e.event != "tab_taken_over" && e.event != "visible") continue;
+    const Json d = Json::parse(e.detail, nullptr, false);
+    if (!d.is_object()) continue;
+    auto& s = out[{e.mission, e.site}];
+    if (e.event == "visible") {
+      s.hidden_ms += d.value("hidden_ms", 0.0);
+      continue;
+    }
+    if (load) ++s.reloads;
+    if (d.value("wait_ms_left", 0.0) > 0) s.wait_interrupted = true;
   }
   return out;
 }
@@ -233,9 +252,9 @@ void EventsLog::attempt(const std::string& participant, const std::string& answe
   store_.append_events(participant, {e}, kMaxEventsPerParticipant);
 }
 
-void EventsLog::reload(const std::string& participant, int mission, int site, Json detail) {
+void EventsLog::tab(const std::string& participant, const std::string& event, int mission, int site, Json detail) {
   store::EventRecord e;
-  e.participant = participant, e.event = "reload", e.mission = mission, e.site = site, e.detail = detail.dump();
+  e.participant = participant, e.event = event, e.mission = mission, e.site = site, e.detail = detail.dump();
   store_.append_events(participant, {e}, kMaxEventsPerParticipant);
 }
 

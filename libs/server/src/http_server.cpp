@@ -580,6 +580,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     }
     request->authorization = std::string(in[http::field::authorization]);
     request->content_type = std::string(in[http::field::content_type]);
+    request->tab = std::string(in["Tava-Tab"]);
     request->client = proxy_
                           ? forwarded_client(peer_, forwarded_chain(in[http::field::forwarded], in["X-Forwarded-For"]),
                                              server_.trusted)

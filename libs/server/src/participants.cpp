@@ -101,7 +101,43 @@ std::string utc_now() {
   return text;
 }
 
+// The server clock in ms since the Unix epoch (the real waits, trials.wait_ends_ms).
+std::int64_t now_ms() {
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
+}
+
 }  // namespace
+
+long Participants::wait_left(const store::TrialRecord& trial) {
+  if (!trial.wait_ends_ms) return 0;
+  return static_cast<long>(std::max<std::int64_t>(0, *trial.wait_ends_ms - now_ms()));
+}
+
+Participants::Held Participants::hold(const std::string& token, const Tab& tab) {
+  Held h = hold(token);
+  if (!tab.id.empty() && tab.id != h.p.tab) {
+    store_.add_tab_conflict(h.p.id);
+    throw ServiceError(Problem::other_tab,
+                       "Tava-Tab: this study continues in another tab (a newer page load of this participant); "
+                       "nothing was stored; take over there, or here with GET /api/state?resume=1&take_over=1");
+  }
+  return h;
+}
+
+std::string Participants::open_tab(Held& h, const std::string& event, bool resumed) {
+  const std::string tab = random_token().substr(0, 24);
+  store_.set_tab(h.p.id, tab);
+  h.p.tab = tab;
+  Json detail = {{"step", h.p.progress.step}};
+  if (h.at.step == Step::trust) {
+    for (const auto& t : h.trials) {
+      if (t.mission == h.at.mission && t.site == h.at.site) detail["wait_ms_left"] = wait_left(t);
+    }
+  }
+  if (resumed) log_.tab(h.p.id, event, h.at.mission, h.at.site, detail);  // a new participant's first load: none
+  return tab;
+}
 
 struct Participants::Live {
   int mission = 0;
@@ -298,15 +334,17 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   }
   tokens_.add(p.token, p.id);
   if (result.created) publish(p);
-  return {p.token, p.id, p.progress.step, !result.created};
+  Held h = hold(p.token);
+  const std::string tab = open_tab(h, "tab_opened", !result.created);
+  return {p.token, p.id, p.progress.step, !result.created, tab};
 }
 
-StateResult Participants::state(const std::string& token, bool resumed) {
+StateResult Participants::state(const std::string& token, bool resumed, bool take_over) {
   Held h = hold(token);
   const auto& p = h.p;
-  if (resumed) log_.reload(p.id, h.at.mission, h.at.site, {{"step", p.progress.step}});
   const auto& tb = study().testbed;
   StateResult out;
+  if (resumed) out.tab = open_tab(h, take_over ? "tab_taken_over" : "tab_opened", true);
   for (int m = 1; m <= study().missions(); ++m) out.missions.push_back({m, study().sites, study().layout_seeds[m - 1]});
   TestbedConfig& config = out.config;
   config.consent_text = tb.consent_text, config.instructions_text = tb.instructions_text;
@@ -321,6 +359,7 @@ StateResult Participants::state(const std::string& token, bool resumed) {
   config.trust_slider_step = study().population.slider_step;
   config.robot_ms = std::lround(1000.0 * tb.deploy_wait_s), config.search_ms = std::lround(1000.0 * tb.search_wait_s);
   config.has_completion_url = !tb.completion_url.empty();
+  config.contact = tb.contact, config.institution = tb.institution, config.ethics_approval = tb.ethics_approval;
   config.task = task_;
   const Position& pr = h.at;
   if (pr.step == Step::site) {
@@ -331,11 +370,12 @@ StateResult Participants::state(const std::string& token, bool resumed) {
     const auto& trials = h.trials;
     for (const auto& t : trials) {
       if (t.mission == pr.mission && t.site == pr.site)
-        out.chosen = ChosenSite{outcome_of(t, trials), t.site, t.after_scan, t.recommendation, t.action};
+        out.chosen = ChosenSite{outcome_of(t, trials), t.site, t.after_scan, t.recommendation, t.action, wait_left(t)};
     }
   } else if (pr.step == Step::done) {
     out.done = true;
-    if (!tb.completion_url.empty()) out.redirect_url = tb.completion_url;
+    if (!tb.completion_url.empty()) out.redirect_url = tb.completion_link();
+    if (!tb.completion_code.empty()) out.completion_code = tb.completion_code;
   }
   if (pr.step == Step::site || pr.step == Step::trust) {
     // Where the trust slider starts: the mission's last report (its initial report before the first site), so
@@ -363,8 +403,8 @@ StateResult Participants::state(const std::string& token, bool resumed) {
 
 // ---- the steps before the missions ------------------------------------------------------------------------
 
-ConsentResult Participants::consent(const std::string& token, bool accept) {
-  Held h = hold(token);
+ConsentResult Participants::consent(const std::string& token, bool accept, const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
   if (auto stored = store_.answer(p.id, answer_kind(answer))) {
@@ -380,8 +420,8 @@ ConsentResult Participants::consent(const std::string& token, bool accept) {
   return {accept, std::string(to_string(next.step))};
 }
 
-StepResult Participants::demographics(const std::string& token, const Json& answers) {
-  Held h = hold(token);
+StepResult Participants::demographics(const std::string& token, const Json& answers, const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::demographics);
   if (store_.answer(p.id, kind)) return {p.progress.step, true};
@@ -394,8 +434,8 @@ StepResult Participants::demographics(const std::string& token, const Json& answ
 }
 
 InstructionsResult Participants::instructions(const std::string& token,
-                                              const std::map<std::string, std::string>& answers) {
-  Held h = hold(token);
+                                              const std::map<std::string, std::string>& answers, const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::instructions);
   if (store_.answer(p.id, kind)) return {true, {}, p.progress.step, std::nullopt, true};
@@ -431,8 +471,9 @@ InstructionsResult Participants::instructions(const std::string& token,
 
 // ---- missions ---------------------------------------------------------------------------------------------
 
-MissionStartResult Participants::start_mission(const std::string& token, int mission, const MissionStartInput& in) {
-  Held h = hold(token);
+MissionStartResult Participants::start_mission(const std::string& token, int mission, const MissionStartInput& in,
+                                               const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   if (mission < 1 || mission > study().missions()) {
     throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": outside [1, " +
@@ -541,11 +582,16 @@ SitePrompt Participants::site(const std::string& token, int mission, int site) {
   return prompt_of(mission, site, prompt, h.trials);
 }
 
-ChoiceResult Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in) {
-  Held h = hold(token);
+ChoiceResult Participants::choice(const std::string& token, int mission, int site, const ChoiceInput& in,
+                                  const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
+  const auto wait_of = [&](int action) {
+    return std::lround(1000.0 * task_.actions.at(static_cast<std::size_t>(action)).wait_s);
+  };
   for (const auto& t : h.trials) {
-    if (t.mission == mission && t.site == site) return {outcome_of(t, h.trials), t.action, std::nullopt, true};
+    if (t.mission == mission && t.site == site)
+      return {outcome_of(t, h.trials), t.action, std::nullopt, true, wait_of(t.action), wait_left(t)};
   }
   const Position next = next_of(h, Answer::choice, mission, site);
   Live& live = live_mission(h, mission);
@@ -554,6 +600,8 @@ ChoiceResult Participants::choice(const std::string& token, int mission, int sit
   store::TrialRecord trial{
       p.id,           mission,      site, prompt.after_scan, prompt.recommendation, in.action, layout.threat[site - 1],
       in.decision_ms, std::nullopt, ""};
+  const long wait = wait_of(in.action);
+  if (wait > 0) trial.wait_ends_ms = now_ms() + wait;
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
   if (written) {
@@ -561,11 +609,16 @@ ChoiceResult Participants::choice(const std::string& token, int mission, int sit
                 {{"action", in.action}, {"decision_ms", in.decision_ms ? Json(*in.decision_ms) : Json(nullptr)}});
   }
   publish(as_stored(p, next, written));
-  return {outcome_of(trial, h.trials), in.action, std::string(to_string(next.step))};
+  if (!written) {  // another server process stored this site's choice first: its wait, read back
+    for (const auto& t : store_.trials(p.id)) {
+      if (t.mission == mission && t.site == site) trial.wait_ends_ms = t.wait_ends_ms;
+    }
+  }
+  return {outcome_of(trial, h.trials), in.action, std::string(to_string(next.step)), false, wait, wait_left(trial)};
 }
 
-TrustResult Participants::trust(const std::string& token, int mission, int site, double trust_report) {
-  Held h = hold(token);
+TrustResult Participants::trust(const std::string& token, int mission, int site, double trust_report, const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   const auto& trials = h.trials;
   const auto it =
@@ -576,6 +629,12 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
   if (it != trials.end() && it->trust_report) return {after, *it->trust_report, p.progress.step, true};
   if (it == trials.end()) out_of_order(p, answer_text(answer, mission, site));
   const Position next = next_of(h, answer, mission, site);
+  if (const long left = wait_left(*it); left > 0) {
+    throw ServiceError(Problem::too_early,
+                       answer_text(answer, mission, site) + ": the chosen action's wait has " + std::to_string(left) +
+                           " ms left (server clock); nothing was stored",
+                       0, left);
+  }
   Live& live = live_mission(h, mission);
   live.session->prompt(it->after_scan);
   const SiteRecord record = live.session->submit({it->action, it->threat, trust_report});
@@ -604,8 +663,9 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
   return {after, trust_report, std::string(to_string(next.step))};
 }
 
-QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const Json& answers) {
-  Held h = hold(token);
+QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const Json& answers,
+                                                const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
   const bool last = mission == study().missions();
   const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
@@ -623,20 +683,22 @@ QuestionnaireResult Participants::questionnaire(const std::string& token, int mi
   return {std::string(to_string(next.step)), std::string(to_string(next.step))};
 }
 
-CompleteResult Participants::complete(const std::string& token, const Json& answers) {
-  Held h = hold(token);
+CompleteResult Participants::complete(const std::string& token, const Json& answers, const Tab& tab) {
+  Held h = hold(token, tab);
   const auto& p = h.p;
-  const auto& url = study().testbed.completion_url;
-  const std::optional<std::string> redirect = url.empty() ? std::nullopt : std::optional(url);
+  const auto& tb = study().testbed;
+  const std::optional<std::string> redirect =
+      tb.completion_url.empty() ? std::nullopt : std::optional(tb.completion_link());
   const std::string kind = answer_kind(Answer::complete);
   const std::string after(to_string(transition(Answer::complete).to));
-  if (store_.answer(p.id, kind)) return {redirect, after, true};
+  const std::optional<std::string> code = tb.completion_code.empty() ? std::nullopt : std::optional(tb.completion_code);
+  if (store_.answer(p.id, kind)) return {redirect, after, true, code};
   const auto items = check_placement(study(), study::Placement::end, p.id, 0, answers);
   const Position next = next_of(h, Answer::complete);
   const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
   if (written) log_.answer(p.id, "complete", 0, Json::object());
   publish(as_stored(p, next, written));
-  return {redirect, std::string(to_string(next.step))};
+  return {redirect, std::string(to_string(next.step)), false, code};
 }
 
 EventsResult Participants::events(const std::string& token, const std::vector<ClientEvent>& events) {

@@ -170,6 +170,17 @@ class SqlStore final : public TrialStore {
       return c.prepare(sql).bind(excluded).bind(id).run() > 0;
     });
   }
+  bool set_tab(const std::string& id, const std::string& tab) override {
+    return db_.write([&](Connection& c) {
+      return c.prepare("UPDATE participants SET tab = ? WHERE id = ?").bind(tab).bind(id).run() > 0;
+    });
+  }
+  void add_tab_conflict(const std::string& id) override {
+    db_.write([&](Connection& c) {
+      c.prepare("UPDATE participants SET tab_conflicts = tab_conflicts + 1 WHERE id = ?").bind(id).run();
+      return true;
+    });
+  }
 
   bool put_answer(const std::string& participant, const std::string& kind, const std::string& payload,
                   const std::vector<QuestionnaireItem>& items, const Progress& next) override {
@@ -220,7 +231,7 @@ class SqlStore final : public TrialStore {
     return db_.write([&](Connection& c) {
       static const std::string sql = std::string(d.insert_once) +
                                      " trials (participant, mission, site, after_scan, recommendation, action, threat, "
-                                     "decision_ms, chosen_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, " +
+                                     "decision_ms, wait_ends_ms, chosen_at) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, " +
                                      d.now + ")" + d.insert_once_end;
       const auto n = c.prepare(sql)
                          .bind(t.participant)
@@ -231,6 +242,7 @@ class SqlStore final : public TrialStore {
                          .bind(t.action)
                          .bind(t.threat)
                          .bind(t.decision_ms)
+                         .bind(t.wait_ends_ms)
                          .run();
       if (n == 0) return false;
       set_progress(c, t.participant, next);
@@ -295,13 +307,15 @@ class SqlStore final : public TrialStore {
   std::vector<TrialTimes> trial_times(const std::string& study) override {
     return db_.read([&](Connection& c) {
       auto q = c.prepare(
-          "SELECT t.participant, t.mission, t.site, t.chosen_at, t.reported_at FROM participants p JOIN trials t ON "
+          "SELECT t.participant, t.mission, t.site, t.chosen_at, t.reported_at, t.decision_ms FROM participants p "
+          "JOIN trials t ON "
           "t.participant = p.id WHERE p.study = ? ORDER BY t.participant, t.mission, t.site");
       q.bind(study);
       std::vector<TrialTimes> out;
       while (q.step()) {
         TrialTimes t{q.text(0), q.integer(1), q.integer(2), q.text(3), std::nullopt};
         if (!q.null(4)) t.reported_at = q.text(4);
+        t.decision_ms = q.optional_real(5);
         out.push_back(std::move(t));
       }
       return out;
@@ -609,7 +623,8 @@ class SqlStore final : public TrialStore {
     std::vector<TrialRecord> out;
     while (q.step()) {
       out.push_back({q.text(0), q.integer(1), q.integer(2), q.real(3), q.integer(4), q.integer(5), q.integer(6),
-                     q.optional_real(7), q.optional_real(8), q.text(9)});
+                     q.optional_real(7), q.optional_real(8), q.text(9),
+                     q.null(10) ? std::nullopt : std::optional<std::int64_t>(q.int64(10))});
     }
     return out;
   }
@@ -617,7 +632,7 @@ class SqlStore final : public TrialStore {
     return std::string(
                "SELECT participant, mission, site, after_scan, recommendation, action, threat, decision_ms, "
                "trust_report, ") +
-           record + " FROM trials WHERE participant = ? ORDER BY mission, site";
+           record + ", wait_ends_ms FROM trials WHERE participant = ? ORDER BY mission, site";
   }
 
   // Within write(): serialises the participant's appends (PostgreSQL: the participant's row FOR UPDATE;
@@ -674,7 +689,7 @@ class SqlStore final : public TrialStore {
   }
   static std::string participant_columns() {
     return "id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
-           "created_at, updated_at, seq";
+           "created_at, updated_at, seq, tab, tab_conflicts";
   }
   static std::string participant_select() { return "SELECT " + participant_columns() + " FROM participants"; }
   template <class Statement>
@@ -688,6 +703,7 @@ class SqlStore final : public TrialStore {
     p.progress = {q.text(8), q.integer(9), q.integer(10)};
     p.created_at = q.text(11), p.updated_at = q.text(12);
     p.seq = q.int64(13);
+    p.tab = q.text(14), p.tab_conflicts = q.integer(15);
     return p;
   }
   std::optional<ParticipantRecord> one_participant(const std::string& sql, const std::string& value) {

@@ -142,6 +142,9 @@ const std::vector<Column<TrialRow>>& columns(const TrialRow&) {
       {"<objective>", &R::amounts, true, PerObjective::amount},
       {"decision_ms", &R::decision_ms},
       {"trust_fit_converged", &R::trust_fit_converged, true},
+      {"reloads", &R::reloads},
+      {"wait_interrupted", &R::wait_interrupted},
+      {"hidden_ms", &R::hidden_ms},
   };
   return table;
 }
@@ -174,6 +177,9 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
       {"hidden_s", &R::hidden_s},
       {"reloads", &R::reloads},
       {"flag_hidden", &R::flag_hidden},
+      {"median_decision_ms", &R::median_decision_ms},
+      {"median_answer_gap_ms", &R::median_answer_gap_ms},
+      {"tab_conflicts", &R::tab_conflicts},
   };
   return table;
 }

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -282,6 +283,14 @@ std::string_view to_string(Devices devices) {
   return devices == Devices::desktop ? "desktop" : "any";
 }
 
+std::string Testbed::completion_link() const {
+  std::string out = completion_url;
+  const std::string mark = "{completion_code}";
+  for (auto at = out.find(mark); at != std::string::npos; at = out.find(mark, at + completion_code.size()))
+    out.replace(at, mark.size(), completion_code);
+  return out;
+}
+
 Testbed::Testbed()
     : consent_text(
           "You are invited to take part in a study on how people work with a recommender agent. You will play three "
@@ -395,6 +404,16 @@ std::string url_problem(const std::string& v) {
   return v.empty() || v.rfind("https://", 0) == 0 || v.rfind("http://", 0) == 0
              ? ""
              : "'" + v + "' must start with https:// or http:// (or be empty)";
+}
+
+// A completion code of a recruitment platform (Prolific's, e.g. C1A2B3C4): letters, digits, - and _.
+std::string completion_code_problem(const std::string& v) {
+  if (v.size() > 64) return "'" + v.substr(0, 64) + "…' has more than 64 characters";
+  for (const unsigned char c : v) {
+    if (std::isalnum(c) == 0 && c != '-' && c != '_')
+      return "'" + v + "' may hold only letters, digits, - and _ (or be empty)";
+  }
+  return "";
 }
 
 using S = Study;
@@ -542,6 +561,16 @@ const std::vector<Param>& param_table() {
       {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
       {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
       {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},
+      // Who runs the study and how a participant finishes it (issue 23; docs/api.md, "Before a real study"): on
+      // the consent page and the last page; `tava serve` warns at start when contact or ethics_approval is empty.
+      {"testbed", "contact", text<&S::testbed, &TB::contact>(), 1,
+       "the researcher's contact (e-mail), under the consent text", Stored::unless_default},
+      {"testbed", "institution", text<&S::testbed, &TB::institution>(), 1, "the institution running the study",
+       Stored::unless_default},
+      {"testbed", "ethics_approval", text<&S::testbed, &TB::ethics_approval>(), 1,
+       "the ethics committee and approval number", Stored::unless_default},
+      {"testbed", "completion_code", text<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
+       "the code the last page shows; {completion_code} in completion_url is replaced by it", Stored::unless_default},
       {"testbed", "comprehension", Structured::comprehension},
   };
   return table;

@@ -23,9 +23,11 @@ class HttpClient {
   HttpClient(const HttpClient&) = delete;
   HttpClient& operator=(const HttpClient&) = delete;
 
-  // `token` (if not empty) is sent as "Authorization: Bearer <token>"; `body` as application/json.
-  HttpReply get(const std::string& path, const std::string& token = "");
-  HttpReply post(const std::string& path, const std::string& token, const std::string& body);
+  // `token` (if not empty) is sent as "Authorization: Bearer <token>", `tab` (if not empty) as "Tava-Tab: <tab>";
+  // `body` as application/json.
+  HttpReply get(const std::string& path, const std::string& token = "", const std::string& tab = "");
+  HttpReply post(const std::string& path, const std::string& token, const std::string& body,
+                 const std::string& tab = "");
 
  private:
   struct Impl;

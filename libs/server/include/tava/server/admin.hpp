@@ -43,7 +43,12 @@ class Admin {
   std::string participants_csv(bool pilot);
   std::string events_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)
-  std::map<std::string, double> answer_gaps();
+  // Per participant id (those with choices): the median answer gap and the median decision_ms (flag_fast).
+  struct Speed {
+    std::optional<double> answer_gap_ms, decision_ms;
+  };
+  std::map<std::string, Speed> speeds();
+  [[nodiscard]] bool flag_fast(const Speed& speed) const;
 
   const study::Experiment& experiment_;
   store::TrialStore& store_;

@@ -1,7 +1,8 @@
 // The api layer: HTTP-shaped values in and out, no HTTP library. Decodes a request (path parameters, JSON
 // body: types, ranges, unknown keys), calls the service, encodes the answer. Every error becomes a response
 // here, in one place (`error_response`): 400 invalid_input, 401 unauthorized, 403 forbidden / limit_reached,
-// 404 not_found, 405 method_not_allowed, 409 out_of_order / already_completed / already_enrolled,
+// 404 not_found, 405 method_not_allowed, 409 out_of_order / already_completed / already_enrolled /
+// too_early (with ms_left) / other_tab,
 // 422 unavailable, 429 rate_limited (with Retry-After), 503 store_unavailable / study_full, 500 internal; the
 // body is {"error": "<what was wrong>", "code": "<id>"}.
 #pragma once
@@ -21,6 +22,7 @@ struct Request {
   std::string authorization;  // the Authorization header, as sent
   std::string content_type;   // the Content-Type header, as sent
   std::string client;         // the client's address (IP, as text): per-client limits, recorded addresses
+  std::string tab;            // the Tava-Tab header, as sent (the page load an answer comes from)
   std::string body;
 };
 

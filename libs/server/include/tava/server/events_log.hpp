@@ -45,8 +45,16 @@ struct EventSummary {
   std::string device;  // of the first load event; empty: none
   std::optional<int> viewport_width, viewport_height;
   double hidden_s = 0.0;  // the hidden_ms of the visible events, in s
-  int reloads = 0;
+  int reloads = 0;        // page loads that resumed the participant (tab_opened, or a reload stored before 007)
 };
+// What the events say about one site of a participant (trials.csv: reloads, wait_interrupted, hidden_ms).
+struct SiteEvents {
+  int reloads = 0;                // page loads during the site
+  bool wait_interrupted = false;  // a page load or take-over during the chosen action's real wait
+  double hidden_ms = 0.0;         // the page hidden during the site
+};
+// By (mission, site), for the events of one participant.
+std::map<std::pair<int, int>, SiteEvents> site_events(const std::vector<store::EventRecord>& events);
 // By participant id (participants with events only).
 std::map<std::string, EventSummary> summarise_events(const std::vector<store::EventRecord>& events);
 // Whether `hidden_s` is above the study's [testbed] flag_hidden_s (never when it is 0).
@@ -71,10 +79,11 @@ class EventsLog {
   // questionnaire, the completion); detail.answer names it.
   void answer(const std::string& participant, const std::string& answer, int mission, Json detail);
   // What a participant may repeat at will, stored only while they hold fewer than kMaxEventsPerParticipant
-  // events: a wrong comprehension attempt (an answer event that stores no answer), and a reload: the page's
-  // first state call after a load that did not enrol the participant (GET /api/state?resume=1).
+  // events: a wrong comprehension attempt (an answer event that stores no answer), and a new tab: tab_opened
+  // (a page load that resumed the participant: a returning recruitment id's enrolment, or GET
+  // /api/state?resume=1) or tab_taken_over (?resume=1&take_over=1).
   void attempt(const std::string& participant, const std::string& answer, Json detail);
-  void reload(const std::string& participant, int mission, int site, Json detail);
+  void tab(const std::string& participant, const std::string& event, int mission, int site, Json detail);
   // The page's events: all stored, or none (ServiceError too_large beyond kMaxEventsPerParticipant).
   EventsResult client(const std::string& participant, const std::vector<ClientEvent>& events);
 

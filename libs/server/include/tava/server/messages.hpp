@@ -27,18 +27,22 @@ enum class Problem {
   full,               // the study has its max_participants
   unavailable,        // e.g. the report cannot be computed from the data so far
   too_large,          // more than the server keeps of something (a participant's events)
+  too_early,          // an answer during the real wait of the site's chosen action (ms_left: what is left)
+  other_tab,          // an answer from a page load (Tava-Tab) that is no longer the participant's newest
 };
 
 class ServiceError : public Error {
  public:
-  ServiceError(Problem problem, const std::string& message, int retry_after_s = 0)
-      : Error(message, ExitCode::bad_input), problem_(problem), retry_after_s_(retry_after_s) {}
+  ServiceError(Problem problem, const std::string& message, int retry_after_s = 0, long ms_left = 0)
+      : Error(message, ExitCode::bad_input), problem_(problem), retry_after_s_(retry_after_s), ms_left_(ms_left) {}
   [[nodiscard]] Problem problem() const { return problem_; }
   [[nodiscard]] int retry_after_s() const { return retry_after_s_; }  // 0: none
+  [[nodiscard]] long ms_left() const { return ms_left_; }             // too_early: ms until the wait ends
 
  private:
   Problem problem_;
   int retry_after_s_;
+  long ms_left_;
 };
 
 // ---- decoded inputs -------------------------------------------------------------------------------------
@@ -57,6 +61,10 @@ struct MissionStartInput {
 struct ChoiceInput {
   int action = 0;
   std::optional<double> decision_ms;
+};
+// The page load an answer comes from: the Tava-Tab header (docs/api.md, "Waits and tabs"); empty: none sent.
+struct Tab {
+  std::string id;
 };
 struct AgentCreateInput {
   std::string study, strategy, participant;

@@ -51,19 +51,29 @@ class Participants {
 
   // token = the participant's bearer token
   EnrollResult enroll(const std::string& study, const EnrollInput& input);
-  // resumed: the page's first state call after a load that did not enrol the participant (a reload event).
-  StateResult state(const std::string& token, bool resumed = false);
-  ConsentResult consent(const std::string& token, bool accept);
+  // resumed: the page's first state call after a load that did not enrol the participant: a new tab id, the
+  // newest (a tab_opened event); with take_over, an older tab taking the participant back (tab_taken_over).
+  StateResult state(const std::string& token, bool resumed = false, bool take_over = false);
+  // Every answer below carries the page load it comes from (`tab`, the Tava-Tab header): one other than the
+  // participant's newest is refused (ServiceError other_tab, nothing stored); none given: not checked (API
+  // clients without pages).
+  ConsentResult consent(const std::string& token, bool accept, const Tab& tab = {});
   // The answers of the questionnaires of a placement ({questionnaire id: answers}, docs/questionnaires.md) are
   // checked against the study's definitions: a bad one is InvalidInput (400) and nothing is stored.
-  StepResult demographics(const std::string& token, const Json& answers);  // the pre-experiment questionnaires
-  InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers);
-  MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input);
+  StepResult demographics(const std::string& token, const Json& answers,
+                          const Tab& tab = {});  // the pre-experiment questionnaires
+  InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers,
+                                  const Tab& tab = {});
+  MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input,
+                                   const Tab& tab = {});
   SitePrompt site(const std::string& token, int mission, int site);
-  ChoiceResult choice(const std::string& token, int mission, int site, const ChoiceInput& input);
-  TrustResult trust(const std::string& token, int mission, int site, double trust_report);
-  QuestionnaireResult questionnaire(const std::string& token, int mission, const Json& answers);  // post-mission
-  CompleteResult complete(const std::string& token, const Json& answers);                         // the end ones
+  // The choice starts the chosen action's real wait (its wait_s, server clock): the trust report is refused
+  // until it has elapsed (ServiceError too_early with the ms left, nothing stored).
+  ChoiceResult choice(const std::string& token, int mission, int site, const ChoiceInput& input, const Tab& tab = {});
+  TrustResult trust(const std::string& token, int mission, int site, double trust_report, const Tab& tab = {});
+  QuestionnaireResult questionnaire(const std::string& token, int mission, const Json& answers,
+                                    const Tab& tab = {});                                       // post-mission
+  CompleteResult complete(const std::string& token, const Json& answers, const Tab& tab = {});  // the end ones
   // The page's events (POST /api/events), stored for the token's participant.
   EventsResult events(const std::string& token, const std::vector<ClientEvent>& events);
 
@@ -84,6 +94,14 @@ class Participants {
 
   [[nodiscard]] const study::Study& study() const { return experiment_.study(); }
   Held hold(const std::string& token);
+  // hold() for an answer: refused (other_tab, one more tab conflict stored) when `tab` is not the newest.
+  Held hold(const std::string& token, const Tab& tab);
+  // A new newest tab for the held participant, stored, with its event when `resumed` (tab_opened or
+  // tab_taken_over; detail: the step, and the ms left of a real wait the load came during); a new
+  // participant's first page load stores none.
+  std::string open_tab(Held& h, const std::string& event, bool resumed);
+  // The ms left of the real wait of a chosen site (0: none or over), by the server's clock.
+  static long wait_left(const store::TrialRecord& trial);
   Live& live_mission(Held& h, int mission);
   std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, const Weights& preference,
                                  double initial_trust) const;

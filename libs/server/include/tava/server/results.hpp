@@ -21,6 +21,7 @@ namespace tava::server {
 struct EnrollResult {
   std::string token, participant, state;
   bool resumed = false;
+  std::string tab{};  // this page load's tab id (the Tava-Tab of its answers)
 };
 
 // Objective id → an amount in its unit, in the task's order.
@@ -58,6 +59,7 @@ struct ChosenSite {
   int site = 0;
   double after_scan = 0.0;
   int recommendation = 0, action = 0;
+  long wait_ms_left = 0;  // of the chosen action's real wait (server clock); 0: over
 };
 
 struct MissionInfo {
@@ -80,6 +82,7 @@ struct TestbedConfig {
   double trust_slider_step = 0.0;
   long robot_ms = 0, search_ms = 0;  // the waits shown
   bool has_completion_url = false;
+  std::string contact{}, institution{}, ethics_approval{};  // [testbed]: who runs the study ("" = not given)
   study::Task task;  // the study's objectives and actions, in its order (action index = position)
 };
 
@@ -101,10 +104,12 @@ struct StateResult {
   std::optional<ChosenSite> chosen;
   bool done = false;
   std::optional<std::string> redirect_url;         // when done; none: the study has no completion URL
+  std::optional<std::string> completion_code{};    // when done; none: the study has none
   std::optional<double> last_trust_report;         // steps site and trust
   Amounts preference;                              // steps site and trust: the mission's stated weights
   std::optional<double> preference_health;         // with it, for tasks of 2 objectives
   std::vector<ShownQuestionnaire> questionnaires;  // every questionnaire of the study, orders for `mission`
+  std::optional<std::string> tab{};                // ?resume=1: this page load's new tab id
 };
 
 struct ConsentResult {
@@ -141,6 +146,7 @@ struct ChoiceResult {
   int action = 0;
   std::optional<std::string> step;  // when chosen now
   bool repeated = false;
+  long wait_ms = 0, wait_ms_left = 0;  // the chosen action's real wait and what is left of it (server clock)
 };
 
 struct TrustResult {
@@ -163,6 +169,7 @@ struct CompleteResult {
   std::optional<std::string> redirect_url;  // none: the study has no completion URL
   std::string step;
   bool repeated = false;
+  std::optional<std::string> completion_code{};  // [testbed] completion_code; none: the study has none
 };
 
 // ---- admin --------------------------------------------------------------------------------------------
@@ -193,8 +200,9 @@ struct ParticipantEvent {
 
 struct ListedParticipant {
   ParticipantSummary summary;
-  std::optional<double> median_answer_gap_ms;
-  bool flag_fast = false;
+  std::optional<double> median_answer_gap_ms{}, median_decision_ms{};
+  bool flag_fast = false;  // median_decision_ms below the study's fast_answer_ms
+  int tab_conflicts = 0;
   std::string device;  // of the page's first load event; "" = none yet
   double hidden_s = 0.0;
   int reloads = 0;

@@ -47,6 +47,9 @@ struct ParticipantRecord {
   int latin_row = 0;
   Progress progress;
   std::string created_at, updated_at;
+  // Migration 007: the newest page load's tab id (empty: none yet) and the answers refused from older tabs.
+  std::string tab{};
+  int tab_conflicts = 0;
 };
 
 struct NewParticipant {
@@ -89,6 +92,9 @@ struct TrialRecord {
   std::optional<double> decision_ms;
   std::optional<double> trust_report;  // empty until the trust report
   std::string record;                  // JSON, empty until the trust report
+  // Migration 007: when the real wait of the chosen action ends (server clock, ms since the Unix epoch); empty:
+  // no wait.
+  std::optional<std::int64_t> wait_ends_ms{};
 };
 
 // When a site's answers were stored (server clock, the stores' UTC text with milliseconds).
@@ -97,6 +103,7 @@ struct TrialTimes {
   int mission = 0, site = 0;
   std::string chosen_at;                   // the choice
   std::optional<std::string> reported_at;  // the trust report (empty until then)
+  std::optional<double> decision_ms{};     // the choice's decision time as the page measured it
 };
 
 // A participant with their missions and trials, read together (what one request of theirs needs).
@@ -175,6 +182,11 @@ class TrialStore {
   virtual std::vector<ParticipantRecord> participants(const std::string& study, std::int64_t after_seq = 0) = 0;
   // Returns false for an unknown id.
   virtual bool set_excluded(const std::string& id, bool excluded) = 0;
+  // The participant's newest page load (migration 007): `tab` becomes the one tab whose answers are taken.
+  // Returns false for an unknown id.
+  virtual bool set_tab(const std::string& id, const std::string& tab) = 0;
+  // One more answer refused because it came from an older tab (participants.csv tab_conflicts).
+  virtual void add_tab_conflict(const std::string& id) = 0;
 
   // Once-only answers, each under its `kind` (the service names them: consent, demographics, …), with their
   // questionnaire items. Returns true when inserted (and progress set to `next`); false when `kind` was already

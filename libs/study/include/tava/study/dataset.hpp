@@ -78,6 +78,10 @@ struct TrialRow {
   std::optional<double> decision_ms;  // humans only
   // Added column: whether the trust refit after this site reached the bounded maximum.
   int trust_fit_converged = 1;
+  // Added columns, real participants only (empty when simulated; docs/data.md): page loads during the site,
+  // whether one came during the chosen action's real wait (0/1), and the time the page was hidden (ms).
+  std::optional<int> reloads{}, wait_interrupted{};
+  std::optional<double> hidden_ms{};
   bool operator==(const TrialRow&) const = default;
 };
 
@@ -103,6 +107,11 @@ struct ParticipantRow {
   double hidden_s = 0.0;  // total time the page was hidden (s; the page's visible events)
   int reloads = 0;        // reload events (docs/data.md)
   int flag_hidden = 0;    // hidden_s above the study's [testbed] flag_hidden_s (never when it is 0)
+  // The medians over the participant's choices of decision_ms (what flag_fast compares with [testbed]
+  // fast_answer_ms) and of the gap between consecutive stored answers (ms; empty: no choice yet), and the answers
+  // refused because they came from an older tab.
+  std::optional<double> median_decision_ms{}, median_answer_gap_ms{};
+  int tab_conflicts = 0;
   bool operator==(const ParticipantRow&) const = default;
 };
 

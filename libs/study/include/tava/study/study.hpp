@@ -100,6 +100,11 @@ struct Testbed {
   double flag_hidden_s = 60.0;  // flag_hidden: the page was hidden (another tab, another window) for longer than
                                 // this many seconds in all (docs/data.md); 0: never flagged
   Devices devices = Devices::any;
+  // Who runs the study (consent and last page) and the recruitment platform's completion code (the last page;
+  // `{completion_code}` in completion_url is replaced by it). Empty: none.
+  std::string contact, institution, ethics_approval, completion_code;
+  // completion_url with {completion_code} replaced ("" without a completion_url).
+  [[nodiscard]] std::string completion_link() const;
   Testbed();              // the default texts and questions
   void validate() const;  // the questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
