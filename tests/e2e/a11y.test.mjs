@@ -35,13 +35,11 @@ test("axe finds nothing on any screen, each has one h1, and the focus is visible
       for (const v of await axeViolations(p)) problems.push(`${s}: ${v}`);
       const h1 = await p.locator("h1:visible").count();
       if (h1 !== 1) problems.push(`${s}: ${h1} visible h1`);
-      // the focus ring of the first focusable control of the screen
+      // the focus ring of the control the keyboard reaches first (Tab: the focus-visible state)
+      await p.keyboard.press("Tab");
       const ring = await p.evaluate(() => {
-        const el = [...document.querySelectorAll("#tava-root button:not([disabled]), #tava-root input, #tava-root select")].find(
-          (e) => e.offsetParent !== null
-        );
-        if (!el) return null;
-        el.focus({ focusVisible: true });
+        const el = document.activeElement;
+        if (!el || el === document.body) return null;
         const cs = getComputedStyle(el);
         return { what: el.outerHTML.slice(0, 60), style: cs.outlineStyle, width: parseFloat(cs.outlineWidth), color: cs.outlineColor };
       });

@@ -457,7 +457,14 @@
             current = pendingOf(placement); // the same page for every parameter: nothing is answered in between
             const all = questionnaires(placement);
             const page = all.findIndex((q) => q.id === current.id);
-            return `${header(current, page, all.length)}${current.title ? `<h2>${esc(current.title)}</h2>` : ""}${current.intro ? `<p>${esc(current.intro)}</p>` : ""}`;
+            // one h1 per screen: the title is it unless the header has one
+            const head = header(current, page, all.length);
+            const title = /<h1[\s>]/.test(head)
+              ? current.title
+                ? `<h2>${esc(current.title)}</h2>`
+                : ""
+              : `<h1>${esc(current.title || texts.questions_heading)}</h1>`;
+            return `${head}${title}${current.intro ? `<p>${esc(current.intro)}</p>` : ""}`;
           },
           html: () => window.TavaQuestionnaire.form((current = pendingOf(placement))),
           on_load: () => window.TavaQuestionnaire.onLoad(),

@@ -99,8 +99,8 @@
       display.innerHTML = `
         <div class="site-screen">
           <header class="site-status" aria-label="Mission status">
-            <div class="status-where">${esc(trial.practice ? "Practice site" : `Mission ${m} of ${host.missionCount()}`)}
-              <span class="status-site">${trial.practice ? "" : `Site ${i} of ${n}`}</span></div>
+            <h1 class="status-where">${esc(trial.practice ? "Practice site" : `Mission ${m} of ${host.missionCount()}`)}
+              <span class="status-site">${trial.practice ? "" : `Site ${i} of ${n}`}</span></h1>
             <div class="status-health">
               <span class="status-label" id="hl">Health</span>
               <div class="healthbar" role="meter" aria-labelledby="hl" aria-valuemin="0" aria-valuemax="${startHealth}" aria-valuenow="${health}">
@@ -284,8 +284,8 @@
       display.innerHTML = `
         <div class="site-screen">
           <header class="site-status" aria-label="Mission status">
-            <div class="status-where">${esc(trial.practice ? "Practice site" : `Mission ${m} of ${host.missionCount()}`)}
-              <span class="status-site">${trial.practice ? "" : `Site ${i} of ${n}`}</span></div>
+            <h1 class="status-where">${esc(trial.practice ? "Practice site" : `Mission ${m} of ${host.missionCount()}`)}
+              <span class="status-site">${trial.practice ? "" : `Site ${i} of ${n}`}</span></h1>
             ${T.metersHtml(task)}
           </header>
           <div class="site-body">

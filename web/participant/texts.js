@@ -50,6 +50,7 @@
       "<h1>Please use a computer</h1><p>This study works only in a browser on a desktop or laptop computer " +
       "(with a mouse or touchpad), so that everyone takes part under the same conditions.</p>" +
       "<p>Please open the same study link on a computer. Nothing has been stored.</p>",
+    questions_heading: "A few questions",
     researcher: { institution: "Institution", contact: "Contact", ethics: "Ethics approval" },
     completion_code: "Your completion code (enter it on the recruitment platform if it asks for one):",
     other_tab: {
