@@ -115,13 +115,16 @@ async function run(device, pid, { tap, reload }) {
       if (s === "trust" && reload && !reloadedAtTrust) {
         const st = await p.evaluate(() => window.tavaState());
         if (st.mission !== 2 || !["site", "trust"].includes(st.step)) return false; // "site" until the trust is sent
-        // a reload on the trust screen shows the same recap (the site's costs from /api/state) and meters
+        // a reload on the trust screen shows the stored outcome again, then the same recap (the site's costs from
+        // /api/state) and meters
         const look = () =>
           p.evaluate(() => [document.querySelector(".recap").innerText, document.querySelector(".site-status").innerText]);
         const shown = await look();
         assert.match(shown[0], /Battery at this site/);
         reloadedAtTrust = true;
         await p.reload();
+        await p.waitForSelector(".outcome-next");
+        await p.click(".outcome-next");
         await p.waitForSelector(".trust-next");
         assert.deepEqual(await look(), shown);
         return false;
