@@ -193,14 +193,13 @@ TEST_P(Integrity, OneTabAtATime) {
   ASSERT_EQ(s.post("/api/demographics", p.token, demographics(), tab_c).status, 200);
   // Every answer is checked, a site's choice and report too.
   ASSERT_EQ(s.post("/api/instructions", p.token, {{"comprehension", comprehension_answers()}}, tab_c).status, 200);
-  ASSERT_EQ(s.post("/api/missions/1/start", p.token, {{"preference_health", 0.6}, {"initial_trust", 0.5}}, tab_c)
-                .status,
-            200);
+  ASSERT_EQ(
+      s.post("/api/missions/1/start", p.token, {{"preference_health", 0.6}, {"initial_trust", 0.5}}, tab_c).status,
+      200);
   EXPECT_EQ(s.post("/api/missions/1/sites/1/choice", p.token, {{"action", 0}}, tab_b).json["code"], "other_tab");
   EXPECT_TRUE(s.store->trials(p.id).empty());
   ASSERT_EQ(s.post("/api/missions/1/sites/1/choice", p.token, {{"action", 1}}, tab_c).status, 200);
-  EXPECT_EQ(s.post("/api/missions/1/sites/1/trust", p.token, {{"trust_report", 0.2}}, tab_b).json["code"],
-            "other_tab");
+  EXPECT_EQ(s.post("/api/missions/1/sites/1/trust", p.token, {{"trust_report", 0.2}}, tab_b).json["code"], "other_tab");
   EXPECT_FALSE(s.store->trials(p.id).at(0).trust_report.has_value());
   ASSERT_EQ(s.post("/api/missions/1/sites/1/trust", p.token, {{"trust_report", 0.8}}, tab_c).status, 200);
 
@@ -246,11 +245,8 @@ TEST_P(Integrity, FlagsAndPerSiteColumnsComeFromTheChoicesAndTheEvents) {
       if (p == &slow && i == 2) {
         // a reload during the robot's wait, and the page hidden for 700 ms during the site
         ASSERT_EQ(s.get("/api/state?resume=1", p->token).status, 200);
-        const Json visible = {{"event", "visible"},
-                              {"client_ms", 100},
-                              {"mission", 1},
-                              {"site", 2},
-                              {"detail", {{"hidden_ms", 700}}}};
+        const Json visible = {
+            {"event", "visible"}, {"client_ms", 100}, {"mission", 1}, {"site", 2}, {"detail", {{"hidden_ms", 700}}}};
         ASSERT_EQ(s.post("/api/events", p->token, {{"events", {visible}}}).status, 200);
         sleep_ms(320);
       }

@@ -1,11 +1,12 @@
 // The expected duration of a study from its own definition, the consent's stated minutes, the warnings before a
 // real study, and the [testbed] keys for contact, institution, ethics approval and completion code (issue 23).
+#include "tava/study/duration.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "tava/core/error.hpp"
-#include "tava/study/duration.hpp"
 #include "tava/study/study.hpp"
 
 using namespace tava::study;

@@ -64,7 +64,8 @@ Duration expected_duration(const Study& study, const std::vector<double>& action
 
 std::optional<int> stated_minutes(const std::string& text) {
   for (std::size_t i = 0; i < text.size(); ++i) {
-    if (std::isdigit(static_cast<unsigned char>(text[i])) == 0 || (i > 0 && std::isdigit(static_cast<unsigned char>(text[i - 1])) != 0))
+    if (std::isdigit(static_cast<unsigned char>(text[i])) == 0 ||
+        (i > 0 && std::isdigit(static_cast<unsigned char>(text[i - 1])) != 0))
       continue;
     std::size_t j = i;
     int value = 0;
@@ -84,8 +85,8 @@ std::vector<std::string> study_warnings(const Study& study, const Duration& expe
   if (tb.ethics_approval.empty())
     out.emplace_back("[testbed] ethics_approval is empty: the consent names no ethics approval");
   const int minutes = static_cast<int>(std::lround(expected.total_s(study.missions()) / 60.0));
-  const std::optional<int> stated = tb.consent_text.empty() ? std::optional(kDefaultConsentMinutes)
-                                                            : stated_minutes(tb.consent_text);
+  const std::optional<int> stated =
+      tb.consent_text.empty() ? std::optional(kDefaultConsentMinutes) : stated_minutes(tb.consent_text);
   if (stated && std::abs(*stated - minutes) > 0.2 * minutes) {
     out.emplace_back("the consent " + std::string(tb.consent_text.empty() ? "(the page's default) " : "") +
                      "states about " + std::to_string(*stated) + " minutes; the study's definition needs about " +

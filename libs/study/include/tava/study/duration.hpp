@@ -20,10 +20,10 @@ inline constexpr double kSecondsPerSite = 9.0;
 inline constexpr double kSecondsPerMissionStart = 20.0;  // the preference and the pre-mission trust report
 
 struct Duration {
-  double before_s = 0.0;       // consent, pre-experiment questionnaires, instructions, practice, comprehension
-  double mission_s = 0.0;      // one mission: its start, N sites (reading and waits), its questionnaires
-  double waits_s = 0.0;        // of which the real waits of one mission
-  double after_s = 0.0;        // the end questionnaires and the debrief
+  double before_s = 0.0;   // consent, pre-experiment questionnaires, instructions, practice, comprehension
+  double mission_s = 0.0;  // one mission: its start, N sites (reading and waits), its questionnaires
+  double waits_s = 0.0;    // of which the real waits of one mission
+  double after_s = 0.0;    // the end questionnaires and the debrief
   [[nodiscard]] double total_s(int missions) const { return before_s + missions * mission_s + after_s; }
 };
 
