@@ -112,7 +112,8 @@ if(TAVA_FUZZ_SERVER)
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/003_credentials.sql
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/004_events.sql
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/005_item_position.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/006_preference_weights.sql)
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/006_preference_weights.sql
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/007_integrity.sql)
   set(tava_fuzz_migrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
   list(JOIN tava_fuzz_migrations "\;" tava_fuzz_migration_list)
   add_custom_command(
