@@ -528,3 +528,88 @@ TEST(Hardening, AClosedEventStreamFreesItsSlot) {
   c.send(open);
   EXPECT_EQ(raw_status(c.response(2000ms)), 503) << "the cap still holds";
 }
+
+namespace {
+
+// The body of a chunked response (the whole of `raw`), or "" when its framing is not complete and valid.
+std::string dechunk(const std::string& raw) {
+  std::size_t at = raw.find("\r\n\r\n");
+  if (at == std::string::npos) return "";
+  at += 4;
+  std::string body;
+  while (true) {
+    const auto eol = raw.find("\r\n", at);
+    if (eol == std::string::npos) return "";
+    const std::size_t size = std::stoul(raw.substr(at, eol - at), nullptr, 16);
+    if (size == 0) return raw.compare(eol, 4, "\r\n\r\n") == 0 ? body : "";
+    if (raw.size() < eol + 2 + size + 2) return "";
+    body.append(raw, eol + 2, size);
+    at = eol + 2 + size + 2;
+  }
+}
+
+}  // namespace
+
+// Point 8: a CSV export is sent as it is produced, one piece (≈ 64 KB) at a time: slow readers of a
+// multi-MB export hold a piece each, not the export; the bytes are those of the rows, in order, framed
+// chunked; a participant still gets through meanwhile.
+TEST(Hardening, SlowReadersOfALargeExportHoldOnePieceEach) {
+  TempDir dir;
+  Server s(dir, short_study(), {.threads = 4});
+  const int port = s.http->port();
+  const std::string study = s.service->study_id();
+  constexpr int kParticipants = 120, kItems = 200;
+  const std::string response(200, 'r');
+  std::string expected = tava::study::questionnaires_header();
+  for (int p = 0; p < kParticipants; ++p) {
+    tava::store::NewParticipant n;
+    n.study = study, n.token = "slow-export-" + std::to_string(p);
+    const auto enrolled = s.store->enroll(n, 1, [](const std::vector<int>&) { return 0; }).participant;
+    std::vector<tava::store::QuestionnaireItem> items;
+    for (int i = 1; i <= kItems; ++i) {
+      items.push_back({enrolled.id, 0, "demographics", "item" + std::to_string(i), response + std::to_string(p), i});
+      tava::study::append_csv(
+          expected, tava::study::QuestionnaireRow{study, enrolled.id, std::nullopt, "", "demographics",
+                                                  "item" + std::to_string(i), response + std::to_string(p), i});
+    }
+    ASSERT_TRUE(s.store->put_answer(enrolled.id, "demographics", "{}", items, enrolled.progress));
+  }
+  ASSERT_GT(expected.size(), std::size_t{5} << 20);
+  const std::string request = "GET /api/admin/export/questionnaires.csv HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
+                              std::string(kAdmin) + "\r\nConnection: close\r\n\r\n";
+
+  // A reader that takes it all: the rows, byte for byte, chunked.
+  Conn whole(port);
+  whole.send(request);
+  ASSERT_TRUE(whole.read_until_closed(20'000ms));
+  const std::string raw = whole.response(0ms);
+  EXPECT_EQ(header_of(raw, "Transfer-Encoding"), "chunked");
+  EXPECT_EQ(header_of(raw, "Content-Type"), "text/csv; charset=utf-8");
+  EXPECT_TRUE(dechunk(raw) == expected) << "the streamed export differs from its rows (" << dechunk(raw).size()
+                                        << " bytes, " << expected.size() << " expected)";
+
+  // Slow readers, each from its own address: a few bytes every 100 ms.
+  constexpr int kReaders = 8;
+  const double before = rss_mb();
+  std::vector<Conn> readers;
+  for (int i = 0; i < kReaders; ++i) {
+    readers.emplace_back(port, "127.0.0." + std::to_string(10 + i));
+    ASSERT_TRUE(readers.back().send(request));
+  }
+  double peak = before;
+  for (int round = 0; round < 15; ++round) {
+    std::this_thread::sleep_for(100ms);
+    for (auto& r : readers) {
+      char few[16];
+      EXPECT_GT(::recv(r.fd(), few, sizeof few, MSG_DONTWAIT), 0) << "a slow reader was cut off";
+    }
+    peak = std::max(peak, rss_mb());
+  }
+  // A participant meanwhile.
+  EXPECT_EQ(raw_status(raw_http(port, enroll_request(), "127.0.0.3")), 200);
+  const double growth = peak - before;
+  std::printf("RSS growth with %d slow readers of a %.1f MB export: %.1f MB\n", kReaders,
+              static_cast<double>(expected.size()) / 1e6, growth);
+  // Whole exports held per reader would be kReaders × the export (≥ 40 MB); one piece each is < 1 MB.
+  EXPECT_LT(growth, 8.0) << "the slow readers hold the export";
+}

@@ -146,85 +146,109 @@ std::string Admin::events_csv(bool pilot) {
   return out;
 }
 
-std::string Admin::export_locked(const std::string& file, bool pilot) {
-  if (file == "participants.csv") return participants_csv(pilot);
-  if (file == "events.csv") return events_csv(pilot);
-  std::string out;
-  const auto score_columns = mission_score_columns(experiment_.study());
+std::string Admin::export_header(const std::string& file) const {
   const study::Schema schema(*experiment_.scenario());
-  if (file == "missions.csv")
-    out = study::missions_header(schema, score_columns);
-  else if (file == "trials.csv")
-    out = study::trials_header(schema);
-  else if (file == "questionnaires.csv")
-    out = study::questionnaires_header();
-  else
-    throw ServiceError(
-        Problem::not_found,
-        "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
-  for (const auto& p : store_.participants(experiment_.study().name)) {
-    if (p.excluded || p.pilot != pilot) continue;
-    const auto missions = store_.missions(p.id);
-    const auto strategy = [&](int mission) -> std::string {
-      for (const auto& m : missions) {
-        if (m.position == mission) return m.strategy;
-      }
-      return "";
-    };
-    if (file == "missions.csv") {
-      const auto items = store_.questionnaire_items(p.id);
-      for (const auto& m : missions) {
-        if (m.measures.empty()) continue;  // the mission's last site is not reported yet
-        study::MissionRow row;
-        study::from_json(Json::parse(m.measures), row, study::Fields::record, schema);
-        row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = m.position;
-        row.strategy = m.strategy;
-        row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
-        row.layout_seed = m.layout_seed;
-        row.preference = m.preference_weights, row.initial_trust = m.initial_trust;
-        // The questionnaire scores, from the stored answers (the definitions' scoring, questionnaires.hpp).
-        auto scores = mission_scores(experiment_.study(), items, m.position);
-        const auto take = [&](const char* column) -> std::optional<double> {
-          const auto it = scores.find(column);
-          return it == scores.end() ? std::nullopt : it->second;
-        };
-        row.muir_trust = take("muir_trust"), row.reliance_intentions = take("reliance_intentions");
-        row.workload = take("workload");
-        std::vector<std::string> cells;
-        for (const auto& c : score_columns) {
-          cells.emplace_back();
-          if (const auto v = take(c.c_str())) study::append_number(cells.back(), *v);
-        }
-        study::append_csv(out, row, schema, cells);
-      }
-    } else if (file == "trials.csv") {
-      for (const auto& t : store_.trials(p.id)) {
-        if (!t.trust_report) continue;
-        study::TrialRow row;
-        study::from_json(Json::parse(t.record), row, study::Fields::record, schema);
-        row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = t.mission;
-        row.strategy = strategy(t.mission), row.site = t.site;
-        row.after_scan = t.after_scan, row.threat = t.threat;
-        row.recommendation = t.recommendation, row.action = t.action, row.trust_report = *t.trust_report;
-        row.decision_ms = t.decision_ms;
-        study::append_csv(out, row, schema);
-      }
-    } else {
-      for (const auto& q : store_.questionnaire_items(p.id)) {
-        const bool in_mission = q.mission > 0;
-        study::append_csv(out, study::QuestionnaireRow{
-                                   experiment_.study().name, p.id, in_mission ? std::optional(q.mission) : std::nullopt,
-                                   in_mission ? strategy(q.mission) : "", q.instrument, q.item, q.response,
-                                   q.position > 0 ? std::optional(q.position) : std::nullopt});
-      }
-    }
+  if (file == "missions.csv") return study::missions_header(schema, mission_score_columns(experiment_.study()));
+  if (file == "trials.csv") return study::trials_header(schema);
+  if (file == "questionnaires.csv") return study::questionnaires_header();
+  throw ServiceError(
+      Problem::not_found,
+      "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
+}
+
+std::vector<store::ParticipantRecord> Admin::exported_participants(bool pilot) {
+  std::vector<store::ParticipantRecord> out;
+  for (auto& p : store_.participants(experiment_.study().name)) {
+    if (!p.excluded && p.pilot == pilot) out.push_back(std::move(p));
   }
   return out;
 }
 
-std::string Admin::export_csv(const std::string& token, const std::string& file, bool pilot) {
+void Admin::append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p) {
+  const auto score_columns = mission_score_columns(experiment_.study());
+  const study::Schema schema(*experiment_.scenario());
+  const auto missions = store_.missions(p.id);
+  const auto strategy = [&](int mission) -> std::string {
+    for (const auto& m : missions) {
+      if (m.position == mission) return m.strategy;
+    }
+    return "";
+  };
+  if (file == "missions.csv") {
+    const auto items = store_.questionnaire_items(p.id);
+    for (const auto& m : missions) {
+      if (m.measures.empty()) continue;  // the mission's last site is not reported yet
+      study::MissionRow row;
+      study::from_json(Json::parse(m.measures), row, study::Fields::record, schema);
+      row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = m.position;
+      row.strategy = m.strategy;
+      row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
+      row.layout_seed = m.layout_seed;
+      row.preference = m.preference_weights, row.initial_trust = m.initial_trust;
+      // The questionnaire scores, from the stored answers (the definitions' scoring, questionnaires.hpp).
+      auto scores = mission_scores(experiment_.study(), items, m.position);
+      const auto take = [&](const char* column) -> std::optional<double> {
+        const auto it = scores.find(column);
+        return it == scores.end() ? std::nullopt : it->second;
+      };
+      row.muir_trust = take("muir_trust"), row.reliance_intentions = take("reliance_intentions");
+      row.workload = take("workload");
+      std::vector<std::string> cells;
+      for (const auto& c : score_columns) {
+        cells.emplace_back();
+        if (const auto v = take(c.c_str())) study::append_number(cells.back(), *v);
+      }
+      study::append_csv(out, row, schema, cells);
+    }
+  } else if (file == "trials.csv") {
+    for (const auto& t : store_.trials(p.id)) {
+      if (!t.trust_report) continue;
+      study::TrialRow row;
+      study::from_json(Json::parse(t.record), row, study::Fields::record, schema);
+      row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = t.mission;
+      row.strategy = strategy(t.mission), row.site = t.site;
+      row.after_scan = t.after_scan, row.threat = t.threat;
+      row.recommendation = t.recommendation, row.action = t.action, row.trust_report = *t.trust_report;
+      row.decision_ms = t.decision_ms;
+      study::append_csv(out, row, schema);
+    }
+  } else {
+    for (const auto& q : store_.questionnaire_items(p.id)) {
+      const bool in_mission = q.mission > 0;
+      study::append_csv(out, study::QuestionnaireRow{
+                                 experiment_.study().name, p.id, in_mission ? std::optional(q.mission) : std::nullopt,
+                                 in_mission ? strategy(q.mission) : "", q.instrument, q.item, q.response,
+                                 q.position > 0 ? std::optional(q.position) : std::nullopt});
+    }
+  }
+}
+
+std::string Admin::export_locked(const std::string& file, bool pilot) {
+  if (file == "participants.csv") return participants_csv(pilot);
+  if (file == "events.csv") return events_csv(pilot);
+  std::string out = export_header(file);
+  for (const auto& p : exported_participants(pilot)) append_rows(out, file, p);
+  return out;
+}
+
+CsvProducer Admin::export_stream(const std::string& token, const std::string& file, bool pilot) {
   require_admin(token);
-  return export_locked(file, pilot);
+  if (file == "participants.csv" || file == "events.csv") {  // one row per participant or event: built whole
+    auto whole = std::make_shared<std::string>(export_locked(file, pilot));
+    return [whole, at = std::size_t{0}](std::string& out) mutable {
+      const std::size_t n = std::min(kExportPiece, whole->size() - at);
+      out.append(*whole, at, n);
+      at += n;
+      return at < whole->size();
+    };
+  }
+  auto header = std::make_shared<std::string>(export_header(file));
+  auto list = std::make_shared<std::vector<store::ParticipantRecord>>(exported_participants(pilot));
+  return [this, file, header, list, next = std::size_t{0}](std::string& out) mutable {
+    if (!header->empty()) out.swap(*header);
+    while (next < list->size() && out.size() < kExportPiece) append_rows(out, file, (*list)[next++]);
+    return next < list->size();
+  };
 }
 
 std::string Admin::report(const std::string& token, bool pilot) {

@@ -669,7 +669,7 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.body = s.admin().export_csv(admin_token(q), p[0], pilot);
+         out.stream = s.admin().export_stream(admin_token(q), p[0], pilot);
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";

@@ -596,6 +596,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     started_ = Clock::now();
     request->body = std::move(in.body());
     keep_alive_ = in.keep_alive();
+    http10_ = in.version() == 10;
     head_ = in.method() == http::verb::head;
     if (request->method == "GET" && request->path == "/api/admin/events") {
       return start_event_stream(*request, std::string(in["Last-Event-ID"]));
@@ -621,6 +622,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       server_.access_log.write(client_.empty() ? peer_ : client_, method_.empty() ? "-" : method_, path_, r.status,
                                std::chrono::duration<double, std::milli>(Clock::now() - started_).count());
     }
+    if (r.stream) return write_stream(std::move(r), keep_alive);
     auto res = std::make_shared<http::response<http::string_body>>(static_cast<http::status>(r.status), 11);
     add_headers(*res, r);
     res->set(http::field::content_type, r.content_type);
@@ -635,6 +637,56 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       if (!keep_alive) return self->finish();
       self->wait_for_request();
     });
+  }
+
+  // A body produced in pieces (a CSV export): each piece is produced on a service thread only once the one
+  // before was sent, so the connection holds one piece (≈ kExportPiece) whatever the size of the body. Chunked
+  // (HTTP/1.0: the bytes as they are, then the connection is closed). A producer that throws ends the
+  // connection without the last chunk, so the client sees a cut body, never a short one taken as whole.
+  void write_stream(Response r, bool keep_alive) {
+    if (http10_) keep_alive = false;
+    std::string head = "HTTP/1.1 200 OK\r\n";
+    for (const auto& [k, v] : security_headers()) head += k + ": " + v + "\r\n";
+    if constexpr (tls) head += "Strict-Transport-Security: max-age=31536000\r\n";
+    for (const auto& [k, v] : r.headers) head += k + ": " + v + "\r\n";
+    head += "Content-Type: " + r.content_type + "\r\n";
+    if (!http10_) head += "Transfer-Encoding: chunked\r\n";
+    if (!keep_alive) head += "Connection: close\r\n";
+    head += "\r\n";
+    if (head_) return send_piece(std::move(head), true, keep_alive);
+    producer_ = std::move(r.stream);
+    produce(std::move(head), keep_alive);
+  }
+
+  void produce(std::string framed, bool keep_alive) {
+    asio::post(server_.workers, [self = shared_from_this(), framed = std::move(framed), keep_alive]() mutable {
+      std::string piece;
+      bool more = false;
+      try {
+        more = self->producer_(piece);
+      } catch (const std::exception&) {
+        return asio::post(self->stream_.get_executor(), [self] { self->close(); });
+      }
+      if (!piece.empty()) framed += self->http10_ ? piece : chunk(piece);
+      if (!more && !self->http10_) framed += "0\r\n\r\n";
+      asio::post(self->stream_.get_executor(), [self, framed = std::move(framed), more, keep_alive]() mutable {
+        self->send_piece(std::move(framed), !more, keep_alive);
+      });
+    });
+  }
+
+  // The write-timeout rule of write(), per piece: a client that takes less than ≈ 64 KB/s is cut off.
+  void send_piece(std::string data, bool last, bool keep_alive) {
+    auto bytes = std::make_shared<std::string>(std::move(data));
+    socket_layer().expires_after(options().write_timeout + std::chrono::milliseconds(bytes->size() / 64));
+    asio::async_write(stream_, asio::buffer(*bytes),
+                      [self = shared_from_this(), bytes, last, keep_alive](beast::error_code ec, std::size_t) {
+                        if (ec) return self->close();
+                        if (!last) return self->produce({}, keep_alive);
+                        self->producer_ = nullptr;
+                        if (!keep_alive) return self->finish();
+                        self->wait_for_request();
+                      });
   }
 
   // A request the transport refuses itself (limits, framing, timeouts): its JSON error, then the connection
@@ -789,7 +841,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
   Clock::time_point started_;
   beast::flat_buffer buffer_;
   std::optional<Parser> parser_;
-  bool keep_alive_ = false, head_ = false;
+  bool keep_alive_ = false, head_ = false, http10_ = false;
+  CsvProducer producer_;                             // the streamed body being sent (write_stream)
   std::unique_ptr<std::array<char, 8192>> scratch_;  // only while draining (an idle connection holds none)
   std::size_t drained_ = 0;
   // event stream

@@ -4,8 +4,10 @@
 // agent keys and pilot links.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
@@ -15,6 +17,11 @@
 #include "tava/study/experiment.hpp"
 
 namespace tava::server {
+
+// An export produced piece by piece: each call appends the next rows (about kExportPiece bytes; one
+// participant's rows are never split) to `out` and returns whether more follow.
+using CsvProducer = std::function<bool(std::string& out)>;
+inline constexpr std::size_t kExportPiece = 64 << 10;
 
 class Admin {
  public:
@@ -29,8 +36,11 @@ class Admin {
   TrustHistory trust(const std::string& token, const std::string& participant);
   ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
   // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group) or
-  // "participants.csv" (every participant of the group).
-  std::string export_csv(const std::string& token, const std::string& file, bool pilot);
+  // "participants.csv" (every participant of the group), or "events.csv"; not_found otherwise. Produced in
+  // pieces: the participant list is read at once, each participant's rows
+  // when their piece is produced. missions/trials/questionnaires hold one piece at a time; participants.csv
+  // and events.csv are built whole. The producer uses this Admin: call it while the service lives.
+  CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
   std::string report(const std::string& token, bool pilot);
 
   // kind: "agent_key" or "pilot_link" (Credentials).
@@ -40,6 +50,9 @@ class Admin {
 
  private:
   std::string export_locked(const std::string& file, bool pilot);
+  std::string export_header(const std::string& file) const;  // not_found for an unknown file
+  std::vector<store::ParticipantRecord> exported_participants(bool pilot);
+  void append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p);
   std::string participants_csv(bool pilot);
   std::string events_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)

@@ -33,6 +33,8 @@ struct Response {
   std::string content_type = "application/json";
   std::string body;
   std::map<std::string, std::string> headers;
+  // When set, the body instead: produced and sent piece by piece (Admin::export_stream), on service threads.
+  std::function<bool(std::string& out)> stream;
 };
 
 struct ApiLimits {
