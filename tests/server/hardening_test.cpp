@@ -588,6 +588,14 @@ TEST(Hardening, SlowReadersOfALargeExportHoldOnePieceEach) {
   EXPECT_TRUE(dechunk(raw) == expected) << "the streamed export differs from its rows (" << dechunk(raw).size()
                                         << " bytes, " << expected.size() << " expected)";
 
+  // HTTP/1.0: no chunked framing, the bytes until the server closes.
+  const std::string http10 =
+      raw_http(port, "GET /api/admin/export/questionnaires.csv HTTP/1.0\r\nAuthorization: Bearer " +
+                         std::string(kAdmin) + "\r\n\r\n");
+  EXPECT_EQ(header_of(http10, "Transfer-Encoding"), "");
+  const auto body_at = http10.find("\r\n\r\n");
+  EXPECT_TRUE(body_at != std::string::npos && http10.substr(body_at + 4) == expected) << "HTTP/1.0";
+
   // Slow readers, each from its own address: a few bytes every 100 ms.
   constexpr int kReaders = 8;
   const double before = rss_mb();
