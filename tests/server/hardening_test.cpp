@@ -621,3 +621,37 @@ TEST(Hardening, SlowReadersOfALargeExportHoldOnePieceEach) {
   // Whole exports held per reader would be kReaders × the export (≥ 40 MB); one piece each is < 1 MB.
   EXPECT_LT(growth, 8.0) << "the slow readers hold the export";
 }
+
+// Point 8: events.csv, streamed one participant at a time, has the bytes of the whole study's events read at
+// once (by participant, then order of storing), the excluded participant's too, though the events were stored
+// interleaved across participants and span several pieces.
+TEST(Hardening, StreamedEventsExportHasTheStudysEventsInOrder) {
+  TempDir dir;
+  Server s(dir, short_study(), {.threads = 4});
+  const std::string study = s.service->study_id();
+  std::vector<std::string> ids;
+  for (int p = 0; p < 40; ++p) {
+    tava::store::NewParticipant n;
+    n.study = study, n.token = "events-export-" + std::to_string(p);
+    ids.push_back(s.store->enroll(n, 1, [](const std::vector<int>&) { return 0; }).participant.id);
+  }
+  ASSERT_TRUE(s.store->set_excluded(ids[7], true));
+  const std::string detail = "{\"note\":\"" + std::string(400, 'd') + "\"}";
+  for (int round = 0; round < 3; ++round) {
+    for (std::size_t p = ids.size(); p-- > 0;) {  // the later participants' events stored first
+      std::vector<tava::store::EventRecord> events;
+      for (int e = 0; e < 3; ++e) events.push_back({ids[p], 0, "", 100.0 * e, round + 1, e, "page_hidden", detail});
+      ASSERT_TRUE(s.store->append_events(ids[p], events));
+    }
+  }
+  std::string expected = tava::study::events_header();
+  for (const auto& e : s.store->study_events(study)) {
+    tava::study::EventRow row{study, e.participant, e.at, e.client_ms, e.mission, std::nullopt, e.event, e.detail};
+    if (e.site > 0) row.site = e.site;
+    tava::study::append_csv(expected, row);
+  }
+  ASSERT_GT(expected.size(), 2 * tava::server::kExportPiece);
+  const std::string streamed = s.csv("events.csv");
+  EXPECT_TRUE(streamed == expected) << streamed.size() << " bytes, " << expected.size() << " expected";
+  EXPECT_NE(streamed.find(ids[7]), std::string::npos) << "the excluded participant's events";
+}

@@ -129,42 +129,37 @@ std::string Admin::participants_csv(bool pilot) {
   return out;
 }
 
-// events.csv (docs/data.md): every event of the group's participants, excluded ones too (participants.csv
-// says who is excluded), by participant and order of storing.
-std::string Admin::events_csv(bool pilot) {
-  std::string out = study::events_header();
-  std::map<std::string, bool> in_group;
-  for (const auto& p : store_.participants(experiment_.study().name)) in_group[p.id] = p.pilot == pilot;
-  for (const auto& e : store_.study_events(experiment_.study().name)) {
-    if (!in_group[e.participant]) continue;
-    study::EventRow row{
-        experiment_.study().name, e.participant, e.at, e.client_ms, std::nullopt, std::nullopt, e.event, e.detail};
-    if (e.mission > 0) row.mission = e.mission;
-    if (e.site > 0) row.site = e.site;
-    study::append_csv(out, row);
-  }
-  return out;
-}
-
 std::string Admin::export_header(const std::string& file) const {
   const study::Schema schema(*experiment_.scenario());
   if (file == "missions.csv") return study::missions_header(schema, mission_score_columns(experiment_.study()));
   if (file == "trials.csv") return study::trials_header(schema);
   if (file == "questionnaires.csv") return study::questionnaires_header();
+  if (file == "events.csv") return study::events_header();
   throw ServiceError(
       Problem::not_found,
       "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
 }
 
-std::vector<store::ParticipantRecord> Admin::exported_participants(bool pilot) {
+// events.csv (docs/data.md) has the excluded participants' events too (participants.csv says who is excluded).
+std::vector<store::ParticipantRecord> Admin::exported_participants(const std::string& file, bool pilot) {
   std::vector<store::ParticipantRecord> out;
   for (auto& p : store_.participants(experiment_.study().name)) {
-    if (!p.excluded && p.pilot == pilot) out.push_back(std::move(p));
+    if ((!p.excluded || file == "events.csv") && p.pilot == pilot) out.push_back(std::move(p));
   }
   return out;
 }
 
 void Admin::append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p) {
+  if (file == "events.csv") {  // in order of storing
+    for (const auto& e : store_.events(p.id)) {
+      study::EventRow row{
+          experiment_.study().name, e.participant, e.at, e.client_ms, std::nullopt, std::nullopt, e.event, e.detail};
+      if (e.mission > 0) row.mission = e.mission;
+      if (e.site > 0) row.site = e.site;
+      study::append_csv(out, row);
+    }
+    return;
+  }
   const auto score_columns = mission_score_columns(experiment_.study());
   const study::Schema schema(*experiment_.scenario());
   const auto missions = store_.missions(p.id);
@@ -224,17 +219,15 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
 }
 
 std::string Admin::export_locked(const std::string& file, bool pilot) {
-  if (file == "participants.csv") return participants_csv(pilot);
-  if (file == "events.csv") return events_csv(pilot);
   std::string out = export_header(file);
-  for (const auto& p : exported_participants(pilot)) append_rows(out, file, p);
+  for (const auto& p : exported_participants(file, pilot)) append_rows(out, file, p);
   return out;
 }
 
 CsvProducer Admin::export_stream(const std::string& token, const std::string& file, bool pilot) {
   require_admin(token);
-  if (file == "participants.csv" || file == "events.csv") {  // one row per participant or event: built whole
-    auto whole = std::make_shared<std::string>(export_locked(file, pilot));
+  if (file == "participants.csv") {  // one row per participant, from the whole study's events: built whole
+    auto whole = std::make_shared<std::string>(participants_csv(pilot));
     return [whole, at = std::size_t{0}](std::string& out) mutable {
       const std::size_t n = std::min(kExportPiece, whole->size() - at);
       out.append(*whole, at, n);
@@ -243,7 +236,7 @@ CsvProducer Admin::export_stream(const std::string& token, const std::string& fi
     };
   }
   auto header = std::make_shared<std::string>(export_header(file));
-  auto list = std::make_shared<std::vector<store::ParticipantRecord>>(exported_participants(pilot));
+  auto list = std::make_shared<std::vector<store::ParticipantRecord>>(exported_participants(file, pilot));
   return [this, file, header, list, next = std::size_t{0}](std::string& out) mutable {
     if (!header->empty()) out.swap(*header);
     while (next < list->size() && out.size() < kExportPiece) append_rows(out, file, (*list)[next++]);

@@ -35,11 +35,11 @@ class Admin {
   ParticipantList participants(const std::string& token);
   TrustHistory trust(const std::string& token, const std::string& participant);
   ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
-  // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group) or
-  // "participants.csv" (every participant of the group), or "events.csv"; not_found otherwise. Produced in
-  // pieces: the participant list is read at once, each participant's rows
-  // when their piece is produced. missions/trials/questionnaires hold one piece at a time; participants.csv
-  // and events.csv are built whole. The producer uses this Admin: call it while the service lives.
+  // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group),
+  // "participants.csv" or "events.csv" (every participant of the group); not_found otherwise. Produced in
+  // pieces: the participant list is read at once, each participant's rows when their piece is produced, so the
+  // producer holds one piece; participants.csv alone is built whole. The producer uses this Admin: call it
+  // while the service lives.
   CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
   std::string report(const std::string& token, bool pilot);
 
@@ -49,12 +49,11 @@ class Admin {
   CredentialView revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
 
  private:
-  std::string export_locked(const std::string& file, bool pilot);
-  std::string export_header(const std::string& file) const;  // not_found for an unknown file
-  std::vector<store::ParticipantRecord> exported_participants(bool pilot);
+  std::string export_locked(const std::string& file, bool pilot);  // missions, trials or questionnaires
+  std::string export_header(const std::string& file) const;        // not_found for an unknown file
+  std::vector<store::ParticipantRecord> exported_participants(const std::string& file, bool pilot);
   void append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p);
   std::string participants_csv(bool pilot);
-  std::string events_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)
   std::map<std::string, double> answer_gaps();
 
