@@ -4,8 +4,10 @@
 // agent keys and pilot links.
 #pragma once
 
+#include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
@@ -15,6 +17,11 @@
 #include "tava/study/experiment.hpp"
 
 namespace tava::server {
+
+// An export produced piece by piece: each call appends the next rows (about kExportPiece bytes; one
+// participant's rows are never split) to `out` and returns whether more follow.
+using CsvProducer = std::function<bool(std::string& out)>;
+inline constexpr std::size_t kExportPiece = 64 << 10;
 
 class Admin {
  public:
@@ -28,9 +35,12 @@ class Admin {
   ParticipantList participants(const std::string& token);
   TrustHistory trust(const std::string& token, const std::string& participant);
   ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
-  // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group) or
-  // "participants.csv" (every participant of the group).
-  std::string export_csv(const std::string& token, const std::string& file, bool pilot);
+  // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group),
+  // "participants.csv" or "events.csv" (every participant of the group); not_found otherwise. Produced in
+  // pieces: the participant list is read at once, each participant's rows when their piece is produced, so the
+  // producer holds one piece; participants.csv alone is built whole. The producer uses this Admin: call it
+  // while the service lives.
+  CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
   std::string report(const std::string& token, bool pilot);
 
   // kind: "agent_key" or "pilot_link" (Credentials).
@@ -39,9 +49,11 @@ class Admin {
   CredentialView revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
 
  private:
-  std::string export_locked(const std::string& file, bool pilot);
+  std::string export_locked(const std::string& file, bool pilot);  // missions, trials or questionnaires
+  std::string export_header(const std::string& file) const;        // not_found for an unknown file
+  std::vector<store::ParticipantRecord> exported_participants(const std::string& file, bool pilot);
+  void append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p);
   std::string participants_csv(bool pilot);
-  std::string events_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)
   // Per participant id (those with choices): the median answer gap and the median decision_ms (flag_fast).
   struct Speed {
