@@ -31,15 +31,17 @@ fail() { echo "restore_test: FAIL: $*" >&2; exit 1; }
 port=19180
 while (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; do port=$((port + 1)); done
 
+# exp2 without its real waits (the server holds them: a load test would wait 16 s per deployment)
+printf 'base = "exp2"\n\n[testbed]\ndeploy_wait_s = 0\nsearch_wait_s = 0\n' >"$W/exp2-no-waits.toml"
 start() {
-  "$TAVA" serve --study exp2 --db "$DB" --port "$port" --web "$ROOT/web" --admin-token-file "$W/admin-token" \
+  "$TAVA" serve --study "$W/exp2-no-waits.toml" --db "$DB" --port "$port" --web "$ROOT/web" --admin-token-file "$W/admin-token" \
     >"$W/serve.txt" 2>&1 &
   pid=$!
   for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/api/health" && return 0; sleep 0.1; done
   fail "tava serve did not start"
 }
 play() {  # play N: N simulated participants through the API, every acknowledged row checked in the database
-  "$TAVA" loadtest --url "http://127.0.0.1:$port" --participants "$1" --study exp2 --seed "$2" \
+  "$TAVA" loadtest --url "http://127.0.0.1:$port" --participants "$1" --study "$W/exp2-no-waits.toml" --seed "$2" \
     --admin-token "$(cat "$W/admin-token")" --db "$DB" >"$W/loadtest.txt" 2>&1 ||
     { cat "$W/loadtest.txt"; fail "loadtest"; }
 }
