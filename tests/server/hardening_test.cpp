@@ -619,7 +619,11 @@ TEST(Hardening, SlowReadersOfALargeExportHoldOnePieceEach) {
   std::printf("RSS growth with %d slow readers of a %.1f MB export: %.1f MB\n", kReaders,
               static_cast<double>(expected.size()) / 1e6, growth);
   // Whole exports held per reader would be kReaders × the export (≥ 40 MB); one piece each is < 1 MB.
+  // Under ASan freed memory stays in its quarantine, so RSS says nothing there: the bound is checked in the
+  // release build (the bytes and the participant above are checked in both).
+#if !defined(__SANITIZE_ADDRESS__)
   EXPECT_LT(growth, 8.0) << "the slow readers hold the export";
+#endif
 }
 
 // Point 8: events.csv, streamed one participant at a time, has the bytes of the whole study's events read at
