@@ -31,6 +31,19 @@
   /** A slider changes only by a deliberate horizontal drag, a tap or the keyboard: a touch gesture that turns
    *  out vertical (a scroll; the browser then cancels the pointer) gives the slider back the value it had, and
    *  its untouched look. Returns whether the last touch gesture was vertical (for the caller's "moved" logic). */
+  // A choice made: its decision time, the buttons locked with the chosen one marked, and the promise of its
+  // outcome (the practice's own, else the server's reply to the stored choice).
+  function storeChoice({ panel, trial, host, m, i, prompt, data, shown }, choice) {
+    data.decision_ms = Math.round(performance.now() - shown);
+    panel.querySelectorAll(".choice-btn").forEach((b) => {
+      b.disabled = true;
+      b.classList.toggle("chosen", +b.dataset.action === choice);
+    });
+    return trial.practice
+      ? Promise.resolve(trial.practice_data.outcomes[choice])
+      : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
+  }
+
   function guardSlider(range) {
     let start = null;
     const restore = () => {
@@ -242,16 +255,8 @@
             b.addEventListener("click", () => resolve(+b.dataset.action))
           );
         });
-        data.decision_ms = Math.round(performance.now() - shown);
-        panel.querySelectorAll(".choice-btn").forEach((b) => {
-          b.disabled = true;
-          b.classList.toggle("chosen", +b.dataset.action === choice);
-        });
-
         // ----- store the choice, then the outcome -----
-        const outcomeP = trial.practice
-          ? Promise.resolve(trial.practice_data.outcomes[choice])
-          : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
+        const outcomeP = storeChoice({ panel, trial, host, m, i, prompt, data, shown }, choice);
         await playOutcome(outcomeP, null);
       }
 
@@ -386,16 +391,8 @@
         choice = await new Promise((resolve) => {
           panel.querySelectorAll(".choice-btn").forEach((b) => b.addEventListener("click", () => resolve(+b.dataset.action)));
         });
-        data.decision_ms = Math.round(performance.now() - shown);
-        panel.querySelectorAll(".choice-btn").forEach((b) => {
-          b.disabled = true;
-          b.classList.toggle("chosen", +b.dataset.action === choice);
-        });
-
         // ----- store the choice; the action plays out for its wait while the clocks run -----
-        const outcomeP = trial.practice
-          ? Promise.resolve(trial.practice_data.outcomes[choice])
-          : host.postChoice(m, i, { action: choice, decision_ms: data.decision_ms }, prompt);
+        const outcomeP = storeChoice({ panel, trial, host, m, i, prompt, data, shown }, choice);
         await playOutcome(outcomeP, null);
       }
       const threat = outcome ? +outcome.threat === 1 : null;
