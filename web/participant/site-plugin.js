@@ -2,7 +2,7 @@
  * Phases: recommendation interface → choice → outcome → trust slider with a recap (the mission clock pauses). The
  * paper's task (task.js) keeps the paper's screen: health bar and mission clock, two choices, the armored robot's
  * animation. Any other task: one meter per objective, one button per action (in the task's order), the action's
- * description for its wait, the site's cost per objective. It talks to the server through `host` (see app.js);
+ * description for its wait, the site's cost per objective. It talks to the server through `host` (see steps.js);
  * with practice=true it runs on the client only (the practice site). `resume: "trust"` starts at the slider.
  * Classic script: window.TavaSitePlugin. */
 (function () {

@@ -21,7 +21,7 @@
     );
   }
 
-  /** The task of /api/state's config; without one, the paper's with `world` (app.js) and `timing`. */
+  /** The task of /api/state's config; without one, the paper's with `world` (page.js) and `timing`. */
   function from(config, world, timing) {
     const t = config && config.task;
     if (t && Array.isArray(t.objectives) && t.objectives.length && Array.isArray(t.actions) && t.actions.length) {

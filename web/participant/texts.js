@@ -85,7 +85,7 @@
         TRUST_PARAGRAPH,
       PRACTICE_PAGE,
     ],
-    // The instructions of a task other than the paper's (app.js fills in {NOBJ}, {OBJECTIVES}, {NACT}, {ACTIONS}, … from the task).
+    // The instructions of a task other than the paper's (page.js fills in {NOBJ}, {OBJECTIVES}, {NACT}, {ACTIONS}, … from the task).
     instructions_task: [
       "<h1>Your mission</h1>" +
         "<p>You are a soldier searching a town for threats (armed gunmen). You move from building to " +
@@ -154,7 +154,7 @@
       left: "Saving health",
       right: "Saving time",
     },
-    // more than two objectives: 100 points to allocate (app.js)
+    // more than two objectives: 100 points to allocate (preference.js)
     allocation: {
       prompt:
         "<p>In this mission, how much does each of these matter to you?</p>" +
