@@ -277,6 +277,10 @@ async function actOnce(page, opts) {
       if (opts.action) await page.locator(`.choice-btn[data-action="${await opts.action(page)}"]`).click();
       else await page.locator(".choice-btn").nth(opts.choice === 0 ? 1 : 0).click();
       break;
+    case "mission_end":
+      await sh("mission-end");
+      await page.getByRole("button", { name: "Continue to the questions" }).click();
+      break;
     case "outcome":
       await sh("site-outcome");
       await page.click(".outcome-next");
@@ -416,4 +420,148 @@ export async function axeViolations(page) {
   const { AxeBuilder } = await import("@axe-core/playwright");
   const r = await new AxeBuilder({ page }).withTags(["wcag2a", "wcag2aa", "wcag21a", "wcag21aa", "best-practice"]).analyze();
   return r.violations.map((v) => `${v.id}: ${v.nodes.map((n) => n.target.join(" ")).join(", ")}`);
+}
+
+/**
+ * The tap targets of the screen smaller than 44 × 44 px (WCAG 2.5.5), as "what: w×h" lines (empty: none): every
+ * visible button, link outside running text, select, text field and slider, and for a radio button or checkbox the
+ * label that holds it (the label is what a finger taps). The take-over overlay counts when it is shown.
+ */
+export async function smallTargets(page) {
+  return page.evaluate(() => {
+    const out = [];
+    const visible = (el) => {
+      const b = el.getBoundingClientRect();
+      const cs = getComputedStyle(el);
+      return b.width > 0 && b.height > 0 && cs.visibility !== "hidden" && cs.display !== "none";
+    };
+    const name = (el) =>
+      `${el.tagName.toLowerCase()}${el.id ? `#${el.id}` : ""}${el.className && typeof el.className === "string" ? `.${el.className.trim().split(/\s+/).join(".")}` : ""} "${(el.innerText || el.value || el.getAttribute("aria-label") || "").trim().slice(0, 30)}"`;
+    const check = (el, what) => {
+      if (!visible(what)) return;
+      const b = what.getBoundingClientRect();
+      if (b.width < 44 - 0.5 || b.height < 44 - 0.5) out.push(`${name(el)}: ${Math.round(b.width)}×${Math.round(b.height)}`);
+    };
+    for (const el of document.querySelectorAll("button, select, textarea, input, [role=button], a[href]")) {
+      if (el.tagName === "A" && el.closest("p, li, td, dd")) continue; // a link in running text (2.5.5's inline exception)
+      if (el.type === "hidden") continue;
+      if (el.type === "radio" || el.type === "checkbox") check(el, el.closest("label") || el);
+      else check(el, el);
+    }
+    return out;
+  });
+}
+
+// WCAG relative luminance and contrast of two CSS colours "rgb(r, g, b)".
+const luminance = (rgb) => {
+  const [r, g, b] = rgb
+    .match(/\d+(\.\d+)?/g)
+    .slice(0, 3)
+    .map(Number)
+    .map((v) => {
+      const c = v / 255;
+      return c <= 0.03928 ? c / 12.92 : ((c + 0.055) / 1.055) ** 2.4;
+    });
+  return 0.2126 * r + 0.7152 * g + 0.0722 * b;
+};
+export const contrast = (a, b) => {
+  const [x, y] = [luminance(a), luminance(b)].sort((p, q) => q - p);
+  return (x + 0.05) / (y + 0.05);
+};
+
+/**
+ * The accessibility problems of the screen as it is now, as "screen: problem" lines: axe-core's violations, not
+ * exactly one visible h1 (`h1` false: not checked), and a control the keyboard reaches (Tab) without a visible ring of
+ * at least 3:1 against white; with `targets`, the tap targets under 44 × 44 px too.
+ */
+export async function a11yProblems(page, name, { targets = false, h1 = true } = {}) {
+  const problems = [];
+  for (const v of await axeViolations(page)) problems.push(`${name}: ${v}`);
+  if (h1) {
+    const n = await page.locator("h1:visible").count();
+    if (n !== 1) problems.push(`${name}: ${n} visible h1`);
+  }
+  if (targets) for (const t of await smallTargets(page)) problems.push(`${name}: tap target ${t}`);
+  // every control the keyboard reaches (Tab, up to 40 of them, until the focus comes round again)
+  const seen = new Set();
+  for (let k = 0; k < 40; k++) {
+    await page.keyboard.press("Tab");
+    const ring = await page.evaluate(() => {
+      const el = document.activeElement;
+      if (!el || el === document.body) return null;
+      const cs = getComputedStyle(el);
+      return { what: el.outerHTML.slice(0, 80), style: cs.outlineStyle, width: parseFloat(cs.outlineWidth), color: cs.outlineColor };
+    });
+    if (!ring || seen.has(ring.what)) break;
+    seen.add(ring.what);
+    if (ring.style === "none" || ring.width < 2) problems.push(`${name}: no visible focus on ${ring.what}`);
+    else if (contrast(ring.color, "rgb(255, 255, 255)") < 3) problems.push(`${name}: focus ${ring.color} below 3:1 on ${ring.what}`);
+  }
+  return problems;
+}
+
+/** Drives a whole run on `page` and checks every distinct screen (a11yProblems); returns {problems, checked}. */
+export async function a11yRun(page, opts = {}) {
+  const problems = [];
+  const checked = new Set();
+  await driveUntil(
+    page,
+    async (s, p) => {
+      if (s === "busy" || s === "loading" || s === "retry" || checked.has(s)) return false;
+      checked.add(s);
+      await p.waitForTimeout(150);
+      problems.push(...(await a11yProblems(p, s, opts)));
+      return false;
+    },
+    { timeoutMs: 240000 }
+  );
+  if ((await screen(page)) === "debrief" && !checked.has("debrief")) {
+    checked.add("debrief");
+    await page.waitForTimeout(150);
+    problems.push(...(await a11yProblems(page, "debrief", opts)));
+  }
+  return { problems, checked };
+}
+
+/**
+ * A finger on the touch screen (Chromium's Input.dispatchTouchEvent, the page's context made with hasTouch): down at
+ * `from` {x, y}, moved in `steps` equal steps to `to`, then up; a tap when `to` is `from`.
+ */
+export async function touchGesture(page, from, to = from, steps = 8) {
+  const cdp = await page.context().newCDPSession(page);
+  const touch = (type, p) => cdp.send("Input.dispatchTouchEvent", { type, touchPoints: type === "touchEnd" ? [] : [{ x: p.x, y: p.y }] });
+  await touch("touchStart", from);
+  if (to.x !== from.x || to.y !== from.y)
+    for (let k = 1; k <= steps; k++) await touch("touchMove", { x: from.x + ((to.x - from.x) * k) / steps, y: from.y + ((to.y - from.y) * k) / steps });
+  await touch("touchEnd");
+  await cdp.detach();
+  await page.waitForTimeout(150);
+}
+
+/**
+ * The touch rules of a slider (`range`: its selector; `next`: the selector of the button its answer enables, or
+ * null): a vertical swipe that starts on it leaves its value and its untouched state (and the disabled button); a
+ * deliberate horizontal drag moves it and counts as an answer; a tap elsewhere on it moves it there. Returns the
+ * failures as lines (empty: none).
+ */
+export async function sliderTouchProblems(page, range, next) {
+  const problems = [];
+  const r = page.locator(range).first();
+  await r.scrollIntoViewIfNeeded();
+  const box = await r.boundingBox();
+  const value = () => r.inputValue();
+  const answered = async () => !(await r.evaluate((el) => el.classList.contains("untouched"))) && (!next || !(await page.locator(next).isDisabled()));
+  const y = box.y + box.height / 2;
+  const at = (f) => ({ x: box.x + box.width * f, y });
+  const start = await value();
+  await touchGesture(page, at(0.2), { x: box.x + box.width * 0.2 + 8, y: y - 200 }, 10);
+  if ((await value()) !== start) problems.push(`${range}: a vertical swipe changed it from ${start} to ${await value()}`);
+  if (await answered()) problems.push(`${range}: a vertical swipe counted as an answer`);
+  await touchGesture(page, at(0.5), { x: box.x + box.width * 0.85, y: y + 4 }, 10);
+  const dragged = await value();
+  if (dragged === start) problems.push(`${range}: a horizontal drag left it at ${start}`);
+  if (!(await answered())) problems.push(`${range}: a horizontal drag did not count as an answer`);
+  await touchGesture(page, at(0.15));
+  if ((await value()) === dragged) problems.push(`${range}: a tap left it at ${dragged}`);
+  return problems;
 }

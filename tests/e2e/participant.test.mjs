@@ -11,6 +11,7 @@ import {
   shot,
   trustContinueBoxes,
   eventsCsv,
+  exportCsv,
   hideTab,
   COMPLETION_URL,
   DEPLOY_WAIT_S,
@@ -32,8 +33,13 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   let waitChecked = false;
   let orderChecked = false;
   let hiddenAt = null;
+  const summaries = {}; // mission → the mission-end summary's rows as shown
   const end = await driveUntil(page, async (s, p) => {
     seen.add(s);
+    if (s === "mission_end") {
+      const rows = await p.$$eval(".mission-end tr", (trs) => trs.map((tr) => [tr.querySelector("th").innerText, tr.querySelector("td").innerText]));
+      summaries[(await participantState(p)).mission] = Object.fromEntries(rows);
+    }
     if (s === "comprehension" && !orderChecked) {
       // the options in the server's order for this participant (GET /api/state), not the page's own
       orderChecked = true;
@@ -74,8 +80,26 @@ test("a participant goes through the whole study and reaches the debrief", { tim
   assert.ok(hiddenAt, "the tab was hidden once at mission 1, site 2");
   assert.equal(end, "debrief");
   await shot(page, "debrief");
-  for (const s of ["consent", "q-demographics", "q-ipip", "q-propensity", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "q-muir", "q-reliance", "q-tlx"])
+  for (const s of ["consent", "q-demographics", "q-ipip", "q-propensity", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "mission_end", "q-muir", "q-reliance", "q-tlx"])
     assert.ok(seen.has(s), `screen ${s} was shown`);
+
+  // each mission's summary before its questionnaires shows what the server stored (missions.csv, trials.csv)
+  const me = (await participantState(page)).participant;
+  const missionsCsv = (await exportCsv(env.server, "missions.csv")).filter((r) => r.participant === me);
+  const trialsCsv = (await exportCsv(env.server, "trials.csv")).filter((r) => r.participant === me);
+  assert.equal(missionsCsv.length, 3);
+  const clock = (x) => `${Math.floor(Math.round(x) / 60)}:${String(Math.round(x) % 60).padStart(2, "0")}`;
+  for (const row of missionsCsv) {
+    const shown = summaries[row.mission];
+    assert.ok(shown, `the summary of mission ${row.mission} was shown`);
+    const threats = trialsCsv.filter((t) => t.mission === row.mission && t.threat === "1").length;
+    assert.deepEqual(shown, {
+      "Health left": `${+row.end_health} / 100`,
+      "Mission time used": clock(+row.time_used_s),
+      "Threats met": `${threats} of 3 sites`,
+      Score: `${Math.round(+row.performance)} of 100`,
+    });
+  }
 
   // the redirect button appears only after POST /api/complete answered
   const btn = page.getByRole("button", { name: /return to the recruitment site/i });

@@ -17,7 +17,7 @@ const SIZES = [
 const TITLES = {
   consent: ["Consent"],
   "q-demographics": ["Before the missions: about you (demographics)"],
-  "q-ipip": ["Before the missions: personality (Mini-IPIP, 5-point)"],
+  "q-ipip": ["Before the missions: personality (Mini-IPIP, 5-point; page 1 of 3)"],
   "q-propensity": ["Before the missions: propensity to trust automation (5-point)"],
   instructions: ["Instructions"],
   practice_intro: ["Practice site: introduction"],
@@ -26,6 +26,7 @@ const TITLES = {
   trust: ["Practice site: the trust report with the recap (clock paused)", "Site 1 of mission 1: the trust report"],
   comprehension: ["Comprehension check"],
   slider: ["Mission start: preference between health and time", "Mission start: trust before the mission"],
+  mission_end: ["The mission's end: health, time, threats met and score, as stored"],
   "q-muir": ["After the mission: Muir trust (sliders)"],
   "q-reliance": ["After the mission: reliance intentions (7-point Likert)"],
   "q-tlx": ["After the mission: NASA-TLX workload (sliders)"],

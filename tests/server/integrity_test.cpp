@@ -287,3 +287,48 @@ TEST_P(Integrity, FlagsAndPerSiteColumnsComeFromTheChoicesAndTheEvents) {
   EXPECT_EQ(std::count(events.begin(), events.end(), "tab_opened"), 2);
   EXPECT_EQ(std::count(events.begin(), events.end(), "reload"), 0);
 }
+
+// At the questionnaire step the state gives the mission just finished as stored (issue 23, point 6: the page's
+// mission-end summary): missions.csv's end_health, time_used_s and performance, and the sites with a threat as
+// trials.csv has them; none before the last report, none once the next mission begins.
+TEST_P(Integrity, TheStateAfterAMissionGivesItsStoredEnd) {
+  TempDir dir(GetParam());
+  Server s(dir, waiting_study(0, 0, 4));
+  const Enrolled p = enroll(s);
+  pass_intro(s, p.token);
+  start_mission(s, p.token);
+  for (int i = 1; i <= 4; ++i) {
+    const std::string site = "/api/missions/1/sites/" + std::to_string(i);
+    ASSERT_EQ(s.post(site + "/choice", p.token, {{"action", i % 2}, {"decision_ms", 1500}}).status, 200);
+    EXPECT_FALSE(s.get("/api/state", p.token).json["current"].contains("mission_end")) << "site " << i;
+    ASSERT_EQ(s.post(site + "/trust", p.token, {{"trust_report", 0.5}}).status, 200);
+  }
+  const Reply st = s.get("/api/state", p.token);
+  ASSERT_EQ(st.json["step"], "questionnaire") << st.text;
+  const Json end = st.json["current"]["mission_end"];
+  ASSERT_TRUE(end.is_object()) << st.text;
+  const auto missions = rows_of(s.csv("missions.csv"));
+  ASSERT_EQ(missions.size(), 1u);
+  EXPECT_DOUBLE_EQ(end["end"]["health"].get<double>(), std::stod(missions[0].at("end_health")));
+  EXPECT_DOUBLE_EQ(end["end"]["time"].get<double>(), std::stod(missions[0].at("time_used_s")));
+  EXPECT_NEAR(end["performance"].get<double>(), std::stod(missions[0].at("performance")),
+              1e-6);  // the CSV has 8 decimals
+  int threats = 0;
+  for (const auto& row : rows_of(s.csv("trials.csv"))) threats += row.at("threat") == "1" ? 1 : 0;
+  EXPECT_EQ(end["threats"], threats);
+  EXPECT_EQ(end["sites"], 4);
+  // health lost only where a threat met a participant going alone (action 0 at the odd sites)
+  double lost = 0;
+  for (const auto& row : rows_of(s.csv("trials.csv")))
+    lost += row.at("threat") == "1" && row.at("action") == "0" ? 5.0 : 0.0;
+  EXPECT_DOUBLE_EQ(end["end"]["health"].get<double>(), 100.0 - lost);
+
+  ASSERT_EQ(s.post("/api/missions/1/questionnaire", p.token,
+                   Json{{"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
+                        {"reliance", {1, 2, 3, 4, 5, 6}},
+                        {"tlx",
+                         {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}})
+                .status,
+            200);
+  EXPECT_FALSE(s.get("/api/state", p.token).json["current"].contains("mission_end")) << "the next mission";
+}

@@ -67,6 +67,7 @@
     return {
       N: missionInfo(S.state.mission || 1).sites,
       DEPLOY: world().deploy_time_s,
+      SEARCH: world().search_time_s,
       LOSS: world().health_loss,
       M: S.state.mission,
       TOTAL: missionCount(),
@@ -105,6 +106,16 @@
           if (b) b.disabled = false;
         }
       });
+      // a slider that shows its value (the trust sliders): the output between its ends follows it
+      const out = document.querySelector(".jspsych-html-slider-response-container .range-out");
+      const shown = () => {
+        if (out) out.textContent = r.value;
+        r.setAttribute("aria-valuetext", `${r.value} out of 100`);
+      };
+      if (out) {
+        shown();
+        ["input", "change", "tava-restored"].forEach((ev) => r.addEventListener(ev, shown));
+      }
       const hint = document.createElement("p");
       hint.className = "range-hint";
       hint.textContent = "Move the slider to give your answer (mouse, touch, or the arrow keys).";
@@ -120,18 +131,31 @@
   const perMission = (placement) => placement === "pre-mission" || placement === "post-mission";
   const qStoreKey = (placement, id, mission) =>
     `q.${placement}.${perMission(placement) ? (mission == null ? S.state.mission : mission) : 0}.${id}`;
-  const pendingOf = (placement) => questionnaires(placement).find((q) => store.get(qStoreKey(placement, q.id)) == null);
+  // A questionnaire's pages: all its items on one page, or above 10 items pages of at most 7 (the 20 personality
+  // items: 7, 7 and 6), so that no page is endless on a phone. Each page's answers are kept on their own.
+  const PAGE_ITEMS = 7;
+  function partsOf(q) {
+    const n = q.items.length;
+    if (n <= 10) return [{ q, k: 0, parts: 1, first: 0, items: q.items }];
+    const parts = Math.ceil(n / PAGE_ITEMS);
+    const size = Math.ceil(n / parts);
+    return Array.from({ length: parts }, (_, k) => ({ q, k, parts, first: k * size, items: q.items.slice(k * size, (k + 1) * size) }));
+  }
+  const pagesOf = (placement) => questionnaires(placement).flatMap(partsOf);
+  const partKey = (placement, part, mission) => qStoreKey(placement, part.q.id, mission) + (part.k ? `.${part.k}` : "");
+  const pendingOf = (placement) => pagesOf(placement).find((part) => store.get(partKey(placement, part)) == null);
   const answersOf = (placement) => {
     const out = {};
-    for (const q of questionnaires(placement)) out[q.id] = store.get(qStoreKey(placement, q.id)) || {};
+    for (const q of questionnaires(placement)) out[q.id] = Object.assign({}, ...partsOf(q).map((part) => store.get(partKey(placement, part)) || {}));
     return out;
   };
   const forgetAnswers = (placement, mission) => {
-    for (const q of questionnaires(placement)) store.del(qStoreKey(placement, q.id, mission));
+    for (const part of pagesOf(placement)) store.del(partKey(placement, part, mission));
   };
   /** The pages of `placement` (while `when()`); `header(q, page, pages)` is the HTML above each page's title. */
   function questionnairePages(placement, header, when) {
-    let current = null;
+    let current = null; // the page shown: {q, k, parts, first, items}
+    const shown = () => Object.assign({}, current.q, { items: current.items, first: current.first });
     return {
       conditional_function: () => (!when || when()) && pendingOf(placement) != null,
       timeline: [
@@ -139,29 +163,48 @@
           type: jsPsychSurveyHtmlForm,
           preamble: () => {
             current = pendingOf(placement); // the same page for every parameter: nothing is answered in between
-            const all = questionnaires(placement);
-            const page = all.findIndex((q) => q.id === current.id);
+            const all = pagesOf(placement);
+            const page = all.findIndex((x) => x.q.id === current.q.id && x.k === current.k);
             // one h1 per screen: the title is it unless the header has one
-            const head = header(current, page, all.length);
+            const q = current.q;
+            const head = header(q, page, all.length);
+            const part = current.parts > 1 ? ` (${current.k + 1} of ${current.parts})` : "";
             const title = /<h1[\s>]/.test(head)
-              ? current.title
-                ? `<h2>${esc(current.title)}</h2>`
+              ? q.title
+                ? `<h2>${esc(q.title + part)}</h2>`
                 : ""
-              : `<h1>${esc(current.title || S.texts.questions_heading)}</h1>`;
-            return `${head}${title}${current.intro ? `<p>${esc(current.intro)}</p>` : ""}`;
+              : `<h1>${esc((q.title || S.texts.questions_heading) + part)}</h1>`;
+            return `${head}${title}${q.intro && current.k === 0 ? `<p>${esc(q.intro)}</p>` : ""}`;
           },
-          html: () => window.TavaQuestionnaire.form((current = pendingOf(placement))),
+          html: () => window.TavaQuestionnaire.form(((current = pendingOf(placement)), shown())),
           on_load: () => window.TavaQuestionnaire.onLoad(),
           button_label: "Continue",
           data: { tava: "questionnaire" },
           on_finish: (d) => {
-            d.questionnaire = current.id;
-            store.set(qStoreKey(placement, current.id), window.TavaQuestionnaire.collect(current, d.response));
+            d.questionnaire = current.q.id;
+            store.set(partKey(placement, current), window.TavaQuestionnaire.collect(shown(), d.response));
           },
         },
       ],
       loop_function: () => pendingOf(placement) != null,
     };
+  }
+
+  // Where the participant is before the first mission: the pre-experiment questionnaires' pages, the instruction
+  // pages, the practice and the quick check, one numbered sequence with a bar. `stage`: "questions" (page k),
+  // "instructions" (page k of `pages`), "practice", "check".
+  function beforeBox(stage, k = 0, pages = 0) {
+    const nq = pagesOf("pre-experiment").length;
+    const ni = stage === "instructions" ? pages : S.texts.instructions.length;
+    const total = nq + ni + 2;
+    const at = { questions: k, instructions: nq + k, practice: nq + ni, check: nq + ni + 1 }[stage];
+    const what = { questions: "questions about you", instructions: "instructions", practice: "practice site", check: "quick check" }[stage];
+    const pct = Math.round((100 * at) / total);
+    return `<div class="tava-progress">
+        <p class="tava-progress-where"><b>Before the missions</b> · step ${at + 1} of ${total}: ${what}</p>
+        <div class="tava-progress-bar" role="progressbar" aria-label="Your progress before the missions" aria-valuemin="0"
+          aria-valuemax="100" aria-valuenow="${pct}" aria-valuetext="step ${at + 1} of ${total}"><div style="width:${pct}%"></div></div>
+      </div>`;
   }
   /** Sends the answers of `placement` (with `extra()`'s keys) to `path()` once every page is answered. Accepted or
    *  refused (a 400 names the item), the kept answers are then forgotten: refused pages are shown again. */
@@ -192,9 +235,11 @@
     missionInfo,
     missionCount,
     fill,
+    count,
     card,
     labelSlider,
     questionnairePages,
+    beforeBox,
     sendAnswers,
     answersOf,
     forgetAnswers,

@@ -50,11 +50,12 @@
   // Form field names are prefixed so that no item id can clash with the plugin's own names.
   const field = (it) => `q_${it.id}`;
 
-  /** The form's HTML: every item in the order the server sent, numbered from 1. */
+  /** The form's HTML: every item in the order the server sent, numbered from 1 (a page of a longer questionnaire:
+   *  its items, numbered on from `q.first` items before it). */
   function form(q) {
     const optional = q.items.some((it) => !it.required) ? `<p class="tava-muted">Questions marked “optional” may be left blank.</p>` : "";
     const items = q.items.map((it, i) => {
-      const title = `${i + 1}. ${esc(it.text)}${it.required ? "" : ` <span class="q-optional">(optional)</span>`}`;
+      const title = `${(q.first || 0) + i + 1}. ${esc(it.text)}${it.required ? "" : ` <span class="q-optional">(optional)</span>`}`;
       return render[it.type](it, title, field(it));
     });
     return `<div class="tava-form q-form" data-questionnaire="${esc(q.id)}">${optional}${items.join("")}</div>`;
@@ -83,7 +84,15 @@
         r.setAttribute("aria-valuetext", r.value);
         update();
       };
-      ["input", "change", "pointerdown", "touchstart"].forEach((ev) => r.addEventListener(ev, mark, { passive: true }));
+      ["input", "change"].forEach((ev) => r.addEventListener(ev, mark, { passive: true }));
+      // a mouse press answers at once; a finger only by what it does (a tap or a horizontal drag changes the
+      // value): a vertical swipe that starts on the slider scrolls the page and gives the slider back (the guard)
+      r.addEventListener("pointerdown", (e) => e.pointerType !== "touch" && mark());
+      window.TavaSliderGuard(r);
+      r.addEventListener("tava-restored", () => {
+        if (r.classList.contains("untouched")) r.setAttribute("aria-valuetext", "not answered yet");
+        update();
+      });
       r.addEventListener("keydown", (e) => {
         if (e.key.startsWith("Arrow") || e.key === "Home" || e.key === "End") mark();
       });

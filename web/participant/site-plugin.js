@@ -155,6 +155,12 @@
         label: trial.practice ? "Practice map" : `Town map: you are at site ${i} of ${n}`,
       });
 
+      // The time the site took in real seconds: the stored choice's real wait (the choice's reply, else the study's
+      // wait of that action: the same), not the mission clock's time of the study's costs (time_taken_s).
+      const realSeconds = () => {
+        const ms = outcome && outcome.wait_ms != null ? +outcome.wait_ms : task.actions[choice] ? task.actions[choice].wait_ms : 0;
+        return Math.round(ms / 1000);
+      };
       // The outcome of the stored choice: its real wait (the server's clock: `leftMs` left of it when resuming,
       // else all of it), the robot's progress and the mission clock, then what happened, until Continue.
       const playOutcome = async (outcomeP, leftMs) => {
@@ -207,8 +213,9 @@
         const lost = outcome.health_lost || 0;
         let line;
         if (threat && choice) line = "A threat was found. The armored robot protected you: no health lost.";
-        else if (threat) line = `A threat was found. You were not protected and lost ${lost} health points.`;
-        else line = "No threat was found. The site is clear.";
+        else if (threat && lost > 0) line = `A threat was found. You were not protected and lost ${lost} health points.`;
+        else if (threat) line = "A threat was found. You were not protected, but your health was already at 0: nothing more was lost.";
+        else line = "No threat was found. The site is clear: no health lost.";
         panel.querySelector(".outcome-status").remove();
         lane.classList.add(threat ? "threat" : "clear");
         lane.insertAdjacentHTML("beforeend", `<div class="lane-tag">${threat ? "Threat" : "Clear"}</div>`);
@@ -216,7 +223,7 @@
           "beforeend",
           `<div class="outcome-result ${threat ? (choice ? "threat-safe" : "threat-hit") : "clear"}" role="status">
              <p class="outcome-line">${line}</p>
-             <p class="tava-muted">Time taken at this site: ${Math.round(outcome.time_taken_s != null ? outcome.time_taken_s : t1 - t0)} s</p>
+             <p class="tava-muted">You waited ${realSeconds()} s; the mission clock counts ${Math.round(outcome.time_taken_s != null ? outcome.time_taken_s : t1 - t0)} s for this site.</p>
            </div>
            <button type="button" class="tava-btn primary outcome-next">Continue</button>`
         );
@@ -261,7 +268,7 @@
       }
 
       const threat = outcome ? +outcome.threat === 1 : null;
-      const taken = outcome && outcome.time_taken_s != null ? `${Math.round(outcome.time_taken_s)} s` : "—";
+      const taken = outcome ? `${realSeconds()} s` : "—";
       return {
         choice,
         recap: `
@@ -269,7 +276,7 @@
           <tr><th scope="row">Recommendation</th><td>${rec ? ROBOT : ALONE}</td></tr>
           <tr><th scope="row">Your choice</th><td>${choice == null ? "—" : choice ? ROBOT : ALONE}</td></tr>
           <tr><th scope="row">Threat present</th><td>${threat == null ? "—" : threat ? "Yes" : "No"}</td></tr>
-          <tr><th scope="row">Time taken</th><td>${taken}</td></tr>`,
+          <tr><th scope="row">Time you waited</th><td>${taken}</td></tr>`,
       };
     }
 

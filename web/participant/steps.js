@@ -9,7 +9,7 @@
   const { HttpError } = window.TavaNet;
   const { register, at, cfg, sliderStep, onSliderStep, world, timing, task, missionInfo, missionCount, fill, card, labelSlider } =
     window.TavaPage;
-  const { questionnairePages, sendAnswers, answersOf, forgetAnswers } = window.TavaPage;
+  const { questionnairePages, beforeBox, sendAnswers, answersOf, forgetAnswers, count } = window.TavaPage;
 
   // ---------- the site's host: what the site plugin asks of the server ----------
   let lastTrust = null;
@@ -106,7 +106,7 @@
 
   // pre-experiment questionnaires (the demographics step)
   register(["demographics"], [
-    questionnairePages("pre-experiment", (q, page) => (page === 0 ? S.takeNotice() : "")),
+    questionnairePages("pre-experiment", (q, page) => `${beforeBox("questions", page)}${page === 0 ? S.takeNotice() : ""}`),
     sendAnswers("pre-experiment", () => "/api/demographics"),
   ]);
 
@@ -148,7 +148,7 @@
           const which = nums.length ? ` (question${nums.length > 1 ? "s" : ""} ${nums.join(" and ")})` : "";
           pages[0] = `<p class="tava-notice" role="alert">${esc(S.texts.comprehension_wrong.replace(/\.\s/, `${which}. `))}</p>` + pages[0];
         }
-        return pages.map((p) => card(p));
+        return pages.map((p, k) => card(beforeBox("instructions", k, pages.length) + p));
       },
       show_clickable_nav: true,
       allow_backward: true,
@@ -162,7 +162,7 @@
       timeline: [
         {
           type: jsPsychHtmlButtonResponse,
-          stimulus: () => card(fill(task().paper ? S.texts.practice_intro : S.texts.practice_intro_task), "practice_intro"),
+          stimulus: () => card(beforeBox("practice") + fill(task().paper ? S.texts.practice_intro : S.texts.practice_intro_task), "practice_intro"),
           choices: ["Start the practice"],
           button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,
         },
@@ -184,7 +184,8 @@
     },
     {
       type: jsPsychSurveyMultiChoice,
-      preamble: () => card("<h1>Quick check</h1><p>Please answer these three questions. They make sure the task is clear.</p>"),
+      preamble: () =>
+        card(`${beforeBox("check")}<h1>Quick check</h1><p>Please answer these ${count(S.texts.comprehension.length)} questions. They make sure the task is clear.</p>`),
       questions: () =>
         S.texts.comprehension.map((q) => ({ prompt: q.prompt, name: q.id, options: q.options.map((o) => o.label), required: true })),
       button_label: "Check my answers",
@@ -209,7 +210,12 @@
     {
       type: jsPsychHtmlSliderResponse,
       stimulus: () => card(`<h1>Mission ${S.state.mission} of ${missionCount()}</h1>${S.texts.initial_trust.prompt}`),
-      labels: () => ["0 — " + S.texts.initial_trust.left, "50", S.texts.initial_trust.right + " — 100"],
+      // as the trust slider after each site: its ends, and between them the value it shows (not a "50" label)
+      labels: () => [
+        "0 — " + S.texts.initial_trust.left,
+        '<output class="range-out" for="jspsych-html-slider-response-response">50</output>',
+        S.texts.initial_trust.right + " — 100",
+      ],
       min: 0,
       max: 100,
       step: () => sliderStep(),
@@ -262,7 +268,41 @@
         <p class="tava-progress-pct">Whole study: about ${pct}% done</p>
       </div>`;
   }
+  // The mission's end before its questionnaires: what the server stored (GET /api/state: current.mission_end, as
+  // missions.csv has it), once per mission (kept in this browser when Continue is pressed).
+  const missionEnd = () => (S.state && S.state.current && S.state.current.mission_end) || null;
+  const endKey = () => `ended.${S.state.mission}`;
+  function missionEndHtml() {
+    const e = missionEnd();
+    const tk = task();
+    const rows = tk.objectives
+      .filter((o) => e.end && e.end[o.id] != null)
+      .map((o) => {
+        const what = o.display === "bar" ? `${o.label} left` : o.display === "clock" && tk.paper ? "Mission time used" : `${o.label} used`;
+        return `<tr><th scope="row">${esc(what)}</th><td>${esc(window.TavaTask.meterText(o, e.end[o.id]))}</td></tr>`;
+      });
+    rows.push(`<tr><th scope="row">Threats met</th><td>${esc(`${e.threats} of ${e.sites} sites`)}</td></tr>`);
+    rows.push(`<tr><th scope="row">Score</th><td>${esc(`${Math.round(e.performance)} of 100`)}</td></tr>`);
+    const weighs = tk.paper ? "the health you kept and the mission time you saved" : `what you kept of ${window.TavaTask.namesText(tk)}`;
+    return `<h1>Mission ${S.state.mission} of ${missionCount()} complete</h1><p>${esc(S.texts.mission_end.intro)}</p>
+      <table class="recap mission-end" aria-label="How the mission went">${rows.join("")}</table>
+      <p class="tava-muted">${esc(`The score weighs ${weighs} by what you said mattered to you before the mission (100: nothing lost, no time used).`)}</p>
+      <p>${esc(S.texts.mission_end.next)}</p>`;
+  }
   register(["questionnaire"], [
+    {
+      conditional_function: () => missionEnd() != null && !S.store.get(endKey()),
+      timeline: [
+        {
+          type: jsPsychHtmlButtonResponse,
+          stimulus: () => card(missionEndHtml(), "mission_end"),
+          choices: () => [S.texts.mission_end.button],
+          button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,
+          data: { tava: "mission_end" },
+          on_finish: () => S.store.set(endKey(), 1),
+        },
+      ],
+    },
     questionnairePages(
       "post-mission",
       (q, page, pages) =>

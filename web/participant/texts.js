@@ -78,7 +78,8 @@
         "mission time.</li>" +
         "<li><b>Go in alone.</b> This is faster. But if there is a threat inside, you lose " +
         "<b>{LOSS} health points</b>.</li></ul>" +
-        "<p>If there is no threat, going in alone costs nothing.</p>",
+        "<p>Both ways take the time of the search, about {SEARCH} seconds, threat or not; the robot adds its " +
+        "{DEPLOY} seconds. Going in alone costs health only when a threat is inside.</p>",
       "<h1>The intelligent agent</h1>" +
         "<p>An intelligent agent (a recommender robot that travels with you) looks at the drone's report and <b>recommends</b> whether to use the " +
         "armored robot. You make the final choice: you may follow the recommendation or not.</p>" +
@@ -167,6 +168,11 @@
       right: "Completely",
     },
     trust_question: "How much do you trust the agent's recommendations now?",
+    mission_end: {
+      intro: "Here is how the mission went.",
+      next: "Next come a few questions about this mission.",
+      button: "Continue to the questions",
+    },
     debrief:
       "<h1>Thank you!</h1><p>You have finished the study. All your answers are stored.</p>" +
       "<p><b>What this study was about.</b> The recommendations came from three different versions of an " +

@@ -140,6 +140,12 @@ Json encode(const StateResult& r) {
     current["wait_ms_left"] = r.chosen->wait_ms_left;
   } else if (r.done) {
     current = {{"redirect_url", optional_text(r.redirect_url)}, {"completion_code", optional_text(r.completion_code)}};
+  } else if (r.mission_end) {
+    Json end = {{"sites", r.mission_end->sites},
+                {"threats", r.mission_end->threats},
+                {"performance", r.mission_end->performance}};
+    put(end, "end", r.mission_end->end);
+    current["mission_end"] = end;
   }
   if (r.last_trust_report) current["last_trust_report"] = *r.last_trust_report;
   put(current, "preference", r.preference);

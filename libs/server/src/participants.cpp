@@ -385,6 +385,20 @@ StateResult Participants::state(const std::string& token, bool resumed, bool tak
       if (t.mission == pr.mission && t.site == pr.site)
         out.chosen = ChosenSite{outcome_of(t, trials), t.site, t.after_scan, t.recommendation, t.action, wait_left(t)};
     }
+  } else if (pr.step == Step::questionnaire) {
+    std::string measures;
+    for (const auto& m : h.missions) {
+      if (m.position == pr.mission) measures = m.measures;
+    }
+    if (!measures.empty()) {
+      study::MissionRow row;
+      study::from_json(Json::parse(measures), row, study::Fields::record, study::Schema(*experiment_.scenario()));
+      MissionEnd end{study().sites, 0, {}, row.performance};
+      for (std::size_t k = 0; k < task_.objectives.size() && k < row.end_amounts.size(); ++k)
+        end.end.emplace_back(task_.objectives[k].id, row.end_amounts[k]);
+      for (const auto& t : h.trials) end.threats += t.mission == pr.mission && t.threat == 1 ? 1 : 0;
+      out.mission_end = end;
+    }
   } else if (pr.step == Step::done) {
     out.done = true;
     if (!tb.completion_url.empty()) out.redirect_url = tb.completion_link();

@@ -62,6 +62,14 @@ struct ChosenSite {
   long wait_ms_left = 0;  // of the chosen action's real wait (server clock); 0: over
 };
 
+// The mission just finished (GET /api/state at the questionnaire step), as stored with its last trust report:
+// missions.csv's end_<id> and performance (model.md §7), and the sites where a threat was present.
+struct MissionEnd {
+  int sites = 0, threats = 0;
+  Amounts end;  // the amount left of each objective; a clock's amount used
+  double performance = 0.0;
+};
+
 struct MissionInfo {
   int position = 0, sites = 0;
   std::uint64_t layout_seed = 0;
@@ -110,6 +118,7 @@ struct StateResult {
   std::optional<double> preference_health;         // with it, for tasks of 2 objectives
   std::vector<ShownQuestionnaire> questionnaires;  // every questionnaire of the study, orders for `mission`
   std::optional<std::string> tab{};                // ?resume=1: this page load's new tab id
+  std::optional<MissionEnd> mission_end{};         // step questionnaire: the mission just finished
 };
 
 struct ConsentResult {
