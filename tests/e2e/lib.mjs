@@ -472,9 +472,9 @@ export const contrast = (a, b) => {
 /**
  * The accessibility problems of the screen as it is now, as "screen: problem" lines: axe-core's violations, not
  * exactly one visible h1 (`h1` false: not checked), and a control the keyboard reaches (Tab) without a visible ring of
- * at least 3:1 against white; with `targets`, the tap targets under 44 × 44 px too.
+ * at least 3:1 against white (the first `tabs` controls); with `targets`, the tap targets under 44 × 44 px too.
  */
-export async function a11yProblems(page, name, { targets = false, h1 = true } = {}) {
+export async function a11yProblems(page, name, { targets = false, h1 = true, tabs = 40 } = {}) {
   const problems = [];
   for (const v of await axeViolations(page)) problems.push(`${name}: ${v}`);
   if (h1) {
@@ -482,9 +482,9 @@ export async function a11yProblems(page, name, { targets = false, h1 = true } = 
     if (n !== 1) problems.push(`${name}: ${n} visible h1`);
   }
   if (targets) for (const t of await smallTargets(page)) problems.push(`${name}: tap target ${t}`);
-  // every control the keyboard reaches (Tab, up to 40 of them, until the focus comes round again)
+  // every control the keyboard reaches (Tab, up to `tabs` of them, until the focus comes round again)
   const seen = new Set();
-  for (let k = 0; k < 40; k++) {
+  for (let k = 0; k < tabs; k++) {
     await page.keyboard.press("Tab");
     const ring = await page.evaluate(() => {
       const el = document.activeElement;
@@ -547,21 +547,25 @@ export async function touchGesture(page, from, to = from, steps = 8) {
 export async function sliderTouchProblems(page, range, next) {
   const problems = [];
   const r = page.locator(range).first();
-  await r.scrollIntoViewIfNeeded();
-  const box = await r.boundingBox();
+  // where a fraction of its width is on the screen now (a swipe may have scrolled the page)
+  const at = async (f, dy = 0) => {
+    await r.scrollIntoViewIfNeeded();
+    const box = await r.boundingBox();
+    return { x: box.x + box.width * f, y: box.y + box.height / 2 + dy };
+  };
   const value = () => r.inputValue();
   const answered = async () => !(await r.evaluate((el) => el.classList.contains("untouched"))) && (!next || !(await page.locator(next).isDisabled()));
-  const y = box.y + box.height / 2;
-  const at = (f) => ({ x: box.x + box.width * f, y });
   const start = await value();
-  await touchGesture(page, at(0.2), { x: box.x + box.width * 0.2 + 8, y: y - 200 }, 10);
+  let from = await at(0.2);
+  await touchGesture(page, from, { x: from.x + 8, y: from.y - 200 }, 10);
   if ((await value()) !== start) problems.push(`${range}: a vertical swipe changed it from ${start} to ${await value()}`);
   if (await answered()) problems.push(`${range}: a vertical swipe counted as an answer`);
-  await touchGesture(page, at(0.5), { x: box.x + box.width * 0.85, y: y + 4 }, 10);
+  from = await at(0.5);
+  await touchGesture(page, from, { ...(await at(0.85)), y: from.y + 4 }, 10);
   const dragged = await value();
   if (dragged === start) problems.push(`${range}: a horizontal drag left it at ${start}`);
   if (!(await answered())) problems.push(`${range}: a horizontal drag did not count as an answer`);
-  await touchGesture(page, at(0.15));
+  await touchGesture(page, await at(0.15));
   if ((await value()) === dragged) problems.push(`${range}: a tap left it at ${dragged}`);
   return problems;
 }

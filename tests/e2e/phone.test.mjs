@@ -5,7 +5,18 @@
 // "please use a computer" page before anything is stored, and desktops (also narrow windows) the consent page.
 import { test, before, after } from "node:test";
 import assert from "node:assert/strict";
-import { startServer, launch, driveUntil, screen, sideOverflow, trustContinueBoxes, SMALL_PHONE, PHONE, DESKTOP } from "./lib.mjs";
+import {
+  startServer,
+  launch,
+  driveUntil,
+  screen,
+  sideOverflow,
+  trustContinueBoxes,
+  sliderTouchProblems,
+  SMALL_PHONE,
+  PHONE,
+  DESKTOP,
+} from "./lib.mjs";
 
 let server, desktopOnly, browser;
 before(async () => {
@@ -29,7 +40,9 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
   const seen = new Set();
   const progress = [];
   let trustChecked = false;
+  const touchProblems = [];
   const end = await driveUntil(page, async (s, p) => {
+    if (s === "q-muir" && !seen.has(s)) touchProblems.push(...(await sliderTouchProblems(p, ".q-range", null))); // a questionnaire's slider
     seen.add(s);
     const over = await sideOverflow(p);
     if (over > 0) wide.push(`${s}: ${over} px`);
@@ -85,6 +98,7 @@ test("every screen of a whole run fits a 360 px wide phone", { timeout: 300000 }
   for (const s of ["consent", "q-demographics", "q-ipip", "q-propensity", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "q-muir", "q-reliance", "q-tlx"])
     assert.ok(seen.has(s), `screen ${s} was shown`);
   assert.deepEqual(wide, [], "no screen scrolls sideways");
+  assert.deepEqual(touchProblems, [], "a finger's rules on a questionnaire's slider");
   assert.ok(trustChecked);
   // three question pages after each of the three missions, the overall progress rising from page to page
   assert.equal(progress.length, 9, JSON.stringify(progress));
@@ -156,7 +170,14 @@ for (const size of [
     };
     const tapTarget = (b, what) => assert.ok(b.height >= 44 && b.width >= 44, `${what}: ${Math.round(b.width)}×${Math.round(b.height)} px`);
     let checkedComprehension = false;
+    const touchProblems = [];
+    let sliders = 0;
     await driveUntil(page, async (s, p) => {
+      if (s === "slider" && sliders < 2) {
+        // the preference and the pre-mission trust sliders (jsPsych's): a finger's rules
+        sliders++;
+        touchProblems.push(...(await sliderTouchProblems(p, "#jspsych-html-slider-response-response", "#jspsych-html-slider-response-next")));
+      }
       if (s === "comprehension" && !checkedComprehension) {
         checkedComprehension = true;
         for (const b of await p.$$eval(".jspsych-survey-multi-choice-option label", (ls) => ls.map((l) => l.getBoundingClientRect().toJSON())))
@@ -179,19 +200,12 @@ for (const size of [
     tapTarget(cont, "the trust Continue");
     const slider = await onScreen("#trust-range");
     tapTarget(slider, "the trust slider");
-    // a vertical swipe starting on the slider: the value and the disabled Continue stay
+    // a vertical swipe starting on the slider leaves it (and the disabled Continue); a horizontal drag or a tap moves it
+    touchProblems.push(...(await sliderTouchProblems(page, "#trust-range", ".trust-next")));
+    assert.deepEqual(touchProblems, []);
+    assert.equal(sliders, 2, "both sliders before the mission were tried");
+    // the keyboard moves it too
     const before = await page.locator("#trust-range").inputValue();
-    const x = slider.x + slider.width * 0.2, y = slider.y + slider.height / 2;
-    const cdp = await ctx.newCDPSession(page);
-    const touch = (type, px, py) =>
-      cdp.send("Input.dispatchTouchEvent", { type, touchPoints: type === "touchEnd" ? [] : [{ x: px, y: py }] });
-    await touch("touchStart", x, y);
-    for (let k = 1; k <= 8; k++) await touch("touchMove", x + k, y - 25 * k);
-    await touch("touchEnd");
-    await page.waitForTimeout(200);
-    assert.equal(await page.locator("#trust-range").inputValue(), before, "a vertical swipe leaves the slider as it was");
-    assert.equal(await page.locator(".trust-next").isDisabled(), true, "and Continue still waits for an answer");
-    // a deliberate input moves it
     await page.focus("#trust-range");
     await page.keyboard.press("ArrowRight");
     assert.notEqual(await page.locator("#trust-range").inputValue(), before, "the keyboard moves the slider");

@@ -71,7 +71,8 @@
     box.innerHTML = `<div class="tava-card" data-screen="other_tab"><h1 id="tava-other-tab-title">${esc(texts.other_tab.heading)}</h1>
       <p>${esc(texts.other_tab.body)}</p><button type="button" class="tava-btn primary">${esc(texts.other_tab.button)}</button></div>`;
     document.body.appendChild(box);
-    document.getElementById("tava-root").setAttribute("aria-hidden", "true");
+    // the page under it can neither be reached by the keyboard nor read (inert), only the overlay
+    document.getElementById("tava-root").inert = true;
     const b = box.querySelector("button");
     b.addEventListener("click", () => {
       try {
