@@ -1,11 +1,12 @@
 // A whole run of the exp2 preset (3 missions of 40 sites, the server's real waits) in headless Chromium at a
 // normal participant's pace, and its wall time beside the duration `tava serve` computes from the study:
 //   TAVA_BIN=build/apps/tava/tava node tests/e2e/paced-run.mjs [--wpm 230] [--item-s 3] [--decide-s 6-9]
-//     [--trust-s 3] [--outcome-s 1.5] [--seed 1] [--web DIR]
+//     [--trust-s 3] [--outcome-s 1.5] [--choose 0.5|follow] [--seed 1] [--web DIR]
 // The pace: every text read at --wpm words a minute (the screen's visible words, buttons included), --item-s per
 // questionnaire item and per comprehension question, a site's recommendation read and chosen in --decide-s
-// (uniform, seeded), its outcome glanced at for --outcome-s, the trust slider moved in --trust-s; the choice is
-// the agent's recommendation. Prints the wall time of each part and of the whole run (≈ 50 min, mostly idle).
+// (uniform, seeded), its outcome glanced at for --outcome-s, the trust slider moved in --trust-s; the choice:
+// the armored robot when the drone's chance of threat is at least --choose (or "follow": the agent's recommendation).
+// Prints the wall time of each part and of the whole run (≈ 40–50 min, mostly idle).
 // Not part of `make test` (tests/e2e/README.md).
 import { startServer, launch, screen, act, DESKTOP } from "./lib.mjs";
 
@@ -30,6 +31,13 @@ const SEED = num("seed", 1, 0, 2 ** 31);
 const decide = String(opt("decide-s", "6-9")).split("-").map(Number);
 if (decide.length !== 2 || !decide.every((x) => Number.isFinite(x) && x >= 0 && x <= 120) || decide[0] > decide[1]) {
   console.error(`paced-run: --decide-s ${opt("decide-s", "")}: give LOW-HIGH seconds, 0 <= LOW <= HIGH <= 120`);
+  process.exit(2);
+}
+// the choice: "follow" the agent's recommendation, or a threshold: the armored robot when the drone's chance of
+// threat is at least it (a participant's own judgement)
+const CHOOSE = String(opt("choose", "0.5"));
+if (CHOOSE !== "follow" && !(+CHOOSE >= 0 && +CHOOSE <= 1)) {
+  console.error(`paced-run: --choose ${CHOOSE}: give "follow" or a chance of threat from 0 to 1`);
   process.exit(2);
 }
 if (opt("web", null)) process.env.TAVA_WEB = opt("web", null);
@@ -62,12 +70,13 @@ try {
   const t0 = Date.now();
   let lastKey = "";
   let lastMission = 0;
-  const recommended = (p) =>
-    p.evaluate(() => {
+  const choose = (p) =>
+    p.evaluate((how) => {
+      if (how !== "follow") return parseFloat(document.querySelector(".scan-value").innerText) / 100 >= +how ? "1" : "0";
       const rec = document.querySelector(".agent-value").innerText.trim();
       const b = [...document.querySelectorAll(".choice-btn")].find((x) => x.innerText.trim() === rec);
       return b ? b.dataset.action : "0";
-    });
+    }, CHOOSE);
   for (;;) {
     if (Date.now() - t0 > 3 * 3600e3) throw new Error("paced-run: not finished after 3 h");
     const s = await screen(page);
@@ -106,7 +115,7 @@ try {
     const r = await act(page, {
       expect: s,
       shots: false,
-      action: async (p) => (rec = await recommended(p)),
+      action: async (p) => (rec = await choose(p)),
     });
     if (r === "choice" && rec != null && st && st.step === "site") {
       sites++;
@@ -123,7 +132,8 @@ const min = (ms) => (ms / 60000).toFixed(1);
 const total = marks[marks.length - 1][1];
 console.log(
   `paced run of exp2 (reading ${WPM} words/min, ${ITEM_S} s per item, ${decide.join("–")} s per site decision, ` +
-    `${OUTCOME_S} s per outcome, ${TRUST_S} s per trust report, the agent's recommendation followed, seed ${SEED}):`
+    `${OUTCOME_S} s per outcome, ${TRUST_S} s per trust report, ` +
+    `${CHOOSE === "follow" ? "the agent's recommendation followed" : `the armored robot when the drone's chance of threat is at least ${CHOOSE}`}, seed ${SEED}):`
 );
 let prev = 0;
 for (const [label, ms] of marks) {
