@@ -23,7 +23,7 @@ add_library(tava_server
 )
 add_library(tava::server ALIAS tava_server)
 target_include_directories(tava_server PUBLIC include)
-target_link_libraries(tava_server PUBLIC tava::core tava::study tava::store tava::report Threads::Threads
+target_link_libraries(tava_server PUBLIC tava::core tava::protocol tava::study tava::store tava::report Threads::Threads
                                   PRIVATE tava::warnings Boost::headers OpenSSL::SSL OpenSSL::Crypto)
 # One Asio implementation for the library (no deprecated interfaces).
 target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BEAST_USE_STD_STRING_VIEW)
@@ -33,8 +33,3 @@ target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BE
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_sources(tava_server PRIVATE src/protect.cpp)
 target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
-
-# The experiment's protocol (protocol.hpp, header only) for its clients: the load tester (libs/loadtest).
-add_library(tava_protocol INTERFACE)
-add_library(tava::protocol ALIAS tava_protocol)
-target_include_directories(tava_protocol INTERFACE include)

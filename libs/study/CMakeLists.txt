@@ -21,6 +21,7 @@ add_library(tava_study
   src/measures.cpp
   src/prior_file.cpp
   src/prior_learning.cpp
+  src/json_input.cpp
   src/questionnaire.cpp
   src/battery.cpp
   src/study.cpp

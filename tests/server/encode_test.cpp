@@ -13,42 +13,42 @@ SitePrompt prompt() {
 }
 
 TEST(Encode, ParticipantFlowReplies) {
-  EXPECT_EQ(encode(EnrollResult{"t", "p1", "consent", true, "tab1"}).dump(),
+  EXPECT_EQ(encode(EnrollResult{"t", "p1", Step::consent, true, "tab1"}).dump(),
             R"({"participant":"p1","resumed":true,"state":"consent","tab":"tab1","token":"t"})");
   EXPECT_EQ(encode(prompt()).dump(),
             R"({"after_scan":0.25,"health":95.0,"map":{"current":2,"route":[[0.25,0.5],[0.75,0.5]]},"mission":1,)"
             R"("recommendation":1,"search_time_s":{"alone":20.0,"armored":35.0},"site":2,"sites":3,"time_s":40.0})");
-  EXPECT_EQ(encode(ConsentResult{true, "demographics", true}).dump(),
+  EXPECT_EQ(encode(ConsentResult{true, Step::demographics, true}).dump(),
             R"({"accept":true,"repeated":true,"step":"demographics"})");
-  EXPECT_EQ(encode(ConsentResult{false, "declined"}).dump(), R"({"accept":false,"step":"declined"})");
-  EXPECT_EQ(encode(StepResult{"instructions"}).dump(), R"({"step":"instructions"})");
-  EXPECT_EQ(encode(InstructionsResult{false, {"q1", "q2"}, "instructions", std::nullopt}).dump(),
+  EXPECT_EQ(encode(ConsentResult{false, Step::declined}).dump(), R"({"accept":false,"step":"declined"})");
+  EXPECT_EQ(encode(StepResult{Step::instructions}).dump(), R"({"step":"instructions"})");
+  EXPECT_EQ(encode(InstructionsResult{false, {"q1", "q2"}, Step::instructions, std::nullopt}).dump(),
             R"({"correct":false,"step":"instructions","wrong":["q1","q2"]})");
-  EXPECT_EQ(encode(InstructionsResult{true, {}, "mission_start", 1}).dump(),
+  EXPECT_EQ(encode(InstructionsResult{true, {}, Step::mission_start, 1}).dump(),
             R"({"correct":true,"mission":1,"step":"mission_start","wrong":[]})");
-  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "site", 1, false, {}}).dump(),
+  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, Step::site, 1, false, {}}).dump(),
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"site":1,"sites":3,"step":"site"})");
-  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, "trust", std::nullopt, true, {}}).dump(),
+  EXPECT_EQ(encode(MissionStartResult{1, 3, 0.5, 0.75, Step::trust, std::nullopt, true, {}}).dump(),
             R"({"initial_trust":0.75,"mission":1,"preference_health":0.5,"repeated":true,"sites":3,"step":"trust"})");
-  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 0, "trust", false, 1000, 998}).dump(),
+  EXPECT_EQ(encode(ChoiceResult{{1, 95.0, 55.0, -5.0, 20.0, {}, {}}, 0, Step::trust, false, 1000, 998}).dump(),
             R"({"action":0,"health":95.0,"health_lost":-5.0,"step":"trust","threat":1,"time_s":55.0,)"
             R"("time_taken_s":20.0,"wait_ms":1000,"wait_ms_left":998})");
   EXPECT_EQ(encode(ChoiceResult{{0, 100.0, 35.0, 0.0, 35.0, {}, {}}, 1, std::nullopt, true}).dump(),
             R"({"action":1,"health":100.0,"health_lost":0.0,"repeated":true,"threat":0,"time_s":35.0,)"
             R"("time_taken_s":35.0,"wait_ms":0,"wait_ms_left":0})");
-  EXPECT_EQ(encode(TrustResult{"site", 0.5, "site", true}).dump(),
+  EXPECT_EQ(encode(TrustResult{Step::site, 0.5, Step::site, true}).dump(),
             R"({"next":"site","repeated":true,"step":"site","trust_report":0.5})");
-  EXPECT_EQ(encode(QuestionnaireResult{"mission_start", "mission_start"}).dump(),
+  EXPECT_EQ(encode(QuestionnaireResult{Step::mission_start, Step::mission_start}).dump(),
             R"({"next":"mission_start","step":"mission_start"})");
-  EXPECT_EQ(encode(CompleteResult{std::nullopt, "done"}).dump(),
+  EXPECT_EQ(encode(CompleteResult{std::nullopt, Step::done}).dump(),
             R"({"completion_code":null,"redirect_url":null,"step":"done"})");
-  EXPECT_EQ(encode(CompleteResult{"https://x.org/c", "done", true, "C0DE"}).dump(),
+  EXPECT_EQ(encode(CompleteResult{"https://x.org/c", Step::done, true, "C0DE"}).dump(),
             R"({"completion_code":"C0DE","redirect_url":"https://x.org/c","repeated":true,"step":"done"})");
 }
 
 TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   StateResult s;
-  s.participant = "p1", s.study = "st", s.step = "trust", s.mission = 1, s.site = 2, s.pilot = true;
+  s.participant = "p1", s.study = "st", s.step = Step::trust, s.mission = 1, s.site = 2, s.pilot = true;
   s.missions = {{1, 3, 101}};
   TestbedConfig& c = s.config;
   c.consent_text = "c", c.instructions_text = "i", c.debrief_text = "d";
@@ -74,6 +74,19 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   rest.erase("steps");
   EXPECT_EQ(rest.at("questionnaires").dump(), "[]");
   rest.erase("questionnaires");
+  // The protocol's tables (libs/protocol) for the page: added beside the reply's earlier keys.
+  EXPECT_EQ(rest.at("placements").dump(), R"({"debrief":"end","demographics":"pre-experiment",)"
+                                          R"("mission_start":"pre-mission","questionnaire":"post-mission"})");
+  EXPECT_EQ(rest.at("endpoints").size(), 13u);
+  EXPECT_EQ(rest.at("endpoints").at("choice").dump(),
+            R"({"answers":"site","method":"POST","path":"/api/missions/:m/sites/:i/choice"})");
+  EXPECT_EQ(rest.at("endpoints").at("prompt").dump(), R"({"method":"GET","path":"/api/missions/:m/sites/:i"})");
+  EXPECT_EQ(rest.at("recruitment_keys").size(), 6u);
+  EXPECT_EQ(rest.at("recruitment_keys").at(4).dump(), R"({"key":"assignmentId","platform":"mturk","role":"session"})");
+  EXPECT_EQ(rest.at("error_codes").size(), 20u);
+  EXPECT_EQ(rest.at("error_codes").at("too_early"), 409);
+  EXPECT_EQ(rest.at("error_codes").at("rate_limited"), 429);
+  for (const char* key : {"placements", "endpoints", "recruitment_keys", "error_codes"}) rest.erase(key);
   EXPECT_EQ(rest.dump(), R"({"mission":1,"missions":[{"layout_seed":101,"position":1,"sites":3}],"participant":"p1",)"
                          R"("pilot":true,"site":2,"step":"trust","study":"st"})");
   s.chosen.reset(), s.last_trust_report.reset();
@@ -99,7 +112,7 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
 }
 
 ParticipantSummary summary() {
-  return {"p1", {{"PROLIFIC_PID", "x"}}, false, true, "site", 1, 2, 3, {"aligned", "non-learner"}, "t0", "t1"};
+  return {"p1", {{"PROLIFIC_PID", "x"}}, false, true, Step::site, 1, 2, 3, {"aligned", "non-learner"}, "t0", "t1"};
 }
 
 TEST(Encode, AdminReplies) {

@@ -137,10 +137,10 @@ TEST(Questionnaires, EveryBadAnswerIsA400NamingTheItemAndStoresNothing) {
   };
   const std::vector<Case> cases{
       {with("demographics", "age", 17), "item 'age': 17 is outside [18, 99]"},
-      {with("demographics", "age", "23"), "item 'age': must be a number"},
+      {with("demographics", "age", "23"), "item 'age': \"23\" is not a number"},
       {with("demographics", "age", 23.5), "item 'age': 23.5 is not on the steps of 1 from 18"},
       {with("demographics", "gender", "Robot"), "item 'gender': \"Robot\" is not one of its 5 options"},
-      {with("demographics", "gender", Json::array({"Woman"})), "item 'gender': must be a string"},
+      {with("demographics", "gender", Json::array({"Woman"})), "item 'gender': a list of 1 is not a string"},
       {with("demographics", "nationality", std::string(101, 'x')), "item 'nationality': is 101 bytes, at most 100"},
       {with("demographics", "nationality", std::string("a\x1b[31m")), "item 'nationality': holds a control character"},
       {with("demographics", "gender", nullptr), "item 'gender': is required, no answer was given"},

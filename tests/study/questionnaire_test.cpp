@@ -163,7 +163,7 @@ TEST(Questionnaire, EveryBadAnswerNamesTheItemAndWhatItAccepts) {
   };
   EXPECT_EQ(with("age", 17), "questionnaire 'demographics', item 'age': 17 is outside [18, 99]");
   EXPECT_EQ(with("age", 30.5), "questionnaire 'demographics', item 'age': 30.5 is not on the steps of 1 from 18");
-  EXPECT_EQ(with("age", "30"), "questionnaire 'demographics', item 'age': must be a number, got \"30\"");
+  EXPECT_EQ(with("age", "30"), "questionnaire 'demographics', item 'age': \"30\" is not a number");
   EXPECT_EQ(with("gender", "Robot"),
             "questionnaire 'demographics', item 'gender': \"Robot\" is not one of its 5 options");
   EXPECT_EQ(with("nationality", std::string(101, 'a')),

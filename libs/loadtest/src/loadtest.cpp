@@ -11,12 +11,14 @@
 #include "tava/core/mdp.hpp"
 #include "tava/core/rng.hpp"
 #include "tava/loadtest/http_client.hpp"
-#include "tava/server/protocol.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/store/open_store.hpp"
 
 namespace tava::server::load {
+
+using namespace tava::protocol;
 
 using Json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
@@ -98,6 +100,13 @@ class Worker {
   }
 
  private:
+  // A call of the participant API (protocol.hpp's kEndpoints), timed under the endpoint's name.
+  Json call(Endpoint endpoint, const std::string& token, const Json& body, Ledger& ledger, int mission = 0,
+            int site = 0) {
+    const EndpointInfo& e = info(endpoint);
+    return call(std::string(e.name), e.method == "POST", path(endpoint, mission, site, s_.study.name), token, body,
+                ledger);
+  }
   Json call(const std::string& kind, bool post, const std::string& path, const std::string& token, const Json& body,
             Ledger& ledger) {
     if (s_.stopping()) throw Stop{};
@@ -123,11 +132,13 @@ class Worker {
         throw Failure(kind + " " + path + ": no answer from the server (" + r.error + ")");
       }
       out_.latency[kind].push_back(std::chrono::duration<float, std::milli>(t1 - t0).count());
-      if (r.status == 409 && r.body.find("\"too_early\"") != std::string::npos) {
+      if (r.status == info(ErrorCode::too_early).status) {
         // The real wait of the site's action is not over (e.g. a restart lost the reply that said so): its rest.
         const Json refused = Json::parse(r.body, nullptr, false);
-        wait_ms(refused.is_object() ? refused.value("ms_left", 100L) : 100L);
-        continue;
+        if (refused.is_object() && refused.value("code", "") == to_string(ErrorCode::too_early)) {
+          wait_ms(refused.value("ms_left", 100L));
+          continue;
+        }
       }
       if (r.status != 200) {
         const std::string hint =
@@ -164,7 +175,7 @@ class Worker {
   void resume_check(Ledger& l) {
     if (!pending_resume_check_) return;
     pending_resume_check_ = false;
-    const Json st = call("state", false, "/api/state", l.token, Json(), l);
+    const Json st = call(Endpoint::state, l.token, Json(), l);
     out_.resume_checks++;
     if (st.value("step", "") != l.step || st.value("mission", -1) != l.mission || st.value("site", -1) != l.site) {
       throw Failure("after the restart the server has the participant at " + st.value("step", "?") + " " +
@@ -200,15 +211,19 @@ class Worker {
     const sim::Participant person = s_.sampler.sample(person_rng);
     Rng rng = Rng::derive(s_.options.seed, {static_cast<std::uint64_t>(index), 2});
 
-    const Json e = call(
-        "enroll", true, "/api/studies/" + study.name + "/enroll", "",
-        {{"recruitment", {{"PROLIFIC_PID", l.pid}, {"STUDY_ID", "loadtest"}, {"SESSION_ID", s_.options.run_id}}}}, l);
+    const auto key = [](RecruitmentKey k) { return std::string(to_string(k)); };
+    const Json e = call(Endpoint::enroll, "",
+                        {{"recruitment",
+                          {{key(RecruitmentKey::prolific_pid), l.pid},
+                           {key(RecruitmentKey::study_id), "loadtest"},
+                           {key(RecruitmentKey::session_id), s_.options.run_id}}}},
+                        l);
     l.id = e.at("participant"), l.token = e.at("token"), l.enrolled = true;
     tab_ = e.value("tab", "");  // this participant's page load: its answers carry it (Tava-Tab)
     l.step = e.at("state");
     resume_check(l);
     if (l.step != to_string(kEnrolled.step)) throw Failure("a new participant starts at " + l.step);
-    advance(l, call("consent", true, "/api/consent", l.token, {{"accept", true}}, l), Answer::accept_consent);
+    advance(l, call(Endpoint::consent, l.token, {{"accept", true}}, l), Answer::accept_consent);
     // The study's questionnaires of one placement, answered with valid values: the body and its item count.
     const auto answer_all = [&](study::Placement placement) {
       std::pair<Json, int> out{Json::object(), 0};
@@ -219,16 +234,15 @@ class Worker {
       return out;
     };
     const auto [survey, survey_items] = answer_all(study::Placement::pre_experiment);
-    advance(l, call("demographics", true, "/api/demographics", l.token, survey, l), Answer::demographics, survey_items);
+    advance(l, call(Endpoint::demographics, l.token, survey, l), Answer::demographics, survey_items);
     Json comprehension = Json::object();
     for (const auto& q : study.testbed.comprehension) comprehension[q.id] = q.answer;
-    const Json ins = call("instructions", true, "/api/instructions", l.token, {{"comprehension", comprehension}}, l);
+    const Json ins = call(Endpoint::instructions, l.token, {{"comprehension", comprehension}}, l);
     if (!ins.value("correct", false)) throw Failure("the comprehension answers were not accepted");
     advance(l, ins, Answer::instructions);
 
     const int objectives = s_.scenario.num_objectives();
     for (int m = 1; m <= study.missions(); ++m) {
-      const std::string base = "/api/missions/" + std::to_string(m);
       const Weights preference = sim::stated_preference(person, rng);
       Json stated = Json::object();  // {objective id: weight} (docs/api.md)
       for (int k = 0; k < objectives; ++k) stated[s_.scenario.objectives()[k].name] = preference[k];
@@ -237,21 +251,21 @@ class Worker {
       const double initial = sim::slider_report(person, trust);
       const auto [before, before_items] = answer_all(study::Placement::pre_mission);
       advance(l,
-              call("mission_start", true, base + "/start", l.token,
-                   {{"preference", stated}, {"initial_trust", initial}, {"questionnaires", before}}, l),
+              call(Endpoint::mission_start, l.token,
+                   {{"preference", stated}, {"initial_trust", initial}, {"questionnaires", before}}, l, m),
               Answer::start_mission);
       // the preference (one item for two objectives, else one per objective), the questionnaires
       l.items["start-" + std::to_string(m)] = (objectives == 2 ? 1 : objectives) + before_items;
       l.missions[m] = {preference, initial};
       for (int i = 1; i <= study.sites; ++i) {
-        const std::string site = base + "/sites/" + std::to_string(i);
-        const Json prompt = call("prompt", false, site, l.token, Json(), l);
+        const std::string site = path(Endpoint::site, m, i);
+        const Json prompt = call(Endpoint::site, l.token, Json(), l, m, i);
         resume_check(l);
         const int rec = prompt.at("recommendation");
         const double scan = prompt.at("after_scan");
         const int action = sim::choose_action(s_.scenario, person, rec, trust, scan, rng);
-        const Json outcome = call("choice", true, site + "/choice", l.token,
-                                  {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l);
+        const Json outcome =
+            call(Endpoint::choice, l.token, {{"action", action}, {"decision_ms", 500 + rng.below(3000)}}, l, m, i);
         if (outcome.at("action") != action) throw Failure(site + ": the stored action differs from the one sent");
         advance(l, outcome, Answer::choice);
         wait_ms(outcome.value("wait_ms_left", 0L));  // the action's real wait, as a participant waits it
@@ -260,7 +274,7 @@ class Worker {
         (recommendation_succeeded(s_.scenario, person.weights, threat, rec) ? successes : failures) += 1;
         trust = sim::draw_trust(person, successes, failures, rng);
         const double report = sim::slider_report(person, trust);
-        const Json t = call("trust", true, site + "/trust", l.token, {{"trust_report", report}}, l);
+        const Json t = call(Endpoint::trust, l.token, {{"trust_report", report}}, l, m, i);
         if (std::abs(t.at("trust_report").get<double>() - report) > 1e-12)
           throw Failure(site + ": the stored trust report differs");
         const bool last = i == study.sites;
@@ -269,11 +283,11 @@ class Worker {
       }
       const auto [after, after_items] = answer_all(study::Placement::post_mission);
       const bool last = m == study.missions();
-      advance(l, call("questionnaire", true, base + "/questionnaire", l.token, after, l),
+      advance(l, call(Endpoint::questionnaire, l.token, after, l, m),
               last ? Answer::last_questionnaire : Answer::questionnaire, after_items);
     }
     const auto [end, end_items] = answer_all(study::Placement::end);
-    advance(l, call("complete", true, "/api/complete", l.token, end, l), Answer::complete, end_items);
+    advance(l, call(Endpoint::complete, l.token, end, l), Answer::complete, end_items);
   }
 
   Shared& s_;
@@ -321,11 +335,11 @@ Report run(const study::Study& study, const Options& options_in) {
   if (options.participants < 1) throw InvalidInput("--participants: must be at least 1");
   {
     HttpClient probe(options.url, 10.0);
-    const HttpReply h = probe.get("/api/health");
+    const HttpReply h = probe.get(path(Endpoint::health));
     if (h.status != 200)
-      throw Error(
-          "loadtest: " + options.url + "/api/health: " + (h.status == 0 ? h.error : "HTTP " + std::to_string(h.status)),
-          ExitCode::unavailable);
+      throw Error("loadtest: " + options.url + path(Endpoint::health) + ": " +
+                      (h.status == 0 ? h.error : "HTTP " + std::to_string(h.status)),
+                  ExitCode::unavailable);
     const Json doc = Json::parse(h.body, nullptr, false);
     if (!doc.is_object() || doc.value("study", "") != study.name) {
       throw InvalidInput("--study: the server runs '" + (doc.is_object() ? doc.value("study", "?") : std::string("?")) +
@@ -447,10 +461,11 @@ std::vector<std::vector<std::string>> read_csv(const std::string& text) {
 // The kinds of once-only answers the protocol stores for a study of `missions` missions.
 std::set<std::string> answer_kinds(int missions) {
   std::set<std::string> kinds;
-  for (const auto& t : kTransitions) {
-    if (t.kind.empty()) continue;
-    if (!t.per_mission) kinds.insert(answer_kind(t.answer));
-    for (int m = 1; t.per_mission && m <= missions; ++m) kinds.insert(answer_kind(t.answer, m));
+  for (const auto& s : kSteps) {
+    const AnswerKindInfo& k = info(s.kind);
+    if (k.kind == AnswerKind::none) continue;
+    if (!k.per_mission) kinds.insert(std::string(k.name));
+    for (int m = 1; k.per_mission && m <= missions; ++m) kinds.insert(std::string(k.name) + std::to_string(m));
   }
   return kinds;
 }

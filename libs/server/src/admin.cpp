@@ -23,9 +23,9 @@ Admin::Admin(const study::Experiment& experiment, store::TrialStore& store, cons
 
 void Admin::require_admin(const std::string& token) const {
   if (token.empty())
-    throw ServiceError(Problem::unauthorized, "Authorization: the admin token (Bearer or ?token=) is required");
+    throw ServiceError(ErrorCode::unauthorized, "Authorization: the admin token (Bearer or ?token=) is required");
   if (!tokens_equal(token, admin_token_))
-    throw ServiceError(Problem::unauthorized, "Authorization: not the admin token");
+    throw ServiceError(ErrorCode::unauthorized, "Authorization: not the admin token");
 }
 
 namespace {
@@ -94,7 +94,7 @@ TrustHistory Admin::trust(const std::string& token, const std::string& participa
   require_admin(token);
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
-    throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
+    throw ServiceError(ErrorCode::not_found, "participant '" + participant + "': unknown");
   const auto trials = store_.trials(p->id);
   TrustHistory out{p->id, {}};
   const study::Schema schema(*experiment_.scenario());
@@ -116,7 +116,7 @@ ParticipantSummary Admin::exclude(const std::string& token, const std::string& p
   require_admin(token);
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
-    throw ServiceError(Problem::not_found, "participant '" + participant + "': unknown");
+    throw ServiceError(ErrorCode::not_found, "participant '" + participant + "': unknown");
   store_.set_excluded(p->id, excluded);
   const auto now = store_.participant(p->id);
   publish_participant(events_, experiment_, *now);
@@ -170,7 +170,7 @@ std::string Admin::export_header(const std::string& file) const {
   if (file == "questionnaires.csv") return study::questionnaires_header();
   if (file == "events.csv") return study::events_header();
   throw ServiceError(
-      Problem::not_found,
+      ErrorCode::not_found,
       "export '" + file + "': not one of missions.csv, trials.csv, questionnaires.csv, participants.csv, events.csv");
 }
 
@@ -285,7 +285,7 @@ CsvProducer Admin::export_stream(const std::string& token, const std::string& fi
 
 std::string Admin::report(const std::string& token, bool pilot) {
   require_admin(token);
-  if (!options_.report) throw ServiceError(Problem::unavailable, "report: not available in this server");
+  if (!options_.report) throw ServiceError(ErrorCode::unavailable, "report: not available in this server");
   const std::string missions = export_locked("missions.csv", pilot), trials = export_locked("trials.csv", pilot),
                     questionnaires = export_locked("questionnaires.csv", pilot), participants = participants_csv(pilot);
   try {
@@ -295,7 +295,7 @@ std::string Admin::report(const std::string& token, bool pilot) {
         "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
     return options_.report(tables);
   } catch (const InvalidInput& e) {
-    throw ServiceError(Problem::unavailable,
+    throw ServiceError(ErrorCode::unavailable,
                        std::string("report: the data collected so far do not allow it (") + e.what() + ")");
   }
 }

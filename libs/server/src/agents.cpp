@@ -23,7 +23,7 @@ Agents::~Agents() = default;
 AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
   const study::Study& study = experiment_.study();
   if (in.study != study.name)
-    throw ServiceError(Problem::not_found,
+    throw ServiceError(ErrorCode::not_found,
                        "study '" + in.study + "': not served here (this server runs '" + study.name + "')");
   const auto strategy = strategy_from_string(in.strategy);
   if (!strategy)
@@ -58,11 +58,11 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
     case store::AgentCreation::created:
       break;
     case store::AgentCreation::revoked:
-      throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked");
+      throw ServiceError(ErrorCode::unauthorized, "Authorization: this agent key was revoked");
     case store::AgentCreation::at_cap:
-      throw ServiceError(Problem::limit_reached, "agent key '" + key.label + "' (" + key.id + "): has made its " +
-                                                     std::to_string(key.max_agents) +
-                                                     " agents (its max_agents); ask the researcher for another key");
+      throw ServiceError(ErrorCode::limit_reached, "agent key '" + key.label + "' (" + key.id + "): has made its " +
+                                                       std::to_string(key.max_agents) +
+                                                       " agents (its max_agents); ask the researcher for another key");
   }
   {
     const auto held = slots_.get(record.id);
@@ -74,11 +74,12 @@ AgentCreated Agents::create(const AgentKey& key, const AgentCreateInput& in) {
 
 // As hold() for participants: the agent's calls run one at a time, its sites read after the lock is taken.
 Agents::Held Agents::hold(const std::string& agent, const std::string& token) {
-  if (token.empty()) throw ServiceError(Problem::unauthorized, "Authorization: the agent's token (Bearer) is required");
+  if (token.empty())
+    throw ServiceError(ErrorCode::unauthorized, "Authorization: the agent's token (Bearer) is required");
   auto a = store_.agent(agent);
-  if (!a) throw ServiceError(Problem::not_found, "agent '" + agent + "': unknown");
+  if (!a) throw ServiceError(ErrorCode::not_found, "agent '" + agent + "': unknown");
   if (!tokens_equal(a->token, token))
-    throw ServiceError(Problem::forbidden, "Authorization: the token is not this agent's");
+    throw ServiceError(ErrorCode::forbidden, "Authorization: the token is not this agent's");
   Held h;
   h.slot = slots_.get(a->id);
   h.lock = std::unique_lock(h.slot->mutex);
@@ -147,9 +148,9 @@ AgentPrompt Agents::recommend(const std::string& agent, const std::string& token
     for (const auto& stored : h.sites) {
       if (stored.site != in.site) continue;
       if (stored.after_scan != in.after_scan) {
-        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) +
-                                                      ": already recommended for after_scan " +
-                                                      format_value(stored.after_scan) + "; the site is complete");
+        throw ServiceError(ErrorCode::out_of_order, "site " + std::to_string(in.site) +
+                                                        ": already recommended for after_scan " +
+                                                        format_value(stored.after_scan) + "; the site is complete");
       }
       AgentPrompt out = stored_site(stored.record).prompt;
       out.repeated = true;
@@ -157,7 +158,7 @@ AgentPrompt Agents::recommend(const std::string& agent, const std::string& token
     }
   }
   if (s.finished() || in.site != current) {
-    throw ServiceError(Problem::out_of_order,
+    throw ServiceError(ErrorCode::out_of_order,
                        "site " + std::to_string(in.site) + ": the agent's current site is " +
                            (s.finished() ? std::string("none (all ") + std::to_string(s.sites()) + " done)"
                                          : std::to_string(current)));
@@ -165,9 +166,9 @@ AgentPrompt Agents::recommend(const std::string& agent, const std::string& token
   if (s.phase() == Session::Phase::awaiting_response) {
     for (const auto& stored : h.sites) {
       if (stored.site == in.site && stored.after_scan != in.after_scan) {
-        throw ServiceError(Problem::out_of_order, "site " + std::to_string(in.site) +
-                                                      ": already recommended for after_scan " +
-                                                      format_value(stored.after_scan) + "; report its outcome first");
+        throw ServiceError(ErrorCode::out_of_order, "site " + std::to_string(in.site) +
+                                                        ": already recommended for after_scan " +
+                                                        format_value(stored.after_scan) + "; report its outcome first");
       }
     }
   }
@@ -189,9 +190,9 @@ AgentOutcome Agents::outcome(const std::string& agent, const std::string& token,
     }
   }
   if (s.finished() || in.site != s.site() + 1 || s.phase() != Session::Phase::awaiting_response) {
-    throw ServiceError(Problem::out_of_order, "outcome of site " + std::to_string(in.site) +
-                                                  ": call recommend for site " + std::to_string(s.site() + 1) +
-                                                  " first");
+    throw ServiceError(ErrorCode::out_of_order, "outcome of site " + std::to_string(in.site) +
+                                                    ": call recommend for site " + std::to_string(s.site() + 1) +
+                                                    " first");
   }
   double scan = 0.0;
   for (const auto& stored : h.sites) {

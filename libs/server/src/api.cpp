@@ -15,94 +15,12 @@ namespace tava::server {
 
 namespace {
 
-// A JSON object body whose keys are read one by one; finish() rejects keys that were not read.
-class Body {
- public:
-  // The body's bytes must have passed check_body_bytes (handle() does it before any route runs).
-  explicit Body(const std::string& text, std::string where = "body") : where_(std::move(where)) {
-    doc_ = parse_strict_body(text, -1);
-  }
-  Body(Json doc, std::string where) : doc_(std::move(doc)), where_(std::move(where)) {}
+using study::JsonObject;
 
-  bool has(const std::string& key) const { return doc_.contains(key) && !doc_.at(key).is_null(); }
-  const Json* get(const std::string& key, bool required) {
-    seen_.insert(key);
-    if (!has(key)) {
-      if (required) throw InvalidInput(name(key) + ": required");
-      return nullptr;
-    }
-    return &doc_.at(key);
-  }
-  double number(const std::string& key, double lo, double hi) { return *optional_number(key, lo, hi, true); }
-  std::optional<double> optional_number(const std::string& key, double lo, double hi, bool required = false) {
-    const Json* v = get(key, required);
-    if (v == nullptr) return std::nullopt;
-    return check_number(name(key), *v, lo, hi);
-  }
-  int integer(const std::string& key, long lo, long hi) { return *optional_integer(key, lo, hi, true); }
-  std::optional<int> optional_integer(const std::string& key, long lo, long hi, bool required = false) {
-    const Json* v = get(key, required);
-    if (v == nullptr) return std::nullopt;
-    return check_integer(name(key), *v, lo, hi);
-  }
-  bool boolean(const std::string& key, std::optional<bool> fallback = std::nullopt) {
-    const Json* v = get(key, !fallback.has_value());
-    if (v == nullptr) return *fallback;
-    if (!v->is_boolean()) throw InvalidInput(name(key) + ": " + brief(*v) + " is not true or false");
-    return v->get<bool>();
-  }
-  std::string string(const std::string& key, std::size_t max_length, bool required = true) {
-    const Json* v = get(key, required);
-    if (v == nullptr) return "";
-    return check_string(name(key), *v, max_length);
-  }
-  const Json& raw(const std::string& key, bool required) {
-    static const Json null;
-    const Json* v = get(key, required);
-    return v == nullptr ? null : *v;
-  }
-  void finish() const {
-    for (const auto& [key, value] : doc_.items()) {
-      if (!seen_.count(key)) throw InvalidInput(brief(name(key)) + ": unknown key");
-    }
-  }
-  [[nodiscard]] const Json& doc() const { return doc_; }
-  [[nodiscard]] std::string name(const std::string& key) const { return where_ == "body" ? key : where_ + "." + key; }
-
-  static double check_number(const std::string& what, const Json& v, double lo, double hi) {
-    if (!v.is_number()) throw InvalidInput(what + ": " + brief(v) + " is not a number");
-    const double x = v.get<double>();
-    require_in_range(what, x, lo, hi);
-    return x;
-  }
-  static int check_integer(const std::string& what, const Json& v, long lo, long hi) {
-    const bool integral =
-        v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
-    if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
-    const double x = v.get<double>();
-    if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-      throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                         "]");
-    }
-    return static_cast<int>(x);
-  }
-  static std::string check_string(const std::string& what, const Json& v, std::size_t max_length) {
-    if (!v.is_string()) throw InvalidInput(what + ": " + brief(v) + " is not a string");
-    const auto s = v.get<std::string>();
-    if (s.empty() || s.size() > max_length) {
-      throw InvalidInput(what + ": must have 1 to " + std::to_string(max_length) + " characters");
-    }
-    for (unsigned char c : s) {
-      if (c < 0x20 || c == 0x7f) throw InvalidInput(what + ": contains a control character");
-    }
-    return s;
-  }
-
- private:
-  Json doc_;
-  std::string where_;
-  std::set<std::string> seen_;
-};
+// A request's body as a JSON object, read key by key (its bytes passed check_json_bytes in dispatch()).
+JsonObject body(const Request& q) {
+  return {study::parse_strict_object(q.body, -1), "body"};
+}
 
 // A number in a path: decimal digits without a leading zero ("01", "+1", " 1" are not numbers here).
 int path_integer(const std::string& what, const std::string& text, long lo, long hi) {
@@ -149,11 +67,12 @@ Response json_response(const Result& result, int status = 200) {
 // Messages name values briefly (brief()); the cap here holds for any message, whatever it quotes.
 constexpr std::size_t kMaxMessageBytes = 400;
 
-Response error(int status, const std::string& code, const std::string& message) {
+// An error reply: {"error": message, "code": its name}, with the code's HTTP status unless `status` says another.
+Response error(ErrorCode code, const std::string& message, int status = 0) {
   return json_response(
       {{"error", message.size() > kMaxMessageBytes ? message.substr(0, kMaxMessageBytes) + "…" : message},
-       {"code", code}},
-      status);
+       {"code", std::string(to_string(code))}},
+      status != 0 ? status : info(code).status);
 }
 
 bool is_json_media_type(const std::string& content_type) {
@@ -163,39 +82,14 @@ bool is_json_media_type(const std::string& content_type) {
   return type == "application/json";
 }
 
-// Nesting depth and stray bytes, on the raw text, before the parser (which recurses when it builds and prints
-// values) sees it.
-void check_body_bytes(const std::string& text, int max_depth) {
-  int depth = 0;
-  bool in_string = false, escaped = false;
-  for (const char ch : text) {
-    if (ch == '\0') throw InvalidInput("body: contains a NUL byte");
-    if (in_string) {
-      if (escaped)
-        escaped = false;
-      else if (ch == '\\')
-        escaped = true;
-      else if (ch == '"')
-        in_string = false;
-      continue;
-    }
-    if (ch == '"')
-      in_string = true;
-    else if (ch == '[' || ch == '{') {
-      if (++depth > max_depth) {
-        throw InvalidInput("body: JSON nested deeper than " + std::to_string(max_depth) + " levels");
-      }
-    } else if (ch == ']' || ch == '}') {
-      --depth;
-    }
-  }
-}
-
 using Params = std::vector<std::string>;
 
 struct Route {
-  Route(std::string m, const std::string& pattern, std::function<Response(Service&, const Request&, const Params&)> f)
+  using Call = std::function<Response(Service&, const Request&, const Params&)>;
+  Route(std::string m, const std::string& pattern, Call f)
       : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {}
+  // A route of the participant protocol: its method and pattern from protocol.hpp's kEndpoints.
+  Route(Endpoint e, Call f) : Route(std::string(info(e).method), std::string(info(e).pattern), std::move(f)) {}
   std::string method;
   std::vector<std::string> parts;  // of the pattern; ":name" segments are parameters
   std::function<Response(Service&, const Request&, const Params& params)> call;
@@ -244,7 +138,7 @@ Tab tab_of(const Request& r) {
 // The stated weights of a mission start: "preference" {objective id: weight} with every objective of the task
 // once, each in [0, 1], summing to 1 (±1e-6); or, for a task of 2 objectives only, "preference_health" (the first
 // objective's weight w, the second's 1 − w). In the task's objective order.
-std::vector<double> preference_of(Body& b, const study::Task& task) {
+std::vector<double> preference_of(JsonObject& b, const study::Task& task) {
   const int m = task.num_objectives();
   const Json* given = b.get("preference", false);
   const auto first = m == 2 ? b.optional_number("preference_health", 0.0, 1.0) : std::nullopt;
@@ -272,7 +166,7 @@ std::vector<double> preference_of(Body& b, const study::Task& task) {
   double sum = 0.0;
   for (const auto& o : task.objectives) {
     if (!given->contains(o.id)) throw InvalidInput("preference." + o.id + ": required (every objective: " + ids + ")");
-    w.push_back(Body::check_number("preference." + o.id, given->at(o.id), 0.0, 1.0));
+    w.push_back(study::json_number("preference." + o.id, given->at(o.id), 0.0, 1.0));
     sum += w.back();
   }
   if (std::abs(sum - 1.0) > 1e-6) {
@@ -282,10 +176,10 @@ std::vector<double> preference_of(Body& b, const study::Task& task) {
 }
 
 // An agent outcome's "action": the action's index 0..n−1 or its id (a string).
-int action_of(Body& b, const Scenario& scenario) {
+int action_of(JsonObject& b, const Scenario& scenario) {
   const int n = scenario.num_actions();
   const Json& v = b.raw("action", true);
-  if (!v.is_string()) return Body::check_integer("action", v, 0, n - 1);
+  if (!v.is_string()) return study::json_integer("action", v, 0, n - 1);
   const auto& ids = scenario.actions();
   const std::string id = v.get<std::string>();
   for (int a = 0; a < n; ++a) {
@@ -296,9 +190,6 @@ int action_of(Body& b, const Scenario& scenario) {
   throw InvalidInput("action: '" + brief(id) + "' is not an action of this study (" + names + ", or 0 to " +
                      std::to_string(n - 1) + ")");
 }
-
-const std::vector<std::string> kRecruitmentKeys{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
-                                                "workerId",     "assignmentId", "hitId"};
 
 }  // namespace
 
@@ -357,137 +248,57 @@ std::string admin_credential(const Request& request) {
   return cookie_token(request.cookie);
 }
 
-std::string brief(const std::string& text, std::size_t max) {
-  std::string out;
-  for (const unsigned char c : text) {
-    if (out.size() >= max) return out + "…";
-    if (c < 0x20 || c == 0x7f || c >= 0x80) {
-      static const char* hex = "0123456789abcdef";
-      out += "\\x";
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    } else {
-      out += static_cast<char>(c);
-    }
-  }
-  return out;
-}
-
-std::string brief(const Json& value, std::size_t max) {
-  if (value.is_array()) return "a list of " + std::to_string(value.size());
-  if (value.is_object()) return "an object of " + std::to_string(value.size()) + " keys";
-  std::string text = value.dump(-1, ' ', true, Json::error_handler_t::replace);
-  if (text.size() > max) text = text.substr(0, max) + "…";
-  return text;
-}
-
-Json parse_strict_body(const std::string& text, int max_depth) {
-  if (max_depth >= 0) check_body_bytes(text, max_depth);
-  if (text.find_first_not_of(" \t\r\n") == std::string::npos) return Json::object();
-  // Keys seen per open object, to refuse a key given twice (a parser would keep one of them silently).
-  std::vector<std::set<std::string>> keys;
-  std::string duplicate;
-  const Json::parser_callback_t strict = [&](int, Json::parse_event_t event, Json& parsed) {
-    if (event == Json::parse_event_t::object_start)
-      keys.emplace_back();
-    else if (event == Json::parse_event_t::object_end)
-      keys.pop_back();
-    else if (event == Json::parse_event_t::key && !keys.empty() &&
-             !keys.back().insert(parsed.get<std::string>()).second) {
-      if (duplicate.empty()) duplicate = parsed.get<std::string>();
-    }
-    return true;
-  };
-  Json doc;
-  try {
-    doc = Json::parse(text, strict);
-  } catch (const Json::exception& e) {  // parse errors, trailing bytes, numbers out of double's range (1e400)
-    throw InvalidInput("body: not valid JSON (" + brief(std::string(e.what()), 200) + ")");
-  }
-  if (!duplicate.empty()) throw InvalidInput("body: the key '" + brief(duplicate) + "' is given twice");
-  if (!doc.is_object()) throw InvalidInput("body: must be a JSON object, got " + std::string(doc.type_name()));
-  return doc;
-}
-
 Response Api::error_response(std::exception_ptr e) {
   try {
     std::rethrow_exception(e);
   } catch (const ServiceError& x) {
-    switch (x.problem()) {
-      case Problem::unauthorized:
-        return error(401, "unauthorized", x.what());
-      case Problem::forbidden:
-        return error(403, "forbidden", x.what());
-      case Problem::not_found:
-        return error(404, "not_found", x.what());
-      case Problem::out_of_order:
-        return error(409, "out_of_order", x.what());
-      case Problem::already_completed:
-        return error(409, "already_completed", x.what());
-      case Problem::already_enrolled:
-        return error(409, "already_enrolled", x.what());
-      case Problem::limit_reached:
-        return error(403, "limit_reached", x.what());
-      case Problem::too_many: {
-        Response r = error(429, "rate_limited", x.what());
-        r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
-        return r;
-      }
-      case Problem::full:
-        return error(503, "study_full", x.what());
-      case Problem::unavailable:
-        return error(422, "unavailable", x.what());
-      case Problem::too_large:
-        return error(413, "too_large", x.what());
-      case Problem::too_early: {
-        Response r = error(409, "too_early", x.what());
-        Json body = Json::parse(r.body);
-        body["ms_left"] = x.ms_left();
-        r.body = body.dump();
-        return r;
-      }
-      case Problem::other_tab:
-        return error(409, "other_tab", x.what());
+    Response r = error(x.code(), x.what());
+    if (x.code() == ErrorCode::rate_limited) r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
+    if (x.code() == ErrorCode::too_early) {
+      Json body = Json::parse(r.body);
+      body["ms_left"] = x.ms_left();
+      r.body = body.dump();
     }
-    return error(500, "internal", x.what());
+    return r;
   } catch (const InvalidInput& x) {
-    return error(400, "invalid_input", x.what());
+    return error(ErrorCode::invalid_input, x.what());
   } catch (const StateError& x) {
-    return error(409, "out_of_order", x.what());
+    return error(ErrorCode::out_of_order, x.what());
   } catch (const store::StoreError& x) {
-    return error(503, "store_unavailable", std::string("the answer was not stored: ") + x.what());
+    return error(ErrorCode::store_unavailable, std::string("the answer was not stored: ") + x.what());
   } catch (const Json::exception& x) {
-    return error(500, "internal", std::string("internal error: ") + x.what());
+    return error(ErrorCode::internal, std::string("internal error: ") + x.what());
   } catch (const std::exception& x) {
-    return error(500, "internal", std::string("internal error: ") + x.what());
+    return error(ErrorCode::internal, std::string("internal error: ") + x.what());
   } catch (...) {
-    return error(500, "internal", "internal error");
+    return error(ErrorCode::internal, "internal error");
   }
 }
 
 Response Api::status_response(int status) {
   switch (status) {
     case 400:
-      return error(400, "invalid_input", "the request is not valid HTTP");
+      return error(ErrorCode::invalid_input, "the request is not valid HTTP");
     case 404:
-      return error(404, "not_found", "no such page");
+      return error(ErrorCode::not_found, "no such page");
     case 405:
-      return error(405, "method_not_allowed", "method not allowed");
+      return error(ErrorCode::method_not_allowed, "method not allowed");
     case 408:
-      return error(408, "timeout", "the request did not arrive in time; the connection is closed");
+      return error(ErrorCode::timeout, "the request did not arrive in time; the connection is closed");
     case 415:
-      return error(415, "unsupported_media_type", "a request body must be JSON (Content-Type: application/json)");
+      return error(ErrorCode::unsupported_media_type, "a request body must be JSON (Content-Type: application/json)");
     case 413:
-      return error(413, "too_large", "the request body is larger than the server accepts");
+      return error(ErrorCode::too_large, "the request body is larger than the server accepts");
     case 414:
-      return error(414, "too_large", "the request line is longer than the server accepts");
+      return error(ErrorCode::too_large, "the request line is longer than the server accepts", 414);
     case 431:
-      return error(431, "too_large", "the request headers are larger than the server accepts");
+      return error(ErrorCode::too_large, "the request headers are larger than the server accepts", 431);
     case 503:
-      return error(503, "busy",
+      return error(ErrorCode::busy,
                    "the server has too many open connections (from your address, or in all); try again shortly");
     default:
-      return error(status, status >= 500 ? "internal" : "invalid_input", "HTTP " + std::to_string(status));
+      return error(status >= 500 ? ErrorCode::internal : ErrorCode::invalid_input, "HTTP " + std::to_string(status),
+                   status);
   }
 }
 
@@ -499,7 +310,7 @@ Api::Api(Service& service, ApiLimits limits)
 Response Api::guarded(const Request& request, const std::function<Response()>& call) const {
   if (const int wait = admin_guard_.locked_for(request.client)) {
     Response out =
-        error(429, "rate_limited",
+        error(ErrorCode::rate_limited,
               "admin: too many wrong admin credentials from your address; try again in " + std::to_string(wait) + " s");
     out.headers["Retry-After"] = std::to_string(wait);
     return out;
@@ -551,19 +362,20 @@ std::string admin_token(const Request& q) {
 // The routes: built once; a call gets the service, the request and the path's parameters.
 const std::vector<Route>& routes() {
   static const std::vector<Route> table{
-      {"GET", "/api/health",
+      {Endpoint::health,
        [](Service& s, const Request&, const Params&) {
          return json_response({{"ok", true}, {"study", s.study_id()}, {"devices", study::to_string(s.devices())}});
        }},
-      {"POST", "/api/studies/:study/enroll",
+      {Endpoint::enroll,
        [](Service& s, const Request& q, const Params& p) {
-         Body b(q.body);
+         JsonObject b = body(q);
          EnrollInput in;
          const Json& rec = b.raw("recruitment", false);
          if (!rec.is_null()) {
            if (!rec.is_object()) throw InvalidInput("recruitment: must be an object of recruitment ids");
-           Body ids(rec, "recruitment");
-           for (const auto& key : kRecruitmentKeys) {
+           JsonObject ids(rec, "recruitment");
+           for (const auto& k : kRecruitmentKeys) {
+             const std::string key(k.name);
              if (ids.has(key)) in.recruitment[key] = ids.string(key, 128);
            }
            ids.finish();
@@ -576,7 +388,7 @@ const std::vector<Route>& routes() {
                "page (/s/<study>?pilot=<code>), whose code goes here");
          }
          if (pilot.is_string())
-           in.pilot_code = Body::check_string("pilot", pilot, 128);
+           in.pilot_code = study::json_string("pilot", pilot, 128);
          else if (!pilot.is_null() && !pilot.is_boolean())
            throw InvalidInput("pilot: must be the code of a pilot link (a string)");
          b.finish();
@@ -584,43 +396,44 @@ const std::vector<Route>& routes() {
          in.client = q.client;
          return json_response(s.participants().enroll(p[0], in));
        }},
-      {"GET", "/api/state",
+      {Endpoint::state,
        [](Service& s, const Request& q, const Params&) {
          const bool take_over = flag_query(q, "take_over");
          if (take_over && !flag_query(q, "resume")) throw InvalidInput("take_over: only with resume=1");
          return json_response(s.participants().state(participant_token(q), flag_query(q, "resume"), take_over));
        }},
-      {"POST", "/api/events",
+      {Endpoint::events,
        [](Service& s, const Request& q, const Params&) {
          const std::string token = participant_token(q);
-         return json_response(s.participants().events(token, decode_client_events(parse_strict_body(q.body, -1))));
+         return json_response(
+             s.participants().events(token, decode_client_events(study::parse_strict_object(q.body, -1))));
        }},
-      {"POST", "/api/consent",
+      {Endpoint::consent,
        [](Service& s, const Request& q, const Params&) {
-         Body b(q.body);
+         JsonObject b = body(q);
          const bool accept = b.boolean("accept");
          b.finish();
          return json_response(s.participants().consent(participant_token(q), accept, tab_of(q)));
        }},
-      {"POST", "/api/demographics",
+      {Endpoint::demographics,
        [](Service& s, const Request& q, const Params&) {
-         const Body b(q.body);
+         const JsonObject b = body(q);
          return json_response(s.participants().demographics(participant_token(q), b.doc(), tab_of(q)));
        }},
-      {"POST", "/api/instructions",
+      {Endpoint::instructions,
        [](Service& s, const Request& q, const Params&) {
-         Body b(q.body);
+         JsonObject b = body(q);
          const Json& c = b.raw("comprehension", true);
          if (!c.is_object()) throw InvalidInput("comprehension: must be an object {question id: chosen option}");
          std::map<std::string, std::string> answers;
-         for (const auto& [id, v] : c.items()) answers[id] = Body::check_string("comprehension." + brief(id), v, 1000);
+         for (const auto& [id, v] : c.items()) answers[id] = study::json_string("comprehension." + brief(id), v, 1000);
          b.finish();
          return json_response(s.participants().instructions(participant_token(q), answers, tab_of(q)));
        }},
-      {"POST", "/api/missions/:m/start",
+      {Endpoint::mission_start,
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
-         Body b(q.body);
+         JsonObject b = body(q);
          MissionStartInput in;
          in.preference = preference_of(b, s.experiment().study().task());
          in.initial_trust = b.number("initial_trust", 0.0, 1.0);
@@ -628,38 +441,38 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.participants().start_mission(participant_token(q), m, in, tab_of(q)));
        }},
-      {"GET", "/api/missions/:m/sites/:i",
+      {Endpoint::site,
        [](Service& s, const Request& q, const Params& p) {
          return json_response(s.participants().site(participant_token(q), path_integer("mission", p[0], 1, missions),
                                                     path_integer("site", p[1], 1, sites)));
        }},
-      {"POST", "/api/missions/:m/sites/:i/choice",
+      {Endpoint::choice,
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
-         Body b(q.body);
+         JsonObject b = body(q);
          ChoiceInput in;
          in.action = b.integer("action", 0, s.experiment().scenario()->num_actions() - 1);
          in.decision_ms = b.optional_number("decision_ms", 0.0, 1e9);
          b.finish();
          return json_response(s.participants().choice(participant_token(q), m, i, in, tab_of(q)));
        }},
-      {"POST", "/api/missions/:m/sites/:i/trust",
+      {Endpoint::trust,
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions), i = path_integer("site", p[1], 1, sites);
-         Body b(q.body);
+         JsonObject b = body(q);
          const double report = b.number("trust_report", 0.0, 1.0);
          b.finish();
          return json_response(s.participants().trust(participant_token(q), m, i, report, tab_of(q)));
        }},
-      {"POST", "/api/missions/:m/questionnaire",
+      {Endpoint::questionnaire,
        [](Service& s, const Request& q, const Params& p) {
          const int m = path_integer("mission", p[0], 1, missions);
-         const Body b(q.body);
+         const JsonObject b = body(q);
          return json_response(s.participants().questionnaire(participant_token(q), m, b.doc(), tab_of(q)));
        }},
-      {"POST", "/api/complete",
+      {Endpoint::complete,
        [](Service& s, const Request& q, const Params&) {
-         const Body b(q.body);
+         const JsonObject b = body(q);
          return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
        }},
       // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
@@ -683,7 +496,7 @@ const std::vector<Route>& routes() {
       {"POST", "/api/admin/participants/:id/exclude",
        [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
-         Body b(q.body);
+         JsonObject b = body(q);
          const bool excluded = b.boolean("excluded");
          b.finish();
          return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
@@ -714,7 +527,7 @@ const std::vector<Route>& routes() {
       {"POST", "/api/admin/agent-keys",
        [](Service& s, const Request& q, const Params&) {
          s.admin().require_admin(admin_token(q));
-         Body b(q.body);
+         JsonObject b = body(q);
          CredentialInput in;
          in.label = b.string("label", 100);
          in.max_agents = b.optional_integer("max_agents", 1, 1000000);
@@ -725,7 +538,7 @@ const std::vector<Route>& routes() {
       {"POST", "/api/admin/agent-keys/:id/revoke",
        [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
-         Body b(q.body);
+         JsonObject b = body(q);
          b.finish();
          return json_response(s.admin().revoke_credential(admin_token(q), "agent_key", p[0]));
        }},
@@ -736,7 +549,7 @@ const std::vector<Route>& routes() {
       {"POST", "/api/admin/pilot-links",
        [](Service& s, const Request& q, const Params&) {
          s.admin().require_admin(admin_token(q));
-         Body b(q.body);
+         JsonObject b = body(q);
          CredentialInput in;
          in.label = b.string("label", 100);
          b.finish();
@@ -745,7 +558,7 @@ const std::vector<Route>& routes() {
       {"POST", "/api/admin/pilot-links/:id/revoke",
        [](Service& s, const Request& q, const Params& p) {
          s.admin().require_admin(admin_token(q));
-         Body b(q.body);
+         JsonObject b = body(q);
          b.finish();
          return json_response(s.admin().revoke_credential(admin_token(q), "pilot_link", p[0]));
        }},
@@ -753,7 +566,7 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params&) {
          const AgentKey key =
              s.credentials().authorize_agent_key(participant_token(q));  // 401 before anything else is looked at
-         Body b(q.body);
+         JsonObject b = body(q);
          AgentCreateInput in;
          in.study = b.string("study", 200);
          in.strategy = b.string("strategy", 100);
@@ -768,7 +581,7 @@ const std::vector<Route>& routes() {
            }
            std::vector<double> d;
            for (std::size_t k = 0; k < threats.size(); ++k)
-             d.push_back(Body::check_number("prior_threats[" + std::to_string(k + 1) + "]", threats[k], 0.0, 1.0));
+             d.push_back(study::json_number("prior_threats[" + std::to_string(k + 1) + "]", threats[k], 0.0, 1.0));
            in.prior_threats = d;
          }
          in.robot_health_weight = b.optional_number("robot_health_weight", 0.0, 1.0);
@@ -781,7 +594,7 @@ const std::vector<Route>& routes() {
            }
            std::vector<double> w;
            for (std::size_t k = 0; k < weights.size(); ++k)
-             w.push_back(Body::check_number("robot_weights[" + std::to_string(k + 1) + "]", weights[k], 0.0, 1.0));
+             w.push_back(study::json_number("robot_weights[" + std::to_string(k + 1) + "]", weights[k], 0.0, 1.0));
            in.robot_weights = w;
          }
          b.finish();
@@ -789,7 +602,7 @@ const std::vector<Route>& routes() {
        }},
       {"POST", "/api/agent/sessions/:id/recommend",
        [](Service& s, const Request& q, const Params& p) {
-         Body b(q.body);
+         JsonObject b = body(q);
          RecommendInput in;
          in.site = b.integer("site", 1, sites);
          in.after_scan = b.number("after_scan", 0.0, 1.0);
@@ -798,7 +611,7 @@ const std::vector<Route>& routes() {
        }},
       {"POST", "/api/agent/sessions/:id/outcome",
        [](Service& s, const Request& q, const Params& p) {
-         Body b(q.body);
+         JsonObject b = body(q);
          OutcomeInput in;
          in.site = b.integer("site", 1, sites);
          in.action = action_of(b, *s.experiment().scenario());
@@ -825,10 +638,10 @@ Response Api::handle(const Request& r) const {
 Response Api::dispatch(const Request& r) const {
   try {
     if (!r.body.empty() && !is_json_media_type(r.content_type)) {
-      return error(415, "unsupported_media_type",
+      return error(ErrorCode::unsupported_media_type,
                    "Content-Type: '" + brief(r.content_type) + "' is not application/json");
     }
-    check_body_bytes(r.body, limits_.max_json_depth);
+    study::check_json_bytes(r.body, limits_.max_json_depth);
     const auto path = segments(r.path);
     std::vector<std::string> params;
     bool path_known = false;
@@ -838,8 +651,8 @@ Response Api::dispatch(const Request& r) const {
       if (route.method == r.method) return route.call(service_, r, params);
     }
     if (path_known)
-      return error(405, "method_not_allowed", r.method + " " + brief(r.path, 200) + ": method not allowed");
-    return error(404, "not_found", brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
+      return error(ErrorCode::method_not_allowed, r.method + " " + brief(r.path, 200) + ": method not allowed");
+    return error(ErrorCode::not_found, brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
   } catch (...) {
     return error_response(std::current_exception());
   }

@@ -93,7 +93,7 @@ CredentialView Credentials::revoke(const std::string& kind, const std::string& i
     return std::nullopt;
   };
   if (!by_id() || !store_.revoke_credential(study_, id)) {
-    throw ServiceError(Problem::not_found, std::string(what(kind)) + " '" + id + "': unknown");
+    throw ServiceError(ErrorCode::not_found, std::string(what(kind)) + " '" + id + "': unknown");
   }
   CredentialView v = view(*by_id());
   if (kind == "agent_key") v.active = false;
@@ -103,17 +103,17 @@ CredentialView Credentials::revoke(const std::string& kind, const std::string& i
 std::string Credentials::pilot_link_of(const std::string& code) {
   const auto c = find("pilot_link", code);
   if (!c) {
-    throw ServiceError(Problem::forbidden,
+    throw ServiceError(ErrorCode::forbidden,
                        "pilot: not a pilot link of this study; ask the researcher for the link the admin page made");
   }
   if (c->revoked_at)
-    throw ServiceError(Problem::forbidden, "pilot: this pilot link was revoked; ask the researcher for a new one");
+    throw ServiceError(ErrorCode::forbidden, "pilot: this pilot link was revoked; ask the researcher for a new one");
   return c->id;
 }
 
 AgentKey Credentials::authorize_agent_key(const std::string& key) {
   if (key.empty()) {
-    throw ServiceError(Problem::unauthorized,
+    throw ServiceError(ErrorCode::unauthorized,
                        "Authorization: an agent key (Bearer) is required to create agents; the researcher makes one "
                        "on the admin page or with tava serve --agent-key");
   }
@@ -121,9 +121,9 @@ AgentKey Credentials::authorize_agent_key(const std::string& key) {
   const bool configured =
       c && (c->origin != "command_line" || std::find(command_line_key_hashes_.begin(), command_line_key_hashes_.end(),
                                                      c->hash) != command_line_key_hashes_.end());
-  if (!configured) throw ServiceError(Problem::unauthorized, "Authorization: not an agent key of this study");
+  if (!configured) throw ServiceError(ErrorCode::unauthorized, "Authorization: not an agent key of this study");
   if (c->revoked_at)
-    throw ServiceError(Problem::unauthorized, "Authorization: this agent key was revoked (" + *c->revoked_at + ")");
+    throw ServiceError(ErrorCode::unauthorized, "Authorization: this agent key was revoked (" + *c->revoked_at + ")");
   return {c->id, c->label, c->max_agents.value_or(agent_max_agents_), c->max_sites.value_or(study_sites_)};
 }
 

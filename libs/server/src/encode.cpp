@@ -1,8 +1,9 @@
 #include "tava/server/encode.hpp"
 
+#include <array>
 #include <cmath>
 
-#include "tava/server/protocol.hpp"
+#include "tava/protocol/protocol.hpp"
 
 namespace tava::server {
 
@@ -79,6 +80,31 @@ Json steps_json() {
     out.push_back({{"step", std::string(s.name)}, {"phase", std::string(to_string(s.phase))}, {"final", s.final}});
   }
   return out;
+}
+
+void put_protocol(Json& out) {
+  Json placements = Json::object(), endpoints = Json::object(), keys = Json::array(), codes = Json::object();
+  for (const auto& s : kSteps) {
+    if (!s.placement.empty()) placements[std::string(s.name)] = std::string(s.placement);
+  }
+  for (const auto& e : kEndpoints) {
+    Json j = {{"method", std::string(e.method)}, {"path", std::string(e.pattern)}};
+    for (const auto& s : kSteps) {
+      if (s.answered_by == e.endpoint) j["answers"] = s.step;
+    }
+    endpoints[std::string(e.name)] = j;
+  }
+  static constexpr std::array<std::string_view, 3> kRoles{"participant", "study", "session"};
+  for (const auto& k : kRecruitmentKeys) {
+    keys.push_back({{"key", std::string(k.name)},
+                    {"platform", std::string(k.platform)},
+                    {"role", std::string(kRoles[static_cast<std::size_t>(k.role)])}});
+  }
+  for (const auto& c : kErrorCodes) codes[std::string(c.name)] = c.status;
+  out["placements"] = placements;
+  out["endpoints"] = endpoints;
+  out["recruitment_keys"] = keys;
+  out["error_codes"] = codes;
 }
 
 // ---- participants -------------------------------------------------------------------------------------
@@ -158,6 +184,7 @@ Json encode(const StateResult& r) {
               {"steps", steps_json()},
               {"questionnaires", questionnaires}};
   if (r.tab) out["tab"] = *r.tab;
+  put_protocol(out);
   return out;
 }
 

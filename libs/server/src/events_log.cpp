@@ -3,11 +3,11 @@
 #include <algorithm>
 #include <array>
 #include <cctype>
-#include <cmath>
 #include <set>
 
 #include "tava/core/rng.hpp"
 #include "tava/server/api.hpp"
+#include "tava/study/json_input.hpp"
 
 namespace tava::server {
 
@@ -50,31 +50,11 @@ std::string names_text() {
   return out;
 }
 
-void require_keys(const Json& object, const std::string& where, const std::set<std::string>& allowed) {
-  for (const auto& [key, value] : object.items()) {
-    if (!allowed.count(key)) throw InvalidInput((where == "body" ? "" : where + ".") + brief(key) + ": unknown key");
-  }
-}
-
-double number_in(const Json& v, const std::string& what, double lo, double hi) {
-  if (!v.is_number()) throw InvalidInput(what + ": " + brief(v) + " is not a number");
-  const double x = v.get<double>();
-  require_in_range(what, x, lo, hi);
-  return x;
-}
-
-int integer_in(const Json& v, const std::string& what, double lo, double hi) {
-  const bool integral =
-      v.is_number_integer() || (v.is_number_float() && std::floor(v.get<double>()) == v.get<double>());
-  if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
-  return static_cast<int>(number_in(v, what, lo, hi));
-}
-
 Json decode_detail(const ClientEventName& name, const Json& given, const std::string& where) {
   if (!given.is_object()) throw InvalidInput(where + ": must be an object");
-  std::set<std::string> allowed;
-  for (const auto& k : name.keys) allowed.insert(k.key);
-  require_keys(given, where, allowed);
+  study::JsonObject detail(given, where);
+  for (const auto& k : name.keys) detail.get(k.key, false);
+  detail.finish();
   Json out = Json::object();
   for (const auto& k : name.keys) {
     const std::string what = where + "." + k.key;
@@ -82,21 +62,18 @@ Json decode_detail(const ClientEventName& name, const Json& given, const std::st
     const Json& v = given.at(k.key);
     switch (k.kind) {
       case Kind::integer:
-        out[k.key] = integer_in(v, what, k.lo, k.hi);
+        out[k.key] = study::json_integer(what, v, static_cast<long>(k.lo), static_cast<long>(k.hi));
         break;
       case Kind::number:
-        out[k.key] = number_in(v, what, k.lo, k.hi);
+        out[k.key] = study::json_number(what, v, k.lo, k.hi);
         break;
       case Kind::text: {
-        if (!v.is_string()) throw InvalidInput(what + ": " + brief(v) + " is not a string");
-        const auto s = v.get<std::string>();
-        if (s.size() < static_cast<std::size_t>(k.lo) || s.size() > static_cast<std::size_t>(k.hi))
-          throw InvalidInput(what + ": must have 1 to " + std::to_string(static_cast<int>(k.hi)) + " characters");
-        for (const unsigned char c : s) {
+        const std::string text = study::json_string(what, v, static_cast<std::size_t>(k.hi));
+        for (const unsigned char c : text) {
           const bool ok = std::isalnum(c) != 0 || c == '_' || c == '-' || c == '.';
-          if (!ok) throw InvalidInput(what + ": '" + brief(s) + "' is not a screen name (letters, digits, _ - .)");
+          if (!ok) throw InvalidInput(what + ": '" + brief(text) + "' is not a screen name (letters, digits, _ - .)");
         }
-        out[k.key] = s;
+        out[k.key] = text;
         break;
       }
       case Kind::device: {
@@ -123,9 +100,11 @@ std::uint64_t fnv1a(const std::string& text) {
 }  // namespace
 
 std::vector<ClientEvent> decode_client_events(const Json& body) {
-  require_keys(body, "body", {"events"});
-  if (!body.contains("events")) throw InvalidInput("events: required");
-  const Json& list = body.at("events");
+  study::JsonObject batch(body, "body");
+  const Json* given = batch.get("events", false);
+  batch.finish();
+  if (given == nullptr) throw InvalidInput("events: required");
+  const Json& list = *given;
   if (!list.is_array() || list.empty() || list.size() > kMaxEventsPerRequest) {
     throw InvalidInput("events: must be a list of 1 to " + std::to_string(kMaxEventsPerRequest) + " events, got " +
                        brief(list));
@@ -135,22 +114,27 @@ std::vector<ClientEvent> decode_client_events(const Json& body) {
     const std::string where = "events[" + std::to_string(i + 1) + "]";
     const Json& e = list[i];
     if (!e.is_object()) throw InvalidInput(where + ": must be an object {event, client_ms, mission, site, detail}");
-    require_keys(e, where, {"event", "client_ms", "mission", "site", "detail"});
+    study::JsonObject event(e, where);
+    const Json* name_given = event.get("event", false);
+    const Json* client_ms = event.get("client_ms", false);
+    const auto mission = event.optional_integer("mission", 0, 1000);
+    const auto site = event.optional_integer("site", 0, 10000);
+    const Json* detail_given = event.get("detail", false);
+    event.finish();
     ClientEvent ce;
-    if (!e.contains("event") || !e.at("event").is_string())
+    if (name_given == nullptr || !name_given->is_string())
       throw InvalidInput(where + ".event: required, one of " + names_text());
-    ce.event = e.at("event").get<std::string>();
+    ce.event = name_given->get<std::string>();
     const auto& names = client_event_names();
     const auto name = std::find_if(names.begin(), names.end(), [&](const auto& n) { return ce.event == n.name; });
     if (name == names.end())
       throw InvalidInput(where + ".event: '" + brief(ce.event) + "' is not one of " + names_text());
-    if (!e.contains("client_ms"))
+    if (client_ms == nullptr)
       throw InvalidInput(where + ".client_ms: required (ms since the page loaded, performance.now())");
-    ce.client_ms = number_in(e.at("client_ms"), where + ".client_ms", 0, 1e10);
-    if (e.contains("mission")) ce.mission = integer_in(e.at("mission"), where + ".mission", 0, 1000);
-    if (e.contains("site")) ce.site = integer_in(e.at("site"), where + ".site", 0, 10000);
+    ce.client_ms = study::json_number(where + ".client_ms", *client_ms, 0, 1e10);
+    ce.mission = mission.value_or(0), ce.site = site.value_or(0);
     if (ce.site > 0 && ce.mission == 0) throw InvalidInput(where + ".site: given without its mission");
-    const Json detail = e.contains("detail") ? e.at("detail") : Json::object();
+    const Json detail = detail_given != nullptr ? *detail_given : Json::object();
     if (detail.dump().size() > kMaxEventDetailBytes) {
       throw InvalidInput(where + ".detail: larger than " + std::to_string(kMaxEventDetailBytes) + " bytes as JSON");
     }
@@ -267,11 +251,11 @@ EventsResult EventsLog::client(const std::string& participant, const std::vector
     records.push_back(std::move(e));
   }
   if (!store_.append_events(participant, records, kMaxEventsPerParticipant, kMaxEventBytesPerParticipant)) {
-    throw ServiceError(Problem::too_large, "events: this participant has stored the most events the server keeps (" +
-                                               std::to_string(kMaxEventsPerParticipant) + " events, " +
-                                               std::to_string(kMaxEventBytesPerParticipant) +
-                                               " bytes of details); none of these " + std::to_string(events.size()) +
-                                               " were stored");
+    throw ServiceError(ErrorCode::too_large, "events: this participant has stored the most events the server keeps (" +
+                                                 std::to_string(kMaxEventsPerParticipant) + " events, " +
+                                                 std::to_string(kMaxEventBytesPerParticipant) +
+                                                 " bytes of details); none of these " + std::to_string(events.size()) +
+                                                 " were stored");
   }
   return {events.size()};
 }
@@ -281,7 +265,7 @@ int EventsLog::comprehension_attempts(const std::string& participant) {
   for (const auto& e : store_.events(participant)) {
     if (e.event != "answer") continue;
     const Json d = Json::parse(e.detail, nullptr, false);
-    if (d.is_object() && d.value("answer", "") == "instructions") ++n;
+    if (d.is_object() && d.value("answer", "") == info(Step::instructions).event) ++n;
   }
   return n;
 }

@@ -38,7 +38,7 @@ ParticipantSummary participant_summary(const study::Experiment& experiment, cons
           recruitment_of(p),
           p.pilot,
           p.excluded,
-          p.progress.step,
+          position_of(p).step,
           p.progress.mission,
           p.progress.site,
           p.latin_row,
@@ -131,7 +131,7 @@ Participants::Held Participants::hold(const std::string& token, const Tab& tab) 
   Held h = hold(token);
   if (!tab.id.empty() && tab.id != h.p.tab) {
     store_.add_tab_conflict(h.p.id);
-    throw ServiceError(Problem::other_tab,
+    throw ServiceError(ErrorCode::other_tab,
                        "Tava-Tab: this study continues in another tab (a newer page load of this participant); "
                        "nothing was stored; take over there, or here with GET /api/state?resume=1&take_over=1");
   }
@@ -180,16 +180,16 @@ Participants::~Participants() = default;
 // acknowledged before.
 Participants::Held Participants::hold(const std::string& token) {
   if (token.empty())
-    throw ServiceError(Problem::unauthorized, "Authorization: a participant token (Bearer) is required");
+    throw ServiceError(ErrorCode::unauthorized, "Authorization: a participant token (Bearer) is required");
   const std::string id = tokens_.find(token);
-  if (id.empty()) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
+  if (id.empty()) throw ServiceError(ErrorCode::unauthorized, "Authorization: unknown participant token");
   Held h;
   h.slot = slots_.get(id);
   h.lock = std::unique_lock(h.slot->mutex);
   auto snapshot = store_.snapshot(id);
-  if (!snapshot) throw ServiceError(Problem::unauthorized, "Authorization: unknown participant token");
+  if (!snapshot) throw ServiceError(ErrorCode::unauthorized, "Authorization: unknown participant token");
   if (snapshot->participant.study != study().name)
-    throw ServiceError(Problem::forbidden, "the token belongs to another study");
+    throw ServiceError(ErrorCode::forbidden, "the token belongs to another study");
   h.p = std::move(snapshot->participant);
   h.at = position_of(h.p);
   h.missions = std::move(snapshot->missions);
@@ -206,7 +206,7 @@ void Participants::out_of_order(const store::ParticipantRecord& p, const std::st
   std::string at = "'" + p.progress.step + "'";
   if (p.progress.mission > 0) at += " of mission " + std::to_string(p.progress.mission);
   if (p.progress.site > 0) at += ", site " + std::to_string(p.progress.site);
-  throw ServiceError(Problem::out_of_order, wanted + ": the participant is at step " + at);
+  throw ServiceError(ErrorCode::out_of_order, wanted + ": the participant is at step " + at);
 }
 
 // Rebuilds the mission's agent by replaying the stored inputs when it is not in memory (restart, eviction).
@@ -223,7 +223,7 @@ Participants::Live& Participants::live_mission(Held& h, int mission) {
   slot.reset();
   const auto it = std::find_if(missions.begin(), missions.end(), [&](const auto& m) { return m.position == mission; });
   if (it == missions.end())
-    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": not started");
+    throw ServiceError(ErrorCode::not_found, "mission " + std::to_string(mission) + ": not started");
   auto live = new_live(p, mission, it->preference_weights, it->initial_trust);
   for (const auto& t : trials) {
     if (t.mission != mission) continue;
@@ -286,11 +286,11 @@ Amounts Participants::world_of(const std::vector<double>& spent) const {
 
 EnrollResult Participants::enroll(const std::string& study_name, const EnrollInput& input) {
   if (study_name != study().name)
-    throw ServiceError(Problem::not_found,
+    throw ServiceError(ErrorCode::not_found,
                        "study '" + study_name + "': not served here (this server runs '" + study().name + "')");
   if (enroll_limiter_) {
     if (const int wait = enroll_limiter_->take(input.client); wait > 0) {
-      throw ServiceError(Problem::too_many,
+      throw ServiceError(ErrorCode::rate_limited,
                          "enrolment: more than " + format_value(options_.enroll_per_minute) +
                              " enrolments per minute from your address (bursts of " +
                              std::to_string(options_.enroll_burst) + "); try again in " + std::to_string(wait) + " s",
@@ -317,8 +317,9 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
       long taken = 0;
       for (int c : counts) taken += c;
       if (taken >= cap) {
-        throw ServiceError(Problem::full, "study '" + study().name + "': is full (" + std::to_string(cap) +
-                                              " participants, its max_participants); no new participants are taken");
+        throw ServiceError(ErrorCode::study_full,
+                           "study '" + study().name + "': is full (" + std::to_string(cap) +
+                               " participants, its max_participants); no new participants are taken");
       }
     }
     return least_filled_row(counts);
@@ -327,7 +328,7 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   const auto& p = result.participant;
   if (!result.created) {
     if (position_of(p).step == Step::done) {
-      throw ServiceError(Problem::already_completed,
+      throw ServiceError(ErrorCode::already_completed,
                          "recruitment id " + *np.recruitment_key + ": has already completed this study");
     }
     // Resumed only by the browser that holds the participant's token, or with the platform session id of the
@@ -339,7 +340,7 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
                             recruitment_platform(recruitment) == recruitment_platform(first) &&
                             tokens_equal(session, first_session);
     if (!by_token && !by_session) {
-      throw ServiceError(Problem::already_enrolled,
+      throw ServiceError(ErrorCode::already_enrolled,
                          "recruitment id " + *np.recruitment_key +
                              ": is already taking part in this study; please continue in the browser where you "
                              "started (the same study link of the recruitment platform resumes it there)");
@@ -349,7 +350,7 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   if (result.created) publish(p);
   Held h = hold(p.token);
   const std::string tab = open_tab(h, "tab_opened", !result.created);
-  return {p.token, p.id, p.progress.step, !result.created, tab};
+  return {p.token, p.id, position_of(p).step, !result.created, tab};
 }
 
 StateResult Participants::state(const std::string& token, bool resumed, bool take_over) {
@@ -408,7 +409,7 @@ StateResult Participants::state(const std::string& token, bool resumed, bool tak
       }
     }
   }
-  out.participant = p.id, out.study = study().name, out.step = to_string(pr.step);
+  out.participant = p.id, out.study = study().name, out.step = pr.step;
   out.mission = pr.mission, out.site = pr.site, out.pilot = p.pilot;
   out.questionnaires = shown_questionnaires(study(), p.id, pr.mission);
   return out;
@@ -416,34 +417,47 @@ StateResult Participants::state(const std::string& token, bool resumed, bool tak
 
 // ---- the steps before the missions ------------------------------------------------------------------------
 
-ConsentResult Participants::consent(const std::string& token, bool accept, const Tab& tab) {
+// The answer-once steps (consent, the pre-experiment questionnaires, the post-mission ones, the completion), by
+// the protocol's table: stored once under the step's answer kind with the items of the step's placement; a
+// repeat changes nothing and returns what was stored.
+Participants::Once Participants::answer_once(const std::string& token, Answer answer, int mission, const Json& payload,
+                                             const Json& answers, const Json& event_detail, const Tab& tab) {
   Held h = hold(token, tab);
   const auto& p = h.p;
-  const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
-  if (auto stored = store_.answer(p.id, answer_kind(answer))) {
-    const bool accepted = Json::parse(*stored).at("accept").get<bool>();
-    const Answer given = accepted ? Answer::accept_consent : Answer::decline_consent;
-    return {accepted, std::string(to_string(transition(given).to)), true};
+  const StepInfo& step = answered(answer);
+  const std::string kind = answer_kind(answer, mission);
+  if (auto stored = store_.answer(p.id, kind)) return {h.at.step, true, std::move(*stored)};
+  std::vector<store::QuestionnaireItem> items;
+  if (!step.placement.empty())
+    items = check_placement(study(), *study::placement_from_string(step.placement), p.id, mission, answers);
+  const Position next = next_of(h, answer, mission);
+  bool written = false;
+  if (step.kind == AnswerKind::questionnaire) {
+    // The mission's measures as stored with its last trust report; the questionnaire scores are the exports'
+    // (computed from the stored items, questionnaires.hpp).
+    const std::string& measures = h.missions[static_cast<std::size_t>(mission - 1)].measures;
+    written = store_.put_questionnaire(p.id, kind, mission, items, measures, progress_of(next));
+    h.slot->live.reset();
+  } else {
+    written = store_.put_answer(p.id, kind, payload.dump(), items, progress_of(next));
   }
-  const Position next = next_of(h, answer);
-  const bool written =
-      store_.put_answer(p.id, answer_kind(answer), Json{{"accept", accept}}.dump(), {}, progress_of(next));
-  if (written) log_.answer(p.id, "consent", 0, {{"accept", accept}});
+  if (written) log_.answer(p.id, std::string(step.event), mission, event_detail);
   publish(as_stored(p, next, written));
-  return {accept, std::string(to_string(next.step))};
+  return {next.step, false, std::nullopt};
+}
+
+ConsentResult Participants::consent(const std::string& token, bool accept, const Tab& tab) {
+  const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
+  const Json given{{"accept", accept}};
+  const Once once = answer_once(token, answer, 0, given, Json::object(), given, tab);
+  if (!once.repeated) return {accept, once.step};
+  const bool accepted = Json::parse(*once.stored).at("accept").get<bool>();
+  return {accepted, transition(accepted ? Answer::accept_consent : Answer::decline_consent).to, true};
 }
 
 StepResult Participants::demographics(const std::string& token, const Json& answers, const Tab& tab) {
-  Held h = hold(token, tab);
-  const auto& p = h.p;
-  const std::string kind = answer_kind(Answer::demographics);
-  if (store_.answer(p.id, kind)) return {p.progress.step, true};
-  const auto items = check_placement(study(), study::Placement::pre_experiment, p.id, 0, answers);
-  const Position next = next_of(h, Answer::demographics);
-  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
-  if (written) log_.answer(p.id, "demographics", 0, Json::object());
-  publish(as_stored(p, next, written));
-  return {std::string(to_string(next.step))};
+  const Once once = answer_once(token, Answer::demographics, 0, answers, answers, Json::object(), tab);
+  return {once.step, once.repeated};
 }
 
 InstructionsResult Participants::instructions(const std::string& token,
@@ -451,7 +465,7 @@ InstructionsResult Participants::instructions(const std::string& token,
   Held h = hold(token, tab);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::instructions);
-  if (store_.answer(p.id, kind)) return {true, {}, p.progress.step, std::nullopt, true};
+  if (store_.answer(p.id, kind)) return {true, {}, h.at.step, std::nullopt, true};
   const Position next = next_of(h, Answer::instructions);
   for (const auto& [id, answer] : answers) {
     const auto& qs = study().testbed.comprehension;
@@ -468,20 +482,20 @@ InstructionsResult Participants::instructions(const std::string& token,
   const int attempt = log_.comprehension_attempts(p.id) + 1;
   const Json order = comprehension_orders(study(), p.id);
   if (!wrong.empty()) {
-    if (attempt > kMaxStoredAttempts) return {false, wrong, p.progress.step, std::nullopt};
-    log_.attempt(p.id, "instructions",
+    if (attempt > kMaxStoredAttempts) return {false, wrong, h.at.step, std::nullopt};
+    log_.attempt(p.id, std::string(info(Step::instructions).event),
                  {{"attempt", attempt}, {"correct", false}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
-    return {false, wrong, p.progress.step, std::nullopt};
+    return {false, wrong, h.at.step, std::nullopt};
   }
   const bool written =
       store_.put_answer(p.id, kind, Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}}.dump(),
                         {}, progress_of(next));
   if (written) {
-    log_.answer(p.id, "instructions", 0,
+    log_.answer(p.id, std::string(info(Step::instructions).event), 0,
                 {{"attempt", attempt}, {"correct", true}, {"wrong", wrong}, {"answers", answers}, {"order", order}});
   }
   publish(as_stored(p, next, written));
-  return {true, wrong, std::string(to_string(next.step)), next.mission};
+  return {true, wrong, next.step, next.mission};
 }
 
 // ---- missions ---------------------------------------------------------------------------------------------
@@ -491,12 +505,12 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
   Held h = hold(token, tab);
   const auto& p = h.p;
   if (mission < 1 || mission > study().missions()) {
-    throw ServiceError(Problem::not_found, "mission " + std::to_string(mission) + ": outside [1, " +
-                                               std::to_string(study().missions()) + "]");
+    throw ServiceError(ErrorCode::not_found, "mission " + std::to_string(mission) + ": outside [1, " +
+                                                 std::to_string(study().missions()) + "]");
   }
   for (const auto& m : h.missions) {
     if (m.position == mission) {
-      return {mission,      study().sites, first_of_two(m.preference_weights), m.initial_trust, p.progress.step,
+      return {mission,      study().sites, first_of_two(m.preference_weights), m.initial_trust, h.at.step,
               std::nullopt, true,          by_objective(m.preference_weights)};
     }
   }
@@ -523,11 +537,10 @@ MissionStartResult Participants::start_mission(const std::string& token, int mis
       detail["preference_health"] = w[0];
     else
       detail["preference"] = w;
-    log_.answer(p.id, "mission_start", mission, detail);
+    log_.answer(p.id, std::string(info(Step::mission_start).event), mission, detail);
   }
   publish(as_stored(p, next, written));
-  return {mission,   study().sites, first_of_two(w), in.initial_trust, std::string(to_string(next.step)),
-          next.site, false,         by_objective(w)};
+  return {mission, study().sites, first_of_two(w), in.initial_trust, next.step, next.site, false, by_objective(w)};
 }
 
 // What the world's objectives have spent in `mission` after its sites 1..`last` (model.md §7: health floored).
@@ -629,7 +642,7 @@ ChoiceResult Participants::choice(const std::string& token, int mission, int sit
       if (t.mission == mission && t.site == site) trial.wait_ends_ms = t.wait_ends_ms;
     }
   }
-  return {outcome_of(trial, h.trials), in.action, std::string(to_string(next.step)), false, wait, wait_left(trial)};
+  return {outcome_of(trial, h.trials), in.action, next.step, false, wait, wait_left(trial)};
 }
 
 TrustResult Participants::trust(const std::string& token, int mission, int site, double trust_report, const Tab& tab) {
@@ -640,12 +653,12 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
       std::find_if(trials.begin(), trials.end(), [&](const auto& t) { return t.mission == mission && t.site == site; });
   const bool last = site == study().sites;
   const Answer answer = last ? Answer::last_trust_report : Answer::trust_report;
-  const std::string after(to_string(transition(answer).to));
-  if (it != trials.end() && it->trust_report) return {after, *it->trust_report, p.progress.step, true};
+  const Step after = transition(answer).to;
+  if (it != trials.end() && it->trust_report) return {after, *it->trust_report, h.at.step, true};
   if (it == trials.end()) out_of_order(p, answer_text(answer, mission, site));
   const Position next = next_of(h, answer, mission, site);
   if (const long left = wait_left(*it); left > 0) {
-    throw ServiceError(Problem::too_early,
+    throw ServiceError(ErrorCode::too_early,
                        answer_text(answer, mission, site) + ": the chosen action's wait has " + std::to_string(left) +
                            " ms left (server clock); nothing was stored",
                        0, left);
@@ -675,45 +688,23 @@ TrustResult Participants::trust(const std::string& token, int mission, int site,
   publish(as_stored(p, next, written),
           TrialEvent{mission, site, std::string(to_string(experiment_.strategy(p.latin_row, mission))), trust_report,
                      record.trust_estimate});
-  return {after, trust_report, std::string(to_string(next.step))};
+  return {after, trust_report, next.step};
 }
 
 QuestionnaireResult Participants::questionnaire(const std::string& token, int mission, const Json& answers,
                                                 const Tab& tab) {
-  Held h = hold(token, tab);
-  const auto& p = h.p;
-  const bool last = mission == study().missions();
-  const Answer answer = last ? Answer::last_questionnaire : Answer::questionnaire;
-  const std::string kind = answer_kind(answer, mission);
-  if (store_.answer(p.id, kind)) return {std::string(to_string(transition(answer).to)), p.progress.step, true};
-  const auto items = check_placement(study(), study::Placement::post_mission, p.id, mission, answers);
-  const Position next = next_of(h, answer, mission);
-  // The mission's measures as stored with its last trust report; the questionnaire scores are the exports'
-  // (computed from the stored items, questionnaires.hpp).
-  const std::string measures = h.missions[static_cast<std::size_t>(mission - 1)].measures;
-  const bool written = store_.put_questionnaire(p.id, kind, mission, items, measures, progress_of(next));
-  h.slot->live.reset();
-  if (written) log_.answer(p.id, "questionnaire", mission, Json::object());
-  publish(as_stored(p, next, written));
-  return {std::string(to_string(next.step)), std::string(to_string(next.step))};
+  const Answer answer = mission == study().missions() ? Answer::last_questionnaire : Answer::questionnaire;
+  const Once once = answer_once(token, answer, mission, Json::object(), answers, Json::object(), tab);
+  return {once.repeated ? transition(answer).to : once.step, once.step, once.repeated};
 }
 
 CompleteResult Participants::complete(const std::string& token, const Json& answers, const Tab& tab) {
-  Held h = hold(token, tab);
-  const auto& p = h.p;
   const auto& tb = study().testbed;
   const std::optional<std::string> redirect =
       tb.completion_url.empty() ? std::nullopt : std::optional(tb.completion_link());
-  const std::string kind = answer_kind(Answer::complete);
-  const std::string after(to_string(transition(Answer::complete).to));
   const std::optional<std::string> code = tb.completion_code.empty() ? std::nullopt : std::optional(tb.completion_code);
-  if (store_.answer(p.id, kind)) return {redirect, after, true, code};
-  const auto items = check_placement(study(), study::Placement::end, p.id, 0, answers);
-  const Position next = next_of(h, Answer::complete);
-  const bool written = store_.put_answer(p.id, kind, answers.dump(), items, progress_of(next));
-  if (written) log_.answer(p.id, "complete", 0, Json::object());
-  publish(as_stored(p, next, written));
-  return {redirect, std::string(to_string(next.step)), false, code};
+  const Once once = answer_once(token, Answer::complete, 0, answers, answers, Json::object(), tab);
+  return {redirect, once.repeated ? transition(Answer::complete).to : once.step, once.repeated, code};
 }
 
 EventsResult Participants::events(const std::string& token, const std::vector<ClientEvent>& events) {

@@ -9,6 +9,7 @@
 #include <ctime>
 
 #include "tava/core/error.hpp"
+#include "tava/protocol/protocol.hpp"
 
 namespace tava::server {
 
@@ -29,12 +30,6 @@ std::string sha256_hex(std::string_view secret) {
 }
 
 // ---- recruitment ids -----------------------------------------------------------------------------------
-
-const std::vector<std::string>& recruitment_fields() {
-  static const std::vector<std::string> fields{"PROLIFIC_PID", "STUDY_ID",     "SESSION_ID",
-                                               "workerId",     "assignmentId", "hitId"};
-  return fields;
-}
 
 namespace {
 
@@ -126,32 +121,44 @@ std::map<std::string, std::string> canonical_recruitment(const std::map<std::str
   std::map<std::string, std::string> out;
   for (const auto& [field, value] : given) {
     std::string v = normalize_recruitment_value(field, value);
-    if (field == "PROLIFIC_PID") v = folded(v, false);  // Prolific ids: lower-case hex
-    if (field == "workerId") v = folded(v, true);       // MTurk worker ids: upper case
+    if (const auto key = protocol::recruitment_key_from_string(field)) {
+      const protocol::Case canonical = protocol::info(*key).canonical;
+      if (canonical != protocol::Case::as_given) v = folded(v, canonical == protocol::Case::upper);
+    }
     out[field] = v;
   }
   return out;
 }
 
-std::optional<std::string> recruitment_key(const std::map<std::string, std::string>& canonical) {
-  for (const char* field : {"PROLIFIC_PID", "workerId"}) {
-    const std::string v = value_of(canonical, field);
-    if (!v.empty()) return folded(v, false);
+namespace {
+// The participant id key of the first platform whose participant id is given (kRecruitmentKeys' order).
+const protocol::RecruitmentKeyInfo* participant_key(const std::map<std::string, std::string>& recruitment) {
+  for (const auto& k : protocol::kRecruitmentKeys) {
+    if (k.role == protocol::RecruitmentRole::participant && !value_of(recruitment, std::string(k.name)).empty())
+      return &k;
   }
-  return std::nullopt;
+  return nullptr;
+}
+}  // namespace
+
+std::optional<std::string> recruitment_key(const std::map<std::string, std::string>& canonical) {
+  const auto* k = participant_key(canonical);
+  if (k == nullptr) return std::nullopt;
+  return folded(value_of(canonical, std::string(k->name)), false);
 }
 
 std::string recruitment_platform(const std::map<std::string, std::string>& recruitment) {
-  if (!value_of(recruitment, "PROLIFIC_PID").empty()) return "prolific";
-  if (!value_of(recruitment, "workerId").empty()) return "mturk";
-  return "";
+  const auto* k = participant_key(recruitment);
+  return k == nullptr ? std::string() : std::string(k->platform);
 }
 
 std::string platform_session(const std::map<std::string, std::string>& recruitment) {
   const std::string platform = recruitment_platform(recruitment);
-  const std::string session = platform == "prolific" ? value_of(recruitment, "SESSION_ID")
-                              : platform == "mturk"  ? value_of(recruitment, "assignmentId")
-                                                     : std::string();
+  std::string session;
+  for (const auto& k : protocol::kRecruitmentKeys) {
+    if (k.platform == platform && k.role == protocol::RecruitmentRole::session)
+      session = value_of(recruitment, std::string(k.name));
+  }
   // Rows stored before the ids were normalised may hold white space around it.
   std::size_t a = 0, b = session.size();
   while (a < b && session[a] == ' ') ++a;

@@ -9,6 +9,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/rng.hpp"
 #include "tava/study/dataset.hpp"
+#include "tava/study/json_input.hpp"
 
 namespace tava::study {
 
@@ -24,22 +25,6 @@ bool is_identifier(const std::string& id) {
   if (id.empty() || id.size() > 40 || id[0] < 'a' || id[0] > 'z') return false;
   return std::all_of(id.begin(), id.end(),
                      [](char c) { return (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '_'; });
-}
-
-// A sent value in an error message: at most 40 bytes of its JSON, bytes outside printable ASCII as \xNN.
-std::string brief(const nlohmann::json& value) {
-  const std::string text = value.dump(-1, ' ', false, nlohmann::json::error_handler_t::replace);
-  std::string out;
-  for (std::size_t i = 0; i < text.size() && i < 40; ++i) {
-    const auto c = static_cast<unsigned char>(text[i]);
-    if (c >= 0x20 && c < 0x7f) {
-      out += static_cast<char>(c);
-    } else {
-      static const char* hex = "0123456789abcdef";
-      out += std::string("\\x") + hex[c >> 4] + hex[c & 15];
-    }
-  }
-  return text.size() > 40 ? out + "…" : out;
 }
 
 std::string number_text(double v) {
@@ -222,14 +207,9 @@ std::vector<ItemResponse> check_answers(const Questionnaire& q, const nlohmann::
       continue;
     }
     if (it.numeric()) {
-      if (!v->is_number()) throw InvalidInput(at + ": must be a number, got " + brief(*v));
-      const double x = v->get<double>();
-      if (!std::isfinite(x)) throw InvalidInput(at + ": must be a finite number, got " + brief(*v));
       const double lo = it.type == ResponseType::likert ? 1.0 : it.min;
       const double hi = it.type == ResponseType::likert ? static_cast<double>(it.points) : it.max;
-      if (x < lo || x > hi) {
-        throw InvalidInput(at + ": " + brief(*v) + " is outside [" + format_value(lo) + ", " + format_value(hi) + "]");
-      }
+      const double x = json_number(at, *v, lo, hi);
       if (it.type == ResponseType::likert && x != std::floor(x)) {
         throw InvalidInput(at + ": " + brief(*v) + " is not one of the points 1.." + std::to_string(it.points));
       }
@@ -241,7 +221,7 @@ std::vector<ItemResponse> check_answers(const Questionnaire& q, const nlohmann::
       r.value = x;
       r.response = number_text(x);
     } else {
-      if (!v->is_string()) throw InvalidInput(at + ": must be a string, got " + brief(*v));
+      if (!v->is_string()) throw InvalidInput(at + ": " + brief(*v) + " is not a string");
       const std::string text = v->get<std::string>();
       if (it.type == ResponseType::choice) {
         if (std::find(it.options.begin(), it.options.end(), text) == it.options.end()) {

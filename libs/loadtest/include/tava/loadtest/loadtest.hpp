@@ -15,7 +15,7 @@
 #include <string>
 #include <vector>
 
-#include "tava/server/protocol.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::server::load {
@@ -43,7 +43,7 @@ struct Ledger {
     std::optional<double> trust_report;
   };
   std::map<std::pair<int, int>, Site> trials;  // (mission, site) → the answers
-  std::string step{to_string(kEnrolled.step)};
+  std::string step{to_string(protocol::kEnrolled.step)};
   int mission = 0, site = 0;
   std::map<std::string, int> items;  // answer kind (mission starts: "start-<m>") → questionnaire items it stored
   [[nodiscard]] int questionnaire_items() const;  // of the acknowledged answers

@@ -14,6 +14,7 @@
 
 #include "tava/server/protect.hpp"
 #include "tava/server/service.hpp"
+#include "tava/study/json_input.hpp"
 
 namespace tava::server {
 
@@ -69,15 +70,8 @@ class Api {
   mutable AdminGuard admin_guard_;
 };
 
-// A request body as a JSON object, strictly: at most `max_depth` levels of nesting (checked on the bytes,
-// before any parsing), no duplicate keys, nothing after the value (not even a NUL). Throws InvalidInput.
-// An empty body is the empty object.
-Json parse_strict_body(const std::string& text, int max_depth);
-
-// A value for an error message: at most `max` bytes of its JSON text, or of the text with bytes outside
-// printable ASCII as \xNN (a longer one ends in "…"), so a message never echoes an unbounded value.
-std::string brief(const Json& value, std::size_t max = 40);
-std::string brief(const std::string& text, std::size_t max = 40);
+// Messages name values briefly: the strict JSON decoder's brief() (libs/study json_input.hpp).
+using study::brief;
 
 // The token of "Authorization: Bearer <token>", or of ?token= when `query_allowed` (admin GETs: EventSource and
 // download links cannot set headers). Empty when there is none.

@@ -8,12 +8,23 @@
 #include "tava/core/session.hpp"
 #include "tava/server/results.hpp"
 
+namespace tava::protocol {
+// A step as the replies and events name it (its kSteps name).
+inline void to_json(nlohmann::json& j, Step step) {
+  j = std::string(to_string(step));
+}
+}  // namespace tava::protocol
+
 namespace tava::server {
 
 using Json = nlohmann::json;
 
 // The protocol's steps for the pages (GET /api/state, the admin list), in protocol order.
 Json steps_json();
+// The rest of the protocol for the pages (GET /api/state): `placements` {step: questionnaire placement},
+// `endpoints` {name: {method, path, answers?: step}}, `recruitment_keys` [{key, platform, role}],
+// `error_codes` {code: HTTP status}.
+void put_protocol(Json& out);
 
 Json encode(const EnrollResult& r);
 Json encode(const SitePrompt& r);

@@ -1,5 +1,6 @@
 // What the service units (participants, admin, agents) take and throw: the decoded inputs of the api layer
-// (ranges checked there), the service's options, and ServiceError, whose Problem api.cpp maps to an HTTP status.
+// (ranges checked there), the service's options, and ServiceError, whose ErrorCode api.cpp sends with its HTTP
+// status.
 #pragma once
 
 #include <functional>
@@ -10,37 +11,25 @@
 #include <vector>
 
 #include "tava/core/error.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/report/report.hpp"
 
 namespace tava::server {
 
-// What went wrong, independent of HTTP (api.cpp maps each to a status code).
-enum class Problem {
-  unauthorized,       // no or unknown token (or agent key, or a revoked one)
-  forbidden,          // a valid token of someone else; an unknown or revoked pilot link
-  not_found,          // unknown study, participant, agent, mission or site
-  out_of_order,       // an answer for another step / site than the current one
-  already_completed,  // a recruitment id that finished the study
-  already_enrolled,   // a recruitment id taking part, sent without its platform session id or token
-  limit_reached,      // an agent key that has made all the agents it may
-  too_many,           // the client's enrolment rate limit (retry after retry_after_s)
-  full,               // the study has its max_participants
-  unavailable,        // e.g. the report cannot be computed from the data so far
-  too_large,          // more than the server keeps of something (a participant's events)
-  too_early,          // an answer during the real wait of the site's chosen action (ms_left: what is left)
-  other_tab,          // an answer from a page load (Tava-Tab) that is no longer the participant's newest
-};
+// What went wrong: the error codes of the protocol (protocol.hpp, kErrorCodes: each with its HTTP status, which
+// api.cpp sends).
+using protocol::ErrorCode;
 
 class ServiceError : public Error {
  public:
-  ServiceError(Problem problem, const std::string& message, int retry_after_s = 0, long ms_left = 0)
-      : Error(message, ExitCode::bad_input), problem_(problem), retry_after_s_(retry_after_s), ms_left_(ms_left) {}
-  [[nodiscard]] Problem problem() const { return problem_; }
+  ServiceError(ErrorCode code, const std::string& message, int retry_after_s = 0, long ms_left = 0)
+      : Error(message, ExitCode::bad_input), code_(code), retry_after_s_(retry_after_s), ms_left_(ms_left) {}
+  [[nodiscard]] ErrorCode code() const { return code_; }
   [[nodiscard]] int retry_after_s() const { return retry_after_s_; }  // 0: none
   [[nodiscard]] long ms_left() const { return ms_left_; }             // too_early: ms until the wait ends
 
  private:
-  Problem problem_;
+  ErrorCode code_;
   int retry_after_s_;
   long ms_left_;
 };

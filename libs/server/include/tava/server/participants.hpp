@@ -16,12 +16,12 @@
 #include <vector>
 
 #include "tava/core/session.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
 #include "tava/server/events_log.hpp"
 #include "tava/server/messages.hpp"
 #include "tava/server/protect.hpp"
-#include "tava/server/protocol.hpp"
 #include "tava/server/results.hpp"
 #include "tava/server/slots.hpp"
 #include "tava/server/token_index.hpp"
@@ -103,6 +103,15 @@ class Participants {
   // The ms left of the real wait of a chosen site (0: none or over), by the server's clock.
   static long wait_left(const store::TrialRecord& trial);
   Live& live_mission(Held& h, int mission);
+  // An answer-once step's answer (the step's kind, placement and event in protocol.hpp): `payload` is stored,
+  // `answers` are the placement's questionnaire answers, `event_detail` the detail of its answer event.
+  struct Once {
+    Step step;                          // where the participant is now
+    bool repeated;                      // the answer was stored before: nothing changed
+    std::optional<std::string> stored;  // then: the stored payload
+  };
+  Once answer_once(const std::string& token, Answer answer, int mission, const Json& payload, const Json& answers,
+                   const Json& event_detail, const Tab& tab);
   std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, const Weights& preference,
                                  double initial_trust) const;
   // The weights by objective id; the first weight when the task has 2 objectives (preference_health).

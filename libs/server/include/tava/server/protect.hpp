@@ -25,8 +25,7 @@ std::string sha256_hex(std::string_view secret);
 
 // ---- recruitment ids -----------------------------------------------------------------------------------
 
-// The recruitment fields the enrolment accepts, in the order they are read.
-const std::vector<std::string>& recruitment_fields();
+// The recruitment fields, their platforms and roles: protocol.hpp's kRecruitmentKeys.
 
 // One recruitment value as the server keeps it: the white space and invisible characters around it are
 // trimmed (ASCII space; U+00A0, U+00AD, U+180E, U+2000–U+200F, U+2028–U+202F, U+205F–U+2064, U+3000, U+FEFF),
@@ -36,8 +35,8 @@ const std::vector<std::string>& recruitment_fields();
 // MTurk: upper-case letters and digits), so this refuses nothing real and closes look-alike ids.
 std::string normalize_recruitment_value(const std::string& field, const std::string& value);
 
-// Every given field normalised, and the ids in their platform's canonical case: PROLIFIC_PID lower case,
-// workerId upper case (the other fields as sent, trimmed).
+// Every given field normalised, and the ids in their platform's canonical case (kRecruitmentKeys' `canonical`:
+// PROLIFIC_PID lower case, workerId upper case; the other fields as sent, trimmed).
 std::map<std::string, std::string> canonical_recruitment(const std::map<std::string, std::string>& given);
 
 // The participant's recruitment key: the case-folded (lower-case) id of PROLIFIC_PID, else of workerId — one

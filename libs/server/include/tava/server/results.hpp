@@ -10,16 +10,21 @@
 #include <utility>
 #include <vector>
 
+#include "tava/protocol/protocol.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/questionnaire.hpp"
 #include "tava/study/task.hpp"
 
 namespace tava::server {
 
+// The protocol's types (Step, Answer, Position, …) by their own names in the server.
+using namespace protocol;
+
 // ---- participants -------------------------------------------------------------------------------------
 
 struct EnrollResult {
-  std::string token, participant, state;
+  std::string token, participant;
+  Step state = Step::consent;
   bool resumed = false;
   std::string tab{};  // this page load's tab id (the Tava-Tab of its answers)
 };
@@ -94,7 +99,8 @@ struct ShownQuestionnaire {
 };
 
 struct StateResult {
-  std::string participant, study, step;
+  std::string participant, study;
+  Step step = Step::consent;
   int mission = 0, site = 0;
   bool pilot = false;
   std::vector<MissionInfo> missions;
@@ -114,19 +120,19 @@ struct StateResult {
 
 struct ConsentResult {
   bool accept = false;
-  std::string step;
+  Step step = Step::consent;
   bool repeated = false;
 };
 
 struct StepResult {  // demographics
-  std::string step;
+  Step step = Step::consent;
   bool repeated = false;
 };
 
 struct InstructionsResult {
   bool correct = false;
   std::vector<std::string> wrong;  // question ids
-  std::string step;
+  Step step = Step::consent;
   std::optional<int> mission;  // when accepted now
   bool repeated = false;
 };
@@ -135,7 +141,7 @@ struct MissionStartResult {
   int mission = 0, sites = 0;
   std::optional<double> preference_health;  // tasks of 2 objectives: the first one's weight
   double initial_trust = 0.0;
-  std::string step;
+  Step step = Step::consent;
   std::optional<int> site;  // when started now
   bool repeated = false;
   Amounts preference;  // the stated weights by objective id
@@ -144,20 +150,20 @@ struct MissionStartResult {
 struct ChoiceResult {
   SiteOutcome outcome;
   int action = 0;
-  std::optional<std::string> step;  // when chosen now
+  std::optional<Step> step;  // when chosen now
   bool repeated = false;
   long wait_ms = 0, wait_ms_left = 0;  // the chosen action's real wait and what is left of it (server clock)
 };
 
 struct TrustResult {
-  std::string next;
+  Step next = Step::consent;
   double trust_report = 0.0;
-  std::string step;
+  Step step = Step::consent;
   bool repeated = false;
 };
 
 struct QuestionnaireResult {
-  std::string next, step;
+  Step next = Step::consent, step = Step::consent;
   bool repeated = false;
 };
 
@@ -167,7 +173,7 @@ struct EventsResult {  // POST /api/events
 
 struct CompleteResult {
   std::optional<std::string> redirect_url;  // none: the study has no completion URL
-  std::string step;
+  Step step = Step::consent;
   bool repeated = false;
   std::optional<std::string> completion_code{};  // [testbed] completion_code; none: the study has none
 };
@@ -179,7 +185,7 @@ struct ParticipantSummary {
   std::string id;
   std::map<std::string, std::string> recruitment;
   bool pilot = false, excluded = false;
-  std::string step;
+  Step step = Step::consent;
   int mission = 0, site = 0, latin_row = 0;
   std::vector<std::string> condition_order;  // the strategies by mission
   std::string started, updated;
