@@ -25,15 +25,11 @@ namespace fs = std::filesystem;
 report::Tables read_tables(const fs::path& data_dir, std::vector<std::string>& notes) {
   report::Tables tables;
   tables.source = data_dir.string();
-  try {
-    tables.missions = stats::read_csv(data_dir / "missions.csv");
-    if (fs::exists(data_dir / "trials.csv")) tables.trials = stats::read_csv(data_dir / "trials.csv");
-    if (fs::exists(data_dir / "questionnaires.csv"))
-      tables.questionnaires = stats::read_csv(data_dir / "questionnaires.csv");
-    if (fs::exists(data_dir / "participants.csv")) tables.participants = stats::read_csv(data_dir / "participants.csv");
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
-  }
+  tables.missions = stats::read_csv(data_dir / "missions.csv");
+  if (fs::exists(data_dir / "trials.csv")) tables.trials = stats::read_csv(data_dir / "trials.csv");
+  if (fs::exists(data_dir / "questionnaires.csv"))
+    tables.questionnaires = stats::read_csv(data_dir / "questionnaires.csv");
+  if (fs::exists(data_dir / "participants.csv")) tables.participants = stats::read_csv(data_dir / "participants.csv");
   if (fs::exists(data_dir / "study.toml")) {
     try {
       tables.objectives = report::objectives_of(study::load_study((data_dir / "study.toml").string()).task());

@@ -103,14 +103,9 @@ void add_stats_command(CLI::App& app) {
   cmd->add_option("--dv", opt->dv, "column of the dependent variable (numbers)")->required();
   cmd->add_flag("--json", opt->json, "print JSON (see above for null and \"inf\")");
   cmd->callback([opt] {
-    stats::RmAnovaResult result;
-    try {
-      const auto table = stats::read_csv(opt->file);
-      const auto data = stats::to_wide(table, {opt->subject, opt->within, opt->dv, {}, false});
-      result = stats::rm_anova(data.data);
-    } catch (const stats::DataError& e) {
-      throw InvalidInput(e.what());
-    }
+    const auto table = stats::read_csv(opt->file);
+    const auto data = stats::to_wide(table, {opt->subject, opt->within, opt->dv, {}, false});
+    const stats::RmAnovaResult result = stats::rm_anova(data.data);
     nlohmann::json doc = report::anova_json(result);
     doc["parameters"] = {{"file", opt->file}, {"subject", opt->subject}, {"within", opt->within}, {"dv", opt->dv}};
     emit(opt->json, doc, [&] { print_human(result, opt->file, opt->within, opt->dv); });
