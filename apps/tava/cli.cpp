@@ -122,4 +122,14 @@ void emit(bool json, const nlohmann::json& doc, const std::function<void()>& hum
   }
 }
 
+void add_db_file_command(CLI::App& app, const DbFileCommand& command,
+                         std::function<void(const DbFileOptions& options)> run) {
+  auto opt = std::make_shared<DbFileOptions>();
+  auto* cmd = app.add_subcommand(command.name, command.description);
+  cmd->add_option("--db", opt->db, command.db_help)->required();
+  cmd->add_option(command.file_option, opt->file, command.file_help)->required();
+  cmd->add_flag("--json", opt->json, "print JSON");
+  cmd->callback([opt, run = std::move(run)] { run(*opt); });
+}
+
 }  // namespace tava::cli

@@ -43,6 +43,18 @@ struct ModelOptions {
 // Prints `doc` as JSON (one line, then a newline) or calls `human` for the readable form.
 void emit(bool json, const nlohmann::json& doc, const std::function<void()>& human);
 
+// A database file command (`tava backup`, `tava restore`): the required --db (SQLite file or PostgreSQL URL),
+// one more required file option and --json; `run` gets the values when the command runs.
+struct DbFileOptions {
+  std::string db, file;
+  bool json = false;
+};
+struct DbFileCommand {
+  std::string name, description, db_help, file_option, file_help;
+};
+void add_db_file_command(CLI::App& app, const DbFileCommand& command,
+                         std::function<void(const DbFileOptions& options)> run);
+
 void add_solve_command(CLI::App& app);
 void add_irl_command(CLI::App& app);
 void add_fit_trust_command(CLI::App& app);

@@ -1,5 +1,6 @@
 // tava: trust-aware value alignment. One command line; every error is mapped to its exit code here.
 #include <iostream>
+#include <string>
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
@@ -25,6 +26,18 @@ int main(int argc, char** argv) {
   tava::cli::add_loadtest_command(app);
   tava::cli::add_backup_command(app);
   tava::cli::add_restore_command(app);
+  // The command is the first argument that is not a flag (the top level has flags only): an unknown one is an
+  // error naming it, whatever follows (CLI11 would print the top-level help for `tava UNKNOWN --help`).
+  std::string names;
+  for (const auto* c : app.get_subcommands({})) names += (names.empty() ? "" : ", ") + c->get_name();
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (!arg.empty() && arg[0] == '-') continue;
+    const auto known = app.get_subcommands([&](const CLI::App* c) { return c->get_name() == arg; });
+    if (!known.empty()) break;
+    std::cerr << "tava: unknown command '" << arg << "' (commands: " << names << ")\nRun 'tava --help' for usage.\n";
+    return static_cast<int>(tava::ExitCode::bad_input);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

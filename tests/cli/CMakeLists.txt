@@ -291,3 +291,10 @@ tava_cli_check(NAME restore.missing-backup ARGS restore --from no-such-backup.db
                MATCH "--from: 'no-such-backup.db' does not exist or is not a file")
 tava_cli_check(NAME restore.missing-folder ARGS restore --from ${PROJECT_SOURCE_DIR}/README.md --db /no/such/folder/tava.db RC 2
                MATCH "--db: the folder '/no/such/folder' does not exist")
+
+# ---- an unknown command: exit 2 naming it, with or without --help (CLI11 alone printed the top-level help) ----
+tava_cli_check(NAME unknown-command ARGS frobnicate RC 2 MATCH "unknown command 'frobnicate'" "commands: .*simulate")
+tava_cli_check(NAME unknown-command.help ARGS frobnicate --help RC 2 MATCH "unknown command 'frobnicate'"
+               STDOUT_NOT "Subcommands")
+tava_cli_check(NAME unknown-command.after-flag ARGS --version-typo simulat RC 2 MATCH "unknown command 'simulat'")
+tava_cli_check(NAME known-command.help ARGS restore --help MATCH "--from" "--db" "--json")
