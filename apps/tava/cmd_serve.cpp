@@ -19,6 +19,7 @@
 #include "study_checks.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/layout.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/server/http_server.hpp"
 #include "tava/server/service.hpp"
 #include "tava/store/open_store.hpp"
@@ -203,6 +204,17 @@ std::string admin_token_source(const std::string& token, const std::string& file
   return "made at random for this run, not printed (keep one with --admin-token-file FILE)";
 }
 
+// The study link's query for Prolific: its recruitment keys (protocol.hpp) as Prolific's placeholders.
+std::string prolific_query() {
+  std::string out;
+  for (const auto& k : protocol::kRecruitmentKeys) {
+    if (k.platform != "prolific") continue;
+    const std::string name(k.name);
+    out += (out.empty() ? "?" : "&") + name + "={{%" + name + "%}}";
+  }
+  return out;
+}
+
 }  // namespace
 
 void add_serve_command(CLI::App& app) {
@@ -325,8 +337,7 @@ void add_serve_command(CLI::App& app) {
     std::cout << "tava serve: study " << st.name << " (" << st.missions() << " missions x " << st.sites << " sites"
               << (st.testbed.pilot ? ", pilot" : "") << "), database " << db_note << "\n"
               << "participant link: " << base << "/s/" << st.name << "\n"
-              << "  with Prolific:  " << base << "/s/" << st.name
-              << "?PROLIFIC_PID={{%PROLIFIC_PID%}}&STUDY_ID={{%STUDY_ID%}}&SESSION_ID={{%SESSION_ID%}}\n"
+              << "  with Prolific:  " << base << "/s/" << st.name << prolific_query() << "\n"
               << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
               << "?pilot=<code>\n"
               << "admin page:       " << base << "/admin with the admin token "

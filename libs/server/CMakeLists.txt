@@ -19,10 +19,14 @@ add_library(tava_server
   src/events_log.cpp
   src/api.cpp
   src/http_server.cpp
+  src/access_log.cpp
+  src/event_stream.cpp
+  src/proxy.cpp
+  src/web_files.cpp
   src/connection_limits.cpp
 )
 add_library(tava::server ALIAS tava_server)
-target_include_directories(tava_server PUBLIC include)
+target_include_directories(tava_server PUBLIC include PRIVATE src)
 target_link_libraries(tava_server PUBLIC tava::core tava::protocol tava::study tava::store tava::report Threads::Threads
                                   PRIVATE tava::warnings Boost::headers OpenSSL::SSL OpenSSL::Crypto)
 # One Asio implementation for the library (no deprecated interfaces).

@@ -418,7 +418,8 @@ const std::vector<Route>& routes() {
       {Endpoint::demographics,
        [](Service& s, const Request& q, const Params&) {
          const JsonObject b = body(q);
-         return json_response(s.participants().demographics(participant_token(q), b.doc(), tab_of(q)));
+         return json_response(
+             s.participants().answer(participant_token(q), Answer::demographics, 0, b.doc(), tab_of(q)));
        }},
       {Endpoint::instructions,
        [](Service& s, const Request& q, const Params&) {

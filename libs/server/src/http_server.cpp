@@ -1,4 +1,6 @@
-// The only file of libs/server that includes the HTTP server library (Boost.Beast on Boost.Asio).
+// The connection code of the server, the only file of libs/server that includes the HTTP server library
+// (Boost.Beast on Boost.Asio). What it writes comes from files of their own: the pages (web_files), the client
+// address behind trusted proxies (proxy), the access log (access_log), the event stream's bytes (event_stream).
 //
 // A connection is a chain of asynchronous operations on its own strand: wait for a request's first byte
 // (idle_timeout), read its header (header limit) and body (body limit) under one deadline (request_timeout),
@@ -25,8 +27,12 @@
 #include <thread>
 #include <unordered_map>
 
+#include "access_log.hpp"
+#include "event_stream.hpp"
+#include "proxy.hpp"
 #include "tava/server/api.hpp"
 #include "tava/server/connection_limits.hpp"
+#include "web_files.hpp"
 
 namespace tava::server {
 
@@ -38,51 +44,6 @@ using tcp = asio::ip::tcp;
 using Clock = std::chrono::steady_clock;
 
 namespace {
-
-std::string content_type(const fs::path& path) {
-  static const std::map<std::string, std::string> types{{".html", "text/html; charset=utf-8"},
-                                                        {".js", "text/javascript; charset=utf-8"},
-                                                        {".css", "text/css; charset=utf-8"},
-                                                        {".json", "application/json"},
-                                                        {".svg", "image/svg+xml"},
-                                                        {".png", "image/png"},
-                                                        {".jpg", "image/jpeg"},
-                                                        {".gif", "image/gif"},
-                                                        {".ico", "image/x-icon"},
-                                                        {".woff", "font/woff"},
-                                                        {".woff2", "font/woff2"},
-                                                        {".ttf", "font/ttf"},
-                                                        {".mp3", "audio/mpeg"},
-                                                        {".wav", "audio/wav"},
-                                                        {".webp", "image/webp"}};
-  const auto it = types.find(path.extension().string());
-  return it == types.end() ? "" : it->second;
-}
-
-// The folders of the web root that the pages load files from (/static/<folder>/…); nothing else is served
-// (not the README, not the build tools).
-const std::set<std::string>& page_folders() {
-  static const std::set<std::string> folders{"participant", "admin", "common", "vendor"};
-  return folders;
-}
-
-// Headers on every response (CSP with frame-ancestors, nosniff, no referrer so the admin link's ?token= never
-// leaves in a Referer header, no framing).
-const std::vector<std::pair<std::string, std::string>>& security_headers() {
-  static const std::vector<std::pair<std::string, std::string>> headers{
-      {"Content-Security-Policy",
-       "default-src 'self'; script-src 'self'; style-src 'self' 'unsafe-inline'; img-src 'self' data:; "
-       "connect-src 'self'; font-src 'self'; object-src 'none'; base-uri 'none'; form-action 'self'; "
-       "frame-ancestors 'none'"},
-      {"X-Content-Type-Options", "nosniff"},
-      {"Referrer-Policy", "no-referrer"},
-      {"X-Frame-Options", "DENY"},
-      {"Cross-Origin-Opener-Policy", "same-origin"},
-      {"Cross-Origin-Resource-Policy", "same-origin"},
-      {"Permissions-Policy", "camera=(), microphone=(), geolocation=()"},
-  };
-  return headers;
-}
 
 int hex_value(char c) {
   if (c >= '0' && c <= '9') return c - '0';
@@ -108,30 +69,6 @@ std::string url_decode(std::string_view in, bool plus_is_space) {
   return out;
 }
 
-Response text_response(int status, const std::string& text) {
-  Response r;
-  r.status = status;
-  r.content_type = "text/plain; charset=utf-8";
-  r.body = text + "\n";
-  return r;
-}
-
-// The page a participant sees for a study link this server does not run (it names no study: the link's text
-// is not echoed into HTML).
-Response unknown_study_page() {
-  Response r;
-  r.status = 404;
-  r.content_type = "text/html; charset=utf-8";
-  r.body =
-      "<!doctype html>\n<html lang=\"en\">\n<head><meta charset=\"utf-8\"><meta name=\"viewport\" "
-      "content=\"width=device-width, initial-scale=1\"><title>Study not found</title>"
-      "<link rel=\"stylesheet\" href=\"/static/participant/style.css\"></head>\n<body><main class=\"notice\">"
-      "<h1>This study link does not work</h1><p>There is no study under this link on this server. Please check "
-      "the link you were given (copy it again from the recruitment site), or contact the researchers.</p>"
-      "</main></body>\n</html>\n";
-  return r;
-}
-
 // A response written in one piece by a refused connection (before any parsing): the JSON error of `status`.
 std::string canned(int status) {
   const Response r = Api::status_response(status);
@@ -141,122 +78,6 @@ std::string canned(int status) {
   for (const auto& [k, v] : security_headers()) out += k + ": " + v + "\r\n";
   return out + "\r\n" + r.body;
 }
-
-// An IP address in its canonical text form ("::ffff:1.2.3.4" as "1.2.3.4"), or empty when `text` is none.
-std::string canonical_address(std::string_view text) {
-  beast::error_code ec;
-  auto a = asio::ip::make_address(std::string(text), ec);
-  if (ec) return "";
-  if (a.is_v6() && a.to_v6().is_v4_mapped()) a = asio::ip::make_address_v4(asio::ip::v4_mapped, a.to_v6());
-  return a.to_string();
-}
-
-std::string_view trim(std::string_view v) {
-  while (!v.empty() && (v.front() == ' ' || v.front() == '\t')) v.remove_prefix(1);
-  while (!v.empty() && (v.back() == ' ' || v.back() == '\t')) v.remove_suffix(1);
-  return v;
-}
-
-// The addresses a proxy chain says a request came through, nearest last, from the one header believed
-// (`forwarded`: `Forwarded: for=…`, RFC 7239, with the quoted, [IPv6]:port and v4:port forms; else
-// `X-Forwarded-For`). Entries that are no address ("unknown", obfuscated ids) are kept as empty strings so that
-// they stop the walk in forwarded_client().
-std::vector<std::string> forwarded_chain(std::string_view header, bool forwarded) {
-  std::vector<std::string> chain;
-  const auto each = [](std::string_view list, char sep, const auto& f) {
-    while (!list.empty()) {
-      const auto at = list.find(sep);
-      f(trim(list.substr(0, at)));
-      if (at == std::string_view::npos) break;
-      list.remove_prefix(at + 1);
-    }
-  };
-  if (!forwarded) {
-    each(header, ',', [&](std::string_view v) { chain.push_back(canonical_address(v)); });
-    return chain;
-  }
-  each(header, ',', [&](std::string_view element) {
-    std::string value;
-    bool found = false;
-    each(element, ';', [&](std::string_view pair) {
-      const auto eq = pair.find('=');
-      if (eq == std::string_view::npos || !beast::iequals(trim(pair.substr(0, eq)), "for")) return;
-      std::string_view v = trim(pair.substr(eq + 1));
-      if (v.size() >= 2 && v.front() == '"' && v.back() == '"') v = v.substr(1, v.size() - 2);
-      if (!v.empty() && v.front() == '[') {
-        const auto close = v.find(']');
-        v = close == std::string_view::npos ? std::string_view() : v.substr(1, close - 1);
-      } else if (std::count(v.begin(), v.end(), ':') == 1) {
-        v = v.substr(0, v.find(':'));  // v4:port
-      }
-      value = canonical_address(v);
-      found = true;
-    });
-    if (found) chain.push_back(value);
-  });
-  return chain;
-}
-
-// The client of a request that a trusted proxy forwarded: walking the chain from the nearest hop, the first
-// address that is not itself a trusted proxy (a client cannot forge the hops the trusted proxies appended).
-// The proxy's own address when the chain says nothing usable.
-std::string forwarded_client(const std::string& peer, const std::vector<std::string>& chain,
-                             const std::set<std::string>& trusted) {
-  std::string client = peer;
-  for (auto it = chain.rbegin(); it != chain.rend(); ++it) {
-    if (it->empty()) break;
-    client = *it;
-    if (!trusted.count(*it)) break;
-  }
-  return client;
-}
-
-// One JSON line per request (`--access-log`): when, who (the client address after --trusted-proxy), what
-// (the path without its query: admin links carry the token there), the status and the time taken. Written
-// through a buffer, flushed with the first line a second after the last flush, and at shutdown.
-class AccessLog {
- public:
-  explicit AccessLog(const std::string& path) {
-    if (path.empty()) return;
-    out_.open(path, std::ios::app | std::ios::binary);
-    if (!out_) throw Error("--access-log: cannot open " + path + " for appending", ExitCode::io);
-  }
-  ~AccessLog() {
-    std::lock_guard lock(mutex_);
-    if (out_.is_open()) out_.flush();
-  }
-  AccessLog(const AccessLog&) = delete;
-  AccessLog& operator=(const AccessLog&) = delete;
-  [[nodiscard]] bool enabled() const { return out_.is_open(); }
-  void write(const std::string& client, const std::string& method, const std::string& path, int status, double ms) {
-    if (!out_.is_open()) return;
-    const auto now = std::chrono::system_clock::now();
-    const std::time_t t = std::chrono::system_clock::to_time_t(now);
-    const auto millis = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-    std::tm tm{};
-    gmtime_r(&t, &tm);
-    char stamp[64];
-    std::snprintf(stamp, sizeof stamp, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1,
-                  tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(millis));
-    const Json line = {{"at", stamp},
-                       {"client", client},
-                       {"method", brief(method, 16)},
-                       {"path", brief(path, 200)},
-                       {"status", status},
-                       {"ms", std::round(ms * 100) / 100}};
-    std::lock_guard lock(mutex_);
-    out_ << line.dump() << '\n';
-    if (now - flushed_ > std::chrono::seconds(1)) {
-      out_.flush();
-      flushed_ = now;
-    }
-  }
-
- private:
-  std::mutex mutex_;
-  std::ofstream out_;
-  std::chrono::system_clock::time_point flushed_{};
-};
 
 // The connections the open-file limit allows (raised to its hard limit), keeping 64 descriptors for the
 // database, the web files and the listening socket.
@@ -359,55 +180,10 @@ struct HttpServer::Impl {
 
   void accept();
 
-  // A file under the web root, in one of the page folders; nothing outside them (after resolving "..",
-  // symlinks).
-  Response file(const std::string& relative) const {
-    const auto missing = [&] { return text_response(404, "not found: " + brief(relative, 200)); };
-    if (relative.find('\0') != std::string::npos || relative.find('\\') != std::string::npos) return missing();
-    const fs::path rel = fs::path(relative).lexically_normal();
-    if (rel.is_absolute() || rel.empty() || !page_folders().count(rel.begin()->string())) return missing();
-    for (const auto& part : rel) {
-      if (part.string().empty() || part.string()[0] == '.') return missing();
-    }
-    std::error_code ec;
-    const fs::path full = fs::weakly_canonical(root / rel, ec);
-    const std::string prefix = root.string() + "/";
-    const std::string type = content_type(full);
-    if (ec || type.empty() || full.string().rfind(prefix, 0) != 0 || !fs::is_regular_file(full, ec)) return missing();
-    std::ifstream in(full, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    Response r;
-    r.content_type = type;
-    r.body = text.str();
-    r.headers["Cache-Control"] = "no-cache";
-    return r;
-  }
-
   // Everything but the event stream; runs on a service thread.
   Response respond(const Request& r) const {
     if (r.path.rfind("/api/", 0) == 0) return api.handle(r);
-    if (r.method != "GET" && r.method != "HEAD") return Api::status_response(405);
-    if (r.path == "/") {
-      Response out;
-      out.status = 302;
-      out.content_type = "text/plain; charset=utf-8";
-      out.headers["Location"] = "/s/" + service.study_id();
-      return out;
-    }
-    if (r.path.rfind("/s/", 0) == 0) {
-      std::string study = r.path.substr(3);
-      if (!study.empty() && study.back() == '/') study.pop_back();
-      if (study.empty() || study.find('/') != std::string::npos) return text_response(404, "not found");
-      if (study != service.study_id()) return unknown_study_page();
-      return file("participant/index.html");
-    }
-    if (r.path == "/admin" || r.path == "/admin/") {
-      if (r.query.count("token")) return api.admin_link(r);
-      return file("admin/index.html");
-    }
-    if (r.path.rfind("/static/", 0) == 0) return file(r.path.substr(8));
-    return Api::status_response(404);
+    return page_response(r, root, service.study_id(), api);
   }
 };
 
@@ -668,8 +444,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       } catch (const std::exception&) {
         return asio::post(self->stream_.get_executor(), [self] { self->close(); });
       }
-      if (!piece.empty()) framed += self->http10_ ? piece : chunk(piece);
-      if (!more && !self->http10_) framed += "0\r\n\r\n";
+      if (!piece.empty()) framed += self->http10_ ? piece : http_chunk(piece);
+      if (!more && !self->http10_) framed += kLastChunk;
       asio::post(self->stream_.get_executor(), [self, framed = std::move(framed), more, keep_alive]() mutable {
         self->send_piece(std::move(framed), !more, keep_alive);
       });
@@ -735,18 +511,8 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
       return write(Api::status_response(503), false);
     }
     streaming_ = true;
-    cursor_ = server_.service.events().head();
-    if (!last_event_id.empty() && last_event_id.size() <= 19 &&
-        last_event_id.find_first_not_of("0123456789") == std::string::npos) {
-      cursor_ = std::min<std::uint64_t>(std::stoull(last_event_id), cursor_);
-    }
-    std::string head =
-        "HTTP/1.1 200 OK\r\nContent-Type: text/event-stream\r\nCache-Control: no-store\r\n"
-        "X-Accel-Buffering: no\r\nTransfer-Encoding: chunked\r\n";
-    for (const auto& [k, v] : security_headers()) head += k + ": " + v + "\r\n";
-    if constexpr (tls) head += "Strict-Transport-Security: max-age=31536000\r\n";
-    head += "\r\n";
-    pending_ = head + chunk("retry: 3000\n: connected to " + server_.service.study_id() + "\n\n");
+    cursor_ = resume_cursor(last_event_id, server_.service.events().head());
+    pending_ = event_stream_head(tls, server_.service.study_id());
     std::weak_ptr<Connection> weak = this->shared_from_this();
     subscription_ = server_.service.events().subscribe([weak] {
       if (auto self = weak.lock()) {
@@ -778,12 +544,6 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     });
   }
 
-  static std::string chunk(const std::string& data) {
-    std::ostringstream out;
-    out << std::hex << data.size() << "\r\n" << data << "\r\n";
-    return out.str();
-  }
-
   void tick() {
     keep_alive_timer_->expires_after(std::chrono::seconds(15));
     keep_alive_timer_->async_wait([self = shared_from_this()](beast::error_code ec) {
@@ -798,13 +558,9 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     const auto events = server_.service.events().take(cursor_);
     if (!events) {  // shutting down: end the stream
       ended_ = true;
-      pending_ += "0\r\n\r\n";
+      pending_ += kLastChunk;
     } else {
-      std::string text;
-      for (const auto& e : *events)
-        text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
-      if (text.empty() && keep_alive_comment) text = ": keep-alive\n\n";
-      if (!text.empty()) pending_ += chunk(text);
+      pending_ += events_chunk(*events, keep_alive_comment);
     }
     flush();
   }

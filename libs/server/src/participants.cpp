@@ -455,8 +455,9 @@ ConsentResult Participants::consent(const std::string& token, bool accept, const
   return {accepted, transition(accepted ? Answer::accept_consent : Answer::decline_consent).to, true};
 }
 
-StepResult Participants::demographics(const std::string& token, const Json& answers, const Tab& tab) {
-  const Once once = answer_once(token, Answer::demographics, 0, answers, answers, Json::object(), tab);
+StepResult Participants::answer(const std::string& token, Answer answer, int mission, const Json& answers,
+                                const Tab& tab) {
+  const Once once = answer_once(token, answer, mission, answers, answers, Json::object(), tab);
   return {once.step, once.repeated};
 }
 

@@ -60,8 +60,9 @@ class Participants {
   ConsentResult consent(const std::string& token, bool accept, const Tab& tab = {});
   // The answers of the questionnaires of a placement ({questionnaire id: answers}, docs/questionnaires.md) are
   // checked against the study's definitions: a bad one is InvalidInput (400) and nothing is stored.
-  StepResult demographics(const std::string& token, const Json& answers,
-                          const Tab& tab = {});  // the pre-experiment questionnaires
+  // An answer-once step whose answer is its placement's questionnaires (protocol.hpp: demographics, and any
+  // such step added to the table): stored once under the step's answer kind, then the step's transition.
+  StepResult answer(const std::string& token, Answer answer, int mission, const Json& answers, const Tab& tab = {});
   InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers,
                                   const Tab& tab = {});
   MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input,
