@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "harness.hpp"
+#include "raw_connection.hpp"
 #include "tava/server/connection_limits.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/stats/csv.hpp"
@@ -21,84 +22,7 @@ using namespace std::chrono_literals;
 
 namespace {
 
-// One TCP connection from a chosen loopback source address.
-class Conn {
- public:
-  explicit Conn(int port, const std::string& source = "127.0.0.1") {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in from{};
-    from.sin_family = AF_INET;
-    ::inet_pton(AF_INET, source.c_str(), &from.sin_addr);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&from), sizeof from);
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_port = htons(static_cast<std::uint16_t>(port));
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&to), sizeof to) == 0;
-  }
-  ~Conn() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Conn(const Conn&) = delete;
-  Conn& operator=(const Conn&) = delete;
-  Conn(Conn&& o) noexcept : fd_(o.fd_), connected_(o.connected_), received_(std::move(o.received_)) { o.fd_ = -1; }
-
-  [[nodiscard]] int fd() const { return fd_; }
-  [[nodiscard]] bool connected() const { return connected_; }
-  bool send(const std::string& bytes) {
-    std::size_t sent = 0;
-    while (sent < bytes.size()) {
-      const auto n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  // Whether the server has sent bytes or closed the connection within `wait`.
-  bool readable(std::chrono::milliseconds wait = 0ms) {
-    pollfd p{fd_, POLLIN, 0};
-    return ::poll(&p, 1, static_cast<int>(wait.count())) > 0;
-  }
-  // Reads until the server closes or `wait` passes; true when it closed.
-  bool read_until_closed(std::chrono::milliseconds wait = 5000ms) {
-    const auto until = Clock::now() + wait;
-    char buf[65536];
-    while (Clock::now() < until) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
-      if (!readable(std::max(1ms, left))) continue;
-      const auto n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) return true;
-      received_.append(buf, static_cast<std::size_t>(n));
-    }
-    return false;
-  }
-  // Reads one whole response (headers + Content-Length bytes), at most `wait`.
-  std::string response(std::chrono::milliseconds wait = 5000ms) {
-    const auto until = Clock::now() + wait;
-    char buf[65536];
-    while (!complete() && Clock::now() < until) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now());
-      if (!readable(std::max(1ms, left))) continue;
-      const auto n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      received_.append(buf, static_cast<std::size_t>(n));
-    }
-    return received_;
-  }
-
- private:
-  [[nodiscard]] bool complete() const {
-    const auto end = received_.find("\r\n\r\n");
-    if (end == std::string::npos) return false;
-    std::string head = received_.substr(0, end);
-    for (auto& ch : head) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    const auto cl = head.find("\r\ncontent-length:");
-    return cl == std::string::npos || received_.size() >= end + 4 + std::stoul(head.substr(cl + 17));
-  }
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string received_;
-};
+using Conn = tava::test::RawConnection;  // tests/support/raw_connection.hpp
 
 // Resident memory of this process (the server runs in it), in MB.
 double rss_mb() {

@@ -11,93 +11,14 @@
 #include <thread>
 
 #include "harness.hpp"
+#include "raw_connection.hpp"
 
 using namespace harness;
 using Clock = std::chrono::steady_clock;
 
 namespace {
 
-// One TCP connection from a chosen loopback source address, with reads that wait at most a given time.
-class Raw {
- public:
-  explicit Raw(int port, const std::string& source = "127.0.0.1") {
-    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in from{};
-    from.sin_family = AF_INET;
-    ::inet_pton(AF_INET, source.c_str(), &from.sin_addr);
-    ::bind(fd_, reinterpret_cast<sockaddr*>(&from), sizeof from);
-    sockaddr_in to{};
-    to.sin_family = AF_INET;
-    to.sin_port = htons(static_cast<std::uint16_t>(port));
-    to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    connected_ = ::connect(fd_, reinterpret_cast<sockaddr*>(&to), sizeof to) == 0;
-  }
-  ~Raw() {
-    if (fd_ >= 0) ::close(fd_);
-  }
-  Raw(const Raw&) = delete;
-  Raw& operator=(const Raw&) = delete;
-  Raw(Raw&& o) noexcept : fd_(o.fd_), connected_(o.connected_), received_(std::move(o.received_)) { o.fd_ = -1; }
-
-  [[nodiscard]] bool connected() const { return connected_; }
-  // False once the server stopped taking bytes (it answered and closed).
-  bool send(const std::string& bytes) {
-    std::size_t sent = 0;
-    while (sent < bytes.size()) {
-      const auto n = ::send(fd_, bytes.data() + sent, bytes.size() - sent, MSG_NOSIGNAL);
-      if (n <= 0) return false;
-      sent += static_cast<std::size_t>(n);
-    }
-    return true;
-  }
-  // Whether the server has sent bytes or closed the connection, now (no waiting).
-  [[nodiscard]] bool answered() const {
-    pollfd p{fd_, POLLIN, 0};
-    return !received_.empty() || ::poll(&p, 1, 0) > 0;
-  }
-  // Reads what arrives within `wait`; true when the server closed the connection meanwhile.
-  bool read_for(std::chrono::milliseconds wait) {
-    const auto until = Clock::now() + wait;
-    char buf[65536];
-    for (;;) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
-      if (left <= 0) return false;
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(left)) <= 0) return false;
-      const auto n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) return true;
-      received_.append(buf, static_cast<std::size_t>(n));
-    }
-  }
-  // Reads until a whole response (headers + Content-Length bytes) is in, or `wait` has passed.
-  std::string response(std::chrono::milliseconds wait = std::chrono::milliseconds(5000)) {
-    const auto until = Clock::now() + wait;
-    char buf[65536];
-    while (!complete() && Clock::now() < until) {
-      const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(until - Clock::now()).count();
-      pollfd p{fd_, POLLIN, 0};
-      if (::poll(&p, 1, static_cast<int>(std::max<long long>(1, left))) <= 0) break;
-      const auto n = ::recv(fd_, buf, sizeof buf, 0);
-      if (n <= 0) break;
-      received_.append(buf, static_cast<std::size_t>(n));
-    }
-    return received_;
-  }
-  [[nodiscard]] const std::string& received() const { return received_; }
-
- private:
-  [[nodiscard]] bool complete() const {
-    const auto end = received_.find("\r\n\r\n");
-    if (end == std::string::npos) return false;
-    std::string head = received_.substr(0, end);
-    for (auto& ch : head) ch = static_cast<char>(std::tolower(static_cast<unsigned char>(ch)));
-    const auto cl = head.find("\r\ncontent-length:");
-    return cl == std::string::npos || received_.size() >= end + 4 + std::stoul(head.substr(cl + 17));
-  }
-  int fd_ = -1;
-  bool connected_ = false;
-  std::string received_;
-};
+using Raw = tava::test::RawConnection;  // tests/support/raw_connection.hpp
 
 std::string body_of(const std::string& raw) {
   const auto end = raw.find("\r\n\r\n");
