@@ -100,8 +100,7 @@ int json_integer(const std::string& what, const Json& v, long lo, long hi) {
   if (!integral) throw InvalidInput(what + ": " + brief(v) + " is not an integer");
   const double x = v.get<double>();
   if (x < static_cast<double>(lo) || x > static_cast<double>(hi)) {
-    throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) +
-                       "]");
+    throw InvalidInput(what + ": " + brief(v) + " is outside [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   return static_cast<int>(x);
 }
