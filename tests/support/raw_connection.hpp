@@ -61,9 +61,7 @@ class RawConnection {
     return ::poll(&p, 1, static_cast<int>(wait.count())) > 0;
   }
   // Whether bytes have come (read or waiting) or the server closed, now.
-  [[nodiscard]] bool answered() const {
-    return !received_.empty() || readable();
-  }
+  [[nodiscard]] bool answered() const { return !received_.empty() || readable(); }
   // Reads what arrives within `wait`; true when the server closed the connection meanwhile.
   bool read_for(ms wait) {
     const auto until = Clock::now() + wait;

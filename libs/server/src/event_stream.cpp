@@ -25,7 +25,8 @@ std::string event_stream_head(bool tls, const std::string& study) {
 
 std::string events_chunk(const std::vector<EventHub::Event>& events, bool keep_alive) {
   std::string text;
-  for (const auto& e : events) text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
+  for (const auto& e : events)
+    text += "id: " + std::to_string(e.id) + "\nevent: " + e.name + "\ndata: " + e.data + "\n\n";
   if (text.empty() && keep_alive) text = ": keep-alive\n\n";
   return text.empty() ? text : http_chunk(text);
 }

@@ -103,7 +103,6 @@ Response web_file(const fs::path& root, const std::string& relative) {
   return r;
 }
 
-
 Response page_response(const Request& r, const fs::path& root, const std::string& study, const Api& api) {
   if (r.method != "GET" && r.method != "HEAD") return Api::status_response(405);
   if (r.path == "/") {
