@@ -38,7 +38,8 @@ enum class Endpoint {
   choice,
   trust,
   questionnaire,
-  complete
+  complete,
+  feedback
 };
 
 struct EndpointInfo {
@@ -47,7 +48,7 @@ struct EndpointInfo {
   std::string_view method, pattern;
 };
 
-inline constexpr std::array<EndpointInfo, 13> kEndpoints{{
+inline constexpr std::array<EndpointInfo, 14> kEndpoints{{
     {Endpoint::health, "health", "GET", "/api/health"},
     {Endpoint::enroll, "enroll", "POST", "/api/studies/:study/enroll"},
     {Endpoint::state, "state", "GET", "/api/state"},
@@ -61,6 +62,7 @@ inline constexpr std::array<EndpointInfo, 13> kEndpoints{{
     {Endpoint::trust, "trust", "POST", "/api/missions/:m/sites/:i/trust"},
     {Endpoint::questionnaire, "questionnaire", "POST", "/api/missions/:m/questionnaire"},
     {Endpoint::complete, "complete", "POST", "/api/complete"},
+    {Endpoint::feedback, "feedback", "POST", "/api/feedback"},
 }};
 
 constexpr const EndpointInfo& info(Endpoint endpoint) {
@@ -92,7 +94,7 @@ inline std::string path(Endpoint endpoint, int mission = 0, int site = 0, std::s
 
 // The kinds under which the store keeps the once-only answers (table `answers`); `none`: the step's answer has
 // rows of its own (missions, trials).
-enum class AnswerKind { none, consent, demographics, instructions, questionnaire, complete };
+enum class AnswerKind { none, consent, demographics, instructions, questionnaire, complete, feedback };
 
 struct AnswerKindInfo {
   AnswerKind kind;
@@ -100,13 +102,14 @@ struct AnswerKindInfo {
   bool per_mission;       // the mission number is appended (questionnaire-1, …)
 };
 
-inline constexpr std::array<AnswerKindInfo, 6> kAnswerKinds{{
+inline constexpr std::array<AnswerKindInfo, 7> kAnswerKinds{{
     {AnswerKind::none, "", false},
     {AnswerKind::consent, "consent", false},
     {AnswerKind::demographics, "demographics", false},
     {AnswerKind::instructions, "instructions", false},
     {AnswerKind::questionnaire, "questionnaire-", true},
     {AnswerKind::complete, "complete", false},
+    {AnswerKind::feedback, "feedback", false},
 }};
 
 constexpr const AnswerKindInfo& info(AnswerKind kind) {
@@ -126,6 +129,7 @@ enum class Step {
   trust,
   questionnaire,
   debrief,
+  feedback,
   done
 };
 
@@ -147,7 +151,7 @@ struct StepInfo {
   std::string_view event;
 };
 
-inline constexpr std::array<StepInfo, 10> kSteps{{
+inline constexpr std::array<StepInfo, 11> kSteps{{
     {Step::consent, "consent", Phase::before, false, true, "", Endpoint::consent, AnswerKind::consent, "consent"},
     {Step::declined, "declined", Phase::out, true, false, "", std::nullopt, AnswerKind::none, ""},
     {Step::demographics, "demographics", Phase::before, false, true, "pre-experiment", Endpoint::demographics,
@@ -161,6 +165,7 @@ inline constexpr std::array<StepInfo, 10> kSteps{{
     {Step::questionnaire, "questionnaire", Phase::mission, false, true, "post-mission", Endpoint::questionnaire,
      AnswerKind::questionnaire, "questionnaire"},
     {Step::debrief, "debrief", Phase::after, false, true, "end", Endpoint::complete, AnswerKind::complete, "complete"},
+    {Step::feedback, "feedback", Phase::after, false, true, "", Endpoint::feedback, AnswerKind::feedback, "feedback"},
     {Step::done, "done", Phase::after, true, true, "", std::nullopt, AnswerKind::none, ""},
 }};
 
@@ -215,6 +220,7 @@ enum class Answer {
   questionnaire,      // a mission before the last
   last_questionnaire,
   complete,
+  feedback,
 };
 
 // What an answer's call names in its path, which must be where the participant is.
@@ -230,7 +236,7 @@ struct Transition {
   Move mission, site;
 };
 
-inline constexpr std::array<Transition, 11> kTransitions{{
+inline constexpr std::array<Transition, 12> kTransitions{{
     {Answer::accept_consent, "consent", Step::consent, Step::demographics, Scope::participant, Move::none, Move::none},
     {Answer::decline_consent, "consent", Step::consent, Step::declined, Scope::participant, Move::none, Move::none},
     {Answer::demographics, "demographics", Step::demographics, Step::instructions, Scope::participant, Move::none,
@@ -247,7 +253,8 @@ inline constexpr std::array<Transition, 11> kTransitions{{
      Move::next, Move::none},
     {Answer::last_questionnaire, "questionnaire of mission", Step::questionnaire, Step::debrief, Scope::mission,
      Move::none, Move::none},
-    {Answer::complete, "completion", Step::debrief, Step::done, Scope::participant, Move::none, Move::none},
+    {Answer::complete, "completion", Step::debrief, Step::feedback, Scope::participant, Move::none, Move::none},
+    {Answer::feedback, "feedback", Step::feedback, Step::done, Scope::participant, Move::none, Move::none},
 }};
 
 constexpr const Transition& transition(Answer answer) {
