@@ -20,7 +20,7 @@ TEST(Protocol, StepNamesAreTheStoredOnesAndRoundTrip) {
     EXPECT_EQ(to_string(s.step), s.name);
   }
   EXPECT_EQ(names, (std::vector<std::string>{"consent", "declined", "demographics", "instructions", "mission_start",
-                                             "site", "trust", "questionnaire", "debrief", "feedback", "done"}));
+                                             "site", "trust", "questionnaire", "debrief", "done"}));
   EXPECT_FALSE(step_from_string("Consent").has_value());
   EXPECT_FALSE(step_from_string("").has_value());
   EXPECT_EQ(kEnrolled, (Position{Step::consent, 0, 0}));
@@ -48,8 +48,7 @@ TEST(Protocol, EveryAllowedTransitionLeadsWhereTheFlowSays) {
       {Answer::last_trust_report, {Step::trust, 2, 40}, {Step::questionnaire, 2, 0}, 2, 40},
       {Answer::questionnaire, {Step::questionnaire, 2, 0}, {Step::mission_start, 3, 0}, 2, 0},
       {Answer::last_questionnaire, {Step::questionnaire, 3, 0}, {Step::debrief, 0, 0}, 3, 0},
-      {Answer::complete, {Step::debrief, 0, 0}, {Step::feedback, 0, 0}, 0, 0},
-      {Answer::feedback, {Step::feedback, 0, 0}, {Step::done, 0, 0}, 0, 0},
+      {Answer::complete, {Step::debrief, 0, 0}, {Step::done, 0, 0}, 0, 0},
   };
   ASSERT_EQ(cases.size(), kTransitions.size()) << "a case per transition";
   for (const auto& c : cases) {

@@ -476,13 +476,6 @@ const std::vector<Route>& routes() {
          const JsonObject b = body(q);
          return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
        }},
-      {Endpoint::feedback,
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         const Json given{{"text", b.string("text", 2000)}};
-         b.finish();
-         return json_response(s.participants().answer(participant_token(q), Answer::feedback, 0, given, tab_of(q)));
-       }},
       // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
       {"POST", "/api/admin/session",
        [](Service& s, const Request& q, const Params&) {

@@ -38,8 +38,7 @@ enum class Endpoint {
   choice,
   trust,
   questionnaire,
-  complete,
-  feedback
+  complete
 };
 
 struct EndpointInfo {
@@ -48,7 +47,7 @@ struct EndpointInfo {
   std::string_view method, pattern;
 };
 
-inline constexpr std::array<EndpointInfo, 14> kEndpoints{{
+inline constexpr std::array<EndpointInfo, 13> kEndpoints{{
     {Endpoint::health, "health", "GET", "/api/health"},
     {Endpoint::enroll, "enroll", "POST", "/api/studies/:study/enroll"},
     {Endpoint::state, "state", "GET", "/api/state"},
@@ -62,7 +61,6 @@ inline constexpr std::array<EndpointInfo, 14> kEndpoints{{
     {Endpoint::trust, "trust", "POST", "/api/missions/:m/sites/:i/trust"},
     {Endpoint::questionnaire, "questionnaire", "POST", "/api/missions/:m/questionnaire"},
     {Endpoint::complete, "complete", "POST", "/api/complete"},
-    {Endpoint::feedback, "feedback", "POST", "/api/feedback"},
 }};
 
 constexpr const EndpointInfo& info(Endpoint endpoint) {
@@ -94,7 +92,7 @@ inline std::string path(Endpoint endpoint, int mission = 0, int site = 0, std::s
 
 // The kinds under which the store keeps the once-only answers (table `answers`); `none`: the step's answer has
 // rows of its own (missions, trials).
-enum class AnswerKind { none, consent, demographics, instructions, questionnaire, complete, feedback };
+enum class AnswerKind { none, consent, demographics, instructions, questionnaire, complete };
 
 struct AnswerKindInfo {
   AnswerKind kind;
@@ -102,14 +100,13 @@ struct AnswerKindInfo {
   bool per_mission;       // the mission number is appended (questionnaire-1, …)
 };
 
-inline constexpr std::array<AnswerKindInfo, 7> kAnswerKinds{{
+inline constexpr std::array<AnswerKindInfo, 6> kAnswerKinds{{
     {AnswerKind::none, "", false},
     {AnswerKind::consent, "consent", false},
     {AnswerKind::demographics, "demographics", false},
     {AnswerKind::instructions, "instructions", false},
     {AnswerKind::questionnaire, "questionnaire-", true},
     {AnswerKind::complete, "complete", false},
-    {AnswerKind::feedback, "feedback", false},
 }};
 
 constexpr const AnswerKindInfo& info(AnswerKind kind) {
@@ -129,7 +126,6 @@ enum class Step {
   trust,
   questionnaire,
   debrief,
-  feedback,
   done
 };
 
@@ -151,7 +147,7 @@ struct StepInfo {
   std::string_view event;
 };
 
-inline constexpr std::array<StepInfo, 11> kSteps{{
+inline constexpr std::array<StepInfo, 10> kSteps{{
     {Step::consent, "consent", Phase::before, false, true, "", Endpoint::consent, AnswerKind::consent, "consent"},
     {Step::declined, "declined", Phase::out, true, false, "", std::nullopt, AnswerKind::none, ""},
     {Step::demographics, "demographics", Phase::before, false, true, "pre-experiment", Endpoint::demographics,
@@ -165,7 +161,6 @@ inline constexpr std::array<StepInfo, 11> kSteps{{
     {Step::questionnaire, "questionnaire", Phase::mission, false, true, "post-mission", Endpoint::questionnaire,
      AnswerKind::questionnaire, "questionnaire"},
     {Step::debrief, "debrief", Phase::after, false, true, "end", Endpoint::complete, AnswerKind::complete, "complete"},
-    {Step::feedback, "feedback", Phase::after, false, true, "", Endpoint::feedback, AnswerKind::feedback, "feedback"},
     {Step::done, "done", Phase::after, true, true, "", std::nullopt, AnswerKind::none, ""},
 }};
 
@@ -220,7 +215,6 @@ enum class Answer {
   questionnaire,      // a mission before the last
   last_questionnaire,
   complete,
-  feedback,
 };
 
 // What an answer's call names in its path, which must be where the participant is.
@@ -236,7 +230,7 @@ struct Transition {
   Move mission, site;
 };
 
-inline constexpr std::array<Transition, 12> kTransitions{{
+inline constexpr std::array<Transition, 11> kTransitions{{
     {Answer::accept_consent, "consent", Step::consent, Step::demographics, Scope::participant, Move::none, Move::none},
     {Answer::decline_consent, "consent", Step::consent, Step::declined, Scope::participant, Move::none, Move::none},
     {Answer::demographics, "demographics", Step::demographics, Step::instructions, Scope::participant, Move::none,
@@ -253,8 +247,7 @@ inline constexpr std::array<Transition, 12> kTransitions{{
      Move::next, Move::none},
     {Answer::last_questionnaire, "questionnaire of mission", Step::questionnaire, Step::debrief, Scope::mission,
      Move::none, Move::none},
-    {Answer::complete, "completion", Step::debrief, Step::feedback, Scope::participant, Move::none, Move::none},
-    {Answer::feedback, "feedback", Step::feedback, Step::done, Scope::participant, Move::none, Move::none},
+    {Answer::complete, "completion", Step::debrief, Step::done, Scope::participant, Move::none, Move::none},
 }};
 
 constexpr const Transition& transition(Answer answer) {
