@@ -16,12 +16,12 @@
 #include <vector>
 
 #include "tava/core/session.hpp"
+#include "tava/protocol/protocol.hpp"
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
 #include "tava/server/events_log.hpp"
 #include "tava/server/messages.hpp"
 #include "tava/server/protect.hpp"
-#include "tava/server/protocol.hpp"
 #include "tava/server/results.hpp"
 #include "tava/server/slots.hpp"
 #include "tava/server/token_index.hpp"
@@ -60,8 +60,9 @@ class Participants {
   ConsentResult consent(const std::string& token, bool accept, const Tab& tab = {});
   // The answers of the questionnaires of a placement ({questionnaire id: answers}, docs/questionnaires.md) are
   // checked against the study's definitions: a bad one is InvalidInput (400) and nothing is stored.
-  StepResult demographics(const std::string& token, const Json& answers,
-                          const Tab& tab = {});  // the pre-experiment questionnaires
+  // An answer-once step whose answer is its placement's questionnaires (protocol.hpp: demographics, and any
+  // such step added to the table): stored once under the step's answer kind, then the step's transition.
+  StepResult answer(const std::string& token, Answer answer, int mission, const Json& answers, const Tab& tab = {});
   InstructionsResult instructions(const std::string& token, const std::map<std::string, std::string>& answers,
                                   const Tab& tab = {});
   MissionStartResult start_mission(const std::string& token, int mission, const MissionStartInput& input,
@@ -103,6 +104,15 @@ class Participants {
   // The ms left of the real wait of a chosen site (0: none or over), by the server's clock.
   static long wait_left(const store::TrialRecord& trial);
   Live& live_mission(Held& h, int mission);
+  // An answer-once step's answer (the step's kind, placement and event in protocol.hpp): `payload` is stored,
+  // `answers` are the placement's questionnaire answers, `event_detail` the detail of its answer event.
+  struct Once {
+    Step step;                          // where the participant is now
+    bool repeated;                      // the answer was stored before: nothing changed
+    std::optional<std::string> stored;  // then: the stored payload
+  };
+  Once answer_once(const std::string& token, Answer answer, int mission, const Json& payload, const Json& answers,
+                   const Json& event_detail, const Tab& tab);
   std::unique_ptr<Live> new_live(const store::ParticipantRecord& p, int mission, const Weights& preference,
                                  double initial_trust) const;
   // The weights by objective id; the first weight when the task has 2 objectives (preference_health).
