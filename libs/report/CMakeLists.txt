@@ -4,6 +4,8 @@ find_package(nlohmann_json 3.11 REQUIRED)
 
 add_library(tava_report
   src/participants.cpp
+  src/analysis.cpp
+  src/render.cpp
   src/report.cpp
 )
 add_library(tava::report ALIAS tava_report)
