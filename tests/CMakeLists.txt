@@ -22,6 +22,7 @@ if(TAVA_SERVER)
     add_subdirectory(server)
   endif()
   add_subdirectory(e2e)
+  add_subdirectory(package)  # package.publish, cli.codebook.docs: datapackage.json validated, docs/data.md
   add_subdirectory(deploy)  # deploy.nginx (tests/deploy/nginx_test.sh), deploy.guide, deploy.restore
   add_subdirectory(install)  # install.cpp-consumer, install.pkg-config, install.python-venv
   add_subdirectory(fuzz)  # fuzz.smoke: scripts/fuzz.sh 10 (needs clang; skipped without it)

@@ -16,6 +16,9 @@ add_executable(tava
   cmd_backup.cpp
   cmd_restore.cpp
   cmd_loadtest.cpp
+  cmd_codebook.cpp
+  cmd_export.cpp
+  cmd_preregister.cpp
   progress.cpp
   study_checks.cpp
 )

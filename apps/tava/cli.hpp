@@ -53,12 +53,15 @@ void add_simulate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
 void add_prior_command(CLI::App& app);
 void add_power_command(CLI::App& app);
-void add_calibrate_command(CLI::App& app);  // cmd_calibrate.cpp
-void add_serve_command(CLI::App& app);      // cmd_serve.cpp
-void add_migrate_command(CLI::App& app);    // cmd_migrate.cpp
-void add_loadtest_command(CLI::App& app);   // cmd_loadtest.cpp
-void add_backup_command(CLI::App& app);     // cmd_backup.cpp
-void add_restore_command(CLI::App& app);    // cmd_restore.cpp
+void add_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
+void add_serve_command(CLI::App& app);        // cmd_serve.cpp
+void add_migrate_command(CLI::App& app);      // cmd_migrate.cpp
+void add_loadtest_command(CLI::App& app);     // cmd_loadtest.cpp
+void add_backup_command(CLI::App& app);       // cmd_backup.cpp
+void add_codebook_command(CLI::App& app);     // cmd_codebook.cpp
+void add_export_command(CLI::App& app);       // cmd_export.cpp
+void add_preregister_command(CLI::App& app);  // cmd_preregister.cpp
+void add_restore_command(CLI::App& app);      // cmd_restore.cpp
 
 }  // namespace tava::cli
 

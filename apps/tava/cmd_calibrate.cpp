@@ -12,6 +12,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/version.hpp"
 #include "tava/sim/calibrate.hpp"
+#include "tava/study/codebook.hpp"
 #include "tava/study/files.hpp"
 #include "tava/study/prior_file.hpp"
 
@@ -284,6 +285,13 @@ void add_calibrate_command(CLI::App& app) {
         blocks[i].distance = distances[i];
       }
     }
+    std::vector<study::TableDoc> tables;  // the CSVs this run wrote (datapackage.json)
+    if (fitting) {
+      tables = {study::fit_codebook(), study::parameters_codebook()};
+      if (!result.profiles.empty()) tables.push_back(study::profiles_codebook());
+    }
+    if (!blocks.empty()) tables.push_back(study::validation_codebook());
+    if (!tables.empty()) study::write_datapackage(dir.string(), start.name + "-calibration", tables);
     if (fitting || !blocks.empty()) {
       study::write_file_atomic(dir / "fit.html",
                                sim::fit_html(result, fitting ? opt->target : std::string("-"), blocks,

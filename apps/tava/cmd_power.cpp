@@ -10,6 +10,7 @@
 #include "tava/core/error.hpp"
 #include "tava/core/version.hpp"
 #include "tava/sim/power.hpp"
+#include "tava/study/codebook.hpp"
 #include "tava/study/files.hpp"
 
 namespace fs = std::filesystem;
@@ -32,7 +33,11 @@ void report_power(const study::Study& st, const std::vector<sim::ReplicationResu
                    {"power", c.power},
                    {"pairwise", pairwise}});
   }
-  if (!out.empty()) study::write_file_atomic(fs::path(out) / "power.csv", sim::power_csv(st, cells));
+  if (!out.empty()) {  // beside replications.csv
+    study::write_file_atomic(fs::path(out) / "power.csv", sim::power_csv(st, cells));
+    study::write_datapackage(out, st.name + "-power",
+                             {study::power_codebook(pairs), study::replications_codebook(pairs.size())});
+  }
   emit(json, {{"study", st.name}, {"alpha", alpha}, {"power", doc}}, [&] {
     std::vector<int> sizes;
     for (const auto& c : cells)

@@ -12,6 +12,7 @@
 #include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/sim/summary.hpp"
+#include "tava/study/codebook.hpp"
 #include "tava/study/files.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/prior_file.hpp"
@@ -68,6 +69,13 @@ nlohmann::json run_json(const study::Study& st, std::uint64_t seed, int particip
           {"missions_per_participant", st.missions()},
           {"sites", st.sites},
           {"files", {"missions.csv", "trials.csv", "study.toml"}}};
+}
+
+// datapackage.json of a simulated study's folder (missions.csv, trials.csv under the study's objectives).
+void write_study_package(const fs::path& dir, const study::Study& st) {
+  const study::Schema schema(st.scenario());
+  study::write_datapackage(dir.string(), st.name, {study::missions_codebook(schema), study::trials_codebook(schema)},
+                           {{"title", "tava simulate: study " + st.name}});
 }
 
 }  // namespace
@@ -130,6 +138,7 @@ void add_simulate_command(CLI::App& app) {
     trials.commit();
     study::write_file_atomic(dir / "study.toml", study::to_toml(st));
     study::write_file_atomic(dir / "run.json", run_json(st, seed, participants).dump(2) + "\n");
+    write_study_package(dir, st);
     if (!opt->shard.empty()) {
       study::write_file_atomic(dir / "shard.json", nlohmann::json{{"shard", shard.index},
                                                                   {"shards", shard.count},
@@ -266,6 +275,7 @@ void add_merge_command(CLI::App& app) {
       merged.commit();
       ++file_index;
     }
+    write_study_package(out, study::parse_study(study_toml, (out / "study.toml").string()));
     std::cout << "merged " << count << " shards into " << out.string() << ": " << rows[0] << " missions, " << rows[1]
               << " trials\n";
   });

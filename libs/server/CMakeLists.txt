@@ -38,3 +38,20 @@ target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
 add_library(tava_protocol INTERFACE)
 add_library(tava::protocol ALIAS tava_protocol)
 target_include_directories(tava_protocol INTERFACE include)
+
+# The study package (package.cpp): one zip of the exports, by libzip (Debian libzip-dev); run.json names the
+# commit the build was configured from.
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
+target_sources(tava_server PRIVATE src/package.cpp src/admin_package.cpp)
+target_link_libraries(tava_server PRIVATE PkgConfig::LIBZIP)
+find_package(Git QUIET)
+set(tava_commit unknown)
+if(GIT_FOUND)
+  execute_process(COMMAND ${GIT_EXECUTABLE} rev-parse HEAD WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+                  OUTPUT_VARIABLE tava_commit_out RESULT_VARIABLE tava_commit_rc OUTPUT_STRIP_TRAILING_WHITESPACE
+                  ERROR_QUIET)
+  if(tava_commit_rc EQUAL 0)
+    set(tava_commit ${tava_commit_out})
+  endif()
+endif()
+set_source_files_properties(src/package.cpp PROPERTIES COMPILE_DEFINITIONS "TAVA_COMMIT=\"${tava_commit}\"")

@@ -14,11 +14,13 @@ add_custom_command(
   COMMENT "Embedding the population data")
 
 add_library(tava_study
+  src/codebook.cpp
   src/dataset.cpp
   src/duration.cpp
   src/experiment.cpp
   src/files.cpp
   src/measures.cpp
+  src/preregistration.cpp
   src/prior_file.cpp
   src/prior_learning.cpp
   src/questionnaire.cpp

@@ -175,10 +175,10 @@ std::string Admin::export_header(const std::string& file) const {
 }
 
 // events.csv (docs/data.md) has the excluded participants' events too (participants.csv says who is excluded).
-std::vector<store::ParticipantRecord> Admin::exported_participants(const std::string& file, bool pilot) {
+std::vector<store::ParticipantRecord> Admin::exported_participants(const std::string& file, bool pilot, bool excluded) {
   std::vector<store::ParticipantRecord> out;
   for (auto& p : store_.participants(experiment_.study().name)) {
-    if ((!p.excluded || file == "events.csv") && p.pilot == pilot) out.push_back(std::move(p));
+    if ((!p.excluded || excluded || file == "events.csv") && p.pilot == pilot) out.push_back(std::move(p));
   }
   return out;
 }
@@ -257,9 +257,9 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
   }
 }
 
-std::string Admin::export_locked(const std::string& file, bool pilot) {
+std::string Admin::export_locked(const std::string& file, bool pilot, bool excluded) {
   std::string out = export_header(file);
-  for (const auto& p : exported_participants(file, pilot)) append_rows(out, file, p);
+  for (const auto& p : exported_participants(file, pilot, excluded)) append_rows(out, file, p);
   return out;
 }
 

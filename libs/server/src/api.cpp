@@ -688,6 +688,19 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
        }},
+      // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded.
+      {"GET", "/api/admin/export/package.zip",
+       [](Service& s, const Request& q, const Params&) {
+         PackageOptions options;
+         options.pilot = pilot_query(q), options.excluded = flag_query(q, "excluded");
+         Response out;
+         out.body = zip_archive(s.admin().package(admin_token(q), options), std::time(nullptr));
+         out.content_type = "application/zip";
+         out.headers["Content-Disposition"] =
+             "attachment; filename=\"" + std::string(options.pilot ? "pilot-" : "") + s.study_id() + "-package.zip\"";
+         out.headers["Cache-Control"] = "no-store";
+         return out;
+       }},
       {"GET", "/api/admin/export/:file",
        [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);

@@ -92,6 +92,16 @@ class SqlStore final : public TrialStore {
     });
   }
 
+  std::vector<StudyVersion> study_versions(const std::string& id) override {
+    return db_.read([&](Connection& c) {
+      auto q = c.prepare("SELECT definition, created_at FROM studies WHERE id = ? ORDER BY created_at");
+      q.bind(id);
+      std::vector<StudyVersion> out;
+      while (q.step()) out.push_back({q.text(0), q.text(1)});
+      return out;
+    });
+  }
+
   EnrollResult enroll(const NewParticipant& p, int rows,
                       const std::function<int(const std::vector<int>&)>& choose_row) override {
     return db_.write([&](Connection& c) -> EnrollResult {

@@ -13,6 +13,7 @@
 #include <utility>
 
 #include "embedded_data.hpp"
+#include "preregistration_toml.hpp"
 #include "questionnaire_toml.hpp"
 #include "task_toml.hpp"
 #include "tava/core/error.hpp"
@@ -913,6 +914,7 @@ Study parse_study(const std::string& toml_text, const std::string& source) {
   }
   read_questionnaires(top, s.questionnaires);
   s.task_tables = read_task(top);
+  s.preregistration = read_preregistration(top);
   if (s.task_tables) {
     for (const Param& param : study_params()) {
       if (paper_task_key(param) && root.at_path(param.path())) {
@@ -983,6 +985,7 @@ std::string to_toml(const Study& s, bool operational) {
     }
   }
   if (s.task_tables) o += task_toml(*s.task_tables);
+  o += preregistration_toml(s.preregistration);
   {
     o += "\n# Questionnaires (docs/data.md): placement pre-experiment | pre-mission | post-mission | end; item types\n"
          "# likert (points, anchors) | slider (min, max, step, anchors) | choice (options) | number (min, max, step)\n"

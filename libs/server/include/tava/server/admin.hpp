@@ -12,6 +12,7 @@
 #include "tava/server/credentials.hpp"
 #include "tava/server/event_hub.hpp"
 #include "tava/server/messages.hpp"
+#include "tava/server/package.hpp"
 #include "tava/server/results.hpp"
 #include "tava/store/trial_store.hpp"
 #include "tava/study/experiment.hpp"
@@ -42,6 +43,8 @@ class Admin {
   // while the service lives.
   CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
   std::string report(const std::string& token, bool pilot);
+  // The whole study as one package (package.hpp): its files, in memory (admin_package.cpp).
+  std::vector<PackageFile> package(const std::string& token, const PackageOptions& options);
 
   // kind: "agent_key" or "pilot_link" (Credentials).
   CredentialList credentials(const std::string& token, const std::string& kind);
@@ -49,9 +52,11 @@ class Admin {
   CredentialView revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
 
  private:
-  std::string export_locked(const std::string& file, bool pilot);  // missions, trials or questionnaires
-  std::string export_header(const std::string& file) const;        // not_found for an unknown file
-  std::vector<store::ParticipantRecord> exported_participants(const std::string& file, bool pilot);
+  // missions, trials, questionnaires or events; `excluded`: with the excluded participants' rows
+  std::string export_locked(const std::string& file, bool pilot, bool excluded = false);
+  std::string export_header(const std::string& file) const;  // not_found for an unknown file
+  std::vector<store::ParticipantRecord> exported_participants(const std::string& file, bool pilot,
+                                                              bool excluded = false);
   void append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p);
   std::string participants_csv(bool pilot);
   // participant id → the median gap between their stored answers (only those with enough answers)

@@ -38,6 +38,11 @@ struct Progress {
   bool operator==(const Progress&) const = default;
 };
 
+struct StudyVersion {
+  std::string definition;  // the study file's text as registered (study::to_toml(study, false))
+  std::string created_at;  // UTC ISO 8601, server clock
+};
+
 struct ParticipantRecord {
   std::int64_t seq = 0;  // enrolment order in the database (1, 2, …; the number in the id)
   std::string id, study, token;
@@ -169,6 +174,8 @@ class TrialStore {
   // Stores the study's definition the first time; afterwards the stored definition must be identical
   // (InvalidInput otherwise: the agents of stored participants are rebuilt from it).
   virtual void register_study(const std::string& id, const std::string& definition) = 0;
+  // Every stored definition of the study (today at most one: register_study refuses another), oldest first.
+  virtual std::vector<StudyVersion> study_versions(const std::string& id) = 0;
 
   // One transaction: if the recruitment key is already enrolled in the study, that participant
   // (created = false). Otherwise a new participant whose Latin-square row is choose_row(counts), where

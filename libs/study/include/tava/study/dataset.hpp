@@ -125,14 +125,28 @@ struct EventRow {
   bool operator==(const EventRow&) const = default;
 };
 
-// A column of a row type: its name (CSV header, JSON key) and member. A per-objective column (a vector member)
-// is one column per objective, named by column_names.
+// A column's codebook entry (codebook.hpp: docs/data.md and every datapackage.json are made from it). The
+// Table Schema type follows from the member (text: string, int: integer, double: number) unless `type` says
+// otherwise; a non-optional number is required. In a per-objective column's description "<objective>" stands
+// for the objective's id.
+struct ColumnDoc {
+  std::string_view description;
+  std::string_view unit{};                     // "s", "ms", "CSS px", …; empty: none
+  std::optional<double> minimum{}, maximum{};  // the accepted range; none: unbounded
+  std::string_view values{};                   // the allowed values, '|'-separated; empty: any
+  std::string_view type{};                     // "datetime", "object" (JSON text); empty: from the member
+  bool may_be_empty = false;                   // a text that may be empty (other types: when optional)
+};
+
+// A column of a row type: its name (CSV header, JSON key), member and codebook entry. A per-objective column
+// (a vector member) is one column per objective, named by column_names.
 template <class Row>
 struct Column {
   using Member = std::variant<std::string Row::*, int Row::*, unsigned long long Row::*, double Row::*,
                               std::optional<double> Row::*, std::optional<int> Row::*, std::vector<double> Row::*>;
   std::string_view name;  // per-objective: the general pattern, e.g. "preference_<objective>"
   Member member;
+  ColumnDoc doc;
   bool record = false;  // stored by the experiment server in its per-trial / per-mission JSON
   PerObjective per = PerObjective::none;
 };

@@ -15,6 +15,7 @@
 #include "tava/core/scenario.hpp"
 #include "tava/core/strategy.hpp"
 #include "tava/core/trust.hpp"
+#include "tava/study/preregistration.hpp"
 #include "tava/study/questionnaire.hpp"
 #include "tava/study/task.hpp"
 
@@ -136,6 +137,7 @@ struct Study {
   // The questionnaires, in the order they are shown within a placement ([[questionnaire]] tables; a study
   // file's table replaces the base's of the same id, adds a new one, or with `remove = true` drops it).
   std::vector<Questionnaire> questionnaires = paper_battery();
+  Preregistration preregistration;  // [preregistration] (preregistration.hpp); empty: none
 
   // The task the participants do: task_tables, or the paper's.
   [[nodiscard]] Task task() const;

@@ -1,0 +1,140 @@
+// Admin::package: the whole study as one package (package.hpp; docs/data.md, "The study package").
+#include <chrono>
+#include <set>
+
+#include "tava/core/version.hpp"
+#include "tava/server/admin.hpp"
+#include "tava/server/protect.hpp"
+#include "tava/server/questionnaires.hpp"
+#include "tava/study/codebook.hpp"
+
+namespace tava::server {
+
+namespace {
+
+std::string utc_now(std::time_t& seconds) {
+  const auto now = std::chrono::system_clock::now();
+  seconds = std::chrono::system_clock::to_time_t(now);
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
+  std::tm tm{};
+  gmtime_r(&seconds, &tm);
+  char buf[96];
+  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
+                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
+  return buf;
+}
+
+// schema.org Dataset (Psych-DS's dataset_description.json): name, description, variableMeasured from the codebook.
+Json dataset_description(const study::Study& st, const std::vector<study::TableDoc>& tables, const std::string& at) {
+  Json variables = Json::array();
+  std::set<std::string> seen;
+  for (const auto& t : tables) {
+    for (const auto& f : t.fields) {
+      if (!seen.insert(f.name).second) continue;
+      Json v = {{"@type", "PropertyValue"}, {"name", f.name}, {"description", f.description}};
+      if (!f.unit.empty()) v["unitText"] = f.unit;
+      if (f.minimum) v["minValue"] = *f.minimum;
+      if (f.maximum) v["maxValue"] = *f.maximum;
+      variables.push_back(v);
+    }
+  }
+  Json distribution = Json::array();
+  for (const auto& t : tables)
+    distribution.push_back({{"@type", "DataDownload"}, {"contentUrl", t.file}, {"encodingFormat", "text/csv"}});
+  return {{"@context", "https://schema.org/"},
+          {"@type", "Dataset"},
+          {"name", "tava study " + st.name},
+          {"description", st.description.empty() ? "The data of the tava study " + st.name +
+                                                       ": trust-aware recommendations of a robot (Bhat et al., HRI 2024)"
+                                                 : st.description},
+          {"dateCreated", at},
+          {"creator", {{"@type", "SoftwareApplication"}, {"name", "tava"}, {"softwareVersion", std::string(kVersion)}}},
+          {"variableMeasured", variables},
+          {"distribution", distribution}};
+}
+
+}  // namespace
+
+std::vector<PackageFile> Admin::package(const std::string& token, const PackageOptions& options) {
+  require_admin(token);
+  const study::Study& st = experiment_.study();
+  const study::Schema schema(*experiment_.scenario());
+  std::vector<PackageFile> files;
+  for (const char* name : {"missions.csv", "trials.csv", "questionnaires.csv"})
+    files.push_back({name, export_locked(name, options.pilot, options.excluded)});
+  files.push_back({"participants.csv", participants_csv(options.pilot)});
+  files.push_back({"events.csv", export_locked("events.csv", options.pilot)});
+
+  std::set<std::string> scores;
+  for (const auto& q : st.questionnaires)
+    for (const auto& s : q.scores) scores.insert(q.column(s));
+  std::vector<study::ExtraColumn> extra;
+  for (const auto& c : participant_columns(st)) extra.push_back({c, scores.count(c) > 0});
+  const std::vector<study::TableDoc> tables = {
+      study::missions_codebook(schema, mission_score_columns(st)), study::trials_codebook(schema),
+      study::questionnaires_codebook(), study::participants_codebook(extra), study::events_codebook()};
+
+  std::time_t seconds = 0;
+  const std::string at = utc_now(seconds);
+  // The stored definitions, oldest first: the newest is study.toml (what `tava report` reads), the older ones
+  // study-v<k>.toml.
+  Json versions = Json::array();
+  const auto stored = store_.study_versions(st.name);
+  for (std::size_t k = 0; k < stored.size(); ++k) {
+    const bool newest = k + 1 == stored.size();
+    const std::string file = newest ? "study.toml" : "study-v" + std::to_string(k + 1) + ".toml";
+    files.push_back({file, stored[k].definition});
+    versions.push_back({{"version", k + 1},
+                        {"file", file},
+                        {"created_at", stored[k].created_at},
+                        {"sha256", sha256_hex(stored[k].definition)}});
+  }
+  std::size_t rows[5] = {0, 0, 0, 0, 0};
+  for (std::size_t i = 0; i < 5; ++i) {
+    for (char c : files[i].content) rows[i] += c == '\n';
+    rows[i] -= rows[i] > 0;  // the header
+  }
+  const Json run = {{"tool", std::string(kToolName)},
+                    {"version", std::string(kVersion)},
+                    {"commit", build_commit()},
+                    {"kind", "export"},
+                    {"exported_at", at},
+                    {"study", st.name},
+                    {"pilot", options.pilot},
+                    {"excluded", options.excluded},
+                    {"study_versions", versions},
+                    {"rows",
+                     {{"missions.csv", rows[0]},
+                      {"trials.csv", rows[1]},
+                      {"questionnaires.csv", rows[2]},
+                      {"participants.csv", rows[3]},
+                      {"events.csv", rows[4]}}}};
+  files.push_back({"datapackage.json", study::datapackage(st.name, tables,
+                                                          {{"title", "tava study " + st.name},
+                                                           {"created", at},
+                                                           {"version", std::to_string(stored.size())}})
+                                               .dump(2) +
+                                           "\n"});
+  files.push_back({"dataset_description.json", dataset_description(st, tables, at).dump(2) + "\n"});
+  files.push_back({"run.json", run.dump(2) + "\n"});
+  std::string readme = "# tava study " + st.name + "\n\nExported " + at + " by " + std::string(kToolName) +
+                       " (commit " + build_commit() + ") from the study's database: " +
+                       (options.pilot ? "the pilot participants" : "the real participants (not the pilots)") +
+                       (options.excluded ? ", excluded participants included" : ", excluded participants left out") +
+                       " (participants.csv and events.csv list every participant of the group, excluded ones too).\n\n"
+                       "| file | rows | content |\n|---|---|---|\n";
+  for (std::size_t i = 0; i < 5; ++i)
+    readme += "| " + tables[i].file + " | " + std::to_string(rows[i]) + " | " + tables[i].description + " |\n";
+  readme +=
+      "| study.toml | | the study definition the data were collected with (older stored versions: study-v<k>.toml) |\n"
+      "| datapackage.json | | Frictionless Data Package: a Table Schema (type, unit, range, description) per CSV |\n"
+      "| dataset_description.json | | schema.org Dataset (Psych-DS): name, description, variables |\n"
+      "| run.json | | the tava version and commit, the time of export, the study versions' SHA-256 |\n\n"
+      "The codebook of every column is datapackage.json's (and tava's docs/data.md). An empty cell is a missing "
+      "value; a text cell that starts with `'` had one added so that a spreadsheet does not run it as a formula "
+      "(take one leading `'` off). Analyse it with `tava report --data .` or, in Python, `tava.read_study(\".\")`.\n";
+  files.push_back({"README.md", readme});
+  return files;
+}
+
+}  // namespace tava::server
