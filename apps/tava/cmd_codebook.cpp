@@ -19,7 +19,8 @@ void add_codebook_command(CLI::App& app) {
   auto* cmd = app.add_subcommand("codebook",
                                  "the codebook of every CSV tava writes (column, type, unit, allowed values, meaning)");
   cmd->add_option("--check", opt->check, "fail (exit 2) when FILE's codebook blocks differ from the codebook");
-  cmd->add_option("--update", opt->update, "rewrite FILE's codebook blocks (<!-- codebook NAME --> … <!-- /codebook -->)");
+  cmd->add_option("--update", opt->update,
+                  "rewrite FILE's codebook blocks (<!-- codebook NAME --> … <!-- /codebook -->)");
   cmd->add_flag("--json", opt->json, "print the codebook as one Data Package (JSON) instead of Markdown");
   cmd->callback([opt] {
     const auto tables = study::all_codebooks();
@@ -42,7 +43,8 @@ void add_codebook_command(CLI::App& app) {
       std::cout << study::datapackage("tava-codebook", tables).dump(2) << "\n";
       return;
     }
-    for (const auto& t : tables) std::cout << "## " << t.file << "\n\n" << t.description << "\n\n" << study::codebook_markdown(t) << "\n";
+    for (const auto& t : tables)
+      std::cout << "## " << t.file << "\n\n" << t.description << "\n\n" << study::codebook_markdown(t) << "\n";
   });
 }
 

@@ -28,7 +28,8 @@ void add_export_command(CLI::App& app) {
   cmd->add_option("--study", opt->study, "the study's name (its [study] name)")->required();
   cmd->add_option("--out", opt->out, "the folder to write (created if missing)")->required();
   cmd->add_flag("--pilot", opt->pilot, "the pilot participants instead of the real ones");
-  cmd->add_flag("--excluded", opt->excluded, "keep the excluded participants' rows in missions, trials, questionnaires");
+  cmd->add_flag("--excluded", opt->excluded,
+                "keep the excluded participants' rows in missions, trials, questionnaires");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (!store::is_postgres_url(opt->db) && !fs::exists(opt->db))
@@ -49,8 +50,7 @@ void add_export_command(CLI::App& app) {
       written.push_back(f.path);
     }
     emit(opt->json, {{"out", out.string()}, {"study", opt->study}, {"files", written}}, [&] {
-      std::cout << "tava export: study " << opt->study << " -> " << out.string() << " (" << files.size()
-                << " files)\n";
+      std::cout << "tava export: study " << opt->study << " -> " << out.string() << " (" << files.size() << " files)\n";
     });
   });
 }

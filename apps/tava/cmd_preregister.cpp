@@ -96,10 +96,10 @@ void add_preregister_command(CLI::App& app) {
             power = c.pairwise_power[k];
         }
       }
-      const std::string test =
-          pair.empty() ? "one-way repeated-measures ANOVA over the strategies (F test)"
-                       : "paired t-test " + h.contrast + ", Bonferroni over the " + std::to_string(pairs.size()) +
-                             " strategy pairs" + (h.direction == "two-sided" ? "" : ", the sign of the difference");
+      const std::string test = pair.empty() ? "one-way repeated-measures ANOVA over the strategies (F test)"
+                                            : "paired t-test " + h.contrast + ", Bonferroni over the " +
+                                                  std::to_string(pairs.size()) + " strategy pairs" +
+                                                  (h.direction == "two-sided" ? "" : ", the sign of the difference");
       hypotheses.push_back({{"id", h.id},
                             {"measure", h.measure},
                             {"contrast", h.contrast},
@@ -140,15 +140,13 @@ void add_preregister_command(CLI::App& app) {
       md += "participants with `" + pre.exclusions[i] + "` = 1 (participants.csv)";
     }
     md += "; no other participant is excluded.\n\n## Sample\n\n- Planned N: " + std::to_string(pre.participants) +
-          " participants.\n- Stopping rule: " + (pre.stopping_rule.empty() ? "(none given)" : pre.stopping_rule) +
-          "\n";
+          " participants.\n- Stopping rule: " + (pre.stopping_rule.empty() ? "(none given)" : pre.stopping_rule) + "\n";
     const fs::path dir(opt->out);
     study::create_folder(dir);
     study::write_file_atomic(dir / "plan.json", plan.dump(2) + "\n");
     study::write_file_atomic(dir / "plan.md", md);
     emit(opt->json, plan, [&] {
-      std::cout << "plan written to " << (dir / "plan.md").string() << " and " << (dir / "plan.json").string()
-                << "\n";
+      std::cout << "plan written to " << (dir / "plan.md").string() << " and " << (dir / "plan.json").string() << "\n";
     });
   });
 }

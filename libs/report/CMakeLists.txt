@@ -6,6 +6,7 @@ add_library(tava_report
   src/participants.cpp
   src/analysis.cpp
   src/render.cpp
+  src/preregistration.cpp
   src/report.cpp
 )
 add_library(tava::report ALIAS tava_report)

@@ -41,7 +41,34 @@ cmp "$W/sim/datapackage.json" "$W/merged/datapackage.json" || fail "merge's data
 validate "$W/sim" "$W/drone" "$W/merged" "$W/power"
 
 # A database with participants: tava serve, three simulated participants through the API.
-printf 'base = "exp2"\nname = "publish-test"\n\n[testbed]\ndeploy_wait_s = 0\nsearch_wait_s = 0\n' >"$W/study.toml"
+cat >"$W/study.toml" <<'STUDY'
+base = "exp2"
+name = "publish-test"
+
+[testbed]
+deploy_wait_s = 0
+search_wait_s = 0
+
+[preregistration]
+participants = 3
+alpha = 0.05
+stopping_rule = "stop at 3 complete participants"
+exclusions = ["flag_hidden"]
+
+[[preregistration.hypothesis]]
+id = "H1"
+measure = "agreements"
+
+[[preregistration.hypothesis]]
+id = "H2"
+measure = "average_trust"
+contrast = "adaptive-learner vs non-learner"
+direction = "greater"
+STUDY
+"$TAVA" preregister --study "$W/study.toml" --out "$W/plan" --replications 2 >/dev/null
+grep -q '"study_sha256": "[0-9a-f]\{64\}"' "$W/plan/plan.json" || fail "plan.json has no study_sha256"
+grep -q '^| H2 | `average_trust` | adaptive-learner vs non-learner | greater | paired t-test' "$W/plan/plan.md" ||
+  fail "plan.md: no H2 row"
 port=19280
 while (exec 3<>"/dev/tcp/127.0.0.1/$port") 2>/dev/null; do port=$((port + 1)); done
 run_store() {  # run_store DB LABEL
@@ -97,6 +124,39 @@ if [ -n "${TAVA_TEST_POSTGRES_URL:-}" ]; then
   psql "$TAVA_TEST_POSTGRES_URL" -qc "CREATE DATABASE $pg_db" >/dev/null
   run_store "${TAVA_TEST_POSTGRES_URL%/*}/$pg_db" postgres
 fi
+
+# tava report --plan: the package of the plan's study, N and exclusions has no deviation; verdicts for both
+# hypotheses.
+"$TAVA" report --data "$W/sqlite/export" --out "$W/r1" --plan "$W/plan/plan.json" >"$W/r1.txt"
+grep -q "No deviations from the plan" "$W/r1/preregistration.md" || fail "deviations flagged: $(cat "$W/r1/preregistration.md")"
+grep -Eq '^\| H1 \| `agreements` \| omnibus \| two-sided \| F\(2, 4\) = .* \| (not )?supported \|$' "$W/r1/preregistration.md" ||
+  fail "no H1 verdict: $(cat "$W/r1/preregistration.md")"
+grep -q '## Preregistration' "$W/r1/report.md" && grep -q 'id="preregistration"' "$W/r1/report.html" ||
+  fail "the report has no Preregistration section"
+# A plan of another definition (N = 4): both flagged.
+sed 's/^participants = 3$/participants = 4/' "$W/study.toml" >"$W/study4.toml"
+"$TAVA" preregister --study "$W/study4.toml" --out "$W/plan4" --replications 1 >/dev/null
+"$TAVA" report --data "$W/sqlite/export" --out "$W/r2" --plan "$W/plan4/plan.json" >"$W/r2.txt"
+grep -q "deviation from the plan: another study definition" "$W/r2.txt" || fail "another study hash not flagged"
+grep -q "deviation from the plan: another N: 3 participants analysed, 4 planned" "$W/r2.txt" || fail "another N not flagged"
+# p00001 excluded on the admin page (no flag of the rules): flagged, and N = 2.
+"$TAVA" serve --study "$W/study.toml" --db "$W/tava.db" --port "$port" --web "$ROOT/web" --admin-token-file "$W/sqlite/token" \
+  >"$W/serve-again.txt" 2>&1 &
+pid=$!
+for _ in $(seq 1 100); do curl -s -o /dev/null "http://127.0.0.1:$port/api/health" && break; sleep 0.1; done
+curl -sf -X POST -H "Authorization: Bearer $(cat "$W/sqlite/token")" -H 'Content-Type: application/json' \
+  -d '{"excluded": true}' "http://127.0.0.1:$port/api/admin/participants/p00001/exclude" >/dev/null || fail "exclude"
+kill "$pid"
+wait "$pid" 2>/dev/null || true
+pid=
+"$TAVA" export --db "$W/tava.db" --study publish-test --out "$W/excluded" >/dev/null
+"$TAVA" report --data "$W/excluded" --out "$W/r3" --plan "$W/plan/plan.json" >"$W/r3.txt"
+grep -q "deviation from the plan: participant p00001 excluded without a flag of the plan's exclusion rules" "$W/r3.txt" ||
+  fail "an exclusion beyond the rules not flagged: $(cat "$W/r3.txt")"
+grep -q "another N: 2 participants analysed, 3 planned" "$W/r3.txt" || fail "N after the exclusion"
+"$TAVA" export --db "$W/tava.db" --study publish-test --excluded --out "$W/with-excluded" >/dev/null
+[ "$(grep -c '^publish-test,p00001,' "$W/with-excluded/missions.csv")" = 3 ] || fail "--excluded: p00001's missions missing"
+[ "$(grep -c '^publish-test,p00001,' "$W/excluded/missions.csv" || true)" = 0 ] || fail "p00001's missions exported"
 
 # bad input: an unknown study names the option and the value
 set +e

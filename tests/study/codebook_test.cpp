@@ -88,8 +88,8 @@ TEST(Codebook, DataPackageHasATableSchemaPerFile) {
 TEST(Codebook, BlocksAreRewrittenAndBadBlocksNamed) {
   const std::string text = "a\n<!-- codebook events.csv -->\nold\n<!-- /codebook -->\nb\n";
   const std::string updated = update_codebook_blocks(text, all_codebooks());
-  EXPECT_EQ(updated, "a\n<!-- codebook events.csv -->\n" + codebook_markdown(events_codebook()) +
-                         "<!-- /codebook -->\nb\n");
+  EXPECT_EQ(updated,
+            "a\n<!-- codebook events.csv -->\n" + codebook_markdown(events_codebook()) + "<!-- /codebook -->\nb\n");
   EXPECT_EQ(update_codebook_blocks(updated, all_codebooks()), updated);
   try {
     update_codebook_blocks("<!-- codebook nope.csv -->\n<!-- /codebook -->", all_codebooks());

@@ -60,7 +60,6 @@ std::vector<std::string> strategies_of(const StudyReport& s) {
   return {};
 }
 
-
 // The strategies of the Objectives table: Table 1's, else those of its first measure.
 std::vector<std::string> objective_strategies(const StudyReport& s) {
   auto names = strategies_of(s);

@@ -1,7 +1,5 @@
 // The report's rendering: results sentences, Table 1 and the Objectives table, SVG charts, report.md,
 // report.html and the CSV tables (analysis.hpp).
-#include "analysis.hpp"
-
 #include <algorithm>
 #include <cctype>
 #include <cmath>
@@ -13,6 +11,7 @@
 #include <set>
 #include <stdexcept>
 
+#include "analysis.hpp"
 #include "participants.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/strategy.hpp"
@@ -65,7 +64,6 @@ std::string pairwise_sentence(const stats::PairwiseComparison& c) {
          ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) +
          ", dz = " + stats::fixed(c.cohens_dz, 2);
 }
-
 
 // Table 1's layout: a row per measure (mean ± SD per strategy, the reported test), then the notes.
 stats::TextTable measures_table(std::string caption, const std::vector<std::string>& strategies,
@@ -157,7 +155,6 @@ std::string figure_trust(const StudyReport& s) {
         {curve.strategy + " (n = " + std::to_string(curve.participants) + ")", curve.site, curve.mean, curve.se});
   return stats::render_svg(c);
 }
-
 
 std::string html_page(const std::vector<StudyReport>& studies, const std::string& source,
                       const std::vector<std::string>& global_notes) {

@@ -41,16 +41,17 @@ Json dataset_description(const study::Study& st, const std::vector<study::TableD
   Json distribution = Json::array();
   for (const auto& t : tables)
     distribution.push_back({{"@type", "DataDownload"}, {"contentUrl", t.file}, {"encodingFormat", "text/csv"}});
-  return {{"@context", "https://schema.org/"},
-          {"@type", "Dataset"},
-          {"name", "tava study " + st.name},
-          {"description", st.description.empty() ? "The data of the tava study " + st.name +
-                                                       ": trust-aware recommendations of a robot (Bhat et al., HRI 2024)"
-                                                 : st.description},
-          {"dateCreated", at},
-          {"creator", {{"@type", "SoftwareApplication"}, {"name", "tava"}, {"softwareVersion", std::string(kVersion)}}},
-          {"variableMeasured", variables},
-          {"distribution", distribution}};
+  return {
+      {"@context", "https://schema.org/"},
+      {"@type", "Dataset"},
+      {"name", "tava study " + st.name},
+      {"description", st.description.empty() ? "The data of the tava study " + st.name +
+                                                   ": trust-aware recommendations of a robot (Bhat et al., HRI 2024)"
+                                             : st.description},
+      {"dateCreated", at},
+      {"creator", {{"@type", "SoftwareApplication"}, {"name", "tava"}, {"softwareVersion", std::string(kVersion)}}},
+      {"variableMeasured", variables},
+      {"distribution", distribution}};
 }
 
 }  // namespace
@@ -70,9 +71,9 @@ std::vector<PackageFile> Admin::package(const std::string& token, const PackageO
     for (const auto& s : q.scores) scores.insert(q.column(s));
   std::vector<study::ExtraColumn> extra;
   for (const auto& c : participant_columns(st)) extra.push_back({c, scores.count(c) > 0});
-  const std::vector<study::TableDoc> tables = {
-      study::missions_codebook(schema, mission_score_columns(st)), study::trials_codebook(schema),
-      study::questionnaires_codebook(), study::participants_codebook(extra), study::events_codebook()};
+  const std::vector<study::TableDoc> tables = {study::missions_codebook(schema, mission_score_columns(st)),
+                                               study::trials_codebook(schema), study::questionnaires_codebook(),
+                                               study::participants_codebook(extra), study::events_codebook()};
 
   std::time_t seconds = 0;
   const std::string at = utc_now(seconds);

@@ -32,7 +32,7 @@ std::optional<FieldDoc> paper_column(const std::string& name) {
     return FieldDoc{name, "number", "s", "the mission time used (the paper's time objective)", 0, {}, {}, true};
   if (name == "time_s")
     return FieldDoc{name, "number", "s", "the mission time used after the site (the paper's time objective)",
-                    0, {}, {}, true};
+                    0,    {},       {},  true};
   if (name == "end_health")
     return FieldDoc{name, "number", "", "the health left after the mission (start 100)", {}, 100, {}, true};
   if (name == "health")
@@ -65,7 +65,7 @@ std::vector<FieldDoc> fields_of(const Schema& schema) {
     if (!c.doc.type.empty()) type = std::string(c.doc.type);
     // A true weight is empty for humans.
     if (c.per == PerObjective::true_weight) required = false;
-    FieldDoc f{std::string(c.name), type, std::string(c.doc.unit), std::string(c.doc.description),
+    FieldDoc f{std::string(c.name), type,          std::string(c.doc.unit),    std::string(c.doc.description),
                c.doc.minimum,       c.doc.maximum, split_values(c.doc.values), required};
     if (c.per == PerObjective::none) {
       out.push_back(std::move(f));
@@ -88,16 +88,15 @@ std::vector<FieldDoc> fields_of(const Schema& schema) {
   return out;
 }
 
-FieldDoc text(std::string name, std::string description, std::vector<std::string> values = {},
-              bool required = true) {
+FieldDoc text(std::string name, std::string description, std::vector<std::string> values = {}, bool required = true) {
   return {std::move(name), "string", "", std::move(description), {}, {}, std::move(values), required};
 }
 FieldDoc integer(std::string name, std::string description, std::optional<double> lo = {},
                  std::optional<double> hi = {}, bool required = true) {
   return {std::move(name), "integer", "", std::move(description), lo, hi, {}, required};
 }
-FieldDoc number(std::string name, std::string description, std::optional<double> lo = {},
-                std::optional<double> hi = {}, bool required = true) {
+FieldDoc number(std::string name, std::string description, std::optional<double> lo = {}, std::optional<double> hi = {},
+                bool required = true) {
   return {std::move(name), "number", "", std::move(description), lo, hi, {}, required};
 }
 
@@ -106,8 +105,9 @@ FieldDoc number(std::string name, std::string description, std::optional<double>
 TableDoc missions_codebook(const Schema& schema, const std::vector<std::string>& scores) {
   TableDoc t{"missions.csv", "one row per participant × mission (data.md)", fields_of<MissionRow>(schema)};
   for (const auto& s : scores) {
-    t.fields.push_back(number(s, "a score of a pre- or post-mission questionnaire of the study (docs/data.md, "
-                                 "Questionnaires); empty: an item unanswered",
+    t.fields.push_back(number(s,
+                              "a score of a pre- or post-mission questionnaire of the study (docs/data.md, "
+                              "Questionnaires); empty: an item unanswered",
                               {}, {}, false));
   }
   return t;
@@ -123,15 +123,15 @@ TableDoc questionnaires_codebook() {
 }
 
 TableDoc participants_codebook(const std::vector<ExtraColumn>& extra) {
-  TableDoc t{"participants.csv", "one row per participant of the group, excluded participants too (docs/data.md)",
-             {}};
+  TableDoc t{"participants.csv", "one row per participant of the group, excluded participants too (docs/data.md)", {}};
   const auto fixed = fields_of<ParticipantRow>({});
   for (const auto& f : fixed) {
     if (f.name == "flag_fast") {
       for (const auto& e : extra) {
         if (e.score)
-          t.fields.push_back(number(e.name, "a score of a pre-experiment or end questionnaire (docs/data.md); empty: "
-                                            "an item unanswered",
+          t.fields.push_back(number(e.name,
+                                    "a score of a pre-experiment or end questionnaire (docs/data.md); empty: "
+                                    "an item unanswered",
                                     {}, {}, false));
         else
           t.fields.push_back(
@@ -156,29 +156,28 @@ TableDoc power_codebook(const std::vector<std::string>& pairs) {
               integer("replications", "the simulated studies of this size", 1),
               number("power", "the share of replications whose omnibus test rejected at α", 0, 1)}};
   for (const auto& p : pairs) {
-    t.fields.push_back(number("power " + p + " (Bonferroni)",
-                              "the share of replications whose post-hoc paired t-test of " + p +
-                                  " rejected at α, Bonferroni-adjusted",
-                              0, 1));
+    t.fields.push_back(
+        number("power " + p + " (Bonferroni)",
+               "the share of replications whose post-hoc paired t-test of " + p + " rejected at α, Bonferroni-adjusted",
+               0, 1));
   }
   return t;
 }
 
 TableDoc replications_codebook(std::size_t pairs) {
-  TableDoc t{"replications.csv",
-             "one row per simulated replication × measure: the omnibus test and the post-hoc p values (tava power)",
-             {integer("participants", "the simulated sample size", 1),
-              integer("replication", "the replication, 1-based", 1),
-              text("measure", "the Table 1 measure (a missions.csv column)"),
-              number("F", "the rm-ANOVA's F (`inf`: no error variance; 0: no variation at all)", 0),
-              number("p", "the p value used for the decision (Greenhouse–Geisser when corrected; 1: undefined)", 0, 1),
-              integer("gg_corrected", "the Greenhouse–Geisser correction was applied (Mauchly's test)", 0, 1)}};
+  TableDoc t{
+      "replications.csv",
+      "one row per simulated replication × measure: the omnibus test and the post-hoc p values (tava power)",
+      {integer("participants", "the simulated sample size", 1), integer("replication", "the replication, 1-based", 1),
+       text("measure", "the Table 1 measure (a missions.csv column)"),
+       number("F", "the rm-ANOVA's F (`inf`: no error variance; 0: no variation at all)", 0),
+       number("p", "the p value used for the decision (Greenhouse–Geisser when corrected; 1: undefined)", 0, 1),
+       integer("gg_corrected", "the Greenhouse–Geisser correction was applied (Mauchly's test)", 0, 1)}};
   t.fields.back().values = {"0", "1"};
   for (std::size_t k = 0; k < pairs; ++k) {
-    t.fields.push_back(number("p_bonferroni_" + std::to_string(k + 1),
-                              "the Bonferroni-adjusted p of the " + std::to_string(k + 1) +
-                                  "-th strategy pair (power.csv's order)",
-                              0, 1));
+    t.fields.push_back(number(
+        "p_bonferroni_" + std::to_string(k + 1),
+        "the Bonferroni-adjusted p of the " + std::to_string(k + 1) + "-th strategy pair (power.csv's order)", 0, 1));
   }
   return t;
 }
@@ -217,44 +216,46 @@ TableDoc validation_codebook() {
            text("measure", "the target's measure"), text("strategy", "the strategy"),
            number("target_mean", "the target table's mean"),
            number("ci_lo", "the lower end of the target mean's 95% interval"),
-           number("ci_hi", "the upper end of the target mean's 95% interval"),
-           number("sim_mean", "the simulated mean"),
+           number("ci_hi", "the upper end of the target mean's 95% interval"), number("sim_mean", "the simulated mean"),
            text("inside", "the simulated mean lies inside the interval", {"yes", "no"})}};
 }
 
 TableDoc report_measures_codebook(const std::string& file, const std::vector<std::string>& strategies) {
   TableDoc t{file,
-             file.ends_with("objectives.csv") ? "each objective's outcome and estimated weight per strategy (tava report)"
-                                      : "Table 1: each measure per strategy with its rm-ANOVA (tava report)",
+             file.ends_with("objectives.csv")
+                 ? "each objective's outcome and estimated weight per strategy (tava report)"
+                 : "Table 1: each measure per strategy with its rm-ANOVA (tava report)",
              {text("study", "the study"), text("measure", "the measure (a missions.csv column)")}};
   for (const auto& s : strategies) {
     t.fields.push_back(number(s + " mean", "the measure's mean under " + s, {}, {}, false));
     t.fields.push_back(number(s + " sd", "the measure's SD (n − 1) under " + s, 0, {}, false));
   }
   t.fields.push_back(integer("n", "the participants with every mission", 0));
-  t.fields.push_back(
-      text("correction", "the sphericity correction of the test; empty: untested", {"none", "greenhouse-geisser"}, false));
+  t.fields.push_back(text("correction", "the sphericity correction of the test; empty: untested",
+                          {"none", "greenhouse-geisser"}, false));
   t.fields.push_back(number("df1", "the test's numerator degrees of freedom", 0, {}, false));
   t.fields.push_back(number("df2", "the test's denominator degrees of freedom", 0, {}, false));
   t.fields.push_back(number("F", "the rm-ANOVA's F", 0, {}, false));
   t.fields.push_back(number("p", "the test's p value", 0, 1, false));
   t.fields.push_back(number("partial_eta_squared", "the effect size ηp²", 0, 1, false));
-  t.fields.push_back(
-      text("mark", "the significance mark: * p < .05, ** p < .01, *** p < .001; empty: p ≥ .05", {"*", "**", "***"}, false));
+  t.fields.push_back(text("mark", "the significance mark: * p < .05, ** p < .01, *** p < .001; empty: p ≥ .05",
+                          {"*", "**", "***"}, false));
   return t;
 }
 
 TableDoc report_participants_codebook(const std::string& file) {
   return {file,
           "the report's participants table: one row per characteristic (or per answer of a categorical one)",
-          {text("study", "the study"), text("column", "the participants.csv column summarised; empty: the N row", {}, false),
+          {text("study", "the study"),
+           text("column", "the participants.csv column summarised; empty: the N row", {}, false),
            text("label", "its label"),
            text("kind", "how it is summarised", {"participants", "numeric", "categorical", "free_text"}),
            integer("n", "the non-empty answers", 0), number("mean", "numeric: the mean", {}, {}, false),
            number("sd", "numeric: the SD (n − 1); empty for n = 1", 0, {}, false),
            number("min", "numeric: the least answer", {}, {}, false),
            number("max", "numeric: the greatest answer", {}, {}, false),
-           text("value", "categorical: the answer", {}, false), integer("count", "categorical: how many gave it", 0, {}, false)}};
+           text("value", "categorical: the answer", {}, false),
+           integer("count", "categorical: how many gave it", 0, {}, false)}};
 }
 
 std::vector<TableDoc> all_codebooks() {
@@ -285,10 +286,12 @@ nlohmann::json datapackage(const std::string& name, const std::vector<TableDoc>&
       if (!f.unit.empty()) field["unit"] = f.unit;
       nlohmann::json constraints = nlohmann::json::object();
       if (f.required) constraints["required"] = true;
-      if (f.minimum) constraints["minimum"] = f.type == "integer" ? nlohmann::json(static_cast<long long>(*f.minimum))
-                                                                    : nlohmann::json(*f.minimum);
-      if (f.maximum) constraints["maximum"] = f.type == "integer" ? nlohmann::json(static_cast<long long>(*f.maximum))
-                                                                    : nlohmann::json(*f.maximum);
+      if (f.minimum)
+        constraints["minimum"] =
+            f.type == "integer" ? nlohmann::json(static_cast<long long>(*f.minimum)) : nlohmann::json(*f.minimum);
+      if (f.maximum)
+        constraints["maximum"] =
+            f.type == "integer" ? nlohmann::json(static_cast<long long>(*f.maximum)) : nlohmann::json(*f.maximum);
       if (!f.values.empty()) {
         nlohmann::json values = nlohmann::json::array();
         for (const auto& v : f.values) {

@@ -39,8 +39,9 @@ Preregistration read_preregistration(toml_io::TableReader& top) {
         h.fail("contrast", "'" + x.contrast + "' is not \"omnibus\" or \"<strategy> vs <strategy>\"");
       x.direction = h.string("direction", "two-sided");
       if (x.direction != "two-sided" && !(pair && (x.direction == "greater" || x.direction == "less")))
-        h.fail("direction", "'" + x.direction + "' is not " +
-                                (pair ? "two-sided, greater or less" : "two-sided (the omnibus test has no direction)"));
+        h.fail("direction",
+               "'" + x.direction + "' is not " +
+                   (pair ? "two-sided, greater or less" : "two-sided (the omnibus test has no direction)"));
       h.finish();
       p.hypotheses.push_back(std::move(x));
     }
