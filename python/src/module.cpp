@@ -543,8 +543,11 @@ PYBIND11_MODULE(_tava, m) {
         d["missions"] = column_kinds<study::MissionRow>();
         d["trials"] = column_kinds<study::TrialRow>();
         d["questionnaires"] = column_kinds<study::QuestionnaireRow>();
+        d["participants"] = column_kinds<study::ParticipantRow>();
+        d["events"] = column_kinds<study::EventRow>();
         return d;
       },
-      "{table: [(column, kind)]}: the columns of missions.csv, trials.csv, questionnaires.csv in file order, kind "
+      "{table: [(column, kind)]}: the columns of missions.csv, trials.csv, questionnaires.csv, participants.csv, "
+      "events.csv in file order, kind "
       "'text', 'int', 'uint' or 'float' (libs/study/dataset.hpp)");
 }

@@ -9,6 +9,7 @@ The C++ core through pybind11 (the extension ``tava._tava``); see docs/python.md
     runs = tava.simulate("exp2", participants=24, seed=1)   # runs.missions, runs.trials
 """
 
+import json
 import os
 import sys
 
@@ -46,15 +47,20 @@ __all__ = [
 
 
 class StudyData:
-    """The tables of a study (data.md): ``missions``, ``trials`` and ``questionnaires`` (None when the folder
-    has none), each a pandas DataFrame when pandas is installed, else a NumPy structured array; ``study_toml``
-    is the study as run (None when absent)."""
+    """The tables of a study (data.md): ``missions``, ``trials``, ``questionnaires``, ``participants`` and
+    ``events`` (None when the folder has none), each a pandas DataFrame when pandas is installed, else a NumPy
+    structured array; ``study_toml`` is the study as run (None when absent); ``datapackage`` the package's
+    descriptor (None without datapackage.json)."""
 
-    def __init__(self, missions, trials, questionnaires=None, study_toml=None):
+    def __init__(self, missions, trials, questionnaires=None, study_toml=None, participants=None, events=None,
+                 datapackage=None):
         self.missions = missions
         self.trials = trials
         self.questionnaires = questionnaires
         self.study_toml = study_toml
+        self.participants = participants
+        self.events = events
+        self.datapackage = datapackage
 
     def to_dict(self):
         return {"missions": self.missions, "trials": self.trials, "questionnaires": self.questionnaires,
@@ -77,23 +83,39 @@ def simulate(study="exp2", participants=24, seed=1, threads=None, as_frame=None)
 
 
 def read_study(folder, as_frame=None):
-    """missions.csv, trials.csv and (if present) questionnaires.csv of a study folder (`tava simulate --out`,
-    or the server's exports), with data.md's column types."""
+    """The tables of a study folder (`tava simulate --out`, the server's exports, a study package of `tava export`)
+    or of a package's zip (GET /api/admin/export/package.zip): missions.csv and, when present, trials.csv,
+    questionnaires.csv, participants.csv and events.csv. Column types: the package's datapackage.json when there
+    is one for the columns data.md's do not type (Table Schema: integer, number; string, datetime and object stay
+    text)."""
     folder = os.fspath(folder)
-    for name in ("missions.csv", "trials.csv"):
-        if not os.path.isfile(os.path.join(folder, name)):
-            raise ValueError(f"folder: {folder} has no {name} (a folder of `tava simulate --out` or the exports)")
+    if folder.endswith(".zip"):
+        import zipfile
+
+        with zipfile.ZipFile(folder) as z:
+            files = {n: z.read(n).decode("utf-8") for n in z.namelist() if "/" not in n}
+    elif os.path.isdir(folder):
+        files = {}
+        for n in os.listdir(folder):
+            if n.endswith((".csv", ".json", ".toml")) and os.path.isfile(os.path.join(folder, n)):
+                with open(os.path.join(folder, n), encoding="utf-8", newline="") as f:
+                    files[n] = f.read()
+    else:
+        raise ValueError(f"folder: {folder} is neither a folder (with missions.csv) nor a package's .zip")
+    if "missions.csv" not in files:
+        raise ValueError(f"folder: {folder} has no missions.csv (a folder of `tava simulate --out`, the exports or "
+                         "a study package)")
+    descriptor = json.loads(files["datapackage.json"]) if "datapackage.json" in files else None
+    schemas = _tables.package_schemas(descriptor) if descriptor else {}
 
     def table(name):
-        path = os.path.join(folder, name + ".csv")
-        return _tables.read_table(path, name, as_frame) if os.path.isfile(path) else None
+        text = files.get(name + ".csv")
+        if text is None:
+            return None
+        return _tables.parse_table(text, name, os.path.join(folder, name + ".csv"), as_frame, schemas.get(name))
 
-    toml_path = os.path.join(folder, "study.toml")
-    toml = None
-    if os.path.isfile(toml_path):
-        with open(toml_path, encoding="utf-8") as f:
-            toml = f.read()
-    return StudyData(table("missions"), table("trials"), table("questionnaires"), toml)
+    return StudyData(table("missions"), table("trials"), table("questionnaires"), files.get("study.toml"),
+                     table("participants"), table("events"), descriptor)
 
 
 def irl(observations, step=0.05, prior="uniform", kappa=0.2, health_cost=10.0, time_cost=10.0, behaviour="brd"):

@@ -25,16 +25,21 @@ from ._tava import (
 __all__: List[str]
 
 class StudyData:
-    """The tables of a study (data.md): ``missions``, ``trials`` and ``questionnaires`` (None when the folder
-    has none), each a pandas DataFrame when pandas is installed, else a NumPy structured array; ``study_toml``
-    is the study as run (None when absent)."""
+    """The tables of a study (data.md): ``missions``, ``trials``, ``questionnaires``, ``participants`` and
+    ``events`` (None when the folder has none), each a pandas DataFrame when pandas is installed, else a NumPy
+    structured array; ``study_toml`` is the study as run (None when absent); ``datapackage`` the package's
+    descriptor (None without datapackage.json)."""
 
     missions: Any
     trials: Any
     questionnaires: Optional[Any]
     study_toml: Optional[str]
+    participants: Optional[Any]
+    events: Optional[Any]
+    datapackage: Optional[dict]
     def __init__(self, missions: Any, trials: Any, questionnaires: Optional[Any] = None,
-                 study_toml: Optional[str] = None) -> None: ...
+                 study_toml: Optional[str] = None, participants: Optional[Any] = None, events: Optional[Any] = None,
+                 datapackage: Optional[dict] = None) -> None: ...
     def to_dict(self) -> dict: ...
 
 def simulate(study: Union[str, Study] = "exp2", participants: int = 24, seed: int = 1, threads: Optional[int] = None,
@@ -46,8 +51,11 @@ def simulate(study: Union[str, Study] = "exp2", participants: int = 24, seed: in
     released while the participants run; Ctrl-C stops the run between blocks of participants."""
 
 def read_study(folder: Union[str, os.PathLike], as_frame: Optional[bool] = None) -> StudyData:
-    """missions.csv, trials.csv and (if present) questionnaires.csv of a study folder (`tava simulate --out`,
-    or the server's exports), with data.md's column types."""
+    """The tables of a study folder (`tava simulate --out`, the server's exports, a study package of `tava export`)
+    or of a package's zip (GET /api/admin/export/package.zip): missions.csv and, when present, trials.csv,
+    questionnaires.csv, participants.csv and events.csv. Column types: the package's datapackage.json when there
+    is one for the columns data.md's do not type (Table Schema: integer, number; string, datetime and object stay
+    text)."""
 
 def irl(observations: Iterable[Tuple[int, int, float, float]], step: float = 0.05, prior: str = "uniform",
         kappa: float = 0.2, health_cost: float = 10.0, time_cost: float = 10.0,

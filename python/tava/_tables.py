@@ -62,10 +62,26 @@ def _column(name, cells, dtype, source):
     return np.array(values, dtype=dtype), dtype
 
 
-def parse_table(text, table, source, as_frame=None):
+# Table Schema types (a package's datapackage.json, docs/data.md) as the dtypes above: datetime and object (JSON
+# text) stay text.
+_TABLE_SCHEMA = {"string": _TEXT, "datetime": _TEXT, "object": _TEXT, "integer": _INT, "number": _FLOAT}
+
+
+def package_schemas(descriptor):
+    """{table: {column: dtype}} from a Data Package descriptor (datapackage.json as a dict)."""
+    out = {}
+    for resource in descriptor.get("resources", []):
+        name = os.path.splitext(os.path.basename(resource.get("path", "")))[0]
+        fields = resource.get("schema", {}).get("fields", [])
+        out[name] = {f["name"]: _TABLE_SCHEMA.get(f.get("type"), None) for f in fields}
+    return out
+
+
+def parse_table(text, table, source, as_frame=None, schema=None):
     """A CSV text of data.md's table `table` as a structured array, or a DataFrame (as_frame=None: when
-    pandas is installed)."""
-    schema = SCHEMAS[table]
+    pandas is installed). `schema`: {column: dtype} of a package (its datapackage.json) for the columns the
+    column tables do not know (a study's questionnaire columns)."""
+    schema = {**(schema or {}), **SCHEMAS.get(table, {})}  # the column tables' own types (uint too) first
     rows = list(csv.reader(io.StringIO(text, newline="")))
     if not rows:
         raise ValueError(f"{source}: empty file, expected a header row")
@@ -91,6 +107,6 @@ def parse_table(text, table, source, as_frame=None):
     return out
 
 
-def read_table(path, table, as_frame=None):
+def read_table(path, table, as_frame=None, schema=None):
     with open(path, encoding="utf-8", newline="") as f:
-        return parse_table(f.read(), table, os.fspath(path), as_frame)
+        return parse_table(f.read(), table, os.fspath(path), as_frame, schema)

@@ -40,7 +40,9 @@ TEST(Codebook, EveryColumnIsDescribedAndTyped) {
       EXPECT_TRUE(f.type == "string" || f.type == "integer" || f.type == "number" || f.type == "datetime" ||
                   f.type == "object")
           << t.file << " " << f.name << ": " << f.type;
-      if (f.minimum && f.maximum) EXPECT_LE(*f.minimum, *f.maximum) << t.file << " " << f.name;
+      if (f.minimum && f.maximum) {
+        EXPECT_LE(*f.minimum, *f.maximum) << t.file << " " << f.name;
+      }
     }
   }
 }
@@ -60,7 +62,9 @@ TEST(Codebook, PerObjectiveColumnsNameTheirObjective) {
   // The paper's time columns hold the time used, in seconds.
   const auto paper = missions_codebook();
   for (const auto& f : paper.fields) {
-    if (f.name == "time_used_s") EXPECT_EQ(f.unit, "s");
+    if (f.name == "time_used_s") {
+      EXPECT_EQ(f.unit, "s");
+    }
   }
 }
 

@@ -38,8 +38,8 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
   if (!data.study_sha256)
     out.deviations.push_back("no study.toml beside the data: the study definition cannot be checked against the plan");
   else if (*data.study_sha256 != sha)
-    out.deviations.push_back("another study definition: the data's SHA-256 is " + *data.study_sha256 +
-                             ", the plan's " + sha);
+    out.deviations.push_back("another study definition: the data's SHA-256 is " + *data.study_sha256 + ", the plan's " +
+                             sha);
   std::size_t n = 0;
   bool found = false;
   for (const auto& s : report.studies) {
@@ -47,8 +47,8 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
   }
   if (!found) out.deviations.push_back("no study '" + study + "' in missions.csv");
   if (found && static_cast<int>(n) != planned)
-    out.deviations.push_back("another N: " + std::to_string(n) + " participants analysed, " +
-                             std::to_string(planned) + " planned");
+    out.deviations.push_back("another N: " + std::to_string(n) + " participants analysed, " + std::to_string(planned) +
+                             " planned");
   for (const auto& p : data.excluded_beyond_rules)
     out.deviations.push_back("participant " + p + " excluded without a flag of the plan's exclusion rules");
   for (const auto& p : data.flagged_not_excluded)
@@ -67,7 +67,8 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
                       direction = need(h, "direction");
     std::string result = "no result for this measure", verdict = "not tested";
     for (const auto& r : report.results) {
-      if (r.value("measure", "") != measure || (r.contains("study") && r["study"] != study && report.studies.size() > 1))
+      if (r.value("measure", "") != measure ||
+          (r.contains("study") && r["study"] != study && report.studies.size() > 1))
         continue;
       if (r["reported"].is_null()) {
         result = r.value("note", "untested");
@@ -102,9 +103,12 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
     }
     md += "| " + id + " | `" + measure + "` | " + contrast + " | " + direction + " | " + result + " | " + verdict +
           " |\n";
-    out.json["hypotheses"].push_back(
-        {{"id", id}, {"measure", measure}, {"contrast", contrast}, {"direction", direction}, {"result", result},
-         {"verdict", verdict}});
+    out.json["hypotheses"].push_back({{"id", id},
+                                      {"measure", measure},
+                                      {"contrast", contrast},
+                                      {"direction", direction},
+                                      {"result", result},
+                                      {"verdict", verdict}});
   }
   md += out.deviations.empty() ? "\nNo deviations from the plan.\n" : "\n**Deviations from the plan:**\n\n";
   for (const auto& d : out.deviations) md += "- " + d + "\n";
