@@ -1,7 +1,7 @@
 # tava_report_tests (ctest: report.<Suite>.<Test>): libs/report's build_report against the files `tava report`
 # wrote before the report moved into the library (golden/), its errors, the server's in-memory path
 # (tables_from_csv), the participants table and the questionnaire scores on hand-made data (data/questionnaires).
-add_executable(tava_report_tests report_test.cpp)
+add_executable(tava_report_tests report_test.cpp preregistration_test.cpp)
 target_link_libraries(tava_report_tests PRIVATE tava::report GTest::gtest_main tava::warnings)
 gtest_discover_tests(tava_report_tests TEST_PREFIX report. PROPERTIES LABELS unit ENVIRONMENT "TAVA_REPORT_TESTS=${CMAKE_CURRENT_SOURCE_DIR}")
 
