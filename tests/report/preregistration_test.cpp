@@ -20,10 +20,9 @@ tava::report::Report results() {
         {"reported", {{"correction", "none"}, {"text", "F(2, 4) = 9.00, p = .033"}}},
         {"anova", {{"p", 0.033}}},
         {"greenhouse_geisser", {{"p", 0.2}}},
-        {"pairwise", json::array({{{"a", "non-learner"},
-                                   {"b", "adaptive-learner"},
-                                   {"mean_difference", -2.0},
-                                   {"p_bonferroni", 0.01}}})}},
+        {"pairwise",
+         json::array(
+             {{{"a", "non-learner"}, {"b", "adaptive-learner"}, {"mean_difference", -2.0}, {"p_bonferroni", 0.01}}})}},
        {{"study", "s"},
         {"measure", "end_trust"},
         {"reported", {{"correction", "greenhouse-geisser"}, {"text", "F(1.1, 2.2) = 5.00, p = .200"}}},
@@ -44,11 +43,11 @@ json plan(int n = 3) {
           {"study_sha256", "abc"},
           {"planned_participants", n},
           {"analysis", {{"alpha", 0.05}, {"exclusions", json::array({"flag_fast"})}}},
-          {"hypotheses", json::array({h("H1", "agreements", "omnibus", "two-sided"),
-                                      h("H2", "agreements", "adaptive-learner vs non-learner", "greater"),
-                                      h("H3", "agreements", "adaptive-learner vs non-learner", "less"),
-                                      h("H4", "end_trust", "omnibus", "two-sided"),
-                                      h("H5", "workload", "omnibus", "two-sided")})}};
+          {"hypotheses",
+           json::array({h("H1", "agreements", "omnibus", "two-sided"),
+                        h("H2", "agreements", "adaptive-learner vs non-learner", "greater"),
+                        h("H3", "agreements", "adaptive-learner vs non-learner", "less"),
+                        h("H4", "end_trust", "omnibus", "two-sided"), h("H5", "workload", "omnibus", "two-sided")})}};
 }
 
 TEST(Preregistration, VerdictsFollowTheReportedTests) {
