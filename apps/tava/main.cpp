@@ -26,6 +26,9 @@ int main(int argc, char** argv) {
   tava::cli::add_loadtest_command(app);
   tava::cli::add_backup_command(app);
   tava::cli::add_restore_command(app);
+  tava::cli::add_codebook_command(app);
+  tava::cli::add_export_command(app);
+  tava::cli::add_preregister_command(app);
   // The command is the first argument that is not a flag (the top level has flags only): an unknown one is an
   // error naming it, whatever follows (CLI11 would print the top-level help for `tava UNKNOWN --help`).
   std::string names;
