@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <functional>
+#include <memory>
 
 #include "reference.hpp"
 #include "tava/core/trust.hpp"
@@ -353,6 +354,70 @@ TEST(TrustFit, Errors) {
   TrustFitOptions bad_bounds;
   bad_bounds.bounds.shape_lo = 0.0;
   EXPECT_INVALID_INPUT(TrustEstimator{bad_bounds}, "bounds");
+}
+
+// A cached fit is the fit: the same bits as refitting, found again only for the same options, reports and start.
+TEST(TrustFitCache, GivesTheFitBitForBitAndOnlyForTheSameHistory) {
+  Rng rng(77);
+  const auto reports = simulate_reports({30, 10, 8, 12}, 15, rng);
+  const auto cache = std::make_shared<TrustFitCache>();
+  const auto run = [&](const std::vector<Report>& rs, TrustFitOptions options, bool cached) {
+    TrustEstimator e(options);
+    if (cached) e.use_cache(cache);
+    std::vector<TrustFit> fits;
+    TrustParams theta = e.initial_guess(rs[0].report);
+    for (const Report& r : rs) {
+      e.add_report(r.successes, r.failures, r.report);
+      fits.push_back(e.fit(theta));
+      theta = fits.back().theta;
+    }
+    return fits;
+  };
+  const auto same = [](const std::vector<TrustFit>& a, const std::vector<TrustFit>& b) {
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      EXPECT_EQ(to_vec(a[i].theta), to_vec(b[i].theta)) << i;
+      EXPECT_EQ(a[i].log_likelihood, b[i].log_likelihood) << i;
+      EXPECT_EQ(a[i].iterations, b[i].iterations) << i;
+      EXPECT_EQ(a[i].converged, b[i].converged) << i;
+    }
+  };
+  const auto plain = run(reports, {}, false);
+  same(run(reports, {}, true), plain);
+  EXPECT_EQ(cache->hits(), 0u);
+  EXPECT_EQ(cache->size(), reports.size());
+  same(run(reports, {}, true), plain);  // every fit from the cache
+  EXPECT_EQ(cache->hits(), reports.size());
+
+  // Another last report, other options: their own fits (no hit), each equal to its refit.
+  auto changed = reports;
+  changed.back().report = changed.back().report > 0.5 ? 0.1 : 0.9;
+  same(run(changed, {}, true), run(changed, {}, false));
+  EXPECT_EQ(cache->hits(), 2 * reports.size() - 1);  // the shared prefix only
+  TrustFitOptions map;
+  map.estimation = TrustEstimation::maximum_a_posteriori;
+  map.prior.shape = {2, 2, 2, 2};
+  map.prior.rate = {0.05, 0.05, 0.1, 0.1};
+  same(run(reports, map, true), run(reports, map, false));
+  EXPECT_EQ(cache->hits(), 2 * reports.size() - 1);
+}
+
+// A full cache forgets what it holds; the fits stay the same.
+TEST(TrustFitCache, ForgetsWhenFullWithoutChangingAFit) {
+  Rng rng(78);
+  const auto reports = simulate_reports({20, 20, 10, 10}, 40, rng);
+  const auto tiny = std::make_shared<TrustFitCache>(64);  // one fit per shard
+  TrustEstimator cached, plain;
+  cached.use_cache(tiny);
+  TrustParams a = cached.initial_guess(reports[0].report), b = a;
+  for (const Report& r : reports) {
+    cached.add_report(r.successes, r.failures, r.report);
+    plain.add_report(r.successes, r.failures, r.report);
+    a = cached.fit(a).theta;
+    b = plain.fit(b).theta;
+    EXPECT_EQ(to_vec(a), to_vec(b));
+  }
+  EXPECT_LE(tiny->size(), 64u);
 }
 
 }  // namespace

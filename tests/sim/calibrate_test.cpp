@@ -7,6 +7,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -297,6 +299,28 @@ TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
     EXPECT_EQ(one.se[0], two.se[0]);
   }
   EXPECT_EQ(fit_csv(one.rows), fit_csv(two.rows));
+}
+
+// The trust-fit memo shared by a calibration's evaluations changes no moment, whatever the thread count, and is
+// used across studies that differ in a participant parameter (their robots see the same reports until a choice
+// differs).
+TEST(Calibrate, SharedTrustFitsChangeNoMoment) {
+  study::Study a = small_study(), b = small_study();
+  set_parameter(b, "follow_rate", 0.6);
+  const auto cache = std::make_shared<TrustFitCache>();
+  const auto text = [](const std::vector<Moment>& ms) {
+    std::string o;
+    char bits[96];
+    for (const auto& m : ms)
+      o += m.measure + m.strategy + (std::snprintf(bits, sizeof bits, " %a %a\n", m.mean, m.sd), bits);
+    return o;
+  };
+  for (const auto* st : {&a, &b}) {
+    const auto plain = text(simulate_moments(*st, 16, 3, 1));
+    EXPECT_EQ(text(simulate_moments(*st, 16, 3, 2, cache)), plain);
+    EXPECT_EQ(text(simulate_moments(*st, 16, 3, 1, cache)), plain);
+  }
+  EXPECT_GT(cache->hits(), cache->size());  // b's robots reuse a's fits, and the repeats reuse everything
 }
 
 // A profile point is the distance of the fitted study with that one value changed; the bootstrap's SE is the SD of

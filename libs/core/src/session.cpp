@@ -47,6 +47,7 @@ Session::Session(SessionConfig config, double initial_trust_report)
 
   initial_report_ = initial_trust_report;
   last_report_ = initial_trust_report;
+  estimator_.use_cache(config_.trust_fit_cache);
   estimator_.add_report(0, 0, initial_trust_report);
   fit_ = estimator_.fit(estimator_.initial_guess(initial_trust_report));
   stage_threats_.reserve(config_.prior_threats.size());

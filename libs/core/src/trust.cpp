@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <boost/math/special_functions/digamma.hpp>
 #include <cmath>
+#include <cstring>
 
 #include "tava/core/error.hpp"
 
@@ -20,6 +21,19 @@ inline double digamma(double x) {
 inline double log_gamma(double x) {
   int sign;
   return lgamma_r(x, &sign);
+}
+
+// Two independent 64-bit lanes over the bits of each value (splitmix64's finaliser after an add).
+std::uint64_t mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ULL;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBULL;
+  return z ^ (z >> 31);
+}
+void absorb(TrustFitCache::Key& key, double v) {
+  std::uint64_t bits = 0;
+  std::memcpy(&bits, &v, sizeof bits);
+  key[0] = mix(key[0] + bits + 0x9E3779B97F4A7C15ULL);
+  key[1] = mix((key[1] ^ bits) * 0xD6E8FEB86659FD93ULL + 0x632BE59BD9B4E019ULL);
 }
 
 std::array<double, 4> as_array(const TrustParams& t) {
@@ -83,6 +97,49 @@ TrustEstimator::TrustEstimator(TrustFitOptions options) : options_(std::move(opt
                        format_value(options_.report_floor) + ", " + format_value(options_.report_ceiling) + "]");
   }
   reports_.reserve(64);
+  const auto& o = options_;
+  for (double v :
+       {b.shape_lo, b.shape_hi, b.rate_lo, b.rate_hi, o.report_floor, o.report_ceiling, o.initial_v_s, o.initial_v_f,
+        o.gradient_tolerance, static_cast<double>(o.max_evaluations), static_cast<double>(o.estimation)})
+    absorb(digest_, v);
+  for (int k = 0; k < 4; ++k) absorb(digest_, o.prior.shape[k]), absorb(digest_, o.prior.rate[k]);
+}
+
+TrustFitCache::TrustFitCache(std::size_t capacity)
+    : capacity_(std::max<std::size_t>(capacity / kShards, 1)), shards_(std::make_unique<Shard[]>(kShards)) {}
+
+std::optional<TrustFit> TrustFitCache::find(const Key& key) const {
+  Shard& shard = shards_[key[1] % kShards];
+  std::lock_guard lock(shard.mutex);
+  const auto it = shard.fits.find(key);
+  if (it == shard.fits.end()) return std::nullopt;
+  ++shard.hits;
+  return it->second;
+}
+
+void TrustFitCache::insert(const Key& key, const TrustFit& fit) {
+  Shard& shard = shards_[key[1] % kShards];
+  std::lock_guard lock(shard.mutex);
+  if (shard.fits.size() >= capacity_) shard.fits.clear();
+  shard.fits.emplace(key, fit);
+}
+
+std::size_t TrustFitCache::hits() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kShards; ++i) {
+    std::lock_guard lock(shards_[i].mutex);
+    n += shards_[i].hits;
+  }
+  return n;
+}
+
+std::size_t TrustFitCache::size() const {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < kShards; ++i) {
+    std::lock_guard lock(shards_[i].mutex);
+    n += shards_[i].fits.size();
+  }
+  return n;
 }
 
 double TrustEstimator::clip(double report) const {
@@ -93,6 +150,8 @@ void TrustEstimator::add_report(int successes, int failures, double report) {
   require_in_range("trust report", report, 0.0, 1.0);
   const double t = clip(report);
   reports_.push_back({static_cast<double>(successes), static_cast<double>(failures), std::log(t), std::log1p(-t)});
+  for (double v : {reports_.back().successes, reports_.back().failures, reports_.back().log_t, reports_.back().log_1mt})
+    absorb(digest_, v);
 }
 
 TrustParams TrustEstimator::initial_guess(double initial_report) const {
@@ -195,6 +254,16 @@ double TrustEstimator::projected_gradient_norm(const TrustParams& theta) const {
 
 TrustFit TrustEstimator::fit(const TrustParams& start) {
   if (reports_.empty()) throw StateError("trust fit: no reports to fit");
+  if (!cache_) return fit_uncached(start);
+  TrustFitCache::Key key = digest_;
+  for (double v : as_array(start)) absorb(key, v);
+  if (auto hit = cache_->find(key)) return *hit;
+  TrustFit result = fit_uncached(start);
+  cache_->insert(key, result);
+  return result;
+}
+
+TrustFit TrustEstimator::fit_uncached(const TrustParams& start) {
   FitState state{this,
                  nullptr,
                  options_.bounds.lower(),
@@ -211,18 +280,36 @@ TrustFit TrustEstimator::fit(const TrustParams& start) {
   // The objective is concave in θ (a Beta log-likelihood is concave in (α, β), and α_j, β_j are linear in
   // θ), so a point with a vanishing projected gradient is the bounded maximum. L-BFGS runs until that
   // holds; restarts drop a stale curvature memory when the optimizer stops early on round-off.
-  for (int restart = 0; restart < 8 && !state.converged && state.evaluations < options_.max_evaluations; ++restart) {
+  //
+  // NLopt's L-BFGS keeps (and zeroes at every start) one correction pair per allowed evaluation by default. A run
+  // with storage for kMemory pairs takes the same steps as long as it makes fewer iterations than that (each
+  // iteration costs at least one evaluation), so a run that used kMemory − 2 evaluations or more is repeated
+  // with the default storage: the fit is the same either way, without the default's cost.
+  constexpr int kMemory = 64;
+  const auto run = [&](int storage) {
     nlopt_opt opt = nlopt_create(NLOPT_LD_LBFGS, 4);
     state.opt = opt;
     nlopt_set_lower_bounds(opt, state.lo.data());
     nlopt_set_upper_bounds(opt, state.hi.data());
     nlopt_set_max_objective(opt, nlopt_objective, &state);
     nlopt_set_maxeval(opt, options_.max_evaluations - state.evaluations);
+    if (storage > 0) nlopt_set_vector_storage(opt, static_cast<unsigned>(storage));
     nlopt_set_ftol_rel(opt, 1e-15);
     nlopt_set_xtol_rel(opt, 1e-15);
     double value = 0.0;
     nlopt_optimize(opt, x.data(), &value);
     nlopt_destroy(opt);
+  };
+  for (int restart = 0; restart < 8 && !state.converged && state.evaluations < options_.max_evaluations; ++restart) {
+    const FitState before = state;
+    const std::array<double, 4> from = x;
+    const int budget = options_.max_evaluations - state.evaluations;
+    run(std::min(kMemory, budget));
+    if (budget > kMemory && state.evaluations - before.evaluations >= kMemory - 2) {
+      state = before;
+      x = from;
+      run(0);
+    }
     std::copy(state.best_x, state.best_x + 4, x.begin());
   }
 

@@ -162,7 +162,8 @@ std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& so
   return rows;
 }
 
-std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads) {
+std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads,
+                                     const std::shared_ptr<TrustFitCache>& trust_fit_cache) {
   const StudyRunner runner(study);
   MeasureSummary summary;
   RunOptions o;
@@ -171,6 +172,7 @@ std::vector<Moment> simulate_moments(const study::Study& study, int participants
   o.last = participants;
   o.threads = threads;
   o.format_csv = false;
+  o.trust_fit_cache = trust_fit_cache;
   runner.run(o, [&](ParticipantResult&& r) {
     for (const auto& row : r.missions) summary.add(row);
   });
@@ -285,7 +287,8 @@ struct Objective {
   const CalibrateOptions& options;
   int participants = 0;
   std::uint64_t seed = 0;
-  int* evaluations = nullptr;  // shared by every stage of one calibration (the progress count)
+  int* evaluations = nullptr;            // shared by every stage of one calibration (the progress count)
+  std::shared_ptr<TrustFitCache> cache;  // shared by every stage too
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;  // normalised
   nlopt_opt opt = nullptr;
@@ -300,7 +303,7 @@ struct Objective {
   }
   double value(const double* x) {
     const study::Study s = at(x);
-    const double d = distance(compare(targets, simulate_moments(s, participants, seed, options.threads)));
+    const double d = distance(compare(targets, simulate_moments(s, participants, seed, options.threads, cache)));
     ++*evaluations;
     if (d < best) best = d, best_x.assign(x, x + options.parameters.size());
     if (options.progress) options.progress(*evaluations, best);
@@ -434,10 +437,11 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   CalibrationResult result;
   result.parameters = options.parameters;
   int evaluations = 0;
+  const auto cache = std::make_shared<TrustFitCache>();
   const auto objective_for = [&](std::vector<TargetRow> rows, int participants, std::uint64_t seed) {
-    return Objective{
-        base, std::move(rows), options, participants, seed, &evaluations, std::numeric_limits<double>::infinity(),
-        {},   nullptr};
+    return Objective{base, std::move(rows), options, participants,
+                     seed, &evaluations,    cache,   std::numeric_limits<double>::infinity(),
+                     {},   nullptr};
   };
   Objective objective = objective_for(targets, options.participants, options.seed);
   std::vector<double> x(k);
@@ -479,7 +483,8 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   const std::vector<double> best = objective.best_x;
   result.fitted = objective.at(best.data());
   for (unsigned i = 0; i < k; ++i) result.values.push_back(get_parameter(result.fitted, options.parameters[i].name));
-  result.rows = compare(targets, simulate_moments(result.fitted, options.participants, options.seed, options.threads));
+  result.rows =
+      compare(targets, simulate_moments(result.fitted, options.participants, options.seed, options.threads, cache));
   result.distance = distance(result.rows);
 
   result.se.assign(k, std::numeric_limits<double>::quiet_NaN());

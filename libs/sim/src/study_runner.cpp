@@ -64,7 +64,8 @@ std::string StudyRunner::participant_id(int index) {
   return buf;
 }
 
-ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bool format_csv) const {
+ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bool format_csv,
+                                               const std::shared_ptr<TrustFitCache>& trust_fit_cache) const {
   ParticipantResult result;
   result.index = index;
   Rng person_rng = Rng::derive(seed, {static_cast<std::uint64_t>(index), 1});
@@ -78,8 +79,9 @@ ParticipantResult StudyRunner::run_participant(int index, std::uint64_t seed, bo
     // Common random numbers: every mission of a participant replays the same stream of draws.
     Rng mission_rng = Rng::derive(seed, {static_cast<std::uint64_t>(index), 2});
     const MissionLayout& layout = experiment_.layout(position + 1);
-    const MissionRun run =
-        run_mission(person, experiment_.session_config(strategy, position + 1, person.weights), layout, mission_rng);
+    SessionConfig config = experiment_.session_config(strategy, position + 1, person.weights);
+    config.trust_fit_cache = trust_fit_cache;
+    const MissionRun run = run_mission(person, std::move(config), layout, mission_rng);
 
     study::MissionRow row;
     row.study = study.name;
@@ -120,7 +122,7 @@ void StudyRunner::run(const RunOptions& options, const std::function<void(Partic
     const auto work = [&] {
       for (int i = next++; i < count; i = next++) {
         try {
-          results[i] = run_participant(start + i, options.seed, options.format_csv);
+          results[i] = run_participant(start + i, options.seed, options.format_csv, options.trust_fit_cache);
         } catch (...) {
           std::lock_guard lock(failure_mutex);
           if (!failure) failure = std::current_exception();

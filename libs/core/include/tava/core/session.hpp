@@ -25,9 +25,10 @@ struct SessionConfig {
   std::shared_ptr<const Scenario> scenario;
   ModelConfig model;
   Strategy strategy = Strategy::adaptive_learner;
-  std::shared_ptr<const WeightBelief> prior;  // b_0; its grid must match model.grid_step and the scenario
-  std::optional<Weights> robot_weights;       // w^r; defaults to the prior mean (required for `aligned`)
-  std::vector<double> prior_threats;          // d_i per site; N = size ≥ 1
+  std::shared_ptr<const WeightBelief> prior;       // b_0; its grid must match model.grid_step and the scenario
+  std::optional<Weights> robot_weights;            // w^r; defaults to the prior mean (required for `aligned`)
+  std::vector<double> prior_threats;               // d_i per site; N = size ≥ 1
+  std::shared_ptr<TrustFitCache> trust_fit_cache;  // optional: trust fits shared with other sessions (same results)
 };
 
 struct Prompt {

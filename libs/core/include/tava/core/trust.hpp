@@ -3,9 +3,14 @@
 #pragma once
 
 #include <array>
+#include <cstdint>
+#include <memory>
+#include <mutex>
+#include <optional>
 #include <span>
 #include <string>
 #include <string_view>
+#include <unordered_map>
 #include <vector>
 
 namespace tava {
@@ -70,6 +75,35 @@ struct TrustFit {
   bool converged = false;
 };
 
+// A memo of trust fits shared by estimators, e.g. by every simulated mission of a calibration: a fit is a
+// function of the estimator's options, its reports and the start, so an estimator whose 128-bit digest of those
+// equals an earlier one's takes that fit instead of refitting (the same result, bit for bit). Thread-safe; when it
+// holds `capacity` fits it forgets them all (only the speed depends on what it holds).
+class TrustFitCache {
+ public:
+  using Key = std::array<std::uint64_t, 2>;
+  explicit TrustFitCache(std::size_t capacity = std::size_t{1} << 21);
+  [[nodiscard]] std::optional<TrustFit> find(const Key& key) const;
+  void insert(const Key& key, const TrustFit& fit);
+  [[nodiscard]] std::size_t hits() const;
+  [[nodiscard]] std::size_t size() const;
+
+ private:
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      return static_cast<std::size_t>(k[0] ^ (k[1] * 0x9E3779B97F4A7C15ULL));
+    }
+  };
+  static constexpr std::size_t kShards = 64;
+  struct Shard {
+    mutable std::mutex mutex;
+    std::unordered_map<Key, TrustFit, Hash> fits;
+    mutable std::size_t hits = 0;
+  };
+  std::size_t capacity_;
+  std::unique_ptr<Shard[]> shards_;
+};
+
 // Holds the reports of one mission and refits θ after each (warm-started from the previous estimate).
 class TrustEstimator {
  public:
@@ -90,13 +124,18 @@ class TrustEstimator {
   [[nodiscard]] std::size_t num_reports() const { return reports_.size(); }
   [[nodiscard]] const TrustFitOptions& options() const { return options_; }
   [[nodiscard]] double clip(double report) const;
+  // Fits are looked up in (and added to) `cache` from now on; null: none.
+  void use_cache(std::shared_ptr<TrustFitCache> cache) { cache_ = std::move(cache); }
 
  private:
   struct Report {
     double successes, failures, log_t, log_1mt;
   };
+  TrustFit fit_uncached(const TrustParams& start);
   TrustFitOptions options_;
   std::vector<Report> reports_;
+  std::shared_ptr<TrustFitCache> cache_;
+  TrustFitCache::Key digest_{};  // of the options and the reports so far
 };
 
 }  // namespace tava

@@ -9,11 +9,13 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "tava/core/config.hpp"
+#include "tava/core/trust.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::sim {
@@ -35,7 +37,9 @@ struct Moment {
   double mean = 0.0, sd = 0.0;
   long n = 0;
 };
-std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads);
+// `trust_fit_cache` (optional) memoises the robots' trust fits across calls: the same moments, faster.
+std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads,
+                                     const std::shared_ptr<TrustFitCache>& trust_fit_cache = {});
 
 // A target row next to its simulation. z_mean = (sim_mean − mean) / √(sd²/n + sim_sd²/n_sim); z_sd = (sim_sd − sd) /
 // √(sd²/(2(n−1)) + sim_sd²/(2(n_sim−1))): the target's sampling error and the simulation's Monte-Carlo error.

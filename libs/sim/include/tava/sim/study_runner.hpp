@@ -41,6 +41,7 @@ struct RunOptions {
   int threads = 1;
   bool format_csv = true;
   std::function<void(long done, long total)> progress;  // called from the calling thread
+  std::shared_ptr<TrustFitCache> trust_fit_cache;       // optional: shared with other runs (same results, faster)
 };
 
 class StudyRunner {
@@ -53,7 +54,8 @@ class StudyRunner {
   [[nodiscard]] static std::string participant_id(int index);  // "sim-000001" for index 0
 
   // One participant's three (or k) missions; deterministic in (seed, index).
-  [[nodiscard]] ParticipantResult run_participant(int index, std::uint64_t seed, bool format_csv) const;
+  [[nodiscard]] ParticipantResult run_participant(int index, std::uint64_t seed, bool format_csv,
+                                                  const std::shared_ptr<TrustFitCache>& trust_fit_cache = {}) const;
   // All participants of `options`, on `threads` threads; `sink` receives them in participant order, so the
   // output does not depend on the thread count. Memory stays bounded (a block of participants at a time).
   void run(const RunOptions& options, const std::function<void(ParticipantResult&&)>& sink) const;
