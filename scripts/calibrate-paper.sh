@@ -18,13 +18,13 @@ mkdir -p "$out/families"
 # Beta and the number of threats (threat_fraction) for all, then the family's own.
 declare -A model fit
 model[disuse]=disuse
-fit[disuse]=kappa,threat_fraction,scan_a,scan_b
+fit[disuse]=population.kappa,layout.threat_fraction,layout.scan_a,layout.scan_b
 model[own-judgement]=own-judgement
-fit[own-judgement]=follow_rate,kappa,threat_fraction,scan_a,scan_b
+fit[own-judgement]=population.follow_rate,population.kappa,layout.threat_fraction,layout.scan_a,layout.scan_b
 model[three-weights]=disuse
-fit[three-weights]=choice_weight_shift,judge_weight_shift,discount_slope,scan_noise_sd,threat_fraction,kappa
+fit[three-weights]=population.choice_weight_shift,population.judge_weight_shift,population.discount_slope,population.scan_noise_sd,layout.threat_fraction,population.kappa
 model[discounting]=disuse
-fit[discounting]=choice_weight_shift,discount_slope,scan_noise_sd,threat_fraction,kappa
+fit[discounting]=population.choice_weight_shift,population.discount_slope,population.scan_noise_sd,layout.threat_fraction,population.kappa
 families=(disuse own-judgement three-weights discounting)
 # Chosen by argument and by the fitting experiment (README): the judging weight stays the stated one, because
 # Experiment 1's robot (weight 0.8, the population's mean) gives almost no recommendation that the two would

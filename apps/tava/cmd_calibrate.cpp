@@ -112,12 +112,12 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--target", opt->target, "target table (CSV: measure,strategy,mean,sd,n), e.g. data/table1_exp1.csv");
   cmd->add_option(
-      "--fit", opt->fit, "parameters to fit, comma-separated (" + [] {
+      "--fit", opt->fit, "parameters to fit by study-file path, comma-separated (" + [] {
         std::string s;
         for (const auto& n : sim::calibration_parameters()) s += (s.empty() ? "" : ", ") + n;
         return s;
       }() + ")");
-  cmd->add_option("--bounds", opt->bounds, "name=lo:hi, overrides a parameter's default search bounds (repeatable)");
+  cmd->add_option("--bounds", opt->bounds, "path=lo:hi, overrides a parameter's default search bounds (repeatable)");
   cmd->add_option("--model", opt->model, "participant model on top of the study: disuse or own-judgement");
   cmd->add_option("--trust-report", opt->trust_report, "trust report on top of the study: model or authors");
   cmd->add_option("--participants", opt->participants, "simulated participants per evaluation")->capture_default_str();
@@ -178,7 +178,7 @@ void add_calibrate_command(CLI::App& app) {
     for (const auto& text : opt->bounds) {
       const auto eq = text.find('=');
       const auto parts = eq == std::string::npos ? std::vector<std::string>{} : split(text.substr(eq + 1), ':');
-      if (parts.size() != 2) throw InvalidInput("--bounds: '" + text + "' is not of the form name=lo:hi");
+      if (parts.size() != 2) throw InvalidInput("--bounds: '" + text + "' is not of the form path=lo:hi");
       const std::string name = text.substr(0, eq);
       auto it = std::find_if(o.parameters.begin(), o.parameters.end(), [&](const auto& p) { return p.name == name; });
       if (it == o.parameters.end()) throw InvalidInput("--bounds: '" + name + "' is not a parameter of --fit");
@@ -310,11 +310,11 @@ void add_calibrate_command(CLI::App& app) {
                   << " (start " << result.start_distance << ") after " << result.evaluations << " evaluations"
                   << (result.interrupted ? " (interrupted: best so far)" : "") << "\n\n";
         char line[256];
-        std::snprintf(line, sizeof line, "%-20s %10s %10s %17s\n", "parameter", "value", "se", "bounds");
+        std::snprintf(line, sizeof line, "%-32s %10s %10s %17s\n", "parameter", "value", "se", "bounds");
         std::cout << line;
         for (std::size_t i = 0; i < result.parameters.size(); ++i) {
           const auto& p = result.parameters[i];
-          std::snprintf(line, sizeof line, "%-20s %10.4g %10.3g %8.4g:%-8.4g\n", p.name.c_str(), result.values[i],
+          std::snprintf(line, sizeof line, "%-32s %10.4g %10.3g %8.4g:%-8.4g\n", p.name.c_str(), result.values[i],
                         result.se[i], p.lo, p.hi);
           std::cout << line;
         }

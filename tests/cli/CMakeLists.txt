@@ -164,35 +164,35 @@ tava_cli_check(NAME bad.prior-format RC 2 ARGS irl --prior ${CMAKE_CURRENT_BINAR
 # fit (a tiny run) and validate.
 file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/bad-target.csv "measure,strategy,mean,sd,n\nagreements,non-learner,36,abc,30\n")
 tava_cli_check(NAME bad.calibrate-target RC 2
-               ARGS calibrate --target ${CMAKE_CURRENT_BINARY_DIR}/bad-target.csv --fit scan_a --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad
+               ARGS calibrate --target ${CMAKE_CURRENT_BINARY_DIR}/bad-target.csv --fit layout.scan_a --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad
                MATCH "bad-target.csv:2: sd: 'abc' is not a number > 0")
 tava_cli_check(NAME calibrate.tiny-fit-and-validate
-               ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a
+               ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a
                     --participants 3 --max-evaluations 2 --no-se --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-tiny --json
-               MATCH "\"distance\":[0-9]" "\"name\":\"scan_a\"" "\"fitted\":" "\"inside\":(true|false)")
+               MATCH "\"distance\":[0-9]" "\"name\":\"layout.scan_a\"" "\"fitted\":" "\"inside\":(true|false)")
 
 # The model family's keys fit (docs/population.md §1.1), coarse to fine, with bootstrap SEs, profiles and the
 # out-of-sample distance; bad values of the new options are exit 2 naming the option and the range.
 tava_cli_check(NAME calibrate.family-bootstrap-profile
                ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv
-                    --fit discount_slope,scan_noise_sd,choice_weight_shift --participants 4 --early-participants 2
+                    --fit population.discount_slope,population.scan_noise_sd,population.choice_weight_shift --participants 4 --early-participants 2
                     --max-evaluations 4 --bootstrap 2 --bootstrap-evaluations 2 --profile 3
                     --validate ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv --out ${CMAKE_CURRENT_BINARY_DIR}/calib-family --json
-               MATCH "\"se_method\":\"parametric bootstrap \\(2 refits" "\"name\":\"discount_slope\""
+               MATCH "\"se_method\":\"parametric bootstrap \\(2 refits" "\"name\":\"population.discount_slope\""
                      "\"fitted_distance\":[0-9]" "\"profiles\":\\[\\{\"distances\":\\[[0-9.e+-]+,[0-9.e+-]+,[0-9.e+-]+\\]")
 tava_cli_check(NAME bad.calibrate-profile RC 2
-               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a --profile 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a --profile 2
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-profile
                MATCH "--profile: 2 must be 0 \\(off\\) or in \\[3, 101\\]")
 tava_cli_check(NAME bad.calibrate-early RC 2
-               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit scan_a --participants 10
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a --participants 10
                     --early-participants 20 --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-early
                MATCH "--early-participants: 20 must be 0 \\(off\\) or in \\[2, --participants = 10\\]")
 tava_cli_check(NAME bad.calibrate-unknown-parameter RC 2
                ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit charisma
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-name
-               MATCH "--fit: 'charisma' is not a calibratable parameter \\(.*discount_slope.*scan_noise_sd")
+               MATCH "--fit: 'charisma' is not a calibratable parameter \\(.*population\\.discount_slope.*population\\.scan_noise_sd")
 
 # ---- tasks beyond the paper (docs/scenarios.md): the example studies, and bad task tables (exit 2 naming the key)
 set(EXAMPLES ${PROJECT_SOURCE_DIR}/examples/studies)
@@ -265,8 +265,8 @@ bad_task(weight-shift "[population]\nchoice_weight_shift = -0.1\nweights = { dis
          "population\\.choice_weight_shift: -0\\.1 shifts a health weight, which only a task of two objectives has \\(this one has 3\\)")
 tava_cli_check(NAME task.calibrate-health-weight RC 2
                ARGS calibrate --study ${EXAMPLES}/drone.toml --target ${PROJECT_SOURCE_DIR}/data/table1_exp2.csv
-                    --fit health_weight --out ${CMAKE_CURRENT_BINARY_DIR}/task-calibrate
-               MATCH "--fit: 'health_weight' is the paper's task's population\\.health_weight")
+                    --fit population.health_weight --out ${CMAKE_CURRENT_BINARY_DIR}/task-calibrate
+               MATCH "--fit: 'population\\.health_weight' is a key of the paper's task")
 # `tava solve` and `tava irl` on a study's task: weights over its objectives, actions 0..n-1.
 tava_cli_check(NAME task.solve ARGS solve --study ${EXAMPLES}/drone-battery.toml --after-scan 0.6 --theta 60,30,15,35
                     --robot-weights 0.6,0.2,0.2 --json

@@ -16,6 +16,7 @@
 #include "tava/core/layout.hpp"
 #include "tava/sim/participant.hpp"
 #include "tava/sim/study_runner.hpp"
+#include "tava/study/params.hpp"
 #include "tava/study/study.hpp"
 
 namespace {
@@ -228,12 +229,12 @@ std::vector<TargetRow> as_targets(const std::vector<Moment>& moments, int n) {
 
 TEST(Calibrate, RecoversKnownParametersFromATableItSimulated) {
   study::Study truth = small_study();
-  set_parameter(truth, "follow_rate", 0.35);
-  set_parameter(truth, "scan_a", 9.0);
+  set_parameter(truth, "population.follow_rate", 0.35);
+  set_parameter(truth, "layout.scan_a", 9.0);
   const auto targets = as_targets(simulate_moments(truth, 24, 5, 1), 24);
 
   CalibrateOptions o;
-  o.parameters = {{"follow_rate", 0.0, 1.0}, {"scan_a", 1.0, 30.0}};
+  o.parameters = {{"population.follow_rate", 0.0, 1.0}, {"layout.scan_a", 1.0, 30.0}};
   o.participants = 24;
   o.seed = 5;  // the target's own participants: the distance is 0 at the truth
   o.max_evaluations = 60;
@@ -253,15 +254,15 @@ TEST(Calibrate, RecoversTheFamilysParametersWithinTheirStandardErrors) {
   base.layout.sites = 10;
   base.population.kappa = study::Distribution::constant(3.0);
   study::Study truth = base;
-  set_parameter(truth, "discount_slope", 1.2);
-  set_parameter(truth, "choice_weight_shift", -0.2);
+  set_parameter(truth, "population.discount_slope", 1.2);
+  set_parameter(truth, "population.choice_weight_shift", -0.2);
   const auto targets = as_targets(simulate_moments(truth, 60, 11, 1), 60);
 
   // D is steep and not convex in the shift (a local minimum near shift 0, slope 0): start inside the basin.
-  set_parameter(base, "discount_slope", 0.8);
-  set_parameter(base, "choice_weight_shift", -0.1);
+  set_parameter(base, "population.discount_slope", 0.8);
+  set_parameter(base, "population.choice_weight_shift", -0.1);
   CalibrateOptions o;
-  o.parameters = {{"discount_slope", 0.0, 3.0}, {"choice_weight_shift", -0.5, 0.3}};
+  o.parameters = {{"population.discount_slope", 0.0, 3.0}, {"population.choice_weight_shift", -0.5, 0.3}};
   o.participants = 60;
   o.seed = 4;  // other participants than the target's: the estimate is off by the sampling error
   o.max_evaluations = 50;
@@ -279,10 +280,10 @@ TEST(Calibrate, RecoversTheFamilysParametersWithinTheirStandardErrors) {
 
 TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
   study::Study truth = small_study();
-  set_parameter(truth, "follow_rate", 0.5);
+  set_parameter(truth, "population.follow_rate", 0.5);
   const auto targets = as_targets(simulate_moments(truth, 12, 9, 1), 30);
   CalibrateOptions o;
-  o.parameters = {{"follow_rate", 0.0, 1.0}};
+  o.parameters = {{"population.follow_rate", 0.0, 1.0}};
   o.participants = 12;
   o.seed = 2;
   o.max_evaluations = 8;
@@ -306,7 +307,7 @@ TEST(Calibrate, SameSeedSameFitAndThreadsDoNotMatter) {
 // differs).
 TEST(Calibrate, SharedTrustFitsChangeNoMoment) {
   study::Study a = small_study(), b = small_study();
-  set_parameter(b, "follow_rate", 0.6);
+  set_parameter(b, "population.follow_rate", 0.6);
   const auto cache = std::make_shared<TrustFitCache>();
   const auto text = [](const std::vector<Moment>& ms) {
     std::string o;
@@ -327,10 +328,10 @@ TEST(Calibrate, SharedTrustFitsChangeNoMoment) {
 // its refits, the same for a seed whatever the thread count.
 TEST(Calibrate, ProfilesAndBootstrap) {
   study::Study truth = small_study();
-  set_parameter(truth, "follow_rate", 0.5);
+  set_parameter(truth, "population.follow_rate", 0.5);
   const auto targets = as_targets(simulate_moments(truth, 12, 9, 1), 30);
   CalibrateOptions o;
-  o.parameters = {{"follow_rate", 0.0, 1.0}, {"scan_a", 1.0, 30.0}};
+  o.parameters = {{"population.follow_rate", 0.0, 1.0}, {"layout.scan_a", 1.0, 30.0}};
   o.participants = 12;
   o.seed = 2;
   o.max_evaluations = 6;
@@ -339,11 +340,11 @@ TEST(Calibrate, ProfilesAndBootstrap) {
   o.bootstrap_evaluations = 4;
   const CalibrationResult r = calibrate(small_study(), targets, o);
   ASSERT_EQ(r.profiles.size(), 2u);
-  EXPECT_EQ(r.profiles[1].parameter, "scan_a");
+  EXPECT_EQ(r.profiles[1].parameter, "layout.scan_a");
   EXPECT_EQ(r.profiles[1].values, (std::vector<double>{1.0, 15.5, 30.0}));
   for (std::size_t j = 0; j < 3; ++j) {
     study::Study at = r.fitted;
-    set_parameter(at, "scan_a", r.profiles[1].values[j]);
+    set_parameter(at, "layout.scan_a", r.profiles[1].values[j]);
     EXPECT_DOUBLE_EQ(r.profiles[1].distances[j], distance(compare(targets, simulate_moments(at, 12, 2, 1)))) << j;
   }
   ASSERT_EQ(r.bootstrap.size(), 3u);
@@ -362,12 +363,46 @@ TEST(Calibrate, ProfilesAndBootstrap) {
 
 TEST(Calibrate, AParameterTheStudyCannotTakeIsAnError) {
   CalibrateOptions o;
-  o.parameters = {{"follow_rate", 0.0, 1.0}};
+  o.parameters = {{"population.follow_rate", 0.0, 1.0}};
   const std::vector<TargetRow> targets{{"agreements", "non-learner", 30, 4, 30, true}};
   EXPECT_THROW(calibrate(study::preset("exp1"), targets, o), InvalidInput);  // the disuse population has no ρ
-  o.parameters = {{"scan_a", 5.0, 2.0}};
+  o.parameters = {{"layout.scan_a", 5.0, 2.0}};
   EXPECT_THROW(calibrate(small_study(), targets, o), InvalidInput);
   EXPECT_THROW(default_bounds("charisma"), InvalidInput);
+}
+
+// Parameters once (params.hpp): every calibratable path and its bounds come from the descriptors; a key is not a
+// path, and the error lists the paths.
+TEST(Calibrate, ParametersAreLookedUpByTheirDescriptorsPath) {
+  for (const auto& param : study::study_params()) {
+    const auto& names = calibration_parameters();
+    const bool listed = std::find(names.begin(), names.end(), param.path()) != names.end();
+    EXPECT_EQ(listed, param.search.has_value()) << param.path();
+    if (listed) {
+      EXPECT_EQ(default_bounds(param.path()).lo, param.search->lo);
+      EXPECT_EQ(default_bounds(param.path()).hi, param.search->hi);
+    }
+  }
+  EXPECT_EQ(parameter_range("population.follow_rate").hi, 1.0);  // the distribution descriptor's draws
+  EXPECT_EQ(parameter_range("layout.scan_a").lo, layout_range::scan.lo);
+  try {
+    (void)default_bounds("kappa");
+    ADD_FAILURE() << "a key instead of a path passed";
+  } catch (const InvalidInput& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("--fit: 'kappa' is not a calibratable parameter ("), std::string::npos) << what;
+    EXPECT_NE(what.find("population.kappa, "), std::string::npos) << what;
+    EXPECT_NE(what.find("layout.threat_fraction"), std::string::npos) << what;
+  }
+  study::Study s = study::preset("exp1");
+  set_parameter(s, "population.health_weight", 0.7);  // a beta keeps its concentration
+  EXPECT_EQ(s.population.health_weight.kind, study::Distribution::Kind::beta);
+  EXPECT_DOUBLE_EQ(s.population.health_weight.a, 0.7);
+  EXPECT_DOUBLE_EQ(s.population.health_weight.b, study::Study{}.population.health_weight.b);
+  set_parameter(s, "population.kappa", 2.0);  // a constant stays one
+  EXPECT_DOUBLE_EQ(get_parameter(s, "population.kappa"), 2.0);
+  s.population.weights = study::WeightsDistribution{{0.8, 0.2}, 10.0};
+  EXPECT_THROW(set_parameter(s, "population.health_weight", 0.7), InvalidInput);  // not drawn: weights are
 }
 
 std::string error_of(const std::string& csv) {
@@ -391,8 +426,8 @@ TEST(Targets, BadFilesNameTheRowAndTheColumn) {
   EXPECT_NE(error_of(header + "charisma,non-learner,36,3,30\n").find("t.csv:2: measure: 'charisma' is not a column"),
             std::string::npos);
   EXPECT_NE(error_of(header + "agreements,robot,36,3,30\n").find("t.csv:2: strategy: 'robot'"), std::string::npos);
-  EXPECT_EQ(error_of(header + "agreements,non-learner,36,3\n"),
-            "t.csv:2: has 4 fields, needs 5 (measure,strategy,mean,sd,n)");
+  EXPECT_EQ(error_of(header + "agreements,non-learner,36,3\n"), "t.csv row 2: 4 fields, but the header has 5");
+  EXPECT_NE(error_of(header + "\"agreements,non-learner,36,3,30\n").find("t.csv"), std::string::npos);  // open quote
   EXPECT_NE(error_of(header + "workload,non-learner,36,3,30\n").find("no row of a simulated measure"),
             std::string::npos);
   const auto rows =
@@ -402,6 +437,12 @@ TEST(Targets, BadFilesNameTheRowAndTheColumn) {
   EXPECT_TRUE(rows[1].simulated);
   EXPECT_EQ(rows[1].n, 30);
   EXPECT_DOUBLE_EQ(rows[1].sd, 3.72);
+  // The CSV of RFC 4180 (libs/stats' reader): quoted fields, spaces around a number, blank lines.
+  const auto quoted = parse_targets(header + "\"agreements\",\"non-learner\", 36.5 ,\"3.5\",30\n\n", "q.csv");
+  ASSERT_EQ(quoted.size(), 1u);
+  EXPECT_EQ(quoted[0].strategy, "non-learner");
+  EXPECT_DOUBLE_EQ(quoted[0].mean, 36.5);
+  EXPECT_DOUBLE_EQ(quoted[0].sd, 3.5);
 }
 
 // mean 10, sd 2, n 25: t_{0.975, 24} = 2.063899, half width 2.063899 · 2/5 = 0.825560.

@@ -3,17 +3,18 @@
 #include <nlopt.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
+#include <variant>
 
 #include "tava/core/error.hpp"
 #include "tava/core/rng.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/sim/summary.hpp"
+#include "tava/stats/csv.hpp"
 #include "tava/stats/distributions.hpp"
+#include "tava/stats/error.hpp"
 #include "tava/stats/table.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/params.hpp"
@@ -21,28 +22,6 @@
 namespace tava::sim {
 
 namespace {
-
-std::vector<std::string> csv_fields(std::string_view line) {
-  std::vector<std::string> out(1);
-  for (char c : line) {
-    if (c == ',')
-      out.emplace_back();
-    else if (c != '\r')
-      out.back() += c;
-  }
-  for (auto& f : out) {
-    const auto a = f.find_first_not_of(' '), b = f.find_last_not_of(' ');
-    f = a == std::string::npos ? "" : f.substr(a, b - a + 1);
-  }
-  return out;
-}
-
-double to_number(const std::string& text, bool& ok) {
-  double v = 0.0;
-  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  ok = !text.empty() && ec == std::errc() && end == text.data() + text.size() && std::isfinite(v);
-  return v;
-}
 
 std::string num(double v, int precision = 6) {
   if (!std::isfinite(v)) return "NaN";
@@ -61,63 +40,53 @@ double t_critical(double df) {
   return 0.5 * (lo + hi);
 }
 
-// The calibratable keys: the study file's descriptors with search bounds (params.hpp).
-struct Calibratable {
-  std::string name;  // the key (unique among the calibratable ones)
-  const study::Param* param;
-};
-const std::vector<Calibratable>& calibratables() {
-  static const std::vector<Calibratable> list = [] {
-    std::vector<Calibratable> v;
-    for (const auto& param : study::study_params())
-      if (param.search) v.push_back({std::string(param.key), &param});
+// The calibratable keys: the study file's descriptors with search bounds (params.hpp), by path.
+const std::vector<const study::Param*>& calibratables() {
+  static const std::vector<const study::Param*> list = [] {
+    std::vector<const study::Param*> v;
+    for (const auto& param : study::study_params()) {
+      if (!param.search) continue;
+      if (!std::holds_alternative<study::NumberParam>(param.value) &&
+          !std::holds_alternative<study::DistributionParam>(param.value)) {
+        throw Error("calibrate: " + param.path() + " has search bounds but is neither a number nor a distribution",
+                    ExitCode::software);
+      }
+      v.push_back(&param);
+    }
     return v;
   }();
   return list;
 }
 
-const Calibratable& info(const std::string& name) {
-  for (const auto& c : calibratables())
-    if (c.name == name || c.param->path() == name) return c;
-  std::string names;
-  for (const auto& c : calibratables()) names += (names.empty() ? "" : ", ") + c.name;
-  throw InvalidInput("--fit: '" + name + "' is not a calibratable parameter (" + names + ")");
-}
-
-// The distribution a Structured calibratable key holds.
-study::Distribution& distribution(study::Study& s, study::Structured key) {
-  switch (key) {
-    case study::Structured::health_weight:
-      return s.population.health_weight;
-    case study::Structured::population_kappa:
-      return s.population.kappa;
-    case study::Structured::follow_rate:
-      return s.population.follow_rate;
-    default:
-      throw Error("calibrate: a structured key without a distribution is marked calibratable", ExitCode::software);
-  }
+const study::Param& info(const std::string& path) {
+  for (const auto* param : calibratables())
+    if (param->path() == path) return *param;
+  throw InvalidInput("--fit: '" + path + "' is not a calibratable parameter (" + [] {
+    std::string names;
+    for (const auto& name : calibration_parameters()) names += (names.empty() ? "" : ", ") + name;
+    return names;
+  }() + ")");
 }
 
 }  // namespace
 
 std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& source) {
-  std::vector<std::string_view> lines;
-  for (std::size_t start = 0; start < csv.size();) {
-    const std::size_t end = std::min(csv.find('\n', start), csv.size());
-    lines.push_back(csv.substr(start, end - start));
-    start = end + 1;
-  }
-  while (!lines.empty() && csv_fields(lines.back()) == std::vector<std::string>{""}) lines.pop_back();
   const std::vector<std::string> header{"measure", "strategy", "mean", "sd", "n"};
-  if (lines.empty() || csv_fields(lines[0]) != header) {
-    throw InvalidInput(source + ":1: the header must be 'measure,strategy,mean,sd,n'");
+  stats::CsvTable table;
+  try {
+    table = stats::parse_csv(csv, source);
+  } catch (const stats::DataError& e) {
+    throw InvalidInput(e.what());
   }
+  if (table.header() != header) throw InvalidInput(source + ":1: the header must be 'measure,strategy,mean,sd,n'");
   std::vector<TargetRow> rows;
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::string where = source + ":" + std::to_string(i + 1) + ": ";
-    const auto f = csv_fields(lines[i]);
-    if (f.size() != header.size()) {
-      throw InvalidInput(where + "has " + std::to_string(f.size()) + " fields, needs 5 (measure,strategy,mean,sd,n)");
+  for (std::size_t i = 0; i < table.num_rows(); ++i) {
+    const std::string where = source + ":" + std::to_string(table.row_number(i)) + ": ";
+    std::vector<std::string> f;
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      const std::string& text = table.at(i, c);
+      const auto a = text.find_first_not_of(' '), b = text.find_last_not_of(' ');
+      f.push_back(a == std::string::npos ? "" : text.substr(a, b - a + 1));
     }
     TargetRow r;
     r.measure = f[0];
@@ -135,16 +104,13 @@ std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& so
       throw InvalidInput(where + "strategy: '" + r.strategy +
                          "' is not a strategy (non-learner, non-adaptive-learner, adaptive-learner, aligned)");
     }
-    bool ok = false;
-    r.mean = to_number(f[2], ok);
-    if (!ok) throw InvalidInput(where + "mean: '" + f[2] + "' is not a finite number");
-    r.sd = to_number(f[3], ok);
-    if (!ok || r.sd <= 0.0) throw InvalidInput(where + "sd: '" + f[3] + "' is not a number > 0");
-    const double n = to_number(f[4], ok);
-    if (!ok || n != std::floor(n) || n < 2 || n > 1e7) {
+    const auto mean = stats::parse_double(f[2]), sd = stats::parse_double(f[3]), n = stats::parse_double(f[4]);
+    if (!mean) throw InvalidInput(where + "mean: '" + f[2] + "' is not a finite number");
+    if (!sd || *sd <= 0.0) throw InvalidInput(where + "sd: '" + f[3] + "' is not a number > 0");
+    if (!n || *n != std::floor(*n) || *n < 2 || *n > 1e7) {
       throw InvalidInput(where + "n: '" + f[4] + "' is not an integer in [2, 10000000]");
     }
-    r.n = static_cast<int>(n);
+    r.mean = *mean, r.sd = *sd, r.n = static_cast<int>(*n);
     for (const auto& earlier : rows) {
       if (earlier.measure == r.measure && earlier.strategy == r.strategy) {
         throw InvalidInput(where + "measure, strategy: " + r.measure + ", " + r.strategy + " appears twice");
@@ -220,61 +186,46 @@ double distance(const std::vector<FitRow>& rows) {
 const std::vector<std::string>& calibration_parameters() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& c : calibratables()) v.push_back(c.name);
+    for (const auto* param : calibratables()) v.push_back(param->path());
     return v;
   }();
   return names;
 }
 
-Range default_bounds(const std::string& name) {
-  return *info(name).param->search;
+Range default_bounds(const std::string& path) {
+  return *info(path).search;
 }
-Range parameter_range(const std::string& name) {
-  const auto& value = info(name).param->value;
+
+Range parameter_range(const std::string& path) {
+  const auto& value = info(path).value;
   if (const auto* n = std::get_if<study::NumberParam>(&value)) return n->range;
-  switch (std::get<study::Structured>(value)) {
-    case study::Structured::health_weight:
-      return {1e-6, 1.0 - 1e-6};
-    case study::Structured::follow_rate:
-      return {0.0, 1.0};
-    default:
-      return {0.0, 1e9};
-  }
+  return std::get<study::DistributionParam>(value).values;
 }
 
 namespace {
-// Keys of the paper's task (health_weight, the [world] costs) fit nothing in a study with its own [[objective]]
-// tables or population.weights.
-void check_applies(const study::Study& s, const Calibratable& c) {
-  if (c.name == "health_weight" && (s.task_tables || s.population.weights)) {
-    throw InvalidInput(
-        "--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
-        "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
+const study::Param& applicable(const study::Study& s, const std::string& path) {
+  const study::Param& param = info(path);
+  if (const std::string why = study::unused_reason(param, s); !why.empty()) {
+    throw InvalidInput("--fit: '" + path + "' " + why);
   }
-  if (s.task_tables && study::paper_task_key(*c.param)) {
-    throw InvalidInput("--fit: '" + c.name + "' is the paper's task's " + c.param->path() +
-                       "; this study's world costs are its [[objective]] tables");
-  }
+  return param;
 }
 }  // namespace
 
-double get_parameter(const study::Study& s, const std::string& name) {
-  const Calibratable& c = info(name);
-  check_applies(s, c);
-  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) return n->cref(s);
-  study::Study copy = s;
-  return distribution(copy, std::get<study::Structured>(c.param->value)).mean();
+double get_parameter(const study::Study& s, const std::string& path) {
+  const auto& value = applicable(s, path).value;
+  if (const auto* n = std::get_if<study::NumberParam>(&value)) return n->cref(s);
+  return std::get<study::DistributionParam>(value).cref(s).mean();
 }
 
-void set_parameter(study::Study& s, const std::string& name, double v) {
-  const Calibratable& c = info(name);
-  check_applies(s, c);
-  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) {
+void set_parameter(study::Study& s, const std::string& path, double v) {
+  const auto& value = applicable(s, path).value;
+  if (const auto* n = std::get_if<study::NumberParam>(&value)) {
     n->ref(s) = v;
     return;
   }
   // A distribution is fitted by its mean: a beta keeps its concentration, anything else becomes a constant.
-  auto& d = distribution(s, std::get<study::Structured>(c.param->value));
+  auto& d = std::get<study::DistributionParam>(value).ref(s);
   d = d.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, d.b) : study::Distribution::constant(v);
 }
 
@@ -412,7 +363,7 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
                          " must be lo < hi inside [" + format_value(r.lo) + ", " + format_value(r.hi) + "]");
     }
     for (std::size_t j = 0; j < i; ++j)
-      if (info(options.parameters[j].name).param == info(p.name).param) {
+      if (options.parameters[j].name == p.name) {
         throw InvalidInput("--fit: '" + p.name + "' appears twice");
       }
   }

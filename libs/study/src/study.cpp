@@ -66,7 +66,7 @@ Weights WeightsDistribution::sample(Rng& rng) const {
 // Each kind's name and its two parameters (a, b): TOML sub-key, accepted range, default. The one source for
 // reading, writing (to_toml) and validate(); constant has one parameter.
 namespace {
-struct DistributionParam {
+struct KindParam {
   const char* key;
   Range range;
   double fallback;
@@ -74,7 +74,7 @@ struct DistributionParam {
 struct DistributionKind {
   Distribution::Kind kind;
   const char* name;
-  DistributionParam a, b;
+  KindParam a, b;
 };
 constexpr std::array<DistributionKind, 4> kDistributionKinds{{
     {Distribution::Kind::constant, "constant", {"value", {-1e9, 1e9}, 0.0}, {nullptr, {0.0, 0.0}, 0.0}},
@@ -237,30 +237,7 @@ void Study::validate() const {
     }
   }
   validate_questionnaires(questionnaires, schema);
-  population.health_weight.validate("population.health_weight");
-  population.kappa.validate("population.kappa");
-  const auto& hw = population.health_weight;
-  if (hw.kind == Distribution::Kind::constant) require_in_range("population.health_weight.value", hw.a, 0.0, 1.0);
-  if (hw.kind == Distribution::Kind::uniform) {
-    require_in_range("population.health_weight.low", hw.a, 0.0, 1.0);
-    require_in_range("population.health_weight.high", hw.b, 0.0, 1.0);
-  }
-  if (hw.kind == Distribution::Kind::gamma) {
-    throw InvalidInput("population.health_weight: a weight in [0, 1] needs 'constant', 'uniform' or 'beta'");
-  }
-  if (population.kappa.kind == Distribution::Kind::beta) {
-    throw InvalidInput("population.kappa: use 'constant', 'uniform' or 'gamma'");
-  }
   const auto& rho = population.follow_rate;
-  rho.validate("population.follow_rate");
-  if (rho.kind == Distribution::Kind::constant) require_in_range("population.follow_rate.value", rho.a, 0.0, 1.0);
-  if (rho.kind == Distribution::Kind::uniform) {
-    require_in_range("population.follow_rate.low", rho.a, 0.0, 1.0);
-    require_in_range("population.follow_rate.high", rho.b, 0.0, 1.0);
-  }
-  if (rho.kind == Distribution::Kind::gamma) {
-    throw InvalidInput("population.follow_rate: a rate in [0, 1] needs 'constant', 'uniform' or 'beta'");
-  }
   if (population.model == ParticipantModel::disuse && !(rho.kind == Distribution::Kind::constant && rho.a == 1.0)) {
     throw InvalidInput(
         "population.follow_rate: " + distribution_toml(rho) +
@@ -382,6 +359,15 @@ template <auto... Path>
 constexpr FlagParam flag() {
   return {&Member<Path...>::get, &Member<Path...>::get};
 }
+template <auto... Path>
+constexpr DistributionParam distribution(std::span<const Distribution::Kind> kinds, Range values,
+                                         std::string_view what) {
+  return {&Member<Path...>::get, &Member<Path...>::get, kinds, values, what};
+}
+constexpr Distribution::Kind kUnitKinds[] = {Distribution::Kind::constant, Distribution::Kind::uniform,
+                                             Distribution::Kind::beta};
+constexpr Distribution::Kind kPositiveKinds[] = {Distribution::Kind::constant, Distribution::Kind::uniform,
+                                                 Distribution::Kind::gamma};
 
 constexpr std::string_view kBehaviours[] = {"brd", "reverse-psychology", "disuse"};
 constexpr std::string_view kIrlTrusts[] = {"last-report", "estimate"};
@@ -520,10 +506,13 @@ const std::vector<Param>& param_table() {
        "bhat2022 (45 fitted participants) or a JSON file"},
       {"population", "out_of_bounds", text<&S::population, &P::out_of_bounds>(out_of_bounds_problem), 5,
        "clamp | reject members outside the bounds"},
-      {"population", "health_weight", Structured::health_weight, 0, "", Stored::always, Range{0.3, 0.95}},
+      {"population", "health_weight",
+       distribution<&S::population, &P::health_weight>(kUnitKinds, {0.0, 1.0}, "a weight in [0, 1]"), 0, "",
+       Stored::always, Range{0.3, 0.95}},
       {"population", "weights", Structured::population_weights, 9,
        "m objectives: Dirichlet(concentration * mean) (m = 2: its Beta)", Stored::unless_default},
-      {"population", "kappa", Structured::population_kappa, 0, "", Stored::always, Range{0.0, 3.0}},
+      {"population", "kappa", distribution<&S::population, &P::kappa>(kPositiveKinds, {0.0, 1e9}, "a rationality ≥ 0"),
+       0, "", Stored::always, Range{0.0, 3.0}},
       {"population", "behaviour", behaviour<&S::population, &P::behaviour>()},
       {"population", "preference_noise_sd", num<&S::population, &P::preference_noise_sd>({0.0, 1.0}), 0, "",
        Stored::always, Range{0.0, 0.3}},
@@ -540,7 +529,8 @@ const std::vector<Param>& param_table() {
                    },
                    kParticipantModels},
        17, "disuse | own-judgement (docs/population.md)", Stored::unless_default},
-      {"population", "follow_rate", Structured::follow_rate, 3,
+      {"population", "follow_rate",
+       distribution<&S::population, &P::follow_rate>(kUnitKinds, {0.0, 1.0}, "a rate in [0, 1]"), 3,
        "rho of own-judgement: follows with probability rho * t", Stored::unless_default, Range{0.0, 1.0}},
       {"population", "trust_report",
        ChoiceParam{
@@ -645,8 +635,6 @@ std::string structured_text(Structured which, const Study& s) {
         o += "]";
       }
       return o + "]";
-    case Structured::health_weight:
-      return distribution_toml(s.population.health_weight);
     case Structured::population_weights: {
       if (!s.population.weights) return "";
       o = "{ distribution = \"dirichlet\", mean = [";
@@ -654,10 +642,6 @@ std::string structured_text(Structured which, const Study& s) {
         o += (k ? ", " : "") + number(s.population.weights->mean[k]);
       return o + "], concentration = " + number(s.population.weights->concentration) + " }";
     }
-    case Structured::population_kappa:
-      return distribution_toml(s.population.kappa);
-    case Structured::follow_rate:
-      return distribution_toml(s.population.follow_rate);
     case Structured::comprehension: {
       if (s.testbed.comprehension.empty()) return "[]";
       for (const auto& q : s.testbed.comprehension) {
@@ -679,6 +663,7 @@ struct TextOf {
   std::string operator()(const TextParam& p) const { return quoted(p.cref(s)); }
   std::string operator()(const FlagParam& p) const { return p.cref(s) ? "true" : "false"; }
   std::string operator()(const ChoiceParam& p) const { return quoted(p.get(s)); }
+  std::string operator()(const DistributionParam& p) const { return distribution_toml(p.cref(s)); }
   std::string operator()(Structured which) const { return structured_text(which, s); }
 };
 
@@ -715,6 +700,36 @@ void validate_param(const Param& param, const Study& s) {
     const std::string problem = p->problem(p->cref(s));
     if (!problem.empty()) throw InvalidInput(path + ": " + problem);
   }
+  if (const auto* p = std::get_if<DistributionParam>(&param.value)) {
+    const Distribution& d = p->cref(s);
+    d.validate(path);
+    if (std::find(p->kinds.begin(), p->kinds.end(), d.kind) == p->kinds.end()) {
+      std::string names;
+      for (std::size_t i = 0; i < p->kinds.size(); ++i) {
+        names += std::string(i == 0                     ? ""
+                             : i + 1 == p->kinds.size() ? " or "
+                                                        : ", ") +
+                 "'" + distribution_kind(p->kinds[i]).name + "'";
+      }
+      throw InvalidInput(path + ": " + std::string(p->what) + " needs " + names);
+    }
+    if (d.kind == Distribution::Kind::constant) require_in_range(path + ".value", d.a, p->values);
+    if (d.kind == Distribution::Kind::uniform) {
+      require_in_range(path + ".low", d.a, p->values);
+      require_in_range(path + ".high", d.b, p->values);
+    }
+  }
+}
+
+std::string unused_reason(const Param& param, const Study& s) {
+  if (s.task_tables && paper_task_key(param)) {
+    return "is a key of the paper's task; this study's costs are its [[objective]] tables and its weights "
+           "population.weights";
+  }
+  if (s.population.weights && param.path() == "population.health_weight") {
+    return "is not drawn: this study's weights are population.weights (Dirichlet over its objectives)";
+  }
+  return "";
 }
 
 // ---- TOML reading -------------------------------------------------------------------------------------
@@ -790,9 +805,6 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
         }
       }
       return;
-    case Structured::health_weight:
-      s.population.health_weight = read_distribution(t, key, s.population.health_weight);
-      return;
     case Structured::population_weights: {
       TableReader w = t.table(key);
       if (!w.present()) return;
@@ -810,12 +822,6 @@ void read_structured(TableReader& t, Structured which, const std::string& key, S
       s.population.weights = std::move(d);
       return;
     }
-    case Structured::population_kappa:
-      s.population.kappa = read_distribution(t, key, s.population.kappa);
-      return;
-    case Structured::follow_rate:
-      s.population.follow_rate = read_distribution(t, key, s.population.follow_rate);
-      return;
     case Structured::comprehension:
       if (const toml::array* questions = t.array(key)) {
         s.testbed.comprehension.clear();
@@ -849,6 +855,7 @@ struct ReadOne {
     const std::string name = t.string(key, p.get(s));
     if (!p.set(s, name)) t.fail(key, "'" + name + "' is not one of " + names_text(p.names));
   }
+  void operator()(const DistributionParam& p) const { p.ref(s) = read_distribution(t, key, p.cref(s)); }
   void operator()(Structured which) const { read_structured(t, which, key, s, state); }
 };
 

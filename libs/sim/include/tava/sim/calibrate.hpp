@@ -53,19 +53,20 @@ std::vector<FitRow> compare(const std::vector<TargetRow>& targets, const std::ve
 // Σ (z_mean² + z_sd²) over the rows.
 double distance(const std::vector<FitRow>& rows);
 
-// The parameters `tava calibrate --fit` accepts: the study file's keys whose descriptor has search bounds
-// (study::Param::search), by key (or full path); a distribution key by its mean (a beta keeps its concentration).
+// The parameters `tava calibrate --fit` accepts, by path (e.g. population.kappa): the study file's keys whose
+// descriptor has search bounds (study::Param::search); a distribution key by its mean (a beta keeps its
+// concentration).
 const std::vector<std::string>& calibration_parameters();
-// The default search bounds: the descriptor's range, narrowed to the values a participant pool can plausibly
-// have (docs/population.md lists them). InvalidInput for an unknown name.
-Range default_bounds(const std::string& name);
+// The descriptor's default search bounds. InvalidInput naming the path and listing the choices for an unknown one.
+Range default_bounds(const std::string& path);
 // The accepted range of the study-file key (the limit of --bounds).
-Range parameter_range(const std::string& name);
-double get_parameter(const study::Study& study, const std::string& name);
-void set_parameter(study::Study& study, const std::string& name, double value);
+Range parameter_range(const std::string& path);
+// InvalidInput when the key takes no part in `study` (study::unused_reason).
+double get_parameter(const study::Study& study, const std::string& path);
+void set_parameter(study::Study& study, const std::string& path, double value);
 
 struct FitParameter {
-  std::string name;
+  std::string name;  // the path
   double lo = 0.0, hi = 1.0;
 };
 

@@ -49,17 +49,18 @@ struct ChoiceParam {  // an enumeration spelled as one of `names`
   bool (*set)(Study&, const std::string&);  // false: not a name
   std::span<const std::string_view> names;
 };
-// Keys whose value is not a scalar (lists, tables); study.cpp reads and writes each by its name.
-enum class Structured {
-  layout_seeds,
-  strategies,
-  latin_square,
-  health_weight,
-  population_weights,
-  population_kappa,
-  comprehension,
-  follow_rate
+// A distribution table, e.g. { distribution = "beta", mean = 0.8, concentration = 10 } (docs/population.md):
+// one of `kinds`, whose draws must lie in `values` (a constant's value, a uniform's low and high; the mean
+// `tava calibrate` fits).
+struct DistributionParam {
+  Distribution& (*ref)(Study&);
+  const Distribution& (*cref)(const Study&);
+  std::span<const Distribution::Kind> kinds;
+  Range values;
+  std::string_view what;  // what a draw is, for messages: "a weight in [0, 1]"
 };
+// Keys whose value is not a scalar (lists, tables); study_toml.cpp reads and writes each by its name.
+enum class Structured { layout_seeds, strategies, latin_square, population_weights, comprehension };
 
 // Whether a key is part of the definition `tava serve` stores and compares at start (to_toml(s, false)).
 enum class Stored {
@@ -74,12 +75,12 @@ enum class Stored {
 struct Param {
   std::string_view section;  // the TOML table: "" (top level), "model", "world", …
   std::string_view key;
-  std::variant<NumberParam, IntegerParam, TextParam, FlagParam, ChoiceParam, Structured> value;
+  std::variant<NumberParam, IntegerParam, TextParam, FlagParam, ChoiceParam, DistributionParam, Structured> value;
   int pad = 0;                    // spaces between the value and "# comment" (as study files have always been written)
   std::string_view comment = "";  // "" = none
   Stored stored = Stored::always;
-  // Calibratable by `tava calibrate --fit <key>` within these default search bounds (docs/population.md §4);
-  // a Structured distribution key is fitted by its mean (a beta keeps its concentration, else a constant).
+  // Calibratable by `tava calibrate --fit <path>` within these default search bounds (docs/population.md §4): a
+  // number, or a distribution by its mean (a beta keeps its concentration, anything else becomes a constant).
   std::optional<Range> search = std::nullopt;
 
   [[nodiscard]] std::string path() const {
@@ -98,6 +99,9 @@ std::span<const Param> study_params();
 // Keys of the paper's task only ([model] health_cost, time_cost, [world], the [testbed] waits,
 // population.health_weight): a study with [[objective]] tables may not give them, and its file leaves them out.
 bool paper_task_key(const Param& param);
+// "" when `param` takes part in `study`, else why not (a paper's-task key in a study with [[objective]] tables;
+// population.health_weight where population.weights draws the weights).
+std::string unused_reason(const Param& param, const Study& study);
 
 // The value as the study file writes it (e.g. `0.05`, `40`, `"brd"`, `[101, 102, 103]`).
 std::string param_text(const Param& param, const Study& study);
