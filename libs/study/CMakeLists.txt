@@ -15,15 +15,19 @@ add_custom_command(
 
 add_library(tava_study
   src/dataset.cpp
+  src/distributions.cpp
   src/duration.cpp
   src/experiment.cpp
   src/files.cpp
   src/measures.cpp
+  src/params.cpp
+  src/population.cpp
   src/prior_file.cpp
   src/prior_learning.cpp
   src/questionnaire.cpp
   src/battery.cpp
   src/study.cpp
+  src/study_toml.cpp
   src/task.cpp
   ${tava_embedded}
 )
