@@ -30,7 +30,7 @@ families=(disuse own-judgement three-weights discounting)
 # Experiment 1's robot (weight 0.8, the population's mean) gives almost no recommendation that the two would
 # judge differently, so Experiment 1 cannot identify it. Never by the predicted experiment's rows.
 chosen=discounting
-common=(--participants 200 --early-participants 60 --max-evaluations 150 --seed 1 --threads "$threads")
+common=(--participants 200 --early-participants 60 --max-evaluations 150 --starts 4 --seed 1 --threads "$threads")
 
 calibrate() {  # family direction dir
   local family=$1 direction=$2 dir=$3 study target validate design extra=(--no-se)

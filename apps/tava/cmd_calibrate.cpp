@@ -100,7 +100,7 @@ void add_calibrate_command(CLI::App& app) {
   struct Options {
     std::string study = "exp1", target, fit, participants = "300", seed = "1", threads, max_evaluations = "150", out,
                 model, trust_report, validate, study_validate = "exp2", early_participants = "0", bootstrap = "0",
-                bootstrap_evaluations = "40", profile = "0";
+                bootstrap_evaluations = "40", profile = "0", starts = "1";
     std::vector<std::string> bounds;
     bool json = false, no_se = false;
   };
@@ -127,6 +127,9 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--max-evaluations", opt->max_evaluations, "evaluations of the optimiser")->capture_default_str();
   cmd->add_option("--early-participants", opt->early_participants,
                   "simulate only this many (the first of the same) in the first 2/3 of the evaluations; 0: off")
+      ->capture_default_str();
+  cmd->add_option("--starts", opt->starts,
+                  "multi-start: the first stage from the study's values and this many − 1 seeded points in the bounds")
       ->capture_default_str();
   cmd->add_flag("--no-se", opt->no_se, "skip the standard errors (the curvature costs 2k² + 1 evaluations)");
   cmd->add_option("--bootstrap", opt->bootstrap,
@@ -166,6 +169,7 @@ void add_calibrate_command(CLI::App& app) {
     o.bootstrap_evaluations =
         static_cast<int>(parse_integer("--bootstrap-evaluations", opt->bootstrap_evaluations, 1, 1000000));
     o.profile_points = static_cast<int>(parse_integer("--profile", opt->profile, 0, 101));
+    o.starts = static_cast<int>(parse_integer("--starts", opt->starts, 1, 100));
     if (o.profile_points == 1 || o.profile_points == 2) {
       throw InvalidInput("--profile: " + opt->profile + " must be 0 (off) or in [3, 101]");
     }
@@ -212,7 +216,8 @@ void add_calibrate_command(CLI::App& app) {
         const long se = !o.standard_errors ? 1
                         : o.bootstrap > 0  ? 1L * o.bootstrap * o.bootstrap_evaluations + 1
                                            : 2 * k * k + 2;
-        progress.update(evaluation, o.max_evaluations + se + k * o.profile_points);
+        progress.update(evaluation, o.max_evaluations + (o.starts - 1) * std::max(1, (o.max_evaluations - 1) * 2 / 3) +
+                                        se + k * o.profile_points);
       };
       g_stop.store(false);
       o.stop = &g_stop;
@@ -250,6 +255,11 @@ void add_calibrate_command(CLI::App& app) {
           profiles.push_back({{"parameter", p.parameter}, {"values", p.values}, {"distances", p.distances}});
         }
         doc["profiles"] = profiles;
+      }
+      if (!result.starts.empty()) {
+        nlohmann::json starts = nlohmann::json::array();
+        for (const auto& st : result.starts) starts.push_back({{"values", st.values}, {"distance", st.distance}});
+        doc["starts"] = starts;
       }
       doc["distance"] = result.distance;
       doc["start_distance"] = result.start_distance;
@@ -300,6 +310,7 @@ void add_calibrate_command(CLI::App& app) {
                                                               {"early_participants", o.early_participants},
                                                               {"bootstrap", o.bootstrap},
                                                               {"profile", o.profile_points},
+                                                              {"starts", o.starts},
                                                               {"validate", opt->validate},
                                                               {"study_validate", opt->study_validate}}
                                                        .dump(2) +

@@ -324,6 +324,45 @@ TEST(Calibrate, SharedTrustFitsChangeNoMoment) {
   EXPECT_GT(cache->hits(), cache->size());  // b's robots reuse a's fits, and the repeats reuse everything
 }
 
+// Multi-start: the first start is the study's values, the others seeded draws inside the bounds; the fit goes on
+// from the best and ends no worse; the same for a seed whatever the thread count.
+TEST(Calibrate, MultiStartIsSeededAndEndsNoWorseThanItsBestStart) {
+  study::Study truth = small_study();
+  set_parameter(truth, "population.follow_rate", 0.4);
+  const auto targets = as_targets(simulate_moments(truth, 12, 9, 1), 30);
+  CalibrateOptions o;
+  o.parameters = {{"population.follow_rate", 0.0, 1.0}, {"layout.scan_a", 1.0, 30.0}};
+  o.participants = 12;
+  o.seed = 2;
+  o.max_evaluations = 10;
+  o.starts = 3;
+  o.standard_errors = false;
+  const CalibrationResult r = calibrate(small_study(), targets, o);
+  ASSERT_EQ(r.starts.size(), 3u);
+  // The study's values, follow_rate 1 moved 10 % of its bounds inside (a simplex on a bound collapses), scan_a 4.
+  EXPECT_DOUBLE_EQ(r.starts[0].values[0], 0.9);
+  EXPECT_DOUBLE_EQ(r.starts[0].values[1], 4.0);
+  double best = r.starts[0].distance;
+  for (const auto& st : r.starts) {
+    best = std::min(best, st.distance);
+    for (std::size_t i = 0; i < 2; ++i) {
+      const auto& p = o.parameters[i];
+      EXPECT_GE(st.values[i], p.lo + 0.1 * (p.hi - p.lo) - 1e-12);
+      EXPECT_LE(st.values[i], p.lo + 0.9 * (p.hi - p.lo) + 1e-12);
+    }
+  }
+  EXPECT_NE(r.starts[1].values, r.starts[2].values);
+  EXPECT_LE(r.distance, best);  // no early participants: the last stage goes on from the best start's optimum
+  EXPECT_GT(r.evaluations, o.max_evaluations);  // a first stage per further start
+  o.threads = 2;
+  const CalibrationResult two = calibrate(small_study(), targets, o);
+  EXPECT_EQ(two.values, r.values);
+  ASSERT_EQ(two.starts.size(), 3u);
+  for (std::size_t s = 0; s < 3; ++s) EXPECT_EQ(two.starts[s].distance, r.starts[s].distance);
+  o.starts = 0;
+  EXPECT_THROW(calibrate(small_study(), targets, o), InvalidInput);
+}
+
 // A profile point is the distance of the fitted study with that one value changed; the bootstrap's SE is the SD of
 // its refits, the same for a seed whatever the thread count.
 TEST(Calibrate, ProfilesAndBootstrap) {

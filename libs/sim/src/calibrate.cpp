@@ -368,6 +368,9 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
       }
   }
   if (options.participants < 2) throw InvalidInput("--participants: needs at least 2");
+  if (options.starts < 1 || options.starts > 100) {
+    throw InvalidInput("--starts: " + std::to_string(options.starts) + " must be in [1, 100]");
+  }
   if (options.early_participants != 0 &&
       (options.early_participants < 2 || options.early_participants > options.participants)) {
     throw InvalidInput("--early-participants: " + std::to_string(options.early_participants) +
@@ -407,15 +410,41 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   for (auto& xi : x) xi = std::clamp(xi, 0.1, 0.9);
 
   const auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
-  if (options.early_participants != 0 && options.early_participants < options.participants) {
+  const bool coarse = options.early_participants != 0 && options.early_participants < options.participants;
+  const int first_budget = std::max(1, (options.max_evaluations - 1) * 2 / 3);
+  // All stages together: max_evaluations, plus a first stage for every further start.
+  const int total = options.max_evaluations + (options.starts - 1) * first_budget;
+  if (options.starts > 1) {
+    // Multi-start: the first stage from every start (on the early participants when coarse to fine), then the
+    // rest from the best of them on all participants with a smaller simplex.
+    Rng draws = Rng::derive(options.seed, {0x57A27});
+    std::vector<double> best_x = x;
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < options.starts && !stopped(); ++s) {
+      std::vector<double> from = x;
+      if (s > 0)
+        for (auto& v : from) v = 0.1 + 0.8 * draws.uniform();
+      Objective first =
+          objective_for(targets, coarse ? options.early_participants : options.participants, options.seed);
+      first.minimise(from, 0.2, first_budget);
+      CalibrationResult::Start start;
+      for (unsigned i = 0; i < k; ++i) {
+        const auto& p = options.parameters[i];
+        start.values.push_back(p.lo + from[i] * (p.hi - p.lo));
+      }
+      start.distance = first.best;
+      result.starts.push_back(start);
+      if (first.best < best && !first.best_x.empty()) best = first.best, best_x = first.best_x;
+    }
+    if (!stopped()) objective.minimise(best_x, 0.05, std::max(1, total - evaluations));
+    if (objective.best_x.empty()) objective.best_x = best_x;
+  } else if (coarse) {
     // Coarse to fine: the first search on fewer participants (the first of the same common random numbers), then
     // the rest of the evaluations on all of them from its optimum with a smaller simplex.
     Objective early = objective_for(targets, options.early_participants, options.seed);
-    const int early_budget = std::max(1, (options.max_evaluations - 1) * 2 / 3);
-    early.minimise(x, 0.2, early_budget);
+    early.minimise(x, 0.2, first_budget);
     if (!stopped()) {
-      objective.minimise(early.best_x.empty() ? x : early.best_x, 0.05,
-                         std::max(1, options.max_evaluations - evaluations));
+      objective.minimise(early.best_x.empty() ? x : early.best_x, 0.05, std::max(1, total - evaluations));
     }
     if (objective.best_x.empty()) objective.best_x = x;
   } else {
@@ -423,11 +452,11 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   }
   // Nelder–Mead converges early on a rough surface: restart from the best point with a fresh simplex while the
   // evaluations last and a restart still improves the distance.
-  for (double before = std::numeric_limits<double>::infinity();
-       !stopped() && options.max_evaluations - evaluations > 2 * static_cast<int>(k) + 2 &&
-       objective.best < before - 1e-3 * std::abs(before);) {
+  for (double before = std::numeric_limits<double>::infinity(); !stopped() &&
+                                                                total - evaluations > 2 * static_cast<int>(k) + 2 &&
+                                                                objective.best < before - 1e-3 * std::abs(before);) {
     before = objective.best;
-    objective.minimise(objective.best_x, 0.1, options.max_evaluations - evaluations);
+    objective.minimise(objective.best_x, 0.1, total - evaluations);
   }
   result.interrupted = stopped();
 

@@ -78,6 +78,9 @@ struct CalibrateOptions {
   int max_evaluations = 150;   // of the optimiser (the curvature for the standard errors comes on top)
   double tolerance = 1e-3;     // relative change of the normalised parameters at which the optimiser stops
   int early_participants = 0;  // > 0: the first 2/3 of the evaluations simulate only this many (coarse to fine)
+  // > 1: that first stage (2/3 of max_evaluations each) from this many points, the study's values and then
+  // seeded uniform draws inside the bounds (10 %–90 %); the rest of the evaluations go on from the best of them.
+  int starts = 1;
   bool standard_errors = true;
   int bootstrap = 0;               // > 0: the SE from this many parametric-bootstrap refits instead of the curvature
   int bootstrap_evaluations = 40;  // per refit
@@ -101,7 +104,12 @@ struct CalibrationResult {
   std::string se_method;                       // "curvature" or "none"
   std::vector<std::vector<double>> bootstrap;  // the refits' values, per replicate
   std::vector<Profile> profiles;
-  std::vector<FitRow> rows;  // at the best values
+  struct Start {
+    std::vector<double> values;  // where the first stage started, per parameter
+    double distance = 0.0;       // where it ended (on its participants)
+  };
+  std::vector<Start> starts;  // with CalibrateOptions::starts > 1
+  std::vector<FitRow> rows;   // at the best values
   double distance = 0.0, start_distance = 0.0;
   int evaluations = 0;
   bool interrupted = false;
