@@ -189,6 +189,14 @@ tava_cli_check(NAME bad.calibrate-early RC 2
                ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a --participants 10
                     --early-participants 20 --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-early
                MATCH "--early-participants: 20 must be 0 \\(off\\) or in \\[2, --participants = 10\\]")
+tava_cli_check(NAME bad.calibrate-starts RC 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a --starts 0
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-starts
+               MATCH "--starts: 0 is outside \\[1, 100\\]")
+tava_cli_check(NAME calibrate.multi-start
+               ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a
+                    --participants 3 --max-evaluations 4 --starts 2 --no-se --out ${CMAKE_CURRENT_BINARY_DIR}/calib-starts --json
+               MATCH "\"starts\":\\[\\{\"distance\":[0-9.e+-]+,\"values\":\\[[0-9.e+-]+\\]\\},\\{")
 tava_cli_check(NAME bad.calibrate-unknown-parameter RC 2
                ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit charisma
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-name
