@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <variant>
 
 #include "cli.hpp"
 #include "progress.hpp"
@@ -13,6 +14,7 @@
 #include "tava/core/version.hpp"
 #include "tava/sim/calibrate.hpp"
 #include "tava/study/files.hpp"
+#include "tava/study/params.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace fs = std::filesystem;
@@ -26,24 +28,22 @@ extern "C" void on_interrupt(int) {
   g_stop.store(true);
 }
 
-// The participant-model options set on top of the study file.
+// The participant-model options set on top of the study file, through the descriptors of their keys.
+void apply_choice(study::Study& st, const std::string& option, const std::string& path, const std::string& value) {
+  if (value.empty()) return;
+  for (const auto& param : study::study_params()) {
+    if (param.path() != path) continue;
+    const auto& choice = std::get<study::ChoiceParam>(param.value);
+    if (choice.set(st, value)) return;
+    std::string names;
+    for (const auto& name : choice.names) names += (names.empty() ? "" : ", ") + std::string(name);
+    throw InvalidInput(option + ": '" + value + "' is not one of " + names);
+  }
+  throw Error("calibrate: no descriptor " + path, ExitCode::software);
+}
 void apply_model(study::Study& st, const std::string& model, const std::string& trust_report) {
-  if (!model.empty()) {
-    if (model == "disuse")
-      st.population.model = study::ParticipantModel::disuse;
-    else if (model == "own-judgement")
-      st.population.model = study::ParticipantModel::own_judgement;
-    else
-      throw InvalidInput("--model: '" + model + "' is not one of disuse, own-judgement");
-  }
-  if (!trust_report.empty()) {
-    if (trust_report == "model")
-      st.population.trust_report = study::TrustReport::model;
-    else if (trust_report == "authors")
-      st.population.trust_report = study::TrustReport::authors;
-    else
-      throw InvalidInput("--trust-report: '" + trust_report + "' is not one of model, authors");
-  }
+  apply_choice(st, "--model", "population.model", model);
+  apply_choice(st, "--trust-report", "population.trust_report", trust_report);
 }
 
 // The study of the out-of-sample check: `population` (and its world) with the design (prior, name,

@@ -197,6 +197,10 @@ tava_cli_check(NAME calibrate.multi-start
                ARGS calibrate --study exp1 --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a
                     --participants 3 --max-evaluations 4 --starts 2 --no-se --out ${CMAKE_CURRENT_BINARY_DIR}/calib-starts --json
                MATCH "\"starts\":\\[\\{\"distance\":[0-9.e+-]+,\"values\":\\[[0-9.e+-]+\\]\\},\\{")
+tava_cli_check(NAME bad.calibrate-model RC 2
+               ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit layout.scan_a --model charisma
+                    --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-model
+               MATCH "--model: 'charisma' is not one of disuse, own-judgement")
 tava_cli_check(NAME bad.calibrate-unknown-parameter RC 2
                ARGS calibrate --target ${PROJECT_SOURCE_DIR}/data/table1_exp1.csv --fit charisma
                     --out ${CMAKE_CURRENT_BINARY_DIR}/calib-bad-name
