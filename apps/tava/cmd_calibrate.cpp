@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <variant>
 
 #include "cli.hpp"
 #include "progress.hpp"
@@ -14,6 +15,7 @@
 #include "tava/sim/calibrate.hpp"
 #include "tava/study/codebook.hpp"
 #include "tava/study/files.hpp"
+#include "tava/study/params.hpp"
 #include "tava/study/prior_file.hpp"
 
 namespace fs = std::filesystem;
@@ -27,24 +29,22 @@ extern "C" void on_interrupt(int) {
   g_stop.store(true);
 }
 
-// The participant-model options set on top of the study file.
+// The participant-model options set on top of the study file, through the descriptors of their keys.
+void apply_choice(study::Study& st, const std::string& option, const std::string& path, const std::string& value) {
+  if (value.empty()) return;
+  for (const auto& param : study::study_params()) {
+    if (param.path() != path) continue;
+    const auto& choice = std::get<study::ChoiceParam>(param.value);
+    if (choice.set(st, value)) return;
+    std::string names;
+    for (const auto& name : choice.names) names += (names.empty() ? "" : ", ") + std::string(name);
+    throw InvalidInput(option + ": '" + value + "' is not one of " + names);
+  }
+  throw Error("calibrate: no descriptor " + path, ExitCode::software);
+}
 void apply_model(study::Study& st, const std::string& model, const std::string& trust_report) {
-  if (!model.empty()) {
-    if (model == "disuse")
-      st.population.model = study::ParticipantModel::disuse;
-    else if (model == "own-judgement")
-      st.population.model = study::ParticipantModel::own_judgement;
-    else
-      throw InvalidInput("--model: '" + model + "' is not one of disuse, own-judgement");
-  }
-  if (!trust_report.empty()) {
-    if (trust_report == "model")
-      st.population.trust_report = study::TrustReport::model;
-    else if (trust_report == "authors")
-      st.population.trust_report = study::TrustReport::authors;
-    else
-      throw InvalidInput("--trust-report: '" + trust_report + "' is not one of model, authors");
-  }
+  apply_choice(st, "--model", "population.model", model);
+  apply_choice(st, "--trust-report", "population.trust_report", trust_report);
 }
 
 // The study of the out-of-sample check: `population` (and its world) with the design (prior, name,
@@ -101,7 +101,7 @@ void add_calibrate_command(CLI::App& app) {
   struct Options {
     std::string study = "exp1", target, fit, participants = "300", seed = "1", threads, max_evaluations = "150", out,
                 model, trust_report, validate, study_validate = "exp2", early_participants = "0", bootstrap = "0",
-                bootstrap_evaluations = "40", profile = "0";
+                bootstrap_evaluations = "40", profile = "0", starts = "1";
     std::vector<std::string> bounds;
     bool json = false, no_se = false;
   };
@@ -113,12 +113,12 @@ void add_calibrate_command(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--target", opt->target, "target table (CSV: measure,strategy,mean,sd,n), e.g. data/table1_exp1.csv");
   cmd->add_option(
-      "--fit", opt->fit, "parameters to fit, comma-separated (" + [] {
+      "--fit", opt->fit, "parameters to fit by study-file path, comma-separated (" + [] {
         std::string s;
         for (const auto& n : sim::calibration_parameters()) s += (s.empty() ? "" : ", ") + n;
         return s;
       }() + ")");
-  cmd->add_option("--bounds", opt->bounds, "name=lo:hi, overrides a parameter's default search bounds (repeatable)");
+  cmd->add_option("--bounds", opt->bounds, "path=lo:hi, overrides a parameter's default search bounds (repeatable)");
   cmd->add_option("--model", opt->model, "participant model on top of the study: disuse or own-judgement");
   cmd->add_option("--trust-report", opt->trust_report, "trust report on top of the study: model or authors");
   cmd->add_option("--participants", opt->participants, "simulated participants per evaluation")->capture_default_str();
@@ -128,6 +128,9 @@ void add_calibrate_command(CLI::App& app) {
   cmd->add_option("--max-evaluations", opt->max_evaluations, "evaluations of the optimiser")->capture_default_str();
   cmd->add_option("--early-participants", opt->early_participants,
                   "simulate only this many (the first of the same) in the first 2/3 of the evaluations; 0: off")
+      ->capture_default_str();
+  cmd->add_option("--starts", opt->starts,
+                  "multi-start: the first stage from the study's values and this many − 1 seeded points in the bounds")
       ->capture_default_str();
   cmd->add_flag("--no-se", opt->no_se, "skip the standard errors (the curvature costs 2k² + 1 evaluations)");
   cmd->add_option("--bootstrap", opt->bootstrap,
@@ -167,6 +170,7 @@ void add_calibrate_command(CLI::App& app) {
     o.bootstrap_evaluations =
         static_cast<int>(parse_integer("--bootstrap-evaluations", opt->bootstrap_evaluations, 1, 1000000));
     o.profile_points = static_cast<int>(parse_integer("--profile", opt->profile, 0, 101));
+    o.starts = static_cast<int>(parse_integer("--starts", opt->starts, 1, 100));
     if (o.profile_points == 1 || o.profile_points == 2) {
       throw InvalidInput("--profile: " + opt->profile + " must be 0 (off) or in [3, 101]");
     }
@@ -179,7 +183,7 @@ void add_calibrate_command(CLI::App& app) {
     for (const auto& text : opt->bounds) {
       const auto eq = text.find('=');
       const auto parts = eq == std::string::npos ? std::vector<std::string>{} : split(text.substr(eq + 1), ':');
-      if (parts.size() != 2) throw InvalidInput("--bounds: '" + text + "' is not of the form name=lo:hi");
+      if (parts.size() != 2) throw InvalidInput("--bounds: '" + text + "' is not of the form path=lo:hi");
       const std::string name = text.substr(0, eq);
       auto it = std::find_if(o.parameters.begin(), o.parameters.end(), [&](const auto& p) { return p.name == name; });
       if (it == o.parameters.end()) throw InvalidInput("--bounds: '" + name + "' is not a parameter of --fit");
@@ -213,7 +217,8 @@ void add_calibrate_command(CLI::App& app) {
         const long se = !o.standard_errors ? 1
                         : o.bootstrap > 0  ? 1L * o.bootstrap * o.bootstrap_evaluations + 1
                                            : 2 * k * k + 2;
-        progress.update(evaluation, o.max_evaluations + se + k * o.profile_points);
+        progress.update(evaluation, o.max_evaluations + (o.starts - 1) * std::max(1, (o.max_evaluations - 1) * 2 / 3) +
+                                        se + k * o.profile_points);
       };
       g_stop.store(false);
       o.stop = &g_stop;
@@ -251,6 +256,11 @@ void add_calibrate_command(CLI::App& app) {
           profiles.push_back({{"parameter", p.parameter}, {"values", p.values}, {"distances", p.distances}});
         }
         doc["profiles"] = profiles;
+      }
+      if (!result.starts.empty()) {
+        nlohmann::json starts = nlohmann::json::array();
+        for (const auto& st : result.starts) starts.push_back({{"values", st.values}, {"distance", st.distance}});
+        doc["starts"] = starts;
       }
       doc["distance"] = result.distance;
       doc["start_distance"] = result.start_distance;
@@ -308,6 +318,7 @@ void add_calibrate_command(CLI::App& app) {
                                                               {"early_participants", o.early_participants},
                                                               {"bootstrap", o.bootstrap},
                                                               {"profile", o.profile_points},
+                                                              {"starts", o.starts},
                                                               {"validate", opt->validate},
                                                               {"study_validate", opt->study_validate}}
                                                        .dump(2) +
@@ -318,11 +329,11 @@ void add_calibrate_command(CLI::App& app) {
                   << " (start " << result.start_distance << ") after " << result.evaluations << " evaluations"
                   << (result.interrupted ? " (interrupted: best so far)" : "") << "\n\n";
         char line[256];
-        std::snprintf(line, sizeof line, "%-20s %10s %10s %17s\n", "parameter", "value", "se", "bounds");
+        std::snprintf(line, sizeof line, "%-32s %10s %10s %17s\n", "parameter", "value", "se", "bounds");
         std::cout << line;
         for (std::size_t i = 0; i < result.parameters.size(); ++i) {
           const auto& p = result.parameters[i];
-          std::snprintf(line, sizeof line, "%-20s %10.4g %10.3g %8.4g:%-8.4g\n", p.name.c_str(), result.values[i],
+          std::snprintf(line, sizeof line, "%-32s %10.4g %10.3g %8.4g:%-8.4g\n", p.name.c_str(), result.values[i],
                         result.se[i], p.lo, p.hi);
           std::cout << line;
         }

@@ -3,17 +3,18 @@
 #include <nlopt.h>
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <limits>
-#include <map>
+#include <variant>
 
 #include "tava/core/error.hpp"
 #include "tava/core/rng.hpp"
 #include "tava/sim/study_runner.hpp"
 #include "tava/sim/summary.hpp"
+#include "tava/stats/csv.hpp"
 #include "tava/stats/distributions.hpp"
+#include "tava/stats/error.hpp"
 #include "tava/stats/table.hpp"
 #include "tava/study/measures.hpp"
 #include "tava/study/params.hpp"
@@ -21,28 +22,6 @@
 namespace tava::sim {
 
 namespace {
-
-std::vector<std::string> csv_fields(std::string_view line) {
-  std::vector<std::string> out(1);
-  for (char c : line) {
-    if (c == ',')
-      out.emplace_back();
-    else if (c != '\r')
-      out.back() += c;
-  }
-  for (auto& f : out) {
-    const auto a = f.find_first_not_of(' '), b = f.find_last_not_of(' ');
-    f = a == std::string::npos ? "" : f.substr(a, b - a + 1);
-  }
-  return out;
-}
-
-double to_number(const std::string& text, bool& ok) {
-  double v = 0.0;
-  auto [end, ec] = std::from_chars(text.data(), text.data() + text.size(), v);
-  ok = !text.empty() && ec == std::errc() && end == text.data() + text.size() && std::isfinite(v);
-  return v;
-}
 
 std::string num(double v, int precision = 6) {
   if (!std::isfinite(v)) return "NaN";
@@ -61,63 +40,53 @@ double t_critical(double df) {
   return 0.5 * (lo + hi);
 }
 
-// The calibratable keys: the study file's descriptors with search bounds (params.hpp).
-struct Calibratable {
-  std::string name;  // the key (unique among the calibratable ones)
-  const study::Param* param;
-};
-const std::vector<Calibratable>& calibratables() {
-  static const std::vector<Calibratable> list = [] {
-    std::vector<Calibratable> v;
-    for (const auto& param : study::study_params())
-      if (param.search) v.push_back({std::string(param.key), &param});
+// The calibratable keys: the study file's descriptors with search bounds (params.hpp), by path.
+const std::vector<const study::Param*>& calibratables() {
+  static const std::vector<const study::Param*> list = [] {
+    std::vector<const study::Param*> v;
+    for (const auto& param : study::study_params()) {
+      if (!param.search) continue;
+      if (!std::holds_alternative<study::NumberParam>(param.value) &&
+          !std::holds_alternative<study::DistributionParam>(param.value)) {
+        throw Error("calibrate: " + param.path() + " has search bounds but is neither a number nor a distribution",
+                    ExitCode::software);
+      }
+      v.push_back(&param);
+    }
     return v;
   }();
   return list;
 }
 
-const Calibratable& info(const std::string& name) {
-  for (const auto& c : calibratables())
-    if (c.name == name || c.param->path() == name) return c;
-  std::string names;
-  for (const auto& c : calibratables()) names += (names.empty() ? "" : ", ") + c.name;
-  throw InvalidInput("--fit: '" + name + "' is not a calibratable parameter (" + names + ")");
-}
-
-// The distribution a Structured calibratable key holds.
-study::Distribution& distribution(study::Study& s, study::Structured key) {
-  switch (key) {
-    case study::Structured::health_weight:
-      return s.population.health_weight;
-    case study::Structured::population_kappa:
-      return s.population.kappa;
-    case study::Structured::follow_rate:
-      return s.population.follow_rate;
-    default:
-      throw Error("calibrate: a structured key without a distribution is marked calibratable", ExitCode::software);
-  }
+const study::Param& info(const std::string& path) {
+  for (const auto* param : calibratables())
+    if (param->path() == path) return *param;
+  throw InvalidInput("--fit: '" + path + "' is not a calibratable parameter (" + [] {
+    std::string names;
+    for (const auto& name : calibration_parameters()) names += (names.empty() ? "" : ", ") + name;
+    return names;
+  }() + ")");
 }
 
 }  // namespace
 
 std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& source) {
-  std::vector<std::string_view> lines;
-  for (std::size_t start = 0; start < csv.size();) {
-    const std::size_t end = std::min(csv.find('\n', start), csv.size());
-    lines.push_back(csv.substr(start, end - start));
-    start = end + 1;
-  }
-  while (!lines.empty() && csv_fields(lines.back()) == std::vector<std::string>{""}) lines.pop_back();
   const std::vector<std::string> header{"measure", "strategy", "mean", "sd", "n"};
-  if (lines.empty() || csv_fields(lines[0]) != header) {
-    throw InvalidInput(source + ":1: the header must be 'measure,strategy,mean,sd,n'");
+  stats::CsvTable table;
+  try {
+    table = stats::parse_csv(csv, source);
+  } catch (const stats::DataError& e) {
+    throw InvalidInput(e.what());
   }
+  if (table.header() != header) throw InvalidInput(source + ":1: the header must be 'measure,strategy,mean,sd,n'");
   std::vector<TargetRow> rows;
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    const std::string where = source + ":" + std::to_string(i + 1) + ": ";
-    const auto f = csv_fields(lines[i]);
-    if (f.size() != header.size()) {
-      throw InvalidInput(where + "has " + std::to_string(f.size()) + " fields, needs 5 (measure,strategy,mean,sd,n)");
+  for (std::size_t i = 0; i < table.num_rows(); ++i) {
+    const std::string where = source + ":" + std::to_string(table.row_number(i)) + ": ";
+    std::vector<std::string> f;
+    for (std::size_t c = 0; c < header.size(); ++c) {
+      const std::string& text = table.at(i, c);
+      const auto a = text.find_first_not_of(' '), b = text.find_last_not_of(' ');
+      f.push_back(a == std::string::npos ? "" : text.substr(a, b - a + 1));
     }
     TargetRow r;
     r.measure = f[0];
@@ -135,16 +104,13 @@ std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& so
       throw InvalidInput(where + "strategy: '" + r.strategy +
                          "' is not a strategy (non-learner, non-adaptive-learner, adaptive-learner, aligned)");
     }
-    bool ok = false;
-    r.mean = to_number(f[2], ok);
-    if (!ok) throw InvalidInput(where + "mean: '" + f[2] + "' is not a finite number");
-    r.sd = to_number(f[3], ok);
-    if (!ok || r.sd <= 0.0) throw InvalidInput(where + "sd: '" + f[3] + "' is not a number > 0");
-    const double n = to_number(f[4], ok);
-    if (!ok || n != std::floor(n) || n < 2 || n > 1e7) {
+    const auto mean = stats::parse_double(f[2]), sd = stats::parse_double(f[3]), n = stats::parse_double(f[4]);
+    if (!mean) throw InvalidInput(where + "mean: '" + f[2] + "' is not a finite number");
+    if (!sd || *sd <= 0.0) throw InvalidInput(where + "sd: '" + f[3] + "' is not a number > 0");
+    if (!n || *n != std::floor(*n) || *n < 2 || *n > 1e7) {
       throw InvalidInput(where + "n: '" + f[4] + "' is not an integer in [2, 10000000]");
     }
-    r.n = static_cast<int>(n);
+    r.mean = *mean, r.sd = *sd, r.n = static_cast<int>(*n);
     for (const auto& earlier : rows) {
       if (earlier.measure == r.measure && earlier.strategy == r.strategy) {
         throw InvalidInput(where + "measure, strategy: " + r.measure + ", " + r.strategy + " appears twice");
@@ -162,7 +128,8 @@ std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& so
   return rows;
 }
 
-std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads) {
+std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads,
+                                     const std::shared_ptr<TrustFitCache>& trust_fit_cache) {
   const StudyRunner runner(study);
   MeasureSummary summary;
   RunOptions o;
@@ -171,6 +138,7 @@ std::vector<Moment> simulate_moments(const study::Study& study, int participants
   o.last = participants;
   o.threads = threads;
   o.format_csv = false;
+  o.trust_fit_cache = trust_fit_cache;
   runner.run(o, [&](ParticipantResult&& r) {
     for (const auto& row : r.missions) summary.add(row);
   });
@@ -218,61 +186,46 @@ double distance(const std::vector<FitRow>& rows) {
 const std::vector<std::string>& calibration_parameters() {
   static const std::vector<std::string> names = [] {
     std::vector<std::string> v;
-    for (const auto& c : calibratables()) v.push_back(c.name);
+    for (const auto* param : calibratables()) v.push_back(param->path());
     return v;
   }();
   return names;
 }
 
-Range default_bounds(const std::string& name) {
-  return *info(name).param->search;
+Range default_bounds(const std::string& path) {
+  return *info(path).search;
 }
-Range parameter_range(const std::string& name) {
-  const auto& value = info(name).param->value;
+
+Range parameter_range(const std::string& path) {
+  const auto& value = info(path).value;
   if (const auto* n = std::get_if<study::NumberParam>(&value)) return n->range;
-  switch (std::get<study::Structured>(value)) {
-    case study::Structured::health_weight:
-      return {1e-6, 1.0 - 1e-6};
-    case study::Structured::follow_rate:
-      return {0.0, 1.0};
-    default:
-      return {0.0, 1e9};
-  }
+  return std::get<study::DistributionParam>(value).values;
 }
 
 namespace {
-// Keys of the paper's task (health_weight, the [world] costs) fit nothing in a study with its own [[objective]]
-// tables or population.weights.
-void check_applies(const study::Study& s, const Calibratable& c) {
-  if (c.name == "health_weight" && (s.task_tables || s.population.weights)) {
-    throw InvalidInput(
-        "--fit: 'health_weight' is the paper's task's population.health_weight; this study's weights "
-        "are population.weights (Dirichlet over its objectives), which calibrate cannot fit yet");
+const study::Param& applicable(const study::Study& s, const std::string& path) {
+  const study::Param& param = info(path);
+  if (const std::string why = study::unused_reason(param, s); !why.empty()) {
+    throw InvalidInput("--fit: '" + path + "' " + why);
   }
-  if (s.task_tables && study::paper_task_key(*c.param)) {
-    throw InvalidInput("--fit: '" + c.name + "' is the paper's task's " + c.param->path() +
-                       "; this study's world costs are its [[objective]] tables");
-  }
+  return param;
 }
 }  // namespace
 
-double get_parameter(const study::Study& s, const std::string& name) {
-  const Calibratable& c = info(name);
-  check_applies(s, c);
-  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) return n->cref(s);
-  study::Study copy = s;
-  return distribution(copy, std::get<study::Structured>(c.param->value)).mean();
+double get_parameter(const study::Study& s, const std::string& path) {
+  const auto& value = applicable(s, path).value;
+  if (const auto* n = std::get_if<study::NumberParam>(&value)) return n->cref(s);
+  return std::get<study::DistributionParam>(value).cref(s).mean();
 }
 
-void set_parameter(study::Study& s, const std::string& name, double v) {
-  const Calibratable& c = info(name);
-  check_applies(s, c);
-  if (const auto* n = std::get_if<study::NumberParam>(&c.param->value)) {
+void set_parameter(study::Study& s, const std::string& path, double v) {
+  const auto& value = applicable(s, path).value;
+  if (const auto* n = std::get_if<study::NumberParam>(&value)) {
     n->ref(s) = v;
     return;
   }
   // A distribution is fitted by its mean: a beta keeps its concentration, anything else becomes a constant.
-  auto& d = distribution(s, std::get<study::Structured>(c.param->value));
+  auto& d = std::get<study::DistributionParam>(value).ref(s);
   d = d.kind == study::Distribution::Kind::beta ? study::Distribution::beta(v, d.b) : study::Distribution::constant(v);
 }
 
@@ -285,7 +238,8 @@ struct Objective {
   const CalibrateOptions& options;
   int participants = 0;
   std::uint64_t seed = 0;
-  int* evaluations = nullptr;  // shared by every stage of one calibration (the progress count)
+  int* evaluations = nullptr;            // shared by every stage of one calibration (the progress count)
+  std::shared_ptr<TrustFitCache> cache;  // shared by every stage too
   double best = std::numeric_limits<double>::infinity();
   std::vector<double> best_x;  // normalised
   nlopt_opt opt = nullptr;
@@ -300,7 +254,7 @@ struct Objective {
   }
   double value(const double* x) {
     const study::Study s = at(x);
-    const double d = distance(compare(targets, simulate_moments(s, participants, seed, options.threads)));
+    const double d = distance(compare(targets, simulate_moments(s, participants, seed, options.threads, cache)));
     ++*evaluations;
     if (d < best) best = d, best_x.assign(x, x + options.parameters.size());
     if (options.progress) options.progress(*evaluations, best);
@@ -409,11 +363,14 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
                          " must be lo < hi inside [" + format_value(r.lo) + ", " + format_value(r.hi) + "]");
     }
     for (std::size_t j = 0; j < i; ++j)
-      if (info(options.parameters[j].name).param == info(p.name).param) {
+      if (options.parameters[j].name == p.name) {
         throw InvalidInput("--fit: '" + p.name + "' appears twice");
       }
   }
   if (options.participants < 2) throw InvalidInput("--participants: needs at least 2");
+  if (options.starts < 1 || options.starts > 100) {
+    throw InvalidInput("--starts: " + std::to_string(options.starts) + " must be in [1, 100]");
+  }
   if (options.early_participants != 0 &&
       (options.early_participants < 2 || options.early_participants > options.participants)) {
     throw InvalidInput("--early-participants: " + std::to_string(options.early_participants) +
@@ -434,10 +391,11 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   CalibrationResult result;
   result.parameters = options.parameters;
   int evaluations = 0;
+  const auto cache = std::make_shared<TrustFitCache>();
   const auto objective_for = [&](std::vector<TargetRow> rows, int participants, std::uint64_t seed) {
-    return Objective{
-        base, std::move(rows), options, participants, seed, &evaluations, std::numeric_limits<double>::infinity(),
-        {},   nullptr};
+    return Objective{base, std::move(rows), options, participants,
+                     seed, &evaluations,    cache,   std::numeric_limits<double>::infinity(),
+                     {},   nullptr};
   };
   Objective objective = objective_for(targets, options.participants, options.seed);
   std::vector<double> x(k);
@@ -452,15 +410,41 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   for (auto& xi : x) xi = std::clamp(xi, 0.1, 0.9);
 
   const auto stopped = [&] { return options.stop != nullptr && options.stop->load(); };
-  if (options.early_participants != 0 && options.early_participants < options.participants) {
+  const bool coarse = options.early_participants != 0 && options.early_participants < options.participants;
+  const int first_budget = std::max(1, (options.max_evaluations - 1) * 2 / 3);
+  // All stages together: max_evaluations, plus a first stage for every further start.
+  const int total = options.max_evaluations + (options.starts - 1) * first_budget;
+  if (options.starts > 1) {
+    // Multi-start: the first stage from every start (on the early participants when coarse to fine), then the
+    // rest from the best of them on all participants with a smaller simplex.
+    Rng draws = Rng::derive(options.seed, {0x57A27});
+    std::vector<double> best_x = x;
+    double best = std::numeric_limits<double>::infinity();
+    for (int s = 0; s < options.starts && !stopped(); ++s) {
+      std::vector<double> from = x;
+      if (s > 0)
+        for (auto& v : from) v = 0.1 + 0.8 * draws.uniform();
+      Objective first =
+          objective_for(targets, coarse ? options.early_participants : options.participants, options.seed);
+      first.minimise(from, 0.2, first_budget);
+      CalibrationResult::Start start;
+      for (unsigned i = 0; i < k; ++i) {
+        const auto& p = options.parameters[i];
+        start.values.push_back(p.lo + from[i] * (p.hi - p.lo));
+      }
+      start.distance = first.best;
+      result.starts.push_back(start);
+      if (first.best < best && !first.best_x.empty()) best = first.best, best_x = first.best_x;
+    }
+    if (!stopped()) objective.minimise(best_x, 0.05, std::max(1, total - evaluations));
+    if (objective.best_x.empty()) objective.best_x = best_x;
+  } else if (coarse) {
     // Coarse to fine: the first search on fewer participants (the first of the same common random numbers), then
     // the rest of the evaluations on all of them from its optimum with a smaller simplex.
     Objective early = objective_for(targets, options.early_participants, options.seed);
-    const int early_budget = std::max(1, (options.max_evaluations - 1) * 2 / 3);
-    early.minimise(x, 0.2, early_budget);
+    early.minimise(x, 0.2, first_budget);
     if (!stopped()) {
-      objective.minimise(early.best_x.empty() ? x : early.best_x, 0.05,
-                         std::max(1, options.max_evaluations - evaluations));
+      objective.minimise(early.best_x.empty() ? x : early.best_x, 0.05, std::max(1, total - evaluations));
     }
     if (objective.best_x.empty()) objective.best_x = x;
   } else {
@@ -468,18 +452,19 @@ CalibrationResult calibrate(const study::Study& base, const std::vector<TargetRo
   }
   // Nelder–Mead converges early on a rough surface: restart from the best point with a fresh simplex while the
   // evaluations last and a restart still improves the distance.
-  for (double before = std::numeric_limits<double>::infinity();
-       !stopped() && options.max_evaluations - evaluations > 2 * static_cast<int>(k) + 2 &&
-       objective.best < before - 1e-3 * std::abs(before);) {
+  for (double before = std::numeric_limits<double>::infinity(); !stopped() &&
+                                                                total - evaluations > 2 * static_cast<int>(k) + 2 &&
+                                                                objective.best < before - 1e-3 * std::abs(before);) {
     before = objective.best;
-    objective.minimise(objective.best_x, 0.1, options.max_evaluations - evaluations);
+    objective.minimise(objective.best_x, 0.1, total - evaluations);
   }
   result.interrupted = stopped();
 
   const std::vector<double> best = objective.best_x;
   result.fitted = objective.at(best.data());
   for (unsigned i = 0; i < k; ++i) result.values.push_back(get_parameter(result.fitted, options.parameters[i].name));
-  result.rows = compare(targets, simulate_moments(result.fitted, options.participants, options.seed, options.threads));
+  result.rows =
+      compare(targets, simulate_moments(result.fitted, options.participants, options.seed, options.threads, cache));
   result.distance = distance(result.rows);
 
   result.se.assign(k, std::numeric_limits<double>::quiet_NaN());

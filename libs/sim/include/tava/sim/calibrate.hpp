@@ -9,11 +9,13 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <string_view>
 #include <vector>
 
 #include "tava/core/config.hpp"
+#include "tava/core/trust.hpp"
 #include "tava/study/study.hpp"
 
 namespace tava::sim {
@@ -35,7 +37,9 @@ struct Moment {
   double mean = 0.0, sd = 0.0;
   long n = 0;
 };
-std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads);
+// `trust_fit_cache` (optional) memoises the robots' trust fits across calls: the same moments, faster.
+std::vector<Moment> simulate_moments(const study::Study& study, int participants, std::uint64_t seed, int threads,
+                                     const std::shared_ptr<TrustFitCache>& trust_fit_cache = {});
 
 // A target row next to its simulation. z_mean = (sim_mean − mean) / √(sd²/n + sim_sd²/n_sim); z_sd = (sim_sd − sd) /
 // √(sd²/(2(n−1)) + sim_sd²/(2(n_sim−1))): the target's sampling error and the simulation's Monte-Carlo error.
@@ -49,19 +53,20 @@ std::vector<FitRow> compare(const std::vector<TargetRow>& targets, const std::ve
 // Σ (z_mean² + z_sd²) over the rows.
 double distance(const std::vector<FitRow>& rows);
 
-// The parameters `tava calibrate --fit` accepts: the study file's keys whose descriptor has search bounds
-// (study::Param::search), by key (or full path); a distribution key by its mean (a beta keeps its concentration).
+// The parameters `tava calibrate --fit` accepts, by path (e.g. population.kappa): the study file's keys whose
+// descriptor has search bounds (study::Param::search); a distribution key by its mean (a beta keeps its
+// concentration).
 const std::vector<std::string>& calibration_parameters();
-// The default search bounds: the descriptor's range, narrowed to the values a participant pool can plausibly
-// have (docs/population.md lists them). InvalidInput for an unknown name.
-Range default_bounds(const std::string& name);
+// The descriptor's default search bounds. InvalidInput naming the path and listing the choices for an unknown one.
+Range default_bounds(const std::string& path);
 // The accepted range of the study-file key (the limit of --bounds).
-Range parameter_range(const std::string& name);
-double get_parameter(const study::Study& study, const std::string& name);
-void set_parameter(study::Study& study, const std::string& name, double value);
+Range parameter_range(const std::string& path);
+// InvalidInput when the key takes no part in `study` (study::unused_reason).
+double get_parameter(const study::Study& study, const std::string& path);
+void set_parameter(study::Study& study, const std::string& path, double value);
 
 struct FitParameter {
-  std::string name;
+  std::string name;  // the path
   double lo = 0.0, hi = 1.0;
 };
 
@@ -73,6 +78,9 @@ struct CalibrateOptions {
   int max_evaluations = 150;   // of the optimiser (the curvature for the standard errors comes on top)
   double tolerance = 1e-3;     // relative change of the normalised parameters at which the optimiser stops
   int early_participants = 0;  // > 0: the first 2/3 of the evaluations simulate only this many (coarse to fine)
+  // > 1: that first stage (2/3 of max_evaluations each) from this many points, the study's values and then
+  // seeded uniform draws inside the bounds (10 %–90 %); the rest of the evaluations go on from the best of them.
+  int starts = 1;
   bool standard_errors = true;
   int bootstrap = 0;               // > 0: the SE from this many parametric-bootstrap refits instead of the curvature
   int bootstrap_evaluations = 40;  // per refit
@@ -96,7 +104,12 @@ struct CalibrationResult {
   std::string se_method;                       // "curvature" or "none"
   std::vector<std::vector<double>> bootstrap;  // the refits' values, per replicate
   std::vector<Profile> profiles;
-  std::vector<FitRow> rows;  // at the best values
+  struct Start {
+    std::vector<double> values;  // where the first stage started, per parameter
+    double distance = 0.0;       // where it ended (on its participants)
+  };
+  std::vector<Start> starts;  // with CalibrateOptions::starts > 1
+  std::vector<FitRow> rows;   // at the best values
   double distance = 0.0, start_distance = 0.0;
   int evaluations = 0;
   bool interrupted = false;
