@@ -217,11 +217,11 @@ void EventsLog::shown(const std::string& participant, int mission, int site, Jso
 }
 
 void EventsLog::choice(const std::string& participant, int mission, int site, Json detail) {
-  append(participant, "choice", mission, site, detail);
+  append(participant, std::string(info(Step::site).event), mission, site, detail);
 }
 
 void EventsLog::trust(const std::string& participant, int mission, int site, Json detail) {
-  append(participant, "trust", mission, site, detail);
+  append(participant, std::string(info(Step::trust).event), mission, site, detail);
 }
 
 void EventsLog::answer(const std::string& participant, const std::string& answer, int mission, Json detail) {
