@@ -45,16 +45,12 @@ std::vector<Objective> objectives_of(const study::Task& task) {
 Tables tables_from_csv(std::string_view missions_csv, std::optional<std::string_view> trials_csv,
                        std::optional<std::string_view> questionnaires_csv,
                        std::optional<std::string_view> participants_csv) {
-  try {
-    Tables t;
-    t.missions = stats::parse_csv(missions_csv, "missions.csv");
-    if (trials_csv) t.trials = stats::parse_csv(*trials_csv, "trials.csv");
-    if (questionnaires_csv) t.questionnaires = stats::parse_csv(*questionnaires_csv, "questionnaires.csv");
-    if (participants_csv) t.participants = stats::parse_csv(*participants_csv, "participants.csv");
-    return t;
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
-  }
+  Tables t;
+  t.missions = stats::parse_csv(missions_csv, "missions.csv");
+  if (trials_csv) t.trials = stats::parse_csv(*trials_csv, "trials.csv");
+  if (questionnaires_csv) t.questionnaires = stats::parse_csv(*questionnaires_csv, "questionnaires.csv");
+  if (participants_csv) t.participants = stats::parse_csv(*participants_csv, "participants.csv");
+  return t;
 }
 
 const std::string& Report::file(std::string_view path) const {
@@ -68,7 +64,7 @@ Report build_report(const Tables& tables) {
   Report out;
   out.results = nlohmann::json::array();
   std::vector<StudyReport> studies;
-  try {
+  {
     (void)tables.missions.column("participant");
     (void)tables.missions.column("strategy");
     const auto names = study_names(tables.missions);
@@ -85,8 +81,6 @@ Report build_report(const Tables& tables) {
     const auto objectives = tables.objectives.empty() ? objectives_in(tables.missions) : tables.objectives;
     for (const auto& name : names)
       studies.push_back(study_report(tables, measures, objectives, name, out.results, out.objectives));
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
   }
 
   // Table 1 in three formats; several studies: one table each (CSV: one file with a study column).

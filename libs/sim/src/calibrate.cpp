@@ -72,12 +72,7 @@ const study::Param& info(const std::string& path) {
 
 std::vector<TargetRow> parse_targets(std::string_view csv, const std::string& source) {
   const std::vector<std::string> header{"measure", "strategy", "mean", "sd", "n"};
-  stats::CsvTable table;
-  try {
-    table = stats::parse_csv(csv, source);
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
-  }
+  const stats::CsvTable table = stats::parse_csv(csv, source);
   if (table.header() != header) throw InvalidInput(source + ":1: the header must be 'measure,strategy,mean,sd,n'");
   std::vector<TargetRow> rows;
   for (std::size_t i = 0; i < table.num_rows(); ++i) {

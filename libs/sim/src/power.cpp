@@ -155,30 +155,26 @@ std::string replications_csv(const study::Study& st, const std::vector<Replicati
 }
 
 std::vector<ReplicationResult> parse_replications(std::string_view csv, const std::string& source) {
-  try {
-    const stats::CsvTable t = stats::parse_csv(csv, source);
-    const auto cn = t.column("participants"), cr = t.column("replication"), cm = t.column("measure"),
-               cf = t.column("F"), cp = t.column("p"), cg = t.column("gg_corrected");
-    std::vector<std::size_t> pairs;
-    for (std::size_t k = 1; t.find_column("p_bonferroni_" + std::to_string(k)); ++k) {
-      pairs.push_back(*t.find_column("p_bonferroni_" + std::to_string(k)));
-    }
-    std::vector<ReplicationResult> results;
-    for (std::size_t r = 0; r < t.num_rows(); ++r) {
-      ReplicationResult x;
-      x.participants = static_cast<int>(t.number(r, cn));
-      x.replication = static_cast<int>(t.number(r, cr)) - 1;
-      x.measure = t.at(r, cm);
-      x.F = t.at(r, cf) == "inf" ? HUGE_VAL : t.number(r, cf);
-      x.p = t.number(r, cp);
-      x.corrected = t.number(r, cg) != 0.0;
-      for (std::size_t c : pairs) x.pairwise_p.push_back(t.number(r, c));
-      results.push_back(std::move(x));
-    }
-    return results;
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
+  const stats::CsvTable t = stats::parse_csv(csv, source);
+  const auto cn = t.column("participants"), cr = t.column("replication"), cm = t.column("measure"), cf = t.column("F"),
+             cp = t.column("p"), cg = t.column("gg_corrected");
+  std::vector<std::size_t> pairs;
+  for (std::size_t k = 1; t.find_column("p_bonferroni_" + std::to_string(k)); ++k) {
+    pairs.push_back(*t.find_column("p_bonferroni_" + std::to_string(k)));
   }
+  std::vector<ReplicationResult> results;
+  for (std::size_t r = 0; r < t.num_rows(); ++r) {
+    ReplicationResult x;
+    x.participants = static_cast<int>(t.number(r, cn));
+    x.replication = static_cast<int>(t.number(r, cr)) - 1;
+    x.measure = t.at(r, cm);
+    x.F = t.at(r, cf) == "inf" ? HUGE_VAL : t.number(r, cf);
+    x.p = t.number(r, cp);
+    x.corrected = t.number(r, cg) != 0.0;
+    for (std::size_t c : pairs) x.pairwise_p.push_back(t.number(r, c));
+    results.push_back(std::move(x));
+  }
+  return results;
 }
 
 std::vector<ReplicationResult> merge_replications(const std::vector<std::vector<ReplicationResult>>& shards,
