@@ -8,7 +8,8 @@ import { join, resolve, dirname } from "node:path";
 import { fileURLToPath } from "node:url";
 import net from "node:net";
 import { chromium } from "playwright-core";
-import { before, after } from "node:test";
+import { before, after, test } from "node:test";
+import assert from "node:assert/strict";
 import { answerQuestionnaire } from "./questionnaire-driver.mjs";
 
 const here = dirname(fileURLToPath(import.meta.url));
@@ -568,4 +569,21 @@ export async function sliderTouchProblems(page, range, next) {
   await touchGesture(page, await at(0.15));
   if ((await value()) === dragged) problems.push(`${range}: a tap left it at ${dragged}`);
   return problems;
+}
+
+/** The test of a11y-phone.test.mjs at one phone size: a whole run (1 site per mission) with a11yRun's checks and
+ *  the tap targets. */
+export function phoneA11yTest(viewport) {
+  const env = serverAndBrowser({ sites: 1, deployWaitS: 0.3 });
+  test(`every screen at ${viewport.width}×${viewport.height}: axe, one h1, visible focus, tap targets ≥ 44 px`, { timeout: 200000 }, async () => {
+    const ctx = await env.browser.newContext({ ...PHONE, viewport });
+    const page = await ctx.newPage();
+    await page.goto(`${env.server.base}/s/${env.server.study}?PROLIFIC_PID=a11y-${viewport.height}&STUDY_ID=s&SESSION_ID=a${viewport.height}`);
+    // the focus ring's style does not depend on the size (a11y.test.mjs tabs through every control at 1280×800)
+    const { problems, checked } = await a11yRun(page, { targets: true, tabs: 2 });
+    for (const s of ["consent", "q-demographics", "q-ipip", "instructions", "practice_intro", "comprehension", "slider", "choice", "outcome", "trust", "mission_end", "q-muir", "q-reliance", "q-tlx", "debrief"])
+      assert.ok(checked.has(s), `${s} was checked (${[...checked].join(" ")})`);
+    assert.deepEqual(problems, []);
+    await ctx.close();
+  });
 }
