@@ -38,7 +38,7 @@ endfunction()
 # libs/core
 tava_fuzz_sources(core_sources tava_core)
 add_library(tava_fuzz_core STATIC ${core_sources})
-target_include_directories(tava_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/libs/core/include)
+target_include_directories(tava_fuzz_core PUBLIC ${PROJECT_SOURCE_DIR}/libs/core/include ${PROJECT_BINARY_DIR}/libs/core/include)
 target_compile_features(tava_fuzz_core PUBLIC cxx_std_20)
 target_link_libraries(tava_fuzz_core PUBLIC tava_fuzz_sanitize PRIVATE Boost::headers PkgConfig::TAVA_FUZZ_NLOPT)
 
@@ -47,7 +47,7 @@ tava_fuzz_sources(stats_sources tava_stats)
 add_library(tava_fuzz_stats STATIC ${stats_sources})
 target_include_directories(tava_fuzz_stats PUBLIC ${PROJECT_SOURCE_DIR}/libs/stats/include)
 target_compile_features(tava_fuzz_stats PUBLIC cxx_std_20)
-target_link_libraries(tava_fuzz_stats PUBLIC tava_fuzz_sanitize PRIVATE Boost::headers)
+target_link_libraries(tava_fuzz_stats PUBLIC tava_fuzz_sanitize tava_fuzz_core PRIVATE Boost::headers)
 
 # libs/study. The population data are embedded by the same script as libs/study/CMakeLists.txt does (a custom
 # command's output is built only for targets of its own directory).
@@ -136,8 +136,11 @@ if(TAVA_FUZZ_SERVER)
   tava_fuzz_sources(server_sources tava_server)
   list(FILTER server_sources EXCLUDE REGEX "/http_server\\.cpp$")
   add_library(tava_fuzz_server STATIC ${server_sources})
-  target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include)
-  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store tava_fuzz_report Threads::Threads OpenSSL::Crypto)
+  pkg_check_modules(TAVA_FUZZ_LIBZIP REQUIRED IMPORTED_TARGET libzip)
+  target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include
+                                                     ${PROJECT_SOURCE_DIR}/libs/protocol/include)
+  target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store tava_fuzz_report Threads::Threads OpenSSL::Crypto
+                                                PkgConfig::TAVA_FUZZ_LIBZIP)
   tava_fuzz_target(server_api tava_fuzz_server)
   add_dependencies(fuzz_all fuzz_server_api)
 endif()

@@ -38,7 +38,7 @@ validate() { (cd "$ROOT" && "$NODE" "$VALIDATE" "$@") || fail "not a valid data 
 "$TAVA" merge "$W/s1" "$W/s2" --out "$W/merged" >/dev/null
 cmp "$W/sim/datapackage.json" "$W/merged/datapackage.json" || fail "merge's datapackage.json is not the unsharded run's"
 "$TAVA" power --participants 6 --replications 2 --out "$W/power" >/dev/null
-"$TAVA" calibrate --target "$ROOT/data/table1_exp1.csv" --fit kappa --participants 4 --max-evaluations 3 \
+"$TAVA" calibrate --target "$ROOT/data/table1_exp1.csv" --fit population.kappa --participants 4 --max-evaluations 3 \
   --validate "$ROOT/data/table1_exp2.csv" --out "$W/calibrate" >/dev/null
 validate "$W/sim" "$W/drone" "$W/merged" "$W/power" "$W/calibrate"
 
