@@ -57,21 +57,17 @@ report::PlanData plan_data(const fs::path& data_dir, const nlohmann::json& plan)
   std::vector<std::string> rules;
   if (plan.contains("analysis") && plan["analysis"].contains("exclusions"))
     rules = plan["analysis"]["exclusions"].get<std::vector<std::string>>();
-  try {
-    const auto t = stats::read_csv(data_dir / "participants.csv");
-    const auto id = t.column("participant"), excluded = t.column("excluded");
-    for (std::size_t r = 0; r < t.num_rows(); ++r) {
-      bool flagged = false;
-      for (const auto& rule : rules) {
-        const auto c = t.find_column(rule);
-        if (c && t.at(r, *c) == "1") flagged = true;
-      }
-      const bool out = t.at(r, excluded) == "1";
-      if (out && !flagged) data.excluded_beyond_rules.push_back(t.at(r, id));
-      if (flagged && !out) data.flagged_not_excluded.push_back(t.at(r, id));
+  const auto t = stats::read_csv(data_dir / "participants.csv");
+  const auto id = t.column("participant"), excluded = t.column("excluded");
+  for (std::size_t r = 0; r < t.num_rows(); ++r) {
+    bool flagged = false;
+    for (const auto& rule : rules) {
+      const auto c = t.find_column(rule);
+      if (c && t.at(r, *c) == "1") flagged = true;
     }
-  } catch (const stats::DataError& e) {
-    throw InvalidInput(e.what());
+    const bool out = t.at(r, excluded) == "1";
+    if (out && !flagged) data.excluded_beyond_rules.push_back(t.at(r, id));
+    if (flagged && !out) data.flagged_not_excluded.push_back(t.at(r, id));
   }
   return data;
 }
@@ -111,7 +107,11 @@ void add_report_command(CLI::App& app) {
       } catch (const nlohmann::json::exception& e) {
         throw InvalidInput("--plan: " + opt->plan + " is not JSON (" + e.what() + ")");
       }
-      check = report::check_plan(plan, rep, plan_data(data_dir, plan));
+      try {
+        check = report::check_plan(plan, rep, plan_data(data_dir, plan));
+      } catch (const nlohmann::json::exception& e) {
+        throw InvalidInput("--plan: " + opt->plan + " is not a plan of tava preregister (" + e.what() + ")");
+      }
       for (auto& f : rep.files) {
         if (f.path == "report.md") f.content += "\n" + check->markdown;
         if (f.path == "report.html") {

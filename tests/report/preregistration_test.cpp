@@ -91,4 +91,15 @@ TEST(Preregistration, APlanWithoutItsKeysIsRefusedByName) {
   }
 }
 
+TEST(Preregistration, AContrastThatIsNeitherOmnibusNorAPairIsRefusedByName) {
+  json bad = plan();
+  bad["hypotheses"][1]["contrast"] = "aligned";  // no " vs "
+  try {
+    check_plan(bad, results(), {});
+    FAIL();
+  } catch (const tava::InvalidInput& e) {
+    EXPECT_NE(std::string(e.what()).find("hypothesis H2: contrast 'aligned'"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "tava/core/error.hpp"
+#include "tava/study/preregistration.hpp"
 
 namespace tava::report {
 
@@ -83,8 +84,12 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
         }
         break;
       }
-      const auto at = contrast.find(" vs ");
-      const std::string first = contrast.substr(0, at), second = contrast.substr(at + 4);
+      const auto pair = study::contrast_strategies(contrast);
+      if (pair.size() != 2)
+        throw InvalidInput("plan.json: hypothesis " + id + ": contrast '" + contrast +
+                           "' is neither 'omnibus' nor '<strategy> vs <strategy>'");
+      const std::string& first = pair[0];
+      const std::string& second = pair[1];
       for (const auto& c : r["pairwise"]) {
         const bool same = c["a"] == first && c["b"] == second, flipped = c["a"] == second && c["b"] == first;
         if (!same && !flipped) continue;

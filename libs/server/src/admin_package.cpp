@@ -12,6 +12,19 @@ namespace tava::server {
 
 namespace {
 
+// The records of a CSV text (data.md's quoting: a quoted cell may hold '\n'), the header left out.
+std::size_t csv_records(const std::string& csv) {
+  std::size_t lines = 0;
+  bool quoted = false;
+  for (char c : csv) {
+    if (c == '"')
+      quoted = !quoted;
+    else if (c == '\n' && !quoted)
+      ++lines;
+  }
+  return lines > 0 ? lines - 1 : 0;
+}
+
 std::string utc_now(std::time_t& seconds) {
   const auto now = std::chrono::system_clock::now();
   seconds = std::chrono::system_clock::to_time_t(now);
@@ -91,10 +104,7 @@ std::vector<PackageFile> Admin::package(const std::string& token, const PackageO
                         {"sha256", sha256_hex(stored[k].definition)}});
   }
   std::size_t rows[5] = {0, 0, 0, 0, 0};
-  for (std::size_t i = 0; i < 5; ++i) {
-    for (char c : files[i].content) rows[i] += c == '\n';
-    rows[i] -= rows[i] > 0;  // the header
-  }
+  for (std::size_t i = 0; i < 5; ++i) rows[i] = csv_records(files[i].content);
   const Json run = {{"tool", std::string(kToolName)},
                     {"version", std::string(kVersion)},
                     {"commit", build_commit()},
