@@ -7,6 +7,7 @@
 #include "tava/server/protect.hpp"
 #include "tava/server/questionnaires.hpp"
 #include "tava/study/codebook.hpp"
+#include "utc_time.hpp"
 
 namespace tava::server {
 
@@ -23,18 +24,6 @@ std::size_t csv_records(const std::string& csv) {
       ++lines;
   }
   return lines > 0 ? lines - 1 : 0;
-}
-
-std::string utc_now(std::time_t& seconds) {
-  const auto now = std::chrono::system_clock::now();
-  seconds = std::chrono::system_clock::to_time_t(now);
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  std::tm tm{};
-  gmtime_r(&seconds, &tm);
-  char buf[96];
-  std::snprintf(buf, sizeof buf, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
-  return buf;
 }
 
 // schema.org Dataset (Psych-DS's dataset_description.json): name, description, variableMeasured from the codebook.
@@ -88,8 +77,7 @@ std::vector<PackageFile> Admin::package(const std::string& token, const PackageO
                                                study::trials_codebook(schema), study::questionnaires_codebook(),
                                                study::participants_codebook(extra), study::events_codebook()};
 
-  std::time_t seconds = 0;
-  const std::string at = utc_now(seconds);
+  const std::string at = utc_now();
   // The stored definitions, oldest first: the newest is study.toml (what `tava report` reads), the older ones
   // study-v<k>.toml.
   Json versions = Json::array();

@@ -8,6 +8,7 @@
 #include "tava/server/encode.hpp"
 #include "tava/server/questionnaires.hpp"
 #include "tava/study/dataset.hpp"
+#include "utc_time.hpp"
 
 namespace tava::server {
 
@@ -86,19 +87,6 @@ std::string number_text(double v) {
 
 SearchTimes search_times(const SearchThreatCosts& costs) {
   return {costs.search_time_s, costs.search_time_s + costs.deploy_time_s};
-}
-
-// The time now in the stores' format: UTC, milliseconds, e.g. 2026-12-13T07:40:12.345Z.
-std::string utc_now() {
-  const auto now = std::chrono::system_clock::now();
-  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(now.time_since_epoch()).count() % 1000;
-  const std::time_t t = std::chrono::system_clock::to_time_t(now);
-  std::tm tm{};
-  gmtime_r(&t, &tm);
-  char text[64];
-  std::snprintf(text, sizeof text, "%04d-%02d-%02dT%02d:%02d:%02d.%03dZ", tm.tm_year + 1900, tm.tm_mon + 1, tm.tm_mday,
-                tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>(ms));
-  return text;
 }
 
 // Wrong comprehension attempts stored per participant; later ones are answered but not stored.
