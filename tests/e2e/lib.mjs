@@ -536,7 +536,20 @@ export async function touchGesture(page, from, to = from, steps = 8) {
     for (let k = 1; k <= steps; k++) await touch("touchMove", { x: from.x + ((to.x - from.x) * k) / steps, y: from.y + ((to.y - from.y) * k) / steps });
   await touch("touchEnd");
   await cdp.detach();
-  await page.waitForTimeout(150);
+  await scrollSettled(page);
+}
+
+/** Waits until the page has stopped scrolling (a swipe's fling ends; a touch that starts during one only stops
+ *  it, so the next gesture would not reach the slider): the scroll offset unchanged over three reads 60 ms apart. */
+async function scrollSettled(page) {
+  let last = null;
+  let still = 0;
+  for (let k = 0; k < 100 && still < 3; k++) {
+    await page.waitForTimeout(60);
+    const y = await page.evaluate(() => window.scrollY);
+    still = y === last ? still + 1 : 0;
+    last = y;
+  }
 }
 
 /**
