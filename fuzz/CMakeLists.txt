@@ -113,7 +113,8 @@ if(TAVA_FUZZ_SERVER)
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/004_events.sql
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/005_item_position.sql
                            ${PROJECT_SOURCE_DIR}/libs/store/sql/006_preference_weights.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/007_integrity.sql)
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/007_integrity.sql
+                           ${PROJECT_SOURCE_DIR}/libs/store/sql/010_accounts.sql)
   set(tava_fuzz_migrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
   list(JOIN tava_fuzz_migrations "\;" tava_fuzz_migration_list)
   add_custom_command(
@@ -137,10 +138,11 @@ if(TAVA_FUZZ_SERVER)
   list(FILTER server_sources EXCLUDE REGEX "/http_server\\.cpp$")
   add_library(tava_fuzz_server STATIC ${server_sources})
   pkg_check_modules(TAVA_FUZZ_LIBZIP REQUIRED IMPORTED_TARGET libzip)
+  pkg_check_modules(TAVA_FUZZ_SODIUM REQUIRED IMPORTED_TARGET libsodium)  # accounts.cpp: Argon2id
   target_include_directories(tava_fuzz_server PUBLIC ${PROJECT_SOURCE_DIR}/libs/server/include
                                                      ${PROJECT_SOURCE_DIR}/libs/protocol/include)
   target_link_libraries(tava_fuzz_server PUBLIC tava_fuzz_study tava_fuzz_store tava_fuzz_report Threads::Threads OpenSSL::Crypto
-                                                PkgConfig::TAVA_FUZZ_LIBZIP)
+                                                PkgConfig::TAVA_FUZZ_LIBZIP PkgConfig::TAVA_FUZZ_SODIUM)
   tava_fuzz_target(server_api tava_fuzz_server)
   add_dependencies(fuzz_all fuzz_server_api)
 endif()

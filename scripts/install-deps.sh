@@ -31,6 +31,7 @@ build_packages=(
   libssl-dev            # tava serve over HTTPS (Boost.Asio SSL over OpenSSL); SHA-256 of agent keys and pilot links
   libsqlite3-dev        # experiment server: the embedded database (WAL)
   libpqxx-dev           # experiment server: the PostgreSQL store (several tava serve on one database)
+  libsodium-dev         # admin accounts: passwords as Argon2id (crypto_pwhash); the .deb depends on libsodium23 (shlibdeps)
   libzip-dev            # the study package (GET /api/admin/export/package.zip); the .deb depends on libzip4 (shlibdeps)
   pybind11-dev python3-dev python3-numpy  # the Python bindings
   python3-pip python3-setuptools python3-wheel python3-venv  # pip install . --no-build-isolation (pyproject.toml)

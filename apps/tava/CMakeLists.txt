@@ -15,6 +15,7 @@ add_executable(tava
   cmd_migrate.cpp
   cmd_backup.cpp
   cmd_restore.cpp
+  cmd_accounts.cpp
   cmd_loadtest.cpp
   cmd_codebook.cpp
   cmd_export.cpp

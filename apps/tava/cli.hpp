@@ -74,6 +74,7 @@ void add_codebook_command(CLI::App& app);     // cmd_codebook.cpp
 void add_export_command(CLI::App& app);       // cmd_export.cpp
 void add_preregister_command(CLI::App& app);  // cmd_preregister.cpp
 void add_restore_command(CLI::App& app);      // cmd_restore.cpp
+void add_accounts_command(CLI::App& app);     // cmd_accounts.cpp
 
 }  // namespace tava::cli
 

@@ -40,8 +40,7 @@ void add_export_command(CLI::App& app) {
       throw InvalidInput("--study: '" + opt->study + "' is not a study of " + store::redacted(opt->db));
     study::Study st = study::parse_study(versions.back().definition, "the stored definition of " + opt->study);
     server::Service service(std::move(st), *store);
-    const auto files =
-        service.admin().package(service.admin_token(), server::PackageOptions{opt->pilot, opt->excluded});
+    const auto files = service.admin().package(server::PackageOptions{opt->pilot, opt->excluded});
     const fs::path out(opt->out);
     study::create_folder(out);
     nlohmann::json written = nlohmann::json::array();

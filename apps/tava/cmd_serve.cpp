@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstring>
 #include <filesystem>
@@ -340,8 +341,12 @@ void add_serve_command(CLI::App& app) {
               << "  with Prolific:  " << base << "/s/" << st.name << prolific_query() << "\n"
               << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
               << "?pilot=<code>\n"
-              << "admin page:       " << base << "/admin with the admin token "
-              << admin_token_source(opt->admin_token, opt->admin_token_file) << "\n"
+              << "admin page:       " << base << "/admin?login=" << service.accounts().make_login_link()
+              << " (one-time login link: opens once, within "
+              << std::chrono::duration_cast<std::chrono::minutes>(server::Accounts::kLoginLinkLifetime).count()
+              << " min; accounts: tava accounts --help)\n"
+              << "admin token:      " << admin_token_source(opt->admin_token, opt->admin_token_file)
+              << " (scripts: Authorization: Bearer, owner rights)\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
               << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more"
                                  : std::string("none given,"))

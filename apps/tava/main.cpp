@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   tava::cli::add_loadtest_command(app);
   tava::cli::add_backup_command(app);
   tava::cli::add_restore_command(app);
+  tava::cli::add_accounts_command(app);
   tava::cli::add_codebook_command(app);
   tava::cli::add_export_command(app);
   tava::cli::add_preregister_command(app);

@@ -15,6 +15,7 @@ add_library(tava_server
   src/admin.cpp
   src/agents.cpp
   src/credentials.cpp
+  src/accounts.cpp
   src/event_hub.cpp
   src/events_log.cpp
   src/api.cpp
@@ -37,6 +38,10 @@ target_compile_definitions(tava_server PRIVATE BOOST_ASIO_NO_DEPRECATED BOOST_BE
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
 target_sources(tava_server PRIVATE src/protect.cpp)
 target_link_libraries(tava_server PRIVATE OpenSSL::Crypto)
+
+# Admin accounts (accounts.cpp): passwords as Argon2id through libsodium (Debian libsodium-dev).
+pkg_check_modules(SODIUM REQUIRED IMPORTED_TARGET libsodium)
+target_link_libraries(tava_server PRIVATE PkgConfig::SODIUM)
 
 # The study package (package.cpp): one zip of the exports, by libzip (Debian libzip-dev); run.json names the
 # commit the build was configured from.

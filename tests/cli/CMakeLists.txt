@@ -304,6 +304,50 @@ tava_cli_check(NAME restore.missing-backup ARGS restore --from no-such-backup.db
 tava_cli_check(NAME restore.missing-folder ARGS restore --from ${PROJECT_SOURCE_DIR}/README.md --db /no/such/folder/tava.db RC 2
                MATCH "--db: the folder '/no/such/folder' does not exist")
 
+# ---- tava accounts: the admin accounts of a database, in order on one fresh file (the server side:
+# tests/server/accounts_test.cpp). A one-time password is 5 groups of 5 letters/digits (NONFINITE_OK: one may
+# read "nan" or "inf"). ---------------------------------------------------------------------------------------
+set(ACCOUNTS_DB ${CMAKE_CURRENT_BINARY_DIR}/accounts-cli.db)
+set(OTP "[a-z2-9][a-z2-9][a-z2-9][a-z2-9][a-z2-9]")
+set(OTP "${OTP}-${OTP}-${OTP}-${OTP}-${OTP}")
+add_test(NAME cli.accounts.fresh COMMAND ${CMAKE_COMMAND} -E rm -f ${ACCOUNTS_DB} ${ACCOUNTS_DB}-wal ${ACCOUNTS_DB}-shm)
+set_tests_properties(cli.accounts.fresh PROPERTIES FIXTURES_SETUP accounts_db LABELS cli)
+tava_cli_check(NAME accounts.add NONFINITE_OK ARGS accounts add --db ${ACCOUNTS_DB} --name olga --role owner
+               MATCH "added owner 'olga'" "one-time password \\(shown once, not stored; the first login must set a new one\\)"
+                     "\n  ${OTP}\n")
+tava_cli_check(NAME accounts.add-json NONFINITE_OK ARGS accounts add --db ${ACCOUNTS_DB} --name vic --role viewer --json
+               MATCH "\"name\":\"vic\"" "\"role\":\"viewer\"" "\"password\":\"${OTP}\"")
+tava_cli_check(NAME accounts.add-taken RC 2 ARGS accounts add --db ${ACCOUNTS_DB} --name olga --role viewer
+               MATCH "name: an account 'olga' exists already")
+tava_cli_check(NAME accounts.add-bad-role RC 2 ARGS accounts add --db ${ACCOUNTS_DB} --name rex --role admin
+               MATCH "--role: 'admin' is not a role \\(owner, researcher or viewer\\)")
+tava_cli_check(NAME accounts.add-bad-name RC 2 ARGS accounts add --db ${ACCOUNTS_DB} --name "a b" --role viewer
+               MATCH "name: 'a b' is not an account name \\(1 to 64 letters, digits")
+tava_cli_check(NAME accounts.list ARGS accounts list --db ${ACCOUNTS_DB}
+               MATCH "olga +owner +one-time password not yet changed" "vic +viewer" STDOUT_NOT "argon2")
+tava_cli_check(NAME accounts.list-json ARGS accounts list --db ${ACCOUNTS_DB} --json
+               MATCH "\"name\":\"olga\"" "\"must_change_password\":true" "\"created_at\":\"[0-9T:.-]+Z\""
+               STDOUT_NOT "argon2" "password_hash")
+tava_cli_check(NAME accounts.reset NONFINITE_OK ARGS accounts reset --db ${ACCOUNTS_DB} --name olga
+               MATCH "reset 'olga'" "\n  ${OTP}\n")
+tava_cli_check(NAME accounts.reset-unknown RC 2 ARGS accounts reset --db ${ACCOUNTS_DB} --name nobody
+               MATCH "account 'nobody': no such account")
+tava_cli_check(NAME accounts.remove ARGS accounts remove --db ${ACCOUNTS_DB} --name vic MATCH "removed 'vic'")
+tava_cli_check(NAME accounts.remove-unknown RC 2 ARGS accounts remove --db ${ACCOUNTS_DB} --name vic
+               MATCH "account 'vic': no such account")
+tava_cli_check(NAME accounts.list-after ARGS accounts list --db ${ACCOUNTS_DB} --json
+               MATCH "\"name\":\"olga\"" STDOUT_NOT "\"vic\"")
+set(accounts_order cli.accounts.fresh)
+foreach(t add add-json add-taken add-bad-role add-bad-name list list-json reset reset-unknown remove remove-unknown
+        list-after)
+  set_tests_properties(cli.accounts.${t} PROPERTIES FIXTURES_REQUIRED accounts_db DEPENDS "${accounts_order}")
+  set(accounts_order cli.accounts.${t})
+endforeach()
+tava_cli_check(NAME accounts.help ARGS accounts --help MATCH "add" "list" "remove" "reset")
+tava_cli_check(NAME accounts.add-help ARGS accounts add --help
+               MATCH "--db" "--name" "--role" "owner \\(everything" "researcher \\(also excludes" "viewer \\(reads")
+tava_cli_check(NAME accounts.none RC 2 ARGS accounts MATCH "A subcommand is required|subcommand")
+
 # ---- an unknown command: exit 2 naming it, with or without --help (CLI11 alone printed the top-level help) ----
 tava_cli_check(NAME unknown-command ARGS frobnicate RC 2 MATCH "unknown command 'frobnicate'" "commands: .*simulate")
 tava_cli_check(NAME unknown-command.help ARGS frobnicate --help RC 2 MATCH "unknown command 'frobnicate'"

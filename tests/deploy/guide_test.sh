@@ -142,10 +142,11 @@ block_of() {  # block_of TEXT: the number of the block holding TEXT
   grep -l -F -- "$1" "$W"/block-*.sh | head -n 1 | sed -E 's/.*block-0*([0-9]+)\.sh/\1/'
 }
 b_check=$(block_of 'api/health')
+b_accounts=$(block_of 'tava accounts add')
 b_backup=$(block_of 'tava backup --db')
 b_cron=$(block_of '/etc/cron.d/tava')
 b_restore=$(block_of 'tava restore')
-[ -n "$b_check" ] && [ -n "$b_backup" ] && [ -n "$b_cron" ] && [ -n "$b_restore" ] || fail "a section of the guide is missing"
+[ -n "$b_check" ] && [ -n "$b_accounts" ] && [ -n "$b_backup" ] && [ -n "$b_cron" ] && [ -n "$b_restore" ] || fail "a section of the guide is missing"
 
 # Sections 2 to 6 in one shell (DOMAIN set in one block is used by the next; set -e: the first failing command
 # stops it): driver.sh sources each block, with the test's checks (functions of shims.sh) between them.
@@ -191,8 +192,12 @@ after_live() {
   token=\$(cat /etc/tava/admin-token)
   [ "\${#token}" = 48 ] || fail "the package's admin token has \${#token} characters"
   grep -q "participant link: https://study.example.org/s/exp2-uninformed" $W/journal.txt || fail "no participant link in the journal"
-  grep -q "admin page: *https://study.example.org/admin with the admin token in /etc/tava/admin-token" $W/journal.txt ||
-    fail "the journal does not name the admin token's file"
+  grep -q "admin page: *https://study.example.org/admin?login=[0-9a-f]\\{64\\} (one-time login link" $W/journal.txt ||
+    fail "the journal has no one-time login link"
+  grep -q "admin token: *in /etc/tava/admin-token" $W/journal.txt || fail "the journal does not name the admin token's file"
+  # Section 5's first owner account: a one-time password printed once, the account stored.
+  grep -q "tava accounts: added owner 'alice'; its one-time password" $W/block-$(printf %02d "$b_accounts").txt ||
+    fail "the first owner account: \$(cat $W/block-$(printf %02d "$b_accounts").txt)"
   if grep -qF "\$token" $W/journal.txt /var/log/tava/access.log; then fail "the admin token is in the journal or the access log"; fi
   # The participant page's vendor files, through nginx.
   [ "\$(curl -s -o /dev/null -w '%{http_code}' https://study.example.org/static/vendor/jspsych.js)" = 200 ] || fail "jsPsych through nginx"

@@ -142,10 +142,15 @@ other=$(curl -s -o /dev/null -w '%{http_code}' --cacert "$W/cert.pem" --interfac
   -H 'Content-Type: application/json' -d '{}' "https://127.0.0.1:$HTTPS_PORT/api/studies/exp2-uninformed/enroll")
 [ "$other" = 200 ] || fail "another participant could not enrol: $other"
 
-# The admin link through the proxy: 303 to /admin with an HttpOnly, Secure session cookie that then authorises.
-curl -s -o /dev/null -D "$W/link-headers" --cacert "$W/cert.pem" --interface 127.0.0.4 "https://127.0.0.1:$HTTPS_PORT/admin?token=$ADMIN"
-grep -qi "^location: /admin\s*$" "$W/link-headers" || fail "the admin link does not lose its token: $(cat "$W/link-headers")"
-grep -qi "^set-cookie: tava_admin=[0-9a-f]*; Path=/; HttpOnly; SameSite=Strict; Secure" "$W/link-headers" ||
+# A one-time login link through the proxy (made with the admin token, as tava serve prints one): 303 to /admin
+# with an HttpOnly, Secure session cookie that then authorises.
+link=$(curl -s --cacert "$W/cert.pem" --interface 127.0.0.4 -X POST -H "Authorization: Bearer $ADMIN" \
+  -H 'Content-Type: application/json' -d '{}' "https://127.0.0.1:$HTTPS_PORT/api/admin/login-link" |
+  sed -E 's/.*"path":"([^"]*)".*/\1/')
+case "$link" in /admin\?login=*) ;; *) fail "no login link: $link" ;; esac
+curl -s -o /dev/null -D "$W/link-headers" --cacert "$W/cert.pem" --interface 127.0.0.4 "https://127.0.0.1:$HTTPS_PORT$link"
+grep -qi "^location: /admin\s*$" "$W/link-headers" || fail "the login link does not lose its code: $(cat "$W/link-headers")"
+grep -qi "^set-cookie: tava_admin=[0-9a-f]*; Path=/; Max-Age=28800; HttpOnly; SameSite=Strict; Secure" "$W/link-headers" ||
   fail "no HttpOnly Secure session cookie: $(cat "$W/link-headers")"
 cookie=$(grep -i "^set-cookie:" "$W/link-headers" | sed -E 's/^[^:]*: *([^;]*);.*/\1/')
 admin=$(curl -s -o /dev/null -w '%{http_code}' --cacert "$W/cert.pem" -H "Cookie: $cookie" "https://127.0.0.1:$HTTPS_PORT/api/admin/participants")

@@ -5,7 +5,7 @@
 // The phone sizes' whole runs: a11y-phone.test.mjs.
 import { test } from "node:test";
 import assert from "node:assert/strict";
-import { serverAndBrowser, a11yRun, a11yProblems, DESKTOP, PHONE } from "./lib.mjs";
+import { serverAndBrowser, a11yRun, a11yProblems, openAdmin, DESKTOP, PHONE } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 2, deployWaitS: 0.3 });
 
@@ -48,7 +48,7 @@ test("the take-over overlay and the admin dashboard: axe finds nothing, the focu
     // the admin dashboard with a participant's trust chart open
     const actx = await env.browser.newContext(device);
     const admin = await actx.newPage();
-    await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
+    await openAdmin(admin, env.server);
     await admin.locator("#participants tbody tr .show-trust").first().click();
     await admin.waitForSelector("#trust-charts figure, #trust-charts p");
     await admin.waitForTimeout(150);

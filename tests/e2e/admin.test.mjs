@@ -4,7 +4,7 @@
 import { test } from "node:test";
 import assert from "node:assert/strict";
 import { readFileSync } from "node:fs";
-import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, parseCsv, PHONE } from "./lib.mjs";
+import { serverAndBrowser, driveUntil, participantState, shot, sideOverflow, parseCsv, openAdmin, PHONE } from "./lib.mjs";
 
 const env = serverAndBrowser({ sites: 3 });
 
@@ -24,8 +24,8 @@ test("the admin page lists the participant and its downloads hold the expected r
   const admin = await adminCtx.newPage();
   const errors = [];
   admin.on("pageerror", (e) => errors.push(e.message));
-  await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
-  assert.ok(!admin.url().includes("token="), "the token leaves the address bar");
+  await openAdmin(admin, env.server);
+  assert.ok(!admin.url().includes("login="), "the login link's code leaves the address bar");
   assert.equal(await admin.evaluate(() => sessionStorage.getItem("tava.admin.token")), null, "no script-readable copy of the token");
   assert.ok(!(await admin.evaluate(() => document.cookie)).includes("tava_admin"), "the session cookie is HttpOnly");
 
@@ -155,7 +155,7 @@ test("the admin page lists the participant and its downloads hold the expected r
 test("the admin page fits a phone: only its tables scroll sideways, in their own box", { timeout: 60000 }, async () => {
   const ctx = await env.browser.newContext(PHONE);
   const admin = await ctx.newPage();
-  await admin.goto(`${env.server.base}/admin?token=${env.server.adminToken}`);
+  await openAdmin(admin, env.server);
   await admin.locator("#participants tbody tr .show-trust").first().click(); // the real participant, who finished
   await admin.locator("#trust-charts figure").first().waitFor();
   assert.equal(await sideOverflow(admin), 0);

@@ -346,6 +346,18 @@ export async function exportCsv(server, file) {
   return parseCsv(await r.text());
 }
 
+/** Opens the dashboard signed in, the way a script does: the admin token (owner rights, Authorization: Bearer)
+ *  makes a one-time login link (POST /api/admin/login-link), the page opens it (its code becomes the session
+ *  cookie, 303 to /admin); returns the page once the dashboard shows. */
+export async function openAdmin(page, server) {
+  const r = await fetch(`${server.base}/api/admin/login-link`, { method: "POST", headers: { Authorization: `Bearer ${server.adminToken}`, "Content-Type": "application/json" }, body: "{}" });
+  if (r.status !== 201) throw new Error(`login link: HTTP ${r.status}`);
+  const { path } = await r.json();
+  await page.goto(`${server.base}${path}`);
+  await page.waitForSelector("#dash:not([hidden])");
+  return page;
+}
+
 /** The server's events.csv, parsed. */
 export const eventsCsv = (server) => exportCsv(server, "events.csv");
 

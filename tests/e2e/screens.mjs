@@ -6,7 +6,7 @@
 import { mkdirSync, writeFileSync, readdirSync, rmSync, statSync } from "node:fs";
 import { join, resolve } from "node:path";
 import { execFileSync } from "node:child_process";
-import { REPO, startServer, launch, driveUntil, screen, sideOverflow, droneBatteryStudy, DESKTOP, PHONE } from "./lib.mjs";
+import { REPO, startServer, launch, driveUntil, screen, sideOverflow, droneBatteryStudy, openAdmin, DESKTOP, PHONE } from "./lib.mjs";
 
 const OUT = resolve(process.argv[2] || join(REPO, "docs", "screens"));
 const SIZES = [
@@ -148,7 +148,7 @@ try {
 
     const actx = await browser.newContext(device);
     const apage = await actx.newPage();
-    await apage.goto(`${server.base}/admin?token=${server.adminToken}`);
+    await openAdmin(apage, server);
     await apage.locator("#participants tbody tr", { hasText: `screens-${size}` }).locator(".show-trust").click();
     await apage.waitForSelector("#trust-charts figure");
     await snap(apage, size, "admin", 1);

@@ -175,7 +175,7 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_EQ(curves.json["missions"][2]["sites"][1]["trust_report"], report_at(3, 2));
 
   // The report gets the four exported tables (participants.csv: its participants table), in memory.
-  const Reply report = s.get("/api/admin/report?token=" + kAdmin);
+  const Reply report = s.get("/api/admin/report", kAdmin);
   EXPECT_EQ(report.status, 200);
   EXPECT_EQ(report.text, "<html>report over 4 files</html>");
   EXPECT_EQ(s.last_report_header.substr(0, 20), "study,participant,so");
@@ -475,7 +475,7 @@ TEST_P(ServerApi, AdminEventsStreamParticipantUpdates) {
   std::string received;
   bool greeted = false;
   std::thread reader([&] {
-    stream.Get("/api/admin/events?token=" + kAdmin, [&](const char* data, std::size_t size) {
+    stream.Get("/api/admin/events", {{"Authorization", "Bearer " + kAdmin}}, [&](const char* data, std::size_t size) {
       received.append(data, size);
       if (!greeted && received.find("connected") != std::string::npos) {
         greeted = true;
@@ -499,7 +499,7 @@ TEST_P(ServerApi, AdminEventsStreamParticipantUpdates) {
   const auto at = received.rfind("\"updated\":\"");
   ASSERT_NE(at, std::string::npos) << received;
   EXPECT_TRUE(std::regex_match(received.substr(at + 11, 24), stamp)) << received;
-  EXPECT_EQ(s.get("/api/admin/events?token=wrong").status, 401);
+  EXPECT_EQ(s.get("/api/admin/events", "wrong").status, 401);
 }
 
 TEST_P(ServerApi, ServesThePagesAndNothingOutsideTheWebFolder) {
@@ -534,14 +534,14 @@ TEST_P(ServerApi, AdminReportIsTheLibraryReportOfTheExports) {
     }
   };
   participate();
-  const Reply one = s.get("/api/admin/report?token=" + kAdmin);  // a pilot of one: descriptives, no ANOVA yet
+  const Reply one = s.get("/api/admin/report", kAdmin);  // a pilot of one: descriptives, no ANOVA yet
   EXPECT_EQ(one.status, 200) << one.text;
   EXPECT_NE(one.text.find("descriptives only: a repeated-measures ANOVA needs at least 2 participants"),
             std::string::npos)
       << one.text;
 
   participate();
-  const Reply report = s.get("/api/admin/report?token=" + kAdmin);
+  const Reply report = s.get("/api/admin/report", kAdmin);
   ASSERT_EQ(report.status, 200) << report.text;
   EXPECT_EQ(report.content_type.rfind("text/html", 0), 0u) << report.content_type;
   auto tables = tava::report::tables_from_csv(s.csv("missions.csv"), s.csv("trials.csv"), s.csv("questionnaires.csv"),

@@ -385,48 +385,56 @@ TEST(Hardening, WrongAdminTokensAreLimitedPerAddress) {
   }
 }
 
-// Point 7: the admin link's token becomes an HttpOnly session cookie (303 to /admin: the address bar loses it),
-// which then authorises the admin API; writes take the cookie only with a JSON body; no log holds the token.
-TEST(Hardening, TheAdminLinkBecomesAnHttpOnlyCookie) {
+// Point 7 (issue 25: the one-time login link instead of the token in a link): the link's code becomes an
+// HttpOnly session cookie (303 to /admin: the address bar loses it), which then authorises the admin API; writes
+// of the session need its CSRF token; the code opens once; no log holds the code, the cookie or the token.
+TEST(Hardening, TheLoginLinkBecomesAnHttpOnlyCookie) {
   TempDir dir;
   const fs::path log = dir.path / "access.log";
+  std::string code, cookie;
   {
     Server s(dir, short_study(), {}, {.threads = 4, .access_log = log.string()});
     const int port = s.http->port();
+    code = s.service->accounts().make_login_link();
     const std::string link =
-        raw_http(port, "GET /admin?token=" + kAdmin + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+        raw_http(port, "GET /admin?login=" + code + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw_status(link), 303) << link;
     EXPECT_EQ(header_of(link, "Location"), "/admin");
     const std::string set = header_of(link, "Set-Cookie");
-    EXPECT_NE(set.find("; Path=/; HttpOnly; SameSite=Strict"), std::string::npos) << set;
+    EXPECT_NE(set.find("; Path=/; Max-Age=28800; HttpOnly; SameSite=Strict"), std::string::npos) << set;
     EXPECT_EQ(set.find("Secure"), std::string::npos) << "plain HTTP";
-    EXPECT_EQ(set.find(kAdmin), std::string::npos) << "hex, not the token's text";
-    const std::string cookie = set.substr(0, set.find(';'));
+    EXPECT_EQ(set.find(code), std::string::npos) << "a new secret, not the link's code";
+    cookie = set.substr(0, set.find(';'));
     const auto with_cookie = [&](const std::string& request) {
       return raw_status(raw_http(port, request + "Cookie: other=1; " + cookie + "\r\nConnection: close\r\n\r\n"));
     };
     EXPECT_EQ(with_cookie("GET /api/admin/participants HTTP/1.1\r\nHost: x\r\n"), 200);
-    EXPECT_EQ(with_cookie("POST /api/admin/pilot-links HTTP/1.1\r\nHost: x\r\nContent-Length: 0\r\n"), 401)
-        << "a cross-site form cannot send JSON";
+    EXPECT_EQ(with_cookie("POST /api/admin/pilot-links HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                          "Content-Length: 16\r\n\r\n{\"label\":\"test\"}"),
+              403)
+        << "a write without the session's CSRF token (what another site's form would send)";
+    const std::string csrf = tava::server::Accounts::csrf_of(cookie.substr(cookie.find('=') + 1));
     EXPECT_EQ(raw_status(raw_http(port, "POST /api/admin/pilot-links HTTP/1.1\r\nHost: x\r\nCookie: " + cookie +
+                                            "\r\nX-CSRF-Token: " + csrf +
                                             "\r\nContent-Type: application/json\r\nContent-Length: 16\r\n"
                                             "Connection: close\r\n\r\n{\"label\":\"test\"}")),
               201);
-    const std::string wrong =
-        raw_http(port, "GET /admin?token=not-it HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
-    EXPECT_EQ(header_of(wrong, "Location"), "/admin#refused");
-    EXPECT_EQ(header_of(wrong, "Set-Cookie"), "");
+    const std::string again =
+        raw_http(port, "GET /admin?login=" + code + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(header_of(again, "Location"), "/admin#refused") << "the code opens once";
+    EXPECT_EQ(header_of(again, "Set-Cookie"), "");
+    const std::string token =
+        raw_http(port, "GET /admin?token=" + kAdmin + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+    EXPECT_EQ(raw_status(token), 200) << "the admin token in a link opens nothing: the page, without a session";
+    EXPECT_EQ(header_of(token, "Set-Cookie"), "");
     EXPECT_EQ(raw_status(raw_http(port, "GET /admin HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n")), 200);
-    // The sign-in form's exchange.
-    const std::string session = raw_http(port, "POST /api/admin/session HTTP/1.1\r\nHost: x\r\nAuthorization: Bearer " +
-                                                   kAdmin + "\r\nContent-Length: 0\r\nConnection: close\r\n\r\n");
-    EXPECT_EQ(raw_status(session), 200);
-    EXPECT_EQ(header_of(session, "Set-Cookie"), set);
   }
   std::ifstream in(log);
   const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
   EXPECT_NE(text.find("\"path\":\"/admin\""), std::string::npos);
   EXPECT_EQ(text.find(kAdmin), std::string::npos) << "the access log holds no token";
+  EXPECT_EQ(text.find(code), std::string::npos) << "nor the link's code";
+  EXPECT_EQ(text.find(cookie.substr(cookie.find('=') + 1)), std::string::npos) << "nor the cookie";
 }
 
 // Point 8: a closed admin event stream frees its slot at once (the live view survives many reloads).

@@ -235,7 +235,7 @@ TEST(Security, AdminEndpointsNeedTheAdminToken) {
   }
   EXPECT_FALSE(s.store->participant("p00001")->excluded) << "no refused call changed anything";
   EXPECT_EQ(s.get("/api/admin/participants", kAdmin).status, 200);
-  EXPECT_EQ(s.get("/api/admin/participants?token=" + kAdmin).status, 200);
+  EXPECT_EQ(s.get("/api/admin/participants?token=" + kAdmin).status, 401) << "no admin secret in a URL";
 }
 
 TEST(Security, OversizedAndMalformedRequestsAreRefused) {
@@ -481,8 +481,12 @@ TEST(Security, SecurityHeadersOnEveryKindOfResponse) {
       {"api error", "GET /api/state HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
       {"api 404", "GET /api/nothing HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
       {"csv export",
-       "GET /api/admin/export/trials.csv?token=" + kAdmin + " HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
-      {"report", "GET /api/admin/report?token=" + kAdmin + " HTTP/1.1\r\nHost: h\r\nConnection: close\r\n\r\n", true},
+       "GET /api/admin/export/trials.csv HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer " + kAdmin +
+           "\r\nConnection: close\r\n\r\n",
+       true},
+      {"report",
+       "GET /api/admin/report HTTP/1.1\r\nHost: h\r\nAuthorization: Bearer " + kAdmin + "\r\nConnection: close\r\n\r\n",
+       true},
       {"413",
        "POST /api/consent HTTP/1.1\r\nHost: h\r\nContent-Length: " + std::to_string(big.size()) +
            "\r\nConnection: close\r\n\r\n" + big,

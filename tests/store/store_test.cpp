@@ -458,6 +458,57 @@ TEST_P(Store, AgentSitesAreWrittenOnce) {
   EXPECT_FALSE(store->agent("a2").has_value());
 }
 
+// 010: accounts (a name once), sessions (ended with their account's password change or removal, expired ones
+// deleted when the next is added; kept across a reopen) and the audit log (in order, paged).
+TEST_P(Store, AccountsSessionsAndTheAuditLogAreStored) {
+  auto store = open();
+  AccountRecord a;
+  a.name = "olga", a.role = "owner", a.password_hash = "$argon2id$x", a.must_change = true;
+  EXPECT_TRUE(store->add_account(a));
+  a.role = "viewer";
+  EXPECT_FALSE(store->add_account(a)) << "a name once";
+  EXPECT_EQ(store->account("olga")->role, "owner");
+  AccountRecord b = a;
+  b.name = "ben", b.role = "researcher";
+  EXPECT_TRUE(store->add_account(b));
+  ASSERT_EQ(store->accounts().size(), 2u);
+  EXPECT_EQ(store->accounts()[0].name, "ben") << "by name";
+  EXPECT_FALSE(store->accounts()[0].created_at.empty());
+
+  store->add_admin_session({"h1", "olga", 5000, ""}, 1000);
+  store->add_admin_session({"h2", "olga", 5000, ""}, 1000);
+  store->add_admin_session({"h3", std::nullopt, 900, ""}, 800);
+  store->add_admin_session({"h4", "ben", 9000, ""}, 1000);  // h3 has expired at 1000: deleted
+  EXPECT_FALSE(store->admin_session("h3").has_value());
+  ASSERT_TRUE(store->admin_session("h1").has_value());
+  EXPECT_EQ(store->admin_session("h1")->account, "olga");
+  EXPECT_EQ(store->admin_session("h1")->expires_ms, 5000);
+  EXPECT_TRUE(store->set_password("olga", "$argon2id$y", false));
+  EXPECT_FALSE(store->set_password("nobody", "$argon2id$y", false));
+  EXPECT_FALSE(store->admin_session("h1").has_value()) << "a new password ends the sessions";
+  EXPECT_FALSE(store->admin_session("h2").has_value());
+  EXPECT_FALSE(store->account("olga")->must_change);
+  EXPECT_EQ(store->account("olga")->password_hash, "$argon2id$y");
+  store->append_audit({0, "", "olga", "127.0.0.2", "POST /api/admin/x", "{}", 200});
+  store->append_audit({0, "", "ben", "127.0.0.3", "POST /api/admin/y", "", 403});
+  store.reset();
+
+  store = open();
+  EXPECT_TRUE(store->admin_session("h4").has_value()) << "sessions survive a restart";
+  EXPECT_TRUE(store->remove_account("ben"));
+  EXPECT_FALSE(store->remove_account("ben"));
+  EXPECT_FALSE(store->admin_session("h4").has_value()) << "a removal ends the sessions";
+  const auto log = store->audit(0, 10);
+  ASSERT_EQ(log.size(), 2u);
+  EXPECT_EQ(log[0].actor, "olga");
+  EXPECT_EQ(log[1].status, 403);
+  EXPECT_GT(log[1].seq, log[0].seq);
+  EXPECT_FALSE(log[0].at.empty());
+  EXPECT_EQ(store->audit(log[0].seq, 10).size(), 1u);
+  ASSERT_EQ(store->audit(0, 1).size(), 1u);
+  EXPECT_EQ(store->audit(0, 1)[0].actor, "ben") << "the newest within the limit";
+}
+
 TEST_P(Store, CredentialsAreStoredOnceAndCapTheAgentsTheyMake) {
   auto store = open();
   store->register_study("s", "d");

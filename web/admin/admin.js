@@ -1,26 +1,31 @@
 /* tava — admin dashboard: participants, progress, condition order, live trust curves, exclude/include, the
- * pilot/real filter, CSV downloads and the report, the fast-answer flag, pilot links and agent keys. The admin
- * link's ?token=… is exchanged by the server for an HttpOnly session cookie (303 to /admin), and the sign-in form
- * does the same (POST /api/admin/session): no script here ever holds the token, and every call (downloads, the
- * report and the event stream too, through fetch) is authorised by the cookie. */
+ * pilot/real filter, CSV downloads and the report, the fast-answer flag, pilot links and agent keys. Signing in
+ * (an account's name and password: POST /api/admin/login, or the one-time login link /admin?login=… that
+ * tava serve prints) gives an HttpOnly session cookie; every call (downloads, the report and the event stream
+ * too, through fetch) is authorised by it, and writes carry the session's CSRF token (X-CSRF-Token) as well.
+ * What the role does not allow is not shown (a viewer has no exclude button; docs/api.md "Admin accounts"). */
 (function () {
   "use strict";
   const { request, HttpError } = window.TavaNet;
-  const KEY = "tava.admin.token";
   const $ = (s) => document.querySelector(s);
   const esc = (s) => String(s == null ? "" : s).replace(/[&<>"']/g, (c) => ({ "&": "&amp;", "<": "&lt;", ">": "&gt;", '"': "&quot;", "'": "&#39;" })[c]);
 
   const q = new URLSearchParams(location.search);
-  if (q.has("token")) {
+  if (q.has("token") || q.has("login")) {
     q.delete("token");
+    q.delete("login");
     history.replaceState(null, "", location.pathname + (q.toString() ? `?${q}` : "") + location.hash);
   }
-  sessionStorage.removeItem(KEY); // where earlier versions kept the token
-  const refused = location.hash === "#refused" ? "That token was not accepted." : location.hash === "#locked" ? "Too many wrong tokens from your address: wait a moment, then try again." : "";
+  sessionStorage.removeItem("tava.admin.token"); // where earlier versions kept the token
+  const LOCKED = "Too many wrong logins from your address: wait a moment, then try again.";
+  const refused = location.hash === "#refused" ? "That login link was used already or has expired: sign in with your account." : location.hash === "#locked" ? LOCKED : "";
   if (refused) history.replaceState(null, "", location.pathname + location.search);
 
-  // Writes carry a JSON body (Content-Type: application/json): the server takes the cookie for them only then.
-  const api = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, reconnectText: "Reconnecting to the server…" });
+  // Who is signed in (GET /api/admin/session): name, role, csrf, must_change_password.
+  let me = null;
+  const RANK = { viewer: 0, researcher: 1, owner: 2 };
+  const may = (role) => !!me && RANK[me.role] >= RANK[role];
+  const api = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, csrf: me && me.csrf, reconnectText: "Reconnecting to the server…" });
 
   let participants = [];
   let selected = null;
@@ -137,7 +142,7 @@
           <td>${fmtTime(when(p, "started"))}</td>
           <td>${fmtTime(when(p, "updated"))}</td>
           <td>${ex ? '<span class="tag excl">excluded</span>' : '<span class="tag ok">included</span>'}</td>
-          <td><button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button></td>
+          <td>${may("researcher") ? `<button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button>` : ""}</td>
         </tr>`;
       })
       .join("");
@@ -261,7 +266,7 @@
       .map(
         (l) => `<tr class="${l.revoked ? "revoked" : ""}" data-id="${esc(l.id)}"><td>${esc(l.label)}</td><td>${fmtTime(l.created)}</td>
           <td>${esc(l.participants)}</td><td>${esc(statusOf(l))}</td>
-          <td>${l.revoked ? "" : `<button class="btn small revoke-link" data-id="${esc(l.id)}">Revoke</button>`}</td></tr>`
+          <td>${l.revoked || !may("researcher") ? "" : `<button class="btn small revoke-link" data-id="${esc(l.id)}">Revoke</button>`}</td></tr>`
       )
       .join("") || '<tr><td colspan="5" class="muted">No pilot links yet.</td></tr>';
     $("#agent-keys tbody").innerHTML = (keys.keys || [])
@@ -269,7 +274,7 @@
         (k) => `<tr class="${k.revoked ? "revoked" : ""}" data-id="${esc(k.id)}"><td>${esc(k.label)}</td>
           <td>${fmtTime(k.created)}${k.origin === "command_line" ? ' <span class="muted small">(command line)</span>' : ""}</td>
           <td>${esc(k.agents)} of ${esc(k.max_agents)}</td><td>${esc(k.max_sites)}</td><td>${esc(statusOf(k))}</td>
-          <td>${k.revoked ? "" : `<button class="btn small revoke-key" data-id="${esc(k.id)}">Revoke</button>`}</td></tr>`
+          <td>${k.revoked || !may("researcher") ? "" : `<button class="btn small revoke-key" data-id="${esc(k.id)}">Revoke</button>`}</td></tr>`
       )
       .join("") || '<tr><td colspan="6" class="muted">No agent keys yet: the agent API refuses every new agent.</td></tr>';
   }
@@ -428,20 +433,37 @@
     }
   }
 
-  // ---------- start ----------
+  // ---------- start: signed in, or the login form (and the new password a one-time password asks for) ----------
+  function showLogin(message) {
+    $("#login").hidden = false;
+    $("#password").hidden = true;
+    $("#dash").hidden = true;
+    $("#whoami").hidden = true;
+    $("#login-error").textContent = message || "";
+    setLive(false, "not signed in");
+  }
+  let started = false;
   async function start(message) {
     try {
-      await loadParticipants();
+      me = await request("GET", "/api/admin/session", { retry: false });
     } catch (e) {
-      if (e instanceof HttpError && (e.status === 401 || e.status === 403)) {
-        $("#login").hidden = false;
-        $("#login-error").textContent = message || "";
-        setLive(false, "not signed in");
-        return;
-      }
+      if (e instanceof HttpError && (e.status === 401 || e.status === 403 || e.status === 429)) return showLogin(e.status === 429 ? LOCKED : message);
       throw e;
     }
     $("#login").hidden = true;
+    $("#whoami").hidden = false;
+    $("#whoami-name").textContent = `${me.name} (${me.role})`;
+    if (me.must_change_password) {
+      $("#password").hidden = false;
+      $("#dash").hidden = true;
+      $("#new-password").focus();
+      return;
+    }
+    $("#password").hidden = true;
+    document.body.dataset.role = me.role;
+    $("#access").hidden = !may("viewer");
+    for (const f of ["#pilot-form", "#key-form"]) if ($(f)) $(f).hidden = !may("researcher");
+    await loadParticipants();
     $("#dash").hidden = false;
     loadAccess().catch(() => {
       /* shown empty; the next action reloads it */
@@ -451,20 +473,45 @@
       renderTable();
       loadTrust();
     }
+    if (started) return;
+    started = true;
     stream();
     setInterval(() => scheduleRefresh(null), 30000); // a slow safety net besides the stream
   }
   $("#login-form").addEventListener("submit", async (e) => {
     e.preventDefault();
-    const token = $("#token-input").value.trim();
-    $("#token-input").value = "";
+    const name = $("#login-name").value.trim();
+    const password = $("#login-password").value;
+    $("#login-password").value = "";
     $("#login-error").textContent = "";
-    const res = await fetch("/api/admin/session", { method: "POST", headers: { Authorization: `Bearer ${token}`, "Content-Type": "application/json" }, body: "{}", cache: "no-store" }).catch(() => null);
-    if (!res || !res.ok) {
-      $("#login-error").textContent = res && res.status === 429 ? "Too many wrong tokens from your address: wait a moment, then try again." : "That token was not accepted.";
+    try {
+      await request("POST", "/api/admin/login", { body: { name, password }, retry: false });
+    } catch (err) {
+      $("#login-error").textContent = err instanceof HttpError && err.status === 429 ? LOCKED : err instanceof HttpError && err.status === 401 ? "The name or the password is wrong." : err.message;
       return;
     }
     start();
+  });
+  $("#password-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    $("#password-error").textContent = "";
+    try {
+      await api("POST", "/api/admin/password", { password: $("#old-password").value, new_password: $("#new-password").value });
+    } catch (err) {
+      $("#password-error").textContent = err.message;
+      return;
+    }
+    $("#old-password").value = $("#new-password").value = "";
+    start();
+  });
+  $("#logout").addEventListener("click", async () => {
+    try {
+      await api("POST", "/api/admin/logout", {});
+    } catch (err) {
+      /* signed out either way: the page forgets the session */
+    }
+    me = null;
+    location.replace("/admin");
   });
   window.tavaAdmin = { participants: () => participants };
   start(refused);

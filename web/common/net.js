@@ -35,13 +35,15 @@
     }
   }
 
-  /** request(method, path, {body, token, tab, retry=true, reconnectText}) → parsed JSON (or text). `tab`: the page
-   *  load's tab id, sent as Tava-Tab (docs/api.md, "Waits and tabs"). */
+  /** request(method, path, {body, token, tab, csrf, retry=true, reconnectText}) → parsed JSON (or text). `tab`: the
+   *  page load's tab id, sent as Tava-Tab (docs/api.md, "Waits and tabs"); `csrf`: an admin session's CSRF token,
+   *  sent as X-CSRF-Token (docs/api.md, "Admin accounts"). */
   async function request(method, path, opts) {
     opts = opts || {};
     const headers = { Accept: "application/json" };
     if (opts.token) headers.Authorization = "Bearer " + opts.token;
     if (opts.tab) headers["Tava-Tab"] = opts.tab;
+    if (opts.csrf) headers["X-CSRF-Token"] = opts.csrf;
     let payload;
     if (opts.body !== undefined) {
       headers["Content-Type"] = "application/json";

@@ -21,13 +21,6 @@ Admin::Admin(const study::Experiment& experiment, store::TrialStore& store, cons
       credentials_(credentials),
       admin_token_(std::move(admin_token)) {}
 
-void Admin::require_admin(const std::string& token) const {
-  if (token.empty())
-    throw ServiceError(ErrorCode::unauthorized, "Authorization: the admin token (Bearer or ?token=) is required");
-  if (!tokens_equal(token, admin_token_))
-    throw ServiceError(ErrorCode::unauthorized, "Authorization: not the admin token");
-}
-
 namespace {
 
 // The median decision_ms over a participant's choices that carry one; none with fewer than `min_choices`.
@@ -64,8 +57,7 @@ bool Admin::flag_fast(const Speed& speed) const {
   return threshold > 0 && speed.decision_ms && *speed.decision_ms < threshold;
 }
 
-ParticipantList Admin::participants(const std::string& token) {
-  require_admin(token);
+ParticipantList Admin::participants() {
   const auto all = speeds();
   const auto& testbed = experiment_.study().testbed;
   const int threshold = testbed.fast_answer_ms;
@@ -90,8 +82,7 @@ ParticipantList Admin::participants(const std::string& token) {
   return out;
 }
 
-TrustHistory Admin::trust(const std::string& token, const std::string& participant) {
-  require_admin(token);
+TrustHistory Admin::trust(const std::string& participant) {
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
     throw ServiceError(ErrorCode::not_found, "participant '" + participant + "': unknown");
@@ -112,8 +103,7 @@ TrustHistory Admin::trust(const std::string& token, const std::string& participa
   return out;
 }
 
-ParticipantSummary Admin::exclude(const std::string& token, const std::string& participant, bool excluded) {
-  require_admin(token);
+ParticipantSummary Admin::exclude(const std::string& participant, bool excluded) {
   const auto p = store_.participant(participant);
   if (!p || p->study != experiment_.study().name)
     throw ServiceError(ErrorCode::not_found, "participant '" + participant + "': unknown");
@@ -263,8 +253,7 @@ std::string Admin::export_locked(const std::string& file, bool pilot, bool exclu
   return out;
 }
 
-CsvProducer Admin::export_stream(const std::string& token, const std::string& file, bool pilot) {
-  require_admin(token);
+CsvProducer Admin::export_stream(const std::string& file, bool pilot) {
   if (file == "participants.csv") {  // one row per participant, from the whole study's events: built whole
     auto whole = std::make_shared<std::string>(participants_csv(pilot));
     return [whole, at = std::size_t{0}](std::string& out) mutable {
@@ -283,8 +272,7 @@ CsvProducer Admin::export_stream(const std::string& token, const std::string& fi
   };
 }
 
-std::string Admin::report(const std::string& token, bool pilot) {
-  require_admin(token);
+std::string Admin::report(bool pilot) {
   if (!options_.report) throw ServiceError(ErrorCode::unavailable, "report: not available in this server");
   const std::string missions = export_locked("missions.csv", pilot), trials = export_locked("trials.csv", pilot),
                     questionnaires = export_locked("questionnaires.csv", pilot), participants = participants_csv(pilot);
@@ -300,19 +288,15 @@ std::string Admin::report(const std::string& token, bool pilot) {
   }
 }
 
-CredentialList Admin::credentials(const std::string& token, const std::string& kind) {
-  require_admin(token);
+CredentialList Admin::credentials(const std::string& kind) {
   return {experiment_.study().name, kind == "agent_key", credentials_.list(kind)};
 }
 
-CredentialView Admin::create_credential(const std::string& token, const std::string& kind,
-                                        const CredentialInput& input) {
-  require_admin(token);
+CredentialView Admin::create_credential(const std::string& kind, const CredentialInput& input) {
   return credentials_.create(kind, input);
 }
 
-CredentialView Admin::revoke_credential(const std::string& token, const std::string& kind, const std::string& id) {
-  require_admin(token);
+CredentialView Admin::revoke_credential(const std::string& kind, const std::string& id) {
   return credentials_.revoke(kind, id);
 }
 

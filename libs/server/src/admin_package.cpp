@@ -58,8 +58,7 @@ Json dataset_description(const study::Study& st, const std::vector<study::TableD
 
 }  // namespace
 
-std::vector<PackageFile> Admin::package(const std::string& token, const PackageOptions& options) {
-  require_admin(token);
+std::vector<PackageFile> Admin::package(const PackageOptions& options) {
   const study::Study& st = experiment_.study();
   const study::Schema schema(*experiment_.scenario());
   std::vector<PackageFile> files;

@@ -202,36 +202,17 @@ std::string bearer_token(const Request& request, bool query_allowed) {
   return "";
 }
 
-namespace {
-
-constexpr const char* kAdminCookie = "tava_admin";
-
-// The session cookie holds the admin token as hex (a token may hold bytes a cookie value cannot).
-std::string session_cookie(const std::string& token, bool secure) {
-  static const char* hex = "0123456789abcdef";
-  std::string value;
-  for (const unsigned char c : token) value += {hex[c >> 4], hex[c & 15]};
-  return std::string(kAdminCookie) + "=" + value + "; Path=/; HttpOnly; SameSite=Strict" + (secure ? "; Secure" : "");
-}
-
-std::string cookie_token(std::string_view header) {
+std::string session_cookie(const Request& request) {
+  std::string_view header = request.cookie;
   while (!header.empty()) {
     const auto semi = header.find(';');
     std::string_view pair = header.substr(0, semi);
     while (!pair.empty() && pair.front() == ' ') pair.remove_prefix(1);
     const auto eq = pair.find('=');
-    if (eq != std::string_view::npos && pair.substr(0, eq) == kAdminCookie) {
+    if (eq != std::string_view::npos && pair.substr(0, eq) == kSessionCookie) {
       const std::string_view v = pair.substr(eq + 1);
-      std::string out;
-      const auto digit = [](char c) {
-        return c >= '0' && c <= '9' ? c - '0' : c >= 'a' && c <= 'f' ? c - 'a' + 10 : -1;
-      };
-      if (v.size() % 2 != 0 || v.size() > 400) return "";
-      for (std::size_t i = 0; i < v.size(); i += 2) {
-        if (digit(v[i]) < 0 || digit(v[i + 1]) < 0) return "";
-        out += static_cast<char>(digit(v[i]) * 16 + digit(v[i + 1]));
-      }
-      return out;
+      if (v.empty() || v.size() > 128) return "";
+      return std::string(v);
     }
     if (semi == std::string_view::npos) break;
     header.remove_prefix(semi + 1);
@@ -239,14 +220,36 @@ std::string cookie_token(std::string_view header) {
   return "";
 }
 
-}  // namespace
+namespace {
 
-std::string admin_credential(const Request& request) {
-  const bool read = request.method == "GET" || request.method == "HEAD";
-  if (std::string t = bearer_token(request, read); !t.empty()) return t;
-  if (!read && !is_json_media_type(request.content_type)) return "";
-  return cookie_token(request.cookie);
+// Set-Cookie of a new session: HttpOnly (no script reads it), SameSite=Strict (no other site's page sends it),
+// Secure when the request came over HTTPS, ending with the session.
+std::string set_session_cookie(const NewSession& s, bool secure) {
+  const auto max_age = std::chrono::duration_cast<std::chrono::seconds>(Accounts::kSessionLifetime).count();
+  return std::string(kSessionCookie) + "=" + s.cookie + "; Path=/; Max-Age=" + std::to_string(max_age) +
+         "; HttpOnly; SameSite=Strict" + (secure ? "; Secure" : "");
 }
+
+std::string clear_session_cookie(bool secure) {
+  return std::string(kSessionCookie) + "=; Path=/; Max-Age=0; HttpOnly; SameSite=Strict" + (secure ? "; Secure" : "");
+}
+
+bool is_read(const std::string& method) {
+  return method == "GET" || method == "HEAD";
+}
+
+const AdminRoute* admin_route(const std::string& method, const std::vector<std::string>& path, bool& path_known) {
+  std::vector<std::string> params;
+  path_known = false;
+  for (const auto& r : kAdminRoutes) {
+    if (!match(segments(std::string(r.pattern)), path, params)) continue;
+    path_known = true;
+    if (r.method == method) return &r;
+  }
+  return nullptr;
+}
+
+}  // namespace
 
 Response Api::error_response(std::exception_ptr e) {
   try {
@@ -307,43 +310,104 @@ Api::Api(Service& service, ApiLimits limits)
   admin_guard_.log = [](const std::string& line) { std::cerr << "tava serve: " + line + "\n" << std::flush; };
 }
 
-Response Api::guarded(const Request& request, const std::function<Response()>& call) const {
+Api::Admission Api::admit(const Request& request, Access access) const {
+  Admission out;
   if (const int wait = admin_guard_.locked_for(request.client)) {
-    Response out =
-        error(ErrorCode::rate_limited,
-              "admin: too many wrong admin credentials from your address; try again in " + std::to_string(wait) + " s");
-    out.headers["Retry-After"] = std::to_string(wait);
+    out.refusal = error(ErrorCode::rate_limited,
+                        "admin: too many wrong admin credentials or logins from your "
+                        "address; try again in " +
+                            std::to_string(wait) + " s");
+    out.refusal->headers["Retry-After"] = std::to_string(wait);
     return out;
   }
-  Response out = call();
-  if (out.status == 401 && !admin_credential(request).empty()) admin_guard_.failed(request.client);
-  if (out.status < 400) admin_guard_.succeeded(request.client);
+  if (access == Access::open) return out;
+  const std::string bearer = bearer_token(request, false), cookie = session_cookie(request);
+  out.credential = !bearer.empty() || !cookie.empty();
+  try {
+    if (!bearer.empty()) {
+      if (!tokens_equal(bearer, service_.admin_token()))
+        throw ServiceError(ErrorCode::unauthorized, "Authorization: not the admin token");
+      out.principal = Principal{"admin-token", Role::owner, std::nullopt, false, ""};
+    } else if (!cookie.empty()) {
+      out.principal = service_.accounts().session(cookie, wall_clock_ms());
+      if (!out.principal) {
+        throw ServiceError(ErrorCode::unauthorized,
+                           "admin: the session has ended (expired, logged out or unknown); log in again");
+      }
+      if (!is_read(request.method) && !tokens_equal(request.csrf, Accounts::csrf_of(cookie))) {
+        throw ServiceError(ErrorCode::forbidden,
+                           std::string("X-CSRF-Token: ") + (request.csrf.empty() ? "missing" : "not this session's") +
+                               "; a write of a session needs the csrf of its login (or of GET /api/admin/session)");
+      }
+    } else {
+      throw ServiceError(ErrorCode::unauthorized,
+                         "admin: log in (POST /api/admin/login) or send Authorization: Bearer <admin token>");
+    }
+    const Principal& p = *out.principal;
+    if (p.must_change && access != Access::signed_in) {
+      throw ServiceError(ErrorCode::forbidden, "account '" + p.actor +
+                                                   "': set a new password first (POST /api/admin/password); the "
+                                                   "one-time password opens nothing else");
+    }
+    if (!allows(p.role, access)) {
+      throw ServiceError(ErrorCode::forbidden, request.method + " " + brief(request.path, 200) + ": needs the role " +
+                                                   std::string(to_string(access)) + "; '" + p.actor + "' is a " +
+                                                   std::string(to_string(p.role)));
+    }
+  } catch (...) {
+    out.refusal = error_response(std::current_exception());
+  }
   return out;
 }
 
+void Api::audit(const Request& request, const AdminRoute& route, const std::string& actor, int status) const {
+  if (is_read(request.method)) return;
+  store::AuditRecord r;
+  r.actor = actor.substr(0, 64), r.client = request.client;
+  r.action = request.method + " " + brief(request.path, 300);
+  r.detail = route.audit_body ? request.body.substr(0, 2000) : "";
+  r.status = status;
+  try {
+    service_.accounts().append_audit(r);
+  } catch (const std::exception& e) {
+    std::cerr << "tava serve: the audit log could not be written (" << e.what() << "): " << r.actor << " " << r.action
+              << " " << r.status << "\n"
+              << std::flush;
+  }
+}
+
 std::optional<Response> Api::authorize_admin(const Request& request) const {
-  Response r = guarded(request, [&] {
-    try {
-      service_.admin().require_admin(admin_credential(request));
-      return Response{};
-    } catch (...) {
-      return error_response(std::current_exception());
-    }
-  });
-  if (r.status < 400) return std::nullopt;
-  return r;
+  bool known = false;
+  const AdminRoute* route = admin_route(request.method, segments(request.path), known);
+  if (route == nullptr) return status_response(404);
+  Admission a = admit(request, route->access);
+  if (a.refusal && a.refusal->status == 401 && a.credential) admin_guard_.failed(request.client);
+  return a.refusal;
 }
 
 Response Api::admin_link(const Request& request) const {
-  Request link = request;
-  link.authorization = "Bearer " + bearer_token(request, true);
   Response out;
   out.status = 303;
   out.content_type = "text/plain; charset=utf-8";
   out.headers["Cache-Control"] = "no-store";
-  const auto denied = authorize_admin(link);
-  out.headers["Location"] = !denied ? "/admin" : denied->status == 429 ? "/admin#locked" : "/admin#refused";
-  if (!denied) out.headers["Set-Cookie"] = session_cookie(bearer_token(request, true), request.secure);
+  if (admin_guard_.locked_for(request.client) > 0) {
+    out.headers["Location"] = "/admin#locked";
+    return out;
+  }
+  const auto it = request.query.find("login");
+  if (it == request.query.end() || !service_.accounts().consume_login_link(it->second)) {
+    admin_guard_.failed(request.client);
+    out.headers["Location"] = "/admin#refused";
+    return out;
+  }
+  admin_guard_.succeeded(request.client);
+  const NewSession s = service_.accounts().owner_session("login-link");
+  out.headers["Location"] = "/admin";
+  out.headers["Set-Cookie"] = set_session_cookie(s, request.secure);
+  static const AdminRoute link{"GET", "/admin?login", Access::open, false};
+  Request logged = request;
+  logged.method = "LOGIN", logged.path = "/admin?login=…";
+  audit(logged, link, "login-link", 303);
   return out;
 }
 
@@ -355,8 +419,16 @@ constexpr int missions = 1000, sites = 10000;
 std::string participant_token(const Request& q) {
   return bearer_token(q, false);
 }
-std::string admin_token(const Request& q) {
-  return admin_credential(q);
+// Who calls an admin route (Api::handle set it: every admin route's handler runs after admission).
+const Principal& caller(const Request& q) {
+  if (!q.principal) throw ServiceError(ErrorCode::unauthorized, "admin: not signed in");
+  return *q.principal;
+}
+
+Response session_response(const NewSession& s, bool secure, int status = 200) {
+  Response out = json_response(encode(s), status);
+  out.headers["Set-Cookie"] = set_session_cookie(s, secure);
+  return out;
 }
 
 // The routes: built once; a call gets the service, the request and the path's parameters.
@@ -476,31 +548,87 @@ const std::vector<Route>& routes() {
          const JsonObject b = body(q);
          return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
        }},
-      // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
-      {"POST", "/api/admin/session",
+      // Admin sign-in (docs/api.md, "Admin accounts"); who may call which admin route: admin_routes.hpp.
+      {"POST", "/api/admin/login",
        [](Service& s, const Request& q, const Params&) {
-         const std::string token = bearer_token(q, false);
-         s.admin().require_admin(token);
+         JsonObject b = body(q);
+         const std::string name = b.string("name", 200), password = b.string("password", Accounts::kMaxPassword);
+         b.finish();
+         return session_response(s.accounts().login(name, password), q.secure);
+       }},
+      {"POST", "/api/admin/logout",
+       [](Service& s, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         b.finish();
+         if (!caller(q).cookie.empty()) s.accounts().logout(caller(q).cookie);
          Response out = json_response({{"ok", true}});
-         out.headers["Set-Cookie"] = session_cookie(token, q.secure);
-         out.headers["Cache-Control"] = "no-store";
+         out.headers["Set-Cookie"] = clear_session_cookie(q.secure);
          return out;
        }},
-      {"GET", "/api/admin/participants",
+      {"GET", "/api/admin/session",
+       [](Service&, const Request& q, const Params&) { return json_response(encode(caller(q))); }},
+      {"POST", "/api/admin/password",
        [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin().participants(admin_token(q)));
+         JsonObject b = body(q);
+         const std::string current = b.string("password", Accounts::kMaxPassword);
+         const std::string next = b.string("new_password", 100000);
+         b.finish();
+         return session_response(s.accounts().change_password(caller(q), current, next), q.secure);
        }},
-      {"GET", "/api/admin/participants/:id/trust",
+      {"GET", "/api/admin/accounts",
+       [](Service& s, const Request&, const Params&) { return json_response(encode(s.accounts().list())); }},
+      {"POST", "/api/admin/accounts",
+       [](Service& s, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         const std::string name = b.string("name", 200);
+         const Role role = parse_role("role", b.string("role", 20));
+         b.finish();
+         const std::string password = s.accounts().add(name, role);
+         return json_response(Json{{"name", name}, {"role", to_string(role)}, {"password", password}}, 201);
+       }},
+      {"POST", "/api/admin/accounts/:name/reset",
        [](Service& s, const Request& q, const Params& p) {
-         return json_response(s.admin().trust(admin_token(q), p[0]));
+         JsonObject b = body(q);
+         b.finish();
+         return json_response(Json{{"name", p[0]}, {"password", s.accounts().reset(p[0])}});
        }},
+      {"POST", "/api/admin/accounts/:name/remove",
+       [](Service& s, const Request& q, const Params& p) {
+         JsonObject b = body(q);
+         b.finish();
+         if (caller(q).account == p[0]) throw InvalidInput("account '" + p[0] + "': an account cannot remove itself");
+         s.accounts().remove(p[0]);
+         return json_response(Json{{"name", p[0]}, {"removed", true}});
+       }},
+      // A one-time login link (scripts and tests opening the dashboard; tava serve prints the first one).
+      {"POST", "/api/admin/login-link",
+       [](Service& s, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         b.finish();
+         const auto minutes = std::chrono::duration_cast<std::chrono::seconds>(Accounts::kLoginLinkLifetime).count();
+         return json_response(
+             Json{{"path", "/admin?login=" + s.accounts().make_login_link()}, {"expires_in_s", minutes}}, 201);
+       }},
+      {"GET", "/api/admin/audit",
+       [](Service& s, const Request& q, const Params&) {
+         std::int64_t after = 0;
+         int limit = 1000;
+         if (const auto it = q.query.find("after"); it != q.query.end())
+           after = path_integer("after", it->second, 0, 999999999);
+         if (const auto it = q.query.find("limit"); it != q.query.end())
+           limit = path_integer("limit", it->second, 1, 10000);
+         return json_response(encode(s.accounts().audit(after, limit)));
+       }},
+      {"GET", "/api/admin/participants",
+       [](Service& s, const Request&, const Params&) { return json_response(s.admin().participants()); }},
+      {"GET", "/api/admin/participants/:id/trust",
+       [](Service& s, const Request&, const Params& p) { return json_response(s.admin().trust(p[0])); }},
       {"POST", "/api/admin/participants/:id/exclude",
        [](Service& s, const Request& q, const Params& p) {
-         s.admin().require_admin(admin_token(q));
          JsonObject b = body(q);
          const bool excluded = b.boolean("excluded");
          b.finish();
-         return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
+         return json_response(s.admin().exclude(p[0], excluded));
        }},
       // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded.
       {"GET", "/api/admin/export/package.zip",
@@ -508,7 +636,7 @@ const std::vector<Route>& routes() {
          PackageOptions options;
          options.pilot = pilot_query(q), options.excluded = flag_query(q, "excluded");
          Response out;
-         out.body = zip_archive(s.admin().package(admin_token(q), options), std::time(nullptr));
+         out.body = zip_archive(s.admin().package(options), std::time(nullptr));
          out.content_type = "application/zip";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(options.pilot ? "pilot-" : "") + s.study_id() + "-package.zip\"";
@@ -519,7 +647,7 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.stream = s.admin().export_stream(admin_token(q), p[0], pilot);
+         out.stream = s.admin().export_stream(p[0], pilot);
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
@@ -529,52 +657,44 @@ const std::vector<Route>& routes() {
       {"GET", "/api/admin/report",
        [](Service& s, const Request& q, const Params&) {
          Response out;
-         out.body = s.admin().report(admin_token(q), pilot_query(q));
+         out.body = s.admin().report(pilot_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
        }},
       {"GET", "/api/admin/agent-keys",
-       [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin().credentials(admin_token(q), "agent_key"));
-       }},
+       [](Service& s, const Request&, const Params&) { return json_response(s.admin().credentials("agent_key")); }},
       {"POST", "/api/admin/agent-keys",
        [](Service& s, const Request& q, const Params&) {
-         s.admin().require_admin(admin_token(q));
          JsonObject b = body(q);
          CredentialInput in;
          in.label = b.string("label", 100);
          in.max_agents = b.optional_integer("max_agents", 1, 1000000);
          in.max_sites = b.optional_integer("max_sites", 1, sites);
          b.finish();
-         return json_response(s.admin().create_credential(admin_token(q), "agent_key", in), 201);
+         return json_response(s.admin().create_credential("agent_key", in), 201);
        }},
       {"POST", "/api/admin/agent-keys/:id/revoke",
        [](Service& s, const Request& q, const Params& p) {
-         s.admin().require_admin(admin_token(q));
          JsonObject b = body(q);
          b.finish();
-         return json_response(s.admin().revoke_credential(admin_token(q), "agent_key", p[0]));
+         return json_response(s.admin().revoke_credential("agent_key", p[0]));
        }},
       {"GET", "/api/admin/pilot-links",
-       [](Service& s, const Request& q, const Params&) {
-         return json_response(s.admin().credentials(admin_token(q), "pilot_link"));
-       }},
+       [](Service& s, const Request&, const Params&) { return json_response(s.admin().credentials("pilot_link")); }},
       {"POST", "/api/admin/pilot-links",
        [](Service& s, const Request& q, const Params&) {
-         s.admin().require_admin(admin_token(q));
          JsonObject b = body(q);
          CredentialInput in;
          in.label = b.string("label", 100);
          b.finish();
-         return json_response(s.admin().create_credential(admin_token(q), "pilot_link", in), 201);
+         return json_response(s.admin().create_credential("pilot_link", in), 201);
        }},
       {"POST", "/api/admin/pilot-links/:id/revoke",
        [](Service& s, const Request& q, const Params& p) {
-         s.admin().require_admin(admin_token(q));
          JsonObject b = body(q);
          b.finish();
-         return json_response(s.admin().revoke_credential(admin_token(q), "pilot_link", p[0]));
+         return json_response(s.admin().revoke_credential("pilot_link", p[0]));
        }},
       {"POST", "/api/agent/sessions",
        [](Service& s, const Request& q, const Params&) {
@@ -644,9 +764,49 @@ const std::vector<Route>& routes() {
 
 }  // namespace
 
+std::vector<std::string> Api::route_names() {
+  std::vector<std::string> out;
+  for (const auto& r : routes()) {
+    std::string pattern;
+    for (const auto& part : r.parts) pattern += "/" + part;
+    out.push_back(r.method + " " + pattern);
+  }
+  return out;
+}
+
 Response Api::handle(const Request& r) const {
-  if (r.path.rfind("/api/admin/", 0) == 0) return guarded(r, [&] { return dispatch(r); });
-  return dispatch(r);
+  if (r.path.rfind("/api/admin/", 0) != 0) return dispatch(r);
+  // Every admin route: its row of admin_routes.hpp, then admission (credential, CSRF, role), then the handler;
+  // a write, admitted or refused after its caller was known, goes to the audit log.
+  bool known = false;
+  const AdminRoute* route = admin_route(r.method, segments(r.path), known);
+  if (route == nullptr) {
+    if (known)
+      return error(ErrorCode::method_not_allowed, r.method + " " + brief(r.path, 200) + ": method not allowed");
+    return error(ErrorCode::not_found, brief(r.path, 200) + ": no such endpoint (see docs/api.md)");
+  }
+  Admission a = admit(r, route->access);
+  Response out;
+  std::string actor = a.principal ? a.principal->actor : "";
+  if (a.refusal) {
+    out = std::move(*a.refusal);
+  } else {
+    Request admitted = r;
+    admitted.principal = a.principal;
+    out = dispatch(admitted);
+  }
+  const bool login = route->access == Access::open;
+  if (login && r.method == "POST") {
+    try {
+      actor = Json::parse(r.body).value("name", std::string("?"));
+    } catch (...) {
+      actor = "?";
+    }
+  }
+  if (out.status == 401 && (a.credential || login)) admin_guard_.failed(r.client);
+  if (out.status < 400) admin_guard_.succeeded(r.client);
+  if (!actor.empty() && out.status != 429) audit(r, *route, actor, out.status);
+  return out;
 }
 
 Response Api::dispatch(const Request& r) const {

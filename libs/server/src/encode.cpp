@@ -442,4 +442,45 @@ AgentSite decode_agent_site(const Json& stored, const study::Schema& schema) {
   return s;
 }
 
+Json encode(const Principal& r) {
+  Json out{{"name", r.actor},
+           {"role", std::string(to_string(r.role))},
+           {"account", r.account.has_value()},
+           {"must_change_password", r.must_change}};
+  if (!r.cookie.empty()) out["csrf"] = Accounts::csrf_of(r.cookie);
+  return out;
+}
+
+Json encode(const NewSession& r) {
+  Json out = encode(r.principal);
+  out["expires_ms"] = r.expires_ms;
+  return out;
+}
+
+Json encode(const std::vector<store::AccountRecord>& r) {
+  Json list = Json::array();
+  for (const auto& a : r) {
+    list.push_back({{"name", a.name},
+                    {"role", a.role},
+                    {"must_change_password", a.must_change},
+                    {"created_at", a.created_at},
+                    {"password_set_at", a.password_set_at}});
+  }
+  return {{"accounts", list}};
+}
+
+Json encode(const std::vector<store::AuditRecord>& r) {
+  Json list = Json::array();
+  for (const auto& a : r) {
+    list.push_back({{"seq", a.seq},
+                    {"at", a.at},
+                    {"actor", a.actor},
+                    {"client", a.client},
+                    {"action", a.action},
+                    {"detail", a.detail},
+                    {"status", a.status}});
+  }
+  return {{"entries", list}};
+}
+
 }  // namespace tava::server

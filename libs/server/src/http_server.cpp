@@ -360,6 +360,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
     request->content_type = std::string(in[http::field::content_type]);
     request->cookie = std::string(in[http::field::cookie]);
     request->tab = std::string(in["Tava-Tab"]);
+    request->csrf = std::string(in["X-CSRF-Token"]);
     request->secure = tls || (proxy_ && beast::iequals(in["X-Forwarded-Proto"], "https"));
     request->client = proxy_ ? forwarded_client(peer_,
                                                 forwarded_chain(server_.forwarded_header ? in[http::field::forwarded]

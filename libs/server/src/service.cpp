@@ -68,7 +68,8 @@ Service::Service(study::Study study, store::TrialStore& store, ServiceOptions op
       participants_(experiment_, store_, options_, events_, credentials_),
       admin_(experiment_, store_, options_, events_, credentials_,
              options_.admin_token.empty() ? random_token() : options_.admin_token),
-      agents_(experiment_, store_) {}
+      agents_(experiment_, store_),
+      accounts_(store_) {}
 
 Service::~Service() {
   events_.close();

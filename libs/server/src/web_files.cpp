@@ -120,7 +120,7 @@ Response page_response(const Request& r, const fs::path& root, const std::string
     return web_file(root, "participant/index.html");
   }
   if (r.path == "/admin" || r.path == "/admin/") {
-    if (r.query.count("token")) return api.admin_link(r);
+    if (r.query.count("login")) return api.admin_link(r);
     return web_file(root, "admin/index.html");
   }
   if (r.path.rfind("/static/", 0) == 0) return web_file(root, r.path.substr(8));

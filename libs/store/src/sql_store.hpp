@@ -520,6 +520,97 @@ class SqlStore final : public TrialStore {
     });
   }
 
+  bool add_account(const AccountRecord& a) override {
+    return db_.write([&](Connection& c) {
+      static const std::string sql = std::string(d.insert_once) +
+                                     " accounts (name, role, password_hash, must_change, created_at, password_set_at) "
+                                     "VALUES (?, ?, ?, ?, " +
+                                     d.now + ", " + d.now + ")" + d.insert_once_end;
+      return c.prepare(sql).bind(a.name).bind(a.role).bind(a.password_hash).bind(a.must_change ? 1 : 0).run() > 0;
+    });
+  }
+  std::optional<AccountRecord> account(const std::string& name) override {
+    return db_.read([&](Connection& c) -> std::optional<AccountRecord> {
+      static const std::string sql = account_select() + " WHERE name = ?";
+      auto q = c.prepare(sql);
+      q.bind(name);
+      if (!q.step()) return std::nullopt;
+      return read_account(q);
+    });
+  }
+  std::vector<AccountRecord> accounts() override {
+    return db_.read([&](Connection& c) {
+      static const std::string sql = account_select() + " ORDER BY name";
+      auto q = c.prepare(sql);
+      std::vector<AccountRecord> out;
+      while (q.step()) out.push_back(read_account(q));
+      return out;
+    });
+  }
+  bool remove_account(const std::string& name) override {
+    return db_.write([&](Connection& c) {
+      c.prepare("DELETE FROM admin_sessions WHERE account = ?").bind(name).run();
+      return c.prepare("DELETE FROM accounts WHERE name = ?").bind(name).run() > 0;
+    });
+  }
+  bool set_password(const std::string& name, const std::string& hash, bool must_change) override {
+    return db_.write([&](Connection& c) {
+      c.prepare("DELETE FROM admin_sessions WHERE account = ?").bind(name).run();
+      static const std::string sql = std::string(
+                                         "UPDATE accounts SET password_hash = ?, must_change = ?, "
+                                         "password_set_at = ") +
+                                     d.now + " WHERE name = ?";
+      return c.prepare(sql).bind(hash).bind(must_change ? 1 : 0).bind(name).run() > 0;
+    });
+  }
+  void add_admin_session(const AdminSessionRecord& s, std::int64_t now_ms) override {
+    db_.write([&](Connection& c) {
+      c.prepare("DELETE FROM admin_sessions WHERE expires_ms <= ?").bind(now_ms).run();
+      static const std::string sql =
+          std::string("INSERT INTO admin_sessions (hash, account, created_at, expires_ms) VALUES (?, ?, ") + d.now +
+          ", ?)";
+      c.prepare(sql).bind(s.hash).bind(s.account).bind(s.expires_ms).run();
+      return true;
+    });
+  }
+  std::optional<AdminSessionRecord> admin_session(const std::string& hash) override {
+    return db_.read([&](Connection& c) -> std::optional<AdminSessionRecord> {
+      auto q = c.prepare("SELECT hash, account, expires_ms, created_at FROM admin_sessions WHERE hash = ?");
+      q.bind(hash);
+      if (!q.step()) return std::nullopt;
+      AdminSessionRecord s;
+      s.hash = q.text(0);
+      if (!q.null(1)) s.account = q.text(1);
+      s.expires_ms = q.int64(2);
+      s.created_at = q.text(3);
+      return s;
+    });
+  }
+  bool remove_admin_session(const std::string& hash) override {
+    return db_.write(
+        [&](Connection& c) { return c.prepare("DELETE FROM admin_sessions WHERE hash = ?").bind(hash).run() > 0; });
+  }
+  void append_audit(const AuditRecord& r) override {
+    db_.write([&](Connection& c) {
+      static const std::string sql =
+          std::string("INSERT INTO audit_log (at, actor, client, action, detail, status) VALUES (") + d.now +
+          ", ?, ?, ?, ?, ?)";
+      c.prepare(sql).bind(r.actor).bind(r.client).bind(r.action).bind(r.detail).bind(r.status).run();
+      return true;
+    });
+  }
+  std::vector<AuditRecord> audit(std::int64_t after_seq, int limit) override {
+    return db_.read([&](Connection& c) {
+      auto q = c.prepare(
+          "SELECT seq, at, actor, client, action, detail, status FROM (SELECT * FROM audit_log WHERE seq > ? ORDER "
+          "BY seq DESC LIMIT ?) newest ORDER BY seq");
+      q.bind(after_seq).bind(limit);
+      std::vector<AuditRecord> out;
+      while (q.step()) out.push_back({q.int64(0), q.text(1), q.text(2), q.text(3), q.text(4), q.text(5), q.integer(6)});
+      return out;
+    });
+  }
+
  private:
   void migrate(const std::vector<Migration>& all) {
     db_.write([&](Connection& c) {
@@ -692,6 +783,13 @@ class SqlStore final : public TrialStore {
     return {q.text(0), q.int64(1), q.text(2), q.optional_real(3), q.integer(4), q.integer(5), q.text(6), q.text(7)};
   }
 
+  static std::string account_select() {
+    return "SELECT name, role, password_hash, must_change, created_at, password_set_at FROM accounts";
+  }
+  template <class Statement>
+  static AccountRecord read_account(const Statement& q) {
+    return {q.text(0), q.text(1), q.text(2), q.integer(3) != 0, q.text(4), q.text(5)};
+  }
   static std::string credential_select() {
     return "SELECT c.id, c.kind, c.study, c.hash, c.origin, c.label, c.max_agents, c.max_sites, c.created_at, "
            "c.revoked_at, (SELECT COUNT(*) FROM agents a WHERE a.credential = c.id) + (SELECT COUNT(*) FROM "

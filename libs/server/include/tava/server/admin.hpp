@@ -1,7 +1,7 @@
-// The researcher's side of the experiment server (every call checks the admin token): the participant list
-// (with the fast-answer flag), a participant's trust, exclusion, the exports of data.md (missions.csv,
-// trials.csv, questionnaires.csv, participants.csv) and the report of them (libs/report, in memory), and the
-// agent keys and pilot links.
+// The researcher's side of the experiment server (the api layer checks who calls: admin_routes.hpp): the participant
+// list (with the fast-answer flag), a participant's trust, exclusion, the exports of data.md (missions.csv, trials.csv,
+// questionnaires.csv, participants.csv) and the report of them (libs/report, in memory), and the agent keys and pilot
+// links.
 #pragma once
 
 #include <functional>
@@ -30,26 +30,24 @@ class Admin {
         Credentials& credentials, std::string admin_token);
 
   [[nodiscard]] const std::string& admin_token() const { return admin_token_; }
-  // unauthorized unless `token` is the admin token.
-  void require_admin(const std::string& token) const;
 
-  ParticipantList participants(const std::string& token);
-  TrustHistory trust(const std::string& token, const std::string& participant);
-  ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
+  ParticipantList participants();
+  TrustHistory trust(const std::string& participant);
+  ParticipantSummary exclude(const std::string& participant, bool excluded);
   // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group),
   // "participants.csv" or "events.csv" (every participant of the group); not_found otherwise. Produced in
   // pieces: the participant list is read at once, each participant's rows when their piece is produced, so the
   // producer holds one piece; participants.csv alone is built whole. The producer uses this Admin: call it
   // while the service lives.
-  CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
-  std::string report(const std::string& token, bool pilot);
+  CsvProducer export_stream(const std::string& file, bool pilot);
+  std::string report(bool pilot);
   // The whole study as one package (package.hpp): its files, in memory (admin_package.cpp).
-  std::vector<PackageFile> package(const std::string& token, const PackageOptions& options);
+  std::vector<PackageFile> package(const PackageOptions& options);
 
   // kind: "agent_key" or "pilot_link" (Credentials).
-  CredentialList credentials(const std::string& token, const std::string& kind);
-  CredentialView create_credential(const std::string& token, const std::string& kind, const CredentialInput& input);
-  CredentialView revoke_credential(const std::string& token, const std::string& kind, const std::string& id);
+  CredentialList credentials(const std::string& kind);
+  CredentialView create_credential(const std::string& kind, const CredentialInput& input);
+  CredentialView revoke_credential(const std::string& kind, const std::string& id);
 
  private:
   // missions, trials, questionnaires or events; `excluded`: with the excluded participants' rows

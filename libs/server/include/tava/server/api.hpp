@@ -11,7 +11,10 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <vector>
 
+#include "tava/server/accounts.hpp"
+#include "tava/server/admin_routes.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/service.hpp"
 #include "tava/study/json_input.hpp"
@@ -28,7 +31,9 @@ struct Request {
   bool secure = false;        // reached over HTTPS (tava serve's own, or a trusted proxy's X-Forwarded-Proto)
   std::string client;         // the client's address (IP, as text): per-client limits, recorded addresses
   std::string tab;            // the Tava-Tab header, as sent (the page load an answer comes from)
+  std::string csrf;           // the X-CSRF-Token header, as sent (a session's admin writes)
   std::string body;
+  std::optional<Principal> principal;  // set by Api::handle for an admitted admin route: who calls it
 };
 
 struct Response {
@@ -42,7 +47,7 @@ struct Response {
 
 struct ApiLimits {
   int max_json_depth = 32;   // nesting of arrays and objects in a body (400 beyond, checked before parsing)
-  int admin_free_tries = 5;  // AdminGuard: wrong admin credentials from one address before the lock-outs
+  int admin_free_tries = 5;  // AdminGuard: wrong admin credentials or logins from one address before the lock-outs
 };
 
 class Api {
@@ -50,21 +55,33 @@ class Api {
   explicit Api(Service& service, ApiLimits limits = {});
   // Any /api/... request (except the event stream). Never throws.
   [[nodiscard]] Response handle(const Request& request) const;
-  // The event stream's authorization: an error response, or none when the admin token is right.
+  // The event stream's admission (its row of admin_routes.hpp): an error response, or none when admitted.
   [[nodiscard]] std::optional<Response> authorize_admin(const Request& request) const;
-  // GET /admin?token=T, the admin link: a right T becomes the session cookie and the address bar loses it
-  // (303 to /admin); a wrong one is counted as any wrong admin credential (303 to /admin#refused).
+  // GET /admin?login=CODE, the one-time login link: a live CODE (spent now) becomes an owner session cookie and
+  // the address bar loses it (303 to /admin); any other is counted as a wrong admin credential (303 to
+  // /admin#refused, or /admin#locked while the address is locked out).
   [[nodiscard]] Response admin_link(const Request& request) const;
   // The error of the current exception as a response (the one place errors map to HTTP status).
   [[nodiscard]] static Response error_response(std::exception_ptr error);
   // The error response for a status the transport decided on its own (413 body too large, 400 malformed
   // request line or headers, 404 no route, 408, 431, …), in the same JSON form.
   [[nodiscard]] static Response status_response(int status);
+  // "METHOD /pattern" of every route (the admin routes' rows of admin_routes.hpp are checked against these).
+  [[nodiscard]] static std::vector<std::string> route_names();
 
  private:
   [[nodiscard]] Response dispatch(const Request& request) const;
-  // The admin routes' answer, through the wrong-credential guard: 429 while the client is locked out.
-  [[nodiscard]] Response guarded(const Request& request, const std::function<Response()>& call) const;
+  // An admin request's admission for a route of `access`: the caller (Bearer admin token: owner; the session
+  // cookie: its account's role, and the X-CSRF-Token of a write) or the refusal — 429 while the address is
+  // locked out, 401 without a valid credential, 403 for a wrong CSRF token, a one-time password still to change
+  // or a role below the route's.
+  struct Admission {
+    std::optional<Principal> principal;
+    std::optional<Response> refusal;
+    bool credential = false;  // one was sent (a wrong one counts towards the lock-out)
+  };
+  [[nodiscard]] Admission admit(const Request& request, Access access) const;
+  void audit(const Request& request, const AdminRoute& route, const std::string& actor, int status) const;
   Service& service_;
   ApiLimits limits_;
   mutable AdminGuard admin_guard_;
@@ -76,8 +93,8 @@ using study::brief;
 // The token of "Authorization: Bearer <token>", or of ?token= when `query_allowed` (admin GETs: EventSource and
 // download links cannot set headers). Empty when there is none.
 std::string bearer_token(const Request& request, bool query_allowed);
-// The admin credential of a request: the Bearer token, else ?token= (GETs), else the session cookie
-// (tava_admin; for other methods only with Content-Type: application/json, which no cross-site form can send).
-std::string admin_credential(const Request& request);
+// The admin session cookie's name, and its value in a request's Cookie header ("" when none).
+inline constexpr const char* kSessionCookie = "tava_admin";
+std::string session_cookie(const Request& request);
 
 }  // namespace tava::server

@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "tava/core/session.hpp"
+#include "tava/server/accounts.hpp"
 #include "tava/server/results.hpp"
 
 namespace tava::protocol {
@@ -45,6 +46,13 @@ Json encode(const ParticipantList& r);
 Json encode(const TrustHistory& r);
 Json encode(const CredentialView& r);
 Json encode(const CredentialList& r);
+
+// Admin accounts (docs/api.md, "Admin accounts"): who is signed in, a new session (its csrf; the cookie goes
+// into Set-Cookie only), the accounts without their hashes, the audit log.
+Json encode(const Principal& r);
+Json encode(const NewSession& r);
+Json encode(const std::vector<store::AccountRecord>& r);
+Json encode(const std::vector<store::AuditRecord>& r);
 
 Json encode(const AgentCreated& r);
 Json encode(const AgentPrompt& r);

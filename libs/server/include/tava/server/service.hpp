@@ -1,13 +1,14 @@
 // The experiment server's service layer, one unit per job: the study compiled once (study::Experiment), the
 // participant flow (participants.hpp, with the token index of token_index.hpp), the researcher's side
 // (admin.hpp: lists, exports, report, credentials), the agent API (agents.hpp), agent keys and pilot links
-// (credentials.hpp) and the admin events (event_hub.hpp). No HTTP here: inputs are decoded values (ranges
-// checked by the api layer), problems are thrown as ServiceError / InvalidInput and mapped to HTTP status in
-// one place (api.cpp).
+// (credentials.hpp), the admin events (event_hub.hpp) and the admin accounts and sessions (accounts.hpp). No HTTP here:
+// inputs are decoded values (ranges checked by the api layer), problems are thrown as ServiceError / InvalidInput and
+// mapped to HTTP status in one place (api.cpp).
 #pragma once
 
 #include <string>
 
+#include "tava/server/accounts.hpp"
 #include "tava/server/admin.hpp"
 #include "tava/server/agents.hpp"
 #include "tava/server/credentials.hpp"
@@ -39,6 +40,7 @@ class Service {
   Admin& admin() { return admin_; }
   Agents& agents() { return agents_; }
   Credentials& credentials() { return credentials_; }
+  Accounts& accounts() { return accounts_; }
 
  private:
   // Members in construction order: each unit refers to the ones above it.
@@ -50,6 +52,7 @@ class Service {
   Participants participants_;
   Admin admin_;
   Agents agents_;
+  Accounts accounts_;
 };
 
 }  // namespace tava::server

@@ -156,6 +156,30 @@ struct EventRecord {
   bool operator==(const EventRecord&) const = default;
 };
 
+// An admin account (tava accounts; docs/api.md "Admin accounts"): its password as libsodium's Argon2id text only.
+struct AccountRecord {
+  std::string name, role;                   // role: "owner" | "researcher" | "viewer"
+  std::string password_hash;                // crypto_pwhash_str
+  bool must_change = true;                  // a one-time password: the first login must set a new one
+  std::string created_at, password_set_at;  // set by the store
+};
+
+// A dashboard session: the SHA-256 (hex) of its cookie value, never the value.
+struct AdminSessionRecord {
+  std::string hash;
+  std::optional<std::string> account;  // none: the admin token or the one-time login link (owner rights)
+  std::int64_t expires_ms = 0;         // ms since 1970, UTC
+  std::string created_at;              // set by the store
+};
+
+// One admin write (GET /api/admin/audit): who, from where, what, the reply's status, when.
+struct AuditRecord {
+  std::int64_t seq = 0;  // set by the store, in the order written
+  std::string at;        // set by the store
+  std::string actor, client, action, detail;
+  int status = 0;
+};
+
 enum class AgentCreation { created, revoked, at_cap };
 
 struct AgentSiteRecord {
@@ -260,6 +284,21 @@ class TrialStore {
   virtual bool put_agent_outcome(const std::string& agent, int site, int action, int threat, double trust_report,
                                  const std::string& record) = 0;
   virtual std::vector<AgentSiteRecord> agent_sites(const std::string& agent) = 0;  // by site
+
+  // Admin accounts. add_account: false when the name is taken (nothing changed). remove_account and
+  // set_password end the account's sessions in the same transaction.
+  virtual bool add_account(const AccountRecord& account) = 0;
+  virtual std::optional<AccountRecord> account(const std::string& name) = 0;
+  virtual std::vector<AccountRecord> accounts() = 0;  // by name
+  virtual bool remove_account(const std::string& name) = 0;
+  virtual bool set_password(const std::string& name, const std::string& password_hash, bool must_change) = 0;
+  // Sessions: adding one also deletes the sessions expired at `now_ms`.
+  virtual void add_admin_session(const AdminSessionRecord& session, std::int64_t now_ms) = 0;
+  virtual std::optional<AdminSessionRecord> admin_session(const std::string& hash) = 0;
+  virtual bool remove_admin_session(const std::string& hash) = 0;
+  // The audit log: append_audit stores one record; audit() the newest `limit` after `after_seq`, oldest first.
+  virtual void append_audit(const AuditRecord& record) = 0;
+  virtual std::vector<AuditRecord> audit(std::int64_t after_seq, int limit) = 0;
 };
 
 // Opens (creating if missing) a SQLite database file, in WAL mode with synchronous=FULL (every commit is on
