@@ -34,13 +34,14 @@ void add_accounts_command(CLI::App& app) {
   const auto with_db = [](CLI::App* sub, const std::shared_ptr<Options>& opt, bool named) {
     sub->add_option("--db", opt->db, "SQLite database file, or postgresql://USER@HOST:PORT/DB (tava serve's --db)")
         ->required();
-    if (named) sub->add_option("--name", opt->name, "the account's name (1 to 64 letters, digits, . _ - @)")->required();
+    if (named)
+      sub->add_option("--name", opt->name, "the account's name (1 to 64 letters, digits, . _ - @)")->required();
     sub->add_flag("--json", opt->json, "print JSON");
   };
 
   auto add = std::make_shared<Options>();
-  auto* add_cmd = cmd->add_subcommand(
-      "add", "add an account and print its one-time password (the first login must replace it)");
+  auto* add_cmd =
+      cmd->add_subcommand("add", "add an account and print its one-time password (the first login must replace it)");
   with_db(add_cmd, add, true);
   add_cmd
       ->add_option("--role", add->role,

@@ -64,11 +64,13 @@ struct Browser {
     if (a.status < 400 && std::regex_search(set, m, re)) cookie = m[1].str();
     if (a.status < 400 && a.json.is_object() && a.json.contains("csrf")) csrf = a.json["csrf"];
   }
-  [[nodiscard]] std::string cookie_header() const { return cookie.empty() ? "" : "Cookie: tava_admin=" + cookie + "\r\n"; }
+  [[nodiscard]] std::string cookie_header() const {
+    return cookie.empty() ? "" : "Cookie: tava_admin=" + cookie + "\r\n";
+  }
   Answer get(const std::string& path) const { return send(port, "GET", path, cookie_header(), "", from); }
   Answer post(const std::string& path, const Json& body, bool with_csrf = true) const {
-    return send(port, "POST", path, cookie_header() + (with_csrf ? "X-CSRF-Token: " + csrf + "\r\n" : ""),
-                body.dump(), from);
+    return send(port, "POST", path, cookie_header() + (with_csrf ? "X-CSRF-Token: " + csrf + "\r\n" : ""), body.dump(),
+                from);
   }
   // Logs in with the one-time password and sets `password`.
   void sign_in(const std::string& name, const std::string& one_time, const std::string& password) {
@@ -298,9 +300,9 @@ TEST_P(AdminAccounts, ExpiredSessionsLogoutAndCsrf) {
   const Answer expired = send(b.port, "GET", "/api/admin/participants", "Cookie: tava_admin=" + stale + "\r\n");
   EXPECT_EQ(expired.status, 401);
   EXPECT_NE(expired.json.value("error", "").find("session has ended"), std::string::npos) << expired.body;
-  EXPECT_EQ(send(b.port, "GET", "/api/admin/participants", "Cookie: tava_admin=" + std::string(64, 'b') + "\r\n")
-                .status,
-            401);
+  EXPECT_EQ(
+      send(b.port, "GET", "/api/admin/participants", "Cookie: tava_admin=" + std::string(64, 'b') + "\r\n").status,
+      401);
 
   const Answer out = b.post("/api/admin/logout", Json::object());
   EXPECT_EQ(out.status, 200);
@@ -384,17 +386,18 @@ TEST_P(AdminAccounts, LoginsAreRateLimitedPerAddress) {
 TEST(AdminAccountsTls, SessionCookieIsSecureOverHttps) {
   TempDir dir;
   const fs::path cert = dir.path / "cert.pem", key = dir.path / "key.pem";
-  const std::string make = "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
-                           "-addext subjectAltName=IP:127.0.0.1 -keyout " +
-                           key.string() + " -out " + cert.string() + " >/dev/null 2>&1";
+  const std::string make =
+      "openssl req -x509 -newkey rsa:2048 -nodes -days 1 -subj /CN=127.0.0.1 "
+      "-addext subjectAltName=IP:127.0.0.1 -keyout " +
+      key.string() + " -out " + cert.string() + " >/dev/null 2>&1";
   ASSERT_EQ(std::system(make.c_str()), 0);
   Server s(dir, short_study(), {.threads = 8, .tls_cert = cert.string(), .tls_key = key.string()});
   const std::string one_time = s.service->accounts().add("tess", Role::viewer);
   httplib::SSLClient https("127.0.0.1", s.http->port());
   https.set_ca_cert_path(cert.string());
   https.enable_server_certificate_verification(true);
-  const auto r = https.Post("/api/admin/login", Json{{"name", "tess"}, {"password", one_time}}.dump(),
-                            "application/json");
+  const auto r =
+      https.Post("/api/admin/login", Json{{"name", "tess"}, {"password", one_time}}.dump(), "application/json");
   ASSERT_TRUE(r) << httplib::to_string(r.error());
   EXPECT_EQ(r->status, 200) << r->body;
   EXPECT_TRUE(std::regex_match(r->get_header_value("Set-Cookie"),

@@ -409,8 +409,9 @@ TEST(Hardening, TheLoginLinkBecomesAnHttpOnlyCookie) {
       return raw_status(raw_http(port, request + "Cookie: other=1; " + cookie + "\r\nConnection: close\r\n\r\n"));
     };
     EXPECT_EQ(with_cookie("GET /api/admin/participants HTTP/1.1\r\nHost: x\r\n"), 200);
-    EXPECT_EQ(with_cookie("POST /api/admin/pilot-links HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                          "Content-Length: 16\r\n\r\n{\"label\":\"test\"}"),
+    EXPECT_EQ(raw_status(raw_http(port, "POST /api/admin/pilot-links HTTP/1.1\r\nHost: x\r\nCookie: " + cookie +
+                                            "\r\nContent-Type: application/json\r\nContent-Length: 16\r\n"
+                                            "Connection: close\r\n\r\n{\"label\":\"test\"}")),
               403)
         << "a write without the session's CSRF token (what another site's form would send)";
     const std::string csrf = tava::server::Accounts::csrf_of(cookie.substr(cookie.find('=') + 1));

@@ -85,7 +85,9 @@ TEST(Transport, DeeplyNestedJsonIsRefusedBeforeParsingAndTheServerLives) {
                            "/api/missions/1/sites/1/choice", "/api/admin/participants/p00001/exclude"}) {
     for (const auto& body : {deep, objects}) {
       Raw c(s.http->port());
-      ASSERT_TRUE(c.send(post(path, body, "Authorization: Bearer " + token + "\r\n")));
+      // an admin route admits its caller first: the admin token there
+      const bool admin = std::string(path).rfind("/api/admin/", 0) == 0;
+      ASSERT_TRUE(c.send(post(path, body, "Authorization: Bearer " + (admin ? kAdmin : token) + "\r\n")));
       const std::string r = c.response();
       EXPECT_EQ(raw_status(r), 400) << path << ": " << r.substr(0, 300);
       EXPECT_NE(body_of(r).find("nested deeper than 32 levels"), std::string::npos) << body_of(r);

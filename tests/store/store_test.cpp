@@ -100,14 +100,14 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 7);
+  EXPECT_EQ(schema_version(), 10);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT COUNT(*), MAX(version) FROM schema_migrations", -1, &q, nullptr),
             SQLITE_OK);
   ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(q, 0), schema_version());
+  EXPECT_EQ(sqlite3_column_int(q, 0), static_cast<int>(detail::migrations().size()));  // one row each
   EXPECT_EQ(sqlite3_column_int(q, 1), schema_version());
   sqlite3_finalize(q);
   ASSERT_EQ(sqlite3_prepare_v2(raw, "PRAGMA journal_mode", -1, &q, nullptr), SQLITE_OK);
@@ -688,7 +688,7 @@ TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
   EXPECT_NO_THROW(again->register_study("s", "definition"));
   db_->sql([](pqxx::work& tx) {
     const auto r = tx.exec("SELECT COUNT(*), MAX(version), MIN(name) FROM schema_migrations");
-    EXPECT_EQ(r[0][0].as<int>(), schema_version());
+    EXPECT_EQ(r[0][0].as<std::size_t>(), detail::postgres_migrations().size());  // one row each
     EXPECT_EQ(r[0][1].as<int>(), schema_version());
     EXPECT_EQ(r[0][2].as<std::string>(), "001_initial.sql");
     // Doubles are 8 bytes (PostgreSQL's REAL would be 4).
@@ -717,7 +717,8 @@ TEST_P(PostgresStore, ServersStartingAtOnceMigrateOnce) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(failures.load(), 0);
   db_->sql([](pqxx::work& tx) {
-    EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<int>(), schema_version());
+    EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<std::size_t>(),
+              detail::postgres_migrations().size());
   });
 }
 

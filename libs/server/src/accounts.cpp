@@ -42,9 +42,8 @@ std::string random_secret() {
 
 void check_name(const std::string& name) {
   const bool ok = !name.empty() && name.size() <= 64 && std::all_of(name.begin(), name.end(), [](char c) {
-                    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' ||
-                           c == '@';
-                  });
+    return std::isalnum(static_cast<unsigned char>(c)) != 0 || c == '.' || c == '_' || c == '-' || c == '@';
+  });
   if (!ok) {
     throw InvalidInput("name: '" + name.substr(0, 80) +
                        "' is not an account name (1 to 64 letters, digits, '.', '_', '-', '@')");
@@ -149,8 +148,9 @@ NewSession Accounts::owner_session(const std::string& actor) {
 
 NewSession Accounts::change_password(const Principal& who, const std::string& current, const std::string& next) {
   if (!who.account) {
-    throw InvalidInput("password: the admin token and the login link have no password to change (sign in with an "
-                       "account)");
+    throw InvalidInput(
+        "password: the admin token and the login link have no password to change (sign in with an "
+        "account)");
   }
   const auto account = store_.account(*who.account);
   if (!account) throw ServiceError(ErrorCode::unauthorized, "account '" + *who.account + "': no longer exists");

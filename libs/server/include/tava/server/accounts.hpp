@@ -30,7 +30,7 @@ bool verify_password(const std::string& hash, const std::string& password);
 
 // Who makes an admin request, once authenticated.
 struct Principal {
-  std::string actor;                   // the account's name, "admin-token" or "login-link"
+  std::string actor;  // the account's name, "admin-token" or "login-link"
   Role role = Role::viewer;
   std::optional<std::string> account;  // none: the admin token or the login link
   bool must_change = false;            // a one-time password still in use: only the password route is open
@@ -55,8 +55,8 @@ class Accounts {
   // `tava accounts` and the owner's routes. add and reset return the new one-time password (shown once).
   // add: InvalidInput for a name not of 1–64 letters, digits, '.', '_', '-', '@' or a name already taken.
   std::string add(const std::string& name, Role role);
-  std::string reset(const std::string& name);   // not_found for an unknown name; ends its sessions
-  void remove(const std::string& name);         // not_found for an unknown name; ends its sessions
+  std::string reset(const std::string& name);  // not_found for an unknown name; ends its sessions
+  void remove(const std::string& name);        // not_found for an unknown name; ends its sessions
   std::vector<store::AccountRecord> list();
 
   // POST /api/admin/login: unauthorized ("name or password is wrong") for a wrong password and an unknown
