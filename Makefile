@@ -15,7 +15,7 @@ DB ?= out/tava.db
 
 run: deps-run compile
 	@mkdir -p $(dir $(DB))
-	@echo "make run: starting the experiment server; open the participant link below in a browser (admin: the admin page, with the token in $(dir $(DB))admin-token)"
+	@echo "make run: starting the experiment server; open the participant link below in a browser (admin: the one-time login link it prints, or an account: tava accounts --help; the admin token for scripts in $(dir $(DB))admin-token)"
 	$(TAVA) serve --study $(STUDY) --db $(DB) --port $(PORT) --web web --admin-token-file $(dir $(DB))admin-token
 
 test: deps-all compile

@@ -50,7 +50,7 @@ start
 token=$(cat "$W/admin-token")
 [ "${#token}" -ge 32 ] || fail "--admin-token-file made no token: '$token'"
 [ "$(stat -c %a "$W/admin-token")" = 600 ] || fail "the token file is not mode 600"
-grep -q "admin page: .*/admin with the admin token in $W/admin-token" "$W/serve.txt" || fail "the start-up lines do not name the token file"
+grep -q "admin token: *in $W/admin-token" "$W/serve.txt" || fail "the start-up lines do not name the token file"
 if grep -qF "$token" "$W/serve.txt"; then fail "the admin token is printed"; fi
 
 play 3 1

@@ -134,6 +134,9 @@ TEST_P(AdminAccounts, ViewerReadsAndIsRefusedExcluding) {
   EXPECT_EQ(first.json["role"], "viewer");
   EXPECT_EQ(b.get("/api/admin/participants").status, 403) << "the one-time password opens nothing else";
   const std::string old_cookie = b.cookie;
+  const Answer wrong = b.post("/api/admin/password", {{"password", "not it"}, {"new_password", kPassword}});
+  EXPECT_EQ(wrong.status, 401) << "counted like a wrong login";
+  EXPECT_NE(wrong.json.value("error", "").find("the current password is wrong"), std::string::npos) << wrong.body;
   const Answer weak = b.post("/api/admin/password", {{"password", one_time}, {"new_password", "short"}});
   EXPECT_EQ(weak.status, 400);
   EXPECT_NE(weak.json.value("error", "").find("new_password"), std::string::npos) << weak.body;

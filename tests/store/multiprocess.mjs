@@ -100,7 +100,7 @@ async function run(at, recruitment) {
   }
   return call(next(), "POST", "/api/complete", token, {});
 }
-const csvOf = (base, file) => call(base, "GET", `/api/admin/export/${file}?token=${ADMIN}`);
+const csvOf = (base, file) => call(base, "GET", `/api/admin/export/${file}`, ADMIN);
 
 let failures = 0;
 const check = (ok, what) => {

@@ -159,7 +159,8 @@ NewSession Accounts::change_password(const Principal& who, const std::string& cu
     std::lock_guard lock(mutex_);
     ++verifications_;
   }
-  if (!right) throw ServiceError(ErrorCode::forbidden, "password: the current password is wrong");
+  // 401: counted by the per-address lock-out like a wrong login, so a taken-over session cannot guess it freely
+  if (!right) throw ServiceError(ErrorCode::unauthorized, "password: the current password is wrong");
   if (next.size() < kMinPassword || next.size() > kMaxPassword) {
     throw InvalidInput("new_password: has " + std::to_string(next.size()) + " bytes, needs " +
                        std::to_string(kMinPassword) + " to " + std::to_string(kMaxPassword));
