@@ -310,3 +310,8 @@ tava_cli_check(NAME unknown-command.help ARGS frobnicate --help RC 2 MATCH "unkn
                STDOUT_NOT "Subcommands")
 tava_cli_check(NAME unknown-command.after-flag ARGS --version-typo simulat RC 2 MATCH "unknown command 'simulat'")
 tava_cli_check(NAME known-command.help ARGS restore --help MATCH "--from" "--db" "--json")
+
+# scripts/calibrate-paper.sh (the README's calibration) at SIZE=smoke: every step and file, and the README's
+# calibrate command names the parameters the script fits
+add_test(NAME cli.calibrate-paper-script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_paper_test.sh $<TARGET_FILE:tava>
+                                                 ${PROJECT_SOURCE_DIR})
