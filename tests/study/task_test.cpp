@@ -8,6 +8,7 @@
 #include <string>
 
 #include "tava/core/error.hpp"
+#include "tava/study/dataset.hpp"
 #include "tava/study/experiment.hpp"
 #include "tava/study/study.hpp"
 
@@ -75,6 +76,19 @@ TEST(Task, ThePapersTaskIsSearchAndThreat) {
     EXPECT_EQ(a.objectives()[k].floored, b.objectives()[k].floored);
   }
   EXPECT_EQ(b.objectives()[1].world_cost[0][1], 31.0);  // 20 s search + 11 s deploy
+}
+
+// Schema::reports_used, the one rule of the data and the report: the amount used, not left, only in the paper's
+// time columns (time_used_s, time_s).
+TEST(Task, OnlyThePapersTimeColumnsHoldTheAmountUsed) {
+  const study::Schema schema;
+  EXPECT_FALSE(schema.reports_used(0));
+  EXPECT_TRUE(schema.reports_used(1));
+  const study::Schema three(std::vector<std::string>{"health", "time", "battery"});
+  for (std::size_t k = 0; k < 3; ++k) EXPECT_FALSE(three.reports_used(k)) << k;
+  const study::Schema swapped(std::vector<std::string>{"time", "health"});
+  EXPECT_FALSE(swapped.reports_used(0));
+  EXPECT_FALSE(swapped.reports_used(1));
 }
 
 TEST(Task, AnExperimentOfATaskHasItsGridAndPrior) {

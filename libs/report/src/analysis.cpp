@@ -361,7 +361,7 @@ void add_objectives(const stats::CsvTable& sub, const std::vector<Objective>& ob
   const auto ends = study::column_names(study::PerObjective::end, schema);
   for (std::size_t k = 0; k < ends.size() && k < objectives.size(); ++k) {
     const Objective& o = objectives[k];
-    const bool used = schema.paper() && ends[k] == "time_used_s";
+    const bool used = schema.reports_used(k);
     const MeasureColumn measure{ends[k], with_unit(used ? o.label + " used" : "End " + in_phrase(o.label), o.unit)};
     auto m = analyse(sub, measure, report.name, true, report.objective_notes, results);
     if (!m) continue;

@@ -650,12 +650,11 @@ void from_json(const nlohmann::json& json, EventRow& row, Fields fields) {
 }
 
 namespace {
-// The per-objective world values of data.md: the amount left (budget − spent), except the paper's time, whose
-// column is the time used.
+// The per-objective world values of data.md: the amount left (budget − spent), or used (Schema::reports_used).
 std::vector<double> world_values(const Scenario& scenario, const Schema& schema, const std::vector<double>& spent) {
   std::vector<double> out;
   for (int k = 0; k < scenario.num_objectives(); ++k) {
-    const bool used = schema.paper() && k == 1;
+    const bool used = schema.reports_used(static_cast<std::size_t>(k));
     out.push_back(used ? spent[k] : scenario.objectives()[k].budget - spent[k]);
   }
   return out;

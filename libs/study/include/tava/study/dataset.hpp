@@ -7,6 +7,7 @@
 // measures), under the column name; their JSON is the stored text, so their names may never change.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -29,6 +30,9 @@ class Schema {
   explicit Schema(std::vector<std::string> objectives);
   [[nodiscard]] const std::vector<std::string>& objectives() const { return objectives_; }
   [[nodiscard]] bool paper() const;
+  // Whether objective k's world columns (PerObjective::end, ::amount) hold the amount used rather than the amount
+  // left: only the paper's time (time_used_s, time_s), the one rule of the data and the report.
+  [[nodiscard]] bool reports_used(std::size_t k) const { return paper() && k == 1; }
 
  private:
   std::vector<std::string> objectives_{"health", "time"};
