@@ -8,6 +8,7 @@ add_library(tava_stats
   src/csv.cpp
   src/descriptives.cpp
   src/distributions.cpp
+  src/effect_sizes.cpp
   src/format.cpp
   src/rm_anova.cpp
   src/svg.cpp

@@ -6,6 +6,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 add_executable(tava_stats_tests
   anova_test.cpp
   csv_test.cpp
+  effect_sizes_test.cpp
   fixtures_test.cpp
   format_test.cpp
   svg_table_test.cpp

@@ -375,6 +375,7 @@ RmAnovaResult rm_anova(const WideData& data) {
         c.p = 0.0;
       }
       if (c.p) c.p_bonferroni = std::min(1.0, *c.p * comparisons);
+
       res.pairwise.push_back(c);
     }
   }
@@ -385,6 +386,25 @@ ReportedTest reported_test(const RmAnovaResult& r) {
   const auto& gg = r.greenhouse_geisser;
   if (r.mauchly.p && *r.mauchly.p < kSphericityAlpha && gg.df1 && gg.df2) return {true, *gg.df1, *gg.df2, gg.p};
   return {false, r.anova.df1, r.anova.df2, r.anova.p};
+}
+
+EffectIntervals effect_intervals(const RmAnovaResult& r, const ReportedTest& test) {
+  EffectIntervals out;
+  if (r.anova.F)
+    out.partial_eta_squared = partial_eta_squared_ci(*r.anova.F, test.df1, test.df2, kEtaSquaredConfidence);
+  const double root_n = std::sqrt(static_cast<double>(r.n_participants));
+  for (const auto& c : r.pairwise) {
+    PairwiseIntervals pi;
+    const double half_width =
+        c.sd_difference > 0.0 ? t_quantile((1.0 + kPairwiseConfidence) / 2.0, c.df) * c.sd_difference / root_n : 0.0;
+    pi.mean_difference = {c.mean_difference - half_width, c.mean_difference + half_width};
+    if (c.t && std::isfinite(*c.t)) {
+      const Interval delta = t_noncentrality_ci(*c.t, c.df, kPairwiseConfidence);
+      pi.cohens_dz = Interval{delta.lower / root_n, delta.upper / root_n};
+    }
+    out.pairwise.push_back(pi);
+  }
+  return out;
 }
 
 }  // namespace tava::stats

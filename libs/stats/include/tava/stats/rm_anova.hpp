@@ -30,6 +30,7 @@
 #include <vector>
 
 #include "tava/stats/csv.hpp"
+#include "tava/stats/effect_sizes.hpp"
 
 namespace tava::stats {
 
@@ -129,5 +130,25 @@ struct ReportedTest {
   Value p;
 };
 ReportedTest reported_test(const RmAnovaResult& result);
+
+// The effect sizes' intervals (effect_sizes.hpp), apart from rm_anova and reported_test because a power
+// simulation runs those thousands of times without them.
+//   ηp²: two-sided kEtaSquaredConfidence (90%) on the reported test's F and df (ηp² itself does not change with
+//     ε; on spherical data these are R's effectsize::eta_squared(afex model, ci = 0.9, alternative =
+//     "two.sided")). Its lower bound is effectsize's default one-sided 95% bound: > 0 exactly when p < .05.
+//   Pairs: two-sided kPairwiseConfidence (95%), not adjusted for multiplicity: the mean difference's
+//     mean(d) ± t_{(1+c)/2, n−1} sd(d) / √n (R's t.test(paired = TRUE)); d_z's by the noncentral t
+//     (R's effectsize::cohens_d(paired = TRUE)).
+inline constexpr double kEtaSquaredConfidence = 0.90;
+inline constexpr double kPairwiseConfidence = 0.95;
+struct PairwiseIntervals {
+  Interval mean_difference;           // [m, m] when sd(d) = 0
+  std::optional<Interval> cohens_dz;  // absent when d_z is infinite or undefined (sd(d) = 0)
+};
+struct EffectIntervals {
+  std::optional<Interval> partial_eta_squared;  // absent when F is undefined; [1, 1] when F is infinite
+  std::vector<PairwiseIntervals> pairwise;      // parallel to RmAnovaResult::pairwise
+};
+EffectIntervals effect_intervals(const RmAnovaResult& result, const ReportedTest& test);
 
 }  // namespace tava::stats
