@@ -6,7 +6,7 @@
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
-#include "tava/server/service.hpp"
+#include "tava/server/package.hpp"
 #include "tava/store/open_store.hpp"
 #include "tava/study/files.hpp"
 #include "tava/study/study.hpp"
@@ -34,14 +34,12 @@ void add_export_command(CLI::App& app) {
   cmd->callback([opt] {
     if (!store::is_postgres_url(opt->db) && !fs::exists(opt->db))
       throw InvalidInput("--db: '" + opt->db + "' does not exist");
-    const auto store = store::open_store(opt->db);
-    const auto versions = store->study_versions(opt->study);
-    if (versions.empty())
+    // Read-only: nothing is registered or migrated (a running server's database, a read-only file).
+    const auto store = store::open_store(opt->db, store::Access::read_only);
+    if (store->study_versions(opt->study).empty())
       throw InvalidInput("--study: '" + opt->study + "' is not a study of " + store::redacted(opt->db));
-    study::Study st = study::parse_study(versions.back().definition, "the stored definition of " + opt->study);
-    server::Service service(std::move(st), *store);
     const auto files =
-        service.admin().package(service.admin_token(), server::PackageOptions{opt->pilot, opt->excluded});
+        server::stored_study_package(*store, opt->study, server::PackageOptions{opt->pilot, opt->excluded});
     const fs::path out(opt->out);
     study::create_folder(out);
     nlohmann::json written = nlohmann::json::array();

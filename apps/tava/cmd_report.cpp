@@ -44,34 +44,6 @@ report::Tables read_tables(const fs::path& data_dir, std::vector<std::string>& n
   return tables;
 }
 
-// What the data folder says for `--plan`: its study definition's SHA-256 (of the stored form, as tava preregister
-// hashes it) and, from participants.csv, who is excluded without a flag of the plan's rules and who has one but
-// is not excluded.
-report::PlanData plan_data(const fs::path& data_dir, const nlohmann::json& plan) {
-  report::PlanData data;
-  if (fs::exists(data_dir / "study.toml"))
-    data.study_sha256 =
-        server::sha256_hex(study::to_toml(study::load_study((data_dir / "study.toml").string()), false));
-  if (!fs::exists(data_dir / "participants.csv")) return data;
-  data.participants_file = true;
-  std::vector<std::string> rules;
-  if (plan.contains("analysis") && plan["analysis"].contains("exclusions"))
-    rules = plan["analysis"]["exclusions"].get<std::vector<std::string>>();
-  const auto t = stats::read_csv(data_dir / "participants.csv");
-  const auto id = t.column("participant"), excluded = t.column("excluded");
-  for (std::size_t r = 0; r < t.num_rows(); ++r) {
-    bool flagged = false;
-    for (const auto& rule : rules) {
-      const auto c = t.find_column(rule);
-      if (c && t.at(r, *c) == "1") flagged = true;
-    }
-    const bool out = t.at(r, excluded) == "1";
-    if (out && !flagged) data.excluded_beyond_rules.push_back(t.at(r, id));
-    if (flagged && !out) data.flagged_not_excluded.push_back(t.at(r, id));
-  }
-  return data;
-}
-
 }  // namespace
 
 void add_report_command(CLI::App& app) {
@@ -98,33 +70,25 @@ void add_report_command(CLI::App& app) {
       throw InvalidInput("--data: no missions.csv in '" + opt->data + "' (see data.md for the schema)");
     }
     std::vector<std::string> notes;
-    report::Report rep = report::build_report(read_tables(data_dir, notes));
-    std::optional<report::PlanCheck> check;
+    report::Tables tables = read_tables(data_dir, notes);
     if (!opt->plan.empty()) {
-      nlohmann::json plan;
       try {
-        plan = nlohmann::json::parse(study::read_text_file(opt->plan));
+        tables.plan = nlohmann::json::parse(study::read_text_file(opt->plan));
       } catch (const nlohmann::json::exception& e) {
         throw InvalidInput("--plan: " + opt->plan + " is not JSON (" + e.what() + ")");
       }
-      try {
-        check = report::check_plan(plan, rep, plan_data(data_dir, plan));
-      } catch (const nlohmann::json::exception& e) {
-        throw InvalidInput("--plan: " + opt->plan + " is not a plan of tava preregister (" + e.what() + ")");
-      }
-      for (auto& f : rep.files) {
-        if (f.path == "report.md") f.content += "\n" + check->markdown;
-        if (f.path == "report.html") {
-          std::string html = "<section id=\"preregistration\"><pre>";
-          for (char c : check->markdown)
-            html += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
-          html += "</pre></section>\n";
-          f.content.insert(f.content.rfind("</body>"), html);
-        }
-      }
-      rep.files.push_back({"preregistration.md", check->markdown});
-      rep.files.push_back({"preregistration.json", check->json.dump(2) + "\n"});
+      // The data's definition hashed as tava preregister hashes it (the stored form).
+      if (fs::exists(data_dir / "study.toml"))
+        tables.study_sha256 =
+            server::sha256_hex(study::to_toml(study::load_study((data_dir / "study.toml").string()), false));
     }
+    report::Report rep;
+    try {
+      rep = report::build_report(tables);
+    } catch (const nlohmann::json::exception& e) {
+      throw InvalidInput("--plan: " + opt->plan + " is not a plan of tava preregister (" + e.what() + ")");
+    }
+    const nlohmann::json& check = rep.preregistration;
 
     study::create_folder(out_dir / "figures");
     nlohmann::json files = nlohmann::json::array();
@@ -135,16 +99,17 @@ void add_report_command(CLI::App& app) {
     nlohmann::json doc = {
         {"out", out_dir.string()}, {"files", files}, {"results", rep.results}, {"objectives", rep.objectives}};
     if (!notes.empty()) doc["notes"] = notes;
-    if (check) doc["preregistration"] = check->json;
+    if (!check.is_null()) doc["preregistration"] = check;
     emit(opt->json, doc, [&] {
       std::cout << "report written to " << out_dir.string() << "/report.html (" << files.size() << " files)\n";
       for (const auto& n : notes) std::cout << "note: " << n << "\n";
       for (const auto& n : rep.notes) std::cout << "note: " << n << "\n";
-      if (check) {
-        for (const auto& h : check->json["hypotheses"])
+      if (!check.is_null()) {
+        for (const auto& h : check["hypotheses"])
           std::cout << "preregistration: " << h["id"].get<std::string>() << " " << h["verdict"].get<std::string>()
                     << "\n";
-        for (const auto& d : check->deviations) std::cout << "deviation from the plan: " << d << "\n";
+        for (const auto& d : check["deviations"])
+          std::cout << "deviation from the plan: " << d.get<std::string>() << "\n";
       }
       for (const auto& s : rep.studies) {
         std::cout << "\n" << s.name << " (" << s.participants << " participants)\n";

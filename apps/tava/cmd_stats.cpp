@@ -106,7 +106,10 @@ void add_stats_command(CLI::App& app) {
     const auto table = stats::read_csv(opt->file);
     const auto data = stats::to_wide(table, {opt->subject, opt->within, opt->dv, {}, false});
     const stats::RmAnovaResult result = stats::rm_anova(data.data);
-    nlohmann::json doc = report::anova_json(result);
+    const stats::ReportedTest test = stats::reported_test(result);
+    const stats::EffectIntervals intervals = stats::effect_intervals(result, test);
+    nlohmann::json doc = report::anova_json(result, intervals);
+    doc["reported"] = report::reported_json(test, intervals);
     doc["parameters"] = {{"file", opt->file}, {"subject", opt->subject}, {"within", opt->within}, {"dv", opt->dv}};
     emit(opt->json, doc, [&] { print_human(result, opt->file, opt->within, opt->dv); });
   });

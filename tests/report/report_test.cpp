@@ -557,7 +557,13 @@ TEST(Objectives, TheAnovaOfEndHealthByHand) {
   const double pi = std::acos(-1.0);
   EXPECT_NEAR(nl_al["p_bonferroni"].get<double>(), 3 * (1 - 2 / pi * (std::atan(5.0) + 5.0 / 26)), 1e-9);
   EXPECT_EQ(r.studies[0].objectives[0].label, "End health (points)");
-  EXPECT_EQ(r.studies[0].objectives[0].text, "F(2, 6) = 31.94, p < .001, ηp² = .91");
+  // The pair's 95% interval by hand: m ± t(.975, 3) · se with t(.975, 3) = 3.182446305284263 (R's qt).
+  const double m = nl_al["mean_difference"].get<double>(), se = m / nl_al["t"].get<double>();
+  EXPECT_NEAR(nl_al["mean_difference_ci"]["lower"].get<double>(), m - 3.182446305284263 * se, 1e-9);
+  EXPECT_NEAR(nl_al["mean_difference_ci"]["upper"].get<double>(), m + 3.182446305284263 * se, 1e-9);
+  EXPECT_EQ(nl_al["mean_difference_ci"]["level"].get<double>(), 0.95);
+  EXPECT_EQ(j["reported"]["partial_eta_squared_ci"]["level"].get<double>(), 0.9);
+  EXPECT_EQ(r.studies[0].objectives[0].text, "F(2, 6) = 31.94, p < .001, ηp² = .91, 90% CI [.69, .96]");
   EXPECT_NO_THROW((void)r.file("figures/drone-battery_end_health.svg"));
   EXPECT_THROW((void)r.file("figures/drone-battery_estimated_health_weight.svg"), std::out_of_range);
 }

@@ -1,5 +1,7 @@
 // Effect sizes' intervals (effect_sizes.hpp, stats::effect_intervals): known answers from R's effectsize 0.8.3
 // (fixtures/<name>.effects.json, make_effect_fixtures.R) and properties that hold whatever the data.
+#include "tava/stats/effect_sizes.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -13,7 +15,6 @@
 
 #include "tava/stats/csv.hpp"
 #include "tava/stats/distributions.hpp"
-#include "tava/stats/effect_sizes.hpp"
 #include "tava/stats/rm_anova.hpp"
 
 namespace {
@@ -31,8 +32,8 @@ std::string fixture_dir() {
 // absolute. The `exact` bounds (roots of the script's Poisson-mixture F cdf and integrated t cdf) to 1e-9
 // relative.
 void expect_effectsize(double actual, const nlohmann::json& expected, const std::string& what) {
-  EXPECT_LE(std::fabs(actual - expected.get<double>()), 1e-6) << what << ": got " << actual << ", effectsize gives "
-                                                              << expected;
+  EXPECT_LE(std::fabs(actual - expected.get<double>()), 1e-6)
+      << what << ": got " << actual << ", effectsize gives " << expected;
 }
 void expect_exact(double actual, const nlohmann::json& expected, const std::string& what) {
   const double e = expected.get<double>();
@@ -84,9 +85,8 @@ TEST_P(EffectFixture, MatchesEffectsize) {
   ASSERT_EQ(expected["pairwise"].size(), r.pairwise.size());
   for (const auto& e : expected["pairwise"]) {
     const std::string ea = e["a"], eb = e["b"];
-    const auto it = std::find_if(r.pairwise.begin(), r.pairwise.end(), [&](const auto& x) {
-      return (x.a == ea && x.b == eb) || (x.a == eb && x.b == ea);
-    });
+    const auto it = std::find_if(r.pairwise.begin(), r.pairwise.end(),
+                                 [&](const auto& x) { return (x.a == ea && x.b == eb) || (x.a == eb && x.b == ea); });
     ASSERT_NE(it, r.pairwise.end()) << ea << " vs " << eb;
     const auto& pi = intervals.pairwise[static_cast<std::size_t>(it - r.pairwise.begin())];
     const bool flip = it->a != ea;  // our pair may be in the other order: the interval of −d
@@ -111,7 +111,9 @@ INSTANTIATE_TEST_SUITE_P(R, EffectFixture,
                                            "small_n3_k3", "small_n4_k4", "ties_likert_k3_n15", "null_k3_n30",
                                            "large_effect_k3_n8", "ucla_spss_k3_n5"));
 
-double eta(double f, double df1, double df2) { return f * df1 / (f * df1 + df2); }
+double eta(double f, double df1, double df2) {
+  return f * df1 / (f * df1 + df2);
+}
 
 // Properties over a grid of F and df: the interval holds the estimate, a higher level gives a wider interval,
 // the one-sided bound is the two-sided one at 2c − 1, and the lower bound is 0 exactly when p ≥ α/2.

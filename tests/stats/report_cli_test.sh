@@ -15,7 +15,7 @@ for f in report.html report.md table1.md table1.tex table1.csv results.json \
 done
 [ ! -e "$out/figures/exp-sim_muir_trust.svg" ] || fail "muir_trust is empty for the simulated study but was charted"
 grep -q "Muir trust (0–100): skipped, column 'muir_trust' is empty for every participant" "$out/table1.md" || fail "no skip note"
-grep -q '^| Muir trust (0–100)\*\* | 53.27 ± 4.70 | 68.43 ± 7.86 | 73.67 ± 11.26 | F(2, 10) = 9.79 | .004 | .66 |$' "$out/table1.md" \
+grep -q '^| Muir trust (0–100)\*\* | 53.27 ± 4.70 | 68.43 ± 7.86 | 73.67 ± 11.26 | F(2, 10) = 9.79 | .004 | .66 | \[.25, .81\] |$' "$out/table1.md" \
   || fail "Table 1 Muir row (Markdown)"
 grep -q 'Workload (NASA-TLX, 0–100): 1 participant(s) without a value for every strategy excluded' "$out/table1.md" \
   || fail "listwise note"

@@ -190,7 +190,8 @@ std::optional<MeasureResult> descriptives_only(const stats::CsvTable& sub, const
   for (const auto& [participant, strategies] : strategies_of_participant)
     complete += strategies.size() == values.size();
   if (complete >= 2 && values.size() >= 2) return std::nullopt;
-  MeasureResult m{measure, {}, {}, {}, {}};
+  MeasureResult m;
+  m.measure = measure;
   m.result.n_participants = strategies_of_participant.size();
   m.result.k_levels = values.size();
   m.result.conditions = condition_summaries(values, seen);
@@ -245,19 +246,21 @@ std::optional<MeasureResult> analyse(const stats::CsvTable& sub, const MeasureCo
     return descriptive;
   }
   auto data = stats::to_wide(sub, {"participant", "strategy", column, strategy_order(), true});
-  MeasureResult m{measure, stats::rm_anova(data.data), data.dropped, {}, {}};
+  MeasureResult m;
+  m.measure = measure;
+  m.result = stats::rm_anova(data.data);
+  m.dropped = data.dropped;
   m.test = stats::reported_test(m.result);
+  m.intervals = stats::effect_intervals(m.result, m.test);
   if (!m.dropped.empty()) {
     notes.push_back(label + ": " + std::to_string(m.dropped.size()) +
                     " participant(s) without a value for every strategy excluded (listwise).");
   }
-  auto j = anova_json(m.result);
+  auto j = anova_json(m.result, m.intervals);
   j["study"] = name;
   j["measure"] = column;
-  j["reported"] = {{"correction", m.test.greenhouse_geisser ? "greenhouse-geisser" : "none"},
-                   {"df1", m.test.df1},
-                   {"df2", m.test.df2},
-                   {"text", results_sentence(m)}};
+  j["reported"] = reported_json(m.test, m.intervals);
+  j["reported"]["text"] = results_sentence(m);
   j["dropped_participants"] = m.dropped;
   if (objective && !m.result.anova.F) {
     m.untested = "no variance within participants (F undefined)";
@@ -325,7 +328,8 @@ MeasureResult strategy_descriptives(const stats::CsvTable& sub, const MeasureCol
     values[sub.at(r, cs)].push_back(*v);
     people.insert(sub.at(r, cp));
   }
-  MeasureResult m{measure, {}, {}, {}, {}};
+  MeasureResult m;
+  m.measure = measure;
   m.descriptive = true;
   m.untested = "per-strategy descriptives (not tested)";
   m.result.n_participants = people.size();

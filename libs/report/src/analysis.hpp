@@ -25,10 +25,11 @@ struct MeasureResult {
   MeasureColumn measure;
   stats::RmAnovaResult result;  // untested: only n_participants, k_levels and the conditions' descriptives
   std::vector<std::string> dropped;
-  stats::ReportedTest test;  // GG corrected when Mauchly's test rejected sphericity
-  std::string untested;      // why there is no ANOVA (fewer than 2 participants or strategies); empty: tested
-  bool undefined_f = false;  // untested because F is 0/0 (no variance within participants): no chart
-  bool descriptive = false;  // an Objectives row that is never tested (an estimated weight, its error)
+  stats::ReportedTest test;          // GG corrected when Mauchly's test rejected sphericity
+  std::string untested;              // why there is no ANOVA (fewer than 2 participants or strategies); empty: tested
+  bool undefined_f = false;          // untested because F is 0/0 (no variance within participants): no chart
+  bool descriptive = false;          // an Objectives row that is never tested (an estimated weight, its error)
+  stats::EffectIntervals intervals;  // tested: ηp²'s (on `test`) and the pairs' intervals
   [[nodiscard]] const std::string& label() const { return measure.label; }
   [[nodiscard]] const std::string& column() const { return measure.column; }
 };

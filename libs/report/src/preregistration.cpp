@@ -4,6 +4,7 @@
 
 #include "tava/core/error.hpp"
 #include "tava/study/preregistration.hpp"
+#include "tava/study/study.hpp"
 
 namespace tava::report {
 
@@ -120,6 +121,59 @@ PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const Pla
   out.json["deviations"] = out.deviations;
   out.markdown = md;
   return out;
+}
+
+PlanData plan_data(const nlohmann::json& plan, const std::optional<std::string>& study_sha256,
+                   const std::optional<stats::CsvTable>& participants) {
+  PlanData data;
+  data.study_sha256 = study_sha256;
+  if (!participants) return data;
+  data.participants_file = true;
+  std::vector<std::string> rules;
+  if (plan.contains("analysis") && plan["analysis"].contains("exclusions"))
+    rules = plan["analysis"]["exclusions"].get<std::vector<std::string>>();
+  const auto& t = *participants;
+  const auto id = t.column("participant"), excluded = t.column("excluded");
+  for (std::size_t r = 0; r < t.num_rows(); ++r) {
+    bool flagged = false;
+    for (const auto& rule : rules) {
+      const auto c = t.find_column(rule);
+      if (c && t.at(r, *c) == "1") flagged = true;
+    }
+    const bool out = t.at(r, excluded) == "1";
+    if (out && !flagged) data.excluded_beyond_rules.push_back(t.at(r, id));
+    if (flagged && !out) data.flagged_not_excluded.push_back(t.at(r, id));
+  }
+  return data;
+}
+
+nlohmann::json study_plan(const study::Study& study, const std::string& study_sha256) {
+  const auto& pre = study.preregistration;
+  if (pre.hypotheses.empty()) return nullptr;
+  nlohmann::json hypotheses = nlohmann::json::array();
+  for (const auto& h : pre.hypotheses)
+    hypotheses.push_back({{"id", h.id}, {"measure", h.measure}, {"contrast", h.contrast}, {"direction", h.direction}});
+  return {{"study", study.name},
+          {"study_sha256", study_sha256},
+          {"hypotheses", hypotheses},
+          {"analysis", {{"alpha", pre.alpha}, {"exclusions", pre.exclusions}}},
+          {"planned_participants", pre.participants}};
+}
+
+void add_plan_check(Report& report, const PlanCheck& check) {
+  for (auto& f : report.files) {
+    if (f.path == "report.md") f.content += "\n" + check.markdown;
+    if (f.path == "report.html") {
+      std::string html = "<section id=\"preregistration\"><pre>";
+      for (char c : check.markdown)
+        html += c == '<' ? "&lt;" : c == '>' ? "&gt;" : c == '&' ? "&amp;" : std::string(1, c);
+      html += "</pre></section>\n";
+      f.content.insert(f.content.rfind("</body>"), html);
+    }
+  }
+  report.files.push_back({"preregistration.md", check.markdown});
+  report.files.push_back({"preregistration.json", check.json.dump(2) + "\n"});
+  report.preregistration = check.json;
 }
 
 }  // namespace tava::report

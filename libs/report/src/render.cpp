@@ -38,12 +38,24 @@ std::string mean_sd(const stats::ConditionSummary& c) {
   return stats::fixed(c.mean, 2) + " ± " + stats::fixed(c.sd, 2);
 }
 
-// "F(2, 46) = 14.16, p < .001, ηp² = .38" (with the GG note when sphericity was rejected).
+std::string percent(double level) {
+  return std::to_string(static_cast<int>(std::lround(level * 100))) + "%";
+}
+
+// "[.21, .50]": ηp²'s interval (kEtaSquaredConfidence); empty when there is none.
+std::string eta_interval(const MeasureResult& m) {
+  const auto& ci = m.intervals.partial_eta_squared;
+  if (!ci) return "";
+  return "[" + stats::no_leading_zero(ci->lower, 2) + ", " + stats::no_leading_zero(ci->upper, 2) + "]";
+}
+
+// "F(2, 46) = 14.16, p < .001, ηp² = .38, 90% CI [.21, .50]" (with the GG note when sphericity was rejected).
 std::string results_sentence(const MeasureResult& m) {
   if (!m.untested.empty()) return "descriptives only: " + m.untested;
   const auto& r = m.result;
   std::string s = stats::format_f_test(m.test.df1, m.test.df2, r.anova.F, m.test.p) +
                   ", ηp² = " + stats::no_leading_zero(r.anova.partial_eta_squared, 2);
+  if (m.intervals.partial_eta_squared) s += ", " + percent(stats::kEtaSquaredConfidence) + " CI " + eta_interval(m);
   if (m.test.greenhouse_geisser) {
     s += " (Greenhouse-Geisser corrected, ε = " + stats::no_leading_zero(r.greenhouse_geisser.epsilon, 2) +
          "; Mauchly's W = " + stats::no_leading_zero(r.mauchly.w, 2) + ", " + stats::format_p(r.mauchly.p) + ")";
@@ -59,10 +71,22 @@ std::string objective_sentence(const MeasureResult& m) {
   return s;
 }
 
-std::string pairwise_sentence(const stats::PairwiseComparison& c) {
-  return c.a + " vs " + c.b + ": M_diff = " + stats::fixed(c.mean_difference, 2) + ", t(" + stats::format_df(c.df) +
-         ") = " + stats::fixed(c.t, 2) + ", Bonferroni " + stats::format_p(c.p_bonferroni) +
-         ", dz = " + stats::fixed(c.cohens_dz, 2);
+// "a vs b: M_diff = 0.12, 95% CI [0.05, 0.19], t(23) = 3.40, Bonferroni p = .007, dz = 0.69, 95% CI [0.24, 1.13]".
+std::vector<std::string> pairwise_sentences(const MeasureResult& m) {
+  const auto interval = [](const stats::Interval& i) {
+    return ", " + percent(stats::kPairwiseConfidence) + " CI [" + stats::fixed(i.lower, 2) + ", " +
+           stats::fixed(i.upper, 2) + "]";
+  };
+  std::vector<std::string> out;
+  for (std::size_t i = 0; i < m.result.pairwise.size(); ++i) {
+    const auto& c = m.result.pairwise[i];
+    const auto& ci = m.intervals.pairwise.at(i);
+    out.push_back(c.a + " vs " + c.b + ": M_diff = " + stats::fixed(c.mean_difference, 2) +
+                  interval(ci.mean_difference) + ", t(" + stats::format_df(c.df) + ") = " + stats::fixed(c.t, 2) +
+                  ", Bonferroni " + stats::format_p(c.p_bonferroni) + ", dz = " + stats::fixed(c.cohens_dz, 2) +
+                  (ci.cohens_dz ? interval(*ci.cohens_dz) : ""));
+  }
+  return out;
 }
 
 // Table 1's layout: a row per measure (mean ± SD per strategy, the reported test), then the notes.
@@ -72,7 +96,9 @@ stats::TextTable measures_table(std::string caption, const std::vector<std::stri
   t.caption = std::move(caption);
   t.header = {"Measure"};
   for (const auto& name : strategies) t.header.push_back(name);
-  for (const char* h : {"F", "p", "ηp²"}) t.header.push_back(h);
+  for (const std::string& h :
+       {std::string("F"), std::string("p"), std::string("ηp²"), "ηp² " + percent(stats::kEtaSquaredConfidence) + " CI"})
+    t.header.push_back(h);
   for (const auto& m : measures) {
     std::vector<std::string> row = {m.label() + stats::significance_mark(m.test.p)};
     for (const auto& c : m.result.conditions) row.push_back(mean_sd(c));
@@ -86,6 +112,7 @@ stats::TextTable measures_table(std::string caption, const std::vector<std::stri
     const std::string p = stats::format_p(m.test.p);
     row.push_back(p.rfind("p = ", 0) == 0 ? p.substr(4) : p.substr(2));  // "< .001", ".023"
     row.push_back(stats::no_leading_zero(m.result.anova.partial_eta_squared, 2));
+    row.push_back(eta_interval(m));
     while (row.size() < t.header.size()) row.emplace_back("");
     t.rows.push_back(row);
   }
@@ -197,7 +224,7 @@ std::string html_page(const std::vector<StudyReport>& studies, const std::string
     for (const auto& m : s.measures) {
       h += "<li><b>" + stats::html_escape(m.label()) + "</b>: " + stats::html_escape(results_sentence(m)) + "<br>";
       std::string pw;
-      for (const auto& c : m.result.pairwise) pw += (pw.empty() ? "" : "; ") + pairwise_sentence(c);
+      for (const auto& c : pairwise_sentences(m)) pw += (pw.empty() ? "" : "; ") + c;
       h += "<span class=\"note\">" + stats::html_escape(pw) + "</span></li>\n";
     }
     h += "</ul>\n";
@@ -206,7 +233,7 @@ std::string html_page(const std::vector<StudyReport>& studies, const std::string
       for (const auto& m : s.objectives) {
         h += "<li><b>" + stats::html_escape(m.label()) + "</b>: " + stats::html_escape(objective_sentence(m));
         std::string pw;
-        for (const auto& c : m.result.pairwise) pw += (pw.empty() ? "" : "; ") + pairwise_sentence(c);
+        for (const auto& c : pairwise_sentences(m)) pw += (pw.empty() ? "" : "; ") + c;
         if (!pw.empty()) h += "<br><span class=\"note\">" + stats::html_escape(pw) + "</span>";
         h += "</li>\n";
       }
@@ -232,13 +259,13 @@ std::string markdown_report(const std::vector<StudyReport>& studies, const std::
       md += "- **Participants**: " + detail::participants_sentence(*s.participants_table) + "\n";
     for (const auto& m : s.measures) {
       md += "- **" + m.label() + "**: " + results_sentence(m) + "\n";
-      for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
+      for (const auto& c : pairwise_sentences(m)) md += "  - " + c + "\n";
     }
     if (s.objectives_section) {
       md += "\n### Objectives\n\n" + stats::to_markdown(objectives_table(s)) + "\n";
       for (const auto& m : s.objectives) {
         md += "- **" + m.label() + "**: " + objective_sentence(m) + "\n";
-        for (const auto& c : m.result.pairwise) md += "  - " + pairwise_sentence(c) + "\n";
+        for (const auto& c : pairwise_sentences(m)) md += "  - " + c + "\n";
       }
       if (!s.objective_figures.empty()) md += "\n";
       for (const auto& f : s.objective_figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
@@ -247,6 +274,10 @@ std::string markdown_report(const std::vector<StudyReport>& studies, const std::
     for (const auto& f : s.figures) md += "![" + f.path + "](figures/" + f.path + ")\n";
   }
   return md;
+}
+
+std::string interval_bound(const MeasureResult& m, double stats::Interval::*bound) {
+  return m.intervals.partial_eta_squared ? plain(*m.intervals.partial_eta_squared.*bound) : "";
 }
 
 // Table 1 (or the Objectives table) as CSV: one file for every study (a study column), means and SDs per
@@ -260,7 +291,8 @@ std::string measures_csv(const std::vector<StudyReport>& studies, bool objective
         csv.header.push_back(name + " mean");
         csv.header.push_back(name + " sd");
       }
-      for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared", "mark"})
+      for (const char* h : {"n", "correction", "df1", "df2", "F", "p", "partial_eta_squared",
+                            "partial_eta_squared_ci_lower", "partial_eta_squared_ci_upper", "mark"})
         csv.header.push_back(h);
     }
     for (const auto& m : objectives ? s.objectives : s.measures) {
@@ -270,7 +302,7 @@ std::string measures_csv(const std::vector<StudyReport>& studies, bool objective
         row.push_back(plain(finite_or_null(c.sd)));
       }
       if (!m.untested.empty()) {
-        row.resize(csv.header.size() - 8);
+        row.resize(csv.header.size() - 10);
         row.push_back(std::to_string(m.result.n_participants));
         row.resize(csv.header.size());
         csv.rows.push_back(row);
@@ -279,7 +311,8 @@ std::string measures_csv(const std::vector<StudyReport>& studies, bool objective
       row.insert(row.end(),
                  {std::to_string(m.result.n_participants), m.test.greenhouse_geisser ? "greenhouse-geisser" : "none",
                   plain(m.test.df1), plain(m.test.df2), plain(m.result.anova.F), plain(m.test.p),
-                  plain(m.result.anova.partial_eta_squared), stats::significance_mark(m.test.p)});
+                  plain(m.result.anova.partial_eta_squared), interval_bound(m, &stats::Interval::lower),
+                  interval_bound(m, &stats::Interval::upper), stats::significance_mark(m.test.p)});
       row.resize(csv.header.size());
       csv.rows.push_back(row);
     }

@@ -15,6 +15,7 @@
 #include "participants.hpp"
 #include "tava/core/error.hpp"
 #include "tava/core/strategy.hpp"
+#include "tava/report/preregistration.hpp"
 #include "tava/stats/descriptives.hpp"
 #include "tava/stats/error.hpp"
 #include "tava/stats/format.hpp"
@@ -129,6 +130,9 @@ Report build_report(const Tables& tables) {
     for (const auto& m : s.objectives) summary.objectives.push_back({m.label(), objective_sentence(m)});
     out.studies.push_back(std::move(summary));
   }
+  if (tables.plan)
+    add_plan_check(out,
+                   check_plan(*tables.plan, out, plan_data(*tables.plan, tables.study_sha256, tables.participants)));
   return out;
 }
 
@@ -142,7 +146,22 @@ nlohmann::json value_json(const stats::Value& v) {
   return *v;
 }
 
-nlohmann::json anova_json(const stats::RmAnovaResult& r) {
+namespace {
+nlohmann::json interval_json(const std::optional<stats::Interval>& i, double level) {
+  if (!i) return nullptr;
+  return {{"level", level}, {"lower", i->lower}, {"upper", i->upper}};
+}
+}  // namespace
+
+nlohmann::json reported_json(const stats::ReportedTest& test, const stats::EffectIntervals& intervals) {
+  return {{"correction", test.greenhouse_geisser ? "greenhouse-geisser" : "none"},
+          {"df1", test.df1},
+          {"df2", test.df2},
+          {"p", value_json(test.p)},
+          {"partial_eta_squared_ci", interval_json(intervals.partial_eta_squared, stats::kEtaSquaredConfidence)}};
+}
+
+nlohmann::json anova_json(const stats::RmAnovaResult& r, const stats::EffectIntervals& intervals) {
   const auto& a = r.anova;
   nlohmann::json doc = {{"n_participants", r.n_participants},
                         {"k_levels", r.k_levels},
@@ -179,7 +198,9 @@ nlohmann::json anova_json(const stats::RmAnovaResult& r) {
     conditions.push_back({{"name", c.name}, {"n", c.n}, {"mean", c.mean}, {"sd", c.sd}, {"se", c.se}});
   }
   auto& pairwise = doc["pairwise"] = nlohmann::json::array();
-  for (const auto& c : r.pairwise) {
+  for (std::size_t i = 0; i < r.pairwise.size(); ++i) {
+    const auto& c = r.pairwise[i];
+    const auto& ci = intervals.pairwise.at(i);
     pairwise.push_back({{"a", c.a},
                         {"b", c.b},
                         {"mean_difference", c.mean_difference},
@@ -188,7 +209,9 @@ nlohmann::json anova_json(const stats::RmAnovaResult& r) {
                         {"df", c.df},
                         {"p", value_json(c.p)},
                         {"p_bonferroni", value_json(c.p_bonferroni)},
-                        {"cohens_dz", value_json(c.cohens_dz)}});
+                        {"cohens_dz", value_json(c.cohens_dz)},
+                        {"mean_difference_ci", interval_json(ci.mean_difference, stats::kPairwiseConfidence)},
+                        {"cohens_dz_ci", interval_json(ci.cohens_dz, stats::kPairwiseConfidence)}});
   }
   return doc;
 }

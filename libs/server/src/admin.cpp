@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "tava/report/preregistration.hpp"
 #include "tava/report/report.hpp"
 #include "tava/server/events_log.hpp"
 #include "tava/server/participants.hpp"
@@ -9,6 +10,7 @@
 #include "tava/server/questionnaires.hpp"
 #include "tava/server/token_index.hpp"
 #include "tava/study/dataset.hpp"
+#include "tava/study/study.hpp"
 
 namespace tava::server {
 
@@ -293,6 +295,11 @@ std::string Admin::report(const std::string& token, bool pilot) {
     tables.objectives = report::objectives_of(experiment_.study().task());  // the labels and units of the task
     tables.source =
         "study " + experiment_.study().name + (pilot ? ", pilot participants" : "") + ", exported by tava serve";
+    // A study with a [preregistration]: its plan checked, as `tava report --plan` does with tava preregister's.
+    const std::string sha = sha256_hex(study::to_toml(experiment_.study(), false));
+    tables.plan = report::study_plan(experiment_.study(), sha);
+    if (tables.plan->is_null()) tables.plan.reset();
+    tables.study_sha256 = sha;
     return options_.report(tables);
   } catch (const InvalidInput& e) {
     throw ServiceError(ErrorCode::unavailable,

@@ -4,9 +4,13 @@
 
 #include "tava/core/version.hpp"
 #include "tava/server/admin.hpp"
+#include "tava/server/credentials.hpp"
+#include "tava/server/event_hub.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/questionnaires.hpp"
+#include "tava/server/token_index.hpp"
 #include "tava/study/codebook.hpp"
+#include "tava/study/study.hpp"
 #include "utc_time.hpp"
 
 namespace tava::server {
@@ -134,6 +138,20 @@ std::vector<PackageFile> Admin::package(const std::string& token, const PackageO
       "(take one leading `'` off). Analyse it with `tava report --data .` or, in Python, `tava.read_study(\".\")`.\n";
   files.push_back({"README.md", readme});
   return files;
+}
+
+std::vector<PackageFile> stored_study_package(store::TrialStore& store, const std::string& name,
+                                              const PackageOptions& options) {
+  const auto versions = store.study_versions(name);
+  if (versions.empty()) throw InvalidInput("study '" + name + "': not in this database");
+  const study::Experiment experiment(
+      study::parse_study(versions.back().definition, "the stored definition of " + name));
+  // The parts of a Service that Admin::package reads; none of them writes (no agent keys to store).
+  const ServiceOptions service_options;
+  EventHub events;
+  Credentials credentials(store, name, experiment.study().sites, service_options);
+  Admin admin(experiment, store, service_options, events, credentials, random_token());
+  return admin.package(admin.admin_token(), options);
 }
 
 }  // namespace tava::server

@@ -253,7 +253,8 @@ Response Api::error_response(std::exception_ptr e) {
     std::rethrow_exception(e);
   } catch (const ServiceError& x) {
     Response r = error(x.code(), x.what());
-    if (x.code() == ErrorCode::rate_limited) r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
+    if (x.code() == ErrorCode::rate_limited || x.retry_after_s() > 0)
+      r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
     if (x.code() == ErrorCode::too_early) {
       Json body = Json::parse(r.body);
       body["ms_left"] = x.ms_left();
@@ -502,13 +503,21 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
        }},
-      // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded.
+      // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded;
+      // built into a temporary file, one build at a time (503 with Retry-After during another), sent in pieces.
       {"GET", "/api/admin/export/package.zip",
        [](Service& s, const Request& q, const Params&) {
          PackageOptions options;
          options.pilot = pilot_query(q), options.excluded = flag_query(q, "excluded");
+         s.admin().require_admin(admin_token(q));
+         const PackageBuild build = try_package_build();
+         if (!build.owns_lock())
+           throw ServiceError(
+               ErrorCode::busy,
+               "another study package is being built; try again in " + std::to_string(kPackageRetryAfterS) + " s",
+               kPackageRetryAfterS);
          Response out;
-         out.body = zip_archive(s.admin().package(admin_token(q), options), std::time(nullptr));
+         out.stream = zip_stream(s.admin().package(admin_token(q), options), std::time(nullptr));
          out.content_type = "application/zip";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(options.pilot ? "pilot-" : "") + s.study_id() + "-package.zip\"";

@@ -1,7 +1,12 @@
 #include "tava/server/package.hpp"
 
+#include <unistd.h>
 #include <zip.h>
 
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <memory>
 #include <stdexcept>
 
@@ -25,22 +30,33 @@ namespace {
 
 }  // namespace
 
-std::string zip_archive(const std::vector<PackageFile>& files, std::time_t mtime) {
-  zip_error_t error;
-  zip_error_init(&error);
-  zip_source_t* buffer = zip_source_buffer_create(nullptr, 0, 0, &error);
-  if (!buffer) zip_failed("buffer", &error);
-  zip_t* archive = zip_open_from_source(buffer, ZIP_TRUNCATE, &error);
+PackageBuild try_package_build() {
+  static std::mutex building;
+  return PackageBuild(building, std::try_to_lock);
+}
+
+std::function<bool(std::string& out)> zip_stream(const std::vector<PackageFile>& files, std::time_t mtime) {
+  const char* tmpdir = std::getenv("TMPDIR");
+  std::string path = std::string(tmpdir && *tmpdir ? tmpdir : "/tmp") + "/tava-package-XXXXXX";
+  const int fd = ::mkstemp(path.data());
+  if (fd < 0) throw std::runtime_error("zip: cannot create a temporary file in " + path + ": " + std::strerror(errno));
+  ::close(fd);
+  // The file goes on every path out: unlinked once open for reading (it lives while the producer does).
+  struct Unlink {
+    std::string path;
+    ~Unlink() { ::unlink(path.c_str()); }
+  } unlink_at_exit{path};
+
+  int code = 0;
+  zip_t* archive = zip_open(path.c_str(), ZIP_TRUNCATE, &code);
   if (!archive) {
-    zip_source_free(buffer);
+    zip_error_t error;
+    zip_error_init_with_code(&error, code);
     zip_failed("open", &error);
   }
-  zip_source_keep(buffer);  // kept past zip_close: it then holds the archive
   const auto fail = [&](const char* what) {
-    zip_error_t* e = zip_get_error(archive);
-    const std::string message = std::string("zip: ") + what + ": " + zip_error_strerror(e);
+    const std::string message = std::string("zip: ") + what + ": " + zip_error_strerror(zip_get_error(archive));
     zip_discard(archive);
-    zip_source_free(buffer);
     throw std::runtime_error(message);
   };
   for (const auto& f : files) {
@@ -53,19 +69,19 @@ std::string zip_archive(const std::vector<PackageFile>& files, std::time_t mtime
     }
     if (zip_file_set_mtime(archive, static_cast<zip_uint64_t>(index), mtime, 0) < 0) fail("mtime");
   }
-  if (zip_close(archive) < 0) fail("close");
-  std::string out;
-  zip_stat_t st;
-  if (zip_source_stat(buffer, &st) < 0 || zip_source_open(buffer) < 0) {
-    zip_source_free(buffer);
-    throw std::runtime_error("zip: cannot read the archive back");
-  }
-  out.resize(st.size);
-  const zip_int64_t n = zip_source_read(buffer, out.data(), st.size);
-  zip_source_close(buffer);
-  zip_source_free(buffer);
-  if (n < 0 || static_cast<zip_uint64_t>(n) != st.size) throw std::runtime_error("zip: short read of the archive");
-  return out;
+  if (zip_close(archive) < 0) fail("close");  // writes the archive (libzip: a temporary file renamed onto path)
+
+  std::shared_ptr<std::FILE> in(std::fopen(path.c_str(), "rb"), [](std::FILE* f) {
+    if (f) std::fclose(f);
+  });
+  if (!in) throw std::runtime_error("zip: cannot read the archive back from " + path);
+  return [in](std::string& out) {
+    out.resize(kZipPiece);
+    const std::size_t n = std::fread(out.data(), 1, kZipPiece, in.get());
+    out.resize(n);
+    if (std::ferror(in.get())) throw std::runtime_error("zip: read error on the temporary archive");
+    return n == kZipPiece;
+  };
 }
 
 }  // namespace tava::server

@@ -35,16 +35,16 @@ void check_df(double df, const char* name) {
 template <class G>
 double decreasing_root(G g, double lo, double hi, double g_lo, double g_hi) {
   std::uintmax_t iterations = 200;
-  const auto [a, b] =
-      boost::math::tools::toms748_solve(g, lo, hi, g_lo, g_hi, boost::math::tools::eps_tolerance<double>(46),
-                                        iterations, Policy());
+  const auto [a, b] = boost::math::tools::toms748_solve(
+      g, lo, hi, g_lo, g_hi, boost::math::tools::eps_tolerance<double>(46), iterations, Policy());
   return a + (b - a) / 2.0;
 }
 
 // The noncentrality λ ≥ 0 of F(df1, df2, λ) with P(F' ≤ f) = target; 0 when already P(F ≤ f) ≤ target.
 double f_noncentrality(double f, double df1, double df2, double target) {
   const auto g = [&](double lambda) {
-    if (lambda == 0.0) return boost::math::cdf(boost::math::fisher_f_distribution<double, Policy>(df1, df2), f) - target;
+    if (lambda == 0.0)
+      return boost::math::cdf(boost::math::fisher_f_distribution<double, Policy>(df1, df2), f) - target;
     return boost::math::cdf(boost::math::non_central_f_distribution<double, Policy>(df1, df2, lambda), f) - target;
   };
   const double g0 = g(0.0);

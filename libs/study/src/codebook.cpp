@@ -238,6 +238,11 @@ TableDoc report_measures_codebook(const std::string& file, const std::vector<std
   t.fields.push_back(number("F", "the rm-ANOVA's F", 0, {}, false));
   t.fields.push_back(number("p", "the test's p value", 0, 1, false));
   t.fields.push_back(number("partial_eta_squared", "the effect size ηp²", 0, 1, false));
+  t.fields.push_back(number("partial_eta_squared_ci_lower",
+                            "the lower bound of ηp²'s two-sided 90% interval (noncentral F on the test's df)", 0, 1,
+                            false));
+  t.fields.push_back(
+      number("partial_eta_squared_ci_upper", "the upper bound of ηp²'s two-sided 90% interval", 0, 1, false));
   t.fields.push_back(text("mark", "the significance mark: * p < .05, ** p < .01, *** p < .001; empty: p ≥ .05",
                           {"*", "**", "***"}, false));
   return t;

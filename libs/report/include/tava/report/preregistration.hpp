@@ -9,6 +9,11 @@
 #include <vector>
 
 #include "tava/report/report.hpp"
+#include "tava/stats/csv.hpp"
+
+namespace tava::study {
+struct Study;
+}
 
 namespace tava::report {
 
@@ -29,5 +34,18 @@ struct PlanCheck {
 
 // InvalidInput naming the key when `plan` is not a plan of tava preregister.
 PlanCheck check_plan(const nlohmann::json& plan, const Report& report, const PlanData& data);
+
+// PlanData of the data: the definition's SHA-256 and, from participants.csv (when there is one), who is excluded
+// without a flag of the plan's rules (analysis.exclusions) and who has one but is not excluded.
+PlanData plan_data(const nlohmann::json& plan, const std::optional<std::string>& study_sha256,
+                   const std::optional<stats::CsvTable>& participants);
+
+// The keys check_plan reads, from a study's [preregistration] (no power: that is tava preregister's simulation);
+// null when the study has no hypothesis. study_sha256: of its stored form (study::to_toml(study, false)).
+nlohmann::json study_plan(const study::Study& study, const std::string& study_sha256);
+
+// The check added to `report`: a Preregistration section at the end of report.md and report.html, the files
+// preregistration.md and preregistration.json, and Report::preregistration.
+void add_plan_check(Report& report, const PlanCheck& check);
 
 }  // namespace tava::report

@@ -42,6 +42,12 @@ struct Tables {
   stats::CsvTable missions;
   std::optional<stats::CsvTable> trials, questionnaires, participants;
   std::vector<Objective> objectives;  // `tava report`: from the data folder's study.toml when there is one
+  // A plan to check the data against (preregistration.hpp): `tava report --plan`'s plan.json, or a served
+  // study's own [preregistration] (study_plan). The report then has the Preregistration section (report.md,
+  // report.html, preregistration.md, preregistration.json). study_sha256: of the data's study definition
+  // (stored form); none: unknown (a deviation).
+  std::optional<nlohmann::json> plan;
+  std::optional<std::string> study_sha256;
 };
 
 // Parses the CSV texts (named missions.csv, trials.csv, questionnaires.csv, participants.csv in messages); an
@@ -79,6 +85,7 @@ struct Report {
   nlohmann::json objectives;       // the array of objectives.json: the same per study × objective measure
   std::vector<std::string> notes;  // about the data as a whole
   std::vector<StudySummary> studies;
+  nlohmann::json preregistration;  // with Tables::plan: {"hypotheses": [...], "deviations": [...]}; else null
 
   [[nodiscard]] const std::string& file(std::string_view path) const;  // std::out_of_range when absent
   [[nodiscard]] const std::string& html() const { return file("report.html"); }
@@ -92,7 +99,12 @@ std::string report_html(const Tables& tables);
 
 // The JSON of a possibly undefined or infinite value: null when undefined, "inf" / "-inf" for infinities.
 nlohmann::json value_json(const stats::Value& v);
-// One ANOVA as JSON: the layout of `tava stats anova --json` and of results.json.
-nlohmann::json anova_json(const stats::RmAnovaResult& r);
+// One ANOVA as JSON: the layout of `tava stats anova --json` and of results.json; each pair carries its
+// intervals ("mean_difference_ci", "cohens_dz_ci": {level, lower, upper}; the latter null when d_z is infinite or
+// undefined).
+nlohmann::json anova_json(const stats::RmAnovaResult& r, const stats::EffectIntervals& intervals);
+// The reported test (stats::reported_test) as JSON: correction, df1, df2, p and "partial_eta_squared_ci"
+// ({level, lower, upper}; null when F is undefined).
+nlohmann::json reported_json(const stats::ReportedTest& test, const stats::EffectIntervals& intervals);
 
 }  // namespace tava::report
