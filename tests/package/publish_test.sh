@@ -95,10 +95,33 @@ run_store() {  # run_store DB LABEL
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv; do
     curl -sf -H "Authorization: Bearer $token" -o "$out/$f" "http://127.0.0.1:$port/api/admin/export/$f" || fail "GET $f"
   done
+  # The admin report of a study with a [preregistration]: its plan checked, as tava report --plan does.
+  curl -sf -H "Authorization: Bearer $token" -o "$out/admin-report.html" "http://127.0.0.1:$port/api/admin/report" ||
+    fail "GET /api/admin/report ($label)"
+  grep -q '<section id="preregistration"><pre>## Preregistration' "$out/admin-report.html" ||
+    fail "the admin report has no Preregistration section ($label)"
+  grep -Eq '^\| H1 \| `agreements` \| omnibus \| two-sided \| F\(2, 4\) = .* \| (not )?supported \|$' "$out/admin-report.html" ||
+    fail "the admin report has no H1 verdict ($label)"
+  grep -q '^| H2 | `average_trust` | adaptive-learner vs non-learner | greater | mean difference' "$out/admin-report.html" ||
+    fail "the admin report has no H2 result ($label)"
+  if grep -q 'another study definition\|another N' "$out/admin-report.html"; then
+    fail "the admin report flags a deviation of its own study ($label)"
+  fi
   kill "$pid"
   wait "$pid" 2>/dev/null || true
   pid=
+  # tava export opens the database read-only: a read-only file exports, and its bytes do not change.
+  local before=
+  if [ "$label" = sqlite ]; then
+    chmod 444 "$db"
+    before=$(sha256sum "$db")
+  fi
   "$TAVA" export --db "$db" --study publish-test --out "$out/export" >/dev/null || fail "tava export ($label)"
+  if [ "$label" = sqlite ]; then
+    [ "$(sha256sum "$db")" = "$before" ] || fail "tava export changed the database"
+    [ ! -s "$db-wal" ] || fail "tava export wrote to the database's WAL"
+    chmod 644 "$db"
+  fi
   validate "$out/package.zip" "$out/export"
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv study.toml datapackage.json \
     dataset_description.json run.json README.md; do
