@@ -14,5 +14,7 @@ target_link_libraries(tava_server_tests PRIVATE tava::server tava::loadtest tava
                                                 PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings
                                                 tava::stats OpenSSL::SSL)
 target_compile_definitions(tava_server_tests PRIVATE TAVA_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples/studies")
+# package_test.cpp: GET package.zip streamed and one build at a time; the package of a read-only database.
+target_sources(tava_server_tests PRIVATE package_test.cpp)
 target_link_libraries(tava_server_tests PRIVATE tava::test_support)  # tests/support: temp_dir.hpp, test_database.hpp
 gtest_discover_tests(tava_server_tests DISCOVERY_TIMEOUT 30 PROPERTIES TIMEOUT 120 LABELS unit)
