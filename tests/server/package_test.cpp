@@ -1,6 +1,8 @@
 // The study package's delivery (package.hpp): GET /api/admin/export/package.zip streamed from a temporary file
 // that is gone once built, one build at a time (503 with Retry-After over real loopback bytes), and the package
 // from a read-only database without a Service (`tava export`).
+#include "tava/server/package.hpp"
+
 #include <gtest/gtest.h>
 #include <zip.h>
 
@@ -11,7 +13,6 @@
 #include <vector>
 
 #include "harness.hpp"
-#include "tava/server/package.hpp"
 #include "tava/store/open_store.hpp"
 
 namespace {
