@@ -43,6 +43,8 @@ test_packages=(
   chromium              # headless browser of the e2e tests of web/ (driven by playwright-core; never its own download)
   nginx curl            # deploy.nginx: the reverse proxy of docs/deploy/nginx.conf in front of tava serve, on loopback
   python3-pytest python3-pandas python3-matplotlib  # tests of the Python bindings
+  python3-distributed   # tests/python: tava.simulate and the sweep's shares under dask.distributed
+  slurm-wlm munge       # tests/cli/slurm_test.sh: tava sweep --slurm on a single-node Slurm of its own
 )
 
 want_run=0 want_build=0 want_test=0

@@ -11,6 +11,7 @@ add_executable(tava
   cmd_calibrate.cpp
   cmd_prior.cpp
   cmd_simulate.cpp
+  cmd_sweep.cpp
   cmd_serve.cpp
   cmd_migrate.cpp
   cmd_backup.cpp

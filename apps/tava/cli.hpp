@@ -65,6 +65,7 @@ void add_simulate_command(CLI::App& app);
 void add_merge_command(CLI::App& app);
 void add_prior_command(CLI::App& app);
 void add_power_command(CLI::App& app);
+void add_sweep_command(CLI::App& app);        // cmd_sweep.cpp
 void add_calibrate_command(CLI::App& app);    // cmd_calibrate.cpp
 void add_serve_command(CLI::App& app);        // cmd_serve.cpp
 void add_migrate_command(CLI::App& app);      // cmd_migrate.cpp

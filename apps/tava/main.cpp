@@ -20,6 +20,7 @@ int main(int argc, char** argv) {
   tava::cli::add_merge_command(app);
   tava::cli::add_prior_command(app);
   tava::cli::add_power_command(app);
+  tava::cli::add_sweep_command(app);
   tava::cli::add_calibrate_command(app);
   tava::cli::add_serve_command(app);
   tava::cli::add_migrate_command(app);

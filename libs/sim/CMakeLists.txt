@@ -8,6 +8,7 @@ add_library(tava_sim
   src/power.cpp
   src/study_runner.cpp
   src/summary.cpp
+  src/sweep.cpp
 )
 add_library(tava::sim ALIAS tava_sim)
 target_include_directories(tava_sim PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

@@ -1,14 +1,12 @@
 #include "tava/sim/power.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <map>
-#include <mutex>
-#include <thread>
 #include <tuple>
 
 #include "tava/core/error.hpp"
+#include "tava/sim/sweep.hpp"
 #include "tava/stats/csv.hpp"
 #include "tava/stats/error.hpp"
 #include "tava/study/measures.hpp"
@@ -42,66 +40,22 @@ stats::WideData wide_measure(const std::vector<ParticipantResult>& participants,
 }
 
 std::vector<ReplicationResult> run_power(const StudyRunner& runner, const PowerOptions& options) {
-  if (options.replications < 1) throw InvalidInput("--replications: must be at least 1");
-  for (int n : options.participants) {
-    if (n < 2) throw InvalidInput("--participants: " + std::to_string(n) + " is below 2 (an ANOVA needs 2)");
-  }
-  const int first = options.first_replication;
-  const int last = options.last_replication < 0 ? options.replications : options.last_replication;
-  std::vector<std::string> strategies;
-  for (Strategy s : runner.study().strategies) strategies.emplace_back(to_string(s));
-  if (strategies.size() < 2) throw InvalidInput("power: the study needs at least 2 strategies to compare");
-
-  struct Job {
-    int participants, replication;
-  };
-  std::vector<Job> jobs;
-  for (int n : options.participants)
-    for (int r = first; r < last; ++r) jobs.push_back({n, r});
-  const auto& measures = power_measures();
-  std::vector<ReplicationResult> results(jobs.size() * measures.size());
-
-  std::atomic<std::size_t> next{0};
-  std::atomic<long> done{0};
-  std::exception_ptr failure;
-  std::mutex mutex;
-  // Workers take jobs in turn; only the calling thread (report = true) calls the progress callback.
-  const auto work = [&](bool report) {
-    for (std::size_t j = next++; j < jobs.size(); j = next++) {
-      try {
-        const Job& job = jobs[j];
-        const std::uint64_t seed = Rng::derive(options.seed, {static_cast<std::uint64_t>(job.participants),
-                                                              static_cast<std::uint64_t>(job.replication)})
-                                       .next();
-        std::vector<ParticipantResult> participants;
-        for (int i = 0; i < job.participants; ++i) participants.push_back(runner.run_participant(i, seed, false));
-        for (std::size_t m = 0; m < measures.size(); ++m) {
-          const stats::RmAnovaResult a = stats::rm_anova(wide_measure(participants, measures[m], strategies));
-          ReplicationResult& r = results[j * measures.size() + m];
-          r.participants = job.participants;
-          r.replication = job.replication;
-          r.measure = measures[m];
-          const stats::ReportedTest test = stats::reported_test(a);
-          r.corrected = test.greenhouse_geisser;
-          r.p = test.p.value_or(1.0);
-          r.F = a.anova.F.value_or(0.0);
-          for (const auto& pair : a.pairwise) r.pairwise_p.push_back(pair.p_bonferroni.value_or(1.0));
-        }
-      } catch (...) {
-        std::lock_guard lock(mutex);
-        if (!failure) failure = std::current_exception();
-      }
-      ++done;
-      if (report && options.progress) options.progress(done, static_cast<long>(jobs.size()));
-    }
-  };
-  {
-    std::vector<std::jthread> pool;
-    for (int t = 1; t < std::max(1, options.threads); ++t) pool.emplace_back(work, false);
-    work(true);
-  }
-  if (failure) std::rethrow_exception(failure);
-  if (options.progress) options.progress(done, static_cast<long>(jobs.size()));
+  SweepSpec spec;
+  spec.participants = options.participants;
+  spec.replications = options.replications;
+  spec.seed = options.seed;
+  spec.alpha = options.alpha;
+  const std::vector<SweepCell> cells = sweep_cells(spec);
+  SweepRunOptions run;
+  run.first_replication = options.first_replication;
+  run.last_replication = options.last_replication;
+  run.threads = options.threads;
+  run.progress = options.progress;
+  std::vector<std::vector<ReplicationResult>> by_cell(cells.size());
+  run_sweep(runner.study(), spec, cells, run,
+            [&](CellResult&& c) { by_cell[c.cell.index] = std::move(c.replications); });
+  std::vector<ReplicationResult> results;
+  for (auto& part : by_cell) results.insert(results.end(), part.begin(), part.end());
   return results;
 }
 

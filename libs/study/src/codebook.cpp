@@ -182,6 +182,30 @@ TableDoc replications_codebook(std::size_t pairs) {
   return t;
 }
 
+TableDoc sweep_codebook(const std::vector<std::string>& keys) {
+  TableDoc t{"sweep.csv",
+             "one row per sweep cell × measure × strategy: the cell's parameters, the measure's mean and SD and "
+             "the rm-ANOVA's median p and power (tava sweep)",
+             {integer("cell", "the cell of the grid, 1-based (first key slowest, participants fastest)", 1)}};
+  for (const auto& key : keys) {
+    std::string meaning = "the cell's value of the study-file key ";
+    meaning += key;
+    t.fields.push_back(number(key, std::move(meaning)));
+  }
+  for (auto field :
+       {integer("participants", "the simulated sample size", 2),
+        integer("replications", "the simulated studies of the cell", 1),
+        text("measure", "the Table 1 measure (a missions.csv column)"), text("strategy", "the strategy"),
+        integer("n", "the simulated participants behind mean and sd (participants × replications)", 2),
+        number("mean", "the measure's mean under the strategy over every simulated participant"),
+        number("sd", "the measure's SD (n − 1) under the strategy", 0),
+        number("p_median", "the median over replications of the measure's rm-ANOVA p (tava power's p)", 0, 1),
+        number("power", "the share of replications whose omnibus test rejected at α", 0, 1)}) {
+    t.fields.push_back(std::move(field));
+  }
+  return t;
+}
+
 TableDoc fit_codebook() {
   return {"fit.csv",
           "the calibration's fit: each target cell against the simulation of the fitted study (tava calibrate)",
@@ -266,6 +290,7 @@ std::vector<TableDoc> all_codebooks() {
           events_codebook(),
           power_codebook({"<a> vs <b>"}),
           replications_codebook(1),
+          sweep_codebook({"<key>"}),
           fit_codebook(),
           parameters_codebook(),
           profiles_codebook(),
@@ -379,7 +404,8 @@ std::string update_codebook_blocks(const std::string& text, const std::vector<Ta
     }
     if (!table) throw InvalidInput("codebook block " + file + ": no such file in the codebook");
     out += text.substr(at, name_end + 4 - at);
-    out += "\n" + codebook_markdown(*table);
+    out += '\n';
+    out += codebook_markdown(*table);
     out += close;
     at = end + close.size();
   }

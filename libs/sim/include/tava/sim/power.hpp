@@ -38,7 +38,8 @@ struct PowerOptions {
   std::function<void(long done, long total)> progress;
 };
 
-// Replication r with n participants uses the study seed derive(seed, {n, r}); results in (n, r, measure)
+// The sweep (sweep.hpp) over the participant counts alone: replication r with n participants uses the study
+// seed derive(seed, {n, r}); results in (n, r, measure)
 // order, independent of the thread count.
 std::vector<ReplicationResult> run_power(const StudyRunner& runner, const PowerOptions& options);
 

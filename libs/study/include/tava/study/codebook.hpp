@@ -45,6 +45,8 @@ TableDoc events_codebook();
 // `tava power` / `tava simulate --replications`: the strategy pairs' names ("a vs b") as the study has them.
 TableDoc power_codebook(const std::vector<std::string>& strategy_pairs);
 TableDoc replications_codebook(std::size_t strategy_pairs);
+// `tava sweep`: one column per varied study-file key.
+TableDoc sweep_codebook(const std::vector<std::string>& keys);
 // `tava calibrate`.
 TableDoc fit_codebook();
 TableDoc parameters_codebook();
