@@ -134,7 +134,8 @@ void write_slurm_scripts(const fs::path& dir, const sim::SweepSpec& spec, int ta
   std::string args = cat({" --study ", shell_quote((dir / "study.toml").string())});
   for (const auto& a : spec.axes) {
     std::string values = a.key;
-    for (std::size_t i = 0; i < a.values.size(); ++i) values.append(i == 0 ? "=" : ",").append(format_value(a.values[i]));
+    for (std::size_t i = 0; i < a.values.size(); ++i)
+      values.append(i == 0 ? "=" : ",").append(format_value(a.values[i]));
     args.append(" --vary ").append(shell_quote(values));
   }
   args.append(" --participants ");
@@ -144,15 +145,17 @@ void write_slurm_scripts(const fs::path& dir, const sim::SweepSpec& spec, int ta
                    " --alpha ", format_value(spec.alpha), " --threads ", std::to_string(threads)}));
   const std::string logs = (dir / "slurm").string(), n = std::to_string(tasks);
   study::create_folder(logs);
-  study::write_file_atomic(
-      dir / "sweep.sbatch",
-      cat({"#!/bin/sh\n# tava sweep --slurm: share I of ", n,
-           " per array task, into task-I/ (merge.sbatch combines them)\n#SBATCH --job-name=tava-sweep\n#SBATCH --array=1-",
-           n, "\n#SBATCH --cpus-per-task=", std::to_string(threads), "\n#SBATCH --output=",
-           shell_quote(logs + "/task-%a.out"), "\nexec ", tava, " sweep", args, " --task \"$SLURM_ARRAY_TASK_ID/", n,
-           "\" --out ", shell_quote(dir.string()), "/task-\"$SLURM_ARRAY_TASK_ID\"\n"}));
+  study::write_file_atomic(dir / "sweep.sbatch",
+                           cat({"#!/bin/sh\n# tava sweep --slurm: share I of ", n,
+                                " per array task, into task-I/ (merge.sbatch combines them)\n#SBATCH "
+                                "--job-name=tava-sweep\n#SBATCH --array=1-",
+                                n, "\n#SBATCH --cpus-per-task=", std::to_string(threads),
+                                "\n#SBATCH --output=", shell_quote(logs + "/task-%a.out"), "\nexec ", tava, " sweep",
+                                args, " --task \"$SLURM_ARRAY_TASK_ID/", n, "\" --out ", shell_quote(dir.string()),
+                                "/task-\"$SLURM_ARRAY_TASK_ID\"\n"}));
   std::string shares;
-  for (int i = 1; i <= tasks; ++i) shares.append(" ").append(shell_quote((dir / cat({"task-", std::to_string(i)})).string()));
+  for (int i = 1; i <= tasks; ++i)
+    shares.append(" ").append(shell_quote((dir / cat({"task-", std::to_string(i)})).string()));
   study::write_file_atomic(
       dir / "merge.sbatch",
       cat({"#!/bin/sh\n# tava sweep --slurm: the shares of sweep.sbatch combined into this folder\n"
@@ -208,8 +211,8 @@ void merge_shares(const std::vector<std::string>& dirs, const std::string& out_t
 
 void add_sweep_command(CLI::App& app) {
   struct Options {
-    std::string study = "exp2", participants = "12,24", replications = "100", seed = "1", alpha = "0.05", threads,
-                out, task, max_cells, slurm;
+    std::string study = "exp2", participants = "12,24", replications = "100", seed = "1", alpha = "0.05", threads, out,
+                task, max_cells, slurm;
     std::vector<std::string> vary, merge, sbatch;
     bool json = false;
   };
@@ -263,13 +266,29 @@ void add_sweep_command(CLI::App& app) {
     if (cells.size() > 1000000) {
       throw InvalidInput("--vary, --participants: " + std::to_string(cells.size()) + " cells; at most 1000000");
     }
+    Shard shard;
+    if (!opt->task.empty()) {
+      try {
+        shard = parse_shard(opt->task);
+      } catch (const InvalidInput& e) {
+        std::string m = e.what();
+        if (m.rfind("--shard", 0) == 0) m = "--task" + m.substr(7);
+        throw InvalidInput(m);
+      }
+    }
+    const auto max_cells = opt->max_cells.empty()
+                               ? std::size_t{0}
+                               : static_cast<std::size_t>(parse_integer("--max-cells", opt->max_cells, 1, 1000000000));
+    int tasks = 0;
+    if (!opt->slurm.empty()) {
+      if (!opt->task.empty()) throw InvalidInput("--slurm: cannot be combined with --task (each array task is one)");
+      tasks = static_cast<int>(parse_integer("--slurm", opt->slurm, 1, 10000));
+    }
     const fs::path dir = fs::absolute(opt->out);
     const std::string sweep_text = sweep_json_text(st, spec), study_text = study::to_toml(st);
     claim_folder(dir, sweep_text, study_text, "--out");
 
     if (!opt->slurm.empty()) {
-      if (!opt->task.empty()) throw InvalidInput("--slurm: cannot be combined with --task (each array task is one)");
-      const int tasks = static_cast<int>(parse_integer("--slurm", opt->slurm, 1, 10000));
       write_slurm_scripts(dir, spec, tasks, opt->threads.empty() ? 1 : threads);
       std::vector<std::string> submit{"sbatch", "--parsable"};
       submit.insert(submit.end(), opt->sbatch.begin(), opt->sbatch.end());
@@ -281,24 +300,15 @@ void add_sweep_command(CLI::App& app) {
       merge.push_back("--dependency=afterok:" + array_id);
       merge.push_back((dir / "merge.sbatch").string());
       const std::string merge_id = job_id(run_program(merge));
-      emit(opt->json, {{"array_job", array_id}, {"merge_job", merge_id}, {"tasks", tasks}, {"out", dir.string()}},
-           [&] {
-             std::cout << "submitted job array " << array_id << " (" << tasks << " shares) and the merge " << merge_id
-                       << " after it; the results appear in " << dir.string() << "\n";
-           });
+      emit(opt->json, {{"array_job", array_id}, {"merge_job", merge_id}, {"tasks", tasks}, {"out", dir.string()}}, [&] {
+        std::cout << "submitted job array " << array_id << " (" << tasks << " shares) and the merge " << merge_id
+                  << " after it; the results appear in " << dir.string() << "\n";
+      });
       return;
     }
 
     std::vector<sim::SweepCell> share = cells;
-    Shard shard;
     if (!opt->task.empty()) {
-      try {
-        shard = parse_shard(opt->task);
-      } catch (const InvalidInput& e) {
-        std::string m = e.what();
-        if (m.rfind("--shard", 0) == 0) m = "--task" + m.substr(7);
-        throw InvalidInput(m);
-      }
       const int n = static_cast<int>(cells.size());
       share.assign(cells.begin() + shard.first(n), cells.begin() + shard.last(n));
       study::write_file_atomic(dir / "task.json",
@@ -308,10 +318,7 @@ void add_sweep_command(CLI::App& app) {
     for (const auto& c : share)
       if (!fs::exists(dir / "cells" / sim::cell_file_name(c.index))) pending.push_back(c);
     const std::size_t kept = share.size() - pending.size();
-    if (!opt->max_cells.empty()) {
-      const auto limit = static_cast<std::size_t>(parse_integer("--max-cells", opt->max_cells, 1, 1000000000));
-      if (pending.size() > limit) pending.resize(limit);
-    }
+    if (max_cells > 0 && pending.size() > max_cells) pending.resize(max_cells);
     sim::SweepRunOptions run;
     run.threads = threads;
     Progress progress("replications");

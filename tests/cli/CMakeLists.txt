@@ -310,3 +310,16 @@ tava_cli_check(NAME unknown-command.help ARGS frobnicate --help RC 2 MATCH "unkn
                STDOUT_NOT "Subcommands")
 tava_cli_check(NAME unknown-command.after-flag ARGS --version-typo simulat RC 2 MATCH "unknown command 'simulat'")
 tava_cli_check(NAME known-command.help ARGS restore --help MATCH "--from" "--db" "--json")
+
+# ---- tava sweep: one run, threads, shares merged, a cell limit and a signal resumed: the same bytes ----------
+add_test(NAME cli.sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(cli.sweep PROPERTIES TIMEOUT 60 LABELS cli)
+tava_cli_check(NAME bad.sweep-key RC 2 ARGS sweep --vary population.kapa=1 --out /nonexistent-tava-dir/s
+               MATCH "--vary: 'population\\.kapa' is not a numeric key of the study file \\(.*population\\.kappa")
+tava_cli_check(NAME bad.sweep-range RC 2 ARGS sweep --vary model.gamma=0.5,1.5 --out /nonexistent-tava-dir/s
+               MATCH "--vary model\\.gamma: 1\\.5 is outside \\[0, 1\\]")
+tava_cli_check(NAME bad.sweep-steps RC 2 ARGS sweep --vary model.gamma=0.1:0.9:1 --out /nonexistent-tava-dir/s
+               MATCH "--vary model\\.gamma: N '1' is not an integer in \\[2, 1000\\]")
+tava_cli_check(NAME bad.sweep-task RC 2 ARGS sweep --task 3/2 --out /nonexistent-tava-dir/s MATCH "--task I: 3 is outside \\[1, 2\\]")
+tava_cli_check(NAME bad.sweep-participants RC 2 ARGS sweep --participants 1 --out /nonexistent-tava-dir/s
+               MATCH "--participants" "\\[2, 100000\\]")

@@ -1,12 +1,13 @@
 // tava sweep's engine (sim/sweep.hpp): the grid, the keys and their ranges, seeds per cell, results that do not
 // depend on threads or on which cells run together, the cell files, sweep.csv; tava power as the sweep over N.
+#include "tava/sim/sweep.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "tava/core/error.hpp"
 #include "tava/sim/summary.hpp"
-#include "tava/sim/sweep.hpp"
 #include "tava/study/study.hpp"
 
 namespace {
@@ -34,16 +35,14 @@ TEST(SweepAxis, ListsAndEvenlySpacedRanges) {
   EXPECT_EQ(a.key, "population.kappa");
   EXPECT_EQ(a.values, (std::vector<double>{0.1, 0.5, 2}));
   EXPECT_EQ(sim::parse_axis("model.gamma=0.8:0.9:3", small_study()).values, (std::vector<double>{0.8, 0.85, 0.9}));
-  EXPECT_EQ(sim::parse_axis("model.gamma=0:1:5", small_study()).values,
-            (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
+  EXPECT_EQ(sim::parse_axis("model.gamma=0:1:5", small_study()).values, (std::vector<double>{0, 0.25, 0.5, 0.75, 1}));
 }
 
 TEST(SweepAxis, ErrorsNameTheKeyTheValueAndTheRange) {
   EXPECT_NE(error_of("population.kapa=1").find("'population.kapa' is not a numeric key"), std::string::npos);
   EXPECT_NE(error_of("population.kapa=1").find("population.kappa"), std::string::npos);  // the choices listed
   EXPECT_NE(error_of("model.gamma=0.5,1.5").find("--vary model.gamma: 1.5 is outside [0, 1]"), std::string::npos);
-  EXPECT_NE(error_of("model.gamma=0.5,x").find("--vary model.gamma: 'x' is not a number in [0, 1]"),
-            std::string::npos);
+  EXPECT_NE(error_of("model.gamma=0.5,x").find("--vary model.gamma: 'x' is not a number in [0, 1]"), std::string::npos);
   EXPECT_NE(error_of("model.gamma=0.5,0.5").find("0.5 is given twice"), std::string::npos);
   EXPECT_NE(error_of("model.gamma=0.2:0.1:3").find("HI 0.1 is not above LO 0.2"), std::string::npos);
   EXPECT_NE(error_of("model.gamma=0.1:0.2:1").find("N '1' is not an integer in [2, 1000]"), std::string::npos);
@@ -83,8 +82,7 @@ std::vector<std::string> run_all(const sim::SweepSpec& spec, const std::vector<s
   std::vector<std::string> files(sim::sweep_cells(spec).size());
   sim::SweepRunOptions o;
   o.threads = threads;
-  sim::run_sweep(small_study(), spec, cells, o,
-                 [&](sim::CellResult&& c) { files[c.cell.index] = sim::cell_json(c); });
+  sim::run_sweep(small_study(), spec, cells, o, [&](sim::CellResult&& c) { files[c.cell.index] = sim::cell_json(c); });
   return files;
 }
 

@@ -246,9 +246,8 @@ void run_sweep(const study::Study& base, const SweepSpec& spec, const std::vecto
       state.results.resize(static_cast<std::size_t>(per_cell) * measures.size());
       state.moments.assign(per_cell, std::vector<Welford>(slots));
     });
-    const std::uint64_t seed = Rng::derive(state.seed, {static_cast<std::uint64_t>(cell.participants),
-                                                        static_cast<std::uint64_t>(r)})
-                                   .next();
+    const std::uint64_t seed =
+        Rng::derive(state.seed, {static_cast<std::uint64_t>(cell.participants), static_cast<std::uint64_t>(r)}).next();
     std::vector<ParticipantResult> participants;
     for (int i = 0; i < cell.participants; ++i) participants.push_back(state.runner->run_participant(i, seed, false));
     const std::size_t slice = static_cast<std::size_t>(r - first);

@@ -71,7 +71,7 @@ struct CellResult {
 struct SweepRunOptions {
   int first_replication = 0, last_replication = -1;  // the slice of every cell (power shards); -1: all
   int threads = 1;
-  const std::atomic<bool>* stop = nullptr;  // set: take no further work; unfinished cells are not reported
+  const std::atomic<bool>* stop = nullptr;              // set: take no further work; unfinished cells are not reported
   std::function<void(long done, long total)> progress;  // replications done; from the calling thread
 };
 // Runs the replications of `cells` on `threads` threads and calls `finished` once per cell as soon as all its
