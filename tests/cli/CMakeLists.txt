@@ -323,3 +323,6 @@ tava_cli_check(NAME bad.sweep-steps RC 2 ARGS sweep --vary model.gamma=0.1:0.9:1
 tava_cli_check(NAME bad.sweep-task RC 2 ARGS sweep --task 3/2 --out /nonexistent-tava-dir/s MATCH "--task I: 3 is outside \\[1, 2\\]")
 tava_cli_check(NAME bad.sweep-participants RC 2 ARGS sweep --participants 1 --out /nonexistent-tava-dir/s
                MATCH "--participants" "\\[2, 100000\\]")
+# tava sweep --slurm through a single-node Slurm the test starts and stops (skipped where it cannot start).
+add_test(NAME slurm.sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(slurm.sweep PROPERTIES TIMEOUT 60 LABELS slurm SKIP_RETURN_CODE 77)
