@@ -17,7 +17,9 @@
 #include "tava/core/session.hpp"
 #include "tava/core/version.hpp"
 #include "tava/sim/study_runner.hpp"
+#include "tava/sim/sweep.hpp"
 #include "tava/study/agent.hpp"
+#include "tava/study/codebook.hpp"
 #include "tava/study/dataset.hpp"
 #include "tava/study/experiment.hpp"
 #include "tava/study/prior_file.hpp"
@@ -220,16 +222,107 @@ std::vector<std::pair<std::string, std::string>> column_kinds() {
 
 struct Interrupted {};
 
+// The I-th (1-based) of N slices [first, last) of `total` items: `tava simulate --shard` and `tava sweep --task`.
+std::pair<int, int> slice_of(const std::optional<std::pair<int, int>>& shard, int total, const char* option) {
+  if (!shard) return {0, total};
+  const auto [i, n] = *shard;
+  if (n < 1 || n > 1000000)
+    throw InvalidInput(std::string(option) + ": N " + std::to_string(n) + " is outside [1, 1000000]");
+  if (i < 1 || i > n) {
+    throw InvalidInput(std::string(option) + ": I " + std::to_string(i) + " is outside [1, " + std::to_string(n) + "]");
+  }
+  return {static_cast<int>(static_cast<long long>(i - 1) * total / n),
+          static_cast<int>(static_cast<long long>(i) * total / n)};
+}
+
+int threads_of(std::optional<int> threads) {
+  const int t = threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
+  if (t < 1 || t > 256) throw InvalidInput("threads: " + std::to_string(t) + " is outside [1, 256]");
+  return t;
+}
+
+// (sweep.json, study.toml, [cell files]) of a sweep's share, as `tava sweep --task I/N` writes them.
+py::tuple sweep_share(const std::variant<std::string, study::Study>& spec, const std::vector<std::string>& vary,
+                      const std::vector<int>& participants, int replications, long long seed, double alpha,
+                      const std::optional<std::pair<int, int>>& task, std::optional<int> threads) {
+  const study::Study st = study_of(spec);
+  sim::SweepSpec sweep;
+  for (const auto& v : vary) sweep.axes.push_back(sim::parse_axis(v, st));
+  for (int n : participants) {
+    if (n < 2 || n > 100000) throw InvalidInput("participants: " + std::to_string(n) + " is outside [2, 100000]");
+  }
+  if (participants.empty()) throw InvalidInput("participants: needs at least one sample size");
+  sweep.participants = participants;
+  if (replications < 1 || replications > 1000000) {
+    throw InvalidInput("replications: " + std::to_string(replications) + " is outside [1, 1000000]");
+  }
+  sweep.replications = replications;
+  if (seed < 0 || seed > 9007199254740991LL) {
+    throw InvalidInput("seed: " + std::to_string(seed) + " is outside [0, 9007199254740991]");
+  }
+  sweep.seed = static_cast<std::uint64_t>(seed);
+  if (!(alpha >= 1e-12 && alpha <= 0.5))
+    throw InvalidInput("alpha: " + format_value(alpha) + " is outside [1e-12, 0.5]");
+  sweep.alpha = alpha;
+  const int t = threads_of(threads);
+  const auto cells = sim::sweep_cells(sweep);
+  const auto [first, last] = slice_of(task, static_cast<int>(cells.size()), "task");
+  const std::vector<sim::SweepCell> share(cells.begin() + first, cells.begin() + last);
+  std::vector<std::string> files(share.size());
+  {
+    py::gil_scoped_release release;
+    sim::SweepRunOptions run;
+    run.threads = t;
+    run.progress = [](long, long) {
+      py::gil_scoped_acquire acquire;
+      if (PyErr_CheckSignals() != 0) throw Interrupted{};
+    };
+    try {
+      sim::run_sweep(st, sweep, share, run,
+                     [&](sim::CellResult&& c) { files[c.cell.index - first] = sim::cell_json(c); });
+    } catch (const Interrupted&) {
+      py::gil_scoped_acquire acquire;
+      throw py::error_already_set();
+    }
+  }
+  return py::make_tuple(sim::sweep_json(st, sweep).dump(), study::to_toml(st), files);
+}
+
+// (sweep.csv, datapackage.json) of every cell of a sweep, from the cell files of its shares.
+py::tuple sweep_csv(const std::string& sweep_text, const std::vector<std::string>& cells) {
+  const sim::SweepSpec spec = sim::parse_sweep_json(nlohmann::json::parse(sweep_text), "sweep");
+  const auto all = sim::sweep_cells(spec);
+  std::vector<std::optional<sim::CellResult>> found(all.size());
+  for (const auto& text : cells) {
+    sim::CellResult c = sim::parse_cell(text, "a share's cell");
+    if (c.cell.index >= static_cast<int>(all.size())) throw InvalidInput("shares: a cell of another sweep");
+    const int at = c.cell.index;
+    found[at] = std::move(c);
+  }
+  std::vector<sim::CellResult> ordered;
+  for (std::size_t i = 0; i < found.size(); ++i) {
+    if (!found[i]) {
+      throw InvalidInput("shares: cell " + std::to_string(i + 1) + " of " + std::to_string(all.size()) +
+                         " is in none of them");
+    }
+    ordered.push_back(std::move(*found[i]));
+  }
+  std::vector<std::string> keys;
+  for (const auto& a : spec.axes) keys.push_back(a.key);
+  return py::make_tuple(sim::sweep_csv(spec, ordered),
+                        study::datapackage("sweep", {study::sweep_codebook(keys)}).dump());
+}
+
 py::tuple simulate_csv(const std::variant<std::string, study::Study>& spec, long participants, long long seed,
-                       std::optional<int> threads) {
+                       std::optional<int> threads, const std::optional<std::pair<int, int>>& shard) {
   if (participants < 1 || participants > 100000000) {
     throw InvalidInput("participants: " + std::to_string(participants) + " is outside [1, 100000000]");
   }
   if (seed < 0 || seed > 9007199254740991LL) {
     throw InvalidInput("seed: " + std::to_string(seed) + " is outside [0, 9007199254740991]");
   }
-  const int t = threads.value_or(static_cast<int>(std::max(1u, std::thread::hardware_concurrency())));
-  if (t < 1 || t > 256) throw InvalidInput("threads: " + std::to_string(t) + " is outside [1, 256]");
+  const int t = threads_of(threads);
+  const auto [first, last] = slice_of(shard, static_cast<int>(participants), "shard");
   study::Study st = study_of(spec);
   std::string missions, trials, toml;
   {
@@ -239,8 +332,8 @@ py::tuple simulate_csv(const std::variant<std::string, study::Study>& spec, long
     missions = study::missions_header(schema), trials = study::trials_header(schema);
     sim::RunOptions run;
     run.seed = static_cast<std::uint64_t>(seed);
-    run.first = 0;
-    run.last = static_cast<int>(participants);
+    run.first = first;
+    run.last = last;
     run.threads = t;
     run.progress = [](long, long) {
       py::gil_scoped_acquire acquire;
@@ -532,8 +625,14 @@ PYBIND11_MODULE(_tava, m) {
       py::arg("initial"), py::arg("reports") = std::vector<std::pair<int, double>>{}, py::arg("estimation") = "mle",
       "θ fitted to the pre-mission report and (performance, trust) per site (`tava fit-trust`)");
 
-  m.def("_simulate_csv", &simulate_csv, py::arg("study"), py::arg("participants"), py::arg("seed"),
+  m.def("_sweep_share", &sweep_share, py::arg("study"), py::arg("vary"), py::arg("participants"),
+        py::arg("replications"), py::arg("seed"), py::arg("alpha"), py::arg("task") = py::none(),
         py::arg("threads") = py::none(),
+        "(sweep.json, study.toml, [cell files]) of `tava sweep --task I/N`; the GIL is released while it runs");
+  m.def("_sweep_csv", &sweep_csv, py::arg("sweep"), py::arg("cells"),
+        "(sweep.csv, datapackage.json) of a sweep from the cell files of all its shares");
+  m.def("_simulate_csv", &simulate_csv, py::arg("study"), py::arg("participants"), py::arg("seed"),
+        py::arg("threads") = py::none(), py::arg("shard") = py::none(),
         "(missions.csv, trials.csv, study.toml) as `tava simulate` writes them; the GIL is released while it runs");
   m.def("_headers", [] { return py::make_tuple(study::missions_header(), study::trials_header()); });
   m.def(

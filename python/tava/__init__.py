@@ -41,8 +41,8 @@ from ._tava import (
 
 __all__ = [
     "Error", "Prompt", "Scenario", "Session", "SiteRecord", "Solution", "StateError", "Study", "StudyData",
-    "TrustFit", "TrustParams", "WeightBelief", "__version__", "fit_trust", "irl", "read_study", "simulate",
-    "solve",
+    "SweepShare", "TrustFit", "TrustParams", "WeightBelief", "__version__", "fit_trust", "irl", "merge_sweep",
+    "read_study", "simulate", "solve", "sweep",
 ]
 
 
@@ -71,15 +71,67 @@ class StudyData:
         return f"StudyData(missions={len(self.missions)} rows, trials={len(self.trials)} rows, questionnaires={q})"
 
 
-def simulate(study="exp2", participants=24, seed=1, threads=None, as_frame=None):
+def simulate(study="exp2", participants=24, seed=1, threads=None, as_frame=None, shard=None):
     """`tava simulate`: the study (a preset name, a study file or a Study) with simulated participants.
 
     Returns StudyData whose tables hold exactly the values of the CSVs `tava simulate --seed SEED` writes
-    (whatever `threads`). as_frame: None = DataFrames when pandas is installed, True/False to force. The GIL is
-    released while the participants run; Ctrl-C stops the run between blocks of participants."""
-    missions, trials, toml = _tava._simulate_csv(study, participants, seed, threads)
+    (whatever `threads`). shard=(i, n): only the i-th (1-based) of n slices of the participants, the rows of
+    `tava simulate --shard I/N`; the shards' tables in order, concatenated, are the unsharded tables (so shards
+    can run on a dask.distributed cluster, docs/python.md). as_frame: None = DataFrames when pandas is installed,
+    True/False to force. The GIL is released while the participants run; Ctrl-C stops the run between blocks of
+    participants."""
+    missions, trials, toml = _tava._simulate_csv(study, participants, seed, threads,
+                                                  None if shard is None else tuple(shard))
     return StudyData(_tables.parse_table(missions, "missions", "simulate missions", as_frame),
                      _tables.parse_table(trials, "trials", "simulate trials", as_frame), None, toml)
+
+
+class SweepShare:
+    """A share of a sweep's cells (`tava sweep --task I/N`): the sweep's description, its study file and the
+    cell files, plain texts (picklable, so a share can come back from a dask.distributed worker)."""
+
+    def __init__(self, sweep, study_toml, cells):
+        self.sweep = sweep
+        self.study_toml = study_toml
+        self.cells = list(cells)
+
+    def __repr__(self):
+        return f"SweepShare({len(self.cells)} cells)"
+
+
+def _vary_args(vary):
+    args = []
+    for key, values in (vary or {}).items():
+        text = values if isinstance(values, str) else ",".join(repr(float(v)) for v in values)
+        args.append(f"{key}={text}")
+    return args
+
+
+def sweep(study="exp2", vary=None, participants=(12, 24), replications=100, seed=1, alpha=0.05, task=None,
+          threads=None, as_frame=None):
+    """`tava sweep`: a full factorial grid of study-file keys × sample sizes × replications.
+
+    vary: {key: [values]} or {key: "LO:HI:N"} (keys by their study-file path, e.g. "population.kappa").
+    Without task: the table of sweep.csv, exactly the values `tava sweep` writes with the same options. With
+    task=(i, n): the i-th (1-based) of n shares of the cells as a SweepShare; merge_sweep(shares) gives the table
+    of the whole sweep, whichever machines or workers ran the shares."""
+    share = SweepShare(*_tava._sweep_share(study, _vary_args(vary), list(participants), replications, seed, alpha,
+                                           None if task is None else tuple(task), threads))
+    return share if task is not None else merge_sweep([share], as_frame)
+
+
+def merge_sweep(shares, as_frame=None):
+    """The table of sweep.csv from SweepShares of one sweep that together hold every cell (`tava sweep
+    --merge`). ValueError naming the cell when one is missing or a share belongs to another sweep."""
+    shares = list(shares)
+    if not shares:
+        raise ValueError("shares: none given")
+    for s in shares[1:]:
+        if s.sweep != shares[0].sweep or s.study_toml != shares[0].study_toml:
+            raise ValueError("shares: they belong to different sweeps (sweep or study differs)")
+    text, package = _tava._sweep_csv(shares[0].sweep, [c for s in shares for c in s.cells])
+    schema = _tables.package_schemas(json.loads(package)).get("sweep")
+    return _tables.parse_table(text, "sweep", "sweep.csv", as_frame, schema)
 
 
 def read_study(folder, as_frame=None):

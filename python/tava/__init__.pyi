@@ -3,7 +3,7 @@
 Type stubs of the package (python/tava/__init__.py); the extension's are in _tava.pyi."""
 
 import os
-from typing import Any, Iterable, List, Optional, Tuple, Union
+from typing import Any, Iterable, List, Mapping, Optional, Sequence, Tuple, Union
 
 from ._tava import (
     Error as Error,
@@ -43,12 +43,38 @@ class StudyData:
     def to_dict(self) -> dict: ...
 
 def simulate(study: Union[str, Study] = "exp2", participants: int = 24, seed: int = 1, threads: Optional[int] = None,
-             as_frame: Optional[bool] = None) -> StudyData:
+             as_frame: Optional[bool] = None, shard: Optional[Tuple[int, int]] = None) -> StudyData:
     """`tava simulate`: the study (a preset name, a study file or a Study) with simulated participants.
 
     Returns StudyData whose tables hold exactly the values of the CSVs `tava simulate --seed SEED` writes
-    (whatever `threads`). as_frame: None = DataFrames when pandas is installed, True/False to force. The GIL is
-    released while the participants run; Ctrl-C stops the run between blocks of participants."""
+    (whatever `threads`). shard=(i, n): only the i-th (1-based) of n slices of the participants, the rows of
+    `tava simulate --shard I/N`; the shards' tables in order, concatenated, are the unsharded tables (so shards
+    can run on a dask.distributed cluster, docs/python.md). as_frame: None = DataFrames when pandas is installed,
+    True/False to force. The GIL is released while the participants run; Ctrl-C stops the run between blocks of
+    participants."""
+
+class SweepShare:
+    """A share of a sweep's cells (`tava sweep --task I/N`): the sweep's description, its study file and the
+    cell files, plain texts (picklable, so a share can come back from a dask.distributed worker)."""
+    sweep: str
+    study_toml: str
+    cells: List[str]
+    def __init__(self, sweep: str, study_toml: str, cells: Iterable[str]) -> None: ...
+
+def sweep(study: Union[str, Study] = "exp2", vary: Optional[Mapping[str, Union[str, Sequence[float]]]] = None,
+          participants: Sequence[int] = (12, 24), replications: int = 100, seed: int = 1, alpha: float = 0.05,
+          task: Optional[Tuple[int, int]] = None, threads: Optional[int] = None,
+          as_frame: Optional[bool] = None) -> Any:
+    """`tava sweep`: a full factorial grid of study-file keys × sample sizes × replications.
+
+    vary: {key: [values]} or {key: "LO:HI:N"} (keys by their study-file path, e.g. "population.kappa").
+    Without task: the table of sweep.csv, exactly the values `tava sweep` writes with the same options. With
+    task=(i, n): the i-th (1-based) of n shares of the cells as a SweepShare; merge_sweep(shares) gives the table
+    of the whole sweep, whichever machines or workers ran the shares."""
+
+def merge_sweep(shares: Iterable[SweepShare], as_frame: Optional[bool] = None) -> Any:
+    """The table of sweep.csv from SweepShares of one sweep that together hold every cell (`tava sweep
+    --merge`). ValueError naming the cell when one is missing or a share belongs to another sweep."""
 
 def read_study(folder: Union[str, os.PathLike], as_frame: Optional[bool] = None) -> StudyData:
     """The tables of a study folder (`tava simulate --out`, the server's exports, a study package of `tava export`)

@@ -187,9 +187,17 @@ def solve(after_scan: float, theta: Union[TrustParams, Sequence[float]], sites_l
 def fit_trust(initial: float, reports: Sequence[Tuple[int, float]] = ..., estimation: str = "mle") -> TrustFit:
     """θ fitted to the pre-mission report and (performance, trust) per site (`tava fit-trust`)"""
 
-def _simulate_csv(study: Union[str, Study], participants: int, seed: int,
-                  threads: Optional[int] = None) -> Tuple[str, str, str]:
+def _simulate_csv(study: Union[str, Study], participants: int, seed: int, threads: Optional[int] = None,
+                  shard: Optional[Tuple[int, int]] = None) -> Tuple[str, str, str]:
     """(missions.csv, trials.csv, study.toml) as `tava simulate` writes them; the GIL is released while it runs"""
+
+def _sweep_share(study: Union[str, Study], vary: List[str], participants: List[int], replications: int, seed: int,
+                 alpha: float, task: Optional[Tuple[int, int]] = None,
+                 threads: Optional[int] = None) -> Tuple[str, str, List[str]]:
+    """(sweep.json, study.toml, [cell files]) of `tava sweep --task I/N`; the GIL is released while it runs"""
+
+def _sweep_csv(sweep: str, cells: List[str]) -> Tuple[str, str]:
+    """(sweep.csv, datapackage.json) of a sweep from the cell files of all its shares"""
 
 def _headers() -> Tuple[str, str]: ...
 def _columns() -> Dict[str, List[Tuple[str, str]]]:

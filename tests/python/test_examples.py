@@ -31,3 +31,10 @@ def test_exp2_trust_figure(source_dir, tmp_path):
 
 def test_rclpy_sketch_compiles(source_dir, tmp_path):
     py_compile.compile(example(source_dir, "rclpy_node.py"), cfile=str(tmp_path / "rclpy_node.pyc"), doraise=True)
+
+
+def test_dask_sweep(source_dir):
+    out = subprocess.run([sys.executable, example(source_dir, "dask_sweep.py"), "--tasks", "3", "--replications", "2"],
+                         capture_output=True, text=True, check=True).stdout
+    assert "sweep: 18 cells in 3 shares; simulate: 72 mission rows" in out
+    assert len(out.strip().splitlines()) == 2 + 18  # the title, the header, one power per cell
