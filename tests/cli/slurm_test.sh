@@ -5,6 +5,8 @@
 # Slurm cannot start (not root, slurm-wlm or munge missing, the daemons do not come up).
 #
 #   tests/cli/slurm_test.sh TAVA_BINARY
+#   TAVA_SLURM_GRID="--vary … --replications 50" tests/cli/slurm_test.sh TAVA_BINARY   (scripts/sweep-bench.sh:
+#   another grid; the local and the Slurm run's wall times are printed)
 set -euo pipefail
 TAVA=$(realpath "$1")
 skip() { echo "slurm_test: SKIPPED: $*"; exit 77; }
@@ -89,7 +91,10 @@ done
 [ "$state" = idle ] || skip "the node did not become idle (state '$state'): $(tail -n 3 "$W/slurmctld.log" "$W/slurmd.log")"
 
 GRID=(--vary population.kappa=0.1,1 --vary model.gamma=0.8:0.9:3 --participants 3,4 --replications 2 --seed 5)
+[ -n "${TAVA_SLURM_GRID:-}" ] && read -r -a GRID <<<"$TAVA_SLURM_GRID"
+t0=$(date +%s.%N)
 "$TAVA" sweep "${GRID[@]}" --threads 2 --out "$W/local" >/dev/null
+t1=$(date +%s.%N)
 "$TAVA" sweep "${GRID[@]}" --out "$W/out" --slurm 4 --json >"$W/submit.json"
 grep -Eq '"array_job":"[0-9]+","merge_job":"[0-9]+"' "$W/submit.json" || fail "submission: $(cat "$W/submit.json")"
 merge=$(sed -E 's/.*"merge_job":"([0-9]+)".*/\1/' "$W/submit.json")
@@ -98,11 +103,13 @@ job=$(scontrol show job "$merge" 2>/dev/null || true)
 if echo "$job" | grep -q "JobState=PENDING"; then  # still waiting: its dependency is the array
   echo "$job" | grep -q "Dependency=afterok:${array}_\*" || fail "the merge job does not wait for the array: $job"
 fi
-for _ in $(seq 1 450); do
+for _ in $(seq 1 "${TAVA_SLURM_POLLS:-450}"); do
   [ -z "$(squeue -h -j "$merge" 2>/dev/null)" ] && [ -e "$W/out/sweep.csv" ] && break
   sleep 0.1
 done
 [ -e "$W/out/sweep.csv" ] || fail "no sweep.csv from the merge job $merge: $(squeue 2>&1 | head -5)"
+t2=$(date +%s.%N)
+[ -n "${TAVA_SLURM_GRID:-}" ] && echo "slurm_test: wall time local (2 threads) $(echo "$t1 - $t0" | bc) s, Slurm (4 array tasks of 1 CPU on 2 CPUs + merge, from submission) $(echo "$t2 - $t1" | bc) s"
 [ "$(ls -d "$W"/out/task-* | wc -l)" -eq 4 ] || fail "not 4 shares"
 grep -q '^#SBATCH --array=1-4$' "$W/out/sweep.sbatch" || fail "sweep.sbatch: no --array=1-4"
 diff -r -x 'task-*' -x slurm -x '*.sbatch' "$W/local" "$W/out" || fail "the Slurm run differs from the local run"

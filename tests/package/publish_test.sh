@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # package.publish: the README's "Publish" workflow, every command run. datapackage.json beside the outputs of
-# `tava simulate`, `tava merge`, `tava power`, `tava calibrate` and in the study package of a database (GET
-# /api/admin/export/package.zip and `tava export`), each validated by the npm `datapackage` library
+# `tava simulate`, `tava merge`, `tava power`, `tava sweep`, `tava calibrate` and in the study package of a
+# database (GET /api/admin/export/package.zip and `tava export`), each validated by the npm `datapackage` library
 # (validate.mjs: descriptor, header = schema fields, every row cast by its Table Schema); the package's CSVs are
 # the server's exports byte for byte, and `tava report` reads the package folder. On SQLite, and on PostgreSQL
 # (a database of its own) when TAVA_TEST_POSTGRES_URL is set.
@@ -38,9 +38,10 @@ validate() { (cd "$ROOT" && "$NODE" "$VALIDATE" "$@") || fail "not a valid data 
 "$TAVA" merge "$W/s1" "$W/s2" --out "$W/merged" >/dev/null
 cmp "$W/sim/datapackage.json" "$W/merged/datapackage.json" || fail "merge's datapackage.json is not the unsharded run's"
 "$TAVA" power --participants 6 --replications 2 --out "$W/power" >/dev/null
+"$TAVA" sweep --vary population.kappa=0.5,1 --participants 3 --replications 2 --out "$W/sweep" >/dev/null
 "$TAVA" calibrate --target "$ROOT/data/table1_exp1.csv" --fit population.kappa --participants 4 --max-evaluations 3 \
   --validate "$ROOT/data/table1_exp2.csv" --out "$W/calibrate" >/dev/null
-validate "$W/sim" "$W/drone" "$W/merged" "$W/power" "$W/calibrate"
+validate "$W/sim" "$W/drone" "$W/merged" "$W/power" "$W/sweep" "$W/calibrate"
 
 # A database with participants: tava serve, three simulated participants through the API.
 cat >"$W/study.toml" <<'STUDY'
