@@ -326,3 +326,5 @@ tava_cli_check(NAME bad.sweep-participants RC 2 ARGS sweep --participants 1 --ou
 # tava sweep --slurm through a single-node Slurm the test starts and stops (skipped where it cannot start).
 add_test(NAME slurm.sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:tava>)
 set_tests_properties(slurm.sweep PROPERTIES TIMEOUT 60 LABELS slurm SKIP_RETURN_CODE 77)
+add_test(NAME cli.power.golden COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/power_golden_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(cli.power.golden PROPERTIES TIMEOUT 60 LABELS cli)
