@@ -262,10 +262,10 @@ void add_sweep_command(CLI::App& app) {
     spec.seed = static_cast<std::uint64_t>(parse_integer("--seed", opt->seed, 0, 9007199254740991L));
     spec.alpha = parse_number("--alpha", opt->alpha, 1e-12, 0.5);
     const int threads = parse_threads(opt->threads);
+    double grid = static_cast<double>(spec.participants.size());
+    for (const auto& a : spec.axes) grid *= static_cast<double>(a.values.size());
+    if (grid > 1e6) throw InvalidInput("--vary, --participants: " + format_value(grid) + " cells; at most 1000000");
     const auto cells = sim::sweep_cells(spec);
-    if (cells.size() > 1000000) {
-      throw InvalidInput("--vary, --participants: " + std::to_string(cells.size()) + " cells; at most 1000000");
-    }
     Shard shard;
     if (!opt->task.empty()) {
       try {
