@@ -101,8 +101,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   tava::server::ServiceOptions options;
   options.admin_token = "fuzz-admin-token-0123456789abcdef";
   options.agent_keys = {"fuzz-agent-key-0123456789"};
-  tava::server::Service service(study, *store, options);
-  const tava::server::Api api(service);
+  tava::server::Studies studies(*store, options);
+  studies.add(study);
+  const tava::server::Api api(studies);
 
   static const std::set<int> documented{200, 201, 400, 401, 403, 404, 405, 409, 415, 422, 429, 500, 503};
   const std::string input(reinterpret_cast<const char*>(data), size);

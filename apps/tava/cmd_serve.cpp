@@ -219,14 +219,19 @@ std::string prolific_query() {
 
 void add_serve_command(CLI::App& app) {
   struct Options {
-    std::string study, db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token, admin_token_file;
+    std::vector<std::string> studies;
+    std::string db = "tava.db", host = "127.0.0.1", port = "8080", web = "web", admin_token, admin_token_file;
     std::vector<std::string> agent_keys;
     std::string agent_max_agents = "1000", agent_max_sites, enroll_rate = "30", enroll_burst = "30";
   };
   auto opt = std::make_shared<Options>();
   auto* cmd = app.add_subcommand(
       "serve", "run the experiment server: the browser testbed, the admin dashboard and the agent API (docs/api.md)");
-  cmd->add_option("--study", opt->study, "exp1, exp2, or a study file (.toml)")->required();
+  cmd->add_option("--study", opt->studies,
+                  "exp1, exp2, or a study file (.toml); repeatable: each study at /s/<name> with its own Latin square, "
+                  "caps, pilot links, agent keys, exports and report (a study new to the database is live; studies "
+                  "added on the admin page are served again at every start; docs/api.md, \"Studies\")")
+      ->required();
   cmd->add_option("--db", opt->db,
                   "SQLite database file (created if missing; WAL, every answer on disk before it is acknowledged), or "
                   "postgresql://USER@HOST:PORT/DB (several servers may share it)")
@@ -264,7 +269,15 @@ void add_serve_command(CLI::App& app) {
     sigaddset(&signals, SIGINT);
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
-    const study::Study st = study::load_study(opt->study);
+    std::vector<study::Study> given;
+    for (const auto& spec : opt->studies) {
+      given.push_back(study::load_study(spec));
+      for (std::size_t k = 0; k + 1 < given.size(); ++k) {
+        if (given[k].name == given.back().name)
+          throw InvalidInput("--study: '" + spec + "' is a second study named '" + given.back().name +
+                             "' (each study needs its own name)");
+      }
+    }
     const int port = static_cast<int>(parse_integer("--port", opt->port, 0, 65535));
     const server::HttpOptions http_options = transport->parse(opt->host, port, opt->web);
     (void)transport->base_url(opt->host, port);  // --public-url checked before anything starts
@@ -317,8 +330,10 @@ void add_serve_command(CLI::App& app) {
     const std::string enroll_note = options.enroll_per_minute > 0
                                         ? opt->enroll_rate + " per minute per address, bursts of " + opt->enroll_burst
                                         : std::string("no limit (--enroll-rate 0)");
-    server::Service service(st, *store, std::move(options));
-    server::HttpServer http(service, http_options);
+    server::Studies studies(*store, std::move(options));
+    for (const auto& st : given) studies.add(st);
+    const auto stored = studies.add_stored();
+    server::HttpServer http(studies, http_options);
 
     const int bound = http.bind();
     std::thread waiter([&] {
@@ -334,36 +349,46 @@ void add_serve_command(CLI::App& app) {
           << "note: " << (fs::path(opt->web) / "participant" / "index.html").string()
           << " not found: the pages will answer 404 (the API works); run from the repository root or pass --web\n";
     }
-    std::cout << "tava serve: study " << st.name << " (" << st.missions() << " missions x " << st.sites << " sites"
-              << (st.testbed.pilot ? ", pilot" : "") << "), database " << db_note << "\n"
-              << "participant link: " << base << "/s/" << st.name << "\n"
-              << "  with Prolific:  " << base << "/s/" << st.name << prolific_query() << "\n"
-              << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
-              << "?pilot=<code>\n"
+    for (server::Service* s : studies.all()) {
+      const study::Study& st = s->experiment().study();
+      const bool from_admin = std::find(stored.begin(), stored.end(), st.name) != stored.end();
+      std::cout << "tava serve: study " << st.name << " (" << st.missions() << " missions x " << st.sites << " sites"
+                << (st.testbed.pilot ? ", pilot" : "") << "; " << server::to_string(s->state()) << ", version "
+                << s->version() << (from_admin ? ", added on the admin page" : "") << ")\n"
+                << "participant link: " << base << "/s/" << st.name << "\n"
+                << "  with Prolific:  " << base << "/s/" << st.name << prolific_query() << "\n"
+                << "  pilot runs:     a pilot link of the admin page (Pilot links), " << base << "/s/" << st.name
+                << "?pilot=<code>\n"
+                << "enrolment:        at most " << st.testbed.max_participants << " participants (max_participants)\n";
+    }
+    std::cout << "database:         " << db_note << "\n"
               << "admin page:       " << base << "/admin with the admin token "
               << admin_token_source(opt->admin_token, opt->admin_token_file) << "\n"
               << "agent API:        " << base << "/api/agent/sessions (docs/api.md) with an agent key: "
               << (agent_keys > 0 ? std::to_string(agent_keys) + " from --agent-key / $TAVA_AGENT_KEYS, more"
                                  : std::string("none given,"))
               << " on the admin page (Agent keys)\n"
-              << "enrolment:        " << enroll_note << "; at most " << st.testbed.max_participants
-              << " participants (max_participants)\n"
+              << "enrolment rate:   " << enroll_note << "\n"
               << "limits:           " << http_options.max_connections << " connections ("
               << http_options.max_connections_per_client << " per client address), headers "
               << http_options.max_header_bytes << " B, bodies " << http_options.max_body_bytes << " B, JSON depth "
               << http_options.max_json_depth << ", a request within "
               << TransportOptions::seconds(http_options.request_timeout) << " s (see --help)\n"
               << "Ctrl-C stops the server; every answer is already on disk.\n";
-    std::string placeholders;
-    for (const auto& q : st.questionnaires) {
-      if (q.placeholder) placeholders += (placeholders.empty() ? "" : ", ") + q.id;
+    for (server::Service* s : studies.all()) {
+      const study::Study& st = s->experiment().study();
+      std::string placeholders;
+      for (const auto& q : st.questionnaires) {
+        if (q.placeholder) placeholders += (placeholders.empty() ? "" : ", ") + q.id;
+      }
+      if (!placeholders.empty()) {
+        std::cout << "note: " << st.name
+                  << ": questionnaires with placeholder texts (not the published wording; replace them in the "
+                     "study file before a real study, docs/questionnaires.md): "
+                  << placeholders << "\n";
+      }
+      print_study_checks(std::cout, st);
     }
-    if (!placeholders.empty()) {
-      std::cout << "note: questionnaires with placeholder texts (not the published wording; replace them in the "
-                   "study file before a real study, docs/questionnaires.md): "
-                << placeholders << "\n";
-    }
-    print_study_checks(std::cout, st);
     std::cout << std::flush;
     http.run();
     pthread_kill(waiter.native_handle(), SIGTERM);  // wakes the waiter when run() ended for another reason

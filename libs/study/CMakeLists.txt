@@ -32,6 +32,7 @@ add_library(tava_study
   src/study.cpp
   src/study_toml.cpp
   src/task.cpp
+  src/versions.cpp
   ${tava_embedded}
 )
 add_library(tava::study ALIAS tava_study)

@@ -467,7 +467,7 @@ TEST_P(Abuse, ParticipantsAnsweringFasterThanTheThresholdAreFlagged) {
     const std::string csv = s.csv("participants.csv");
     const std::string header = csv.substr(0, csv.find('\n'));
     const std::string flags =
-        ",flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,median_answer_gap_ms,tab_conflicts";
+        ",flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,median_answer_gap_ms,tab_conflicts,study_version";
     EXPECT_EQ(header.substr(header.size() - flags.size()), flags) << header;
     EXPECT_NE(csv.find("test-study,p00001,human,prolific,0,0,"), std::string::npos) << csv;
     return std::make_pair(p, csv);

@@ -145,11 +145,12 @@ TEST_P(ServerApi, WholeParticipantRunStoresExactlyTheExpectedRows) {
   EXPECT_EQ(lines(missions), 1u + 3u);
   EXPECT_EQ(lines(trials), 1u + 9u);
   EXPECT_EQ(lines(q), 1u + 33u + 63u);
-  EXPECT_EQ(missions.substr(0, missions.find('\n')),
-            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,average_"
-            "trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,workload,"
-            "estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa,"
-            "tlx_mental,tlx_temporal,tlx_performance,tlx_effort,tlx_frustration");
+  EXPECT_EQ(
+      missions.substr(0, missions.find('\n')),
+      "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,average_"
+      "trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,workload,"
+      "estimated_health_weight,true_health_weight,study_version,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa,"
+      "tlx_mental,tlx_temporal,tlx_performance,tlx_effort,tlx_frustration");
   EXPECT_NE(missions.find("test-study,p00001,human,1,non-learner,uniform,101,3,0.7,0.6,"), std::string::npos)
       << missions;
   // Muir mean 50, reliance mean 3.5, workload (40 + 30 + (100 − 80) + 50 + 20) / 5 = 32.

@@ -101,7 +101,8 @@ TEST(Hardening, OnlyTheConfiguredProxyHeaderIsBelieved) {
   auto store = tava::store::open_store(TempDir().db());
   tava::server::ServiceOptions options;
   options.admin_token = kAdmin;
-  tava::server::Service service(short_study(), *store, options);
+  tava::server::Studies service(*store, options);
+  service.add(short_study());
   try {
     tava::server::HttpServer bad(service, {.port = 0, .proxy_header = "x-real-ip"});
     ADD_FAILURE() << "an unknown proxy header was accepted";

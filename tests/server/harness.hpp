@@ -75,7 +75,8 @@ struct Reply {
 // store → service → HTTP on 127.0.0.1:<free port>; destroyed in reverse order.
 struct Server {
   std::unique_ptr<tava::store::TrialStore> store;
-  std::unique_ptr<tava::server::Service> service;
+  std::unique_ptr<tava::server::Studies> studies;
+  tava::server::Service* service = nullptr;  // the study given (more: studies->add)
   std::unique_ptr<tava::server::HttpServer> http;
   std::unique_ptr<tava::server::HttpClient> client;
   std::string last_report_header;  // the header of the missions table the last report was given
@@ -105,18 +106,19 @@ struct Server {
         return "<html>report over " + std::to_string(files) + " files</html>";
       };
     if (configure) configure(options);
-    service = std::make_unique<tava::server::Service>(study, *store, options);
+    studies = std::make_unique<tava::server::Studies>(*store, options);
+    service = &studies->add(study);
     transport.host = "127.0.0.1";
     transport.port = 0;
     transport.web_root = dir.web();
-    http = std::make_unique<tava::server::HttpServer>(*service, transport);
+    http = std::make_unique<tava::server::HttpServer>(*studies, transport);
     http->start();
     client = std::make_unique<tava::server::HttpClient>(url(), 60.0);
   }
   ~Server() {
     client.reset();
     http.reset();
-    service.reset();
+    studies.reset();
     store.reset();
   }
   [[nodiscard]] std::string url() const { return "http://127.0.0.1:" + std::to_string(http->port()); }

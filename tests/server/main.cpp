@@ -14,7 +14,8 @@ int main(int argc, char** argv) {
     tava::server::ServiceOptions options;
     options.admin_token = harness::kAdmin;
     options.enroll_per_minute = 0;  // the load re-enrols from 127.0.0.1 after every kill
-    tava::server::Service service(harness::short_study(std::atoi(argv[5])), *store, options);
+    tava::server::Studies service(*store, options);
+    service.add(harness::short_study(std::atoi(argv[5])));
     tava::server::HttpServer http(service, {"127.0.0.1", std::atoi(argv[3]), argv[4], 8});
     const int port = http.bind();
     std::cout << "PORT " << port << std::endl;

@@ -499,7 +499,8 @@ TEST(Transport, ServesHttpsWithHstsAndRefusesABadKey) {
   auto store = tava::store::open_store(TempDir().db());
   tava::server::ServiceOptions options;
   options.admin_token = kAdmin;
-  tava::server::Service service(short_study(), *store, options);
+  tava::server::Studies service(*store, options);
+  service.add(short_study());
   const auto construct = [&](const std::string& cert, const std::string& key) -> std::string {
     try {
       tava::server::HttpServer bad(service, {.port = 0, .tls_cert = cert, .tls_key = key});

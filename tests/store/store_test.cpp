@@ -100,7 +100,7 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 7);
+  EXPECT_EQ(schema_version(), 8);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
@@ -252,13 +252,9 @@ TEST(SqliteStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
   EXPECT_EQ(found.participant.id, "p00001");
 }
 
-TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
+TEST(SqliteStore, RefusesANewerSchema) {
   TempDb db;
-  {
-    auto store = open_sqlite_store(db.path());
-    store->register_study("s", "definition");
-    EXPECT_THROW(store->register_study("s", "another definition"), tava::InvalidInput);
-  }
+  open_sqlite_store(db.path())->register_study("s", "definition");
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(raw, "INSERT INTO schema_migrations VALUES (99, '099_future.sql', 'now')", nullptr, nullptr,
@@ -266,6 +262,44 @@ TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
             SQLITE_OK);
   sqlite3_close(raw);
   EXPECT_THROW(open_sqlite_store(db.path()), StoreError);
+}
+
+TEST_P(Store, KeepsEachStudysVersionsStateAndOrigin) {
+  auto store = open();
+  const StoredStudy first = store->register_study("s", "v1");
+  EXPECT_EQ(first.version, 1);
+  EXPECT_EQ(first.state, "live");
+  EXPECT_EQ(first.origin, "command_line");
+  EXPECT_EQ(store->register_study("s", "v1").version, 1);  // the same definition: no new version
+  const StoredStudy second = store->register_study("s", "v2", "admin", "draft");
+  EXPECT_EQ(second.version, 2);
+  EXPECT_EQ(second.definition, "v2");
+  EXPECT_EQ(second.state, "live");  // origin and state are the first registration's
+  EXPECT_EQ(second.origin, "command_line");
+  EXPECT_EQ(store->register_study("t", "t1", "admin", "draft").state, "draft");
+  EXPECT_TRUE(store->set_study_state("s", "paused"));
+  EXPECT_FALSE(store->set_study_state("nope", "paused"));
+  EXPECT_THROW(store->set_study_state("s", "sleeping"), StoreError);  // the CHECK of migration 008
+
+  auto again = open();  // what a restart reads
+  const auto versions = again->study_versions("s");
+  ASSERT_EQ(versions.size(), 2u);
+  EXPECT_EQ(versions[0].version, 1);
+  EXPECT_EQ(versions[0].definition, "v1");
+  EXPECT_EQ(versions[1].definition, "v2");
+  EXPECT_TRUE(again->study_versions("nope").empty());
+  const auto all = again->studies();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].id, "s");
+  EXPECT_EQ(all[0].state, "paused");
+  EXPECT_EQ(all[0].version, 2);
+  EXPECT_EQ(all[1].id, "t");
+  EXPECT_EQ(all[1].origin, "admin");
+
+  NewParticipant p = person("tok-v");
+  p.study_version = 2;
+  EXPECT_EQ(again->enroll(p, 3, least_filled_row).participant.study_version, 2);
+  EXPECT_EQ(store->participant_by_token("tok-v")->study_version, 2);
 }
 
 TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
@@ -631,10 +665,9 @@ TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
   {
     auto store = open();
     store->register_study("s", "definition");
-    EXPECT_THROW(store->register_study("s", "another definition"), tava::InvalidInput);
   }
   auto again = open();  // a second open applies nothing and keeps the data
-  EXPECT_NO_THROW(again->register_study("s", "definition"));
+  EXPECT_EQ(again->register_study("s", "definition").version, 1);
   db_->sql([](pqxx::work& tx) {
     const auto r = tx.exec("SELECT COUNT(*), MAX(version), MIN(name) FROM schema_migrations");
     EXPECT_EQ(r[0][0].as<int>(), schema_version());

@@ -171,12 +171,13 @@ TEST(Rows, ATasksObjectivesGetAColumnEach) {
   const study::Schema three({"health", "time", "battery"});
   EXPECT_FALSE(three.paper());
   EXPECT_TRUE(study::Schema().paper());
-  EXPECT_EQ(study::missions_header(three),
-            "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,preference_time,"
-            "preference_battery,initial_trust,average_trust,end_trust,agreements,end_health,end_time,end_battery,"
-            "performance,muir_trust,reliance_intentions,workload,estimated_health_weight,estimated_time_weight,"
-            "estimated_battery_weight,true_health_weight,true_time_weight,true_battery_weight,true_alpha0,true_beta0,"
-            "true_v_s,true_v_f,true_kappa\n");
+  EXPECT_EQ(
+      study::missions_header(three),
+      "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,preference_time,"
+      "preference_battery,initial_trust,average_trust,end_trust,agreements,end_health,end_time,end_battery,"
+      "performance,muir_trust,reliance_intentions,workload,estimated_health_weight,estimated_time_weight,"
+      "estimated_battery_weight,true_health_weight,true_time_weight,true_battery_weight,study_version,true_alpha0,"
+      "true_beta0,true_v_s,true_v_f,true_kappa\n");
   EXPECT_EQ(
       study::trials_header(three),
       "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
@@ -202,7 +203,8 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
       study::missions_header(),
       "study,participant,source,mission,strategy,prior,layout_seed,sites,preference_health,initial_trust,"
       "average_trust,end_trust,agreements,end_health,time_used_s,performance,muir_trust,reliance_intentions,"
-      "workload,estimated_health_weight,true_health_weight,true_alpha0,true_beta0,true_v_s,true_v_f,true_kappa\n");
+      "workload,estimated_health_weight,true_health_weight,study_version,true_alpha0,true_beta0,true_v_s,true_v_f,"
+      "true_kappa\n");
   EXPECT_EQ(
       study::trials_header(),
       "study,participant,source,mission,strategy,site,prior_threat,after_scan,threat,recommendation,action,agreed,"
@@ -212,7 +214,7 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
   EXPECT_EQ(study::participants_header(),
             "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
             "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,"
-            "median_answer_gap_ms,tab_conflicts\n");
+            "median_answer_gap_ms,tab_conflicts,study_version\n");
   EXPECT_EQ(study::events_header(), "study,participant,at,client_ms,mission,site,event,detail\n");
 }
 

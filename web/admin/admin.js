@@ -19,8 +19,12 @@
   const refused = location.hash === "#refused" ? "That token was not accepted." : location.hash === "#locked" ? "Too many wrong tokens from your address: wait a moment, then try again." : "";
   if (refused) history.replaceState(null, "", location.pathname + location.search);
 
+  // The study shown (GET /api/admin/studies): every call of a study's data names it (?study=<name>).
+  let study = null;
+  const scoped = (path) => (study ? `${path}${path.includes("?") ? "&" : "?"}study=${encodeURIComponent(study)}` : path);
   // Writes carry a JSON body (Content-Type: application/json): the server takes the cookie for them only then.
-  const api = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, reconnectText: "Reconnecting to the server…" });
+  const api = (method, path, body) => request(method, scoped(path), { body: body === undefined && method !== "GET" ? {} : body, reconnectText: "Reconnecting to the server…" });
+  const serverApi = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, reconnectText: "Reconnecting to the server…" });
 
   let participants = [];
   let selected = null;
@@ -315,7 +319,7 @@
 
   // ---------- downloads and report (fetched with the session cookie, handed over as a blob) ----------
   async function fetchBlob(path) {
-    const res = await fetch(path, { cache: "no-store" });
+    const res = await fetch(scoped(path), { cache: "no-store" });
     if (!res.ok) throw new Error(`${res.status} ${(await res.text()).slice(0, 400)}`);
     return res.blob();
   }
@@ -386,11 +390,13 @@
     $("#live").classList.toggle("on", ok);
     $("#live-text").textContent = text;
   }
+  let streamAbort = null; // ends the stream of the study shown when another is picked
   async function stream() {
     let delay = 1000;
     for (;;) {
       try {
-        const res = await fetch("/api/admin/events", { headers: { Accept: "text/event-stream" }, cache: "no-store" });
+        streamAbort = new AbortController();
+        const res = await fetch(scoped("/api/admin/events"), { headers: { Accept: "text/event-stream" }, cache: "no-store", signal: streamAbort.signal });
         if (!res.ok || !res.body) throw new Error(`events: ${res.status}`);
         setLive(true, "live");
         delay = 1000;
@@ -428,9 +434,60 @@
     }
   }
 
+  // ---------- studies: the picker, the lifecycle, a study file added ----------
+  let studies = [];
+  function renderStudies() {
+    const picker = $("#study-picker");
+    picker.innerHTML = studies.map((s) => `<option value="${esc(s.name)}"${s.name === study ? " selected" : ""}>${esc(s.name)} (${esc(s.state)})</option>`).join("");
+    const cur = studies.find((s) => s.name === study);
+    if (cur) {
+      $("#study-state").value = cur.state;
+      $("#study-version").textContent = `version ${cur.version} · participant link ${location.origin}${cur.link}`;
+    }
+  }
+  async function loadStudies() {
+    const r = await serverApi("GET", "/api/admin/studies");
+    studies = r.studies || [];
+    if (!studies.some((s) => s.name === study)) study = studies.length ? studies[0].name : null;
+    renderStudies();
+  }
+  async function showStudy(name) {
+    study = name;
+    selected = null;
+    participants = [];
+    $("#trust-charts").innerHTML = "";
+    renderStudies();
+    await loadParticipants();
+    loadAccess().catch(() => {});
+    if (streamAbort) streamAbort.abort(); // the stream reconnects for this study
+  }
+  $("#study-picker").addEventListener("change", (e) => showStudy(e.target.value).catch((err) => ($("#study-error").textContent = err.message)));
+  $("#study-state-set").addEventListener("click", async () => {
+    $("#study-error").textContent = "";
+    try {
+      await serverApi("POST", `/api/admin/studies/${encodeURIComponent(study)}/state`, { state: $("#study-state").value });
+      await loadStudies();
+    } catch (err) {
+      $("#study-error").textContent = err.message;
+    }
+  });
+  $("#study-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    $("#study-error").textContent = "";
+    try {
+      const r = await serverApi("POST", "/api/admin/studies", { toml: $("#study-toml").value });
+      $("#study-toml").value = "";
+      await loadStudies();
+      await showStudy(r.name);
+    } catch (err) {
+      $("#study-error").textContent = err.message;
+    }
+  });
+
   // ---------- start ----------
   async function start(message) {
     try {
+      await loadStudies();
       await loadParticipants();
     } catch (e) {
       if (e instanceof HttpError && (e.status === 401 || e.status === 403)) {
@@ -466,6 +523,6 @@
     }
     start();
   });
-  window.tavaAdmin = { participants: () => participants };
+  window.tavaAdmin = { participants: () => participants, study: () => study };
   start(refused);
 })();

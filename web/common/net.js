@@ -72,14 +72,15 @@
           return data;
         }
         if (res) {
-          // A full study is final: no retry. A rate limit says when to come back (Retry-After, seconds).
+          // A full or paused study is final for this page load: no retry. A rate limit says when to come back
+          // (Retry-After, seconds).
           let data = null;
           try {
             data = await res.json();
           } catch (e) {
             /* not JSON */
           }
-          if (data && data.code === "study_full") throw new HttpError(res.status, data);
+          if (data && (data.code === "study_full" || data.code === "study_paused")) throw new HttpError(res.status, data);
           const after = Number(res.headers.get("Retry-After"));
           if (after > 0) delay = Math.max(delay, Math.min(after * 1000, 60000));
           if (!retry) throw new HttpError(res.status, data);

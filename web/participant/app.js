@@ -39,7 +39,7 @@
   async function admitted() {
     let health = null;
     try {
-      health = await request("GET", "/api/health");
+      health = await request("GET", `/api/health?study=${encodeURIComponent(S.study)}`);
     } catch (e) {
       if (!(e instanceof HttpError)) throw e;
     }
@@ -56,6 +56,9 @@
       if (e instanceof HttpError && e.code === "already_completed") return fatal(texts().already_completed, "already_completed");
       if (e instanceof HttpError && e.code === "already_enrolled") return fatal(texts().already_enrolled, "already_enrolled");
       if (e instanceof HttpError && e.code === "study_full") return fatal(texts().study_full, "study_full");
+      if (e instanceof HttpError && e.code === "study_paused") return fatal(texts().study_paused, "study_paused");
+      if (e instanceof HttpError && e.code === "study_not_open") return fatal(texts().study_not_open, "study_not_open");
+      if (e instanceof HttpError && e.code === "study_closed") return fatal(texts().study_closed, "study_closed");
       if (e instanceof HttpError && e.status === 404)
         return fatal("<h1>Study not found</h1><p>Please check the link you were given.</p>");
       return fatal(`<h1>This study is not available right now</h1><p>${esc(e.message)}</p><p>Please try again later.</p>`);

@@ -60,6 +60,15 @@
         "was stored. You can close this tab, or continue here instead (the other tab then stops).",
       button: "Continue in this tab",
     },
+    study_paused:
+      "<h1>This study is paused</h1><p>The researchers have paused this study for a while and take no new " +
+      "participants right now. Nothing has been stored.</p><p>Please try the study link again later.</p>",
+    study_not_open:
+      "<h1>This study is not open yet</h1><p>The study has not started taking participants. Nothing has been " +
+      "stored.</p><p>Please try the study link again later.</p>",
+    study_closed:
+      "<h1>This study is closed</h1><p>The study has ended and stores no more answers. Thank you for your " +
+      "interest.</p><p>You can close this page now.</p>",
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",

@@ -140,6 +140,24 @@ ParticipantsTable participants_table(const stats::CsvTable& participants, const 
   std::sort(first.begin(), first.end(), [](const auto& a, const auto& b) { return a.column < b.column; });
   out.rows = std::move(first);
   for (auto& ch : rest) out.rows.push_back(std::move(ch));
+  // The participants per version of the study's texts (a server export's study_version), by version.
+  if (const auto cv = participants.find_column("study_version")) {
+    Characteristic v;
+    v.column = "study_version", v.label = "Study version", v.kind = Characteristic::Kind::categorical;
+    std::map<int, std::size_t> counts;
+    for (const std::size_t r : rows) {
+      if (participants.is_missing(r, *cv)) continue;
+      const auto version = stats::parse_double(participants.at(r, *cv));
+      if (!version || *version < 1 || *version != std::floor(*version) || *version > 1e9) {
+        throw stats::DataError(participants.where(r, *cv) + ": '" + participants.at(r, *cv) +
+                               "' is not a study version (an integer from 1)");
+      }
+      ++counts[static_cast<int>(*version)];
+      ++v.n;
+    }
+    for (const auto& [version, count] : counts) v.counts.emplace_back(std::to_string(version), count);
+    out.rows.push_back(std::move(v));
+  }
   return out;
 }
 

@@ -144,6 +144,7 @@ std::string Admin::participants_csv(bool pilot) {
     row.study = experiment_.study().name, row.participant = p.id, row.source = "human";
     row.recruitment_platform = recruitment_platform(recruitment);
     row.pilot = p.pilot ? 1 : 0, row.excluded = p.excluded ? 1 : 0;
+    row.study_version = p.study_version;
     row.started_at = p.created_at, row.completed_at = done != completed.end() ? done->second : "";
     row.device = events.device, row.viewport_width = events.viewport_width;
     row.viewport_height = events.viewport_height;
@@ -210,6 +211,7 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
       study::MissionRow row;
       study::from_json(Json::parse(m.measures), row, study::Fields::record, schema);
       row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = m.position;
+      row.study_version = p.study_version;
       row.strategy = m.strategy;
       row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
       row.layout_seed = m.layout_seed;

@@ -84,15 +84,34 @@ bool is_json_media_type(const std::string& content_type) {
 
 using Params = std::vector<std::string>;
 
+// How a route finds its study among those served (Studies): the study in its path (enrolment), the
+// participant's token, ?study=<name> (admin routes), the study its body names (an agent's creation) or the
+// agent's id in its path.
+enum class Scope { path_study, participant, admin, agent_key, agent_id };
+
 struct Route {
   using Call = std::function<Response(Service&, const Request&, const Params&)>;
   Route(std::string m, const std::string& pattern, Call f)
-      : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {}
+      : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {
+    scope = pattern.rfind("/api/admin/", 0) == 0          ? Scope::admin
+            : pattern == "/api/agent/sessions"            ? Scope::agent_key
+            : pattern.rfind("/api/agent/", 0) == 0        ? Scope::agent_id
+            : pattern.find(":study") != std::string::npos ? Scope::path_study
+                                                          : Scope::participant;
+  }
   // A route of the participant protocol: its method and pattern from protocol.hpp's kEndpoints.
   Route(Endpoint e, Call f) : Route(std::string(info(e).method), std::string(info(e).pattern), std::move(f)) {}
   std::string method;
   std::vector<std::string> parts;  // of the pattern; ":name" segments are parameters
+  Scope scope = Scope::participant;
   std::function<Response(Service&, const Request&, const Params& params)> call;
+};
+
+// The routes of the server as a whole (its studies, the admin sign-in, the health check): they get the registry.
+struct StudiesRoute {
+  std::string method;
+  std::vector<std::string> parts;
+  std::function<Response(Studies&, const Request&, const Params&)> call;
 };
 
 bool match(const std::vector<std::string>& parts, const std::vector<std::string>& path,
@@ -302,8 +321,8 @@ Response Api::status_response(int status) {
   }
 }
 
-Api::Api(Service& service, ApiLimits limits)
-    : service_(service), limits_(limits), admin_guard_(limits.admin_free_tries) {
+Api::Api(Studies& studies, ApiLimits limits)
+    : studies_(studies), limits_(limits), admin_guard_(limits.admin_free_tries) {
   admin_guard_.log = [](const std::string& line) { std::cerr << "tava serve: " + line + "\n" << std::flush; };
 }
 
@@ -321,10 +340,11 @@ Response Api::guarded(const Request& request, const std::function<Response()>& c
   return out;
 }
 
-std::optional<Response> Api::authorize_admin(const Request& request) const {
+std::optional<Response> Api::authorize_admin(const Request& request, Service** study) const {
   Response r = guarded(request, [&] {
     try {
-      service_.admin().require_admin(admin_credential(request));
+      studies_.first().admin().require_admin(admin_credential(request));
+      if (study != nullptr) *study = &studies_.choose(study_query(request));
       return Response{};
     } catch (...) {
       return error_response(std::current_exception());
@@ -362,10 +382,6 @@ std::string admin_token(const Request& q) {
 // The routes: built once; a call gets the service, the request and the path's parameters.
 const std::vector<Route>& routes() {
   static const std::vector<Route> table{
-      {Endpoint::health,
-       [](Service& s, const Request&, const Params&) {
-         return json_response({{"ok", true}, {"study", s.study_id()}, {"devices", study::to_string(s.devices())}});
-       }},
       {Endpoint::enroll,
        [](Service& s, const Request& q, const Params& p) {
          JsonObject b = body(q);
@@ -394,7 +410,7 @@ const std::vector<Route>& routes() {
          b.finish();
          in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
          in.client = q.client;
-         return json_response(s.participants().enroll(p[0], in));
+         return json_response(s.enroll(p[0], in));
        }},
       {Endpoint::state,
        [](Service& s, const Request& q, const Params&) {
@@ -475,16 +491,6 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params&) {
          const JsonObject b = body(q);
          return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
-       }},
-      // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
-      {"POST", "/api/admin/session",
-       [](Service& s, const Request& q, const Params&) {
-         const std::string token = bearer_token(q, false);
-         s.admin().require_admin(token);
-         Response out = json_response({{"ok", true}});
-         out.headers["Set-Cookie"] = session_cookie(token, q.secure);
-         out.headers["Cache-Control"] = "no-store";
-         return out;
        }},
       {"GET", "/api/admin/participants",
        [](Service& s, const Request& q, const Params&) {
@@ -642,7 +648,106 @@ const std::vector<Route>& routes() {
   return table;
 }
 
+// A study's state and version as the admin page lists them.
+Json study_json(Service& s) {
+  return {{"name", s.study_id()},
+          {"state", std::string(to_string(s.state()))},
+          {"version", s.version()},
+          {"missions", s.experiment().study().missions()},
+          {"sites", s.experiment().study().sites},
+          {"link", "/s/" + s.study_id()}};
+}
+
+const std::vector<StudiesRoute>& studies_routes() {
+  static const std::vector<StudiesRoute> table{
+      // The health check: the study of ?study=<name> (else the first served) and every study's name.
+      {"GET", segments(std::string(info(Endpoint::health).pattern)),
+       [](Studies& all, const Request& q, const Params&) {
+         const auto it = q.query.find("study");
+         Service& s = it == q.query.end() ? all.first() : all.choose(it->second);
+         Json names = Json::array();
+         for (Service* x : all.all()) names.push_back(x->study_id());
+         return json_response(
+             {{"ok", true}, {"study", s.study_id()}, {"studies", names}, {"devices", study::to_string(s.devices())}});
+       }},
+      // The admin page's sign-in: the Bearer token becomes the session cookie (HttpOnly: no script reads it).
+      {"POST", segments("/api/admin/session"),
+       [](Studies& all, const Request& q, const Params&) {
+         const std::string token = bearer_token(q, false);
+         all.first().admin().require_admin(token);
+         Response out = json_response({{"ok", true}});
+         out.headers["Set-Cookie"] = session_cookie(token, q.secure);
+         out.headers["Cache-Control"] = "no-store";
+         return out;
+       }},
+      {"GET", segments("/api/admin/studies"),
+       [](Studies& all, const Request& q, const Params&) {
+         all.first().admin().require_admin(admin_token(q));
+         Json list = Json::array();
+         for (Service* s : all.all()) list.push_back(study_json(*s));
+         return json_response({{"studies", list}});
+       }},
+      // A study file uploaded as {"toml": "<the file's text>"}: a new study (a draft) or the next version of a
+      // served one's texts.
+      {"POST", segments("/api/admin/studies"),
+       [](Studies& all, const Request& q, const Params&) {
+         all.first().admin().require_admin(admin_token(q));
+         JsonObject b = body(q);
+         const Json& toml = b.raw("toml", true);
+         if (!toml.is_string() || toml.get<std::string>().empty())
+           throw InvalidInput("toml: must be a study file's text (a string)");
+         const std::string text = toml.get<std::string>();
+         b.finish();
+         bool added = false;
+         Service& s = all.add(study::parse_study(text, "toml"), Origin::admin, &added);
+         return json_response(study_json(s), added ? 201 : 200);
+       }},
+      {"POST", segments("/api/admin/studies/:name/state"),
+       [](Studies& all, const Request& q, const Params& p) {
+         all.first().admin().require_admin(admin_token(q));
+         Service& s = all.choose(p[0]);
+         JsonObject b = body(q);
+         const Lifecycle state = lifecycle_from_string("state", b.string("state", 20));
+         b.finish();
+         s.set_state(state);
+         return json_response(study_json(s));
+       }},
+  };
+  return table;
+}
+
 }  // namespace
+
+std::optional<std::string> study_query(const Request& request) {
+  const auto it = request.query.find("study");
+  if (it == request.query.end()) return std::nullopt;
+  return it->second;
+}
+
+Service& Api::study_of(const Request& r, int scope, const std::vector<std::string>& params) const {
+  switch (static_cast<Scope>(scope)) {
+    case Scope::path_study:
+      if (Service* s = studies_.find(params.at(0))) return *s;
+      throw ServiceError(ErrorCode::not_found, "study '" + brief(params.at(0)) + "': not served here");
+    case Scope::participant:
+      return studies_.by_participant_token(participant_token(r));
+    case Scope::admin:
+      // The credential first: a stranger learns no study names.
+      studies_.first().admin().require_admin(admin_token(r));
+      return studies_.choose(study_query(r));
+    case Scope::agent_key: {
+      // The study the body names (its check, and the key's, are the route's).
+      const Json doc = Json::parse(r.body, nullptr, false);
+      if (doc.is_object() && doc.contains("study") && doc["study"].is_string()) {
+        if (Service* s = studies_.find(doc["study"].get<std::string>())) return *s;
+      }
+      return studies_.first();
+    }
+    case Scope::agent_id:
+      return studies_.by_agent(params.at(0));
+  }
+  return studies_.first();
+}
 
 Response Api::handle(const Request& r) const {
   if (r.path.rfind("/api/admin/", 0) == 0) return guarded(r, [&] { return dispatch(r); });
@@ -659,10 +764,18 @@ Response Api::dispatch(const Request& r) const {
     const auto path = segments(r.path);
     std::vector<std::string> params;
     bool path_known = false;
+    for (const auto& route : studies_routes()) {
+      if (!match(route.parts, path, params)) continue;
+      path_known = true;
+      if (route.method == r.method) return route.call(studies_, r, params);
+    }
     for (const auto& route : routes()) {
       if (!match(route.parts, path, params)) continue;
       path_known = true;
-      if (route.method == r.method) return route.call(service_, r, params);
+      if (route.method != r.method) continue;
+      Service& s = study_of(r, static_cast<int>(route.scope), params);
+      if (route.scope == Scope::participant && r.method == "POST") s.require_writable();
+      return route.call(s, r, params);
     }
     if (path_known)
       return error(ErrorCode::method_not_allowed, r.method + " " + brief(r.path, 200) + ": method not allowed");

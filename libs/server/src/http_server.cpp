@@ -97,8 +97,8 @@ std::size_t connection_limit() {
 }  // namespace
 
 struct HttpServer::Impl {
-  Impl(Service& s, HttpOptions o)
-      : service(s),
+  Impl(Studies& s, HttpOptions o)
+      : studies(s),
         options(std::move(o)),
         api(s, ApiLimits{options.max_json_depth, options.admin_free_tries}),
         limits(ConnectionCaps{std::min(options.max_connections, connection_limit()), options.max_connections_per_client,
@@ -160,7 +160,7 @@ struct HttpServer::Impl {
     return static_cast<int>(std::clamp(std::thread::hardware_concurrency() / 4, 1u, 4u));
   }
 
-  Service& service;
+  Studies& studies;
   HttpOptions options;
   Api api;
   ConnectionLimits limits;
@@ -183,7 +183,9 @@ struct HttpServer::Impl {
   // Everything but the event stream; runs on a service thread.
   Response respond(const Request& r) const {
     if (r.path.rfind("/api/", 0) == 0) return api.handle(r);
-    return page_response(r, root, service.study_id(), api);
+    std::vector<std::string> names;
+    for (const Service* s : studies.all()) names.push_back(s->study_id());
+    return page_response(r, root, names, api);
   }
 };
 
@@ -208,7 +210,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
         id_(id),
         buffer_(server.options.max_header_bytes + kChunkLineBytes) {}
   ~Connection() {
-    if (subscription_ != 0) server_.service.events().unsubscribe(subscription_);
+    if (subscription_ != 0) hub_->unsubscribe(subscription_);
     if (streaming_) --server_.event_streams;
     server_.limits.release(id_);
   }
@@ -505,16 +507,18 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
 
   // `last_event_id`: the EventSource's reconnection header; the stream resumes after that event.
   void start_event_stream(const Request& request, const std::string& last_event_id) {
-    if (auto denied = server_.api.authorize_admin(request)) return write(std::move(*denied), false);
+    Service* study = nullptr;
+    if (auto denied = server_.api.authorize_admin(request, &study)) return write(std::move(*denied), false);
     if (server_.event_streams.fetch_add(1) >= options().max_event_streams) {
       --server_.event_streams;
       return write(Api::status_response(503), false);
     }
     streaming_ = true;
-    cursor_ = resume_cursor(last_event_id, server_.service.events().head());
-    pending_ = event_stream_head(tls, server_.service.study_id());
+    hub_ = &study->events();
+    cursor_ = resume_cursor(last_event_id, hub_->head());
+    pending_ = event_stream_head(tls, study->study_id());
     std::weak_ptr<Connection> weak = this->shared_from_this();
-    subscription_ = server_.service.events().subscribe([weak] {
+    subscription_ = hub_->subscribe([weak] {
       if (auto self = weak.lock()) {
         asio::post(self->stream_.get_executor(), [self] { self->pump(false); });
       }
@@ -555,7 +559,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
 
   void pump(bool keep_alive_comment) {
     if (ended_) return;
-    const auto events = server_.service.events().take(cursor_);
+    const auto events = hub_->take(cursor_);
     if (!events) {  // shutting down: end the stream
       ended_ = true;
       pending_ += kLastChunk;
@@ -605,6 +609,7 @@ class Connection : public std::enable_shared_from_this<Connection<Stream>> {
   // event stream
   bool streaming_ = false, writing_ = false, ended_ = false;
   std::uint64_t cursor_ = 0, subscription_ = 0;
+  EventHub* hub_ = nullptr;  // the stream's study's events (subscription_)
   std::string pending_;
   std::optional<asio::steady_timer> keep_alive_timer_;
 };
@@ -648,8 +653,8 @@ void HttpServer::Impl::accept() {
   });
 }
 
-HttpServer::HttpServer(Service& service, HttpOptions options)
-    : impl_(std::make_unique<Impl>(service, std::move(options))) {}
+HttpServer::HttpServer(Studies& studies, HttpOptions options)
+    : impl_(std::make_unique<Impl>(studies, std::move(options))) {}
 
 HttpServer::~HttpServer() {
   stop();
@@ -702,7 +707,7 @@ void HttpServer::start() {
 void HttpServer::stop() {
   std::lock_guard lock(impl_->run_mutex);
   if (impl_->stopped.exchange(true)) return;
-  impl_->service.events().close();
+  for (Service* s : impl_->studies.all()) s->events().close();
   asio::post(impl_->ioc, [this] {
     beast::error_code ec;
     impl_->acceptor.close(ec);

@@ -147,13 +147,14 @@ struct Participants::Live {
 };
 
 Participants::Participants(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
-                           EventHub& events, Credentials& credentials)
+                           EventHub& events, Credentials& credentials, int study_version)
     : experiment_(experiment),
       store_(store),
       options_(options),
       events_(events),
       credentials_(credentials),
       task_(experiment.study().task()),
+      study_version_(study_version),
       tokens_(store, experiment.study().name),
       log_(store) {
   if (options_.enroll_per_minute > 0) {
@@ -272,6 +273,10 @@ Amounts Participants::world_of(const std::vector<double>& spent) const {
 
 // ---- enrolment and state --------------------------------------------------------------------------------
 
+bool Participants::holds(const std::string& token, bool refresh) {
+  return !token.empty() && !(refresh ? tokens_.find(token) : tokens_.indexed(token)).empty();
+}
+
 EnrollResult Participants::enroll(const std::string& study_name, const EnrollInput& input) {
   if (study_name != study().name)
     throw ServiceError(ErrorCode::not_found,
@@ -293,6 +298,7 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   np.pilot = np.credential.has_value() || study().testbed.pilot;
   np.progress = progress_of(kEnrolled);
   np.free_steps = free_steps();
+  np.study_version = study_version_;
   Json stored = Json::object();
   for (const auto& [k, v] : recruitment) stored[k] = v;
   np.recruitment = stored.dump();

@@ -1,5 +1,6 @@
 #include "web_files.hpp"
 
+#include <algorithm>
 #include <fstream>
 #include <map>
 #include <set>
@@ -103,20 +104,21 @@ Response web_file(const fs::path& root, const std::string& relative) {
   return r;
 }
 
-Response page_response(const Request& r, const fs::path& root, const std::string& study, const Api& api) {
+Response page_response(const Request& r, const fs::path& root, const std::vector<std::string>& studies,
+                       const Api& api) {
   if (r.method != "GET" && r.method != "HEAD") return Api::status_response(405);
   if (r.path == "/") {
     Response out;
     out.status = 302;
     out.content_type = "text/plain; charset=utf-8";
-    out.headers["Location"] = "/s/" + study;
+    out.headers["Location"] = "/s/" + (studies.empty() ? std::string() : studies.front());
     return out;
   }
   if (r.path.rfind("/s/", 0) == 0) {
     std::string link = r.path.substr(3);
     if (!link.empty() && link.back() == '/') link.pop_back();
     if (link.empty() || link.find('/') != std::string::npos) return text_response(404, "not found");
-    if (link != study) return unknown_study_page();
+    if (std::find(studies.begin(), studies.end(), link) == studies.end()) return unknown_study_page();
     return web_file(root, "participant/index.html");
   }
   if (r.path == "/admin" || r.path == "/admin/") {

@@ -24,7 +24,7 @@ Response web_file(const std::filesystem::path& root, const std::string& relative
 // A request that is neither /api/ nor the event stream: / (to the study link), /s/<study> (the participant page;
 // another study: a page that says the link does not work), /admin (the admin page; ?token= is the admin link),
 // /static/<folder>/<file>; other methods than GET and HEAD: 405.
-Response page_response(const Request& request, const std::filesystem::path& root, const std::string& study,
-                       const Api& api);
+Response page_response(const Request& request, const std::filesystem::path& root,
+                       const std::vector<std::string>& studies, const Api& api);
 
 }  // namespace tava::server

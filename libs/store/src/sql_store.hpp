@@ -74,31 +74,57 @@ class SqlStore final : public TrialStore {
     }
   }
 
-  void register_study(const std::string& id, const std::string& definition) override {
-    db_.write([&](Connection& c) {
+  StoredStudy register_study(const std::string& id, const std::string& definition, const std::string& origin,
+                             const std::string& state) override {
+    return db_.write([&](Connection& c) {
       // Two servers starting at once: the second INSERT changes nothing, then both compare with the stored one.
       static const std::string insert = std::string(d.insert_once) +
-                                        " studies (id, definition, created_at) VALUES (?, ?, " + d.now + ")" +
-                                        d.insert_once_end;
-      c.prepare(insert).bind(id).bind(definition).run();
-      auto q = c.prepare("SELECT definition FROM studies WHERE id = ?");
-      q.bind(id);
-      if (!q.step() || q.text(0) != definition) {
-        throw InvalidInput("study '" + id +
-                           "': the database holds participants of another definition of this study; give the "
-                           "changed study a new name, or use another --db");
+                                        " studies (id, definition, created_at, state, origin) VALUES (?, ?, " + d.now +
+                                        ", ?, ?)" + d.insert_once_end;
+      if (c.prepare(insert).bind(id).bind(definition).bind(state).bind(origin).run() > 0) {
+        static const std::string first = std::string(
+                                             "INSERT INTO study_versions (study, version, definition, "
+                                             "created_at) VALUES (?, 1, ?, ") +
+                                         d.now + ")";
+        c.prepare(first).bind(id).bind(definition).run();
       }
-      return true;
+      StoredStudy s = read_study(c, id);
+      if (s.definition != definition) {
+        static const std::string next = std::string(
+                                            "INSERT INTO study_versions (study, version, definition, "
+                                            "created_at) VALUES (?, ?, ?, ") +
+                                        d.now + ")";
+        c.prepare(next).bind(id).bind(s.version + 1).bind(definition).run();
+        s.version += 1, s.definition = definition;
+      }
+      return s;
     });
   }
 
   std::vector<StudyVersion> study_versions(const std::string& id) override {
     return db_.read([&](Connection& c) {
-      auto q = c.prepare("SELECT definition, created_at FROM studies WHERE id = ? ORDER BY created_at");
+      auto q = c.prepare("SELECT version, definition, created_at FROM study_versions WHERE study = ? ORDER BY version");
       q.bind(id);
       std::vector<StudyVersion> out;
-      while (q.step()) out.push_back({q.text(0), q.text(1)});
+      while (q.step()) out.push_back({q.integer(0), q.text(1), q.text(2)});
       return out;
+    });
+  }
+
+  std::vector<StoredStudy> studies() override {
+    return db_.read([&](Connection& c) {
+      std::vector<std::string> ids;
+      auto q = c.prepare("SELECT id FROM studies ORDER BY id");
+      while (q.step()) ids.push_back(q.text(0));
+      std::vector<StoredStudy> out;
+      for (const auto& id : ids) out.push_back(read_study(c, id));
+      return out;
+    });
+  }
+
+  bool set_study_state(const std::string& id, const std::string& state) override {
+    return db_.write([&](Connection& c) {
+      return c.prepare("UPDATE studies SET state = ? WHERE id = ?").bind(state).bind(id).run() > 0;
     });
   }
 
@@ -135,8 +161,8 @@ class SqlStore final : public TrialStore {
       static const std::string insert =
           std::string(
               "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
-              "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, "
-              "?, ?, ?, ?, ?, ?, ") +
+              "latin_row, step, mission, site, credential, study_version, created_at, updated_at) VALUES (?, ?, "
+              "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ") +
           d.now + ", " + d.now + ") RETURNING " + participant_columns();
       auto q = c.prepare(insert);
       q.bind(seq)
@@ -150,7 +176,8 @@ class SqlStore final : public TrialStore {
           .bind(p.progress.step)
           .bind(p.progress.mission)
           .bind(p.progress.site)
-          .bind(p.credential);
+          .bind(p.credential)
+          .bind(p.study_version);
       if (!q.step()) throw StoreError("database: the participant just enrolled cannot be read back");
       return {read_participant(q), true};
     });
@@ -710,7 +737,7 @@ class SqlStore final : public TrialStore {
   }
   static std::string participant_columns() {
     return "id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
-           "created_at, updated_at, seq, tab, tab_conflicts";
+           "created_at, updated_at, seq, tab, tab_conflicts, study_version";
   }
   static std::string participant_select() { return "SELECT " + participant_columns() + " FROM participants"; }
   template <class Statement>
@@ -725,7 +752,17 @@ class SqlStore final : public TrialStore {
     p.created_at = q.text(11), p.updated_at = q.text(12);
     p.seq = q.int64(13);
     p.tab = q.text(14), p.tab_conflicts = q.integer(15);
+    p.study_version = q.integer(16);
     return p;
+  }
+  // The stored study `id` with its newest version (StoreError when it is not stored).
+  static StoredStudy read_study(Connection& c, const std::string& id) {
+    auto q = c.prepare(
+        "SELECT s.state, s.origin, v.version, v.definition FROM studies s JOIN study_versions v ON v.study = s.id "
+        "WHERE s.id = ? ORDER BY v.version DESC LIMIT 1");
+    q.bind(id);
+    if (!q.step()) throw StoreError("database: study '" + id + "' has no stored version");
+    return {id, q.text(0), q.text(1), q.integer(2), q.text(3)};
   }
   std::optional<ParticipantRecord> one_participant(const std::string& sql, const std::string& value) {
     return db_.read([&](Connection& c) -> std::optional<ParticipantRecord> {

@@ -141,6 +141,13 @@ const std::vector<Column<MissionRow>>& columns(const MissionRow&) {
        {"the simulated participant's true weight of <objective> (empty for humans)", "", 0, 1},
        false,
        PerObjective::true_weight},
+      {"study_version",
+       &R::study_version,
+       {"the version of the study's participant-facing texts the participant enrolled with (1, 2, …; a later version "
+        "differs in texts only, docs/api.md \"Studies\"; empty for simulated participants)",
+        "",
+        1,
+        {}}},
       {"true_alpha0",
        &R::true_alpha0,
        {"the simulated participant's true trust parameter α0 (model.md §3: the Beta's α before any interaction; empty "
@@ -350,6 +357,13 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
         "docs/api.md \"Waits and tabs\")",
         "",
         0,
+        {}}},
+      {"study_version",
+       &R::study_version,
+       {"the version of the study's participant-facing texts the participant enrolled with (1, 2, …; a later version "
+        "differs in texts only, docs/api.md \"Studies\")",
+        "",
+        1,
         {}}},
   };
   return table;

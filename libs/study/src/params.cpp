@@ -30,6 +30,11 @@ template <auto... Path>
 constexpr TextParam text(std::string (*problem)(const std::string&) = nullptr) {
   return {&Member<Path...>::get, &Member<Path...>::get, problem};
 }
+// A participant-facing text (TextParam::shown).
+template <auto... Path>
+constexpr TextParam shown(std::string (*problem)(const std::string&) = nullptr) {
+  return {&Member<Path...>::get, &Member<Path...>::get, problem, true};
+}
 template <auto... Path>
 constexpr FlagParam flag() {
   return {&Member<Path...>::get, &Member<Path...>::get};
@@ -255,18 +260,18 @@ const std::vector<Param>& param_table() {
                    },
                    kDevices},
        13, "any | desktop (phones and tablets: a \"please use a computer\" page)", Stored::never},
-      {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
-      {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
-      {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},
+      {"testbed", "consent_text", shown<&S::testbed, &TB::consent_text>()},
+      {"testbed", "instructions_text", shown<&S::testbed, &TB::instructions_text>()},
+      {"testbed", "debrief_text", shown<&S::testbed, &TB::debrief_text>()},
       // Who runs the study and how a participant finishes it (issue 23; docs/api.md, "Before a real study"): on
       // the consent page and the last page; `tava serve` warns at start when contact or ethics_approval is empty.
-      {"testbed", "contact", text<&S::testbed, &TB::contact>(), 1,
+      {"testbed", "contact", shown<&S::testbed, &TB::contact>(), 1,
        "the researcher's contact (e-mail), under the consent text", Stored::unless_default},
-      {"testbed", "institution", text<&S::testbed, &TB::institution>(), 1, "the institution running the study",
+      {"testbed", "institution", shown<&S::testbed, &TB::institution>(), 1, "the institution running the study",
        Stored::unless_default},
-      {"testbed", "ethics_approval", text<&S::testbed, &TB::ethics_approval>(), 1,
+      {"testbed", "ethics_approval", shown<&S::testbed, &TB::ethics_approval>(), 1,
        "the ethics committee and approval number", Stored::unless_default},
-      {"testbed", "completion_code", text<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
+      {"testbed", "completion_code", shown<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
        "the code the last page shows; {completion_code} in completion_url is replaced by it", Stored::unless_default},
       {"testbed", "comprehension", Structured::comprehension},
   };

@@ -358,6 +358,9 @@ enum class ErrorCode {
   store_unavailable,  // the database did not take the answer
   study_full,         // the study has its max_participants
   busy,               // too many open connections
+  study_not_open,     // enrolment in a draft study, or in a pilot without a pilot link (docs/api.md, "Studies")
+  study_paused,       // enrolment of a new participant in a paused study
+  study_closed,       // any participant write in a closed study (read-only)
 };
 
 struct ErrorCodeInfo {
@@ -366,7 +369,7 @@ struct ErrorCodeInfo {
   int status;             // its HTTP status
 };
 
-inline constexpr std::array<ErrorCodeInfo, 20> kErrorCodes{{
+inline constexpr std::array<ErrorCodeInfo, 23> kErrorCodes{{
     {ErrorCode::invalid_input, "invalid_input", 400},
     {ErrorCode::unauthorized, "unauthorized", 401},
     {ErrorCode::forbidden, "forbidden", 403},
@@ -387,6 +390,9 @@ inline constexpr std::array<ErrorCodeInfo, 20> kErrorCodes{{
     {ErrorCode::store_unavailable, "store_unavailable", 503},
     {ErrorCode::study_full, "study_full", 503},
     {ErrorCode::busy, "busy", 503},
+    {ErrorCode::study_not_open, "study_not_open", 403},
+    {ErrorCode::study_paused, "study_paused", 503},
+    {ErrorCode::study_closed, "study_closed", 410},
 }};
 
 constexpr const ErrorCodeInfo& info(ErrorCode code) {

@@ -47,11 +47,12 @@ struct ApiLimits {
 
 class Api {
  public:
-  explicit Api(Service& service, ApiLimits limits = {});
+  explicit Api(Studies& studies, ApiLimits limits = {});
   // Any /api/... request (except the event stream). Never throws.
   [[nodiscard]] Response handle(const Request& request) const;
-  // The event stream's authorization: an error response, or none when the admin token is right.
-  [[nodiscard]] std::optional<Response> authorize_admin(const Request& request) const;
+  // The event stream's authorization: an error response, or none when the admin token is right (and then, when
+  // `study` is given, the study of ?study=<name> in it; an error response when that names none).
+  [[nodiscard]] std::optional<Response> authorize_admin(const Request& request, Service** study = nullptr) const;
   // GET /admin?token=T, the admin link: a right T becomes the session cookie and the address bar loses it
   // (303 to /admin); a wrong one is counted as any wrong admin credential (303 to /admin#refused).
   [[nodiscard]] Response admin_link(const Request& request) const;
@@ -65,7 +66,9 @@ class Api {
   [[nodiscard]] Response dispatch(const Request& request) const;
   // The admin routes' answer, through the wrong-credential guard: 429 while the client is locked out.
   [[nodiscard]] Response guarded(const Request& request, const std::function<Response()>& call) const;
-  Service& service_;
+  // The study a request of a route's scope is for (api.cpp's Scope).
+  [[nodiscard]] Service& study_of(const Request& request, int scope, const std::vector<std::string>& params) const;
+  Studies& studies_;
   ApiLimits limits_;
   mutable AdminGuard admin_guard_;
 };
@@ -79,5 +82,7 @@ std::string bearer_token(const Request& request, bool query_allowed);
 // The admin credential of a request: the Bearer token, else ?token= (GETs), else the session cookie
 // (tava_admin; for other methods only with Content-Type: application/json, which no cross-site form can send).
 std::string admin_credential(const Request& request);
+// ?study=<name> of a request, when given.
+std::optional<std::string> study_query(const Request& request);
 
 }  // namespace tava::server

@@ -1,6 +1,6 @@
 // The transport: an event-driven HTTP/1.1 server (Boost.Beast on Asio, included only by http_server.cpp) that
 // hands /api/ requests to the api layer, streams the admin events (server-sent events), and serves the static
-// testbed from a web folder: /s/<study> → participant/index.html, /admin → admin/index.html,
+// testbed from a web folder: /s/<study> (any study served) → participant/index.html, /admin → admin/index.html,
 // /static/<folder>/<file> → the page files (participant/, admin/, common/, vendor/ only; never outside).
 //
 // Connections are read and written by a few event-loop threads that never block; an idle or slow connection
@@ -57,7 +57,7 @@ struct HttpOptions {
 
 class HttpServer {
  public:
-  HttpServer(Service& service, HttpOptions options);
+  HttpServer(Studies& studies, HttpOptions options);
   ~HttpServer();  // stops and joins
   HttpServer(const HttpServer&) = delete;
   HttpServer& operator=(const HttpServer&) = delete;

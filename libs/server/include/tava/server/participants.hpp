@@ -44,11 +44,14 @@ void publish_participant(EventHub& events, const study::Experiment& experiment, 
 
 class Participants {
  public:
-  // The options are validated (ServiceOptions::validate).
+  // The options are validated (ServiceOptions::validate). New participants record `study_version`.
   Participants(const study::Experiment& experiment, store::TrialStore& store, const ServiceOptions& options,
-               EventHub& events, Credentials& credentials);
+               EventHub& events, Credentials& credentials, int study_version = 1);
   ~Participants();
 
+  // Whether `token` is a participant's of this study: indexed already (`refresh` false: no store read), or
+  // after indexing the participants enrolled since the last look.
+  bool holds(const std::string& token, bool refresh = true);
   // token = the participant's bearer token
   EnrollResult enroll(const std::string& study, const EnrollInput& input);
   // resumed: the page's first state call after a load that did not enrol the participant: a new tab id, the
@@ -139,6 +142,7 @@ class Participants {
   EventHub& events_;
   Credentials& credentials_;
   const study::Task task_;  // the study's, once
+  const int study_version_;
   TokenIndex tokens_;
   std::unique_ptr<RateLimiter> enroll_limiter_;
   Slots<Slot> slots_;  // by participant id

@@ -35,6 +35,8 @@ class TokenIndex {
   // since the last look (by any server process on the database) are indexed first — all of them, whatever
   // the token, so the time does not depend on the guess; one indexed read when there are none.
   std::string find(const std::string& token);
+  // The participant of `token` among those indexed already, or "" (no store read).
+  [[nodiscard]] std::string indexed(const std::string& token) const { return lookup(token); }
 
  private:
   void index_new();

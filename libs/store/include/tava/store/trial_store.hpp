@@ -39,8 +39,18 @@ struct Progress {
 };
 
 struct StudyVersion {
+  int version = 1;         // 1, 2, …: a later version differs in participant-facing texts only (migration 008)
   std::string definition;  // the study file's text as registered (study::to_toml(study, false))
   std::string created_at;  // UTC ISO 8601, server clock
+};
+
+// A study as stored (migration 008): its lifecycle state ("draft", "pilot", "live", "paused", "closed"; the
+// server gives them their meaning), where it came from ("command_line" or "admin": added at run time, served
+// again at every start) and its newest version.
+struct StoredStudy {
+  std::string id, state, origin;
+  int version = 1;
+  std::string definition;  // of the newest version
 };
 
 struct ParticipantRecord {
@@ -55,6 +65,7 @@ struct ParticipantRecord {
   // Migration 007: the newest page load's tab id (empty: none yet) and the answers refused from older tabs.
   std::string tab{};
   int tab_conflicts = 0;
+  int study_version = 1;  // migration 008: the version of the study's texts they enrolled with
 };
 
 struct NewParticipant {
@@ -64,6 +75,7 @@ struct NewParticipant {
   bool pilot = false;
   Progress progress;
   std::optional<std::string> credential;  // the pilot link (credential id) it came through
+  int study_version = 1;                  // the study's version they enrol with (StoredStudy::version)
   // Participants at these steps hold no Latin-square row (enroll's counts leave them out), e.g. declined ones.
   std::vector<std::string> free_steps;
 };
@@ -171,11 +183,18 @@ class TrialStore {
  public:
   virtual ~TrialStore() = default;
 
-  // Stores the study's definition the first time; afterwards the stored definition must be identical
-  // (InvalidInput otherwise: the agents of stored participants are rebuilt from it).
-  virtual void register_study(const std::string& id, const std::string& definition) = 0;
-  // Every stored definition of the study (today at most one: register_study refuses another), oldest first.
+  // One transaction. The first time: the study with `definition` as version 1, in `state`, from `origin`.
+  // Afterwards: nothing when the newest version's definition is `definition`, else `definition` becomes version
+  // N+1 (the caller has checked that only participant-facing texts differ: the agents of stored participants
+  // are rebuilt from the design). Returns the study as stored.
+  virtual StoredStudy register_study(const std::string& id, const std::string& definition,
+                                     const std::string& origin = "command_line", const std::string& state = "live") = 0;
+  // Every stored definition of the study, oldest (version 1) first; empty for an unknown study.
   virtual std::vector<StudyVersion> study_versions(const std::string& id) = 0;
+  // Every stored study, by id, with its newest version.
+  virtual std::vector<StoredStudy> studies() = 0;
+  // The study's lifecycle state; false for an unknown study.
+  virtual bool set_study_state(const std::string& id, const std::string& state) = 0;
 
   // One transaction: if the recruitment key is already enrolled in the study, that participant
   // (created = false). Otherwise a new participant whose Latin-square row is choose_row(counts), where

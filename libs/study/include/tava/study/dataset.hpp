@@ -58,7 +58,8 @@ struct MissionRow {
   double performance = 0.0;
   std::optional<double> muir_trust, reliance_intentions, workload;  // humans only
   Weights estimated_weights;
-  Weights true_weights;  // simulated only; empty for humans
+  Weights true_weights;              // simulated only; empty for humans
+  std::optional<int> study_version;  // humans: the version of the study's texts they saw; empty when simulated
   // Added columns (after data.md's): the simulated participant's true trust parameters and rationality.
   std::optional<double> true_alpha0, true_beta0, true_v_s, true_v_f, true_kappa;
   bool operator==(const MissionRow&) const = default;
@@ -112,6 +113,7 @@ struct ParticipantRow {
   // refused because they came from an older tab.
   std::optional<double> median_decision_ms{}, median_answer_gap_ms{};
   int tab_conflicts = 0;
+  int study_version = 1;  // the version of the study's texts they enrolled with (docs/api.md, "Studies")
   bool operator==(const ParticipantRow&) const = default;
 };
 

@@ -39,6 +39,9 @@ struct TextParam {  // a TOML string; `problem` returns what is wrong with a val
   std::string& (*ref)(Study&);
   const std::string& (*cref)(const Study&);
   std::string (*problem)(const std::string&) = nullptr;
+  // A participant-facing text (the consent, the instructions, the debrief, who runs the study): a changed one
+  // is a new version of the study (versions.hpp), every other stored key is its design.
+  bool shown = false;
 };
 struct FlagParam {  // true or false
   bool& (*ref)(Study&);
