@@ -96,8 +96,8 @@ tava_cli_check(NAME bad.serve-agent-max-agents RC 2 ARGS serve --study exp2 --db
 # Several studies (issue 25): --study is repeatable, each study needs its own name; --help says so.
 tava_cli_check(NAME bad.serve-same-study-twice RC 2 ARGS serve --study exp2 --study exp2 --db /nonexistent-tava-dir/t.db
                MATCH "--study" "'exp2' is a second study named 'exp2-uninformed'")
-tava_cli_check(NAME serve.help-several-studies ARGS serve --help MATCH "repeatable: each study at /s/<name>"
-               "studies[[:space:]]+added on the admin page are served again")
+tava_cli_check(NAME serve.help-several-studies ARGS serve --help MATCH "repeatable: each study at /s/"
+               "studies added on the admin page are served again")
 tava_cli_check(NAME print-study.testbed-limits ARGS simulate --print-study exp2 MATCH "max_participants = 1000" "fast_answer_ms = 500")
 # The expected duration from the study's definition (issue 23) and the warnings before a real study, on stderr:
 # exp2's consent says about 30 minutes; its definition needs 40 to 60; no contact, no ethics approval.
