@@ -534,7 +534,7 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
   ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
   EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
   const std::size_t flags = col("flag_fast");
-  EXPECT_EQ(flags, rows[0].size() - 7);
+  EXPECT_EQ(flags, rows[0].size() - 8);
   EXPECT_EQ(rows[1][flags], "1") << "a script that took 10 ms per choice: flagged under the default 500 ms: "
                                  << csv.text;
   EXPECT_EQ(rows[1][col("median_decision_ms")], "10");
@@ -545,5 +545,5 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
             std::vector<std::string>(flags - 11, ""))
       << "no questionnaire answered";
   EXPECT_EQ((std::vector<std::string>(rows[2].begin() + static_cast<long>(flags), rows[2].end())),
-            (std::vector<std::string>{"0", "0", "0", "0", "", "", "0"}));
+            (std::vector<std::string>{"0", "0", "0", "0", "", "", "0", "1"}));
 }

@@ -83,7 +83,8 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   EXPECT_EQ(rest.at("endpoints").at("prompt").dump(), R"({"method":"GET","path":"/api/missions/:m/sites/:i"})");
   EXPECT_EQ(rest.at("recruitment_keys").size(), 6u);
   EXPECT_EQ(rest.at("recruitment_keys").at(4).dump(), R"({"key":"assignmentId","platform":"mturk","role":"session"})");
-  EXPECT_EQ(rest.at("error_codes").size(), 20u);
+  EXPECT_EQ(rest.at("error_codes").size(), 23u);
+  EXPECT_EQ(rest.at("error_codes").at("study_closed"), 410);
   EXPECT_EQ(rest.at("error_codes").at("too_early"), 409);
   EXPECT_EQ(rest.at("error_codes").at("rate_limited"), 429);
   for (const char* key : {"placements", "endpoints", "recruitment_keys", "error_codes"}) rest.erase(key);

@@ -157,7 +157,7 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
       ",flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,median_answer_gap_ms,tab_conflicts,study_version";
   EXPECT_EQ(participants[0].substr(participants[0].size() - flags.size()), flags);
   EXPECT_NE(participants[1].find(",,tablet,820,1180,"), std::string::npos) << participants[1];
-  EXPECT_EQ(participants[1].substr(participants[1].size() - 12), ",0,3,1,1,,,0") << participants[1];
+  EXPECT_EQ(participants[1].substr(participants[1].size() - 14), ",0,3,1,1,,,0,1") << participants[1];
 
   const Reply list = s.get("/api/admin/participants", kAdmin);
   ASSERT_EQ(list.status, 200);

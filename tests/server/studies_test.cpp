@@ -181,7 +181,8 @@ TEST_P(Studies, TheLifecycleGatesEnrolmentAndWrites) {
     EXPECT_EQ(draft.status, 403);
     EXPECT_EQ(draft.json["code"], "study_not_open");
 
-    const std::string code = s.post("/api/admin/pilot-links?study=life", kAdmin, {{"label", "lab"}}).json.value("code", "");
+    const std::string code =
+        s.post("/api/admin/pilot-links?study=life", kAdmin, {{"label", "lab"}}).json.value("code", "");
     ASSERT_FALSE(code.empty());
     EXPECT_EQ(enroll(s, "life", {{"pilot", code}}).json["code"], "study_not_open") << "not in a draft";
     ASSERT_EQ(set_state(s, "life", "pilot").status, 200);
@@ -268,8 +269,7 @@ TEST_P(Studies, TextChangesAreVersionsAndDesignChangesAreRefused) {
         {"reliance", {1, 2, 3, 4, 5, 6}},
         {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}};
     EXPECT_EQ(s.post("/api/missions/1/questionnaire", first, questionnaire).status, 200);
-    EXPECT_EQ(s.post("/api/missions/2/start", first, {{"preference_health", 0.5}, {"initial_trust", 0.5}}).status,
-              200);
+    EXPECT_EQ(s.post("/api/missions/2/start", first, {{"preference_health", 0.5}, {"initial_trust", 0.5}}).status, 200);
     // An upload with the same texts again changes nothing; one with other texts is version 3.
     const Reply same = s.post("/api/admin/studies", kAdmin, {{"toml", tava::study::to_toml(changed)}});
     EXPECT_EQ(same.status, 200) << same.text;
