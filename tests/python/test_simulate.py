@@ -79,7 +79,7 @@ def test_questionnaires_and_quoting(tmp_path):
 def test_read_errors_name_the_file_and_line(tmp_path):
     (tmp_path / "missions.csv").write_text(_tava._headers()[0] + "x\n")
     (tmp_path / "trials.csv").write_text(_tava._headers()[1])
-    with pytest.raises(ValueError, match=r"missions.csv: line 2 has 1 fields, the header 26"):
+    with pytest.raises(ValueError, match=r"missions.csv: line 2 has 1 fields, the header 27"):
         tava.read_study(tmp_path)
 
 
