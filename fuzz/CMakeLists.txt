@@ -105,15 +105,10 @@ option(TAVA_FUZZ_SERVER "fuzz/: also build fuzz_server_api" ON)
 if(TAVA_FUZZ_SERVER)
   find_package(Threads REQUIRED)
   pkg_check_modules(TAVA_FUZZ_SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
-  # The SQLite store only (the harness opens it with open_sqlite_store), with its migrations embedded by
-  # libs/store's script (the list of libs/store/CMakeLists.txt).
-  set(tava_fuzz_migrations ${PROJECT_SOURCE_DIR}/libs/store/sql/001_initial.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/002_cluster_by_participant.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/003_credentials.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/004_events.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/005_item_position.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/006_preference_weights.sql
-                           ${PROJECT_SOURCE_DIR}/libs/store/sql/007_integrity.sql)
+  # The SQLite store only (the harness opens it with open_sqlite_store), with every migration of libs/store/sql
+  # embedded by libs/store's script, in the order of their numbers (the names sort by them).
+  file(GLOB tava_fuzz_migrations CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/libs/store/sql/[0-9][0-9][0-9]_*.sql)
+  list(SORT tava_fuzz_migrations)
   set(tava_fuzz_migrations_cpp ${CMAKE_CURRENT_BINARY_DIR}/migrations.cpp)
   list(JOIN tava_fuzz_migrations "\;" tava_fuzz_migration_list)
   add_custom_command(

@@ -100,7 +100,7 @@ grep -q "participant link: https://127.0.0.1:$HTTPS_PORT/s/" "$W/serve-trusted.t
 [ "$(curl -s -o /dev/null -w '%{http_code} %{redirect_url}' "http://127.0.0.1:$HTTP_PORT/s/x")" = "301 https://127.0.0.1/s/x" ] ||
   [ "$(curl -s -o /dev/null -w '%{http_code}' "http://127.0.0.1:$HTTP_PORT/s/x")" = "301" ] || fail "plain HTTP does not redirect"
 health=$(via_proxy -D "$W/headers" "https://127.0.0.1:$HTTPS_PORT/api/health")
-[ "$health" = '{"devices":"any","ok":true,"study":"exp2-uninformed"}' ] || fail "health through the proxy: $health"
+[ "$health" = '{"devices":"any","ok":true,"studies":["exp2-uninformed"],"study":"exp2-uninformed"}' ] || fail "health through the proxy: $health"
 grep -qi "strict-transport-security: max-age=31536000" "$W/headers" || fail "no HSTS through the proxy"
 sleep 1.2  # the access log is flushed with the first line a second after the last flush
 via_proxy -o /dev/null "https://127.0.0.1:$HTTPS_PORT/api/health"
