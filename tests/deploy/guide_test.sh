@@ -186,7 +186,7 @@ after_live() {
     [ "\$(stat -c '%U:%G %a' \$d)" = "tava:tava 750" ] || fail "\$d: \$(stat -c '%U:%G %a' \$d)"
   done
   # Section 5's answers.
-  [ "\$(head -n 1 $W/block-$(printf %02d "$b_check").txt)" = '{"devices":"any","ok":true,"study":"exp2-uninformed"}200' ] ||
+  [ "\$(head -n 1 $W/block-$(printf %02d "$b_check").txt)" = '{"devices":"any","ok":true,"studies":["exp2-uninformed"],"study":"exp2-uninformed"}200' ] ||
     fail "section 5: \$(cat $W/block-$(printf %02d "$b_check").txt)"
   token=\$(cat /etc/tava/admin-token)
   [ "\${#token}" = 48 ] || fail "the package's admin token has \${#token} characters"

@@ -166,6 +166,6 @@ stop_tava
 
 # 3. tava serve's own HTTPS (no proxy).
 start_tava tls.log --tls-cert "$W/cert.pem" --tls-key "$W/key.pem"
-[ "$(curl -s --cacert "$W/cert.pem" "https://127.0.0.1:$TAVA_PORT/api/health")" = '{"devices":"any","ok":true,"study":"exp2-uninformed"}' ] || fail "tava serve --tls-cert"
+[ "$(curl -s --cacert "$W/cert.pem" "https://127.0.0.1:$TAVA_PORT/api/health")" = '{"devices":"any","ok":true,"studies":["exp2-uninformed"],"study":"exp2-uninformed"}' ] || fail "tava serve --tls-cert"
 stop_tava
 echo "nginx_test: 1 passed, 0 failed"
