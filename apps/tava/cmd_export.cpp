@@ -17,7 +17,7 @@ namespace tava::cli {
 
 void add_export_command(CLI::App& app) {
   struct Options {
-    std::string db, study, out;
+    std::string db, study, out, include;
     bool pilot = false, excluded = false, json = false;
   };
   auto opt = std::make_shared<Options>();
@@ -30,6 +30,8 @@ void add_export_command(CLI::App& app) {
   cmd->add_flag("--pilot", opt->pilot, "the pilot participants instead of the real ones");
   cmd->add_flag("--excluded", opt->excluded,
                 "keep the excluded participants' rows in missions, trials, questionnaires");
+  cmd->add_option("--include", opt->include,
+                  "loadtest: with the load-test participants (tava loadtest's, left out otherwise)");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (!store::is_postgres_url(opt->db) && !fs::exists(opt->db))
@@ -39,9 +41,13 @@ void add_export_command(CLI::App& app) {
     if (versions.empty())
       throw InvalidInput("--study: '" + opt->study + "' is not a study of " + store::redacted(opt->db));
     study::Study st = study::parse_study(versions.back().definition, "the stored definition of " + opt->study);
-    server::Service service(std::move(st), *store);
-    const auto files =
-        service.admin().package(service.admin_token(), server::PackageOptions{opt->pilot, opt->excluded});
+    if (!opt->include.empty() && opt->include != "loadtest")
+      throw InvalidInput("--include: '" + opt->include + "' is not loadtest");
+    server::ServiceOptions options;
+    options.time_outs = false;
+    server::Service service(std::move(st), *store, options);
+    const auto files = service.admin().package(
+        service.admin_token(), server::PackageOptions{opt->pilot, opt->excluded, opt->include == "loadtest"});
     const fs::path out(opt->out);
     study::create_folder(out);
     nlohmann::json written = nlohmann::json::array();

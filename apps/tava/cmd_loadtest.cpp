@@ -72,7 +72,10 @@ void add_loadtest_command(CLI::App& app) {
   cmd->add_option("--retry", opt->retry, "seconds a request is re-sent while the server does not answer (0: an error)")
       ->capture_default_str();
   cmd->add_option("--seed", opt->seed, "seed of the simulated participants")->capture_default_str();
-  cmd->add_option("--admin-token", opt->admin_token, "check the stored rows through the admin CSV exports");
+  cmd->add_option("--admin-token", opt->admin_token,
+                  "the server's admin token: the participants enrol with it as source = loadtest (left out of the "
+                  "exports unless asked for), and the stored rows are checked through the admin CSV exports")
+      ->required();
   cmd->add_option("--db", opt->db,
                   "check the stored rows in this database, the --db of tava serve: a SQLite file or a PostgreSQL URL "
                   "(opened read-only)");
@@ -84,6 +87,7 @@ void add_loadtest_command(CLI::App& app) {
     }
     server::load::Options o;
     o.url = opt->url;
+    o.admin_token = opt->admin_token;
     o.participants = static_cast<int>(parse_integer("--participants", opt->participants, 1, 5000));
     o.duration_s = parse_number("--duration", opt->duration, 0, 86400);
     o.think_ms = parse_number("--think-ms", opt->think, 0, 600000);
@@ -93,8 +97,7 @@ void add_loadtest_command(CLI::App& app) {
     const auto report = server::load::run(st, o);
     std::vector<server::load::Check> checks;
     if (!opt->db.empty()) checks.push_back(server::load::check_database(opt->db, st, report.ledgers));
-    if (!opt->admin_token.empty())
-      checks.push_back(server::load::check_exports(opt->url, opt->admin_token, st, report.ledgers));
+    checks.push_back(server::load::check_exports(opt->url, opt->admin_token, st, report.ledgers));
     bool ok = report.errors == 0;
     for (const auto& c : checks) ok = ok && c.ok();
     if (opt->json) {
@@ -107,13 +110,9 @@ void add_loadtest_command(CLI::App& app) {
     } else {
       print_report(report, o.participants);
       for (const auto& c : checks) print_check(c);
-      if (checks.empty()) std::printf("(no check of the stored rows: pass --db PATH or --admin-token T)\n");
     }
     std::fflush(stdout);
-    if (!ok)
-      throw Error(
-          "loadtest: " + std::to_string(report.errors) + " errors" + (checks.empty() ? "" : " or a failed check"),
-          ExitCode::failure);
+    if (!ok) throw Error("loadtest: " + std::to_string(report.errors) + " errors or a failed check", ExitCode::failure);
   });
 }
 

@@ -12,14 +12,16 @@ set(tava_store_migrations ${CMAKE_CURRENT_SOURCE_DIR}/sql/001_initial.sql
                           ${CMAKE_CURRENT_SOURCE_DIR}/sql/004_events.sql
                           ${CMAKE_CURRENT_SOURCE_DIR}/sql/005_item_position.sql
                           ${CMAKE_CURRENT_SOURCE_DIR}/sql/006_preference_weights.sql
-                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/007_integrity.sql)
+                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/007_integrity.sql
+                          ${CMAKE_CURRENT_SOURCE_DIR}/sql/009_timeouts_sources.sql)
 set(tava_store_postgres_migrations ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/001_initial.sql
                                    ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/002_cluster_by_participant.sql
                                    ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/003_credentials.sql
                                    ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/004_events.sql
                                    ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/005_item_position.sql
                                    ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/006_preference_weights.sql
-                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/007_integrity.sql)
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/007_integrity.sql
+                                   ${CMAKE_CURRENT_SOURCE_DIR}/sql/postgres/009_timeouts_sources.sql)
 
 # tava_store_embed(<out.cpp> <function> <files>...): the migrations compiled into the binary.
 function(tava_store_embed out func)

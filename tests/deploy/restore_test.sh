@@ -95,7 +95,7 @@ print(f"restore_test: {len(tables)} tables equal to the backup's, {backup['trial
 CHECK
 
 start  # the server on the restored database: the participants of the backup, not the two after it
-n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv" | tail -n +2 | wc -l)
+n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv?include=loadtest" | tail -n +2 | wc -l)
 [ "$n" = 3 ] || fail "the server on the restored database lists $n participants, expected 3"
 kill "$pid"; wait "$pid" 2>/dev/null || true; pid=
 
@@ -121,7 +121,7 @@ if [ -n "${TAVA_TEST_POSTGRES_URL:-}" ]; then
   grep -q '"integrity_after":"pg_restore exit 0"' "$W/pg-restore.json" || fail "PostgreSQL restore: $(cat "$W/pg-restore.json")"
   [ "$(count)" = "2 240" ] || fail "PostgreSQL after the restore: $(count), expected the backup's 2 participants, 240 trial rows"
   start
-  n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv" | tail -n +2 | wc -l)
+  n=$(curl -s -H "Authorization: Bearer $token" "http://127.0.0.1:$port/api/admin/export/participants.csv?include=loadtest" | tail -n +2 | wc -l)
   [ "$n" = 2 ] || fail "the server on the restored PostgreSQL database lists $n participants, expected 2"
   kill "$pid"; wait "$pid" 2>/dev/null || true; pid=
   echo "restore_test: PostgreSQL: restored the backup's 2 participants and 240 trial rows"

@@ -84,7 +84,7 @@ run_store() {  # run_store DB LABEL
   token=$(cat "$out/token")
   "$TAVA" loadtest --url "http://127.0.0.1:$port" --participants 3 --study "$W/study.toml" --seed 5 \
     --admin-token "$token" >"$W/loadtest-$label.txt" 2>&1 || fail "loadtest ($label)"
-  curl -sf -H "Authorization: Bearer $token" -o "$out/package.zip" "http://127.0.0.1:$port/api/admin/export/package.zip" ||
+  curl -sf -H "Authorization: Bearer $token" -o "$out/package.zip" "http://127.0.0.1:$port/api/admin/export/package.zip?include=loadtest" ||
     fail "GET package.zip ($label)"
   local code
   code=$(curl -s -o /dev/null -w '%{http_code}' "http://127.0.0.1:$port/api/admin/export/package.zip")
@@ -93,12 +93,12 @@ run_store() {  # run_store DB LABEL
     "http://127.0.0.1:$port/api/admin/export/package.zip?excluded=maybe")
   [ "$code" = 400 ] || fail "package.zip?excluded=maybe: HTTP $code ($label)"
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv; do
-    curl -sf -H "Authorization: Bearer $token" -o "$out/$f" "http://127.0.0.1:$port/api/admin/export/$f" || fail "GET $f"
+    curl -sf -H "Authorization: Bearer $token" -o "$out/$f" "http://127.0.0.1:$port/api/admin/export/$f?include=loadtest" || fail "GET $f"
   done
   kill "$pid"
   wait "$pid" 2>/dev/null || true
   pid=
-  "$TAVA" export --db "$db" --study publish-test --out "$out/export" >/dev/null || fail "tava export ($label)"
+  "$TAVA" export --db "$db" --study publish-test --include loadtest --out "$out/export" >/dev/null || fail "tava export ($label)"
   validate "$out/package.zip" "$out/export"
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv study.toml datapackage.json \
     dataset_description.json run.json README.md; do
@@ -151,12 +151,12 @@ curl -sf -X POST -H "Authorization: Bearer $(cat "$W/sqlite/token")" -H 'Content
 kill "$pid"
 wait "$pid" 2>/dev/null || true
 pid=
-"$TAVA" export --db "$W/tava.db" --study publish-test --out "$W/excluded" >/dev/null
+"$TAVA" export --db "$W/tava.db" --study publish-test --include loadtest --out "$W/excluded" >/dev/null
 "$TAVA" report --data "$W/excluded" --out "$W/r3" --plan "$W/plan/plan.json" >"$W/r3.txt"
 grep -q "deviation from the plan: participant p00001 excluded without a flag of the plan's exclusion rules" "$W/r3.txt" ||
   fail "an exclusion beyond the rules not flagged: $(cat "$W/r3.txt")"
 grep -q "another N: 2 participants analysed, 3 planned" "$W/r3.txt" || fail "N after the exclusion"
-"$TAVA" export --db "$W/tava.db" --study publish-test --excluded --out "$W/with-excluded" >/dev/null
+"$TAVA" export --db "$W/tava.db" --study publish-test --include loadtest --excluded --out "$W/with-excluded" >/dev/null
 [ "$(grep -c '^publish-test,p00001,' "$W/with-excluded/missions.csv")" = 3 ] || fail "--excluded: p00001's missions missing"
 [ "$(grep -c '^publish-test,p00001,' "$W/excluded/missions.csv" || true)" = 0 ] || fail "p00001's missions exported"
 

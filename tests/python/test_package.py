@@ -17,7 +17,7 @@ def _package(folder, cli):
     cli("simulate", "--participants", 2, "--seed", 4, "--out", folder)
     header = _columns("participants")
     row = {c: "" for c in header}
-    row.update(study="s", participant="p00001", source="human", pilot="0", excluded="1",
+    row.update(study="s", participant="p00001", source="human", pilot="0", excluded="1", status="active",
                started_at="2026-12-15T13:04:05.678Z", device="phone", flag_fast="0", hidden_s="1.5", reloads="2",
                flag_hidden="0", tab_conflicts="0")
     (folder / "participants.csv").write_text(",".join(header) + "\n" + ",".join(row[c] for c in header) + "\n")

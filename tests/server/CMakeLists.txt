@@ -9,7 +9,8 @@ pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(PQXX REQUIRED IMPORTED_TARGET libpqxx)
 add_executable(tava_server_tests main.cpp api_test.cpp protocol_test.cpp security_test.cpp reliability_test.cpp abuse_test.cpp
                                  transport_test.cpp backup_test.cpp encode_test.cpp loadtest_check_test.cpp siphash_test.cpp world_test.cpp
-                                 events_test.cpp questionnaires_test.cpp task_test.cpp hardening_test.cpp integrity_test.cpp)
+                                 events_test.cpp questionnaires_test.cpp task_test.cpp hardening_test.cpp integrity_test.cpp
+                                 timeouts_test.cpp)
 target_link_libraries(tava_server_tests PRIVATE tava::server tava::loadtest tava::store tava::study GTest::gtest
                                                 PkgConfig::HTTPLIB PkgConfig::SQLITE3 PkgConfig::PQXX tava::warnings
                                                 tava::stats OpenSSL::SSL)

@@ -20,7 +20,10 @@ TEST(Encode, ParticipantFlowReplies) {
             R"("recommendation":1,"search_time_s":{"alone":20.0,"armored":35.0},"site":2,"sites":3,"time_s":40.0})");
   EXPECT_EQ(encode(ConsentResult{true, Step::demographics, true}).dump(),
             R"({"accept":true,"repeated":true,"step":"demographics"})");
-  EXPECT_EQ(encode(ConsentResult{false, Step::declined}).dump(), R"({"accept":false,"step":"declined"})");
+  EXPECT_EQ(encode(ConsentResult{false, Step::declined}).dump(),
+            R"({"accept":false,"completion_code":null,"redirect_url":null,"step":"declined"})");
+  EXPECT_EQ(encode(ConsentResult{false, Step::declined, false, "https://x.org/?cc=S1", "S1"}).dump(),
+            R"({"accept":false,"completion_code":"S1","redirect_url":"https://x.org/?cc=S1","step":"declined"})");
   EXPECT_EQ(encode(StepResult{Step::instructions}).dump(), R"({"step":"instructions"})");
   EXPECT_EQ(encode(InstructionsResult{false, {"q1", "q2"}, Step::instructions, std::nullopt}).dump(),
             R"({"correct":false,"step":"instructions","wrong":["q1","q2"]})");
@@ -83,7 +86,8 @@ TEST(Encode, StateHasTheConfigTheStepsAndTheCurrentStep) {
   EXPECT_EQ(rest.at("endpoints").at("prompt").dump(), R"({"method":"GET","path":"/api/missions/:m/sites/:i"})");
   EXPECT_EQ(rest.at("recruitment_keys").size(), 6u);
   EXPECT_EQ(rest.at("recruitment_keys").at(4).dump(), R"({"key":"assignmentId","platform":"mturk","role":"session"})");
-  EXPECT_EQ(rest.at("error_codes").size(), 20u);
+  EXPECT_EQ(rest.at("error_codes").size(), 21u);
+  EXPECT_EQ(rest.at("error_codes").at("timed_out"), 410);
   EXPECT_EQ(rest.at("error_codes").at("too_early"), 409);
   EXPECT_EQ(rest.at("error_codes").at("rate_limited"), 429);
   for (const char* key : {"placements", "endpoints", "recruitment_keys", "error_codes"}) rest.erase(key);
@@ -118,7 +122,8 @@ ParticipantSummary summary() {
 TEST(Encode, AdminReplies) {
   const std::string s =
       R"({"condition_order":["aligned","non-learner"],"excluded":true,"id":"p1","latin_row":3,"mission":1,)"
-      R"("pilot":false,"recruitment":{"PROLIFIC_PID":"x"},"site":2,"started":"t0","step":"site","updated":"t1"})";
+      R"("pilot":false,"recruitment":{"PROLIFIC_PID":"x"},"site":2,"source":"human","started":"t0","status":"active",)"
+      R"("step":"site","updated":"t1"})";
   EXPECT_EQ(encode(summary()).dump(), s);
   EXPECT_EQ(encode(ParticipantEvent{summary(), std::nullopt}).dump(), R"({"participant":)" + s + "}");
   EXPECT_EQ(encode(ParticipantEvent{summary(), TrialEvent{1, 2, "aligned", 0.5, 0.25}}).dump(),

@@ -100,14 +100,14 @@ TEST(SqliteStore, AppliesMigrationsOnceAndReopens) {
   }
   auto store = open_sqlite_store(db.path());  // a second open applies nothing and keeps the data
   EXPECT_NO_THROW(store->register_study("s", "definition"));
-  EXPECT_EQ(schema_version(), 7);
+  EXPECT_EQ(schema_version(), 9);
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   sqlite3_stmt* q = nullptr;
   ASSERT_EQ(sqlite3_prepare_v2(raw, "SELECT COUNT(*), MAX(version) FROM schema_migrations", -1, &q, nullptr),
             SQLITE_OK);
   ASSERT_EQ(sqlite3_step(q), SQLITE_ROW);
-  EXPECT_EQ(sqlite3_column_int(q, 0), schema_version());
+  EXPECT_EQ(sqlite3_column_int(q, 0), static_cast<int>(detail::migrations().size()));
   EXPECT_EQ(sqlite3_column_int(q, 1), schema_version());
   sqlite3_finalize(q);
   ASSERT_EQ(sqlite3_prepare_v2(raw, "PRAGMA journal_mode", -1, &q, nullptr), SQLITE_OK);
@@ -382,6 +382,56 @@ TEST_P(Store, KeepsTabsConflictsAndWaits) {
   EXPECT_EQ(times[1].decision_ms, 20.0);
 }
 
+// Migration 009: a time-out frees the participant's row (at the next enrolment, in its transaction), is stored,
+// and only a participant at one of the rule's steps, not excluded, silent before its bound is timed out; restore
+// keeps the row; the source is stored.
+TEST_P(Store, TimesOutSilentParticipantsAndRestoresThem) {
+  auto store = open();
+  store->register_study("s", "d");
+  const std::int64_t t0 = 1'800'000'000'000;
+  const TimeOutRule none{{"consent", "demographics"}, t0, t0 - 1};
+  auto a = person("tok-a");
+  a.active_ms = t0, a.source = "loadtest";
+  const auto first = store->enroll(a, 3, least_filled_row).participant;
+  EXPECT_EQ(first.latin_row, 0);
+  EXPECT_EQ(first.active_ms, t0);
+  EXPECT_EQ(first.source, "loadtest");
+  auto b = person("tok-b");
+  b.active_ms = t0 + 10, b.time_out = none;
+  EXPECT_EQ(store->enroll(b, 3, least_filled_row).participant.latin_row, 1) << "nobody silent yet";
+  EXPECT_EQ(store->participant(first.id)->source, "loadtest");
+  EXPECT_EQ(store->participant_by_token("tok-b")->source, "human");
+
+  // A rule whose steps do not hold the participant, or whose bound is before their activity: nobody.
+  EXPECT_EQ(store->time_out("s", {{"site"}, t0 + 100, t0 + 50}), 0);
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 100, t0}), 0);
+  EXPECT_EQ(store->time_out("other-study", {{"consent"}, t0 + 100, t0 + 50}), 0);
+  ASSERT_TRUE(store->set_active(first.id, t0 + 20));
+  auto c = person("tok-c");
+  c.active_ms = t0 + 100, c.time_out = TimeOutRule{{"consent"}, t0 + 100, t0 + 15};  // b silent since t0 + 10
+  const auto third = store->enroll(c, 3, least_filled_row).participant;
+  EXPECT_EQ(third.latin_row, 1) << "b's freed row";
+  const auto b_now = store->participant_by_token("tok-b");
+  EXPECT_EQ(b_now->timed_out_ms, t0 + 100);
+  EXPECT_FALSE(store->participant(first.id)->timed_out_ms.has_value()) << "active since t0 + 20";
+
+  EXPECT_FALSE(store->restore(first.id, t0 + 200)) << "not timed out";
+  ASSERT_TRUE(store->restore(b_now->id, t0 + 200));
+  const auto restored = store->participant(b_now->id);
+  EXPECT_FALSE(restored->timed_out_ms.has_value());
+  EXPECT_EQ(restored->active_ms, t0 + 200);
+  EXPECT_EQ(restored->latin_row, 1) << "the row kept";
+  auto d = person("tok-d");
+  d.active_ms = t0 + 300;
+  EXPECT_EQ(store->enroll(d, 3, least_filled_row).participant.latin_row, 2) << "rows 0 and 1 are held (b and c)";
+  // An excluded participant is never timed out; one participant alone.
+  ASSERT_TRUE(store->set_excluded(first.id, true));
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 400, t0 + 400}, first.id), 0);
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 400, t0 + 400}, third.id), 1);
+  EXPECT_EQ(store->participant(third.id)->timed_out_ms, t0 + 400);
+  EXPECT_FALSE(store->participant(restored->id)->timed_out_ms.has_value()) << "only the one named";
+}
+
 // Migration 006: the m stated weights of a mission (NULL for the paper's [w, 1 − w]) and actions beyond 0/1.
 TEST_P(Store, KeepsTheStatedWeightsAndActionsOfAnyTask) {
   auto store = open();
@@ -637,7 +687,7 @@ TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
   EXPECT_NO_THROW(again->register_study("s", "definition"));
   db_->sql([](pqxx::work& tx) {
     const auto r = tx.exec("SELECT COUNT(*), MAX(version), MIN(name) FROM schema_migrations");
-    EXPECT_EQ(r[0][0].as<int>(), schema_version());
+    EXPECT_EQ(r[0][0].as<std::size_t>(), detail::postgres_migrations().size());
     EXPECT_EQ(r[0][1].as<int>(), schema_version());
     EXPECT_EQ(r[0][2].as<std::string>(), "001_initial.sql");
     // Doubles are 8 bytes (PostgreSQL's REAL would be 4).
@@ -666,7 +716,8 @@ TEST_P(PostgresStore, ServersStartingAtOnceMigrateOnce) {
   for (auto& t : threads) t.join();
   EXPECT_EQ(failures.load(), 0);
   db_->sql([](pqxx::work& tx) {
-    EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<int>(), schema_version());
+    EXPECT_EQ(tx.exec("SELECT COUNT(*) FROM schema_migrations")[0][0].as<std::size_t>(),
+              detail::postgres_migrations().size());
   });
 }
 

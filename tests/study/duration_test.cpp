@@ -75,13 +75,22 @@ TEST(Duration, WarningsBeforeARealStudy) {
   const Duration d = expected_duration(s, {0.5, 0.5});
   EXPECT_GT(d.total_s(3) / 60.0, 40.0);
   const auto w = study_warnings(s, d);
-  ASSERT_EQ(w.size(), 3u);
+  ASSERT_EQ(w.size(), 4u);
   EXPECT_NE(w[0].find("contact"), std::string::npos);
   EXPECT_NE(w[1].find("ethics_approval"), std::string::npos);
-  EXPECT_NE(w[2].find("about 30 minutes"), std::string::npos) << w[2];
+  EXPECT_NE(w[2].find("completion_code is empty"), std::string::npos) << "the presets' placeholder: " << w[2];
+  EXPECT_NE(w[3].find("about 30 minutes"), std::string::npos) << w[3];
   s.testbed.contact = "lab@example.org", s.testbed.ethics_approval = "ERB 2026-17";
+  s.testbed.completion_code = "C1A2B3";
   const int minutes = static_cast<int>(std::lround(d.total_s(3) / 60.0));
   s.testbed.consent_text = "It takes about " + std::to_string(minutes) + " minutes.";
+  EXPECT_TRUE(study_warnings(s, d).empty());
+  // A completion URL that takes the code: the screened-out participants need their own.
+  s.testbed.completion_url = "https://app.prolific.com/submissions/complete?cc={completion_code}";
+  const auto screened = study_warnings(s, d);
+  ASSERT_EQ(screened.size(), 1u);
+  EXPECT_NE(screened[0].find("screened_out_code is empty"), std::string::npos) << screened[0];
+  s.testbed.screened_out_code = "SCREEN1";
   EXPECT_TRUE(study_warnings(s, d).empty());
 }
 

@@ -210,7 +210,7 @@ TEST(Rows, HeadersAreThoseOfDataMd) {
       "trust_fit_converged,reloads,wait_interrupted,hidden_ms\n");
   EXPECT_EQ(study::questionnaires_header(), "study,participant,mission,strategy,instrument,item,response,position\n");
   EXPECT_EQ(study::participants_header(),
-            "study,participant,source,recruitment_platform,pilot,excluded,started_at,completed_at,device,"
+            "study,participant,source,recruitment_platform,pilot,excluded,status,started_at,completed_at,device,"
             "viewport_width,viewport_height,flag_fast,hidden_s,reloads,flag_hidden,median_decision_ms,"
             "median_answer_gap_ms,tab_conflicts\n");
   EXPECT_EQ(study::events_header(), "study,participant,at,client_ms,mission,site,event,detail\n");

@@ -50,6 +50,35 @@ TEST(StudyFile, OperationalTestbedKeysRoundTripAndStayOutOfTheStoredDefinition) 
   }
 }
 
+// [testbed] timeout_min (issue 25): default 90, fractional minutes, range checked naming the key, value and range;
+// screened_out_code like completion_code; neither changes the stored definition.
+TEST(StudyFile, TimeoutAndScreenedOutCodeAreOperationalKeys) {
+  const study::Study s = study::preset("exp2");
+  EXPECT_EQ(s.testbed.timeout_min, 90.0);
+  const study::Study back =
+      study::parse_study("base = \"exp2\"\n[testbed]\ntimeout_min = 0.05\nscreened_out_code = \"SCR-1\"\n", "ops.toml");
+  EXPECT_EQ(back.testbed.timeout_min, 0.05);
+  EXPECT_EQ(back.testbed.screened_out_code, "SCR-1");
+  const study::Study again = study::parse_study(study::to_toml(back), "again.toml");
+  EXPECT_EQ(again.testbed.timeout_min, 0.05);
+  EXPECT_EQ(again.testbed.screened_out_code, "SCR-1");
+  EXPECT_EQ(study::to_toml(back, false), study::to_toml(s, false));
+  const auto message = [](const std::string& text) {
+    try {
+      study::parse_study(text, "bad.toml");
+    } catch (const InvalidInput& e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  for (const char* bad : {"timeout_min = 0", "timeout_min = -1", "timeout_min = 10081"}) {
+    const std::string m = message(std::string("[testbed]\n") + bad + "\n");
+    EXPECT_NE(m.find("testbed.timeout_min"), std::string::npos) << m;
+    EXPECT_NE(m.find("[0.01, 10080]"), std::string::npos) << m;
+  }
+  EXPECT_NE(message("[testbed]\nscreened_out_code = \"a b\"\n").find("testbed.screened_out_code"), std::string::npos);
+}
+
 TEST(StudyFile, ErrorsNameTheKey) {
   const auto message = [](const std::string& text) {
     try {

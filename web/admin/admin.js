@@ -35,6 +35,8 @@
   const order = (p) => p.condition_order || p.order || p.strategies || p.conditions || [];
   const isPilot = (p) => !!p.pilot;
   const isExcluded = (p) => !!p.excluded;
+  // silent longer than the study's timeout_min: their place was given to the next enrolment (docs/api.md, "Time-outs")
+  const timedOut = (p) => p.status === "timed_out";
   const when = (p, k) => p[k] || p[`${k}_at`] || p[k === "started" ? "created" : "last_activity"] || "";
   const totalMissions = (p) => p.missions_total || (order(p).length || 3);
   let studySites = null; // N, the sites of every mission (GET /api/admin/participants: sites)
@@ -128,7 +130,7 @@
         const ex = isExcluded(p);
         return `<tr data-id="${esc(id)}" class="${ex ? "excluded" : ""} ${selected === id ? "selected" : ""}">
           <td><button class="linkish show-trust" data-id="${esc(id)}" aria-label="Show the trust curves of ${esc(id)}">${esc(id)}</button>
-            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${fastTag(p)}${hiddenTag(p)}${quality(p)}</td>
+            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${p.source === "loadtest" ? '<span class="tag pilot">load test</span>' : ""}${fastTag(p)}${hiddenTag(p)}${quality(p)}</td>
           <td class="mono">${esc(recruitId(p))}</td>
           <td><div class="prog" role="progressbar" aria-valuemin="0" aria-valuemax="100" aria-valuenow="${Math.round(pr.frac * 100)}"
               aria-label="progress"><div style="width:${(pr.frac * 100).toFixed(1)}%"></div></div>
@@ -136,14 +138,16 @@
           <td>${order(p).map((s, k) => `<span class="strat s-${esc(String(s).replace(/[^a-z-]/g, ""))}">${k + 1}. ${esc(s)}</span>`).join(" ")}</td>
           <td>${fmtTime(when(p, "started"))}</td>
           <td>${fmtTime(when(p, "updated"))}</td>
-          <td>${ex ? '<span class="tag excl">excluded</span>' : '<span class="tag ok">included</span>'}</td>
-          <td><button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button></td>
+          <td>${ex ? '<span class="tag excl">excluded</span>' : '<span class="tag ok">included</span>'}${timedOut(p) ? ' <span class="tag excl timed-out">timed out</span>' : ""}</td>
+          <td><button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button>${
+            timedOut(p) ? ` <button class="btn small restore" data-id="${esc(id)}">Restore</button>` : ""
+          }</td>
         </tr>`;
       })
       .join("");
     const all = participants.length;
     const done = rows.filter(finished).length;
-    $("#counts").textContent = `${rows.length} shown (${done} finished, ${rows.filter(isExcluded).length} excluded) of ${all}`;
+    $("#counts").textContent = `${rows.length} shown (${done} finished, ${rows.filter(isExcluded).length} excluded, ${rows.filter(timedOut).length} timed out) of ${all}`;
     $("#empty").hidden = rows.length > 0;
     $("#participants").hidden = rows.length === 0;
   }
@@ -160,6 +164,15 @@
         await api("POST", `/api/admin/participants/${encodeURIComponent(id)}/exclude`, { excluded: ex });
       } catch (err) {
         alert(`Could not change ${id}: ${err.message}`);
+      }
+      await loadParticipants();
+    } else if (b.classList.contains("restore")) {
+      if (!confirm(`Restore participant ${id}? They continue where they were, in their Latin-square row; if their place was taken meanwhile, the study holds one more than max_participants.`)) return;
+      b.disabled = true;
+      try {
+        await api("POST", `/api/admin/participants/${encodeURIComponent(id)}/restore`, {});
+      } catch (err) {
+        alert(`Could not restore ${id}: ${err.message}`);
       }
       await loadParticipants();
     } else if (b.classList.contains("show-trust")) {

@@ -56,6 +56,7 @@
       if (e instanceof HttpError && e.code === "already_completed") return fatal(texts().already_completed, "already_completed");
       if (e instanceof HttpError && e.code === "already_enrolled") return fatal(texts().already_enrolled, "already_enrolled");
       if (e instanceof HttpError && e.code === "study_full") return fatal(texts().study_full, "study_full");
+      if (e instanceof HttpError && e.code === "timed_out") return fatal(texts().timed_out, "timed_out");
       if (e instanceof HttpError && e.status === 404)
         return fatal("<h1>Study not found</h1><p>Please check the link you were given.</p>");
       return fatal(`<h1>This study is not available right now</h1><p>${esc(e.message)}</p><p>Please try again later.</p>`);

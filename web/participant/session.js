@@ -84,6 +84,12 @@
     });
     b.focus();
   }
+  // 410 timed_out: the participant was silent longer than the study's timeout_min and their place was given to
+  // someone else (docs/api.md, "Time-outs"); the page stops and says so.
+  function timedOut() {
+    document.getElementById("tava-root").innerHTML =
+      `<div class="tava-card" data-screen="timed_out" role="status">${texts.timed_out}</div>`;
+  }
   const never = new Promise(() => {});
   async function api(method, path, body) {
     try {
@@ -91,6 +97,10 @@
     } catch (e) {
       if (e instanceof HttpError && e.code === "other_tab") {
         otherTab();
+        return never;
+      }
+      if (e instanceof HttpError && e.code === "timed_out") {
+        timedOut();
         return never;
       }
       throw e;

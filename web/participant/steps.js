@@ -348,5 +348,21 @@
       },
     },
   ]);
-  register(["declined"], [{ type: jsPsychHtmlButtonResponse, stimulus: () => card(S.texts.declined, "declined"), choices: [] }]);
+  // Declined: the screened-out code and its completion URL when the study has them (the server gives them only
+  // at this step).
+  const declinedEnd = () => (S.state && S.state.current) || {};
+  register(["declined"], [
+    {
+      type: jsPsychHtmlButtonResponse,
+      stimulus: () => {
+        completionCode = declinedEnd().completion_code || null;
+        return card(`${S.texts.declined}${codeBox()}`, "declined");
+      },
+      choices: () => (declinedEnd().redirect_url ? [S.texts.debrief_redirect] : []),
+      button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,
+      on_finish: () => {
+        if (declinedEnd().redirect_url) location.href = declinedEnd().redirect_url;
+      },
+    },
+  ]);
 })();

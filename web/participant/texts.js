@@ -60,6 +60,11 @@
         "was stored. You can close this tab, or continue here instead (the other tab then stops).",
       button: "Continue in this tab",
     },
+    timed_out:
+      "<h1>Your time for this study has run out</h1><p>We received nothing from you for longer than the study " +
+      "allows, so your place was given to someone else. Nothing more will be stored.</p>" +
+      "<p>If you came from a recruitment platform such as Prolific, please <b>return your submission</b> there " +
+      "(do not submit it as completed).</p><p>You can close this page now.</p>",
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",

@@ -212,12 +212,12 @@ class Worker {
     Rng rng = Rng::derive(s_.options.seed, {static_cast<std::uint64_t>(index), 2});
 
     const auto key = [](RecruitmentKey k) { return std::string(to_string(k)); };
-    const Json e = call(Endpoint::enroll, "",
-                        {{"recruitment",
-                          {{key(RecruitmentKey::prolific_pid), l.pid},
-                           {key(RecruitmentKey::study_id), "loadtest"},
-                           {key(RecruitmentKey::session_id), s_.options.run_id}}}},
-                        l);
+    Json enrolment = {{"recruitment",
+                       {{key(RecruitmentKey::prolific_pid), l.pid},
+                        {key(RecruitmentKey::study_id), "loadtest"},
+                        {key(RecruitmentKey::session_id), s_.options.run_id}}}};
+    if (!s_.options.admin_token.empty()) enrolment["source"] = "loadtest";
+    const Json e = call(Endpoint::enroll, s_.options.admin_token, enrolment, l);
     l.id = e.at("participant"), l.token = e.at("token"), l.enrolled = true;
     tab_ = e.value("tab", "");  // this participant's page load: its answers carry it (Tava-Tab)
     l.step = e.at("state");
@@ -598,7 +598,7 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   };
   // trials.csv: one row per reported site.
   {
-    const auto rows = read_csv(fetch("/api/admin/export/trials.csv"));
+    const auto rows = read_csv(fetch("/api/admin/export/trials.csv?include=loadtest"));
     const auto& h = rows.at(0);
     const std::size_t cp = column(h, "participant"), cm = column(h, "mission"), cs = column(h, "site"),
                       ca = column(h, "action"), ct = column(h, "trust_report");
@@ -633,7 +633,7 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   }
   // missions.csv: one row per mission whose last site is reported.
   {
-    const auto rows = read_csv(fetch("/api/admin/export/missions.csv"));
+    const auto rows = read_csv(fetch("/api/admin/export/missions.csv?include=loadtest"));
     const std::size_t cp = column(rows.at(0), "participant");
     std::map<std::string, long> count;
     for (std::size_t r = 1; r < rows.size(); ++r) count[rows[r].at(cp)]++;
@@ -651,7 +651,7 @@ Check check_exports(const std::string& url, const std::string& admin_token, cons
   }
   // questionnaires.csv: every item.
   {
-    const auto rows = read_csv(fetch("/api/admin/export/questionnaires.csv"));
+    const auto rows = read_csv(fetch("/api/admin/export/questionnaires.csv?include=loadtest"));
     const std::size_t cp = column(rows.at(0), "participant");
     std::map<std::string, long> count;
     for (std::size_t r = 1; r < rows.size(); ++r) count[rows[r].at(cp)]++;

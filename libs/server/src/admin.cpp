@@ -42,7 +42,18 @@ std::optional<double> median_decision_ms(const std::vector<store::TrialTimes>& t
   return n % 2 == 1 ? ms[n / 2] : 0.5 * (ms[n / 2 - 1] + ms[n / 2]);
 }
 
+// Who took part, as the exports say (docs/data.md): loadtest, pilot or human.
+std::string export_source(const store::ParticipantRecord& p) {
+  if (p.source == "loadtest") return p.source;
+  return p.pilot ? "pilot" : "human";
+}
+
 }  // namespace
+
+void Admin::time_out_silent() {
+  if (options_.time_outs)
+    store_.time_out(experiment_.study().name, time_out_rule(experiment_.study(), options_.now_ms()));
+}
 
 std::map<std::string, Admin::Speed> Admin::speeds() {
   std::map<std::string, Speed> out;
@@ -66,6 +77,7 @@ bool Admin::flag_fast(const Speed& speed) const {
 
 ParticipantList Admin::participants(const std::string& token) {
   require_admin(token);
+  time_out_silent();
   const auto all = speeds();
   const auto& testbed = experiment_.study().testbed;
   const int threshold = testbed.fast_answer_ms;
@@ -123,9 +135,24 @@ ParticipantSummary Admin::exclude(const std::string& token, const std::string& p
   return participant_summary(experiment_, *now);
 }
 
+// A timed-out participant continues where they were, with their Latin-square row (their missions so far
+// followed it); the place they held may have been given to someone else meanwhile, so the study may then hold
+// more than max_participants until others finish (docs/api.md, "Time-outs"). Restoring an active participant
+// changes nothing.
+ParticipantSummary Admin::restore(const std::string& token, const std::string& participant) {
+  require_admin(token);
+  const auto p = store_.participant(participant);
+  if (!p || p->study != experiment_.study().name)
+    throw ServiceError(ErrorCode::not_found, "participant '" + participant + "': unknown");
+  store_.restore(p->id, options_.now_ms());
+  const auto now = store_.participant(p->id);
+  publish_participant(events_, experiment_, *now);
+  return participant_summary(experiment_, *now);
+}
+
 // participants.csv of data.md ("files added by the study instrument"), with the columns the server measures
 // so far; every participant of the group, excluded ones too (excluded = 1).
-std::string Admin::participants_csv(bool pilot) {
+std::string Admin::participants_csv(bool pilot, bool loadtest) {
   const auto columns = participant_columns(experiment_.study());
   std::string out = study::participants_header(columns);
   const auto all = speeds();
@@ -133,7 +160,7 @@ std::string Admin::participants_csv(bool pilot) {
   const auto summaries = summarise_events(store_.study_events(experiment_.study().name));
   const auto& testbed = experiment_.study().testbed;
   for (const auto& p : store_.participants(experiment_.study().name)) {
-    if (p.pilot != pilot) continue;
+    if (p.pilot != pilot || (p.source == "loadtest" && !loadtest)) continue;
     const auto recruitment = recruitment_of(p);
     const auto found = all.find(p.id);
     const Speed speed = found == all.end() ? Speed{} : found->second;
@@ -141,9 +168,10 @@ std::string Admin::participants_csv(bool pilot) {
     const auto it = summaries.find(p.id);
     const EventSummary events = it == summaries.end() ? EventSummary{} : it->second;
     study::ParticipantRow row;
-    row.study = experiment_.study().name, row.participant = p.id, row.source = "human";
+    row.study = experiment_.study().name, row.participant = p.id, row.source = export_source(p);
     row.recruitment_platform = recruitment_platform(recruitment);
     row.pilot = p.pilot ? 1 : 0, row.excluded = p.excluded ? 1 : 0;
+    row.status = participant_status(p);
     row.started_at = p.created_at, row.completed_at = done != completed.end() ? done->second : "";
     row.device = events.device, row.viewport_width = events.viewport_width;
     row.viewport_height = events.viewport_height;
@@ -175,10 +203,13 @@ std::string Admin::export_header(const std::string& file) const {
 }
 
 // events.csv (docs/data.md) has the excluded participants' events too (participants.csv says who is excluded).
-std::vector<store::ParticipantRecord> Admin::exported_participants(const std::string& file, bool pilot, bool excluded) {
+// The load-test participants only with `loadtest` (?include=loadtest).
+std::vector<store::ParticipantRecord> Admin::exported_participants(const std::string& file, bool pilot, bool excluded,
+                                                                   bool loadtest) {
   std::vector<store::ParticipantRecord> out;
   for (auto& p : store_.participants(experiment_.study().name)) {
-    if ((!p.excluded || excluded || file == "events.csv") && p.pilot == pilot) out.push_back(std::move(p));
+    if ((!p.excluded || excluded || file == "events.csv") && p.pilot == pilot && (p.source != "loadtest" || loadtest))
+      out.push_back(std::move(p));
   }
   return out;
 }
@@ -209,7 +240,8 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
       if (m.measures.empty()) continue;  // the mission's last site is not reported yet
       study::MissionRow row;
       study::from_json(Json::parse(m.measures), row, study::Fields::record, schema);
-      row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = m.position;
+      row.study = experiment_.study().name, row.participant = p.id, row.source = export_source(p),
+      row.mission = m.position;
       row.strategy = m.strategy;
       row.prior = m.strategy == "aligned" ? "stated-preference" : experiment_.prior_name();
       row.layout_seed = m.layout_seed;
@@ -235,7 +267,8 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
       if (!t.trust_report) continue;
       study::TrialRow row;
       study::from_json(Json::parse(t.record), row, study::Fields::record, schema);
-      row.study = experiment_.study().name, row.participant = p.id, row.source = "human", row.mission = t.mission;
+      row.study = experiment_.study().name, row.participant = p.id, row.source = export_source(p),
+      row.mission = t.mission;
       row.strategy = strategy(t.mission), row.site = t.site;
       row.after_scan = t.after_scan, row.threat = t.threat;
       row.recommendation = t.recommendation, row.action = t.action, row.trust_report = *t.trust_report;
@@ -257,16 +290,17 @@ void Admin::append_rows(std::string& out, const std::string& file, const store::
   }
 }
 
-std::string Admin::export_locked(const std::string& file, bool pilot, bool excluded) {
+std::string Admin::export_locked(const std::string& file, bool pilot, bool excluded, bool loadtest) {
   std::string out = export_header(file);
-  for (const auto& p : exported_participants(file, pilot, excluded)) append_rows(out, file, p);
+  for (const auto& p : exported_participants(file, pilot, excluded, loadtest)) append_rows(out, file, p);
   return out;
 }
 
-CsvProducer Admin::export_stream(const std::string& token, const std::string& file, bool pilot) {
+CsvProducer Admin::export_stream(const std::string& token, const std::string& file, bool pilot, bool loadtest) {
   require_admin(token);
+  time_out_silent();
   if (file == "participants.csv") {  // one row per participant, from the whole study's events: built whole
-    auto whole = std::make_shared<std::string>(participants_csv(pilot));
+    auto whole = std::make_shared<std::string>(participants_csv(pilot, loadtest));
     return [whole, at = std::size_t{0}](std::string& out) mutable {
       const std::size_t n = std::min(kExportPiece, whole->size() - at);
       out.append(*whole, at, n);
@@ -275,7 +309,8 @@ CsvProducer Admin::export_stream(const std::string& token, const std::string& fi
     };
   }
   auto header = std::make_shared<std::string>(export_header(file));
-  auto list = std::make_shared<std::vector<store::ParticipantRecord>>(exported_participants(file, pilot));
+  auto list =
+      std::make_shared<std::vector<store::ParticipantRecord>>(exported_participants(file, pilot, false, loadtest));
   return [this, file, header, list, next = std::size_t{0}](std::string& out) mutable {
     if (!header->empty()) out.swap(*header);
     while (next < list->size() && out.size() < kExportPiece) append_rows(out, file, (*list)[next++]);
@@ -283,11 +318,14 @@ CsvProducer Admin::export_stream(const std::string& token, const std::string& fi
   };
 }
 
-std::string Admin::report(const std::string& token, bool pilot) {
+std::string Admin::report(const std::string& token, bool pilot, bool loadtest) {
   require_admin(token);
   if (!options_.report) throw ServiceError(ErrorCode::unavailable, "report: not available in this server");
-  const std::string missions = export_locked("missions.csv", pilot), trials = export_locked("trials.csv", pilot),
-                    questionnaires = export_locked("questionnaires.csv", pilot), participants = participants_csv(pilot);
+  time_out_silent();
+  const std::string missions = export_locked("missions.csv", pilot, false, loadtest),
+                    trials = export_locked("trials.csv", pilot, false, loadtest),
+                    questionnaires = export_locked("questionnaires.csv", pilot, false, loadtest),
+                    participants = participants_csv(pilot, loadtest);
   try {
     report::Tables tables = report::tables_from_csv(missions, trials, questionnaires, participants);
     tables.objectives = report::objectives_of(experiment_.study().task());  // the labels and units of the task

@@ -60,13 +60,14 @@ Json dataset_description(const study::Study& st, const std::vector<study::TableD
 
 std::vector<PackageFile> Admin::package(const std::string& token, const PackageOptions& options) {
   require_admin(token);
+  time_out_silent();
   const study::Study& st = experiment_.study();
   const study::Schema schema(*experiment_.scenario());
   std::vector<PackageFile> files;
   for (const char* name : {"missions.csv", "trials.csv", "questionnaires.csv"})
-    files.push_back({name, export_locked(name, options.pilot, options.excluded)});
-  files.push_back({"participants.csv", participants_csv(options.pilot)});
-  files.push_back({"events.csv", export_locked("events.csv", options.pilot)});
+    files.push_back({name, export_locked(name, options.pilot, options.excluded, options.loadtest)});
+  files.push_back({"participants.csv", participants_csv(options.pilot, options.loadtest)});
+  files.push_back({"events.csv", export_locked("events.csv", options.pilot, false, options.loadtest)});
 
   std::set<std::string> scores;
   for (const auto& q : st.questionnaires)

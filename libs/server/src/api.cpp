@@ -116,6 +116,16 @@ bool pilot_query(const Request& r) {
   throw InvalidInput("pilot: '" + it->second + "' is not 1 or 0");
 }
 
+// ?include=loadtest on the exports and the report: with the load-test participants (left out otherwise).
+bool loadtest_query(const Request& r) {
+  const auto it = r.query.find("include");
+  if (it == r.query.end()) return false;
+  if (it->second == "loadtest") return true;
+  throw InvalidInput("include: '" + it->second.substr(0, 40) +
+                     "' is not loadtest (the one participant group "
+                     "the exports leave out unless asked for)");
+}
+
 // GET /api/state?resume=1: the page's first state call after a load that did not enrol its participant;
 // ?resume=1&take_over=1: an older tab taking the participant back (docs/api.md, "Waits and tabs").
 bool flag_query(const Request& r, const std::string& name) {
@@ -391,8 +401,20 @@ const std::vector<Route>& routes() {
            in.pilot_code = study::json_string("pilot", pilot, 128);
          else if (!pilot.is_null() && !pilot.is_boolean())
            throw InvalidInput("pilot: must be the code of a pilot link (a string)");
+         // "source": "loadtest" marks tava loadtest's participants; only with the admin credential (X-Admin-Token
+         // or ?token=), as the Bearer token is the participant's.
+         if (b.has("source")) {
+           const std::string source = b.string("source", 16);
+           if (source != "human" && source != "loadtest")
+             throw InvalidInput("source: '" + source + "' is not human or loadtest");
+           if (source == "loadtest") {
+             s.admin().require_admin(admin_credential(q));
+             in.source = source;
+           }
+         }
          b.finish();
-         in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
+         // The browser's stored token, if any: resumes its participant (a load-test enrolment's is the admin's).
+         if (in.source != "loadtest") in.token = participant_token(q);
          in.client = q.client;
          return json_response(s.participants().enroll(p[0], in));
        }},
@@ -502,11 +524,18 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().exclude(admin_token(q), p[0], excluded));
        }},
+      {"POST", "/api/admin/participants/:id/restore",
+       [](Service& s, const Request& q, const Params& p) {
+         s.admin().require_admin(admin_token(q));
+         body(q).finish();
+         return json_response(s.admin().restore(admin_token(q), p[0]));
+       }},
       // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded.
       {"GET", "/api/admin/export/package.zip",
        [](Service& s, const Request& q, const Params&) {
          PackageOptions options;
          options.pilot = pilot_query(q), options.excluded = flag_query(q, "excluded");
+         options.loadtest = loadtest_query(q);
          Response out;
          out.body = zip_archive(s.admin().package(admin_token(q), options), std::time(nullptr));
          out.content_type = "application/zip";
@@ -519,7 +548,7 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.stream = s.admin().export_stream(admin_token(q), p[0], pilot);
+         out.stream = s.admin().export_stream(admin_token(q), p[0], pilot, loadtest_query(q));
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
@@ -529,7 +558,7 @@ const std::vector<Route>& routes() {
       {"GET", "/api/admin/report",
        [](Service& s, const Request& q, const Params&) {
          Response out;
-         out.body = s.admin().report(admin_token(q), pilot_query(q));
+         out.body = s.admin().report(admin_token(q), pilot_query(q), loadtest_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
@@ -644,8 +673,24 @@ const std::vector<Route>& routes() {
 
 }  // namespace
 
+// An enrolment as source = "loadtest" (it carries the admin credential, so it is guarded like the admin routes).
+static bool loadtest_enrolment(const Request& r, int max_depth) {
+  const std::string end = "/enroll";
+  if (r.method != "POST" || r.path.rfind("/api/studies/", 0) != 0 || r.path.size() < end.size() ||
+      r.path.compare(r.path.size() - end.size(), end.size(), end) != 0)
+    return false;
+  try {
+    study::check_json_bytes(r.body, max_depth);
+    const Json b = Json::parse(r.body, nullptr, false);
+    return b.is_object() && b.contains("source") && b["source"] == "loadtest";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 Response Api::handle(const Request& r) const {
-  if (r.path.rfind("/api/admin/", 0) == 0) return guarded(r, [&] { return dispatch(r); });
+  if (r.path.rfind("/api/admin/", 0) == 0 || loadtest_enrolment(r, limits_.max_json_depth))
+    return guarded(r, [&] { return dispatch(r); });
   return dispatch(r);
 }
 

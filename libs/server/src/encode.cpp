@@ -196,6 +196,8 @@ Json encode(const StateResult& r) {
 
 Json encode(const ConsentResult& r) {
   Json out = {{"accept", r.accept}, {"step", r.step}};
+  if (!r.accept)
+    out["redirect_url"] = optional_text(r.redirect_url), out["completion_code"] = optional_text(r.completion_code);
   mark_repeated(out, r.repeated);
   return out;
 }
@@ -275,7 +277,9 @@ Json encode(const ParticipantSummary& r) {
           {"latin_row", r.latin_row},
           {"condition_order", order},
           {"started", r.started},
-          {"updated", r.updated}};
+          {"updated", r.updated},
+          {"status", r.status},
+          {"source", r.source}};
 }
 
 Json encode(const ParticipantEvent& r) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <tuple>
 
 #include "tava/server/encode.hpp"
 #include "tava/server/questionnaires.hpp"
@@ -31,6 +32,24 @@ std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord
   return out;
 }
 
+store::TimeOutRule time_out_rule(const study::Study& study, std::int64_t now_ms) {
+  store::TimeOutRule rule;
+  for (const auto& s : kSteps) {
+    if (s.holds_slot && !s.final) rule.steps.emplace_back(s.name);
+  }
+  rule.now_ms = now_ms;
+  rule.silent_before_ms = now_ms - std::llround(study.testbed.timeout_min * 60000.0);
+  return rule;
+}
+
+std::string participant_status(const store::ParticipantRecord& p) {
+  if (p.timed_out_ms) return "timed_out";
+  const Step step = position_of(p).step;
+  if (step == Step::declined) return "declined";
+  if (step == Step::done) return "completed";
+  return "active";
+}
+
 ParticipantSummary participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p) {
   std::vector<std::string> order;
   for (int m = 1; m <= experiment.study().missions(); ++m)
@@ -45,7 +64,9 @@ ParticipantSummary participant_summary(const study::Experiment& experiment, cons
           p.latin_row,
           order,
           p.created_at,
-          p.updated_at};
+          p.updated_at,
+          participant_status(p),
+          p.source};
 }
 
 void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
@@ -102,17 +123,14 @@ void check_comprehension_options(const study::Study& study, const std::map<std::
   }
 }
 
-// The server clock in ms since the Unix epoch (the real waits, trials.wait_ends_ms).
-std::int64_t now_ms() {
-  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
-      .count();
-}
+// A participant's activity is stored at most this often (ms): a time-out is at least minutes.
+constexpr std::int64_t kActivityResolutionMs = 1000;
 
 }  // namespace
 
-long Participants::wait_left(const store::TrialRecord& trial) {
+long Participants::wait_left(const store::TrialRecord& trial) const {
   if (!trial.wait_ends_ms) return 0;
-  return static_cast<long>(std::max<std::int64_t>(0, *trial.wait_ends_ms - now_ms()));
+  return static_cast<long>(std::max<std::int64_t>(0, *trial.wait_ends_ms - options_.now_ms()));
 }
 
 Participants::Held Participants::hold(const std::string& token, const Tab& tab) {
@@ -180,6 +198,25 @@ Participants::Held Participants::hold(const std::string& token) {
     throw ServiceError(ErrorCode::forbidden, "the token belongs to another study");
   h.p = std::move(snapshot->participant);
   h.at = position_of(h.p);
+  // Activity (docs/api.md, "Time-outs"): every request of the participant's token that reaches here; a
+  // participant silent past the study's timeout_min is timed out now (the enrolment and the admin page time out
+  // the others) and every later request is 410.
+  const std::int64_t now = options_.now_ms();
+  const store::TimeOutRule rule = time_out_rule(study(), now);
+  const bool silent = !h.p.timed_out_ms && !h.p.excluded && h.p.active_ms && *h.p.active_ms < rule.silent_before_ms &&
+                      std::find(rule.steps.begin(), rule.steps.end(), h.p.progress.step) != rule.steps.end();
+  if (silent && store_.time_out(study().name, rule, h.p.id) > 0) {
+    h.p.timed_out_ms = now;
+    publish(h.p);
+  }
+  if (h.p.timed_out_ms) {
+    throw ServiceError(ErrorCode::timed_out,
+                       "participant " + h.p.id + ": timed out (silent for more than " +
+                           format_value(study().testbed.timeout_min) +
+                           " min, the study's timeout_min); their place was given to someone else; nothing was "
+                           "stored (on Prolific: please return your submission)");
+  }
+  if (!h.p.active_ms || now - *h.p.active_ms >= kActivityResolutionMs) store_.set_active(h.p.id, now);
   h.missions = std::move(snapshot->missions);
   h.trials = std::move(snapshot->trials);
   return h;
@@ -293,6 +330,9 @@ EnrollResult Participants::enroll(const std::string& study_name, const EnrollInp
   np.pilot = np.credential.has_value() || study().testbed.pilot;
   np.progress = progress_of(kEnrolled);
   np.free_steps = free_steps();
+  np.source = input.source;
+  np.active_ms = options_.now_ms();
+  np.time_out = time_out_rule(study(), *np.active_ms);
   Json stored = Json::object();
   for (const auto& [k, v] : recruitment) stored[k] = v;
   np.recruitment = stored.dump();
@@ -388,10 +428,9 @@ StateResult Participants::state(const std::string& token, bool resumed, bool tak
       for (const auto& t : h.trials) end.threats += t.mission == pr.mission && t.threat == 1 ? 1 : 0;
       out.mission_end = end;
     }
-  } else if (pr.step == Step::done) {
+  } else if (pr.step == Step::done || pr.step == Step::declined) {
     out.done = true;
-    if (!tb.completion_url.empty()) out.redirect_url = tb.completion_link();
-    if (!tb.completion_code.empty()) out.completion_code = tb.completion_code;
+    std::tie(out.redirect_url, out.completion_code) = end_of(pr.step);
   }
   if (pr.step == Step::site || pr.step == Step::trust) {
     // Where the trust slider starts: the mission's last report (its initial report before the first site), so
@@ -448,13 +487,30 @@ Participants::Once Participants::answer_once(const std::string& token, Answer an
   return {next.step, false, std::nullopt};
 }
 
+// The completion URL and code of an end the participant reached (done: completion_code; declined:
+// screened_out_code); none for a study without them. Only a participant at that end is given them.
+// A declined participant is sent to completion_url only with their own code in it (a URL without
+// {completion_code} would complete their submission).
+std::pair<std::optional<std::string>, std::optional<std::string>> Participants::end_of(Step end) const {
+  const auto& tb = study().testbed;
+  const bool done = end == Step::done;
+  const std::string& code = done ? tb.completion_code : tb.screened_out_code;
+  const bool redirect = !tb.completion_url.empty() &&
+                        (done || (!code.empty() && tb.completion_url.find("{completion_code}") != std::string::npos));
+  return {redirect ? std::optional(tb.completion_link(code)) : std::nullopt,
+          code.empty() ? std::nullopt : std::optional(code)};
+}
+
 ConsentResult Participants::consent(const std::string& token, bool accept, const Tab& tab) {
   const Answer answer = accept ? Answer::accept_consent : Answer::decline_consent;
   const Json given{{"accept", accept}};
   const Once once = answer_once(token, answer, 0, given, Json::object(), given, tab);
-  if (!once.repeated) return {accept, once.step};
-  const bool accepted = Json::parse(*once.stored).at("accept").get<bool>();
-  return {accepted, transition(accepted ? Answer::accept_consent : Answer::decline_consent).to, true};
+  const bool accepted = once.repeated ? Json::parse(*once.stored).at("accept").get<bool>() : accept;
+  ConsentResult out{
+      accepted, once.repeated ? transition(accepted ? Answer::accept_consent : Answer::decline_consent).to : once.step,
+      once.repeated};
+  if (!accepted) std::tie(out.redirect_url, out.completion_code) = end_of(Step::declined);
+  return out;
 }
 
 StepResult Participants::answer(const std::string& token, Answer answer, int mission, const Json& answers,
@@ -632,7 +688,7 @@ ChoiceResult Participants::choice(const std::string& token, int mission, int sit
       p.id,           mission,      site, prompt.after_scan, prompt.recommendation, in.action, layout.threat[site - 1],
       in.decision_ms, std::nullopt, ""};
   const long wait = wait_of(in.action);
-  if (wait > 0) trial.wait_ends_ms = now_ms() + wait;
+  if (wait > 0) trial.wait_ends_ms = options_.now_ms() + wait;
   const bool written = store_.put_choice(trial, progress_of(next));
   h.trials.push_back(trial);
   if (written) {
@@ -702,11 +758,8 @@ QuestionnaireResult Participants::questionnaire(const std::string& token, int mi
 }
 
 CompleteResult Participants::complete(const std::string& token, const Json& answers, const Tab& tab) {
-  const auto& tb = study().testbed;
-  const std::optional<std::string> redirect =
-      tb.completion_url.empty() ? std::nullopt : std::optional(tb.completion_link());
-  const std::optional<std::string> code = tb.completion_code.empty() ? std::nullopt : std::optional(tb.completion_code);
   const Once once = answer_once(token, Answer::complete, 0, answers, answers, Json::object(), tab);
+  const auto [redirect, code] = end_of(Step::done);
   return {redirect, once.repeated ? transition(Answer::complete).to : once.step, once.repeated, code};
 }
 

@@ -1,11 +1,18 @@
 #include "tava/server/service.hpp"
 
 #include <algorithm>
+#include <chrono>
 
 namespace tava::server {
 
 int least_filled_row(const std::vector<int>& counts) {
   return static_cast<int>(std::min_element(counts.begin(), counts.end()) - counts.begin());
+}
+
+std::int64_t ServiceOptions::now_ms() const {
+  if (clock_ms) return clock_ms();
+  return std::chrono::duration_cast<std::chrono::milliseconds>(std::chrono::system_clock::now().time_since_epoch())
+      .count();
 }
 
 void ServiceOptions::validate() const {

@@ -112,11 +112,12 @@ class SqlStore final : public TrialStore {
         q.bind(p.study).bind(*p.recruitment_key);
         if (q.step()) return {read_participant(q), false};
       }
+      if (p.time_out) time_out_in(c, p.study, *p.time_out, "");
       std::vector<int> counts(static_cast<std::size_t>(rows), 0);
       {
         auto q = c.prepare(
             "SELECT latin_row, step, COUNT(*) FROM participants WHERE study = ? AND pilot = ? AND excluded = 0 "
-            "GROUP BY latin_row, step");
+            "AND timed_out_ms IS NULL GROUP BY latin_row, step");
         q.bind(p.study).bind(p.pilot);
         while (q.step()) {
           const int row = q.integer(0);
@@ -135,8 +136,8 @@ class SqlStore final : public TrialStore {
       static const std::string insert =
           std::string(
               "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
-              "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, "
-              "?, ?, ?, ?, ?, ?, ") +
+              "latin_row, step, mission, site, credential, source, active_ms, created_at, updated_at) VALUES (?, "
+              "?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ") +
           d.now + ", " + d.now + ") RETURNING " + participant_columns();
       auto q = c.prepare(insert);
       q.bind(seq)
@@ -150,7 +151,9 @@ class SqlStore final : public TrialStore {
           .bind(p.progress.step)
           .bind(p.progress.mission)
           .bind(p.progress.site)
-          .bind(p.credential);
+          .bind(p.credential)
+          .bind(p.source)
+          .bind(p.active_ms);
       if (!q.step()) throw StoreError("database: the participant just enrolled cannot be read back");
       return {read_participant(q), true};
     });
@@ -190,6 +193,22 @@ class SqlStore final : public TrialStore {
     db_.write([&](Connection& c) {
       c.prepare("UPDATE participants SET tab_conflicts = tab_conflicts + 1 WHERE id = ?").bind(id).run();
       return true;
+    });
+  }
+
+  int time_out(const std::string& study, const TimeOutRule& rule, const std::string& participant) override {
+    return db_.write([&](Connection& c) { return time_out_in(c, study, rule, participant); });
+  }
+  bool set_active(const std::string& id, std::int64_t now_ms) override {
+    return db_.write([&](Connection& c) {
+      return c.prepare("UPDATE participants SET active_ms = ? WHERE id = ?").bind(now_ms).bind(id).run() > 0;
+    });
+  }
+  bool restore(const std::string& id, std::int64_t now_ms) override {
+    return db_.write([&](Connection& c) {
+      static const std::string sql = std::string("UPDATE participants SET timed_out_ms = NULL, active_ms = ?, ") +
+                                     "updated_at = " + d.now + " WHERE id = ? AND timed_out_ms IS NOT NULL";
+      return c.prepare(sql).bind(now_ms).bind(id).run() > 0;
     });
   }
 
@@ -591,6 +610,21 @@ class SqlStore final : public TrialStore {
         .bind(mission)
         .run();
   }
+  // Within write(): TimeOutRule applied to the study's participants (or to `participant` alone).
+  static int time_out_in(Connection& c, const std::string& study, const TimeOutRule& rule,
+                         const std::string& participant) {
+    if (rule.steps.empty()) return 0;
+    std::string sql =
+        "UPDATE participants SET timed_out_ms = ? WHERE study = ? AND timed_out_ms IS NULL AND excluded = 0 AND "
+        "active_ms < ? AND step IN (?";
+    for (std::size_t i = 1; i < rule.steps.size(); ++i) sql += ", ?";
+    sql += participant.empty() ? ")" : ") AND id = ?";
+    auto q = c.prepare(sql);
+    q.bind(rule.now_ms).bind(study).bind(rule.silent_before_ms);
+    for (const auto& step : rule.steps) q.bind(step);
+    if (!participant.empty()) q.bind(participant);
+    return static_cast<int>(q.run());
+  }
   static void set_progress(Connection& c, const std::string& participant, const Progress& next) {
     static const std::string sql =
         std::string("UPDATE participants SET step = ?, mission = ?, site = ?, updated_at = ") + d.now + " WHERE id = ?";
@@ -710,7 +744,7 @@ class SqlStore final : public TrialStore {
   }
   static std::string participant_columns() {
     return "id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
-           "created_at, updated_at, seq, tab, tab_conflicts";
+           "created_at, updated_at, seq, tab, tab_conflicts, active_ms, timed_out_ms, source";
   }
   static std::string participant_select() { return "SELECT " + participant_columns() + " FROM participants"; }
   template <class Statement>
@@ -725,6 +759,9 @@ class SqlStore final : public TrialStore {
     p.created_at = q.text(11), p.updated_at = q.text(12);
     p.seq = q.int64(13);
     p.tab = q.text(14), p.tab_conflicts = q.integer(15);
+    if (!q.null(16)) p.active_ms = q.int64(16);
+    if (!q.null(17)) p.timed_out_ms = q.int64(17);
+    p.source = q.text(18);
     return p;
   }
   std::optional<ParticipantRecord> one_participant(const std::string& sql, const std::string& value) {

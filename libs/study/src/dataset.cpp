@@ -86,7 +86,7 @@ const std::vector<Column<MissionRow>>& columns(const MissionRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name (the study file's `name`)"}},
       {"participant", &R::participant, {"the participant's id (simulated: `sim-000001`, …; real: `p00001`, …)"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human"}},
+      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human|pilot|loadtest"}},
       {"mission", &R::mission, {"the mission's position in the participant's order, 1-based", "", 1, {}}},
       {"strategy",
        &R::strategy,
@@ -185,7 +185,7 @@ const std::vector<Column<TrialRow>>& columns(const TrialRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name"}},
       {"participant", &R::participant, {"the participant's id"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human"}},
+      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human|pilot|loadtest"}},
       {"mission", &R::mission, {"the mission's position in the participant's order, 1-based", "", 1, {}}},
       {"strategy", &R::strategy, {"the robot's strategy in this mission"}},
       {"site", &R::site, {"the site, 1..N", "", 1, {}}},
@@ -280,7 +280,14 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name"}},
       {"participant", &R::participant, {"the participant's id (`p00001`, …)"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "human"}},
+      {"source",
+       &R::source,
+       {"who took part: `human`, `pilot` (a pilot participant) or `loadtest` (`tava loadtest`; exported only with "
+        "`?include=loadtest`)",
+        "",
+        {},
+        {},
+        "human|pilot|loadtest"}},
       {"recruitment_platform",
        &R::recruitment_platform,
        {"the recruitment platform; empty: no recruitment id", "", {}, {}, "prolific|mturk", {}, true}},
@@ -288,6 +295,15 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
       {"excluded",
        &R::excluded,
        {"excluded on the admin page (their rows are left out of the other exports)", "", 0, 1, kZeroOne}},
+      {"status",
+       &R::status,
+       {"`timed_out`: silent longer than `[testbed] timeout_min` (their Latin-square row and place were given to "
+        "the next enrolment; docs/api.md \"Time-outs\"); `declined`: declined the consent; `completed`: `POST "
+        "/api/complete` stored; `active`: none of these yet",
+        "",
+        {},
+        {},
+        "active|completed|declined|timed_out"}},
       {"started_at", &R::started_at, {"the enrolment (UTC, server clock)", "", {}, {}, {}, "datetime"}},
       {"completed_at",
        &R::completed_at,

@@ -84,6 +84,14 @@ std::vector<std::string> study_warnings(const Study& study, const Duration& expe
     out.emplace_back("[testbed] contact is empty: participants see no contact for questions or withdrawal");
   if (tb.ethics_approval.empty())
     out.emplace_back("[testbed] ethics_approval is empty: the consent names no ethics approval");
+  if (tb.completion_code.empty())
+    out.emplace_back(
+        "[testbed] completion_code is empty: participants who finish are shown no completion code (set the "
+        "recruitment platform's, e.g. Prolific's)");
+  if (tb.completion_url.find("{completion_code}") != std::string::npos && tb.screened_out_code.empty())
+    out.emplace_back(
+        "[testbed] screened_out_code is empty: participants who decline the consent are not sent to "
+        "completion_url (set the platform's code for screened-out participants)");
   const int minutes = static_cast<int>(std::lround(expected.total_s(study.missions()) / 60.0));
   const std::optional<int> stated =
       tb.consent_text.empty() ? std::optional(kDefaultConsentMinutes) : stated_minutes(tb.consent_text);

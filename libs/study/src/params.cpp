@@ -242,6 +242,8 @@ const std::vector<Param>& param_table() {
        "s the page waits for a search", Stored::unless_default},
       {"testbed", "max_participants", integer<&S::testbed, &TB::max_participants>(1, 1000000), 5,
        "enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)", Stored::never},
+      {"testbed", "timeout_min", num<&S::testbed, &TB::timeout_min>({0.01, 10080.0}), 6,
+       "a participant silent this long (min) is timed out: row and place freed, 410 timed_out", Stored::never},
       {"testbed", "fast_answer_ms", integer<&S::testbed, &TB::fast_answer_ms>(0, 600000), 8,
        "flag_fast: median gap between stored answers below it (ms; 0: off)", Stored::never},
       {"testbed", "flag_hidden_s", num<&S::testbed, &TB::flag_hidden_s>({0.0, 86400.0}), 9,
@@ -268,6 +270,9 @@ const std::vector<Param>& param_table() {
        "the ethics committee and approval number", Stored::unless_default},
       {"testbed", "completion_code", text<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
        "the code the last page shows; {completion_code} in completion_url is replaced by it", Stored::unless_default},
+      {"testbed", "screened_out_code", text<&S::testbed, &TB::screened_out_code>(completion_code_problem), 1,
+       "the code of a participant who declined the consent (shown and put into completion_url likewise)",
+       Stored::never},
       {"testbed", "comprehension", Structured::comprehension},
   };
   return table;

@@ -195,11 +195,11 @@ std::string_view to_string(Devices devices) {
   return devices == Devices::desktop ? "desktop" : "any";
 }
 
-std::string Testbed::completion_link() const {
+std::string Testbed::completion_link(const std::string& code) const {
   std::string out = completion_url;
   const std::string mark = "{completion_code}";
-  for (auto at = out.find(mark); at != std::string::npos; at = out.find(mark, at + completion_code.size()))
-    out.replace(at, mark.size(), completion_code);
+  for (auto at = out.find(mark); at != std::string::npos; at = out.find(mark, at + code.size()))
+    out.replace(at, mark.size(), code);
   return out;
 }
 

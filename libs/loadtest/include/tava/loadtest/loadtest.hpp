@@ -27,7 +27,10 @@ struct Options {
   double think_ms = 0.0;    // mean pause before every request (uniform in [0, 2 × mean])
   double retry_s = 0.0;     // how long a request is re-sent while the server gives no answer (0: an error)
   std::uint64_t seed = 1;
-  std::string run_id;                         // prefix of the participants' PROLIFIC_PIDs; empty: a random one
+  std::string run_id;  // prefix of the participants' PROLIFIC_PIDs; empty: a random one
+  // The server's admin token: the participants enrol with it as source = "loadtest" (left out of the exports
+  // unless asked for); empty: as human participants (the tests' own servers).
+  std::string admin_token;
   std::atomic<bool>* stop = nullptr;          // optional: set to end the run between requests
   std::atomic<long>* acknowledged = nullptr;  // optional: counts the answered (HTTP 200) requests as they come
 };

@@ -345,6 +345,7 @@ enum class ErrorCode {
   not_found,      // unknown study, participant, agent, mission, site or endpoint
   method_not_allowed,
   timeout,    // the request did not arrive in time
+  timed_out,  // the participant was silent longer than the study's [testbed] timeout_min: their place is freed
   too_large,  // more than the server keeps or reads (a participant's events, a body, a request line: 414)
   unsupported_media_type,
   out_of_order,       // an answer for another step / site than the current one
@@ -366,7 +367,7 @@ struct ErrorCodeInfo {
   int status;             // its HTTP status
 };
 
-inline constexpr std::array<ErrorCodeInfo, 20> kErrorCodes{{
+inline constexpr std::array<ErrorCodeInfo, 21> kErrorCodes{{
     {ErrorCode::invalid_input, "invalid_input", 400},
     {ErrorCode::unauthorized, "unauthorized", 401},
     {ErrorCode::forbidden, "forbidden", 403},
@@ -374,6 +375,7 @@ inline constexpr std::array<ErrorCodeInfo, 20> kErrorCodes{{
     {ErrorCode::not_found, "not_found", 404},
     {ErrorCode::method_not_allowed, "method_not_allowed", 405},
     {ErrorCode::timeout, "timeout", 408},
+    {ErrorCode::timed_out, "timed_out", 410},
     {ErrorCode::too_large, "too_large", 413},
     {ErrorCode::unsupported_media_type, "unsupported_media_type", 415},
     {ErrorCode::out_of_order, "out_of_order", 409},

@@ -36,13 +36,16 @@ class Admin {
   ParticipantList participants(const std::string& token);
   TrustHistory trust(const std::string& token, const std::string& participant);
   ParticipantSummary exclude(const std::string& token, const std::string& participant, bool excluded);
+  // A timed-out participant active again (docs/api.md, "Time-outs"); not_found for an unknown id.
+  ParticipantSummary restore(const std::string& token, const std::string& participant);
   // "missions.csv", "trials.csv", "questionnaires.csv" (non-excluded participants of one group),
   // "participants.csv" or "events.csv" (every participant of the group); not_found otherwise. Produced in
   // pieces: the participant list is read at once, each participant's rows when their piece is produced, so the
   // producer holds one piece; participants.csv alone is built whole. The producer uses this Admin: call it
   // while the service lives.
-  CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot);
-  std::string report(const std::string& token, bool pilot);
+  // `loadtest`: with the load-test participants (?include=loadtest; left out otherwise).
+  CsvProducer export_stream(const std::string& token, const std::string& file, bool pilot, bool loadtest = false);
+  std::string report(const std::string& token, bool pilot, bool loadtest = false);
   // The whole study as one package (package.hpp): its files, in memory (admin_package.cpp).
   std::vector<PackageFile> package(const std::string& token, const PackageOptions& options);
 
@@ -53,12 +56,14 @@ class Admin {
 
  private:
   // missions, trials, questionnaires or events; `excluded`: with the excluded participants' rows
-  std::string export_locked(const std::string& file, bool pilot, bool excluded = false);
+  std::string export_locked(const std::string& file, bool pilot, bool excluded = false, bool loadtest = false);
   std::string export_header(const std::string& file) const;  // not_found for an unknown file
   std::vector<store::ParticipantRecord> exported_participants(const std::string& file, bool pilot,
-                                                              bool excluded = false);
+                                                              bool excluded = false, bool loadtest = false);
   void append_rows(std::string& out, const std::string& file, const store::ParticipantRecord& p);
-  std::string participants_csv(bool pilot);
+  std::string participants_csv(bool pilot, bool loadtest = false);
+  // The study's silent participants timed out now (their status in the list and the exports).
+  void time_out_silent();
   // participant id → the median gap between their stored answers (only those with enough answers)
   // Per participant id (those with choices): the median answer gap and the median decision_ms (flag_fast).
   struct Speed {

@@ -3,6 +3,7 @@
 // status.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <nlohmann/json.hpp>
@@ -39,8 +40,9 @@ class ServiceError : public Error {
 struct EnrollInput {
   std::map<std::string, std::string> recruitment;  // PROLIFIC_PID, STUDY_ID, SESSION_ID, workerId, assignmentId, hitId
   std::optional<std::string> pilot_code;           // the code of a pilot link (…?pilot=<code>)
-  std::string token;   // the Bearer token sent with the enrolment (the browser's stored one), may be empty
-  std::string client;  // the client's address (the rate limit)
+  std::string token;             // the Bearer token sent with the enrolment (the browser's stored one), may be empty
+  std::string client;            // the client's address (the rate limit)
+  std::string source = "human";  // "loadtest": tava loadtest's (the admin credential was checked)
 };
 struct MissionStartInput {
   std::vector<double> preference;  // the stated weights, one per objective in the task's order, summing to 1
@@ -90,6 +92,13 @@ struct ServiceOptions {
   // memory): libs/report's by default; empty: the report is unavailable. Throws InvalidInput when the data do
   // not allow a report.
   std::function<std::string(const report::Tables& tables)> report = tava::report::report_html;
+  // The server clock of the real waits and the time-outs (ms since the Unix epoch); empty: the system clock.
+  // Tests set it to move time on.
+  std::function<std::int64_t()> clock_ms;
+  // false: a reader of the database that is not the server (tava export) times nobody out (the served study's
+  // timeout_min is not in the stored definition); the statuses are then as the server last stored them.
+  bool time_outs = true;
+  [[nodiscard]] std::int64_t now_ms() const;
   void validate() const;  // InvalidInput naming the option, the value and its range
 };
 

@@ -18,6 +18,7 @@ struct PackageFile {
 struct PackageOptions {
   bool pilot = false;     // the pilot participants instead of the real ones (as every export's ?pilot=1)
   bool excluded = false;  // keep the excluded participants' rows in missions, trials and questionnaires
+  bool loadtest = false;  // with the load-test participants (?include=loadtest)
 };
 
 // The files as one zip archive (deflated; every entry's time `mtime`, so one package gives the same bytes).

@@ -38,6 +38,11 @@ Json parse_or_empty(const std::string& text);
 std::map<std::string, std::string> recruitment_of(const store::ParticipantRecord& p);
 // A participant as the admin page lists them (and the admin events carry them).
 ParticipantSummary participant_summary(const study::Experiment& experiment, const store::ParticipantRecord& p);
+// The time-out rule of the study at `now_ms` (docs/api.md, "Time-outs"): the steps that wait for the
+// participant's answer, silent since [testbed] timeout_min.
+store::TimeOutRule time_out_rule(const study::Study& study, std::int64_t now_ms);
+// The participant's status (the admin list, participants.csv): timed_out, declined, completed or active.
+std::string participant_status(const store::ParticipantRecord& p);
 // The participant's summary as an admin event ("participant"), with the trial when given.
 void publish_participant(EventHub& events, const study::Experiment& experiment, const store::ParticipantRecord& p,
                          const std::optional<TrialEvent>& trial = std::nullopt);
@@ -102,7 +107,9 @@ class Participants {
   // participant's first page load stores none.
   std::string open_tab(Held& h, const std::string& event, bool resumed);
   // The ms left of the real wait of a chosen site (0: none or over), by the server's clock.
-  static long wait_left(const store::TrialRecord& trial);
+  [[nodiscard]] long wait_left(const store::TrialRecord& trial) const;
+  // The completion URL and code of the end `end` (done or declined); none without them.
+  [[nodiscard]] std::pair<std::optional<std::string>, std::optional<std::string>> end_of(Step end) const;
   Live& live_mission(Held& h, int mission);
   // An answer-once step's answer (the step's kind, placement and event in protocol.hpp): `payload` is stored,
   // `answers` are the placement's questionnaire answers, `event_detail` the detail of its answer event.

@@ -116,9 +116,9 @@ struct StateResult {
   // current: the site's prompt (step site), the chosen site (step trust), the redirect (step done), else none
   std::optional<SitePrompt> prompt;
   std::optional<ChosenSite> chosen;
-  bool done = false;
-  std::optional<std::string> redirect_url;         // when done; none: the study has no completion URL
-  std::optional<std::string> completion_code{};    // when done; none: the study has none
+  bool done = false;                               // at an end: done (completion_code) or declined (screened_out_code)
+  std::optional<std::string> redirect_url;         // at an end; none: the study has no completion URL
+  std::optional<std::string> completion_code{};    // at an end: that end's code; none: the study has none
   std::optional<double> last_trust_report;         // steps site and trust
   Amounts preference;                              // steps site and trust: the mission's stated weights
   std::optional<double> preference_health;         // with it, for tasks of 2 objectives
@@ -131,6 +131,9 @@ struct ConsentResult {
   bool accept = false;
   Step step = Step::consent;
   bool repeated = false;
+  // Declined: the completion URL with the screened-out code, and that code ([testbed] screened_out_code);
+  // none when the study has none.
+  std::optional<std::string> redirect_url{}, completion_code{};
 };
 
 struct StepResult {  // demographics
@@ -198,6 +201,8 @@ struct ParticipantSummary {
   int mission = 0, site = 0, latin_row = 0;
   std::vector<std::string> condition_order;  // the strategies by mission
   std::string started, updated;
+  std::string status = "active";  // active | completed | declined | timed_out (participant_status)
+  std::string source = "human";   // human | loadtest
 };
 
 // The trial of an admin event: a trust report just stored.

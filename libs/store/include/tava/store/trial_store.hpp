@@ -55,6 +55,18 @@ struct ParticipantRecord {
   // Migration 007: the newest page load's tab id (empty: none yet) and the answers refused from older tabs.
   std::string tab{};
   int tab_conflicts = 0;
+  // Migration 009: the last activity and the time-out (server clock, ms since the Unix epoch; empty: none, or
+  // not timed out) and who took part ("human" or "loadtest").
+  std::optional<std::int64_t> active_ms{}, timed_out_ms{};
+  std::string source = "human";
+};
+
+// The time-out of silent participants (migration 009): a participant of the study at one of `steps` (those
+// that wait for an answer of theirs), neither excluded nor timed out, whose last activity is before
+// `silent_before_ms` is timed out at `now_ms` (server clock, ms since the Unix epoch).
+struct TimeOutRule {
+  std::vector<std::string> steps;
+  std::int64_t now_ms = 0, silent_before_ms = 0;
 };
 
 struct NewParticipant {
@@ -66,6 +78,12 @@ struct NewParticipant {
   std::optional<std::string> credential;  // the pilot link (credential id) it came through
   // Participants at these steps hold no Latin-square row (enroll's counts leave them out), e.g. declined ones.
   std::vector<std::string> free_steps;
+  std::string source = "human";  // "human" or "loadtest"
+  // The enrolment (server clock, ms since the Unix epoch); none: not known (never timed out before the
+  // participant's first request sets it).
+  std::optional<std::int64_t> active_ms{};
+  // Applied in the enrolment's transaction before the rows are counted (timed-out participants free theirs).
+  std::optional<TimeOutRule> time_out{};
 };
 // Whether participants at `step` hold no Latin-square row for the enrolment of `p` (one of its free_steps).
 inline bool is_free_step(const NewParticipant& p, const std::string& step) {
@@ -180,7 +198,8 @@ class TrialStore {
   // One transaction: if the recruitment key is already enrolled in the study, that participant
   // (created = false). Otherwise a new participant whose Latin-square row is choose_row(counts), where
   // counts[r] (r < rows) is the number of participants of the same pilot group holding row r that are neither
-  // excluded nor at one of `participant.free_steps` (so an excluded participant's slot is given to the next one).
+  // excluded, nor timed out, nor at one of `participant.free_steps` (so an excluded or timed-out participant's
+  // slot is given to the next one); `participant.time_out` is applied first.
   virtual EnrollResult enroll(const NewParticipant& participant, int rows,
                               const std::function<int(const std::vector<int>&)>& choose_row) = 0;
   virtual std::optional<ParticipantRecord> participant_by_token(const std::string& token) = 0;
@@ -194,6 +213,12 @@ class TrialStore {
   virtual bool set_tab(const std::string& id, const std::string& tab) = 0;
   // One more answer refused because it came from an older tab (participants.csv tab_conflicts).
   virtual void add_tab_conflict(const std::string& id) = 0;
+  // Time-outs (migration 009). time_out: applies `rule` to the study's participants (one: `participant` when
+  // not empty); returns how many were timed out. set_active: the participant's last activity (false: unknown
+  // id). restore: a timed-out participant active again at `now_ms`, keeping their row (false: not timed out).
+  virtual int time_out(const std::string& study, const TimeOutRule& rule, const std::string& participant = "") = 0;
+  virtual bool set_active(const std::string& id, std::int64_t now_ms) = 0;
+  virtual bool restore(const std::string& id, std::int64_t now_ms) = 0;
 
   // Once-only answers, each under its `kind` (the service names them: consent, demographics, …), with their
   // questionnaire items. Returns true when inserted (and progress set to `next`); false when `kind` was already

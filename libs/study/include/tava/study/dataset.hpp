@@ -100,6 +100,7 @@ struct QuestionnaireRow {
 struct ParticipantRow {
   std::string study, participant, source, recruitment_platform;
   int pilot = 0, excluded = 0;
+  std::string status;                    // active | completed | declined | timed_out
   std::string started_at, completed_at;  // UTC as stored; completed_at empty until the study is completed
   std::string device;                    // desktop | phone | tablet (the page's first load event); empty: none
   std::optional<int> viewport_width, viewport_height;  // CSS px, of that load event

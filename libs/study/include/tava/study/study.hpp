@@ -103,7 +103,10 @@ struct Testbed {
   // Operational limits of the experiment server (not part of the stored study definition: changing them
   // changes no participant's agent, so a running study may change them without a new name):
   int max_participants = 1000;  // enrolments beyond it are refused (503 study_full); non-pilot participants
-                                // that neither declined nor were excluded count (the Latin-square slots)
+                                // that neither declined nor were excluded nor timed out count (the Latin-square
+                                // slots)
+  double timeout_min = 90.0;    // a participant silent for longer (min; no accepted request of theirs) is
+                                // timed out: their row and place are freed, their requests 410 timed_out
   int fast_answer_ms = 500;     // flag_fast: the median gap between a participant's stored answers in a
                                 // mission is below this many ms (a scripted run); 0: never flagged
   double flag_hidden_s = 60.0;  // flag_hidden: the page was hidden (another tab, another window) for longer than
@@ -112,8 +115,12 @@ struct Testbed {
   // Who runs the study (consent and last page) and the recruitment platform's completion code (the last page;
   // `{completion_code}` in completion_url is replaced by it). Empty: none.
   std::string contact, institution, ethics_approval, completion_code;
-  // completion_url with {completion_code} replaced ("" without a completion_url).
-  [[nodiscard]] std::string completion_link() const;
+  // The code of the participants screened out (declined consent): shown on their last page and put into
+  // completion_url likewise (Prolific: a second completion code). Empty: none.
+  std::string screened_out_code;
+  // completion_url with {completion_code} replaced by `code` ("" without a completion_url).
+  [[nodiscard]] std::string completion_link(const std::string& code) const;
+  [[nodiscard]] std::string completion_link() const { return completion_link(completion_code); }
   Testbed();              // the default texts and questions
   void validate() const;  // the questions (scalar keys: Study::validate); throws InvalidInput naming the key
 };
