@@ -518,10 +518,11 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
     EXPECT_NE(it, rows[0].end()) << name;
     return static_cast<std::size_t>(it - rows[0].begin());
   };
-  EXPECT_EQ(rows[0][7], "completed_at");
+  EXPECT_EQ(rows[0][6], "status");
+  EXPECT_EQ(rows[0][8], "completed_at");
   // The pre-experiment answers and their scores (docs/questionnaires.md), between the viewport and the flags:
   // harness::demographics() answers e1..e4 = 1, 5, 1, 5 (e2, e4 reverse-keyed: 6 − x), n1..n4 = 4, 2, 4, 2.
-  EXPECT_EQ(rows[0][11], "demographics_age");
+  EXPECT_EQ(rows[0][12], "demographics_age");
   EXPECT_EQ(rows[1][col("demographics_age")], "23");
   EXPECT_EQ(rows[1][col("demographics_gender")], "Woman");
   EXPECT_EQ(rows[1][col("ipip_e2")], "5");
@@ -529,20 +530,21 @@ TEST_P(Abuse, ParticipantsCsvHasOneRowPerParticipantWithItsCompletion) {
   EXPECT_EQ(rows[1][col("ipip_neuroticism")], "4");
   EXPECT_EQ(rows[1][col("propensity_score")], "3.5");  // (4 + (6 − 2) + 4 + 3 + 4 + 2) / 6, p2 reverse-keyed
   const auto p1 = s.store->participant("p00001");
-  EXPECT_EQ((std::vector<std::string>(rows[1].begin(), rows[1].begin() + 7)),
-            (std::vector<std::string>{"test-study", "p00001", "human", "mturk", "0", "0", p1->created_at}));
-  ASSERT_TRUE(tava::server::timestamp_ms(rows[1][7]).has_value()) << rows[1][7];
-  EXPECT_GE(*tava::server::timestamp_ms(rows[1][7]), *tava::server::timestamp_ms(p1->created_at));
+  EXPECT_EQ(
+      (std::vector<std::string>(rows[1].begin(), rows[1].begin() + 8)),
+      (std::vector<std::string>{"test-study", "p00001", "human", "mturk", "0", "0", "completed", p1->created_at}));
+  ASSERT_TRUE(tava::server::timestamp_ms(rows[1][8]).has_value()) << rows[1][8];
+  EXPECT_GE(*tava::server::timestamp_ms(rows[1][8]), *tava::server::timestamp_ms(p1->created_at));
   const std::size_t flags = col("flag_fast");
   EXPECT_EQ(flags, rows[0].size() - 7);
   EXPECT_EQ(rows[1][flags], "1") << "a script that took 10 ms per choice: flagged under the default 500 ms: "
                                  << csv.text;
   EXPECT_EQ(rows[1][col("median_decision_ms")], "10");
-  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].begin() + 11)),
-            (std::vector<std::string>{"p00002", "human", "", "0", "1", s.store->participant("p00002")->created_at, "",
-                                      "", "", ""}));
-  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 11, rows[2].begin() + static_cast<long>(flags))),
-            std::vector<std::string>(flags - 11, ""))
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 1, rows[2].begin() + 12)),
+            (std::vector<std::string>{"p00002", "human", "", "0", "1", "active",
+                                      s.store->participant("p00002")->created_at, "", "", "", ""}));
+  EXPECT_EQ((std::vector<std::string>(rows[2].begin() + 12, rows[2].begin() + static_cast<long>(flags))),
+            std::vector<std::string>(flags - 12, ""))
       << "no questionnaire answered";
   EXPECT_EQ((std::vector<std::string>(rows[2].begin() + static_cast<long>(flags), rows[2].end())),
             (std::vector<std::string>{"0", "0", "0", "0", "", "", "0"}));

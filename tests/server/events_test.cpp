@@ -149,7 +149,7 @@ TEST_P(ServerEvents, ARunStoresTheServersAndThePagesEventsInOrder) {
   const auto participants = csv_lines(s.csv("participants.csv"));
   ASSERT_EQ(participants.size(), 2u);
   // (the questionnaire columns between viewport_height and the flags: questionnaires_test.cpp)
-  EXPECT_EQ(participants[0].rfind("study,participant,source,recruitment_platform,pilot,excluded,started_at,"
+  EXPECT_EQ(participants[0].rfind("study,participant,source,recruitment_platform,pilot,excluded,status,started_at,"
                                   "completed_at,device,viewport_width,viewport_height,",
                                   0),
             0u);

@@ -28,9 +28,8 @@ constexpr std::int64_t kMinute = 60'000;
 // A server whose clock is `clock` (ms since the Unix epoch).
 std::unique_ptr<Server> server_at(const TempDir& dir, const tava::study::Study& study,
                                   const std::shared_ptr<std::atomic<std::int64_t>>& clock) {
-  return std::make_unique<Server>(dir, study, [clock](tava::server::ServiceOptions& o) {
-    o.clock_ms = [clock] { return clock->load(); };
-  });
+  return std::make_unique<Server>(
+      dir, study, [clock](tava::server::ServiceOptions& o) { o.clock_ms = [clock] { return clock->load(); }; });
 }
 
 // short_study with one place and a time-out of two minutes.
@@ -204,8 +203,7 @@ TEST_P(Timeouts, DeclinedAndExcludedParticipantsAreNotTimedOut) {
   const Enrolled declined = enroll(*s, "declines");
   ASSERT_EQ(s->post("/api/consent", declined.token, {{"accept", false}}).status, 200);
   const Enrolled excluded = enroll(*s, "excluded");
-  ASSERT_EQ(s->post("/api/admin/participants/" + excluded.id + "/exclude", kAdmin, {{"excluded", true}}).status,
-            200);
+  ASSERT_EQ(s->post("/api/admin/participants/" + excluded.id + "/exclude", kAdmin, {{"excluded", true}}).status, 200);
   clock->fetch_add(60 * kMinute);
   EXPECT_EQ(listed(*s, declined.id)["status"], "declined");
   EXPECT_EQ(listed(*s, excluded.id)["status"], "active");
@@ -253,15 +251,11 @@ TEST_P(Timeouts, CompletionCodesOnlyAtTheirEnd) {
       ASSERT_EQ(s.post(site + "/choice", token, {{"action", i % 2}}).status, 200);
       ASSERT_EQ(s.post(site + "/trust", token, {{"trust_report", 0.5}}).status, 200);
     }
-    const Reply q = s.post(base + "/questionnaire", token,
-                           {{"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
-                            {"reliance", {1, 2, 3, 4, 5, 6}},
-                            {"tlx",
-                             {{"mental", 40},
-                              {"temporal", 30},
-                              {"performance", 80},
-                              {"effort", 50},
-                              {"frustration", 20}}}});
+    const Reply q =
+        s.post(base + "/questionnaire", token,
+               {{"muir", {50, 60, 70, 80, 90, 40, 30, 20, 10}},
+                {"reliance", {1, 2, 3, 4, 5, 6}},
+                {"tlx", {{"mental", 40}, {"temporal", 30}, {"performance", 80}, {"effort", 50}, {"frustration", 20}}}});
     ASSERT_EQ(q.status, 200) << q.text;
   }
   EXPECT_EQ(s.get("/api/state", token).text.find("C0MPLETE"), std::string::npos) << "at the debrief: not yet";
@@ -308,8 +302,7 @@ TEST_P(Timeouts, LoadTestParticipantsAreMarkedAndLeftOutOfTheExports) {
   EXPECT_EQ(csv_cell(with, human_id, "source"), "human");
   const std::string events = s.csv("events.csv");
   EXPECT_EQ(events.find(loadtest_id), std::string::npos);
-  EXPECT_NE(s.get("/api/admin/export/events.csv?include=loadtest", kAdmin).text.find(loadtest_id),
-            std::string::npos);
+  EXPECT_NE(s.get("/api/admin/export/events.csv?include=loadtest", kAdmin).text.find(loadtest_id), std::string::npos);
   const Reply other = s.get("/api/admin/export/participants.csv?include=everyone", kAdmin);
   EXPECT_EQ(other.status, 400);
   EXPECT_NE(other.text.find("include"), std::string::npos) << other.text;
@@ -325,7 +318,8 @@ TEST_P(Timeouts, WrongLoadTestCredentialsLockTheAddressOut) {
   int locked = 0;
   for (int i = 0; i < 40 && locked == 0; ++i) {
     const Reply r = s.post("/api/studies/test-study/enroll", "wrong-admin-token-" + std::to_string(i), as_loadtest);
-    if (r.status == 429) locked = i;
+    if (r.status == 429)
+      locked = i;
     else
       EXPECT_EQ(r.status, 401) << r.text;
   }

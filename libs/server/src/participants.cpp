@@ -216,7 +216,13 @@ Participants::Held Participants::hold(const std::string& token) {
                            " min, the study's timeout_min); their place was given to someone else; nothing was "
                            "stored (on Prolific: please return your submission)");
   }
-  if (!h.p.active_ms || now - *h.p.active_ms >= kActivityResolutionMs) store_.set_active(h.p.id, now);
+  if (!h.p.active_ms || now - *h.p.active_ms >= kActivityResolutionMs) {
+    try {
+      store_.set_active(h.p.id, now);
+    } catch (const store::StoreError&) {
+      // A locked or full database refuses no read: the activity is recorded with the next request.
+    }
+  }
   h.missions = std::move(snapshot->missions);
   h.trials = std::move(snapshot->trials);
   return h;
