@@ -59,6 +59,7 @@
       if (e instanceof HttpError && e.code === "study_paused") return fatal(texts().study_paused, "study_paused");
       if (e instanceof HttpError && e.code === "study_not_open") return fatal(texts().study_not_open, "study_not_open");
       if (e instanceof HttpError && e.code === "study_closed") return fatal(texts().study_closed, "study_closed");
+      if (e instanceof HttpError && e.code === "timed_out") return fatal(texts().timed_out, "timed_out");
       if (e instanceof HttpError && e.status === 404)
         return fatal("<h1>Study not found</h1><p>Please check the link you were given.</p>");
       return fatal(`<h1>This study is not available right now</h1><p>${esc(e.message)}</p><p>Please try again later.</p>`);

@@ -69,6 +69,11 @@
     study_closed:
       "<h1>This study is closed</h1><p>The study has ended and stores no more answers. Thank you for your " +
       "interest.</p><p>You can close this page now.</p>",
+    timed_out:
+      "<h1>Your time for this study has run out</h1><p>We received nothing from you for longer than the study " +
+      "allows, so your place was given to someone else. Nothing more will be stored.</p>" +
+      "<p>If you came from a recruitment platform such as Prolific, please <b>return your submission</b> there " +
+      "(do not submit it as completed).</p><p>You can close this page now.</p>",
     study_full:
       "<h1>This study is full</h1><p>Thank you for your interest: the study has all the participants it needs " +
       "and takes no new ones.</p><p>You can close this page now.</p>",

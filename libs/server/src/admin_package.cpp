@@ -64,13 +64,14 @@ Json dataset_description(const study::Study& st, const std::vector<study::TableD
 
 std::vector<PackageFile> Admin::package(const std::string& token, const PackageOptions& options) {
   require_admin(token);
+  time_out_silent();
   const study::Study& st = experiment_.study();
   const study::Schema schema(*experiment_.scenario());
   std::vector<PackageFile> files;
   for (const char* name : {"missions.csv", "trials.csv", "questionnaires.csv"})
-    files.push_back({name, export_locked(name, options.pilot, options.excluded)});
-  files.push_back({"participants.csv", participants_csv(options.pilot)});
-  files.push_back({"events.csv", export_locked("events.csv", options.pilot)});
+    files.push_back({name, export_locked(name, options.pilot, options.excluded, options.loadtest)});
+  files.push_back({"participants.csv", participants_csv(options.pilot, options.loadtest)});
+  files.push_back({"events.csv", export_locked("events.csv", options.pilot, false, options.loadtest)});
 
   std::set<std::string> scores;
   for (const auto& q : st.questionnaires)
@@ -146,8 +147,9 @@ std::vector<PackageFile> stored_study_package(store::TrialStore& store, const st
   if (versions.empty()) throw InvalidInput("study '" + name + "': not in this database");
   const study::Experiment experiment(
       study::parse_study(versions.back().definition, "the stored definition of " + name));
-  // The parts of a Service that Admin::package reads; none of them writes (no agent keys to store).
-  const ServiceOptions service_options;
+  // The parts of a Service that Admin::package reads; none of them writes (no agent keys to store, no time-outs).
+  ServiceOptions service_options;
+  service_options.time_outs = false;
   EventHub events;
   Credentials credentials(store, name, experiment.study().sites, service_options);
   Admin admin(experiment, store, service_options, events, credentials, random_token());
