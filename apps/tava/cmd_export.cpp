@@ -6,7 +6,7 @@
 
 #include "cli.hpp"
 #include "tava/core/error.hpp"
-#include "tava/server/service.hpp"
+#include "tava/server/package.hpp"
 #include "tava/store/open_store.hpp"
 #include "tava/study/files.hpp"
 #include "tava/study/study.hpp"
@@ -17,7 +17,7 @@ namespace tava::cli {
 
 void add_export_command(CLI::App& app) {
   struct Options {
-    std::string db, study, out;
+    std::string db, study, out, include;
     bool pilot = false, excluded = false, json = false;
   };
   auto opt = std::make_shared<Options>();
@@ -30,17 +30,20 @@ void add_export_command(CLI::App& app) {
   cmd->add_flag("--pilot", opt->pilot, "the pilot participants instead of the real ones");
   cmd->add_flag("--excluded", opt->excluded,
                 "keep the excluded participants' rows in missions, trials, questionnaires");
+  cmd->add_option("--include", opt->include,
+                  "loadtest: with the load-test participants (tava loadtest's, left out otherwise)");
   cmd->add_flag("--json", opt->json, "print JSON");
   cmd->callback([opt] {
     if (!store::is_postgres_url(opt->db) && !fs::exists(opt->db))
       throw InvalidInput("--db: '" + opt->db + "' does not exist");
-    const auto store = store::open_store(opt->db);
-    const auto versions = store->study_versions(opt->study);
-    if (versions.empty())
+    // Read-only: nothing is registered or migrated (a running server's database, a read-only file).
+    const auto store = store::open_store(opt->db, store::Access::read_only);
+    if (store->study_versions(opt->study).empty())
       throw InvalidInput("--study: '" + opt->study + "' is not a study of " + store::redacted(opt->db));
-    study::Study st = study::parse_study(versions.back().definition, "the stored definition of " + opt->study);
-    server::Service service(std::move(st), *store);
-    const auto files = service.admin().package(server::PackageOptions{opt->pilot, opt->excluded});
+    if (!opt->include.empty() && opt->include != "loadtest")
+      throw InvalidInput("--include: '" + opt->include + "' is not loadtest");
+    const auto files = server::stored_study_package(
+        *store, opt->study, server::PackageOptions{opt->pilot, opt->excluded, opt->include == "loadtest"});
     const fs::path out(opt->out);
     study::create_folder(out);
     nlohmann::json written = nlohmann::json::array();

@@ -93,13 +93,20 @@ tava_cli_check(NAME bad.serve-enroll-rate RC 2 ARGS serve --study exp2 --db /non
                MATCH "--enroll-rate" "-1" "\\[0, ")
 tava_cli_check(NAME bad.serve-agent-max-agents RC 2 ARGS serve --study exp2 --db /nonexistent-tava-dir/t.db --agent-max-agents 0
                MATCH "--agent-max-agents" "\\[1, 1000000\\]")
-tava_cli_check(NAME print-study.testbed-limits ARGS simulate --print-study exp2 MATCH "max_participants = 1000" "fast_answer_ms = 500")
+# Several studies (issue 25): --study is repeatable, each study needs its own name; --help says so.
+tava_cli_check(NAME bad.serve-same-study-twice RC 2 ARGS serve --study exp2 --study exp2 --db /nonexistent-tava-dir/t.db
+               MATCH "--study" "'exp2' is a second study named 'exp2-uninformed'")
+tava_cli_check(NAME serve.help-several-studies ARGS serve --help MATCH "repeatable: each study at /s/"
+               "studies added on the admin page are served again")
+tava_cli_check(NAME print-study.testbed-limits ARGS simulate --print-study exp2 MATCH "max_participants = 1000" "fast_answer_ms = 500"
+               "timeout_min = 90" "completion_code = \"\"" "screened_out_code = \"\"")
 # The expected duration from the study's definition (issue 23) and the warnings before a real study, on stderr:
 # exp2's consent says about 30 minutes; its definition needs 40 to 60; no contact, no ethics approval.
 tava_cli_check(NAME print-study.expected-duration ARGS simulate --print-study exp2
                MATCH "expected duration: about [45][0-9] min \\([0-9]+ before mission 1, [0-9]+ per mission"
                      "warning: the consent states about 30 minutes.*definition needs about [45][0-9]"
-                     "warning: \\[testbed\\] contact is empty" "warning: \\[testbed\\] ethics_approval is empty")
+                     "warning: \\[testbed\\] contact is empty" "warning: \\[testbed\\] ethics_approval is empty"
+                     "warning: \\[testbed\\] completion_code is empty")
 tava_cli_check(NAME bad.observe-trust RC 2 ARGS irl --observe 0,1,1.5,0.5 MATCH "--observe" "TRUST" "1\\.5" "\\[0, 1\\]")
 tava_cli_check(NAME bad.observe-list RC 2 ARGS irl --observe 0,1,0.5 MATCH "--observe" "0,1,0\\.5" "expected 4")
 tava_cli_check(NAME bad.observe-action RC 2 ARGS irl --observe 0,2,0.5,0.5 MATCH "--observe" "ACT" "2" "0 or 1")
@@ -354,3 +361,26 @@ tava_cli_check(NAME unknown-command.help ARGS frobnicate --help RC 2 MATCH "unkn
                STDOUT_NOT "Subcommands")
 tava_cli_check(NAME unknown-command.after-flag ARGS --version-typo simulat RC 2 MATCH "unknown command 'simulat'")
 tava_cli_check(NAME known-command.help ARGS restore --help MATCH "--from" "--db" "--json")
+
+# scripts/calibrate-paper.sh (the README's calibration) at SIZE=smoke: every step and file, and the README's
+# calibrate command names the parameters the script fits
+add_test(NAME cli.calibrate-paper-script COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/calibrate_paper_test.sh $<TARGET_FILE:tava>
+                                                 ${PROJECT_SOURCE_DIR})
+
+# ---- tava sweep: one run, threads, shares merged, a cell limit and a signal resumed: the same bytes ----------
+add_test(NAME cli.sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/sweep_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(cli.sweep PROPERTIES TIMEOUT 60 LABELS cli)
+tava_cli_check(NAME bad.sweep-key RC 2 ARGS sweep --vary population.kapa=1 --out /nonexistent-tava-dir/s
+               MATCH "--vary: 'population\\.kapa' is not a numeric key of the study file \\(.*population\\.kappa")
+tava_cli_check(NAME bad.sweep-range RC 2 ARGS sweep --vary model.gamma=0.5,1.5 --out /nonexistent-tava-dir/s
+               MATCH "--vary model\\.gamma: 1\\.5 is outside \\[0, 1\\]")
+tava_cli_check(NAME bad.sweep-steps RC 2 ARGS sweep --vary model.gamma=0.1:0.9:1 --out /nonexistent-tava-dir/s
+               MATCH "--vary model\\.gamma: N '1' is not an integer in \\[2, 1000\\]")
+tava_cli_check(NAME bad.sweep-task RC 2 ARGS sweep --task 3/2 --out /nonexistent-tava-dir/s MATCH "--task I: 3 is outside \\[1, 2\\]")
+tava_cli_check(NAME bad.sweep-participants RC 2 ARGS sweep --participants 1 --out /nonexistent-tava-dir/s
+               MATCH "--participants" "\\[2, 100000\\]")
+# tava sweep --slurm through a single-node Slurm the test starts and stops (skipped where it cannot start).
+add_test(NAME slurm.sweep COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/slurm_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(slurm.sweep PROPERTIES TIMEOUT 60 LABELS slurm SKIP_RETURN_CODE 77)
+add_test(NAME cli.power.golden COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/power_golden_test.sh $<TARGET_FILE:tava>)
+set_tests_properties(cli.power.golden PROPERTIES TIMEOUT 60 LABELS cli)

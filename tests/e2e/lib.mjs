@@ -612,3 +612,30 @@ export function phoneA11yTest(viewport) {
     await ctx.close();
   });
 }
+
+/** A new admin account of `role` (POST /api/admin/accounts with the admin token); its one-time password. */
+export async function adminAccount(server, name, role) {
+  const r = await fetch(`${server.base}/api/admin/accounts`, {
+    method: "POST",
+    headers: { Authorization: `Bearer ${server.adminToken}`, "Content-Type": "application/json" },
+    body: JSON.stringify({ name, role }),
+  });
+  if (r.status !== 201) throw new Error(`account ${name}: HTTP ${r.status} ${await r.text()}`);
+  return (await r.json()).password;
+}
+
+/** Signs in on the dashboard's form with a one-time password, which opens nothing but the password change, sets
+ *  `newPassword` and waits for the dashboard. */
+export async function signIn(page, server, name, password, newPassword) {
+  await page.goto(`${server.base}/admin`);
+  await page.locator("#login:not([hidden])").waitFor();
+  await page.fill("#login-name", name);
+  await page.fill("#login-password", password);
+  await page.click("#login-form button[type=submit]");
+  await page.locator("#password:not([hidden])").waitFor();
+  if (!(await page.locator("#dash").isHidden())) throw new Error("the dashboard shows before the password change");
+  await page.fill("#old-password", password);
+  await page.fill("#new-password", newPassword);
+  await page.click("#password-form button[type=submit]");
+  await page.locator("#dash:not([hidden])").waitFor();
+}

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # package.publish: the README's "Publish" workflow, every command run. datapackage.json beside the outputs of
-# `tava simulate`, `tava merge`, `tava power`, `tava calibrate` and in the study package of a database (GET
-# /api/admin/export/package.zip and `tava export`), each validated by the npm `datapackage` library
+# `tava simulate`, `tava merge`, `tava power`, `tava sweep`, `tava calibrate` and in the study package of a
+# database (GET /api/admin/export/package.zip and `tava export`), each validated by the npm `datapackage` library
 # (validate.mjs: descriptor, header = schema fields, every row cast by its Table Schema); the package's CSVs are
 # the server's exports byte for byte, and `tava report` reads the package folder. On SQLite, and on PostgreSQL
 # (a database of its own) when TAVA_TEST_POSTGRES_URL is set.
@@ -38,9 +38,10 @@ validate() { (cd "$ROOT" && "$NODE" "$VALIDATE" "$@") || fail "not a valid data 
 "$TAVA" merge "$W/s1" "$W/s2" --out "$W/merged" >/dev/null
 cmp "$W/sim/datapackage.json" "$W/merged/datapackage.json" || fail "merge's datapackage.json is not the unsharded run's"
 "$TAVA" power --participants 6 --replications 2 --out "$W/power" >/dev/null
+"$TAVA" sweep --vary population.kappa=0.5,1 --participants 3 --replications 2 --out "$W/sweep" >/dev/null
 "$TAVA" calibrate --target "$ROOT/data/table1_exp1.csv" --fit population.kappa --participants 4 --max-evaluations 3 \
   --validate "$ROOT/data/table1_exp2.csv" --out "$W/calibrate" >/dev/null
-validate "$W/sim" "$W/drone" "$W/merged" "$W/power" "$W/calibrate"
+validate "$W/sim" "$W/drone" "$W/merged" "$W/power" "$W/sweep" "$W/calibrate"
 
 # A database with participants: tava serve, three simulated participants through the API.
 cat >"$W/study.toml" <<'STUDY'
@@ -84,7 +85,7 @@ run_store() {  # run_store DB LABEL
   token=$(cat "$out/token")
   "$TAVA" loadtest --url "http://127.0.0.1:$port" --participants 3 --study "$W/study.toml" --seed 5 \
     --admin-token "$token" >"$W/loadtest-$label.txt" 2>&1 || fail "loadtest ($label)"
-  curl -sf -H "Authorization: Bearer $token" -o "$out/package.zip" "http://127.0.0.1:$port/api/admin/export/package.zip" ||
+  curl -sf -H "Authorization: Bearer $token" -o "$out/package.zip" "http://127.0.0.1:$port/api/admin/export/package.zip?include=loadtest" ||
     fail "GET package.zip ($label)"
   local code
   code=$(curl -s -o /dev/null -w '%{http_code}' "http://127.0.0.1:$port/api/admin/export/package.zip")
@@ -93,12 +94,35 @@ run_store() {  # run_store DB LABEL
     "http://127.0.0.1:$port/api/admin/export/package.zip?excluded=maybe")
   [ "$code" = 400 ] || fail "package.zip?excluded=maybe: HTTP $code ($label)"
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv; do
-    curl -sf -H "Authorization: Bearer $token" -o "$out/$f" "http://127.0.0.1:$port/api/admin/export/$f" || fail "GET $f"
+    curl -sf -H "Authorization: Bearer $token" -o "$out/$f" "http://127.0.0.1:$port/api/admin/export/$f?include=loadtest" || fail "GET $f"
   done
+  # The admin report of a study with a [preregistration]: its plan checked, as tava report --plan does.
+  curl -sf -H "Authorization: Bearer $token" -o "$out/admin-report.html" "http://127.0.0.1:$port/api/admin/report?include=loadtest" ||
+    fail "GET /api/admin/report ($label)"
+  grep -q '<section id="preregistration"><pre>## Preregistration' "$out/admin-report.html" ||
+    fail "the admin report has no Preregistration section ($label)"
+  grep -Eq '^\| H1 \| `agreements` \| omnibus \| two-sided \| F\(2, 4\) = .* \| (not )?supported \|$' "$out/admin-report.html" ||
+    fail "the admin report has no H1 verdict ($label)"
+  grep -q '^| H2 | `average_trust` | adaptive-learner vs non-learner | greater | mean difference' "$out/admin-report.html" ||
+    fail "the admin report has no H2 result ($label)"
+  if grep -q 'another study definition\|another N' "$out/admin-report.html"; then
+    fail "the admin report flags a deviation of its own study ($label)"
+  fi
   kill "$pid"
   wait "$pid" 2>/dev/null || true
   pid=
-  "$TAVA" export --db "$db" --study publish-test --out "$out/export" >/dev/null || fail "tava export ($label)"
+  # tava export opens the database read-only: a read-only file exports, and its bytes do not change.
+  local before=
+  if [ "$label" = sqlite ]; then
+    chmod 444 "$db"
+    before=$(sha256sum "$db")
+  fi
+  "$TAVA" export --db "$db" --study publish-test --include loadtest --out "$out/export" >/dev/null || fail "tava export ($label)"
+  if [ "$label" = sqlite ]; then
+    [ "$(sha256sum "$db")" = "$before" ] || fail "tava export changed the database"
+    [ ! -s "$db-wal" ] || fail "tava export wrote to the database's WAL"
+    chmod 644 "$db"
+  fi
   validate "$out/package.zip" "$out/export"
   for f in missions.csv trials.csv questionnaires.csv participants.csv events.csv study.toml datapackage.json \
     dataset_description.json run.json README.md; do
@@ -151,12 +175,12 @@ curl -sf -X POST -H "Authorization: Bearer $(cat "$W/sqlite/token")" -H 'Content
 kill "$pid"
 wait "$pid" 2>/dev/null || true
 pid=
-"$TAVA" export --db "$W/tava.db" --study publish-test --out "$W/excluded" >/dev/null
+"$TAVA" export --db "$W/tava.db" --study publish-test --include loadtest --out "$W/excluded" >/dev/null
 "$TAVA" report --data "$W/excluded" --out "$W/r3" --plan "$W/plan/plan.json" >"$W/r3.txt"
 grep -q "deviation from the plan: participant p00001 excluded without a flag of the plan's exclusion rules" "$W/r3.txt" ||
   fail "an exclusion beyond the rules not flagged: $(cat "$W/r3.txt")"
 grep -q "another N: 2 participants analysed, 3 planned" "$W/r3.txt" || fail "N after the exclusion"
-"$TAVA" export --db "$W/tava.db" --study publish-test --excluded --out "$W/with-excluded" >/dev/null
+"$TAVA" export --db "$W/tava.db" --study publish-test --include loadtest --excluded --out "$W/with-excluded" >/dev/null
 [ "$(grep -c '^publish-test,p00001,' "$W/with-excluded/missions.csv")" = 3 ] || fail "--excluded: p00001's missions missing"
 [ "$(grep -c '^publish-test,p00001,' "$W/excluded/missions.csv" || true)" = 0 ] || fail "p00001's missions exported"
 

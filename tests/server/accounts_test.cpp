@@ -126,7 +126,7 @@ TEST_P(AdminAccounts, ViewerReadsAndIsRefusedExcluding) {
   TempDir dir(GetParam());
   Server s(dir);
   const std::string id = enroll_one(s);
-  const std::string one_time = s.service->accounts().add("vera", Role::viewer);
+  const std::string one_time = s.studies->accounts().add("vera", Role::viewer);
   EXPECT_TRUE(std::regex_match(one_time, std::regex("([a-z2-9]{5}-){4}[a-z2-9]{5}"))) << one_time;
   Browser b{s.http->port()};
   const Answer first = b.login("vera", one_time);
@@ -166,7 +166,7 @@ TEST_P(AdminAccounts, ResearcherExcludesAndTheAuditLogRecordsIt) {
   Server s(dir);
   const std::string id = enroll_one(s);
   Browser r{s.http->port()};
-  r.sign_in("rosa", s.service->accounts().add("rosa", Role::researcher), kPassword);
+  r.sign_in("rosa", s.studies->accounts().add("rosa", Role::researcher), kPassword);
   const Answer excluded = r.post("/api/admin/participants/" + id + "/exclude", {{"excluded", true}});
   ASSERT_EQ(excluded.status, 200) << excluded.body;
   EXPECT_TRUE(s.store->participant(id)->excluded);
@@ -219,7 +219,7 @@ TEST_P(AdminAccounts, OwnerManagesAccounts) {
   TempDir dir(GetParam());
   Server s(dir);
   Browser o{s.http->port()};
-  o.sign_in("olga", s.service->accounts().add("olga", Role::owner), kPassword);
+  o.sign_in("olga", s.studies->accounts().add("olga", Role::owner), kPassword);
   const Answer added = o.post("/api/admin/accounts", {{"name", "vic"}, {"role", "viewer"}});
   ASSERT_EQ(added.status, 201) << added.body;
   const std::string one_time = added.json["password"];
@@ -252,8 +252,8 @@ TEST_P(AdminAccounts, OwnerManagesAccounts) {
 TEST_P(AdminAccounts, WrongPasswordAndUnknownNameAnswerAlike) {
   TempDir dir(GetParam());
   Server s(dir);
-  s.service->accounts().add("ann", Role::viewer);
-  Accounts& accounts = s.service->accounts();
+  s.studies->accounts().add("ann", Role::viewer);
+  Accounts& accounts = s.studies->accounts();
   const auto before = accounts.verifications();
   const Answer wrong = Browser{s.http->port()}.login("ann", "not her password");
   EXPECT_EQ(accounts.verifications(), before + 1);
@@ -275,8 +275,8 @@ TEST_P(AdminAccounts, ExpiredSessionsLogoutAndCsrf) {
   TempDir dir(GetParam());
   Server s(dir);
   const std::string id = enroll_one(s);
-  s.service->accounts().add("res", Role::researcher);
-  const std::string one_time = s.service->accounts().reset("res");
+  s.studies->accounts().add("res", Role::researcher);
+  const std::string one_time = s.studies->accounts().reset("res");
   Browser b{s.http->port()};
   b.sign_in("res", one_time, kPassword);
   ASSERT_EQ(b.get("/api/admin/session").json["name"], "res");
@@ -318,7 +318,7 @@ TEST_P(AdminAccounts, ExpiredSessionsLogoutAndCsrf) {
 TEST_P(AdminAccounts, SessionCookieAttributes) {
   TempDir dir(GetParam());
   Server s(dir);
-  const std::string one_time = s.service->accounts().add("cora", Role::viewer);
+  const std::string one_time = s.studies->accounts().add("cora", Role::viewer);
   Browser b{s.http->port()};
   const Answer a = b.login("cora", one_time);
   ASSERT_EQ(a.status, 200);
@@ -338,7 +338,7 @@ TEST_P(AdminAccounts, SessionCookieAttributes) {
 TEST_P(AdminAccounts, LoginLinkOpensOnce) {
   TempDir dir(GetParam());
   Server s(dir);
-  const std::string code = s.service->accounts().make_login_link();
+  const std::string code = s.studies->accounts().make_login_link();
   const Answer opened = send(s.http->port(), "GET", "/admin?login=" + code, "");
   EXPECT_EQ(opened.status, 303);
   EXPECT_EQ(opened.header("Location"), "/admin");
@@ -366,7 +366,7 @@ TEST_P(AdminAccounts, LoginLinkOpensOnce) {
 TEST_P(AdminAccounts, LoginsAreRateLimitedPerAddress) {
   TempDir dir(GetParam());
   Server s(dir);
-  const std::string one_time = s.service->accounts().add("lena", Role::viewer);
+  const std::string one_time = s.studies->accounts().add("lena", Role::viewer);
   Browser guesser{s.http->port(), "127.0.0.2"};
   int tries = 0;
   Answer a;
@@ -395,7 +395,7 @@ TEST(AdminAccountsTls, SessionCookieIsSecureOverHttps) {
       key.string() + " -out " + cert.string() + " >/dev/null 2>&1";
   ASSERT_EQ(std::system(make.c_str()), 0);
   Server s(dir, short_study(), {.threads = 8, .tls_cert = cert.string(), .tls_key = key.string()});
-  const std::string one_time = s.service->accounts().add("tess", Role::viewer);
+  const std::string one_time = s.studies->accounts().add("tess", Role::viewer);
   httplib::SSLClient https("127.0.0.1", s.http->port());
   https.set_ca_cert_path(cert.string());
   https.enable_server_certificate_verification(true);
@@ -407,4 +407,58 @@ TEST(AdminAccountsTls, SessionCookieIsSecureOverHttps) {
                                std::regex("tava_admin=[0-9a-f]{64}; Path=/; Max-Age=28800; HttpOnly; "
                                           "SameSite=Strict; Secure")))
       << r->get_header_value("Set-Cookie");
+}
+
+// The accounts are the server's, one set for every study it serves: a researcher excludes in the second study
+// (?study=), its audit entry names the study; the lifecycle and a new study are the owner's (403 for the
+// researcher, nothing changed); a viewer reads the studies. A load-test enrolment needs a researcher's
+// credential: 401 without one, and a participant enrolled with the admin token is source = loadtest.
+TEST_P(AdminAccounts, OneSetOfAccountsForEveryStudyServed) {
+  TempDir dir(GetParam());
+  Server s(dir);
+  auto second = short_study();
+  second.name = "study-two";
+  s.studies->add(second);
+  const Reply enrolled = s.post("/api/studies/study-two/enroll", "", Json{{"recruitment", Json::object()}});
+  ASSERT_EQ(enrolled.status, 200) << enrolled.text;
+  const std::string id = enrolled.json["participant"];
+
+  Browser r{s.http->port(), "127.0.0.2"};
+  r.sign_in("rosa", s.studies->accounts().add("rosa", Role::researcher), kPassword);
+  EXPECT_EQ(r.post("/api/admin/participants/" + id + "/exclude", {{"excluded", true}}).status, 400)
+      << "two studies served: ?study= is required";
+  const Answer excluded = r.post("/api/admin/participants/" + id + "/exclude?study=study-two", {{"excluded", true}});
+  ASSERT_EQ(excluded.status, 200) << excluded.body;
+  EXPECT_TRUE(s.store->participant(id)->excluded);
+  const Answer state = r.post("/api/admin/studies/study-two/state", {{"state", "paused"}});
+  EXPECT_EQ(state.status, 403) << state.body;
+  EXPECT_NE(state.json.value("error", "").find("needs the role owner"), std::string::npos) << state.body;
+  EXPECT_EQ(s.studies->find("study-two")->state(), tava::server::Lifecycle::live);
+  EXPECT_EQ(r.post("/api/admin/studies", {{"toml", "name = \"x\""}}).status, 403);
+
+  Browser v{s.http->port(), "127.0.0.3"};
+  v.sign_in("vera", s.studies->accounts().add("vera", Role::viewer), kPassword);
+  const Answer studies = v.get("/api/admin/studies");
+  ASSERT_EQ(studies.status, 200) << studies.body;
+  EXPECT_EQ(studies.json["studies"].size(), 2u);
+  EXPECT_EQ(v.post("/api/admin/participants/" + id + "/restore?study=study-two", Json::object()).status, 403);
+
+  const Reply audit = s.get("/api/admin/audit", kAdmin);
+  ASSERT_EQ(audit.status, 200) << audit.text;
+  bool named = false;
+  for (const auto& e : audit.json["entries"]) {
+    if (e["action"] == "POST /api/admin/participants/" + id + "/exclude?study=study-two" && e["actor"] == "rosa" &&
+        e["status"] == 200)
+      named = true;
+  }
+  EXPECT_TRUE(named) << audit.text;
+
+  const Json loadtest{{"recruitment", Json::object()}, {"source", "loadtest"}};
+  const Reply stranger = s.post("/api/studies/test-study/enroll", "", loadtest);
+  EXPECT_EQ(stranger.status, 401) << stranger.text;
+  const Reply wrong = s.post("/api/studies/test-study/enroll", "not-the-admin-token-0123456789abcdef", loadtest);
+  EXPECT_EQ(wrong.status, 401) << wrong.text;
+  const Reply admitted = s.post("/api/studies/test-study/enroll", kAdmin, loadtest);
+  ASSERT_EQ(admitted.status, 200) << admitted.text;
+  EXPECT_EQ(s.store->participant(admitted.json["participant"].get<std::string>())->source, "loadtest");
 }

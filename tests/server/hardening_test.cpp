@@ -101,7 +101,8 @@ TEST(Hardening, OnlyTheConfiguredProxyHeaderIsBelieved) {
   auto store = tava::store::open_store(TempDir().db());
   tava::server::ServiceOptions options;
   options.admin_token = kAdmin;
-  tava::server::Service service(short_study(), *store, options);
+  tava::server::Studies service(*store, options);
+  service.add(short_study());
   try {
     tava::server::HttpServer bad(service, {.port = 0, .proxy_header = "x-real-ip"});
     ADD_FAILURE() << "an unknown proxy header was accepted";
@@ -395,7 +396,7 @@ TEST(Hardening, TheLoginLinkBecomesAnHttpOnlyCookie) {
   {
     Server s(dir, short_study(), {}, {.threads = 4, .access_log = log.string()});
     const int port = s.http->port();
-    code = s.service->accounts().make_login_link();
+    code = s.studies->accounts().make_login_link();
     const std::string link =
         raw_http(port, "GET /admin?login=" + code + " HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw_status(link), 303) << link;

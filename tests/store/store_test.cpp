@@ -252,13 +252,9 @@ TEST(SqliteStore, Migration3FoldsRecruitmentKeysAndKeepsDuplicatesApart) {
   EXPECT_EQ(found.participant.id, "p00001");
 }
 
-TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
+TEST(SqliteStore, RefusesANewerSchema) {
   TempDb db;
-  {
-    auto store = open_sqlite_store(db.path());
-    store->register_study("s", "definition");
-    EXPECT_THROW(store->register_study("s", "another definition"), tava::InvalidInput);
-  }
+  open_sqlite_store(db.path())->register_study("s", "definition");
   sqlite3* raw = nullptr;
   ASSERT_EQ(sqlite3_open(db.path().c_str(), &raw), SQLITE_OK);
   ASSERT_EQ(sqlite3_exec(raw, "INSERT INTO schema_migrations VALUES (99, '099_future.sql', 'now')", nullptr, nullptr,
@@ -266,6 +262,44 @@ TEST(SqliteStore, RefusesANewerSchemaAndAnotherStudyDefinition) {
             SQLITE_OK);
   sqlite3_close(raw);
   EXPECT_THROW(open_sqlite_store(db.path()), StoreError);
+}
+
+TEST_P(Store, KeepsEachStudysVersionsStateAndOrigin) {
+  auto store = open();
+  const StoredStudy first = store->register_study("s", "v1");
+  EXPECT_EQ(first.version, 1);
+  EXPECT_EQ(first.state, "live");
+  EXPECT_EQ(first.origin, "command_line");
+  EXPECT_EQ(store->register_study("s", "v1").version, 1);  // the same definition: no new version
+  const StoredStudy second = store->register_study("s", "v2", "admin", "draft");
+  EXPECT_EQ(second.version, 2);
+  EXPECT_EQ(second.definition, "v2");
+  EXPECT_EQ(second.state, "live");  // origin and state are the first registration's
+  EXPECT_EQ(second.origin, "command_line");
+  EXPECT_EQ(store->register_study("t", "t1", "admin", "draft").state, "draft");
+  EXPECT_TRUE(store->set_study_state("s", "paused"));
+  EXPECT_FALSE(store->set_study_state("nope", "paused"));
+  EXPECT_THROW(store->set_study_state("s", "sleeping"), StoreError);  // the CHECK of migration 008
+
+  auto again = open();  // what a restart reads
+  const auto versions = again->study_versions("s");
+  ASSERT_EQ(versions.size(), 2u);
+  EXPECT_EQ(versions[0].version, 1);
+  EXPECT_EQ(versions[0].definition, "v1");
+  EXPECT_EQ(versions[1].definition, "v2");
+  EXPECT_TRUE(again->study_versions("nope").empty());
+  const auto all = again->studies();
+  ASSERT_EQ(all.size(), 2u);
+  EXPECT_EQ(all[0].id, "s");
+  EXPECT_EQ(all[0].state, "paused");
+  EXPECT_EQ(all[0].version, 2);
+  EXPECT_EQ(all[1].id, "t");
+  EXPECT_EQ(all[1].origin, "admin");
+
+  NewParticipant p = person("tok-v");
+  p.study_version = 2;
+  EXPECT_EQ(again->enroll(p, 3, least_filled_row).participant.study_version, 2);
+  EXPECT_EQ(store->participant_by_token("tok-v")->study_version, 2);
 }
 
 TEST_P(Store, EnrollsOnceByRecruitmentKeyAndBalancesRows) {
@@ -380,6 +414,56 @@ TEST_P(Store, KeepsTabsConflictsAndWaits) {
   ASSERT_EQ(times.size(), 2u);
   EXPECT_EQ(times[0].decision_ms, 500.0);
   EXPECT_EQ(times[1].decision_ms, 20.0);
+}
+
+// Migration 009: a time-out frees the participant's row (at the next enrolment, in its transaction), is stored,
+// and only a participant at one of the rule's steps, not excluded, silent before its bound is timed out; restore
+// keeps the row; the source is stored.
+TEST_P(Store, TimesOutSilentParticipantsAndRestoresThem) {
+  auto store = open();
+  store->register_study("s", "d");
+  const std::int64_t t0 = 1'800'000'000'000;
+  const TimeOutRule none{{"consent", "demographics"}, t0, t0 - 1};
+  auto a = person("tok-a");
+  a.active_ms = t0, a.source = "loadtest";
+  const auto first = store->enroll(a, 3, least_filled_row).participant;
+  EXPECT_EQ(first.latin_row, 0);
+  EXPECT_EQ(first.active_ms, t0);
+  EXPECT_EQ(first.source, "loadtest");
+  auto b = person("tok-b");
+  b.active_ms = t0 + 10, b.time_out = none;
+  EXPECT_EQ(store->enroll(b, 3, least_filled_row).participant.latin_row, 1) << "nobody silent yet";
+  EXPECT_EQ(store->participant(first.id)->source, "loadtest");
+  EXPECT_EQ(store->participant_by_token("tok-b")->source, "human");
+
+  // A rule whose steps do not hold the participant, or whose bound is before their activity: nobody.
+  EXPECT_EQ(store->time_out("s", {{"site"}, t0 + 100, t0 + 50}), 0);
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 100, t0}), 0);
+  EXPECT_EQ(store->time_out("other-study", {{"consent"}, t0 + 100, t0 + 50}), 0);
+  ASSERT_TRUE(store->set_active(first.id, t0 + 20));
+  auto c = person("tok-c");
+  c.active_ms = t0 + 100, c.time_out = TimeOutRule{{"consent"}, t0 + 100, t0 + 15};  // b silent since t0 + 10
+  const auto third = store->enroll(c, 3, least_filled_row).participant;
+  EXPECT_EQ(third.latin_row, 1) << "b's freed row";
+  const auto b_now = store->participant_by_token("tok-b");
+  EXPECT_EQ(b_now->timed_out_ms, t0 + 100);
+  EXPECT_FALSE(store->participant(first.id)->timed_out_ms.has_value()) << "active since t0 + 20";
+
+  EXPECT_FALSE(store->restore(first.id, t0 + 200)) << "not timed out";
+  ASSERT_TRUE(store->restore(b_now->id, t0 + 200));
+  const auto restored = store->participant(b_now->id);
+  EXPECT_FALSE(restored->timed_out_ms.has_value());
+  EXPECT_EQ(restored->active_ms, t0 + 200);
+  EXPECT_EQ(restored->latin_row, 1) << "the row kept";
+  auto d = person("tok-d");
+  d.active_ms = t0 + 300;
+  EXPECT_EQ(store->enroll(d, 3, least_filled_row).participant.latin_row, 2) << "rows 0 and 1 are held (b and c)";
+  // An excluded participant is never timed out; one participant alone.
+  ASSERT_TRUE(store->set_excluded(first.id, true));
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 400, t0 + 400}, first.id), 0);
+  EXPECT_EQ(store->time_out("s", {{"consent"}, t0 + 400, t0 + 400}, third.id), 1);
+  EXPECT_EQ(store->participant(third.id)->timed_out_ms, t0 + 400);
+  EXPECT_FALSE(store->participant(restored->id)->timed_out_ms.has_value()) << "only the one named";
 }
 
 // Migration 006: the m stated weights of a mission (NULL for the paper's [w, 1 − w]) and actions beyond 0/1.
@@ -682,10 +766,9 @@ TEST_P(PostgresStore, AppliesMigrationsOnceAndRefusesANewerSchema) {
   {
     auto store = open();
     store->register_study("s", "definition");
-    EXPECT_THROW(store->register_study("s", "another definition"), tava::InvalidInput);
   }
   auto again = open();  // a second open applies nothing and keeps the data
-  EXPECT_NO_THROW(again->register_study("s", "definition"));
+  EXPECT_EQ(again->register_study("s", "definition").version, 1);
   db_->sql([](pqxx::work& tx) {
     const auto r = tx.exec("SELECT COUNT(*), MAX(version), MIN(name) FROM schema_migrations");
     EXPECT_EQ(r[0][0].as<std::size_t>(), detail::postgres_migrations().size());  // one row each

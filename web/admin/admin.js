@@ -25,7 +25,12 @@
   let me = null;
   const RANK = { viewer: 0, researcher: 1, owner: 2 };
   const may = (role) => !!me && RANK[me.role] >= RANK[role];
-  const api = (method, path, body) => request(method, path, { body: body === undefined && method !== "GET" ? {} : body, csrf: me && me.csrf, reconnectText: "Reconnecting to the server…" });
+  // The study shown (GET /api/admin/studies): every call of a study's data names it (?study=<name>).
+  let study = null;
+  const scoped = (path) => (study ? `${path}${path.includes("?") ? "&" : "?"}study=${encodeURIComponent(study)}` : path);
+  const options = (method, body) => ({ body: body === undefined && method !== "GET" ? {} : body, csrf: me && me.csrf, reconnectText: "Reconnecting to the server…" });
+  const api = (method, path, body) => request(method, scoped(path), options(method, body));
+  const serverApi = (method, path, body) => request(method, path, options(method, body));
 
   let participants = [];
   let selected = null;
@@ -40,6 +45,8 @@
   const order = (p) => p.condition_order || p.order || p.strategies || p.conditions || [];
   const isPilot = (p) => !!p.pilot;
   const isExcluded = (p) => !!p.excluded;
+  // silent longer than the study's timeout_min: their place was given to the next enrolment (docs/api.md, "Time-outs")
+  const timedOut = (p) => p.status === "timed_out";
   const when = (p, k) => p[k] || p[`${k}_at`] || p[k === "started" ? "created" : "last_activity"] || "";
   const totalMissions = (p) => p.missions_total || (order(p).length || 3);
   let studySites = null; // N, the sites of every mission (GET /api/admin/participants: sites)
@@ -133,7 +140,7 @@
         const ex = isExcluded(p);
         return `<tr data-id="${esc(id)}" class="${ex ? "excluded" : ""} ${selected === id ? "selected" : ""}">
           <td><button class="linkish show-trust" data-id="${esc(id)}" aria-label="Show the trust curves of ${esc(id)}">${esc(id)}</button>
-            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${fastTag(p)}${hiddenTag(p)}${quality(p)}</td>
+            ${isPilot(p) ? '<span class="tag pilot">pilot</span>' : ""}${p.source === "loadtest" ? '<span class="tag pilot">load test</span>' : ""}${fastTag(p)}${hiddenTag(p)}${quality(p)}</td>
           <td class="mono">${esc(recruitId(p))}</td>
           <td><div class="prog" role="progressbar" aria-valuemin="0" aria-valuemax="100" aria-valuenow="${Math.round(pr.frac * 100)}"
               aria-label="progress"><div style="width:${(pr.frac * 100).toFixed(1)}%"></div></div>
@@ -141,14 +148,16 @@
           <td>${order(p).map((s, k) => `<span class="strat s-${esc(String(s).replace(/[^a-z-]/g, ""))}">${k + 1}. ${esc(s)}</span>`).join(" ")}</td>
           <td>${fmtTime(when(p, "started"))}</td>
           <td>${fmtTime(when(p, "updated"))}</td>
-          <td>${ex ? '<span class="tag excl">excluded</span>' : '<span class="tag ok">included</span>'}</td>
-          <td>${may("researcher") ? `<button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button>` : ""}</td>
+          <td>${ex ? '<span class="tag excl">excluded</span>' : '<span class="tag ok">included</span>'}${timedOut(p) ? ' <span class="tag excl timed-out">timed out</span>' : ""}</td>
+          <td>${may("researcher") ? `<button class="btn small toggle-ex" data-id="${esc(id)}" data-ex="${ex ? 0 : 1}">${ex ? "Include" : "Exclude"}</button>` : ""}${
+            timedOut(p) && may("researcher") ? ` <button class="btn small restore" data-id="${esc(id)}">Restore</button>` : ""
+          }</td>
         </tr>`;
       })
       .join("");
     const all = participants.length;
     const done = rows.filter(finished).length;
-    $("#counts").textContent = `${rows.length} shown (${done} finished, ${rows.filter(isExcluded).length} excluded) of ${all}`;
+    $("#counts").textContent = `${rows.length} shown (${done} finished, ${rows.filter(isExcluded).length} excluded, ${rows.filter(timedOut).length} timed out) of ${all}`;
     $("#empty").hidden = rows.length > 0;
     $("#participants").hidden = rows.length === 0;
   }
@@ -165,6 +174,15 @@
         await api("POST", `/api/admin/participants/${encodeURIComponent(id)}/exclude`, { excluded: ex });
       } catch (err) {
         alert(`Could not change ${id}: ${err.message}`);
+      }
+      await loadParticipants();
+    } else if (b.classList.contains("restore")) {
+      if (!confirm(`Restore participant ${id}? They continue where they were, in their Latin-square row; if their place was taken meanwhile, the study holds one more than max_participants.`)) return;
+      b.disabled = true;
+      try {
+        await api("POST", `/api/admin/participants/${encodeURIComponent(id)}/restore`, {});
+      } catch (err) {
+        alert(`Could not restore ${id}: ${err.message}`);
       }
       await loadParticipants();
     } else if (b.classList.contains("show-trust")) {
@@ -320,7 +338,7 @@
 
   // ---------- downloads and report (fetched with the session cookie, handed over as a blob) ----------
   async function fetchBlob(path) {
-    const res = await fetch(path, { cache: "no-store" });
+    const res = await fetch(scoped(path), { cache: "no-store" });
     if (!res.ok) throw new Error(`${res.status} ${(await res.text()).slice(0, 400)}`);
     return res.blob();
   }
@@ -391,11 +409,13 @@
     $("#live").classList.toggle("on", ok);
     $("#live-text").textContent = text;
   }
+  let streamAbort = null; // ends the stream of the study shown when another is picked
   async function stream() {
     let delay = 1000;
     for (;;) {
       try {
-        const res = await fetch("/api/admin/events", { headers: { Accept: "text/event-stream" }, cache: "no-store" });
+        streamAbort = new AbortController();
+        const res = await fetch(scoped("/api/admin/events"), { headers: { Accept: "text/event-stream" }, cache: "no-store", signal: streamAbort.signal });
         if (!res.ok || !res.body) throw new Error(`events: ${res.status}`);
         setLive(true, "live");
         delay = 1000;
@@ -442,6 +462,57 @@
     $("#login-error").textContent = message || "";
     setLive(false, "not signed in");
   }
+  // ---------- studies: the picker, the lifecycle, a study file added ----------
+  let studies = [];
+  function renderStudies() {
+    const picker = $("#study-picker");
+    picker.innerHTML = studies.map((s) => `<option value="${esc(s.name)}"${s.name === study ? " selected" : ""}>${esc(s.name)} (${esc(s.state)})</option>`).join("");
+    const cur = studies.find((s) => s.name === study);
+    if (cur) {
+      $("#study-state").value = cur.state;
+      $("#study-version").textContent = `version ${cur.version} · participant link ${location.origin}${cur.link}`;
+    }
+  }
+  async function loadStudies() {
+    const r = await serverApi("GET", "/api/admin/studies");
+    studies = r.studies || [];
+    if (!studies.some((s) => s.name === study)) study = studies.length ? studies[0].name : null;
+    renderStudies();
+  }
+  async function showStudy(name) {
+    study = name;
+    selected = null;
+    participants = [];
+    $("#trust-charts").innerHTML = "";
+    renderStudies();
+    await loadParticipants();
+    loadAccess().catch(() => {});
+    if (streamAbort) streamAbort.abort(); // the stream reconnects for this study
+  }
+  $("#study-picker").addEventListener("change", (e) => showStudy(e.target.value).catch((err) => ($("#study-error").textContent = err.message)));
+  $("#study-state-set").addEventListener("click", async () => {
+    $("#study-error").textContent = "";
+    try {
+      await serverApi("POST", `/api/admin/studies/${encodeURIComponent(study)}/state`, { state: $("#study-state").value });
+      await loadStudies();
+    } catch (err) {
+      $("#study-error").textContent = err.message;
+    }
+  });
+  $("#study-form").addEventListener("submit", async (e) => {
+    e.preventDefault();
+    $("#study-error").textContent = "";
+    try {
+      const r = await serverApi("POST", "/api/admin/studies", { toml: $("#study-toml").value });
+      $("#study-toml").value = "";
+      await loadStudies();
+      await showStudy(r.name);
+    } catch (err) {
+      $("#study-error").textContent = err.message;
+    }
+  });
+
+  // ---------- start: signed in, or the login form ----------
   let started = false;
   async function start(message) {
     try {
@@ -463,6 +534,8 @@
     document.body.dataset.role = me.role;
     $("#access").hidden = !may("viewer");
     for (const f of ["#pilot-form", "#key-form"]) if ($(f)) $(f).hidden = !may("researcher");
+    for (const f of ["#study-add", "#study-lifecycle"]) if ($(f)) $(f).hidden = !may("owner");
+    await loadStudies();
     await loadParticipants();
     $("#dash").hidden = false;
     loadAccess().catch(() => {
@@ -496,7 +569,7 @@
     e.preventDefault();
     $("#password-error").textContent = "";
     try {
-      await api("POST", "/api/admin/password", { password: $("#old-password").value, new_password: $("#new-password").value });
+      await serverApi("POST", "/api/admin/password", { password: $("#old-password").value, new_password: $("#new-password").value });
     } catch (err) {
       $("#password-error").textContent = err.message;
       return;
@@ -506,13 +579,13 @@
   });
   $("#logout").addEventListener("click", async () => {
     try {
-      await api("POST", "/api/admin/logout", {});
+      await serverApi("POST", "/api/admin/logout", {});
     } catch (err) {
       /* signed out either way: the page forgets the session */
     }
     me = null;
     location.replace("/admin");
   });
-  window.tavaAdmin = { participants: () => participants };
+  window.tavaAdmin = { participants: () => participants, study: () => study };
   start(refused);
 })();

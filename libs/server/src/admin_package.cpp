@@ -4,9 +4,13 @@
 
 #include "tava/core/version.hpp"
 #include "tava/server/admin.hpp"
+#include "tava/server/credentials.hpp"
+#include "tava/server/event_hub.hpp"
 #include "tava/server/protect.hpp"
 #include "tava/server/questionnaires.hpp"
+#include "tava/server/token_index.hpp"
 #include "tava/study/codebook.hpp"
+#include "tava/study/study.hpp"
 #include "utc_time.hpp"
 
 namespace tava::server {
@@ -59,13 +63,14 @@ Json dataset_description(const study::Study& st, const std::vector<study::TableD
 }  // namespace
 
 std::vector<PackageFile> Admin::package(const PackageOptions& options) {
+  time_out_silent();
   const study::Study& st = experiment_.study();
   const study::Schema schema(*experiment_.scenario());
   std::vector<PackageFile> files;
   for (const char* name : {"missions.csv", "trials.csv", "questionnaires.csv"})
-    files.push_back({name, export_locked(name, options.pilot, options.excluded)});
-  files.push_back({"participants.csv", participants_csv(options.pilot)});
-  files.push_back({"events.csv", export_locked("events.csv", options.pilot)});
+    files.push_back({name, export_locked(name, options.pilot, options.excluded, options.loadtest)});
+  files.push_back({"participants.csv", participants_csv(options.pilot, options.loadtest)});
+  files.push_back({"events.csv", export_locked("events.csv", options.pilot, false, options.loadtest)});
 
   std::set<std::string> scores;
   for (const auto& q : st.questionnaires)
@@ -133,6 +138,21 @@ std::vector<PackageFile> Admin::package(const PackageOptions& options) {
       "(take one leading `'` off). Analyse it with `tava report --data .` or, in Python, `tava.read_study(\".\")`.\n";
   files.push_back({"README.md", readme});
   return files;
+}
+
+std::vector<PackageFile> stored_study_package(store::TrialStore& store, const std::string& name,
+                                              const PackageOptions& options) {
+  const auto versions = store.study_versions(name);
+  if (versions.empty()) throw InvalidInput("study '" + name + "': not in this database");
+  const study::Experiment experiment(
+      study::parse_study(versions.back().definition, "the stored definition of " + name));
+  // The parts of a Service that Admin::package reads; none of them writes (no agent keys to store, no time-outs).
+  ServiceOptions service_options;
+  service_options.time_outs = false;
+  EventHub events;
+  Credentials credentials(store, name, experiment.study().sites, service_options);
+  Admin admin(experiment, store, service_options, events, credentials, random_token());
+  return admin.package(options);
 }
 
 }  // namespace tava::server

@@ -84,15 +84,34 @@ bool is_json_media_type(const std::string& content_type) {
 
 using Params = std::vector<std::string>;
 
+// How a route finds its study among those served (Studies): the study in its path (enrolment), the
+// participant's token, ?study=<name> (admin routes), the study its body names (an agent's creation) or the
+// agent's id in its path.
+enum class Scope { path_study, participant, admin, agent_key, agent_id };
+
 struct Route {
   using Call = std::function<Response(Service&, const Request&, const Params&)>;
   Route(std::string m, const std::string& pattern, Call f)
-      : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {}
+      : method(std::move(m)), parts(segments(pattern)), call(std::move(f)) {
+    scope = pattern.rfind("/api/admin/", 0) == 0          ? Scope::admin
+            : pattern == "/api/agent/sessions"            ? Scope::agent_key
+            : pattern.rfind("/api/agent/", 0) == 0        ? Scope::agent_id
+            : pattern.find(":study") != std::string::npos ? Scope::path_study
+                                                          : Scope::participant;
+  }
   // A route of the participant protocol: its method and pattern from protocol.hpp's kEndpoints.
   Route(Endpoint e, Call f) : Route(std::string(info(e).method), std::string(info(e).pattern), std::move(f)) {}
   std::string method;
   std::vector<std::string> parts;  // of the pattern; ":name" segments are parameters
+  Scope scope = Scope::participant;
   std::function<Response(Service&, const Request&, const Params& params)> call;
+};
+
+// The routes of the server as a whole (its studies, the admin sign-in, the health check): they get the registry.
+struct StudiesRoute {
+  std::string method;
+  std::vector<std::string> parts;
+  std::function<Response(Studies&, const Request&, const Params&)> call;
 };
 
 bool match(const std::vector<std::string>& parts, const std::vector<std::string>& path,
@@ -114,6 +133,16 @@ bool pilot_query(const Request& r) {
   if (it->second == "1" || it->second == "true") return true;
   if (it->second == "0" || it->second == "false") return false;
   throw InvalidInput("pilot: '" + it->second + "' is not 1 or 0");
+}
+
+// ?include=loadtest on the exports and the report: with the load-test participants (left out otherwise).
+bool loadtest_query(const Request& r) {
+  const auto it = r.query.find("include");
+  if (it == r.query.end()) return false;
+  if (it->second == "loadtest") return true;
+  throw InvalidInput("include: '" + it->second.substr(0, 40) +
+                     "' is not loadtest (the one participant group "
+                     "the exports leave out unless asked for)");
 }
 
 // GET /api/state?resume=1: the page's first state call after a load that did not enrol its participant;
@@ -256,7 +285,8 @@ Response Api::error_response(std::exception_ptr e) {
     std::rethrow_exception(e);
   } catch (const ServiceError& x) {
     Response r = error(x.code(), x.what());
-    if (x.code() == ErrorCode::rate_limited) r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
+    if (x.code() == ErrorCode::rate_limited || x.retry_after_s() > 0)
+      r.headers["Retry-After"] = std::to_string(std::max(1, x.retry_after_s()));
     if (x.code() == ErrorCode::too_early) {
       Json body = Json::parse(r.body);
       body["ms_left"] = x.ms_left();
@@ -305,8 +335,8 @@ Response Api::status_response(int status) {
   }
 }
 
-Api::Api(Service& service, ApiLimits limits)
-    : service_(service), limits_(limits), admin_guard_(limits.admin_free_tries) {
+Api::Api(Studies& studies, ApiLimits limits)
+    : studies_(studies), limits_(limits), admin_guard_(limits.admin_free_tries) {
   admin_guard_.log = [](const std::string& line) { std::cerr << "tava serve: " + line + "\n" << std::flush; };
 }
 
@@ -325,11 +355,11 @@ Api::Admission Api::admit(const Request& request, Access access) const {
   out.credential = !bearer.empty() || !cookie.empty();
   try {
     if (!bearer.empty()) {
-      if (!tokens_equal(bearer, service_.admin_token()))
+      if (!tokens_equal(bearer, studies_.admin_token()))
         throw ServiceError(ErrorCode::unauthorized, "Authorization: not the admin token");
       out.principal = Principal{"admin-token", Role::owner, std::nullopt, false, ""};
     } else if (!cookie.empty()) {
-      out.principal = service_.accounts().session(cookie, wall_clock_ms());
+      out.principal = studies_.accounts().session(cookie, wall_clock_ms());
       if (!out.principal) {
         throw ServiceError(ErrorCode::unauthorized,
                            "admin: the session has ended (expired, logged out or unknown); log in again");
@@ -365,10 +395,11 @@ void Api::audit(const Request& request, const AdminRoute& route, const std::stri
   store::AuditRecord r;
   r.actor = actor.substr(0, 64), r.client = request.client;
   r.action = request.method + " " + brief(request.path, 300);
+  if (const auto study = study_query(request)) r.action += "?study=" + brief(*study, 200);
   r.detail = route.audit_body ? request.body.substr(0, 2000) : "";
   r.status = status;
   try {
-    service_.accounts().append_audit(r);
+    studies_.accounts().append_audit(r);
   } catch (const std::exception& e) {
     std::cerr << "tava serve: the audit log could not be written (" << e.what() << "): " << r.actor << " " << r.action
               << " " << r.status << "\n"
@@ -376,13 +407,22 @@ void Api::audit(const Request& request, const AdminRoute& route, const std::stri
   }
 }
 
-std::optional<Response> Api::authorize_admin(const Request& request) const {
+std::optional<Response> Api::authorize_admin(const Request& request, Service** study) const {
   bool known = false;
   const AdminRoute* route = admin_route(request.method, segments(request.path), known);
   if (route == nullptr) return status_response(404);
   Admission a = admit(request, route->access);
   if (a.refusal && a.refusal->status == 401 && a.credential) admin_guard_.failed(request.client);
-  return a.refusal;
+  if (a.refusal) return a.refusal;
+  admin_guard_.succeeded(request.client);
+  if (study != nullptr) {
+    try {
+      *study = &studies_.choose(study_query(request));
+    } catch (...) {
+      return error_response(std::current_exception());
+    }
+  }
+  return std::nullopt;
 }
 
 Response Api::admin_link(const Request& request) const {
@@ -395,13 +435,13 @@ Response Api::admin_link(const Request& request) const {
     return out;
   }
   const auto it = request.query.find("login");
-  if (it == request.query.end() || !service_.accounts().consume_login_link(it->second)) {
+  if (it == request.query.end() || !studies_.accounts().consume_login_link(it->second)) {
     admin_guard_.failed(request.client);
     out.headers["Location"] = "/admin#refused";
     return out;
   }
   admin_guard_.succeeded(request.client);
-  const NewSession s = service_.accounts().owner_session("login-link");
+  const NewSession s = studies_.accounts().owner_session("login-link");
   out.headers["Location"] = "/admin";
   out.headers["Set-Cookie"] = set_session_cookie(s, request.secure);
   static const AdminRoute link{"GET", "/admin?login", Access::open, false};
@@ -434,10 +474,6 @@ Response session_response(const NewSession& s, bool secure, int status = 200) {
 // The routes: built once; a call gets the service, the request and the path's parameters.
 const std::vector<Route>& routes() {
   static const std::vector<Route> table{
-      {Endpoint::health,
-       [](Service& s, const Request&, const Params&) {
-         return json_response({{"ok", true}, {"study", s.study_id()}, {"devices", study::to_string(s.devices())}});
-       }},
       {Endpoint::enroll,
        [](Service& s, const Request& q, const Params& p) {
          JsonObject b = body(q);
@@ -463,10 +499,24 @@ const std::vector<Route>& routes() {
            in.pilot_code = study::json_string("pilot", pilot, 128);
          else if (!pilot.is_null() && !pilot.is_boolean())
            throw InvalidInput("pilot: must be the code of a pilot link (a string)");
+         // "source": "loadtest" marks tava loadtest's participants; only with an admin credential of a researcher
+         // or owner (Api::handle admits such an enrolment as it admits an admin write).
+         if (b.has("source")) {
+           const std::string source = b.string("source", 16);
+           if (source != "human" && source != "loadtest")
+             throw InvalidInput("source: '" + source + "' is not human or loadtest");
+           if (source == "loadtest") {
+             if (!q.principal)
+               throw ServiceError(ErrorCode::unauthorized,
+                                  "source: loadtest needs an admin credential (Authorization: Bearer <admin token>)");
+             in.source = source;
+           }
+         }
          b.finish();
-         in.token = participant_token(q);  // the browser's stored token, if any: resumes its participant
+         // The browser's stored token, if any: resumes its participant (a load-test enrolment's is the admin's).
+         if (in.source != "loadtest") in.token = participant_token(q);
          in.client = q.client;
-         return json_response(s.participants().enroll(p[0], in));
+         return json_response(s.enroll(p[0], in));
        }},
       {Endpoint::state,
        [](Service& s, const Request& q, const Params&) {
@@ -548,77 +598,6 @@ const std::vector<Route>& routes() {
          const JsonObject b = body(q);
          return json_response(s.participants().complete(participant_token(q), b.doc(), tab_of(q)));
        }},
-      // Admin sign-in (docs/api.md, "Admin accounts"); who may call which admin route: admin_routes.hpp.
-      {"POST", "/api/admin/login",
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         const std::string name = b.string("name", 200), password = b.string("password", Accounts::kMaxPassword);
-         b.finish();
-         return session_response(s.accounts().login(name, password), q.secure);
-       }},
-      {"POST", "/api/admin/logout",
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         b.finish();
-         if (!caller(q).cookie.empty()) s.accounts().logout(caller(q).cookie);
-         Response out = json_response({{"ok", true}});
-         out.headers["Set-Cookie"] = clear_session_cookie(q.secure);
-         return out;
-       }},
-      {"GET", "/api/admin/session",
-       [](Service&, const Request& q, const Params&) { return json_response(encode(caller(q))); }},
-      {"POST", "/api/admin/password",
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         const std::string current = b.string("password", Accounts::kMaxPassword);
-         const std::string next = b.string("new_password", 100000);
-         b.finish();
-         return session_response(s.accounts().change_password(caller(q), current, next), q.secure);
-       }},
-      {"GET", "/api/admin/accounts",
-       [](Service& s, const Request&, const Params&) { return json_response(encode(s.accounts().list())); }},
-      {"POST", "/api/admin/accounts",
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         const std::string name = b.string("name", 200);
-         const Role role = parse_role("role", b.string("role", 20));
-         b.finish();
-         const std::string password = s.accounts().add(name, role);
-         return json_response(Json{{"name", name}, {"role", to_string(role)}, {"password", password}}, 201);
-       }},
-      {"POST", "/api/admin/accounts/:name/reset",
-       [](Service& s, const Request& q, const Params& p) {
-         JsonObject b = body(q);
-         b.finish();
-         return json_response(Json{{"name", p[0]}, {"password", s.accounts().reset(p[0])}});
-       }},
-      {"POST", "/api/admin/accounts/:name/remove",
-       [](Service& s, const Request& q, const Params& p) {
-         JsonObject b = body(q);
-         b.finish();
-         if (caller(q).account == p[0]) throw InvalidInput("account '" + p[0] + "': an account cannot remove itself");
-         s.accounts().remove(p[0]);
-         return json_response(Json{{"name", p[0]}, {"removed", true}});
-       }},
-      // A one-time login link (scripts and tests opening the dashboard; tava serve prints the first one).
-      {"POST", "/api/admin/login-link",
-       [](Service& s, const Request& q, const Params&) {
-         JsonObject b = body(q);
-         b.finish();
-         const auto minutes = std::chrono::duration_cast<std::chrono::seconds>(Accounts::kLoginLinkLifetime).count();
-         return json_response(
-             Json{{"path", "/admin?login=" + s.accounts().make_login_link()}, {"expires_in_s", minutes}}, 201);
-       }},
-      {"GET", "/api/admin/audit",
-       [](Service& s, const Request& q, const Params&) {
-         std::int64_t after = 0;
-         int limit = 1000;
-         if (const auto it = q.query.find("after"); it != q.query.end())
-           after = path_integer("after", it->second, 0, 999999999);
-         if (const auto it = q.query.find("limit"); it != q.query.end())
-           limit = path_integer("limit", it->second, 1, 10000);
-         return json_response(encode(s.accounts().audit(after, limit)));
-       }},
       {"GET", "/api/admin/participants",
        [](Service& s, const Request&, const Params&) { return json_response(s.admin().participants()); }},
       {"GET", "/api/admin/participants/:id/trust",
@@ -630,13 +609,26 @@ const std::vector<Route>& routes() {
          b.finish();
          return json_response(s.admin().exclude(p[0], excluded));
        }},
-      // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded.
+      {"POST", "/api/admin/participants/:id/restore",
+       [](Service& s, const Request& q, const Params& p) {
+         body(q).finish();
+         return json_response(s.admin().restore(p[0]));
+       }},
+      // The whole study as one zip (package.hpp): ?pilot=1 the pilot participants, ?excluded=1 with the excluded;
+      // built into a temporary file, one build at a time (503 with Retry-After during another), sent in pieces.
       {"GET", "/api/admin/export/package.zip",
        [](Service& s, const Request& q, const Params&) {
          PackageOptions options;
          options.pilot = pilot_query(q), options.excluded = flag_query(q, "excluded");
+         options.loadtest = loadtest_query(q);
+         const PackageBuild build = try_package_build();
+         if (!build.owns_lock())
+           throw ServiceError(
+               ErrorCode::busy,
+               "another study package is being built; try again in " + std::to_string(kPackageRetryAfterS) + " s",
+               kPackageRetryAfterS);
          Response out;
-         out.body = zip_archive(s.admin().package(options), std::time(nullptr));
+         out.stream = zip_stream(s.admin().package(options), std::time(nullptr));
          out.content_type = "application/zip";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(options.pilot ? "pilot-" : "") + s.study_id() + "-package.zip\"";
@@ -647,7 +639,7 @@ const std::vector<Route>& routes() {
        [](Service& s, const Request& q, const Params& p) {
          const bool pilot = pilot_query(q);
          Response out;
-         out.stream = s.admin().export_stream(p[0], pilot);
+         out.stream = s.admin().export_stream(p[0], pilot, loadtest_query(q));
          out.content_type = "text/csv; charset=utf-8";
          out.headers["Content-Disposition"] =
              "attachment; filename=\"" + std::string(pilot ? "pilot-" : "") + p[0] + "\"";
@@ -657,7 +649,7 @@ const std::vector<Route>& routes() {
       {"GET", "/api/admin/report",
        [](Service& s, const Request& q, const Params&) {
          Response out;
-         out.body = s.admin().report(pilot_query(q));
+         out.body = s.admin().report(pilot_query(q), loadtest_query(q));
          out.content_type = "text/html; charset=utf-8";
          out.headers["Cache-Control"] = "no-store";
          return out;
@@ -762,24 +754,200 @@ const std::vector<Route>& routes() {
   return table;
 }
 
+// A study's state and version as the admin page lists them.
+Json study_json(Service& s) {
+  return {{"name", s.study_id()},
+          {"state", std::string(to_string(s.state()))},
+          {"version", s.version()},
+          {"missions", s.experiment().study().missions()},
+          {"sites", s.experiment().study().sites},
+          {"link", "/s/" + s.study_id()}};
+}
+
+const std::vector<StudiesRoute>& studies_routes() {
+  static const std::vector<StudiesRoute> table{
+      // The health check: the study of ?study=<name> (else the first served) and every study's name.
+      {"GET", segments(std::string(info(Endpoint::health).pattern)),
+       [](Studies& all, const Request& q, const Params&) {
+         const auto it = q.query.find("study");
+         Service& s = it == q.query.end() ? all.first() : all.choose(it->second);
+         Json names = Json::array();
+         for (Service* x : all.all()) names.push_back(x->study_id());
+         return json_response(
+             {{"ok", true}, {"study", s.study_id()}, {"studies", names}, {"devices", study::to_string(s.devices())}});
+       }},
+      // Admin sign-in (docs/api.md, "Admin accounts"); who may call which admin route: admin_routes.hpp.
+      {"POST", segments("/api/admin/login"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         const std::string name = b.string("name", 200), password = b.string("password", Accounts::kMaxPassword);
+         b.finish();
+         return session_response(all.accounts().login(name, password), q.secure);
+       }},
+      {"POST", segments("/api/admin/logout"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         b.finish();
+         if (!caller(q).cookie.empty()) all.accounts().logout(caller(q).cookie);
+         Response out = json_response({{"ok", true}});
+         out.headers["Set-Cookie"] = clear_session_cookie(q.secure);
+         return out;
+       }},
+      {"GET", segments("/api/admin/session"),
+       [](Studies&, const Request& q, const Params&) { return json_response(encode(caller(q))); }},
+      {"POST", segments("/api/admin/password"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         const std::string current = b.string("password", Accounts::kMaxPassword);
+         const std::string next = b.string("new_password", 100000);
+         b.finish();
+         return session_response(all.accounts().change_password(caller(q), current, next), q.secure);
+       }},
+      {"GET", segments("/api/admin/accounts"),
+       [](Studies& all, const Request&, const Params&) { return json_response(encode(all.accounts().list())); }},
+      {"POST", segments("/api/admin/accounts"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         const std::string name = b.string("name", 200);
+         const Role role = parse_role("role", b.string("role", 20));
+         b.finish();
+         const std::string password = all.accounts().add(name, role);
+         return json_response(Json{{"name", name}, {"role", to_string(role)}, {"password", password}}, 201);
+       }},
+      {"POST", segments("/api/admin/accounts/:name/reset"),
+       [](Studies& all, const Request& q, const Params& p) {
+         JsonObject b = body(q);
+         b.finish();
+         return json_response(Json{{"name", p[0]}, {"password", all.accounts().reset(p[0])}});
+       }},
+      {"POST", segments("/api/admin/accounts/:name/remove"),
+       [](Studies& all, const Request& q, const Params& p) {
+         JsonObject b = body(q);
+         b.finish();
+         if (caller(q).account == p[0]) throw InvalidInput("account '" + p[0] + "': an account cannot remove itself");
+         all.accounts().remove(p[0]);
+         return json_response(Json{{"name", p[0]}, {"removed", true}});
+       }},
+      // A one-time login link (scripts and tests opening the dashboard; tava serve prints the first one).
+      {"POST", segments("/api/admin/login-link"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         b.finish();
+         const auto minutes = std::chrono::duration_cast<std::chrono::seconds>(Accounts::kLoginLinkLifetime).count();
+         return json_response(
+             Json{{"path", "/admin?login=" + all.accounts().make_login_link()}, {"expires_in_s", minutes}}, 201);
+       }},
+      {"GET", segments("/api/admin/audit"),
+       [](Studies& all, const Request& q, const Params&) {
+         std::int64_t after = 0;
+         int limit = 1000;
+         if (const auto it = q.query.find("after"); it != q.query.end())
+           after = path_integer("after", it->second, 0, 999999999);
+         if (const auto it = q.query.find("limit"); it != q.query.end())
+           limit = path_integer("limit", it->second, 1, 10000);
+         return json_response(encode(all.accounts().audit(after, limit)));
+       }},
+      {"GET", segments("/api/admin/studies"),
+       [](Studies& all, const Request&, const Params&) {
+         Json list = Json::array();
+         for (Service* s : all.all()) list.push_back(study_json(*s));
+         return json_response({{"studies", list}});
+       }},
+      // A study file uploaded as {"toml": "<the file's text>"}: a new study (a draft) or the next version of a
+      // served one's texts.
+      {"POST", segments("/api/admin/studies"),
+       [](Studies& all, const Request& q, const Params&) {
+         JsonObject b = body(q);
+         const Json& toml = b.raw("toml", true);
+         if (!toml.is_string() || toml.get<std::string>().empty())
+           throw InvalidInput("toml: must be a study file's text (a string)");
+         const std::string text = toml.get<std::string>();
+         b.finish();
+         bool added = false;
+         Service& s = all.add(study::parse_study(text, "toml"), Origin::admin, &added);
+         return json_response(study_json(s), added ? 201 : 200);
+       }},
+      {"POST", segments("/api/admin/studies/:name/state"),
+       [](Studies& all, const Request& q, const Params& p) {
+         Service& s = all.choose(p[0]);
+         JsonObject b = body(q);
+         const Lifecycle state = lifecycle_from_string("state", b.string("state", 20));
+         b.finish();
+         s.set_state(state);
+         return json_response(study_json(s));
+       }},
+  };
+  return table;
+}
+
 }  // namespace
 
 std::vector<std::string> Api::route_names() {
   std::vector<std::string> out;
-  for (const auto& r : routes()) {
+  const auto add = [&out](const std::string& method, const std::vector<std::string>& parts) {
     std::string pattern;
-    for (const auto& part : r.parts) pattern += "/" + part;
-    out.push_back(r.method + " " + pattern);
-  }
+    for (const auto& part : parts) pattern += "/" + part;
+    out.push_back(method + " " + pattern);
+  };
+  for (const auto& r : studies_routes()) add(r.method, r.parts);
+  for (const auto& r : routes()) add(r.method, r.parts);
   return out;
 }
 
+std::optional<std::string> study_query(const Request& request) {
+  const auto it = request.query.find("study");
+  if (it == request.query.end()) return std::nullopt;
+  return it->second;
+}
+
+Service& Api::study_of(const Request& r, int scope, const std::vector<std::string>& params) const {
+  switch (static_cast<Scope>(scope)) {
+    case Scope::path_study:
+      if (Service* s = studies_.find(params.at(0))) return *s;
+      throw ServiceError(ErrorCode::not_found, "study '" + brief(params.at(0)) + "': not served here");
+    case Scope::participant:
+      return studies_.by_participant_token(participant_token(r));
+    case Scope::admin:
+      // Admitted already (Api::handle): a stranger learns no study names.
+      return studies_.choose(study_query(r));
+    case Scope::agent_key: {
+      // The study the body names (its check, and the key's, are the route's).
+      const Json doc = Json::parse(r.body, nullptr, false);
+      if (doc.is_object() && doc.contains("study") && doc["study"].is_string()) {
+        if (Service* s = studies_.find(doc["study"].get<std::string>())) return *s;
+      }
+      return studies_.first();
+    }
+    case Scope::agent_id:
+      return studies_.by_agent(params.at(0));
+  }
+  return studies_.first();
+}
+
+// An enrolment as source = "loadtest": it carries an admin credential, so it is admitted like an admin write.
+static bool loadtest_enrolment(const Request& r, int max_depth) {
+  const std::string end = "/enroll";
+  if (r.method != "POST" || r.path.rfind("/api/studies/", 0) != 0 || r.path.size() < end.size() ||
+      r.path.compare(r.path.size() - end.size(), end.size(), end) != 0)
+    return false;
+  try {
+    study::check_json_bytes(r.body, max_depth);
+    const Json b = Json::parse(r.body, nullptr, false);
+    return b.is_object() && b.contains("source") && b["source"] == "loadtest";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
 Response Api::handle(const Request& r) const {
-  if (r.path.rfind("/api/admin/", 0) != 0) return dispatch(r);
   // Every admin route: its row of admin_routes.hpp, then admission (credential, CSRF, role), then the handler;
-  // a write, admitted or refused after its caller was known, goes to the audit log.
+  // a write, admitted or refused after its caller was known, goes to the audit log. A load-test enrolment is
+  // admitted as a researcher's write.
+  static const AdminRoute loadtest{"POST", "/api/studies/:study/enroll", Access::researcher};
+  const bool admin_path = r.path.rfind("/api/admin/", 0) == 0;
+  if (!admin_path && !loadtest_enrolment(r, limits_.max_json_depth)) return dispatch(r);
   bool known = false;
-  const AdminRoute* route = admin_route(r.method, segments(r.path), known);
+  const AdminRoute* route = admin_path ? admin_route(r.method, segments(r.path), known) : &loadtest;
   if (route == nullptr) {
     if (known)
       return error(ErrorCode::method_not_allowed, r.method + " " + brief(r.path, 200) + ": method not allowed");
@@ -805,7 +973,7 @@ Response Api::handle(const Request& r) const {
   }
   if (out.status == 401 && (a.credential || login)) admin_guard_.failed(r.client);
   if (out.status < 400) admin_guard_.succeeded(r.client);
-  if (!actor.empty() && out.status != 429) audit(r, *route, actor, out.status);
+  if (admin_path && !actor.empty() && out.status != 429) audit(r, *route, actor, out.status);
   return out;
 }
 
@@ -819,10 +987,18 @@ Response Api::dispatch(const Request& r) const {
     const auto path = segments(r.path);
     std::vector<std::string> params;
     bool path_known = false;
+    for (const auto& route : studies_routes()) {
+      if (!match(route.parts, path, params)) continue;
+      path_known = true;
+      if (route.method == r.method) return route.call(studies_, r, params);
+    }
     for (const auto& route : routes()) {
       if (!match(route.parts, path, params)) continue;
       path_known = true;
-      if (route.method == r.method) return route.call(service_, r, params);
+      if (route.method != r.method) continue;
+      Service& s = study_of(r, static_cast<int>(route.scope), params);
+      if (route.scope == Scope::participant && r.method == "POST") s.require_writable();
+      return route.call(s, r, params);
     }
     if (path_known)
       return error(ErrorCode::method_not_allowed, r.method + " " + brief(r.path, 200) + ": method not allowed");

@@ -74,31 +74,57 @@ class SqlStore final : public TrialStore {
     }
   }
 
-  void register_study(const std::string& id, const std::string& definition) override {
-    db_.write([&](Connection& c) {
+  StoredStudy register_study(const std::string& id, const std::string& definition, const std::string& origin,
+                             const std::string& state) override {
+    return db_.write([&](Connection& c) {
       // Two servers starting at once: the second INSERT changes nothing, then both compare with the stored one.
       static const std::string insert = std::string(d.insert_once) +
-                                        " studies (id, definition, created_at) VALUES (?, ?, " + d.now + ")" +
-                                        d.insert_once_end;
-      c.prepare(insert).bind(id).bind(definition).run();
-      auto q = c.prepare("SELECT definition FROM studies WHERE id = ?");
-      q.bind(id);
-      if (!q.step() || q.text(0) != definition) {
-        throw InvalidInput("study '" + id +
-                           "': the database holds participants of another definition of this study; give the "
-                           "changed study a new name, or use another --db");
+                                        " studies (id, definition, created_at, state, origin) VALUES (?, ?, " + d.now +
+                                        ", ?, ?)" + d.insert_once_end;
+      if (c.prepare(insert).bind(id).bind(definition).bind(state).bind(origin).run() > 0) {
+        static const std::string first = std::string(
+                                             "INSERT INTO study_versions (study, version, definition, "
+                                             "created_at) VALUES (?, 1, ?, ") +
+                                         d.now + ")";
+        c.prepare(first).bind(id).bind(definition).run();
       }
-      return true;
+      StoredStudy s = read_study(c, id);
+      if (s.definition != definition) {
+        static const std::string next = std::string(
+                                            "INSERT INTO study_versions (study, version, definition, "
+                                            "created_at) VALUES (?, ?, ?, ") +
+                                        d.now + ")";
+        c.prepare(next).bind(id).bind(s.version + 1).bind(definition).run();
+        s.version += 1, s.definition = definition;
+      }
+      return s;
     });
   }
 
   std::vector<StudyVersion> study_versions(const std::string& id) override {
     return db_.read([&](Connection& c) {
-      auto q = c.prepare("SELECT definition, created_at FROM studies WHERE id = ? ORDER BY created_at");
+      auto q = c.prepare("SELECT version, definition, created_at FROM study_versions WHERE study = ? ORDER BY version");
       q.bind(id);
       std::vector<StudyVersion> out;
-      while (q.step()) out.push_back({q.text(0), q.text(1)});
+      while (q.step()) out.push_back({q.integer(0), q.text(1), q.text(2)});
       return out;
+    });
+  }
+
+  std::vector<StoredStudy> studies() override {
+    return db_.read([&](Connection& c) {
+      std::vector<std::string> ids;
+      auto q = c.prepare("SELECT id FROM studies ORDER BY id");
+      while (q.step()) ids.push_back(q.text(0));
+      std::vector<StoredStudy> out;
+      for (const auto& id : ids) out.push_back(read_study(c, id));
+      return out;
+    });
+  }
+
+  bool set_study_state(const std::string& id, const std::string& state) override {
+    return db_.write([&](Connection& c) {
+      return c.prepare("UPDATE studies SET state = ? WHERE id = ?").bind(state).bind(id).run() > 0;
     });
   }
 
@@ -112,11 +138,12 @@ class SqlStore final : public TrialStore {
         q.bind(p.study).bind(*p.recruitment_key);
         if (q.step()) return {read_participant(q), false};
       }
+      if (p.time_out) time_out_in(c, p.study, *p.time_out, "");
       std::vector<int> counts(static_cast<std::size_t>(rows), 0);
       {
         auto q = c.prepare(
             "SELECT latin_row, step, COUNT(*) FROM participants WHERE study = ? AND pilot = ? AND excluded = 0 "
-            "GROUP BY latin_row, step");
+            "AND timed_out_ms IS NULL GROUP BY latin_row, step");
         q.bind(p.study).bind(p.pilot);
         while (q.step()) {
           const int row = q.integer(0);
@@ -135,8 +162,8 @@ class SqlStore final : public TrialStore {
       static const std::string insert =
           std::string(
               "INSERT INTO participants (seq, id, study, token, recruitment_key, recruitment, pilot, "
-              "latin_row, step, mission, site, credential, created_at, updated_at) VALUES (?, ?, ?, ?, ?, ?, "
-              "?, ?, ?, ?, ?, ?, ") +
+              "latin_row, step, mission, site, credential, study_version, source, active_ms, created_at, updated_at) "
+              "VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ") +
           d.now + ", " + d.now + ") RETURNING " + participant_columns();
       auto q = c.prepare(insert);
       q.bind(seq)
@@ -150,7 +177,10 @@ class SqlStore final : public TrialStore {
           .bind(p.progress.step)
           .bind(p.progress.mission)
           .bind(p.progress.site)
-          .bind(p.credential);
+          .bind(p.credential)
+          .bind(p.study_version)
+          .bind(p.source)
+          .bind(p.active_ms);
       if (!q.step()) throw StoreError("database: the participant just enrolled cannot be read back");
       return {read_participant(q), true};
     });
@@ -190,6 +220,22 @@ class SqlStore final : public TrialStore {
     db_.write([&](Connection& c) {
       c.prepare("UPDATE participants SET tab_conflicts = tab_conflicts + 1 WHERE id = ?").bind(id).run();
       return true;
+    });
+  }
+
+  int time_out(const std::string& study, const TimeOutRule& rule, const std::string& participant) override {
+    return db_.write([&](Connection& c) { return time_out_in(c, study, rule, participant); });
+  }
+  bool set_active(const std::string& id, std::int64_t now_ms) override {
+    return db_.write([&](Connection& c) {
+      return c.prepare("UPDATE participants SET active_ms = ? WHERE id = ?").bind(now_ms).bind(id).run() > 0;
+    });
+  }
+  bool restore(const std::string& id, std::int64_t now_ms) override {
+    return db_.write([&](Connection& c) {
+      static const std::string sql = std::string("UPDATE participants SET timed_out_ms = NULL, active_ms = ?, ") +
+                                     "updated_at = " + d.now + " WHERE id = ? AND timed_out_ms IS NOT NULL";
+      return c.prepare(sql).bind(now_ms).bind(id).run() > 0;
     });
   }
 
@@ -682,6 +728,21 @@ class SqlStore final : public TrialStore {
         .bind(mission)
         .run();
   }
+  // Within write(): TimeOutRule applied to the study's participants (or to `participant` alone).
+  static int time_out_in(Connection& c, const std::string& study, const TimeOutRule& rule,
+                         const std::string& participant) {
+    if (rule.steps.empty()) return 0;
+    std::string sql =
+        "UPDATE participants SET timed_out_ms = ? WHERE study = ? AND timed_out_ms IS NULL AND excluded = 0 AND "
+        "active_ms < ? AND step IN (?";
+    for (std::size_t i = 1; i < rule.steps.size(); ++i) sql += ", ?";
+    sql += participant.empty() ? ")" : ") AND id = ?";
+    auto q = c.prepare(sql);
+    q.bind(rule.now_ms).bind(study).bind(rule.silent_before_ms);
+    for (const auto& step : rule.steps) q.bind(step);
+    if (!participant.empty()) q.bind(participant);
+    return static_cast<int>(q.run());
+  }
   static void set_progress(Connection& c, const std::string& participant, const Progress& next) {
     static const std::string sql =
         std::string("UPDATE participants SET step = ?, mission = ?, site = ?, updated_at = ") + d.now + " WHERE id = ?";
@@ -808,7 +869,7 @@ class SqlStore final : public TrialStore {
   }
   static std::string participant_columns() {
     return "id, study, token, recruitment_key, recruitment, pilot, excluded, latin_row, step, mission, site, "
-           "created_at, updated_at, seq, tab, tab_conflicts";
+           "created_at, updated_at, seq, tab, tab_conflicts, study_version, active_ms, timed_out_ms, source";
   }
   static std::string participant_select() { return "SELECT " + participant_columns() + " FROM participants"; }
   template <class Statement>
@@ -823,7 +884,20 @@ class SqlStore final : public TrialStore {
     p.created_at = q.text(11), p.updated_at = q.text(12);
     p.seq = q.int64(13);
     p.tab = q.text(14), p.tab_conflicts = q.integer(15);
+    p.study_version = q.integer(16);
+    if (!q.null(17)) p.active_ms = q.int64(17);
+    if (!q.null(18)) p.timed_out_ms = q.int64(18);
+    p.source = q.text(19);
     return p;
+  }
+  // The stored study `id` with its newest version (StoreError when it is not stored).
+  static StoredStudy read_study(Connection& c, const std::string& id) {
+    auto q = c.prepare(
+        "SELECT s.state, s.origin, v.version, v.definition FROM studies s JOIN study_versions v ON v.study = s.id "
+        "WHERE s.id = ? ORDER BY v.version DESC LIMIT 1");
+    q.bind(id);
+    if (!q.step()) throw StoreError("database: study '" + id + "' has no stored version");
+    return {id, q.text(0), q.text(1), q.integer(2), q.text(3)};
   }
   std::optional<ParticipantRecord> one_participant(const std::string& sql, const std::string& value) {
     return db_.read([&](Connection& c) -> std::optional<ParticipantRecord> {

@@ -86,7 +86,7 @@ const std::vector<Column<MissionRow>>& columns(const MissionRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name (the study file's `name`)"}},
       {"participant", &R::participant, {"the participant's id (simulated: `sim-000001`, …; real: `p00001`, …)"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human"}},
+      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human|pilot|loadtest"}},
       {"mission", &R::mission, {"the mission's position in the participant's order, 1-based", "", 1, {}}},
       {"strategy",
        &R::strategy,
@@ -141,6 +141,13 @@ const std::vector<Column<MissionRow>>& columns(const MissionRow&) {
        {"the simulated participant's true weight of <objective> (empty for humans)", "", 0, 1},
        false,
        PerObjective::true_weight},
+      {"study_version",
+       &R::study_version,
+       {"the version of the study's participant-facing texts the participant enrolled with (1, 2, …; a later version "
+        "differs in texts only, docs/api.md \"Studies\"; empty for simulated participants)",
+        "",
+        1,
+        {}}},
       {"true_alpha0",
        &R::true_alpha0,
        {"the simulated participant's true trust parameter α0 (model.md §3: the Beta's α before any interaction; empty "
@@ -185,7 +192,7 @@ const std::vector<Column<TrialRow>>& columns(const TrialRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name"}},
       {"participant", &R::participant, {"the participant's id"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human"}},
+      {"source", &R::source, {"who took part", "", {}, {}, "simulated|human|pilot|loadtest"}},
       {"mission", &R::mission, {"the mission's position in the participant's order, 1-based", "", 1, {}}},
       {"strategy", &R::strategy, {"the robot's strategy in this mission"}},
       {"site", &R::site, {"the site, 1..N", "", 1, {}}},
@@ -280,7 +287,14 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
   static const std::vector<Column<R>> table{
       {"study", &R::study, {"the study's name"}},
       {"participant", &R::participant, {"the participant's id (`p00001`, …)"}},
-      {"source", &R::source, {"who took part", "", {}, {}, "human"}},
+      {"source",
+       &R::source,
+       {"who took part: `human`, `pilot` (a pilot participant) or `loadtest` (`tava loadtest`; exported only with "
+        "`?include=loadtest`)",
+        "",
+        {},
+        {},
+        "human|pilot|loadtest"}},
       {"recruitment_platform",
        &R::recruitment_platform,
        {"the recruitment platform; empty: no recruitment id", "", {}, {}, "prolific|mturk", {}, true}},
@@ -288,6 +302,15 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
       {"excluded",
        &R::excluded,
        {"excluded on the admin page (their rows are left out of the other exports)", "", 0, 1, kZeroOne}},
+      {"status",
+       &R::status,
+       {"`timed_out`: silent longer than `[testbed] timeout_min` (their Latin-square row and place were given to "
+        "the next enrolment; docs/api.md \"Time-outs\"); `declined`: declined the consent; `completed`: `POST "
+        "/api/complete` stored; `active`: none of these yet",
+        "",
+        {},
+        {},
+        "active|completed|declined|timed_out"}},
       {"started_at", &R::started_at, {"the enrolment (UTC, server clock)", "", {}, {}, {}, "datetime"}},
       {"completed_at",
        &R::completed_at,
@@ -350,6 +373,13 @@ const std::vector<Column<ParticipantRow>>& columns(const ParticipantRow&) {
         "docs/api.md \"Waits and tabs\")",
         "",
         0,
+        {}}},
+      {"study_version",
+       &R::study_version,
+       {"the version of the study's participant-facing texts the participant enrolled with (1, 2, …; a later version "
+        "differs in texts only, docs/api.md \"Studies\")",
+        "",
+        1,
         {}}},
   };
   return table;
@@ -650,12 +680,11 @@ void from_json(const nlohmann::json& json, EventRow& row, Fields fields) {
 }
 
 namespace {
-// The per-objective world values of data.md: the amount left (budget − spent), except the paper's time, whose
-// column is the time used.
+// The per-objective world values of data.md: the amount left (budget − spent), or used (Schema::reports_used).
 std::vector<double> world_values(const Scenario& scenario, const Schema& schema, const std::vector<double>& spent) {
   std::vector<double> out;
   for (int k = 0; k < scenario.num_objectives(); ++k) {
-    const bool used = schema.paper() && k == 1;
+    const bool used = schema.reports_used(static_cast<std::size_t>(k));
     out.push_back(used ? spent[k] : scenario.objectives()[k].budget - spent[k]);
   }
   return out;

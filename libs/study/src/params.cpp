@@ -30,6 +30,11 @@ template <auto... Path>
 constexpr TextParam text(std::string (*problem)(const std::string&) = nullptr) {
   return {&Member<Path...>::get, &Member<Path...>::get, problem};
 }
+// A participant-facing text (TextParam::shown).
+template <auto... Path>
+constexpr TextParam shown(std::string (*problem)(const std::string&) = nullptr) {
+  return {&Member<Path...>::get, &Member<Path...>::get, problem, true};
+}
 template <auto... Path>
 constexpr FlagParam flag() {
   return {&Member<Path...>::get, &Member<Path...>::get};
@@ -242,6 +247,8 @@ const std::vector<Param>& param_table() {
        "s the page waits for a search", Stored::unless_default},
       {"testbed", "max_participants", integer<&S::testbed, &TB::max_participants>(1, 1000000), 5,
        "enrolments beyond it: 503 study_full (non-pilot, not declined, not excluded)", Stored::never},
+      {"testbed", "timeout_min", num<&S::testbed, &TB::timeout_min>({0.01, 10080.0}), 6,
+       "a participant silent this long (min) is timed out: row and place freed, 410 timed_out", Stored::never},
       {"testbed", "fast_answer_ms", integer<&S::testbed, &TB::fast_answer_ms>(0, 600000), 8,
        "flag_fast: median gap between stored answers below it (ms; 0: off)", Stored::never},
       {"testbed", "flag_hidden_s", num<&S::testbed, &TB::flag_hidden_s>({0.0, 86400.0}), 9,
@@ -255,19 +262,22 @@ const std::vector<Param>& param_table() {
                    },
                    kDevices},
        13, "any | desktop (phones and tablets: a \"please use a computer\" page)", Stored::never},
-      {"testbed", "consent_text", text<&S::testbed, &TB::consent_text>()},
-      {"testbed", "instructions_text", text<&S::testbed, &TB::instructions_text>()},
-      {"testbed", "debrief_text", text<&S::testbed, &TB::debrief_text>()},
+      {"testbed", "consent_text", shown<&S::testbed, &TB::consent_text>()},
+      {"testbed", "instructions_text", shown<&S::testbed, &TB::instructions_text>()},
+      {"testbed", "debrief_text", shown<&S::testbed, &TB::debrief_text>()},
       // Who runs the study and how a participant finishes it (issue 23; docs/api.md, "Before a real study"): on
       // the consent page and the last page; `tava serve` warns at start when contact or ethics_approval is empty.
-      {"testbed", "contact", text<&S::testbed, &TB::contact>(), 1,
+      {"testbed", "contact", shown<&S::testbed, &TB::contact>(), 1,
        "the researcher's contact (e-mail), under the consent text", Stored::unless_default},
-      {"testbed", "institution", text<&S::testbed, &TB::institution>(), 1, "the institution running the study",
+      {"testbed", "institution", shown<&S::testbed, &TB::institution>(), 1, "the institution running the study",
        Stored::unless_default},
-      {"testbed", "ethics_approval", text<&S::testbed, &TB::ethics_approval>(), 1,
+      {"testbed", "ethics_approval", shown<&S::testbed, &TB::ethics_approval>(), 1,
        "the ethics committee and approval number", Stored::unless_default},
-      {"testbed", "completion_code", text<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
+      {"testbed", "completion_code", shown<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
        "the code the last page shows; {completion_code} in completion_url is replaced by it", Stored::unless_default},
+      {"testbed", "screened_out_code", text<&S::testbed, &TB::screened_out_code>(completion_code_problem), 1,
+       "the code of a participant who declined the consent (shown and put into completion_url likewise)",
+       Stored::never},
       {"testbed", "comprehension", Structured::comprehension},
   };
   return table;

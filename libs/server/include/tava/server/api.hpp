@@ -52,11 +52,12 @@ struct ApiLimits {
 
 class Api {
  public:
-  explicit Api(Service& service, ApiLimits limits = {});
+  explicit Api(Studies& studies, ApiLimits limits = {});
   // Any /api/... request (except the event stream). Never throws.
   [[nodiscard]] Response handle(const Request& request) const;
-  // The event stream's admission (its row of admin_routes.hpp): an error response, or none when admitted.
-  [[nodiscard]] std::optional<Response> authorize_admin(const Request& request) const;
+  // The event stream's admission (its row of admin_routes.hpp): an error response, or none when admitted (and
+  // then, when `study` is given, the study of ?study=<name> in it; an error response when that names none).
+  [[nodiscard]] std::optional<Response> authorize_admin(const Request& request, Service** study = nullptr) const;
   // GET /admin?login=CODE, the one-time login link: a live CODE (spent now) becomes an owner session cookie and
   // the address bar loses it (303 to /admin); any other is counted as a wrong admin credential (303 to
   // /admin#refused, or /admin#locked while the address is locked out).
@@ -82,7 +83,9 @@ class Api {
   };
   [[nodiscard]] Admission admit(const Request& request, Access access) const;
   void audit(const Request& request, const AdminRoute& route, const std::string& actor, int status) const;
-  Service& service_;
+  // The study a request of a route's scope is for (api.cpp's Scope).
+  [[nodiscard]] Service& study_of(const Request& request, int scope, const std::vector<std::string>& params) const;
+  Studies& studies_;
   ApiLimits limits_;
   mutable AdminGuard admin_guard_;
 };
@@ -96,5 +99,7 @@ std::string bearer_token(const Request& request, bool query_allowed);
 // The admin session cookie's name, and its value in a request's Cookie header ("" when none).
 inline constexpr const char* kSessionCookie = "tava_admin";
 std::string session_cookie(const Request& request);
+// ?study=<name> of a request, when given.
+std::optional<std::string> study_query(const Request& request);
 
 }  // namespace tava::server

@@ -7,6 +7,7 @@
 // measures), under the column name; their JSON is the stored text, so their names may never change.
 #pragma once
 
+#include <cstddef>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -29,6 +30,9 @@ class Schema {
   explicit Schema(std::vector<std::string> objectives);
   [[nodiscard]] const std::vector<std::string>& objectives() const { return objectives_; }
   [[nodiscard]] bool paper() const;
+  // Whether objective k's world columns (PerObjective::end, ::amount) hold the amount used rather than the amount
+  // left: only the paper's time (time_used_s, time_s), the one rule of the data and the report.
+  [[nodiscard]] bool reports_used(std::size_t k) const { return paper() && k == 1; }
 
  private:
   std::vector<std::string> objectives_{"health", "time"};
@@ -58,7 +62,8 @@ struct MissionRow {
   double performance = 0.0;
   std::optional<double> muir_trust, reliance_intentions, workload;  // humans only
   Weights estimated_weights;
-  Weights true_weights;  // simulated only; empty for humans
+  Weights true_weights;              // simulated only; empty for humans
+  std::optional<int> study_version;  // humans: the version of the study's texts they saw; empty when simulated
   // Added columns (after data.md's): the simulated participant's true trust parameters and rationality.
   std::optional<double> true_alpha0, true_beta0, true_v_s, true_v_f, true_kappa;
   bool operator==(const MissionRow&) const = default;
@@ -100,6 +105,7 @@ struct QuestionnaireRow {
 struct ParticipantRow {
   std::string study, participant, source, recruitment_platform;
   int pilot = 0, excluded = 0;
+  std::string status;                    // active | completed | declined | timed_out
   std::string started_at, completed_at;  // UTC as stored; completed_at empty until the study is completed
   std::string device;                    // desktop | phone | tablet (the page's first load event); empty: none
   std::optional<int> viewport_width, viewport_height;  // CSS px, of that load event
@@ -112,6 +118,7 @@ struct ParticipantRow {
   // refused because they came from an older tab.
   std::optional<double> median_decision_ms{}, median_answer_gap_ms{};
   int tab_conflicts = 0;
+  int study_version = 1;  // the version of the study's texts they enrolled with (docs/api.md, "Studies")
   bool operator==(const ParticipantRow&) const = default;
 };
 
