@@ -42,6 +42,7 @@ TEST(Protocol, EveryAllowedTransitionLeadsWhereTheFlowSays) {
       {Answer::decline_consent, {Step::consent, 0, 0}, {Step::declined, 0, 0}, 0, 0},
       {Answer::demographics, {Step::demographics, 0, 0}, {Step::instructions, 0, 0}, 0, 0},
       {Answer::instructions, {Step::instructions, 0, 0}, {Step::mission_start, 1, 0}, 0, 0},
+      {Answer::screen_out, {Step::instructions, 0, 0}, {Step::declined, 0, 0}, 0, 0},
       {Answer::start_mission, {Step::mission_start, 2, 0}, {Step::site, 2, 1}, 2, 0},
       {Answer::choice, {Step::site, 2, 5}, {Step::trust, 2, 5}, 2, 5},
       {Answer::trust_report, {Step::trust, 2, 5}, {Step::site, 2, 6}, 2, 5},

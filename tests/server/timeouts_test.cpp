@@ -268,6 +268,73 @@ TEST_P(Timeouts, CompletionCodesOnlyAtTheirEnd) {
   EXPECT_EQ(end.text.find("SCREENED1"), std::string::npos);
 }
 
+// [testbed] comprehension_attempts = 2: a first wrong check may be tried again; the second wrong one screens the
+// participant out (step declined, the screened-out code and its URL, their place freed for the next in a 1-place
+// study), stored once (a repeat gives the same end; a right answer afterwards changes nothing); a study without
+// the limit lets them try again however often.
+TEST_P(Timeouts, AComprehensionCheckWrongAtTheLastAttemptScreensOut) {
+  TempDir dir(GetParam());
+  auto study = short_study();
+  study.testbed.completion_url = "https://app.prolific.com/submissions/complete?cc={completion_code}";
+  study.testbed.completion_code = "C0MPLETE";
+  study.testbed.screened_out_code = "SCREENED1";
+  study.testbed.comprehension_attempts = 2;
+  study.testbed.max_participants = 1;
+  Server s(dir, study);
+  Json wrong = comprehension_answers();
+  const auto& q = study.testbed.comprehension.at(0);
+  for (const auto& o : q.options) {
+    if (o != q.answer) wrong[q.id] = o;
+  }
+
+  const std::string token = enroll_token(s);
+  ASSERT_EQ(s.post("/api/consent", token, {{"accept", true}}).status, 200);
+  ASSERT_EQ(s.post("/api/demographics", token, demographics()).status, 200);
+  const Reply first = s.post("/api/instructions", token, {{"comprehension", wrong}});
+  ASSERT_EQ(first.status, 200) << first.text;
+  EXPECT_EQ(first.json["correct"], false);
+  EXPECT_EQ(first.json["step"], "instructions") << "one attempt left";
+  EXPECT_FALSE(first.json.contains("completion_code")) << first.text;
+  EXPECT_EQ(s.post("/api/studies/test-study/enroll", "", {{"recruitment", Json::object()}}).status, 503)
+      << "the one place is held";
+
+  const Reply second = s.post("/api/instructions", token, {{"comprehension", wrong}});
+  ASSERT_EQ(second.status, 200) << second.text;
+  EXPECT_EQ(second.json["correct"], false);
+  EXPECT_EQ(second.json["wrong"], Json::array({q.id}));
+  EXPECT_EQ(second.json["step"], "declined");
+  EXPECT_EQ(second.json["completion_code"], "SCREENED1");
+  EXPECT_EQ(second.json["redirect_url"], "https://app.prolific.com/submissions/complete?cc=SCREENED1");
+  const Reply st = s.get("/api/state", token);
+  EXPECT_EQ(st.json["step"], "declined");
+  EXPECT_EQ(st.json["current"]["screened_out"], true) << st.text;
+  EXPECT_EQ(st.json["current"]["completion_code"], "SCREENED1");
+  EXPECT_EQ(st.text.find("C0MPLETE"), std::string::npos) << st.text;
+  const Reply again = s.post("/api/instructions", token, {{"comprehension", comprehension_answers()}});
+  ASSERT_EQ(again.status, 200) << again.text;
+  EXPECT_EQ(again.json["correct"], false) << "the stored end, not the new answers";
+  EXPECT_EQ(again.json["repeated"], true);
+  EXPECT_EQ(again.json["completion_code"], "SCREENED1");
+  EXPECT_EQ(s.post("/api/missions/1/start", token, {{"preference_health", 0.6}, {"initial_trust", 0.5}}).status, 409);
+  const auto stored = s.store->answer(st.json["participant"].get<std::string>(), "instructions");
+  ASSERT_TRUE(stored);
+  EXPECT_EQ(Json::parse(*stored)["attempts"], 2);
+  EXPECT_EQ(Json::parse(*stored)["screened_out"], true);
+  EXPECT_EQ(s.post("/api/studies/test-study/enroll", "", {{"recruitment", Json::object()}}).status, 200)
+      << "the place is freed";
+
+  // No limit (the default): wrong answers may be tried again.
+  TempDir other(GetParam());
+  Server unlimited(other);
+  const std::string t = enroll_token(unlimited);
+  ASSERT_EQ(unlimited.post("/api/consent", t, {{"accept", true}}).status, 200);
+  ASSERT_EQ(unlimited.post("/api/demographics", t, demographics()).status, 200);
+  for (int k = 0; k < 4; ++k)
+    EXPECT_EQ(unlimited.post("/api/instructions", t, {{"comprehension", wrong}}).json["step"], "instructions");
+  EXPECT_EQ(unlimited.post("/api/instructions", t, {{"comprehension", comprehension_answers()}}).json["step"],
+            "mission_start");
+}
+
 // source = loadtest: refused without the admin credential (401, and a wrong one counts towards the admin
 // lock-out), marked with it, left out of every export and the admin report unless ?include=loadtest.
 TEST_P(Timeouts, LoadTestParticipantsAreMarkedAndLeftOutOfTheExports) {

@@ -348,15 +348,15 @@
       },
     },
   ]);
-  // Declined: the screened-out code and its completion URL when the study has them (the server gives them only
-  // at this step).
+  // Declined (the consent, or screened out by [testbed] comprehension_attempts: current.screened_out): the
+  // screened-out code and its completion URL when the study has them (the server gives them only at this step).
   const declinedEnd = () => (S.state && S.state.current) || {};
   register(["declined"], [
     {
       type: jsPsychHtmlButtonResponse,
       stimulus: () => {
         completionCode = declinedEnd().completion_code || null;
-        return card(`${S.texts.declined}${codeBox()}`, "declined");
+        return card(`${declinedEnd().screened_out ? S.texts.screened_out : S.texts.declined}${codeBox()}`, "declined");
       },
       choices: () => (declinedEnd().redirect_url ? [S.texts.debrief_redirect] : []),
       button_html: (c) => `<button class="tava-btn primary">${esc(c)}</button>`,

@@ -39,6 +39,9 @@
     declined:
       "<h1>Thank you</h1><p>You chose not to take part. Nothing other than this choice has been stored.</p>" +
       "<p>You can close this page now.</p>",
+    screened_out:
+      "<h1>Thank you</h1><p>The answers to the quick check were not right often enough, so the study ends here. " +
+      "Your answers to it have been stored; nothing else will be asked of you.</p><p>You can close this page now.</p>",
     already_completed:
       "<h1>Thank you</h1><p>Our records show that you have already completed this study. " +
       "Each person can take part only once.</p><p>You can close this page now.</p>",

@@ -166,6 +166,7 @@ Json encode(const StateResult& r) {
     current["wait_ms_left"] = r.chosen->wait_ms_left;
   } else if (r.done) {
     current = {{"redirect_url", optional_text(r.redirect_url)}, {"completion_code", optional_text(r.completion_code)}};
+    if (r.screened_out) current["screened_out"] = true;
   } else if (r.mission_end) {
     Json end = {{"sites", r.mission_end->sites},
                 {"threats", r.mission_end->threats},
@@ -213,6 +214,10 @@ Json encode(const InstructionsResult& r) {
   for (const auto& id : r.wrong) wrong.push_back(id);
   Json out = {{"correct", r.correct}, {"wrong", wrong}, {"step", r.step}};
   if (r.mission) out["mission"] = *r.mission;
+  if (r.step == Step::declined) {
+    out["redirect_url"] = optional_text(r.redirect_url);
+    out["completion_code"] = optional_text(r.completion_code);
+  }
   mark_repeated(out, r.repeated);
   return out;
 }

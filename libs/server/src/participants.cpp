@@ -443,6 +443,7 @@ StateResult Participants::state(const std::string& token, bool resumed, bool tak
   } else if (pr.step == Step::done || pr.step == Step::declined) {
     out.done = true;
     std::tie(out.redirect_url, out.completion_code) = end_of(pr.step);
+    out.screened_out = pr.step == Step::declined && store_.answer(p.id, answer_kind(Answer::instructions));
   }
   if (pr.step == Step::site || pr.step == Step::trust) {
     // Where the trust slider starts: the mission's last report (its initial report before the first site), so
@@ -536,7 +537,12 @@ InstructionsResult Participants::instructions(const std::string& token,
   Held h = hold(token, tab);
   const auto& p = h.p;
   const std::string kind = answer_kind(Answer::instructions);
-  if (store_.answer(p.id, kind)) return {true, {}, h.at.step, std::nullopt, true};
+  if (const auto stored = store_.answer(p.id, kind)) {
+    if (!Json::parse(*stored).value("screened_out", false)) return {true, {}, h.at.step, std::nullopt, true};
+    InstructionsResult out{false, {}, h.at.step, std::nullopt, true};
+    std::tie(out.redirect_url, out.completion_code) = end_of(Step::declined);
+    return out;
+  }
   const Position next = next_of(h, Answer::instructions);
   for (const auto& [id, answer] : answers) {
     const auto& qs = study().testbed.comprehension;
@@ -552,6 +558,28 @@ InstructionsResult Participants::instructions(const std::string& token,
   }
   const int attempt = log_.comprehension_attempts(p.id) + 1;
   const Json order = comprehension_orders(study(), p.id);
+  const int limit = study().testbed.comprehension_attempts;
+  if (!wrong.empty() && limit > 0 && attempt >= limit) {
+    // The last attempt wrong: screened out, stored as the step's answer (declined: final, the place freed).
+    const Position out_of_study = next_of(h, Answer::screen_out);
+    const bool written = store_.put_answer(
+        p.id, kind,
+        Json{{"comprehension", answers}, {"attempts", attempt}, {"order", order}, {"screened_out", true}}.dump(), {},
+        progress_of(out_of_study));
+    if (written) {
+      log_.answer(p.id, std::string(info(Step::instructions).event), 0,
+                  {{"attempt", attempt},
+                   {"correct", false},
+                   {"wrong", wrong},
+                   {"answers", answers},
+                   {"order", order},
+                   {"screened_out", true}});
+    }
+    publish(as_stored(p, out_of_study, written));
+    InstructionsResult out{false, wrong, out_of_study.step, std::nullopt};
+    std::tie(out.redirect_url, out.completion_code) = end_of(Step::declined);
+    return out;
+  }
   if (!wrong.empty()) {
     if (attempt > kMaxStoredAttempts) return {false, wrong, h.at.step, std::nullopt};
     log_.attempt(p.id, std::string(info(Step::instructions).event),

@@ -276,8 +276,10 @@ const std::vector<Param>& param_table() {
       {"testbed", "completion_code", shown<&S::testbed, &TB::completion_code>(completion_code_problem), 1,
        "the code the last page shows; {completion_code} in completion_url is replaced by it", Stored::unless_default},
       {"testbed", "screened_out_code", text<&S::testbed, &TB::screened_out_code>(completion_code_problem), 1,
-       "the code of a participant who declined the consent (shown and put into completion_url likewise)",
-       Stored::never},
+       "the code of a participant screened out (declined consent, or comprehension_attempts used up)", Stored::never},
+      {"testbed", "comprehension_attempts", integer<&S::testbed, &TB::comprehension_attempts>(0, 100), 1,
+       "wrong comprehension answers this many times: screened out (screened_out_code); 0: no limit",
+       Stored::unless_default},
       {"testbed", "comprehension", Structured::comprehension},
   };
   return table;

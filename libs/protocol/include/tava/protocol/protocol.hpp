@@ -208,6 +208,7 @@ enum class Answer {
   decline_consent,
   demographics,
   instructions,  // all comprehension answers correct (wrong ones store nothing and stay)
+  screen_out,    // wrong comprehension answers at the last attempt of [testbed] comprehension_attempts
   start_mission,
   choice,
   trust_report,       // a site before the mission's last
@@ -230,12 +231,14 @@ struct Transition {
   Move mission, site;
 };
 
-inline constexpr std::array<Transition, 11> kTransitions{{
+inline constexpr std::array<Transition, 12> kTransitions{{
     {Answer::accept_consent, "consent", Step::consent, Step::demographics, Scope::participant, Move::none, Move::none},
     {Answer::decline_consent, "consent", Step::consent, Step::declined, Scope::participant, Move::none, Move::none},
     {Answer::demographics, "demographics", Step::demographics, Step::instructions, Scope::participant, Move::none,
      Move::none},
     {Answer::instructions, "instructions", Step::instructions, Step::mission_start, Scope::participant, Move::first,
+     Move::none},
+    {Answer::screen_out, "instructions", Step::instructions, Step::declined, Scope::participant, Move::none,
      Move::none},
     {Answer::start_mission, "start of mission", Step::mission_start, Step::site, Scope::mission, Move::keep,
      Move::first},

@@ -119,6 +119,7 @@ struct StateResult {
   bool done = false;                               // at an end: done (completion_code) or declined (screened_out_code)
   std::optional<std::string> redirect_url;         // at an end; none: the study has no completion URL
   std::optional<std::string> completion_code{};    // at an end: that end's code; none: the study has none
+  bool screened_out = false;                       // declined by the comprehension limit, not by the consent
   std::optional<double> last_trust_report;         // steps site and trust
   Amounts preference;                              // steps site and trust: the mission's stated weights
   std::optional<double> preference_health;         // with it, for tasks of 2 objectives
@@ -147,6 +148,9 @@ struct InstructionsResult {
   Step step = Step::consent;
   std::optional<int> mission;  // when accepted now
   bool repeated = false;
+  // Screened out (step declined: the last of [testbed] comprehension_attempts was wrong): the completion URL with
+  // the screened-out code and that code, as a declined consent's; none when the study has none.
+  std::optional<std::string> redirect_url{}, completion_code{};
 };
 
 struct MissionStartResult {

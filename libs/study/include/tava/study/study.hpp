@@ -95,6 +95,9 @@ struct Testbed {
   std::string completion_url;  // recruitment platform redirect after the last save; "" = none (http[s]://…)
   std::string consent_text, instructions_text, debrief_text;
   std::vector<ComprehensionQuestion> comprehension;  // all must be answered correctly to continue
+  // Wrong comprehension answers at this many attempts screen the participant out (step declined, their place
+  // freed, the screened-out code shown); 0: they may try again as often as they like.
+  int comprehension_attempts = 0;
   bool pilot = false;  // every participant of this study is a pilot (data kept apart from real data)
   // The real waits of a site on the page (s): the armored robot's deployment (the paper: "about 15 seconds"),
   // shown as the robot's progress, then the search. The world's time costs are [world] search/deploy_time_s.
@@ -115,8 +118,8 @@ struct Testbed {
   // Who runs the study (consent and last page) and the recruitment platform's completion code (the last page;
   // `{completion_code}` in completion_url is replaced by it). Empty: none.
   std::string contact, institution, ethics_approval, completion_code;
-  // The code of the participants screened out (declined consent): shown on their last page and put into
-  // completion_url likewise (Prolific: a second completion code). Empty: none.
+  // The code of the participants screened out (declined consent, or comprehension_attempts used up): shown on
+  // their last page and put into completion_url likewise (Prolific: a second completion code). Empty: none.
   std::string screened_out_code;
   // completion_url with {completion_code} replaced by `code` ("" without a completion_url).
   [[nodiscard]] std::string completion_link(const std::string& code) const;
