@@ -7,7 +7,7 @@ if(NOT TAVA_NODE)
   return()
 endif()
 
-foreach(name participant resume admin admin-login admin-studies phone questionnaires tasks integrity timeouts a11y a11y-phone a11y-small-phone)
+foreach(name participant resume admin admin-login admin-studies phone questionnaires tasks integrity timeouts screen-out a11y a11y-phone a11y-small-phone)
   add_test(NAME e2e_${name} COMMAND ${TAVA_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/${name}.test.mjs)
   set_tests_properties(e2e_${name} PROPERTIES
     ENVIRONMENT "TAVA_BIN=$<TARGET_FILE:tava>;TAVA_WEB=${PROJECT_SOURCE_DIR}/web"
