@@ -8,6 +8,7 @@
 #include <chrono>
 #include <thread>
 
+#include "csv_rows.hpp"
 #include "harness.hpp"
 
 using namespace harness;
@@ -45,34 +46,7 @@ void sleep_ms(long ms) {
   std::this_thread::sleep_for(std::chrono::milliseconds(ms));
 }
 
-// The CSV's rows as {column: cell} (no quoted cells in the files these tests read).
-std::vector<std::map<std::string, std::string>> rows_of(const std::string& csv) {
-  std::vector<std::vector<std::string>> lines;
-  std::size_t start = 0;
-  while (start < csv.size()) {
-    const std::size_t end = csv.find('\n', start);
-    std::vector<std::string> cells;
-    std::string line = csv.substr(start, end - start), cell;
-    for (const char c : line) {
-      if (c == ',') {
-        cells.push_back(cell);
-        cell.clear();
-      } else {
-        cell += c;
-      }
-    }
-    cells.push_back(cell);
-    lines.push_back(cells);
-    start = end + 1;
-  }
-  std::vector<std::map<std::string, std::string>> out;
-  for (std::size_t r = 1; r < lines.size(); ++r) {
-    std::map<std::string, std::string> row;
-    for (std::size_t c = 0; c < lines[0].size() && c < lines[r].size(); ++c) row[lines[0][c]] = lines[r][c];
-    out.push_back(row);
-  }
-  return out;
-}
+using tava::test::rows_of;
 
 std::vector<std::string> names(const std::vector<tava::store::EventRecord>& events) {
   std::vector<std::string> out;

@@ -5,6 +5,7 @@
 #include <map>
 #include <set>
 
+#include "csv_rows.hpp"
 #include "harness.hpp"
 #include "tava/study/versions.hpp"
 
@@ -37,31 +38,7 @@ Reply set_state(const Server& s, const std::string& study, const std::string& st
   return s.post("/api/admin/studies/" + study + "/state", kAdmin, {{"state", state}});
 }
 
-// The CSV's rows as {column: cell} (no quoted cells in the files these tests read).
-std::vector<std::map<std::string, std::string>> rows_of(const std::string& csv) {
-  std::vector<std::vector<std::string>> lines;
-  std::size_t start = 0;
-  while (start < csv.size()) {
-    const std::size_t end = csv.find('\n', start);
-    std::vector<std::string> cells{""};
-    for (const char c : csv.substr(start, end - start)) {
-      if (c == ',')
-        cells.emplace_back();
-      else
-        cells.back() += c;
-    }
-    lines.push_back(cells);
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  std::vector<std::map<std::string, std::string>> out;
-  for (std::size_t r = 1; r < lines.size(); ++r) {
-    std::map<std::string, std::string> row;
-    for (std::size_t c = 0; c < lines[0].size() && c < lines[r].size(); ++c) row[lines[0][c]] = lines[r][c];
-    out.push_back(row);
-  }
-  return out;
-}
+using tava::test::rows_of;
 
 std::string export_of(const Server& s, const std::string& file, const std::string& study) {
   const Reply r = s.get("/api/admin/export/" + file + "?study=" + study, kAdmin);
