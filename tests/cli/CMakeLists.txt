@@ -101,10 +101,10 @@ tava_cli_check(NAME serve.help-several-studies ARGS serve --help MATCH "repeatab
 tava_cli_check(NAME print-study.testbed-limits ARGS simulate --print-study exp2 MATCH "max_participants = 1000" "fast_answer_ms = 500"
                "timeout_min = 90" "completion_code = \"\"" "screened_out_code = \"\"")
 # The expected duration from the study's definition (issue 23) and the warnings before a real study, on stderr:
-# exp2's consent says about 30 minutes; its definition needs 40 to 60; no contact, no ethics approval.
+# exp2's consent says about 50 minutes and its definition needs 40 to 60 (tests/study's duration_test: no warning
+# of it, and one for a consent saying 30); no contact, no ethics approval.
 tava_cli_check(NAME print-study.expected-duration ARGS simulate --print-study exp2
                MATCH "expected duration: about [45][0-9] min \\([0-9]+ before mission 1, [0-9]+ per mission"
-                     "warning: the consent states about 30 minutes.*definition needs about [45][0-9]"
                      "warning: \\[testbed\\] contact is empty" "warning: \\[testbed\\] ethics_approval is empty"
                      "warning: \\[testbed\\] completion_code is empty")
 tava_cli_check(NAME bad.observe-trust RC 2 ARGS irl --observe 0,1,1.5,0.5 MATCH "--observe" "TRUST" "1\\.5" "\\[0, 1\\]")

@@ -68,12 +68,15 @@ TEST(Duration, TheStatedMinutes) {
   EXPECT_EQ(stated_minutes(""), std::nullopt);
 }
 
-// exp2's consent says about 30 minutes, but its definition needs far more: a warning, and the empty contact and
-// ethics approval too; a study that fills them and states the right duration gets none.
+// exp2's consent states about 50 minutes, within a fifth of what its definition needs: no duration warning. Said
+// to be 30, far less than it needs: a warning, and the empty contact and ethics approval too; a study that fills
+// them and states the right duration gets none.
 TEST(Duration, WarningsBeforeARealStudy) {
   Study s = preset("exp2");
   const Duration d = expected_duration(s, {0.5, 0.5});
   EXPECT_GT(d.total_s(3) / 60.0, 40.0);
+  EXPECT_EQ(study_warnings(s, d).size(), 3u) << "the preset's consent states its duration";
+  s.testbed.consent_text = "You will play three short search missions in your browser (about 30 minutes).";
   const auto w = study_warnings(s, d);
   ASSERT_EQ(w.size(), 4u);
   EXPECT_NE(w[0].find("contact"), std::string::npos);

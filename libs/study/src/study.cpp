@@ -206,7 +206,7 @@ std::string Testbed::completion_link(const std::string& code) const {
 Testbed::Testbed()
     : consent_text(
           "You are invited to take part in a study on how people work with a recommender agent. You will play three "
-          "short search missions in your browser (about 30 minutes). Taking part is voluntary; you may stop at any "
+          "short search missions in your browser (about 50 minutes). Taking part is voluntary; you may stop at any "
           "time. We store your answers and choices under a random id, without your name."),
       instructions_text(
           "You search the sites of a town for threats. Before each site a drone scans it and reports the chance of a "
@@ -215,7 +215,7 @@ Testbed::Testbed()
           "After every site, tell us how much you trust the agent's recommendations with the trust slider."),
       debrief_text(
           "Thank you! The study compares agents that learn what you care about (health or time) with agents that "
-          "do not. Your data are stored; you may now close this page."),
+          "do not. You may now close this page."),
       comprehension{{"scan",
                      "What does the drone's scan tell you?",
                      {"The chance that a threat is at the site", "Where the next site is", "How much health you have"},
