@@ -7,6 +7,7 @@
 
 #include <atomic>
 
+#include "csv_rows.hpp"
 #include "harness.hpp"
 
 using namespace harness;
@@ -63,29 +64,19 @@ Json listed(const Server& s, const std::string& id) {
 
 // participants.csv's cell of `column` in the row of participant `id` ("" when there is none).
 std::string csv_cell(const std::string& csv, const std::string& id, const std::string& column) {
-  std::vector<std::vector<std::string>> rows;
-  std::size_t start = 0;
-  while (start < csv.size()) {
-    const std::size_t end = csv.find('\n', start);
-    const std::string line = csv.substr(start, end == std::string::npos ? std::string::npos : end - start);
-    std::vector<std::string> cells(1);
-    for (const char c : line) {
-      if (c == ',')
-        cells.emplace_back();
-      else
-        cells.back() += c;
-    }
-    rows.push_back(cells);
-    if (end == std::string::npos) break;
-    start = end + 1;
-  }
-  if (rows.empty()) return "";
-  std::size_t col = 0;
-  while (col < rows[0].size() && rows[0][col] != column) ++col;
-  for (std::size_t r = 1; r < rows.size(); ++r) {
-    if (rows[r].size() > col && rows[r][1] == id) return rows[r][col];
+  for (const auto& row : tava::test::rows_of(csv)) {
+    if (row.at("participant") == id) return row.count(column) ? row.at(column) : "";
   }
   return "";
+}
+
+// The short study with a Prolific completion URL that takes the code, a completion and a screened-out code.
+tava::study::Study coded_study() {
+  auto study = short_study();
+  study.testbed.completion_url = "https://app.prolific.com/submissions/complete?cc={completion_code}";
+  study.testbed.completion_code = "C0MPLETE";
+  study.testbed.screened_out_code = "SCREENED1";
+  return study;
 }
 
 }  // namespace
@@ -214,11 +205,7 @@ TEST_P(Timeouts, DeclinedAndExcludedParticipantsAreNotTimedOut) {
 // screened-out code only to a participant who declined the consent.
 TEST_P(Timeouts, CompletionCodesOnlyAtTheirEnd) {
   TempDir dir(GetParam());
-  auto study = short_study();
-  study.testbed.completion_url = "https://app.prolific.com/submissions/complete?cc={completion_code}";
-  study.testbed.completion_code = "C0MPLETE";
-  study.testbed.screened_out_code = "SCREENED1";
-  Server s(dir, study);
+  Server s(dir, coded_study());
 
   const std::string declines = enroll_token(s);
   const Reply no = s.post("/api/consent", declines, {{"accept", false}});
@@ -274,10 +261,7 @@ TEST_P(Timeouts, CompletionCodesOnlyAtTheirEnd) {
 // the limit lets them try again however often.
 TEST_P(Timeouts, AComprehensionCheckWrongAtTheLastAttemptScreensOut) {
   TempDir dir(GetParam());
-  auto study = short_study();
-  study.testbed.completion_url = "https://app.prolific.com/submissions/complete?cc={completion_code}";
-  study.testbed.completion_code = "C0MPLETE";
-  study.testbed.screened_out_code = "SCREENED1";
+  auto study = coded_study();
   study.testbed.comprehension_attempts = 2;
   study.testbed.max_participants = 1;
   Server s(dir, study);

@@ -11,6 +11,16 @@ namespace {
 
 using namespace tava;
 
+// The message of the error a study file's text gives ("no error" when it parses).
+std::string message(const std::string& text) {
+  try {
+    study::parse_study(text, "bad.toml");
+  } catch (const InvalidInput& e) {
+    return std::string(e.what());
+  }
+  return std::string("no error");
+}
+
 TEST(StudyFile, RoundTripsThroughToml) {
   study::Study s = study::preset("exp1");
   s.sites = 12;
@@ -63,14 +73,6 @@ TEST(StudyFile, TimeoutAndScreenedOutCodeAreOperationalKeys) {
   EXPECT_EQ(again.testbed.timeout_min, 0.05);
   EXPECT_EQ(again.testbed.screened_out_code, "SCR-1");
   EXPECT_EQ(study::to_toml(back, false), study::to_toml(s, false));
-  const auto message = [](const std::string& text) {
-    try {
-      study::parse_study(text, "bad.toml");
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   for (const char* bad : {"timeout_min = 0", "timeout_min = -1", "timeout_min = 10081"}) {
     const std::string m = message(std::string("[testbed]\n") + bad + "\n");
     EXPECT_NE(m.find("testbed.timeout_min"), std::string::npos) << m;
@@ -80,14 +82,6 @@ TEST(StudyFile, TimeoutAndScreenedOutCodeAreOperationalKeys) {
 }
 
 TEST(StudyFile, ErrorsNameTheKey) {
-  const auto message = [](const std::string& text) {
-    try {
-      study::parse_study(text, "bad.toml");
-    } catch (const InvalidInput& e) {
-      return std::string(e.what());
-    }
-    return std::string("no error");
-  };
   EXPECT_NE(message("[model]\nkapa = 0.3\n").find("unknown key 'model.kapa'"), std::string::npos);
   EXPECT_NE(message("[model]\ngamma = 1.5\n").find("model.gamma: 1.5 is outside [0, 1]"), std::string::npos);
   EXPECT_NE(message("sites = \"forty\"\n").find("sites: must be an integer"), std::string::npos);
